@@ -39,6 +39,19 @@ both).  Pairs are restricted with the same kind of bound: over a step a bench st
 within a circle about the midpoint of its centre's chord (``_step_pairs``), so pairs whose
 circles are apart cannot meet in that step and are cleared without being looked at (one k-d
 tree for a whole batch of steps).
+
+Later configurations repeat earlier ones.  Every handle behind the head is placed from the
+handle in front of it alone (the nearest root behind it on the one path, at the link length),
+and every bench behind the head has the same length and link.  So when handle i >= 2 is at
+time t where handle i - 1 was at an earlier time t*, benches i, i + 1, ... at t are exactly
+benches i - 1, i, ... at t*, and the pair (i, j) at t is the pair (i - 1, j - 1) at t*.  That
+t* lies in the window once t is past ``_repeat_time``, the moment every handle i >= 2 has
+reached the place handle i - 1 held at the start of the window (handles advance continuously
+along the path).  Repeating the argument down to bench 1, every configuration of every pair
+in the window already occurs, no later, either before ``_repeat_time`` or in a pair of bench 0
+or bench 1.  The searches therefore check all pairs up to ``_repeat_time`` (about one link of
+travel) and only the pairs of benches 0 and 1 after it: the same earliest contact and the
+same least clearance, at a small fraction of the pairs.
 """
 
 import dataclasses
@@ -245,6 +258,40 @@ class _Steps:
                       cat_values('v1'))
 
 
+def _swept_circles(frames):
+    """Circles (centre (T-1, B, 2), radius (T-1, B)) that hold each bench over each step."""
+    h = np.diff(frames.times)[:, None]
+    c0, c1 = frames.rects.center[:-1], frames.rects.center[1:]
+    chord = (c1 - c0) / h[..., None]
+    dev0 = np.hypot(*np.moveaxis(frames.v_center[:-1] - chord, -1, 0))
+    dev1 = np.hypot(*np.moveaxis(frames.v_center[1:] - chord, -1, 0))
+    grown = (frames.rects.radius[:-1] + 0.5 * np.hypot(*np.moveaxis(c1 - c0, -1, 0))
+             + 0.5 * h * _sup(dev0, dev1))
+    return 0.5 * (c0 + c1), grown
+
+
+def _row_pairs(frames, reach, rows):
+    """
+    Broad phase of the pairs (first in ``rows``, second > first + 1) over every step.
+
+    The same swept circles as ``_step_pairs``; a few rows against all benches need no tree.
+    """
+    centre, grown = _swept_circles(frames)
+    n = grown.shape[1]
+    parts = []
+    for row in rows:
+        if row + 2 >= n:
+            continue
+        d = centre[:, row + 2:] - centre[:, row:row + 1]
+        gap = np.hypot(d[..., 0], d[..., 1]) - grown[:, row:row + 1] - grown[:, row + 2:]
+        frame, other = np.nonzero(gap <= reach)
+        parts.append((frame, np.full(frame.shape, row), other + row + 2))
+    if not parts:
+        empty = np.zeros(0, dtype=np.intp)
+        return empty, empty, empty
+    return tuple(np.concatenate(arrays).astype(np.intp) for arrays in zip(*parts))
+
+
 def _step_pairs(frames, reach):
     """
     Broad phase of every step of a chunk at once: (frame, first, second) index arrays.
@@ -258,21 +305,14 @@ def _step_pairs(frames, reach):
     (90th percentile) serves query_pairs; the few benches above it (the head bench) are
     queried on their own with query_ball_point.
     """
-    times = frames.times
-    n_steps = len(times) - 1
-    h = np.diff(times)[:, None]
-    c0, c1 = frames.rects.center[:-1], frames.rects.center[1:]
-    chord = (c1 - c0) / h[..., None]
-    dev0 = np.hypot(*np.moveaxis(frames.v_center[:-1] - chord, -1, 0))
-    dev1 = np.hypot(*np.moveaxis(frames.v_center[1:] - chord, -1, 0))
-    grown = (frames.rects.radius[:-1] + 0.5 * np.hypot(*np.moveaxis(c1 - c0, -1, 0))
-             + 0.5 * h * _sup(dev0, dev1))
+    n_steps = len(frames.times) - 1
+    centre, grown = _swept_circles(frames)
     n = grown.shape[1]
     common = float(np.quantile(grown, 0.9))
     largest = float(grown.max())
     spacing = 4.0 * (largest + reach) + 1.0
     lift = np.repeat(np.arange(n_steps) * spacing, n)[:, None]
-    centre = (0.5 * (c0 + c1)).reshape(-1, 2)
+    centre = centre.reshape(-1, 2)
     points = np.hstack([centre, lift])
     tree = cKDTree(points)
     pairs = tree.query_pairs(2.0 * common + reach, output_type='ndarray')
@@ -297,17 +337,21 @@ def _step_pairs(frames, reach):
     return frame[keep].astype(np.intp), first[keep].astype(np.intp), second[keep].astype(np.intp)
 
 
-def _coarse_steps(frames, level=0.0):
+def _coarse_steps(frames, level=0.0, rows=None):
     """
     Pair-steps of consecutive frames whose clearance may drop to ``level`` (m), as _Steps.
 
-    ``_step_pairs`` keeps the pairs whose swept circles come within ``level``; the others stay
-    above it.  Of those, pairs whose bounding-circle gap (a lower bound of the clearance,
-    moving at most at the relative centre speed) stays above ``level`` are cleared; the rest
-    are tested with the tight step bound on their SAT gaps.
+    ``_step_pairs`` (or ``_row_pairs`` for the pairs of ``rows`` only) keeps the pairs whose
+    swept circles come within ``level``; the others stay above it.  Of those, pairs whose
+    bounding-circle gap (a lower bound of the clearance, moving at most at the relative centre
+    speed) stays above ``level`` are cleared; the rest are tested with the tight step bound on
+    their SAT gaps.
     """
     times = frames.times
-    frame, first, second = _step_pairs(frames, max(level, 0.0))
+    if rows is None:
+        frame, first, second = _step_pairs(frames, max(level, 0.0))
+    else:
+        frame, first, second = _row_pairs(frames, max(level, 0.0), rows)
     f = _flat(frames)
     rad = frames.rects.radius.ravel()
     h = times[frame + 1] - times[frame]
@@ -439,13 +483,60 @@ def _coarse_chunks(scenario, t_start, t_end):
                          f'(placeable up to {times[good]:.6g} s): {failure}')
 
 
-def earliest_contact(scenario, t_start, t_end, time_tol=1e-9):
+def _repeat_time(scenario, t_start, t_end):
+    """
+    First time (s) at which every handle i >= 2 is at or past where handle i - 1 was at t_start.
+
+    From then on the benches behind bench 1 only repeat configurations of the window (module
+    docstring).  Found by stepping with the handles' exact speeds and checked on the placed
+    chain; t_end when it is not reached in the window or the chain cannot be placed.
+    """
+    links = scenario.geometry.link_lengths()
+    speed_floor = 1e-3 * abs(scenario.head_speed)
+    try:
+        placed = place_chain(scenario.path, scenario.head_s(np.array([t_start])), links)
+        target = placed.s[1:-1, 0]          # handle i - 1 at t_start, for i = 2 ... n
+        t = t_start
+        for _ in range(32):
+            behind = target - placed.s[2:, 0]
+            if behind.max() <= 0.0:
+                return t
+            speed = np.abs(speeds_from_placement(placed, scenario.head_speed)[2:, 0])
+            t += 1.05 * float(np.max(behind / np.maximum(speed, speed_floor))) + 1e-9
+            if t >= t_end:
+                return t_end
+            placed = place_chain(scenario.path, scenario.head_s(np.array([t])), links)
+    except ChainError:
+        pass
+    return t_end
+
+
+def _phases(scenario, t_start, t_end, use_repeats):
+    """Return [(start, end, rows)]: all pairs (rows None) to ``_repeat_time``, then rows 0, 1."""
+    if not use_repeats:
+        return [(t_start, t_end, None)]
+    t_repeat = _repeat_time(scenario, t_start, t_end)
+    if t_repeat >= t_end:
+        return [(t_start, t_end, None)]
+    return [(t_start, t_repeat, None), (t_repeat, t_end, (0, 1))]
+
+
+def _phase_chunks(scenario, t_start, t_end, use_repeats):
+    """Yield (_Frames, rows) of the coarse grid of every phase, chronologically."""
+    for start, end, rows in _phases(scenario, t_start, t_end, use_repeats):
+        for frames in _coarse_chunks(scenario, start, end):
+            yield frames, rows
+
+
+def earliest_contact(scenario, t_start, t_end, time_tol=1e-9, use_repeats=True):
     """
     Earliest time in [t_start, t_end] (s) at which two non-adjacent benches touch or overlap.
 
     Works for any ``Scenario`` (coil-in, turnaround...).  Returns a ``ContactEvent`` or None
     when the window is contact-free; a contact already present at t_start is reported at
-    t_start.  The search cannot skip a contact, however brief (module docstring).  Raises
+    t_start.  The search cannot skip a contact, however brief (module docstring).  With
+    ``use_repeats`` (default) only benches 0 and 1 are followed past ``_repeat_time``; False
+    checks every pair over the whole window (the reference the tests compare with).  Raises
     ValueError for a bad window and ChainError when the chain cannot be placed somewhere in
     the window before any contact.
     """
@@ -453,13 +544,15 @@ def earliest_contact(scenario, t_start, t_end, time_tol=1e-9):
     if not (math.isfinite(time_tol) and time_tol > 0.0):
         raise ValueError(f'time_tol must be finite and positive, got {time_tol!r}')
     evaluated = 0
-    for k, frames in enumerate(_coarse_chunks(scenario, t_start, t_end)):
+    first = True
+    for frames, rows in _phase_chunks(scenario, t_start, t_end, use_repeats):
         evaluated += len(frames.times)
-        if k == 0:
+        if first:
+            first = False
             event = _initial_contact(scenario, frames, evaluated)
             if event is not None:
                 return event
-        found = _resolve(scenario, _coarse_steps(frames), time_tol)
+        found = _resolve(scenario, _coarse_steps(frames, rows=rows), time_tol)
         if found is not None:
             time, a, b, rate, grazing, extra = found
             return ContactEvent(time, a, b, rate, grazing, scenario, evaluated + extra)
@@ -552,14 +645,15 @@ class MinClearance:
     frames_evaluated: int
 
 
-def min_clearance_over(scenario, t_start, t_end, tol=1e-5):
+def min_clearance_over(scenario, t_start, t_end, tol=1e-5, use_repeats=True):
     """
     Least signed clearance (m) of all non-adjacent pairs over [t_start, t_end] (s).
 
     Branch and bound with the step bound of the module docstring, on the exact clearance:
     steps whose lower bound is within ``tol`` (m) of the best sample so far are discarded, the
-    others halved.  Returns ``MinClearance``.  Raises ValueError for a bad window or tol and
-    ChainError when the chain cannot be placed in the window.
+    others halved.  ``use_repeats`` as in ``earliest_contact``.  Returns ``MinClearance``.
+    Raises ValueError for a bad window or tol and ChainError when the chain cannot be placed
+    in the window.
     """
     t_start, t_end = _check_window(scenario, t_start, t_end)
     if not (math.isfinite(tol) and tol > 0.0):
@@ -567,7 +661,7 @@ def min_clearance_over(scenario, t_start, t_end, tol=1e-5):
     best = (math.inf, t_start, -1, -1)
     pending = []
     evaluated = 0
-    for frames in _coarse_chunks(scenario, t_start, t_end):
+    for frames, rows in _phase_chunks(scenario, t_start, t_end, use_repeats):
         evaluated += len(frames.times)
         # A first upper bound from a few whole frames; the steps' own samples improve it.
         least, where, pair = _frames_least(frames, every=8)
@@ -576,7 +670,7 @@ def min_clearance_over(scenario, t_start, t_end, tol=1e-5):
         # SAT gaps (lower bounds) prune; exact clearances only where a gap beats the best.
         # (A gap below the best sample becomes exact, so no pair is split for ever on a gap
         # that stays below its true clearance.)
-        chunk = _coarse_steps(frames, level=best[0] - tol)
+        chunk = _coarse_steps(frames, level=best[0] - tol, rows=rows)
         ends = []
         for times, values in ((chunk.t0, chunk.v0), (chunk.t1, chunk.v1)):
             low = np.flatnonzero(values.clearance < best[0])

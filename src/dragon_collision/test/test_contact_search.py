@@ -6,9 +6,11 @@ from dragon_collision.contact_search import earliest_contact, min_clearance_over
 from dragon_collision.frame_check import hinge_angles, hinge_radius
 from dragon_collision.rectangles import bench_rectangles
 from dragon_collision.sat import sat_gap, signed_clearance
+from dragon_kinematics.bench import BenchGeometry
 from dragon_kinematics.scenarios import coil_in, turnaround
 import numpy as np
 import pytest
+from scipy.optimize import brentq
 from shapely.geometry import Point, Polygon
 
 
@@ -224,3 +226,53 @@ def test_hinge_radius():
         np.radians(70.0)))
     with pytest.raises(ValueError, match='90'):
         hinge_radius(0.5 * np.pi, geometry)
+
+
+@pytest.mark.parametrize('scenario, t, i', [
+    (coil_in(), 300.0, 2), (coil_in(), 411.0, 57), (coil_in(), 100.0, 221),
+    (turnaround(), 8.0, 2), (turnaround(), 2.0, 30), (turnaround(), 40.0, 120)])
+def test_benches_behind_bench_one_repeat_earlier_configurations(scenario, t, i):
+    # The premise of the reduced searches, checked on the kinematics alone: when handle i - 1
+    # was where handle i is now, everything behind it was where everything behind i is now.
+    now = scenario.state(np.array([t]))
+    s_i = now.s[i, 0]
+    t_star = brentq(lambda u: scenario.state(np.array([u])).s[i - 1, 0] - s_i, t - 5.0, t,
+                    xtol=1e-13)
+    then = scenario.state(np.array([t_star]))
+    assert t_star < t
+    assert np.allclose(then.positions[i - 1:-1, 0], now.positions[i:, 0], atol=1e-9, rtol=0)
+
+
+@pytest.mark.parametrize('scenario, t_start', [(coil_in(), 0.0), (coil_in(), 400.0),
+                                               (turnaround(), -3.0), (turnaround(), 5.0)])
+def test_repeat_time_is_when_every_handle_has_moved_up_one_place(scenario, t_start):
+    t_repeat = cs._repeat_time(scenario, t_start, t_start + 50.0)
+    s0 = scenario.state(np.array([t_start])).s[:, 0]
+    s1 = scenario.state(np.array([t_repeat])).s[:, 0]
+    early = scenario.state(np.array([t_repeat - 0.1])).s[:, 0]
+    assert np.all(s1[2:] >= s0[1:-1])
+    assert np.any(early[2:] < s0[1:-1])
+    assert cs._repeat_time(scenario, t_start, t_start + 0.5) == t_start + 0.5
+
+
+@pytest.mark.parametrize('scenario, window', [
+    (coil_in(), (0.0, 420.0)), (coil_in(pitch=0.45), (0.0, 230.0)),
+    (turnaround(pitch=1.0), (-100.0, 100.0)), (coil_in(head_speed=1.7), (200.0, 260.0)),
+    # A short head bench: the first contact is bench 1's, the row the reduction adds.
+    (coil_in(geometry=BenchGeometry(head_length=1.0)), (0.0, 430.0))])
+def test_reduced_earliest_contact_equals_the_all_pairs_search(scenario, window):
+    fast = earliest_contact(scenario, *window)
+    full = earliest_contact(scenario, *window, use_repeats=False)
+    assert fast is not None and full is not None
+    assert (fast.bench_a, fast.bench_b) == (full.bench_a, full.bench_b)
+    assert fast.time == pytest.approx(full.time, abs=1e-9)
+
+
+@pytest.mark.parametrize('scenario, window', [
+    (coil_in(), (380.0, 412.0)), (turnaround(), (-100.0, 100.0)),
+    (coil_in(geometry=BenchGeometry(head_length=1.0)), (400.0, 423.0))])
+def test_reduced_least_clearance_equals_the_all_pairs_search(scenario, window):
+    fast = min_clearance_over(scenario, *window, tol=1e-7)
+    full = min_clearance_over(scenario, *window, tol=1e-7, use_repeats=False)
+    assert (fast.bench_a, fast.bench_b) == (full.bench_a, full.bench_b)
+    assert fast.value == pytest.approx(full.value, abs=2e-7)

@@ -6,7 +6,8 @@ benchmarks/bench_collision.py
 
 Baseline, in the same process: a naive all-pairs SAT loop in pure Python (per pair, no numpy)
 on the same real 223-bench frames near the coil-in limit.  Targets: >= 50x faster and <= 1 ms
-per frame; coil-in limit end to end <= 0.2 s.
+per frame; coil-in limit end to end <= 0.2 s (also timed against the all-pairs search without
+the repeat reduction of ``contact_search``).
 """
 
 import math
@@ -90,6 +91,15 @@ def main():
           f'd clearance/dt {limit.clearance_rate:.6f} m/s')
     print(f'search {elapsed:.3f} s wall best of 3, {cpu:.3f} s CPU mean (target <= 0.2 s), '
           f'frames evaluated {limit.event.frames_evaluated}')
+    # The same certified search over every pair for the whole window (no repeat reduction).
+    t_end = scenario.path.s_max / scenario.head_speed
+    cpu = time.process_time()
+    all_elapsed, full = best_of(lambda: earliest_contact(scenario, 0.0, t_end,
+                                                         use_repeats=False), 3)
+    all_cpu = (time.process_time() - cpu) / 3
+    print(f'all pairs over the whole window: {all_elapsed:.3f} s wall, {all_cpu:.3f} s CPU, '
+          f'same contact: {(full.bench_a, full.bench_b) == (limit.bench_a, limit.bench_b)} '
+          f'(|dt| {abs(full.time - limit.time):.1e} s); reduction {all_elapsed / elapsed:.1f}x')
     start = time.perf_counter()
     state = limit.state
     print(f'ChainState at the limit: {time.perf_counter() - start:.3f} s more '

@@ -1,12 +1,13 @@
 """
 Graph benchmark: the kinematics node's sustained PoseArray rate and pose -> contacts latency.
 
-Starts the installed kinematics and collision nodes as processes (as ``ros2 run`` would), subscribes
-from this process, and reports
+Starts the installed kinematics and collision nodes as processes (as ``ros2 run`` would),
+subscribes from this process, and reports
   * the rate of 224-pose PoseArray frames received here at each requested publish rate
     (target: >= 200 Hz sustained),
-  * the latency from a frame's stamp (taken by the kinematics node just before publishing) to the
-    arrival here of the ContactArray the collision node computed for it (p50, p99; goal p99 <= 10 ms).
+  * the latency from a frame's stamp (taken by the kinematics node just before publishing) to
+    the arrival here of the ContactArray the collision node computed for it (p50, p99; goal
+    p99 <= 10 ms).
 Run: scripts/ros_env.sh python benchmarks/bench_graph.py [--seconds 10]
 """
 

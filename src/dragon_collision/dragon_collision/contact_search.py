@@ -40,18 +40,12 @@ within a circle about the midpoint of its centre's chord (``_step_pairs``), so p
 circles are apart cannot meet in that step and are cleared without being looked at (one k-d
 tree for a whole batch of steps).
 
-Later configurations repeat earlier ones.  Every handle behind the head is placed from the
-handle in front of it alone (the nearest root behind it on the one path, at the link length),
-and every bench behind the head has the same length and link.  So when handle i >= 2 is at
-time t where handle i - 1 was at an earlier time t*, benches i, i + 1, ... at t are exactly
-benches i - 1, i, ... at t*, and the pair (i, j) at t is the pair (i - 1, j - 1) at t*.  That
-t* lies in the window once t is past ``_repeat_time``, the moment every handle i >= 2 has
-reached the place handle i - 1 held at the start of the window (handles advance continuously
-along the path).  Repeating the argument down to bench 1, every configuration of every pair
-in the window already occurs, no later, either before ``_repeat_time`` or in a pair of bench 0
-or bench 1.  The searches therefore check all pairs up to ``_repeat_time`` (about one link of
-travel) and only the pairs of benches 0 and 1 after it: the same earliest contact and the
-same least clearance, at a small fraction of the pairs.
+Later configurations repeat earlier ones (``dragon_kinematics.repeats``): past
+``repeat_time`` (about one link of travel into the window) every configuration of a pair
+behind bench 1 already occurred, no later, either before that moment or in a pair of bench 0
+or bench 1.  The searches therefore check all pairs up to ``repeat_time`` and only the pairs
+of benches 0 and 1 after it: the same earliest contact and the same least clearance, at a
+small fraction of the pairs.
 """
 
 import dataclasses
@@ -61,6 +55,7 @@ import math
 
 from dragon_kinematics.bench import BenchGeometry
 from dragon_kinematics.chain import ChainError, place_chain, speeds_from_placement
+from dragon_kinematics.repeats import repeat_time
 from dragon_kinematics.scenarios import coil_in
 import numpy as np
 from scipy.optimize import brentq
@@ -483,39 +478,11 @@ def _coarse_chunks(scenario, t_start, t_end):
                          f'(placeable up to {times[good]:.6g} s): {failure}')
 
 
-def _repeat_time(scenario, t_start, t_end):
-    """
-    First time (s) at which every handle i >= 2 is at or past where handle i - 1 was at t_start.
-
-    From then on the benches behind bench 1 only repeat configurations of the window (module
-    docstring).  Found by stepping with the handles' exact speeds and checked on the placed
-    chain; t_end when it is not reached in the window or the chain cannot be placed.
-    """
-    links = scenario.geometry.link_lengths()
-    speed_floor = 1e-3 * abs(scenario.head_speed)
-    try:
-        placed = place_chain(scenario.path, scenario.head_s(np.array([t_start])), links)
-        target = placed.s[1:-1, 0]          # handle i - 1 at t_start, for i = 2 ... n
-        t = t_start
-        for _ in range(32):
-            behind = target - placed.s[2:, 0]
-            if behind.max() <= 0.0:
-                return t
-            speed = np.abs(speeds_from_placement(placed, scenario.head_speed)[2:, 0])
-            t += 1.05 * float(np.max(behind / np.maximum(speed, speed_floor))) + 1e-9
-            if t >= t_end:
-                return t_end
-            placed = place_chain(scenario.path, scenario.head_s(np.array([t])), links)
-    except ChainError:
-        pass
-    return t_end
-
-
 def _phases(scenario, t_start, t_end, use_repeats):
-    """Return [(start, end, rows)]: all pairs (rows None) to ``_repeat_time``, then rows 0, 1."""
+    """Return [(start, end, rows)]: all pairs (rows None) to ``repeat_time``, then rows 0, 1."""
     if not use_repeats:
         return [(t_start, t_end, None)]
-    t_repeat = _repeat_time(scenario, t_start, t_end)
+    t_repeat = repeat_time(scenario, t_start, t_end)
     if t_repeat >= t_end:
         return [(t_start, t_end, None)]
     return [(t_start, t_repeat, None), (t_repeat, t_end, (0, 1))]
@@ -535,7 +502,7 @@ def earliest_contact(scenario, t_start, t_end, time_tol=1e-9, use_repeats=True):
     Works for any ``Scenario`` (coil-in, turnaround...).  Returns a ``ContactEvent`` or None
     when the window is contact-free; a contact already present at t_start is reported at
     t_start.  The search cannot skip a contact, however brief (module docstring).  With
-    ``use_repeats`` (default) only benches 0 and 1 are followed past ``_repeat_time``; False
+    ``use_repeats`` (default) only benches 0 and 1 are followed past ``repeat_time``; False
     checks every pair over the whole window (the reference the tests compare with).  Raises
     ValueError for a bad window and ChainError when the chain cannot be placed somewhere in
     the window before any contact.

@@ -53,7 +53,8 @@ from typing import Callable, Optional
 
 from dragon_collision.contact_search import earliest_contact, min_clearance_over
 from dragon_kinematics.bench import BenchGeometry
-from dragon_kinematics.chain import ChainError
+from dragon_kinematics.chain import ChainError, place_chain, speeds_from_placement
+from dragon_kinematics.repeats import repeat_time
 from dragon_kinematics.s_curve import s_curve
 from dragon_kinematics.scenarios import turnaround
 import numpy as np
@@ -128,15 +129,26 @@ def chain_jump(scenario, window: tuple, step: float = JUMP_STEP) -> tuple:
     along the path (e.g. pitch 1.7, entry radius 3 m, ratio 2: the head bench's rear handle
     jumps 3.6 m at t ~ 10.9 s): a configuration the rigid dragon cannot move through.  On a
     grid of ``step`` the change of each handle's s must match step x its mean signed speed up
-    to second order; returns (excess m, handle, time s) of the worst sample.  Raises
-    ChainError when the chain cannot be placed.
+    to second order; returns (excess m, handle, time s) of the worst sample.  Every handle is
+    sampled up to ``repeat_time``, then handles 0 to 2 only: a later handle's motion repeats
+    an earlier one's (``dragon_kinematics.repeats``), jumps included.  Raises ChainError when
+    the chain cannot be placed.
     """
     times = np.arange(window[0], window[1] + 0.5 * step, step)
-    state = scenario.state(times)
-    signed = np.einsum('htj,htj->ht', state.velocities, scenario.path.tangent(state.s))
-    excess = np.abs(np.diff(state.s, axis=1) - 0.5 * step * (signed[:, 1:] + signed[:, :-1]))
-    k, j = np.unravel_index(int(np.argmax(excess)), excess.shape)
-    return float(excess[k, j]), int(k), float(times[j])
+    split = int(np.searchsorted(times, repeat_time(scenario, times[0], times[-1])))
+    links = scenario.geometry.link_lengths()
+    worst = (-math.inf, 0, float(times[0]))
+    for part, n_links in ((times[:split + 1], links.size), (times[split:], 2)):
+        if part.size < 2:
+            continue
+        placed = place_chain(scenario.path, scenario.head_s(part), links[:n_links])
+        signed = speeds_from_placement(placed, scenario.head_speed)
+        excess = np.abs(np.diff(placed.s, axis=1)
+                        - 0.5 * step * (signed[:, 1:] + signed[:, :-1]))
+        k, j = np.unravel_index(int(np.argmax(excess)), excess.shape)
+        if excess[k, j] > worst[0]:
+            worst = (float(excess[k, j]), int(k), float(part[j]))
+    return worst
 
 
 @dataclass(frozen=True)

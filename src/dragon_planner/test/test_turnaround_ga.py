@@ -155,6 +155,20 @@ def test_chain_jump_detects_a_handle_leaping_along_the_path():
     assert bad.fitness > 1000.0
 
 
+@pytest.mark.parametrize('entry_radius, ratio', [(4.5, 2.0), (4.2, 2.0), (2.8, 1.0), (4.5, 3.0)])
+def test_chain_jump_of_three_handles_equals_the_whole_chain_sampled(entry_radius, ratio):
+    """Past repeat_time only handles 0-2 are sampled; the whole chain on the same grid agrees."""
+    scenario = turnaround(PITCH, turnaround_radius=entry_radius, radius_ratio=ratio)
+    window = (-10.0, 60.0)
+    times = np.arange(window[0], window[1] + 0.025, 0.05)
+    state = scenario.state(times)
+    signed = np.einsum('htj,htj->ht', state.velocities, scenario.path.tangent(state.s))
+    excess = np.abs(np.diff(state.s, axis=1) - 0.025 * (signed[:, 1:] + signed[:, :-1]))
+    jump, _, t = chain_jump(scenario, window)
+    assert jump == pytest.approx(excess.max(), rel=1e-9, abs=1e-12)
+    assert t == pytest.approx(times[np.unravel_index(np.argmax(excess), excess.shape)[1]])
+
+
 def test_penalties_for_contact_and_unplaceable_designs(monkeypatch):
     """The penalty logic, with the clearance search replaced by stubs."""
     from dragon_kinematics.chain import ChainError

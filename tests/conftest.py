@@ -9,11 +9,10 @@ executables, resolved as ``ros2 run`` resolves them.
 import os
 import sys
 
-import pytest
-
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
-from graph_helpers import RosProcess  # noqa: E402
+from graph_helpers import RosProcess  # noqa: E402, I100
+import pytest  # noqa: E402, I100
 
 
 @pytest.fixture
@@ -50,5 +49,3 @@ def processes():
     yield start
     for proc in started:
         proc.stop()
-
-

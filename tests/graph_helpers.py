@@ -25,6 +25,33 @@ def executable(package, name):
     return path
 
 
+class ChildLog:
+    """
+    A child process's output in an unlinked temporary file (a file, never a pipe nobody reads).
+
+    The child writes through ``sink``, opened for appending; ``read()`` uses a second, separate
+    open of the file.  Reading through the child's own descriptor would move the offset the
+    child writes at (inherited descriptors share it), so output printed while the test reads
+    could land over earlier output.
+    """
+
+    def __init__(self):
+        fd, path = tempfile.mkstemp(prefix='dragon_test_', suffix='.log')
+        os.close(fd)
+        self.sink = open(path, 'a')
+        self._reader = open(path, errors='replace')
+        os.unlink(path)
+
+    def read(self):
+        """Everything written so far."""
+        self._reader.seek(0)
+        return self._reader.read()
+
+    def close(self):
+        self.sink.close()
+        self._reader.close()
+
+
 class RosProcess:
     """An installed node running as a child process; stopped with SIGINT like a terminal would."""
 
@@ -32,9 +59,8 @@ class RosProcess:
         args = [executable(package, name), '--ros-args', '-r', '__ns:=' + namespace]
         args += list(ros_args)
         self.name = name
-        # A file, not a pipe: a chatty child must never block on a full pipe nobody reads.
-        self._log = tempfile.TemporaryFile(mode='w+')
-        self.popen = subprocess.Popen(args, env=env or os.environ.copy(), stdout=self._log,
+        self._log = ChildLog()
+        self.popen = subprocess.Popen(args, env=env or os.environ.copy(), stdout=self._log.sink,
                                       stderr=subprocess.STDOUT, text=True)
 
     @property
@@ -42,7 +68,7 @@ class RosProcess:
         return self.popen.pid
 
     def interrupt(self, timeout=5.0):
-        """SIGINT; return (exit code, seconds it took, output); kill if it overstays ``timeout``."""
+        """SIGINT; return (exit code, seconds, output); kill if it overstays ``timeout``."""
         if self.popen.poll() is not None:
             return self.popen.returncode, 0.0, self.output()
         started = time.monotonic()
@@ -56,8 +82,6 @@ class RosProcess:
 
     def output(self):
         """Everything the process printed so far."""
-        self._log.flush()
-        self._log.seek(0)
         return self._log.read()
 
     def stop(self):
@@ -79,13 +103,13 @@ def wait_for(predicate, timeout, executor=None, period=0.05):
 
 
 def wait_for_node(node, name, namespace=NAMESPACE, timeout=20.0, executor=None):
-    """Whether node ``namespace/name`` appears in ``node``'s view of the graph within ``timeout``."""
+    """Whether node ``namespace/name`` appears in ``node``'s graph view within ``timeout``."""
     return wait_for(lambda: (name, namespace) in node.get_node_names_and_namespaces(), timeout,
                     executor)
 
 
 def call_service(node, executor, client, request, timeout=30.0):
-    """Wait for the server, call it asynchronously and spin until the answer; return it (or None)."""
+    """Wait for the server, call it asynchronously, spin until the answer; return it (or None)."""
     if not client.wait_for_service(timeout_sec=timeout):
         return None
     future = client.call_async(request)

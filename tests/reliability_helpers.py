@@ -304,19 +304,16 @@ class Bringup:
     """
 
     def __init__(self, *args, env=None):
-        import tempfile
-        from graph_helpers import executable
-        self._log = tempfile.TemporaryFile(mode='w+')
+        from graph_helpers import ChildLog, executable
+        self._log = ChildLog()
         self.popen = subprocess.Popen(
             [executable('dragon_bringup', 'dragon_bringup')] + list(args),
-            env=env if env is not None else os.environ.copy(), stdout=self._log,
+            env=env if env is not None else os.environ.copy(), stdout=self._log.sink,
             stderr=subprocess.STDOUT, text=True, start_new_session=True)
         self.pid = self.popen.pid
 
     def output(self):
         """Everything the start script and its nodes printed so far."""
-        self._log.flush()
-        self._log.seek(0)
         return self._log.read()
 
     def node_pids(self):
@@ -371,16 +368,15 @@ class LimitedRosProcess:
 
     def __init__(self, package, name, *ros_args, namespace='/dragon', address_space=6 << 30):
         import resource
-        import tempfile
-        from graph_helpers import executable
+        from graph_helpers import ChildLog, executable
 
         def limit():
             resource.setrlimit(resource.RLIMIT_AS, (address_space, address_space))
         args = [executable(package, name), '--ros-args', '-r', '__ns:=' + namespace]
         self.name = name
-        self._log = tempfile.TemporaryFile(mode='w+')
+        self._log = ChildLog()
         self.popen = subprocess.Popen(args + list(ros_args), env=os.environ.copy(),
-                                      stdout=self._log, stderr=subprocess.STDOUT, text=True,
+                                      stdout=self._log.sink, stderr=subprocess.STDOUT, text=True,
                                       preexec_fn=limit)
 
     @property
@@ -389,8 +385,6 @@ class LimitedRosProcess:
 
     def output(self):
         """Everything the process printed so far."""
-        self._log.flush()
-        self._log.seek(0)
         return self._log.read()
 
     def interrupt(self, timeout=5.0):

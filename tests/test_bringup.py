@@ -15,11 +15,10 @@ import re
 import signal
 import subprocess
 import sys
-import tempfile
 import textwrap
 import time
 
-from graph_helpers import executable, wait_for
+from graph_helpers import ChildLog, executable, wait_for
 import pytest
 import yaml
 
@@ -268,14 +267,12 @@ class Bringup:
     """dragon_bringup as a child process, output to a file (never a pipe nobody reads)."""
 
     def __init__(self, *args, env=None):
-        self._log = tempfile.TemporaryFile(mode='w+')
+        self._log = ChildLog()
         self.popen = subprocess.Popen([executable('dragon_bringup', 'dragon_bringup')]
-                                      + list(args), env=env, stdout=self._log,
+                                      + list(args), env=env, stdout=self._log.sink,
                                       stderr=subprocess.STDOUT, text=True)
 
     def output(self):
-        self._log.flush()
-        self._log.seek(0)
         return self._log.read()
 
     def pids(self, node):

@@ -1,6 +1,8 @@
 """
-The planner node as a separate process: the contest's answers through its services, refusals,
-concurrency, the transient-local plan and the GA action.
+The planner node as a separate process: answers, refusals, concurrency, plan and GA action.
+
+The contest's answers through its services, refusals, concurrency, the transient-local plan and
+the GA action.
 
 The answers are checked against computations made here independently of the planner's code path:
 shapely polygons for contacts, high-order finite differences of positions for speeds, and the

@@ -47,7 +47,7 @@ def test_executable_starts_is_seen_and_stops_on_sigint(package, exe, node_name, 
     assert seconds < 5.0
 
 
-PUBLISHER = textwrap.dedent('''
+PUBLISHER = textwrap.dedent("""
     import sys, time
     import rclpy
     from dragon_msgs.msg import BenchContact, ContactArray
@@ -70,7 +70,7 @@ PUBLISHER = textwrap.dedent('''
         time.sleep(0.1)
     node.destroy_node()
     rclpy.shutdown()
-''')
+""")
 
 
 def test_contact_array_crosses_processes(ros_node):

@@ -91,13 +91,15 @@ def _publishers(node):
     from geometry_msgs.msg import PoseArray
     from rclpy.qos import DurabilityPolicy, QoSProfile
     # Deep histories: a burst of N messages must not overwrite samples not yet acknowledged.
+    # Durabilities as the graph's own publishers offer them (README, QoS).
     volatile = QoSProfile(depth=N_MESSAGES + 5)
+    frames = QoSProfile(depth=N_MESSAGES + 5, durability=DurabilityPolicy.TRANSIENT_LOCAL)
     latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
     return {
         '/dragon/handle_poses': node.create_publisher(PoseArray, '/dragon/handle_poses',
-                                                      volatile),
+                                                      frames),
         '/dragon/dragon_state': node.create_publisher(DragonState, '/dragon/dragon_state',
-                                                      volatile),
+                                                      frames),
         '/dragon/contacts': node.create_publisher(ContactArray, '/dragon/contacts', volatile),
         '/dragon/planner/plan': node.create_publisher(TurnaroundPlan, '/dragon/planner/plan',
                                                       latched),
@@ -201,6 +203,53 @@ def test_every_published_message_is_in_the_bag(storage, tmp_path, ros_node, proc
     assert [q.reliability.name for q in qos['/dragon/contacts']] == ['RELIABLE']
     assert 'closed bag' in output and ('/dragon/handle_poses (geometry_msgs/msg/PoseArray): %d'
                                        % N_MESSAGES) in output
+
+
+def test_frames_published_before_the_recorder_matched_are_recorded(tmp_path, ros_node,
+                                                                   processes):
+    """Poses and states are transient local: a late reader gets the writer's history."""
+    from rclpy.duration import Duration
+    node, executor = ros_node
+    publishers = _publishers(node)
+    del publishers['/dragon/contacts'], publishers['/dragon/planner/plan']
+    for i in range(N_MESSAGES):
+        for topic, publisher in publishers.items():
+            publisher.publish(_message(topic, i))
+    bag = tmp_path / 'bag'
+    recorder = processes('dragon_bringup', 'recorder_node', '-p', 'bag_path:=%s' % bag)
+    assert _wait_matched(publishers, executor), recorder.output()
+    for publisher in publishers.values():
+        assert publisher.wait_for_all_acked(Duration(seconds=10.0))
+    code, _, output = recorder.interrupt(timeout=5.0)
+    assert code == 0, output
+    _, _, messages = _read_bag(bag)
+    for topic in publishers:
+        assert [msg.header.stamp.sec for _, msg in messages[topic]] == list(range(N_MESSAGES))
+
+
+def test_a_volatile_publisher_is_reported_and_recorded_when_asked(tmp_path, ros_node,
+                                                                  processes):
+    from geometry_msgs.msg import PoseArray
+    from rclpy.duration import Duration
+    node, executor = ros_node
+    publisher = node.create_publisher(PoseArray, '/dragon/handle_poses', N_MESSAGES + 5)
+    default = processes('dragon_bringup', 'recorder_node', '-p',
+                        'bag_path:=%s' % (tmp_path / 'a'))
+    hint = "give the topic as 'handle_poses:geometry_msgs/msg/PoseArray:volatile'"
+    assert wait_for(lambda: hint in default.output(), 30.0, executor), default.output()
+    assert 'NOT recorded' in default.output()
+    assert default.interrupt(timeout=5.0)[0] == 0
+    bag = tmp_path / 'b'
+    asked = processes('dragon_bringup', 'recorder_node', '-p', 'bag_path:=%s' % bag, '-p',
+                      "topics:=['handle_poses:geometry_msgs/msg/PoseArray:volatile']")
+    assert _wait_matched({'poses': publisher}, executor), asked.output()
+    for i in range(N_MESSAGES):
+        publisher.publish(_message('handle_poses', i))
+    assert publisher.wait_for_all_acked(Duration(seconds=10.0))
+    code, _, output = asked.interrupt(timeout=5.0)
+    assert code == 0, output
+    _, _, messages = _read_bag(bag)
+    assert len(messages['/dragon/handle_poses']) == N_MESSAGES
 
 
 def test_refuses_to_overwrite_and_replaces_on_request(tmp_path, processes):

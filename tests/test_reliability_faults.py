@@ -119,11 +119,6 @@ def test_kill_9_restarts_the_node_and_the_rest_keeps_working(observer, graph, vi
     BEFORE_KILL[victim] = observed_before
 
 
-@pytest.mark.xfail(strict=False, reason=(
-    'intermittent (about 1 run in 3): the recorder misses the first ~0.5 s of frames of a '
-    'RESTARTED kinematics node (its reader matches the new writer after the writer counts it; '
-    'VOLATILE readers never get earlier samples); see docs/reliability_findings.md h7-3. '
-    'Not strict: a strict xfail would XPASS in most runs'))
 def test_sigint_stops_everything_and_the_bag_has_what_came_before_each_kill(observer, graph):
     session, seen = observer
     script, bag = graph

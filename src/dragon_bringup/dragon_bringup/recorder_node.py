@@ -38,10 +38,12 @@ import time
 from ament_index_python.packages import get_package_share_directory
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 import rclpy
+from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSPolicyKind, QoSProfile,
+                       ReliabilityPolicy)
 from rclpy.signals import SignalHandlerOptions
 
 from .bag_writer import BagExistsError, BagSink, is_unfinished_bag, make_qos, make_typestore
@@ -145,7 +147,10 @@ class RecorderNode(Node):
                 topic = self.resolve_topic_name(spec.name)
                 self._subscriptions_by_topic[topic] = self.create_subscription(
                     classes[spec.name], spec.name, self._callback(topic, spec.msgtype),
-                    subscription_qos(spec), raw=True)
+                    subscription_qos(spec), raw=True,
+                    event_callbacks=SubscriptionEventCallbacks(
+                        incompatible_qos=self._on_incompatible(topic, spec),
+                        use_default_callbacks=False))
         except Exception as error:  # noqa: B902  close the empty bag before refusing
             self._sink.close()
             raise RecorderConfigError('cannot subscribe: %s' % error) from None
@@ -174,6 +179,22 @@ class RecorderNode(Node):
             if name not in SHARED_KEYS and not name.startswith('qos_overrides.'):
                 self.get_logger().warning("parameter override '%s' is not a parameter of the "
                                           'recorder and is ignored' % name)
+
+    def _on_incompatible(self, topic, spec):
+        def on_incompatible(status):
+            # The graph's own publishers always match; this is someone else's publisher.
+            try:
+                policy = QoSPolicyKind(status.last_policy_kind).name
+            except ValueError:
+                policy = 'policy %s' % status.last_policy_kind
+            remedy = ''
+            if policy == 'DURABILITY' and spec.transient_local:
+                remedy = (' It publishes volatile: to record it instead, give the topic as '
+                          "'%s:%s:volatile'." % (spec.name, spec.msgtype))
+            self.get_logger().warning(
+                'a publisher on %s offers QoS incompatible with the recording (%s); its messages '
+                'are NOT recorded.%s' % (topic, policy, remedy))
+        return on_incompatible
 
     def _callback(self, topic, msgtype):
         def on_message(data, info):

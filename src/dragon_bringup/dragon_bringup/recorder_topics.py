@@ -15,8 +15,8 @@ DEFAULT_TOPICS = ('handle_poses', 'dragon_state', 'contacts', 'planner/plan')
 
 # Type and durability of the graph's topics, by the last component of the name.
 KNOWN_TOPICS = {
-    'handle_poses': ('geometry_msgs/msg/PoseArray', False),
-    'dragon_state': ('dragon_msgs/msg/DragonState', False),
+    'handle_poses': ('geometry_msgs/msg/PoseArray', True),
+    'dragon_state': ('dragon_msgs/msg/DragonState', True),
     'contacts': ('dragon_msgs/msg/ContactArray', False),
     'plan': ('dragon_msgs/msg/TurnaroundPlan', True),
     'markers': ('visualization_msgs/msg/MarkerArray', False),

@@ -50,12 +50,15 @@ DISCOVERY_SETTLE_S = 0.5
 DISCOVERY_HOLD_MAX_S = 6.0
 MIN_SUBSCRIBERS_WAIT_S = 30.0
 
-# Poses are consumed frame by frame by the collision node and recorders: every frame matters, and a
-# late joiner has no use for old ones. A reliable writer still overwrites samples a slow reader has
-# not acknowledged once its history is full: 500 frames (2.5 s at 200 Hz, ~6 MB) lets a recorder
-# that stalls on a flush catch up without losing any.
+# Poses are consumed frame by frame by the collision node and recorders: every frame matters. A
+# reliable writer still overwrites samples a slow reader has not acknowledged once its history is
+# full: 500 frames (2.5 s at 200 Hz, ~6 MB) lets a recorder that stalls on a flush catch up
+# without losing any. Transient local, because a reader can match a writer only after the writer
+# has matched it (a restarted node's first frames went to everyone but the recorder): a reader
+# that asks for transient local gets the frames it missed from that history, volatile readers
+# (the collision node's keep-last-1) only new ones, as before.
 POSE_QOS = QoSProfile(depth=500, reliability=ReliabilityPolicy.RELIABLE,
-                      durability=DurabilityPolicy.VOLATILE)
+                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
 MARKER_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                         durability=DurabilityPolicy.VOLATILE)
 

@@ -346,10 +346,6 @@ def test_graph_comes_up_restarts_a_killed_node_and_stops_on_sigint(tmp_path, ros
 
 
 @pytest.mark.graph
-# Seen once in five full runs on the loaded 2-core machine: the start script ended early with
-# exit code 0 and without 'duration of 6 s reached' (cause not found yet; the message below now
-# carries the whole output). One rerun, so the flake stays visible in the report.
-@pytest.mark.flaky(reruns=1)
 def test_parameter_layers_and_duration(tmp_path, ros_node, bringup):
     """Shared YAML, then --params FILE, then the options: each later layer wins."""
     from rclpy.parameter_client import AsyncParameterClient
@@ -370,6 +366,8 @@ def test_parameter_layers_and_duration(tmp_path, ros_node, bringup):
     assert values == [3.41, 'dragon', 20.0, 3.0, 'turnaround', True], proc.output()
     assert proc.popen.wait(30.0) == 0, proc.output()
     out = proc.output()
+    # Exit code 0 of the node: with rclpy's own signal handlers it was -11 (SIGSEGV in
+    # destroy_node after the context had been shut down) in about 3 of 8 runs.
     assert 'duration of 6 s reached' in out and 'kinematics stopped (exit code 0)' in out, \
         'full output:\n' + out
     assert "is not a parameter of node 'kinematics'" not in out  # dragon.yaml has no typo

@@ -12,6 +12,7 @@ counted and warned about (throttled) and skipped; the next good frame is checked
 
 from collections import OrderedDict
 
+from dragon_kinematics import ros_signals
 from dragon_kinematics.cdr import CdrError, decode_pose_array, decode_state_time
 from dragon_kinematics.ros_parameters import declare, declare_bench_geometry, geometry_with
 from dragon_kinematics.ros_parameters import warn_unknown_overrides
@@ -20,8 +21,7 @@ from dragon_msgs.msg import BenchContact, ContactArray, DragonState
 from geometry_msgs.msg import PoseArray
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
-import rclpy
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
@@ -134,18 +134,18 @@ class CollisionNode(Node):
 
 
 def main(args=None):
-    rclpy.init(args=args)
+    ros_signals.init(args=args)  # rclpy.init; signals stop the spin, not the context
     node = None
+    executor = SingleThreadedExecutor()
     try:
         # Built inside the try: a SIGINT while the node is still setting up exits cleanly too.
         node = CollisionNode()
-        rclpy.spin(node)
+        executor.add_node(node)
+        ros_signals.spin(executor)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+        ros_signals.shutdown(executor, node)  # destroy the node, then rclpy.try_shutdown()
 
 
 if __name__ == '__main__':

@@ -22,7 +22,6 @@ from dragon_msgs.srv import GetState
 from geometry_msgs.msg import PoseArray
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
-import rclpy
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
 from rclpy.node import Node
@@ -30,6 +29,7 @@ from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from visualization_msgs.msg import MarkerArray
 
+from . import ros_signals
 from .cdr import encode_dragon_state, encode_pose_array
 from .chain import ChainError
 from .refusal import shown
@@ -340,21 +340,18 @@ class KinematicsNode(Node):
 
 
 def main(args=None):
-    rclpy.init(args=args)
+    ros_signals.init(args=args)  # rclpy.init; signals stop the spin, not the context
     node = None
     executor = MultiThreadedExecutor(num_threads=2)
     try:
         # Built inside the try: a SIGINT while the node is still setting up exits cleanly too.
         node = KinematicsNode()
         executor.add_node(node)
-        executor.spin()
+        ros_signals.spin(executor)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
-        executor.shutdown()
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+        ros_signals.shutdown(executor, node)  # destroy the node, then rclpy.try_shutdown()
 
 
 if __name__ == '__main__':

@@ -23,6 +23,7 @@ import time
 import traceback
 
 from dragon_collision.contact_search import coil_in_limit
+from dragon_kinematics import ros_signals
 from dragon_kinematics.refusal import shown
 from dragon_kinematics.ros_parameters import declare, warn_unknown_overrides
 from dragon_kinematics.ros_publish import publish
@@ -421,21 +422,18 @@ class PlannerNode(Node):
 
 
 def main(args=None):
-    rclpy.init(args=args)
+    ros_signals.init(args=args)  # rclpy.init; signals stop the spin, not the context
     node = None
     executor = MultiThreadedExecutor(num_threads=4)
     try:
         # Built inside the try: a SIGINT while the node is still setting up exits cleanly too.
         node = PlannerNode()
         executor.add_node(node)
-        executor.spin()
+        ros_signals.spin(executor)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
-        executor.shutdown()
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+        ros_signals.shutdown(executor, node)  # destroy the node, then rclpy.try_shutdown()
 
 
 if __name__ == '__main__':

@@ -1,0 +1,40 @@
+"""
+Every node stops cleanly on SIGINT and on SIGTERM: exit code 0, quickly, no crash on the way.
+
+The nodes destroy themselves before rclpy shuts down (``dragon_kinematics.ros_signals``); with
+rclpy's own handlers the kinematics node died with SIGSEGV in about one stop of three. Each
+node is asked something over the graph first (a parameter), as a real user would.
+"""
+
+import signal
+import time
+
+from graph_helpers import wait_for
+import pytest
+
+pytestmark = pytest.mark.graph
+
+NODES = [('dragon_kinematics', 'kinematics_node', 'kinematics'),
+         ('dragon_collision', 'collision_node', 'collision'),
+         ('dragon_planner', 'planner_node', 'planner')]
+
+
+@pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
+@pytest.mark.parametrize('package, executable, name', NODES, ids=[n[2] for n in NODES])
+def test_node_stops_cleanly_on_a_signal(package, executable, name, sig, ros_node, processes):
+    from rclpy.parameter_client import AsyncParameterClient
+    node, executor = ros_node
+    proc = processes(package, executable, '-p', 'use_sim_time:=false')
+    client = AsyncParameterClient(node, '/dragon/' + name)
+    assert client.wait_for_services(30.0), proc.output()
+    future = client.get_parameters(['use_sim_time'])
+    executor.spin_until_future_complete(future, timeout_sec=10.0)
+    assert future.done() and future.result().values[0].bool_value is False
+    started = time.monotonic()
+    proc.popen.send_signal(sig)
+    assert wait_for(lambda: proc.popen.poll() is not None, 5.0), proc.output()
+    seconds = time.monotonic() - started
+    output = proc.output()
+    assert proc.popen.returncode == 0, output
+    assert seconds < 2.0, output
+    assert 'Traceback' not in output and 'Fatal' not in output, output

@@ -7,13 +7,17 @@ subscribes from this process, and reports
     (target: >= 200 Hz sustained),
   * the latency from a frame's stamp (taken by the kinematics node just before publishing) to
     the arrival here of the ContactArray the collision node computed for it (p50, p99; goal
-    p99 <= 10 ms).
+    p99 <= 10 ms),
+  * each default planner service call, round trip from this process (median of 3), against
+    the same core computation in this process (targets: search_pitch 2 s, max_head_speed
+    0.5 s).
 Run: scripts/ros_env.sh python benchmarks/bench_graph.py [--seconds 10]
 """
 
 import argparse
 import os
 import signal
+import statistics
 import subprocess
 import sys
 import time
@@ -83,6 +87,55 @@ def measure(rate_hz, seconds, context):
     return rate, np.array(latencies)
 
 
+def _core_calls():
+    """Return the core calls behind the default service calls (the planner node's defaults)."""
+    from dragon_collision.contact_search import coil_in_limit
+    from dragon_planner.head_speed import max_head_speed
+    from dragon_planner.pitch_search import search_pitch
+    from dragon_planner.turnaround_ga import plan_turnaround
+    return {
+        'search_pitch': search_pitch,
+        'coil_in_limit': coil_in_limit,
+        'max_head_speed': max_head_speed,
+        'plan_turnaround': lambda: plan_turnaround(pitch=1.7, turnaround_radius=4.5,
+                                                   radius_ratio=2.0, population=12,
+                                                   generations=12, seed=0),
+    }
+
+
+def measure_services(context, repeat=3):
+    """Median round trip (s) of each default planner service call: {name: (s, success)}."""
+    from dragon_msgs.srv import CoilInLimit, MaxHeadSpeed, PlanTurnaround, SearchPitch
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    node = rclpy.create_node('bench_client', context=context)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    procs = [start('dragon_planner', 'planner_node')]
+    results = {}
+    try:
+        for name, srv in (('search_pitch', SearchPitch), ('coil_in_limit', CoilInLimit),
+                          ('max_head_speed', MaxHeadSpeed),
+                          ('plan_turnaround', PlanTurnaround)):
+            client = node.create_client(srv, '/bench/planner/' + name)
+            if not client.wait_for_service(timeout_sec=30.0):
+                raise RuntimeError('no %s service' % name)
+            times, ok = [], True
+            for _ in range(repeat):
+                started = time.perf_counter()
+                future = client.call_async(srv.Request())
+                executor.spin_until_future_complete(future, timeout_sec=120.0)
+                times.append(time.perf_counter() - started)
+                ok = ok and future.done() and future.result().success
+            results[name] = (statistics.median(times), ok)
+            node.destroy_client(client)
+    finally:
+        stop(procs)
+        executor.shutdown()
+        node.destroy_node()
+    return results
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[1])
     parser.add_argument('--seconds', type=float, default=8.0)
@@ -102,6 +155,14 @@ def main():
                          % (1e3 * np.percentile(latency, 50), 1e3 * np.percentile(latency, 99),
                             latency.size))
             print(line, flush=True)
+        print('planner services, default requests, from another process (median of 3)')
+        calls = _core_calls()
+        for name, (seconds, ok) in measure_services(context).items():
+            started = time.perf_counter()
+            calls[name]()
+            core = time.perf_counter() - started
+            print('  %-16s %6.3f s round trip (success %s); the core in this process %6.3f s '
+                  '(x%.2f)' % (name, seconds, ok, core, seconds / core), flush=True)
     finally:
         rclpy.try_shutdown(context=context)
     return 0

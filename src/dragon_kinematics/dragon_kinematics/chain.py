@@ -372,6 +372,16 @@ def _curvature(path, idx, p):
     return out
 
 
+def _write_back(full, part, active, single):
+    """Copy the iterating columns part = (p, c, s, idx, coef) into full's columns ``active``."""
+    (full_p, full_c, full_s, full_idx, full_coef), (p, c, s, idx, coef) = full, part
+    full_p[:, active], full_c[:, active] = p, c
+    full_s[:, active], full_idx[:, active] = s, idx
+    if not single:
+        for row, full_row in zip(coef, full_coef):
+            full_row[:, active] = row
+
+
 def _newton(path, s0, d, max_iter=16):
     """
     Global Newton on the whole chain in native parameters.
@@ -514,11 +524,8 @@ def _newton(path, s0, d, max_iter=16):
         if done.sum() > 0.3 * done.size:
             # write the iterating columns back, then keep only those not done
             if p is not full_p:
-                full_p[:, active], full_c[:, active] = p, c
-                full_s[:, active], full_idx[:, active] = s, idx
-                if not single:
-                    for row, full_row in zip(coef, full_coef):
-                        full_row[:, active] = row
+                _write_back((full_p, full_c, full_s, full_idx, full_coef),
+                            (p, c, s, idx, coef), active, single)
             keep = ~done
             active = active[keep]
             p, c, s, idx = p[:, keep], c[:, keep], s[:, keep], idx[:, keep]
@@ -526,11 +533,8 @@ def _newton(path, s0, d, max_iter=16):
                 coef = [row[:, keep] for row in coef]
             buffers = None
     if p is not full_p:
-        full_p[:, active], full_c[:, active] = p, c
-        full_s[:, active], full_idx[:, active] = s, idx
-        if not single:
-            for row, full_row in zip(coef, full_coef):
-                full_row[:, active] = row
+        _write_back((full_p, full_c, full_s, full_idx, full_coef), (p, c, s, idx, coef),
+                    active, single)
     p, c, s, idx, coef = full_p, full_c, full_s, full_idx, full_coef
     if buffers is None or out4[0].shape != p.shape:
         out4 = tuple(np.empty(p.shape) for _ in range(4))

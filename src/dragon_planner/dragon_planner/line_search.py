@@ -82,11 +82,16 @@ class _Counted:
         return bool(self._feasible(float(x)))
 
 
-def _check_bracket(counted, lower, upper):
-    if counted(lower):
-        raise ValueError(f'lower end {lower!r} is already feasible: not a bracket')
-    if not counted(upper):
-        raise ValueError(f'upper end {upper!r} is infeasible: not a bracket')
+def _start(feasible, lower, upper, tolerance, check_bracket):
+    """Validate the arguments, wrap the predicate, check the bracket on request: _Counted."""
+    _validate(lower, upper, tolerance)
+    counted = _Counted(feasible)
+    if check_bracket:
+        if counted(lower):
+            raise ValueError(f'lower end {lower!r} is already feasible: not a bracket')
+        if not counted(upper):
+            raise ValueError(f'upper end {upper!r} is infeasible: not a bracket')
+    return counted
 
 
 def _finish(method, counted, lows, ups):
@@ -106,10 +111,7 @@ def improved_golden_section(feasible: Callable[[float], bool], lower: float, upp
     ends first and raises ValueError if they do not bracket); the search stops when the
     bracket is at most ``tolerance`` wide (same unit as ``x``).
     """
-    _validate(lower, upper, tolerance)
-    counted = _Counted(feasible)
-    if check_bracket:
-        _check_bracket(counted, lower, upper)
+    counted = _start(feasible, lower, upper, tolerance, check_bracket)
     a, b = float(lower), float(upper)
     lows, ups = [a], [b]
     while b - a > tolerance:
@@ -136,10 +138,7 @@ def golden_section(feasible: Callable[[float], bool], lower: float, upper: float
     with reuse of the surviving interior point keeps a valid bracket.  Arguments as in
     ``improved_golden_section``.
     """
-    _validate(lower, upper, tolerance)
-    counted = _Counted(feasible)
-    if check_bracket:
-        _check_bracket(counted, lower, upper)
+    counted = _start(feasible, lower, upper, tolerance, check_bracket)
     a, b = float(lower), float(upper)
 
     def phi(x):
@@ -169,10 +168,7 @@ def golden_section(feasible: Callable[[float], bool], lower: float, upper: float
 def bisection(feasible: Callable[[float], bool], lower: float, upper: float,
               tolerance: float, check_bracket: bool = False) -> SearchResult:
     """Bisect the threshold bracket; arguments as in ``improved_golden_section``."""
-    _validate(lower, upper, tolerance)
-    counted = _Counted(feasible)
-    if check_bracket:
-        _check_bracket(counted, lower, upper)
+    counted = _start(feasible, lower, upper, tolerance, check_bracket)
     a, b = float(lower), float(upper)
     lows, ups = [a], [b]
     while b - a > tolerance:

@@ -9,7 +9,6 @@ the inner long edge of bench 8; its time is the root of that corner-to-edge dist
 
 import math
 
-from dragon_collision.broad_phase import all_pairs
 from dragon_collision.contact_search import coil_in_limit, earliest_contact, min_clearance_over
 from dragon_collision.rectangles import bench_rectangles
 from dragon_collision.sat import sat_gap, signed_clearance
@@ -95,36 +94,32 @@ def test_state_matches_mpmath_chain(limit):
         assert positions[k] == pytest.approx([float(point[0]), float(point[1])], abs=1e-9)
 
 
-def _all_pairs_gap(scenario, times):
+def _with_sat_gaps(rects, first, second, gap):
     """
     Brute force over every non-adjacent pair at every time: a lower bound of the clearance.
 
-    The bounding-circle gap of all pairs (positive circle gaps are positive lower bounds), and
-    the SAT gap (same sign as the clearance) wherever the circles are within 5 cm (so that
-    the small values reported are SAT gaps).  Returns (T, pairs).
+    Takes the all-pairs bounding-circle gaps (``circle_gaps``; positive circle gaps are
+    positive lower bounds) and puts the SAT gap (same sign as the clearance) wherever the
+    circles are within 5 cm (so that the small values reported are SAT gaps).  Returns
+    (gap (T, pairs), (first, second)).
     """
-    positions = np.moveaxis(scenario.state(times).positions, 0, -2)
-    rects = bench_rectangles(positions, scenario.geometry)
-    first, second = all_pairs(scenario.geometry.n_benches)
-    centre, radius = rects.center, rects.radius
-    gap = (np.hypot(*np.moveaxis(centre[:, second] - centre[:, first], -1, 0))
-           - radius[:, first] - radius[:, second])
     t, j = np.nonzero(gap <= 0.05)
     gap[t, j] = sat_gap(rects.take((t, first[j])), rects.take((t, second[j])))
     return gap, (first, second)
 
 
-def test_brute_force_scan_finds_nothing_earlier(limit):
+def test_brute_force_scan_finds_nothing_earlier(limit, circle_gaps):
     scenario = coil_in()
     # 8 s before the limit at 20 ms, covering the sub-millimetre near miss around 409.8 s.
     times = np.linspace(limit.time - 8.0, limit.time - 1e-6, 401)
-    gap, (first, second) = _all_pairs_gap(scenario, times)
+    gap, (first, second) = _with_sat_gaps(*circle_gaps(scenario, times))
     assert gap.min() > 0.0
     # The near miss is real: under a millimetre, 2.6 s earlier, another pair.
     early = times < limit.time - 1.0
     k = np.unravel_index(np.argmin(gap[early]), gap[early].shape)
     assert gap[early][k] < 1e-3 and (first[k[1]], second[k[1]]) == (0, 11)
-    after, _ = _all_pairs_gap(scenario, np.array([limit.time + 1e-6, limit.time + 1e-3]))
+    just_after = np.array([limit.time + 1e-6, limit.time + 1e-3])
+    after, _ = _with_sat_gaps(*circle_gaps(scenario, just_after))
     hit = np.flatnonzero((after <= 0.0).any(axis=0))
     assert [(first[j], second[j]) for j in hit] == [(0, 8)]
 
@@ -180,13 +175,13 @@ def test_bad_arguments():
 
 
 @pytest.mark.parametrize('pitch', [0.45, 0.6])
-def test_other_pitches_by_brute_force(pitch):
+def test_other_pitches_by_brute_force(pitch, circle_gaps):
     limit = coil_in_limit(pitch=pitch)
     scenario = coil_in(pitch=pitch)
     times = np.linspace(limit.time - 3.0, limit.time - 1e-6, 151)
-    gap, (first, second) = _all_pairs_gap(scenario, times)
+    gap, (first, second) = _with_sat_gaps(*circle_gaps(scenario, times))
     assert gap.min() > 0.0
-    after, _ = _all_pairs_gap(scenario, np.array([limit.time + 1e-6]))
+    after, _ = _with_sat_gaps(*circle_gaps(scenario, np.array([limit.time + 1e-6])))
     hit = [(first[j], second[j]) for j in np.flatnonzero(after[0] <= 0.0)]
     assert hit == [(limit.bench_a, limit.bench_b)]
 

@@ -148,7 +148,7 @@ def test_adjacent_overlap_stays_in_the_hinge_disc(scenario, times):
             assert lens.difference(disc).area < 1e-9
 
 
-def test_turnaround_default_window_is_contact_free():
+def test_turnaround_default_window_is_contact_free(circle_gaps):
     scenario = turnaround()
     assert earliest_contact(scenario, -100.0, 100.0) is None
     least = min_clearance_over(scenario, -100.0, 100.0, tol=1e-4)
@@ -156,19 +156,14 @@ def test_turnaround_default_window_is_contact_free():
     # Brute force on a 2 s grid and a 5 ms grid about the minimum: nothing below it.
     times = np.concatenate([np.linspace(-100.0, 100.0, 101),
                             np.linspace(least.time - 0.5, least.time + 0.5, 201)])
-    positions = np.moveaxis(scenario.state(times).positions, 0, -2)
-    rects = bench_rectangles(positions, scenario.geometry)
-    first, second = all_pairs(scenario.geometry.n_benches)
-    centre, r = rects.center, rects.radius
-    gap = (np.hypot(*np.moveaxis(centre[:, second] - centre[:, first], -1, 0))
-           - r[:, first] - r[:, second])
+    rects, first, second, gap = circle_gaps(scenario, times)
     t, j = np.nonzero(gap <= least.value)
     exact = signed_clearance(rects.take((t, first[j])), rects.take((t, second[j])))
     assert exact.min() >= least.lower_bound
     assert exact.min() == pytest.approx(least.value, abs=2e-3)
 
 
-def test_turnaround_contact_of_a_tight_pitch_by_brute_force():
+def test_turnaround_contact_of_a_tight_pitch_by_brute_force(circle_gaps):
     scenario = turnaround(pitch=1.0)
     event = earliest_contact(scenario, -100.0, 100.0)
     assert event is not None and not event.grazing
@@ -178,12 +173,7 @@ def test_turnaround_contact_of_a_tight_pitch_by_brute_force():
     assert before[0] > 0.0 > after[0]
     # All pairs on a 10 ms grid over the 5 s up to the contact: no other overlap earlier.
     times = np.linspace(event.time - 5.0, event.time - 1e-6, 501)
-    positions = np.moveaxis(scenario.state(times).positions, 0, -2)
-    rects = bench_rectangles(positions, scenario.geometry)
-    first, second = all_pairs(scenario.geometry.n_benches)
-    centre, r = rects.center, rects.radius
-    gap = (np.hypot(*np.moveaxis(centre[:, second] - centre[:, first], -1, 0))
-           - r[:, first] - r[:, second])
+    rects, first, second, gap = circle_gaps(scenario, times)
     t, j = np.nonzero(gap <= 0.0)
     assert sat_gap(rects.take((t, first[j])), rects.take((t, second[j]))).min() > 0.0
     assert event.state.positions.shape == (scenario.geometry.n_handles, 1, 2)

@@ -8,6 +8,7 @@ executables, resolved as ``ros2 run`` resolves them (package prefix from the ame
 """
 
 import os
+import re
 import signal
 import subprocess
 import tempfile
@@ -87,6 +88,53 @@ class RosProcess:
     def stop(self):
         if self.popen.poll() is None:
             self.interrupt()
+
+
+class Bringup:
+    """
+    The installed start script ``dragon_bringup`` as a child process in its own session.
+
+    Output goes to a ``ChildLog``; ``pids(node)`` reads the pids the script announced for a
+    node; ``close()`` kills the whole session if it still runs.
+    """
+
+    def __init__(self, *args, env=None):
+        self._log = ChildLog()
+        self.popen = subprocess.Popen(
+            [executable('dragon_bringup', 'dragon_bringup')] + list(args),
+            env=env if env is not None else os.environ.copy(), stdout=self._log.sink,
+            stderr=subprocess.STDOUT, text=True, start_new_session=True)
+        self.pid = self.popen.pid
+
+    def output(self):
+        """Everything the start script and its nodes printed so far."""
+        return self._log.read()
+
+    def pids(self, node):
+        """Pids the script announced it started ``node`` with, in order."""
+        return [int(p) for p in re.findall(r'dragon_bringup: %s started \(pid (\d+)' % node,
+                                           self.output())]
+
+    def interrupt(self, timeout=5.0):
+        """SIGINT to the start script; return (exit code or None, seconds until it exited)."""
+        started = time.monotonic()
+        if self.popen.poll() is None:
+            self.popen.send_signal(signal.SIGINT)
+        try:
+            code = self.popen.wait(timeout)
+        except subprocess.TimeoutExpired:
+            code = None
+        return code, time.monotonic() - started
+
+    def close(self):
+        """SIGKILL the script's session if it still runs, then close the log."""
+        if self.popen.poll() is None:
+            try:
+                os.killpg(self.pid, signal.SIGKILL)
+            except OSError:
+                pass
+            self.popen.wait()
+        self._log.close()
 
 
 def wait_for(predicate, timeout, executor=None, period=0.05):

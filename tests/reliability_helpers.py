@@ -19,6 +19,7 @@ import signal
 import subprocess
 import time
 
+import graph_helpers
 import numpy as np
 
 FIGURES_PATH = '/tmp/reliability_figures.txt'
@@ -295,26 +296,13 @@ NODE_EXECUTABLES = {'kinematics': 'kinematics_node', 'collision': 'collision_nod
                     'planner': 'planner_node', 'recorder': 'recorder_node'}
 
 
-class Bringup:
+class Bringup(graph_helpers.Bringup):
     """
-    The installed start script ``dragon_bringup`` as a child process (its own session).
+    The start script (``graph_helpers.Bringup``), and the nodes below it by their processes.
 
-    Output goes to a file (never a pipe nobody reads). ``node_pids()`` finds the nodes it
-    launched among its descendants by the executable they run.
+    ``node_pids()`` finds the nodes it launched among its descendants by the executable they
+    run.
     """
-
-    def __init__(self, *args, env=None):
-        from graph_helpers import ChildLog, executable
-        self._log = ChildLog()
-        self.popen = subprocess.Popen(
-            [executable('dragon_bringup', 'dragon_bringup')] + list(args),
-            env=env if env is not None else os.environ.copy(), stdout=self._log.sink,
-            stderr=subprocess.STDOUT, text=True, start_new_session=True)
-        self.pid = self.popen.pid
-
-    def output(self):
-        """Everything the start script and its nodes printed so far."""
-        return self._log.read()
 
     def node_pids(self):
         """Return {node name: pid} of the nodes running below the start script now."""
@@ -338,23 +326,15 @@ class Bringup:
             time.sleep(0.1)
         return None  # timed out, or the start script has exited
 
-    def interrupt(self, timeout=5.0):
-        """SIGINT to the start script; return (exit code or None, seconds until it exited)."""
-        started = time.monotonic()
-        if self.popen.poll() is None:
-            self.popen.send_signal(signal.SIGINT)
-        code = wait_exit(self.popen, timeout)
-        return code, time.monotonic() - started
-
     def kill(self):
-        """SIGKILL the start script's whole session (teardown after a failed test)."""
+        """SIGKILL the start script, everything below it and its session; close the log."""
         if self.popen.poll() is None:
             kill_tree(self.pid)
-            self.popen.wait()
         try:
             os.killpg(self.pid, signal.SIGKILL)
         except OSError:
             pass
+        self.close()
 
 
 class LimitedRosProcess:

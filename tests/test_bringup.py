@@ -11,14 +11,13 @@ that reads back, and a missing package or a crashing node makes it give up with 
 """
 
 import os
-import re
 import signal
 import subprocess
 import sys
 import textwrap
 import time
 
-from graph_helpers import ChildLog, executable, wait_for
+from graph_helpers import Bringup, wait_for
 import pytest
 import yaml
 
@@ -262,36 +261,6 @@ def test_a_plain_p_beats_the_shared_yaml():
 
 
 # --- the dragon_bringup executable ---------------------------------------------------------
-
-class Bringup:
-    """dragon_bringup as a child process, output to a file (never a pipe nobody reads)."""
-
-    def __init__(self, *args, env=None):
-        self._log = ChildLog()
-        self.popen = subprocess.Popen([executable('dragon_bringup', 'dragon_bringup')]
-                                      + list(args), env=env, stdout=self._log.sink,
-                                      stderr=subprocess.STDOUT, text=True)
-
-    def output(self):
-        return self._log.read()
-
-    def pids(self, node):
-        """Pids the supervisor started ``node`` with, in order."""
-        return [int(p) for p in re.findall(r'dragon_bringup: %s started \(pid (\d+)' % node,
-                                           self.output())]
-
-    def interrupt(self, timeout=10.0):
-        t0 = time.monotonic()
-        self.popen.send_signal(signal.SIGINT)
-        code = self.popen.wait(timeout)
-        return code, time.monotonic() - t0
-
-    def close(self):
-        if self.popen.poll() is None:
-            self.popen.kill()
-            self.popen.wait()
-        self._log.close()
-
 
 @pytest.fixture
 def bringup():

@@ -11,6 +11,7 @@ import os
 import re
 import signal
 import subprocess
+import sys
 import tempfile
 import time
 
@@ -54,14 +55,30 @@ class ChildLog:
 
 
 class RosProcess:
-    """An installed node running as a child process; stopped with SIGINT like a terminal would."""
+    """
+    An installed node running as a child process; stopped with SIGINT like a terminal would.
 
-    def __init__(self, package, name, *ros_args, namespace=NAMESPACE, env=None):
+    ``prefix`` is a command the node runs under, e.g. ``('ip', 'netns', 'exec', 'A')`` for a
+    network namespace (it must exec the node, so that SIGINT reaches it). ``RosProcess.script``
+    starts a Python script of the tests the same way.
+    """
+
+    def __init__(self, package, name, *ros_args, namespace=NAMESPACE, env=None, prefix=()):
         args = [executable(package, name), '--ros-args', '-r', '__ns:=' + namespace]
-        args += list(ros_args)
+        self._start(name, list(prefix) + args + list(ros_args), env)
+
+    @classmethod
+    def script(cls, path, *args, env=None, prefix=()):
+        """Run ``python path args...`` (this interpreter) as a child, like a node."""
+        proc = cls.__new__(cls)
+        proc._start(os.path.basename(path), list(prefix) + [sys.executable, path] + list(args),
+                    env)
+        return proc
+
+    def _start(self, name, argv, env):
         self.name = name
         self._log = ChildLog()
-        self.popen = subprocess.Popen(args, env=env or os.environ.copy(), stdout=self._log.sink,
+        self.popen = subprocess.Popen(argv, env=env or os.environ.copy(), stdout=self._log.sink,
                                       stderr=subprocess.STDOUT, text=True)
 
     @property
@@ -80,6 +97,15 @@ class RosProcess:
             self.popen.kill()
             self.popen.wait()
         return self.popen.returncode, time.monotonic() - started, self.output()
+
+    def wait(self, timeout):
+        """Wait for the process to end by itself; return (exit code, output); kill on overstay."""
+        try:
+            self.popen.wait(timeout)
+        except subprocess.TimeoutExpired:
+            self.popen.kill()
+            self.popen.wait()
+        return self.popen.returncode, self.output()
 
     def output(self):
         """Everything the process printed so far."""

@@ -13,6 +13,7 @@ import csv
 import math
 
 from dragon_bringup import report
+from dragon_bringup.answers import ReportConfig
 from dragon_kinematics.bench import BenchGeometry
 from dragon_kinematics.scenarios import coil_in
 import mpmath
@@ -63,7 +64,7 @@ def built(tmp_path_factory):
     def predicate(pitch):
         calls.append(pitch)
         return pitch >= THRESHOLD
-    answers = report.build_report(run_dir, report.ReportConfig.quick(), progress=None,
+    answers = report.build_report(run_dir, ReportConfig.quick(), progress=None,
                                   pitch_predicate=predicate)
     return run_dir, answers, calls
 
@@ -193,20 +194,6 @@ def test_pitch_search_brackets_the_threshold_with_a_shared_cache(built):
     assert len(calls) < sum(r.evaluations for r in results.values())
 
 
-def test_monotone_cache_answers_like_the_predicate():
-    rng = np.random.default_rng(7)
-    raw = []
-
-    def feasible(x):
-        raw.append(x)
-        return x >= 0.3
-    cache = report.MonotoneCache(feasible)
-    xs = rng.uniform(0.0, 1.0, 200)
-    assert [cache(x) for x in xs] == [x >= 0.3 for x in xs]
-    assert cache.real == len(raw) < 40
-    assert cache.infeasible < 0.3 <= cache.feasible
-
-
 def test_s_curve_length_does_not_depend_on_the_radius_ratio(built):
     _, answers, _ = built
     lengths = list(answers.turnaround.lengths_by_ratio.values())
@@ -233,7 +220,7 @@ def test_s_curve_length_does_not_depend_on_the_radius_ratio(built):
 def test_bad_configuration_is_refused(change):
     from dataclasses import replace
     with pytest.raises(ValueError):
-        replace(report.ReportConfig.quick(), **change).validate()
+        replace(ReportConfig.quick(), **change).validate()
 
 
 def test_new_run_dir_never_reuses_a_folder(tmp_path):

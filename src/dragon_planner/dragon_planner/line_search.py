@@ -22,6 +22,8 @@ Three methods, compared in ``benchmarks/bench_planner.py``:
   ``c`` the way the improved rule does.
 * ``bisection``: one evaluation per iteration, width x 0.5, the optimum for a pure yes/no
   predicate in the worst case.
+
+``MonotoneCache`` lets several searches share one set of real predicate evaluations.
 """
 
 from dataclasses import dataclass
@@ -180,6 +182,37 @@ def bisection(feasible: Callable[[float], bool], lower: float, upper: float,
         lows.append(a)
         ups.append(b)
     return _finish('bisection', counted, lows, ups)
+
+
+class MonotoneCache:
+    """
+    A threshold predicate with exact monotone inference (False below x*, True from x* on).
+
+    Every real evaluation narrows the known bracket [infeasible, feasible]; an x at or below a
+    known-infeasible point is False and at or above a known-feasible one True without calling
+    ``feasible`` again (exact when the predicate is monotone, which every threshold search
+    already assumes). ``real`` counts the calls that reached ``feasible``.
+    """
+
+    def __init__(self, feasible):
+        self._feasible = feasible
+        self.infeasible = -math.inf
+        self.feasible = math.inf
+        self.real = 0
+
+    def __call__(self, x):
+        x = float(x)
+        if x <= self.infeasible:
+            return False
+        if x >= self.feasible:
+            return True
+        self.real += 1
+        ok = bool(self._feasible(x))
+        if ok:
+            self.feasible = min(self.feasible, x)
+        else:
+            self.infeasible = max(self.infeasible, x)
+        return ok
 
 
 _BY_NAME = {

@@ -3,9 +3,10 @@
 import math
 
 from dragon_planner.line_search import (bisection, golden_section, improved_golden_section,
-                                        METHODS, RESPHI, threshold_search)
+                                        METHODS, MonotoneCache, RESPHI, threshold_search)
 from hypothesis import given, settings
 from hypothesis import strategies as st
+import numpy as np
 import pytest
 
 SEARCHES = (improved_golden_section, golden_section, bisection)
@@ -120,3 +121,17 @@ def test_unknown_method_and_non_callable():
         threshold_search(step(0.4), 0.3, 0.55, 1e-6, method='newton')
     with pytest.raises(ValueError, match='callable'):
         bisection(0.4, 0.3, 0.55, 1e-6)
+
+
+def test_monotone_cache_answers_like_the_predicate():
+    rng = np.random.default_rng(7)
+    raw = []
+
+    def feasible(x):
+        raw.append(x)
+        return x >= 0.3
+    cache = MonotoneCache(feasible)
+    xs = rng.uniform(0.0, 1.0, 200)
+    assert [cache(x) for x in xs] == [x >= 0.3 for x in xs]
+    assert cache.real == len(raw) < 40
+    assert cache.infeasible < 0.3 <= cache.feasible

@@ -1,0 +1,349 @@
+"""
+The contest answers from the pure cores (kinematics, collision, planner): no rclpy, no files.
+
+``compute_answers(config)`` runs every step and returns an ``Answers``; each step is also a
+function of its own (``coil_in_limit_answer``, ``pitch_answer``, ``turnaround_answer``,
+``head_speed_answer``) that ``dragon_answer`` calls for one question.  The cores are imported
+inside the functions, so a caller pays only for the question it asks.  Units: m, s, m/s.
+
+A step that fails (a core raising) does not stop ``compute_answers``: its answer is None and
+the reason is listed in ``Answers.failures``.
+"""
+
+from dataclasses import dataclass, field, replace
+import math
+import time
+import traceback
+from typing import Callable, Optional
+
+from dragon_kinematics.bench import BenchGeometry
+import numpy as np
+
+#: Handles of the paper's sample tables: head, body benches 1, 51, 101, 151, 201, tail rear.
+SAMPLE_HANDLES = (0, 1, 51, 101, 151, 201, 223)
+
+
+@dataclass(frozen=True)
+class ReportConfig:
+    """
+    What the report computes (s, m, m/s).
+
+    coil_in_times / turnaround_times: table times (integers, s); snapshot_times: dragon
+    figures; sample_times: summary's sample rows; pitch_*: minimal-pitch search (bracket,
+    tolerance, methods compared);
+    turnaround_*: problems 4 and 5 (pitch, circle radius, GA settings); speed_limit: problem 5.
+    """
+
+    coil_in_times: tuple = tuple(float(t) for t in range(0, 301))
+    turnaround_times: tuple = tuple(float(t) for t in range(-100, 101))
+    snapshot_times: tuple = (0.0, 100.0, 200.0, 300.0)
+    sample_times: tuple = (0.0, 60.0, 120.0, 180.0, 240.0, 300.0)
+    turnaround_sample_times: tuple = (-100.0, -50.0, 0.0, 50.0, 100.0)
+    coil_in_pitch: float = 0.55
+    head_speed: float = 1.0
+    pitch_bracket: tuple = (0.30, 0.55)
+    pitch_tolerance: float = 1e-6
+    pitch_methods: tuple = ('improved_golden', 'golden', 'bisection')
+    turnaround_pitch: float = 1.7
+    turnaround_radius: float = 4.5
+    radius_ratio: float = 2.0
+    radius_ratios: tuple = (0.5, 1.0, 1.5, 2.0, 3.0)
+    ga_population: int = 12
+    ga_generations: int = 12
+    ga_seed: int = 0
+    speed_limit: float = 2.0
+    geometry: BenchGeometry = BenchGeometry()
+
+    def validate(self):
+        """Raise ValueError for settings the report cannot run with; return self."""
+        for name in ('coil_in_times', 'turnaround_times', 'snapshot_times', 'sample_times',
+                     'turnaround_sample_times'):
+            values = np.asarray(getattr(self, name), dtype=float)
+            if values.ndim != 1 or values.size < 1 or not np.all(np.isfinite(values)):
+                raise ValueError(f'{name} must be a non-empty sequence of finite times')
+        for name in ('coil_in_pitch', 'head_speed', 'pitch_tolerance',
+                     'turnaround_pitch', 'turnaround_radius', 'radius_ratio', 'speed_limit'):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+                raise ValueError(f'{name} must be finite and positive, got {value!r}')
+        lo, hi = self.pitch_bracket
+        if not (math.isfinite(lo) and math.isfinite(hi) and 0.0 < lo < hi):
+            raise ValueError(f'pitch_bracket must be 0 < lower < upper, got {self.pitch_bracket}')
+        if self.ga_population < 2 or self.ga_generations < 1:
+            raise ValueError('the GA needs population >= 2 and generations >= 1')
+        self.geometry.validate()
+        return self
+
+    @classmethod
+    def quick(cls):
+        """Return a reduced report (tests, --quick): few times, loose tolerances, a tiny GA."""
+        return cls(coil_in_times=(0.0, 1.0, 60.0, 300.0), turnaround_times=(-100.0, 0.0, 100.0),
+                   snapshot_times=(0.0, 300.0), sample_times=(0.0, 300.0),
+                   turnaround_sample_times=(0.0,), pitch_tolerance=0.02,
+                   radius_ratios=(1.0, 2.0), ga_population=4, ga_generations=2)
+
+
+@dataclass(frozen=True)
+class ContactAnswer:
+    """Coil-in limit: time (s), touching benches a < b, head front handle theta (rad)."""
+
+    time: float
+    bench_a: int
+    bench_b: int
+    positions: np.ndarray
+    speeds: np.ndarray
+    state: object = field(repr=False)
+
+
+@dataclass(frozen=True)
+class PitchAnswer:
+    """
+    Minimal pitch per method: line_search.SearchResult (answer m, histories, counts).
+
+    end_only: the same search with feasibility checked only when the head reaches the circle.
+    """
+
+    results: dict
+    real_evaluations: int
+    turnaround_radius: float
+    end_only: object = None
+
+
+@dataclass(frozen=True)
+class TurnaroundAnswer:
+    """S-curve for the turnaround pitch: lengths per radius ratio (m) and the GA plan."""
+
+    pitch: float
+    radius: float
+    curve: object
+    lengths_by_ratio: dict
+    ga: Optional[dict]
+
+
+@dataclass
+class Answers:
+    """Everything the report computed; None where a step failed (reason in ``failures``)."""
+
+    config: ReportConfig
+    coil_in_state: object = None
+    turnaround_state: object = None
+    contact: Optional[ContactAnswer] = None
+    pitch: Optional[PitchAnswer] = None
+    turnaround: Optional[TurnaroundAnswer] = None
+    head_speed: object = None
+    failures: dict = field(default_factory=dict)
+    seconds: dict = field(default_factory=dict)
+
+
+def progress_printer(progress):
+    """Return say(message): ``progress('[report  t s] message')``, or nothing if None."""
+    started = time.monotonic()
+
+    def say(message):
+        if progress is not None:
+            progress('[report %6.1f s] %s' % (time.monotonic() - started, message))
+    return say
+
+
+def _step(answers, name, say, fn):
+    """Run one step; record its time and, if it raises, its reason (never propagate)."""
+    say('%s ...' % name)
+    started = time.monotonic()
+    try:
+        value = fn()
+    except Exception as error:  # noqa: B902 - the report goes on without this answer
+        answers.failures[name] = '%s: %s' % (type(error).__name__, error)
+        say('%s FAILED: %s' % (name, answers.failures[name]))
+        tail = traceback.format_exc().strip().splitlines()[-3:]
+        answers.failures[name] += ' (' + ' | '.join(s.strip() for s in tail[:-1]) + ')'
+        value = None
+    answers.seconds[name] = time.monotonic() - started
+    say('%s done in %.1f s' % (name, answers.seconds[name]))
+    return value
+
+
+# --- the answers -------------------------------------------------------------------------
+
+
+def coil_in_tables_answer(config):
+    """Coil-in ChainState (positions m, speeds m/s) at ``config.coil_in_times`` (problem 1)."""
+    from dragon_kinematics.scenarios import coil_in
+    return coil_in(pitch=config.coil_in_pitch, head_speed=config.head_speed,
+                   geometry=config.geometry).state(np.asarray(config.coil_in_times, dtype=float))
+
+
+def turnaround_tables_answer(config):
+    """Turnaround ChainState at ``config.turnaround_times`` (problem 4's table)."""
+    from dragon_kinematics.scenarios import turnaround
+    return turnaround(pitch=config.turnaround_pitch, head_speed=config.head_speed,
+                      geometry=config.geometry, turnaround_radius=config.turnaround_radius,
+                      radius_ratio=config.radius_ratio).state(
+                          np.asarray(config.turnaround_times, dtype=float))
+
+
+def coil_in_limit_answer(config):
+    """Earliest contact while coiling in (problem 2), with the full state at that time."""
+    from dragon_collision.contact_search import coil_in_limit
+    from dragon_kinematics.scenarios import coil_in
+    event = coil_in_limit(pitch=config.coil_in_pitch, head_speed=config.head_speed,
+                          geometry=config.geometry)
+    scenario = coil_in(pitch=config.coil_in_pitch, head_speed=config.head_speed,
+                       geometry=config.geometry)
+    state = scenario.state(np.array([float(event.time)]))
+    return ContactAnswer(time=float(event.time), bench_a=int(event.bench_a),
+                         bench_b=int(event.bench_b), positions=state.positions[:, 0, :],
+                         speeds=state.speeds[:, 0], state=state)
+
+
+def _pitch_predicates(config):
+    """Whole-path and end-only feasibility of a pitch (m), from dragon_planner.pitch_search."""
+    from dragon_planner.pitch_search import final_clearance, pitch_feasibility
+
+    def whole_path(p):
+        return pitch_feasibility(p, config.turnaround_radius, config.geometry).feasible
+
+    def end_only(p):
+        return final_clearance(p, config.turnaround_radius, config.geometry) > 0.0
+    return whole_path, end_only
+
+
+def pitch_answer(config, predicate=None, end_only=None):
+    """
+    Minimal pitch by each threshold search over one shared monotone cache.
+
+    ``predicate`` (pitch m -> bool) defaults to the planner's whole-path coil-in check;
+    ``end_only`` (default: the planner's check at the circle only, when ``predicate`` is not
+    given) is searched once more with the first method, to show what an end-only check gives.
+    """
+    from dragon_planner import line_search
+    from dragon_planner.line_search import MonotoneCache
+    if predicate is None:
+        predicate, end_only = _pitch_predicates(config)
+    cache = MonotoneCache(predicate)
+    searches = {'improved_golden': line_search.improved_golden_section,
+                'golden': line_search.golden_section, 'bisection': line_search.bisection}
+    lo, hi = config.pitch_bracket
+    results = {}
+    for method in config.pitch_methods:
+        results[method] = searches[method](cache, lo, hi, config.pitch_tolerance,
+                                           check_bracket=(method == config.pitch_methods[0]))
+    end = None
+    if end_only is not None:
+        try:
+            end = searches[config.pitch_methods[0]](MonotoneCache(end_only), lo, hi,
+                                                    config.pitch_tolerance, check_bracket=True)
+        except ValueError:  # the end-only check does not bracket: nothing to show
+            end = None
+    return PitchAnswer(results=results, real_evaluations=cache.real,
+                       turnaround_radius=config.turnaround_radius, end_only=end)
+
+
+def _ga_plan(config):
+    """Run the planner's GA (dragon_planner.turnaround_ga); return its answer as plain data."""
+    from dragon_planner import turnaround_ga
+    plan = turnaround_ga.plan_turnaround(pitch=config.turnaround_pitch,
+                                         turnaround_radius=config.turnaround_radius,
+                                         radius_ratio=config.radius_ratio,
+                                         population=config.ga_population,
+                                         generations=config.ga_generations,
+                                         seed=config.ga_seed)
+    out = {'source': 'pure core', 'total_length': float(plan.total_length),
+           'collision_free': bool(plan.collision_free)}
+    for name in ('entry_radius', 'radius_ratio'):
+        if hasattr(plan, name):
+            out[name] = float(getattr(plan, name))
+    arcs = list(getattr(plan, 'arcs', ()))
+    for i, arc in enumerate(arcs[:2]):
+        out['R%d' % (i + 1)] = float(arc.radius)
+    out['best_history'] = tuple(float(v) for v in plan.best_fitness)
+    mean = getattr(plan, 'mean_fitness', None)
+    if mean is None:
+        mean = getattr(getattr(plan, 'ga', None), 'mean_history', None)
+    out['mean_history'] = tuple(float(v) for v in mean) if mean is not None else None
+    return out
+
+
+def turnaround_answer(config, say=None, run_ga=True):
+    """S-curve lengths for several radius ratios (problem 4) and (``run_ga``) the GA's plan."""
+    from dragon_kinematics.s_curve import s_curve
+    lengths = {}
+    for ratio in config.radius_ratios:
+        curve = s_curve(config.turnaround_pitch, config.turnaround_radius, ratio)
+        lengths[float(ratio)] = curve.total_length
+    curve = s_curve(config.turnaround_pitch, config.turnaround_radius, config.radius_ratio)
+    ga, ga_error = None, None
+    try:
+        ga = _ga_plan(config) if run_ga else None
+    except Exception as error:  # noqa: B902 - the closed-form answer stands without the GA
+        ga_error = '%s: %s' % (type(error).__name__, error)
+        if say:
+            say('turnaround GA unavailable: %s' % ga_error)
+    answer = TurnaroundAnswer(pitch=config.turnaround_pitch, radius=config.turnaround_radius,
+                              curve=curve, lengths_by_ratio=lengths, ga=ga)
+    return answer, ga_error
+
+
+def head_speed_answer(config):
+    """Largest head speed with every handle <= speed_limit over the turnaround (problem 5)."""
+    from dragon_planner.head_speed import max_head_speed
+    t0, t1 = config.turnaround_times[0], config.turnaround_times[-1]
+    return max_head_speed(pitch=config.turnaround_pitch,
+                          turnaround_radius=config.turnaround_radius,
+                          speed_limit=config.speed_limit, t_start=min(t0, -100.0),
+                          t_end=max(t1, 100.0), radius_ratio=config.radius_ratio,
+                          geometry=config.geometry)
+
+
+def compute_answers(config=None, progress: Optional[Callable[[str], None]] = print,
+                    pitch_predicate=None, skip=(), contact=None) -> Answers:
+    """
+    Run every step of the report; ``skip``: step names not to run (their answer stays None).
+
+    ``contact``: a ``ContactAnswer`` already computed for ``config`` (not recomputed).
+
+    Steps: 'coil_in_tables', 'turnaround_tables', 'coil_in_limit', 'min_pitch', 'turnaround',
+    'turnaround_ga' (skipped: the closed-form S-curve without the GA; see ``with_ga``),
+    'max_head_speed'. ``progress`` receives one line per step start / end (None = silent).
+    """
+    config = (config or ReportConfig()).validate()
+    say = progress_printer(progress)
+    answers = Answers(config=config)
+
+    def run(name, fn):
+        if name in skip:
+            answers.failures[name] = 'skipped'
+            return None
+        return _step(answers, name, say, fn)
+
+    answers.coil_in_state = run('coil_in_tables', lambda: coil_in_tables_answer(config))
+    answers.turnaround_state = run('turnaround_tables',
+                                   lambda: turnaround_tables_answer(config))
+    answers.contact = contact or run('coil_in_limit', lambda: coil_in_limit_answer(config))
+    answers.pitch = run('min_pitch', lambda: pitch_answer(config, pitch_predicate))
+    result = run('turnaround', lambda: turnaround_answer(
+        config, say, run_ga='turnaround_ga' not in skip))
+    if result is not None:
+        answers.turnaround, ga_error = result
+        if ga_error:
+            answers.failures['turnaround_ga'] = ga_error
+    answers.head_speed = run('max_head_speed', lambda: head_speed_answer(config))
+    return answers
+
+
+def with_ga(answers, ga):
+    """
+    Put a GA plan computed elsewhere (the planner service) into ``answers`` (in place).
+
+    ga: dict with total_length (m), collision_free, best_history (m per generation) and
+    optionally entry_radius (m), radius_ratio, R1, R2 (m), source; returns ``answers``.
+    """
+    if answers.turnaround is not None:
+        answers.turnaround = replace(answers.turnaround, ga=dict(ga))
+        answers.failures.pop('turnaround_ga', None)
+    return answers
+
+
+__all__ = ['Answers', 'ContactAnswer', 'PitchAnswer', 'ReportConfig', 'SAMPLE_HANDLES',
+           'TurnaroundAnswer', 'coil_in_limit_answer', 'coil_in_tables_answer',
+           'compute_answers', 'head_speed_answer', 'pitch_answer', 'progress_printer',
+           'turnaround_answer', 'turnaround_tables_answer', 'with_ga']

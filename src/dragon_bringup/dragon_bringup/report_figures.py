@@ -1,0 +1,101 @@
+"""
+The report's figures: which answer is drawn into which PNG under ``figures/``.
+
+The plots themselves (matplotlib, Agg) are in ``figures``; this module only picks the data.
+"""
+
+import math
+from pathlib import Path
+
+from dragon_kinematics.s_curve import s_curve
+from dragon_kinematics.scenarios import coil_in, turnaround
+import numpy as np
+
+from . import figures
+from .answers import progress_printer, SAMPLE_HANDLES
+
+
+def turnaround_pieces(pitch, radius, radius_ratio=2.0, turns_shown=2.0, n=400):
+    """
+    Polylines (m) of the turnaround path: coil-in spiral, arc 1, arc 2, coil-out spiral.
+
+    Each spiral is drawn over ``turns_shown`` turns outward from the circle; returns a dict
+    label -> (N, 2).
+    """
+    curve = s_curve(pitch, radius, radius_ratio)
+    b = pitch / (2.0 * math.pi)
+    theta = np.linspace(curve.entry_theta, curve.entry_theta + 2.0 * math.pi * turns_shown, n)
+    spiral_in = np.column_stack((b * theta * np.cos(theta), b * theta * np.sin(theta)))
+    return {
+        'coil-in spiral': spiral_in,
+        'arc 1 (R1 = %.3f m)' % curve.arc1.radius:
+            curve.arc1.point(np.linspace(0.0, curve.arc1.length, n)),
+        'arc 2 (R2 = %.3f m)' % curve.arc2.radius:
+            curve.arc2.point(np.linspace(0.0, curve.arc2.length, n)),
+        'coil-out spiral': -spiral_in,
+    }
+
+
+def write_figures(run_dir, answers, progress=None):
+    """Write the report's PNGs into ``run_dir/figures``; return the paths written."""
+    say = progress_printer(progress)
+    config = answers.config
+    geometry = config.geometry
+    out = Path(run_dir) / 'figures'
+    out.mkdir(parents=True, exist_ok=True)
+    written = []
+
+    def attempt(name, fn):
+        try:
+            written.append(fn())
+            say('figure %s' % name)
+        except Exception as error:  # noqa: B902 - one bad figure must not lose the others
+            answers.failures['figure ' + name] = '%s: %s' % (type(error).__name__, error)
+            say('figure %s FAILED: %s' % (name, error))
+
+    scenario = coil_in(pitch=config.coil_in_pitch, head_speed=config.head_speed,
+                       geometry=geometry)
+    snap = np.asarray(config.snapshot_times, dtype=float)
+    attempt('dragon_coil_in', lambda: figures.plot_dragon_snapshots(
+        out / 'dragon_coil_in.png', snap, scenario.state(snap).positions, geometry))
+    labels = ['head', 'body 1', 'body 51', 'body 101', 'body 151', 'body 201', 'tail (rear)']
+    if answers.coil_in_state is not None:
+        st = answers.coil_in_state
+        attempt('speeds_coil_in', lambda: figures.plot_speeds(
+            out / 'speeds_coil_in.png', st.times, st.speeds, SAMPLE_HANDLES, labels,
+            'Coil-in (pitch %.2f m): handle speeds' % config.coil_in_pitch))
+    if answers.turnaround_state is not None:
+        st = answers.turnaround_state
+        attempt('speeds_turnaround', lambda: figures.plot_speeds(
+            out / 'speeds_turnaround.png', st.times, st.speeds, SAMPLE_HANDLES, labels,
+            'Turnaround (pitch %.2f m): handle speeds' % config.turnaround_pitch))
+    if answers.contact is not None:
+        c = answers.contact
+        attempt('coil_in_limit', lambda: figures.plot_contact(
+            out / 'coil_in_limit.png', c.positions, geometry, c.bench_a, c.bench_b, c.time))
+    if answers.pitch is not None:
+        hist = {m: (r.lower_history, r.upper_history, r.evaluations)
+                for m, r in answers.pitch.results.items()}
+        attempt('pitch_search', lambda: figures.plot_search_convergence(
+            out / 'pitch_search.png', hist))
+    ta = answers.turnaround
+    if ta is not None and ta.ga and ta.ga.get('best_history'):
+        attempt('ga_convergence', lambda: figures.plot_ga_convergence(
+            out / 'ga_convergence.png', ta.ga['best_history'], ta.ga.get('mean_history')))
+
+    def turn_figure():
+        scen = turnaround(pitch=config.turnaround_pitch, head_speed=config.head_speed,
+                          geometry=geometry, turnaround_radius=config.turnaround_radius,
+                          radius_ratio=config.radius_ratio)
+        t_show = 10.0
+        pos = scen.state(np.array([t_show])).positions[:, 0, :]
+        return figures.plot_turnaround_path(
+            out / 'turnaround_path.png',
+            turnaround_pieces(config.turnaround_pitch, config.turnaround_radius,
+                              config.radius_ratio),
+            config.turnaround_radius, positions=pos, geometry=geometry, time=t_show)
+    attempt('turnaround_path', turn_figure)
+    return written
+
+
+__all__ = ['turnaround_pieces', 'write_figures']

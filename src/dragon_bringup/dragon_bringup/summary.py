@@ -1,0 +1,319 @@
+"""
+summary.md: each answer beside the source paper's printed value and why they differ.
+
+``summary_text(answers, graph)`` returns the markdown; ``write_summary`` writes it.  ``graph``
+(a ``GraphRecord``, filled in by ``main_job``) adds the ROS graph's service answers and the bag's
+message counts.  Units: m, s, m/s.
+"""
+
+from dataclasses import dataclass
+import datetime
+from pathlib import Path
+from typing import Optional
+
+from dragon_kinematics.tables import handle_names
+import numpy as np
+
+from .answers import SAMPLE_HANDLES
+
+#: The source paper's printed values as the brief quotes them (None = not found).
+PAPER = {
+    'coil_in_limit_time_s': 412.47,
+    'coil_in_limit_pair': None,
+    'min_pitch_m': 0.4503,
+    's_curve_length_m': 13.62,
+    's_curve_radii_m': None,
+    'shorter_by_adjusting': None,
+    'max_head_speed_mps': None,
+    'max_head_speed_handle': None,
+    'max_head_speed_time_s': None,
+}
+
+
+@dataclass(frozen=True)
+class GraphRecord:
+    """
+    What the ROS graph did (plain data, filled in by main_job).
+
+    services: name -> dict of answer fields (or {'error': reason}); playback: dict (time scale,
+    window, wall seconds); bag_path: str; bag_counts: topic -> (message type, count);
+    bag_errors: deserialisation problems found reading the bag back.
+    """
+
+    services: dict
+    playback: dict
+    bag_path: str
+    bag_counts: dict
+    bag_errors: tuple = ()
+
+
+def _fmt(value, digits=6, unit=''):
+    if value is None:
+        return 'not found'
+    if isinstance(value, float):
+        return ('%.*f' % (digits, value)) + (' ' + unit if unit else '')
+    return str(value) + (' ' + unit if unit else '')
+
+
+def _f6(value):
+    """Format to 6 decimals without a '-0.000000'."""
+    text = '%.6f' % value
+    return '0.000000' if text == '-0.000000' else text
+
+
+def compare(ours, paper, decimals, unit):
+    """Say whether ``ours`` rounds to the paper's printed value (``decimals`` places)."""
+    if paper is None:
+        return ''
+    if round(ours, decimals) == round(paper, decimals):
+        return "agree to the paper's %d decimals" % decimals
+    return 'differ by %+.*f %s' % (decimals + 2, ours - paper, unit)
+
+
+def _row(*cells):
+    # A '|' inside a cell (an error message...) would split the markdown table.
+    return '| ' + ' | '.join(str(c).replace('|', '/') for c in cells) + ' |'
+
+
+def _sample_table(state, times, title):
+    lines = ['', '#### ' + title, '',
+             _row('handle', *('t = %g s' % t for t in times)),
+             _row(*(['---'] * (len(times) + 1)))]
+    names = handle_names(state.positions.shape[0])
+    index = [int(np.argmin(np.abs(state.times - t))) for t in times]
+    for k in SAMPLE_HANDLES:
+        if k >= len(names):
+            continue
+        for what in ('x (m)', 'y (m)', 'speed (m/s)'):
+            vals = []
+            for i in index:
+                if what == 'x (m)':
+                    v = state.positions[k, i, 0]
+                elif what == 'y (m)':
+                    v = state.positions[k, i, 1]
+                else:
+                    v = state.speeds[k, i]
+                vals.append(_f6(v))
+            lines.append(_row('%s %s' % (names[k], what), *vals))
+    return lines
+
+
+def summary_text(answers, graph: Optional[GraphRecord] = None, run_dir=None) -> str:
+    """Return the whole summary.md as text (see module docstring)."""
+    config = answers.config
+    now = datetime.datetime.now(datetime.timezone.utc).strftime('%Y-%m-%d %H:%M:%S UTC')
+    lines = ['# Bench Dragon: results', '',
+             'Generated %s%s.' % (now, ' in `%s`' % run_dir if run_dir else ''),
+             'Geometry: head bench %.2f m, body/tail %.2f m, width %.2f m, hole offset %.3f m, '
+             '%d benches.' % (config.geometry.head_length, config.geometry.body_length,
+                              config.geometry.width, config.geometry.hole_offset,
+                              config.geometry.n_benches),
+             '', '## Answers beside the source paper', '',
+             'The paper column quotes only figures printed in the source paper (2024 CUMCM '
+             'problem A, improved golden-section search and genetic algorithm) as our brief '
+             'gives them; we could not retrieve the paper text itself, so "not found" means no '
+             'printed value is known to us, not that it is zero (docs/paper_comparison.md).', '',
+             _row('question', 'ours (pure cores)', 'paper', 'note'),
+             _row('---', '---', '---', '---')]
+    c = answers.contact
+    if c is not None:
+        lines.append(_row('coil-in limit time (pitch %.2f m)' % config.coil_in_pitch,
+                          '%.6f s' % c.time, _fmt(PAPER['coil_in_limit_time_s'], 2, 's'),
+                          compare(c.time, PAPER['coil_in_limit_time_s'], 2, 's')))
+        lines.append(_row('first touching pair (bench, 0 = head)',
+                          '%d and %d' % (c.bench_a, c.bench_b), 'not found', ''))
+    p = answers.pitch
+    if p is not None:
+        best = p.results[config.pitch_methods[0]]
+        lines.append(_row('minimal pitch (%s, tol %g m)' % (best.method, config.pitch_tolerance),
+                          '%.6f m' % best.answer, _fmt(PAPER['min_pitch_m'], 4, 'm'),
+                          compare(best.answer, PAPER['min_pitch_m'], 4, 'm')))
+        if p.end_only is not None:
+            lines.append(_row('... if only the moment the head reaches the circle is checked',
+                              '%.6f m' % p.end_only.answer, 'not found',
+                              'end-only check: %+.4f m, too small' % (
+                                  p.end_only.answer - best.answer)))
+    ta = answers.turnaround
+    if ta is not None:
+        lines.append(_row('S-curve length (pitch %.1f m, r = %.1f m)' % (ta.pitch, ta.radius),
+                          '%.6f m' % ta.curve.total_length,
+                          _fmt(PAPER['s_curve_length_m'], 2, 'm'),
+                          compare(ta.curve.total_length, PAPER['s_curve_length_m'], 2, 'm')))
+        lines.append(_row('arc radii R1, R2 (R1 = %g R2)' % config.radius_ratio,
+                          '%.6f m, %.6f m' % (ta.curve.arc1.radius, ta.curve.arc2.radius),
+                          'not found', ''))
+        spread = max(ta.lengths_by_ratio.values()) - min(ta.lengths_by_ratio.values())
+        lines.append(_row('does changing the arc radii (R1 / R2) shorten it?',
+                          'no: length spread %.2e m over ratios %s'
+                          % (spread, ', '.join('%g' % r for r in ta.lengths_by_ratio)),
+                          'not found', 'R phi is independent of R1 / R2'))
+        if ta.ga:
+            g = ta.ga
+            shorter = g['collision_free'] and g['total_length'] < ta.curve.total_length - 1e-6
+            lines.append(_row(
+                'does moving the tangent points inward shorten it? (GA, population %d, %d '
+                'generations, seed %d, %s)' % (
+                    config.ga_population, config.ga_generations, config.ga_seed,
+                    g.get('source', '')),
+                '%s: %.6f m%s, collision free: %s' % (
+                    'yes' if shorter else 'not found shorter', g['total_length'],
+                    ' at entry radius %.4f m, R1 / R2 = %.4f' % (
+                        g['entry_radius'], g['radius_ratio']) if 'entry_radius' in g else '',
+                    g['collision_free']),
+                'not found', 'contest curve %.6f m' % ta.curve.total_length))
+    h = answers.head_speed
+    if h is not None:
+        lines.append(_row('maximum head speed (handles <= %g m/s)' % config.speed_limit,
+                          '%.6f m/s' % h.head_speed, 'not found', ''))
+        lines.append(_row('... reached by handle / at time',
+                          'handle %d (ties: %s) at t = %.6f s'
+                          % (h.handle_index, ', '.join(str(k) for k in h.tied_handles), h.time),
+                          'not found', ''))
+    lines += ['', "## Why ours and the paper's numbers differ where they do", '']
+    lines += _why(answers)
+    lines += _detail_sections(answers)
+    if graph is not None:
+        lines += _graph_section(answers, graph)
+    if answers.failures:
+        lines += ['', '## Steps that did not produce an answer', '']
+        lines += ['- `%s`: %s' % (k, v) for k, v in answers.failures.items()]
+    lines += ['', '## Time per step (s)', '']
+    lines += ['- %s: %.1f' % (k, v) for k, v in answers.seconds.items()]
+    return '\n'.join(lines) + '\n'
+
+
+def _why(answers):
+    config = answers.config
+    out = []
+    if answers.contact is not None:
+        out.append(
+            '- Coil-in limit: we find the first sign change of the exact signed clearance of '
+            'every non-adjacent pair (rate-bounded steps that cannot skip a contact, then '
+            'brentq to 1e-9 s), here %.6f s. The paper printed 2 decimals; a time-stepped '
+            'scan can only be as exact as its step, so agreement to the printed digits is all '
+            'a comparison can show.' % answers.contact.time)
+    if answers.pitch is not None:
+        best = answers.pitch.results[config.pitch_methods[0]]
+        out.append(
+            '- Minimal pitch: feasibility here means no contact at ANY moment while the head '
+            'coils in from theta = 32 pi to the %.1f m circle (continuous check), and the '
+            'search stops at a %g m bracket (ours %.6f m, the paper %.4f m: %s). Where a '
+            'method differs it is in the check, not the search: a check only at the moment the '
+            'head reaches the circle (end-only) misses contacts on the way in, and a coarse '
+            'time step misses short ones, so such a check calls a too-small pitch feasible%s.'
+            % (config.turnaround_radius, config.pitch_tolerance, best.answer,
+               PAPER['min_pitch_m'], compare(best.answer, PAPER['min_pitch_m'], 4, 'm'),
+               '' if answers.pitch.end_only is None else
+               ' (end-only here: %.6f m)' % answers.pitch.end_only.answer))
+    if answers.turnaround is not None:
+        out.append(
+            '- S-curve length: closed form (two tangent arcs, total R phi with R = R1 + R2 fixed '
+            "by the entry point), so it depends only on the pitch and the circle; the paper's "
+            '13.62 m is this value rounded. Changing R1 / R2 cannot shorten it: both arcs sweep '
+            'the same angle phi and R1 + R2 is fixed.')
+    if answers.head_speed is not None:
+        out.append(
+            '- Maximum head speed: handle speeds scale linearly with the head speed, so we '
+            'compute the exact speed ratios from the rigid links (no finite differences) and '
+            'solve v * max ratio = limit; a central-difference estimate over a 1 s step smooths '
+            'the kinks where handles cross the arc joints and under-estimates the peak ratio.')
+    return out
+
+
+def _detail_sections(answers):
+    config = answers.config
+    lines = []
+    if answers.pitch is not None:
+        lines += ['', '## Minimal-pitch search: methods compared', '',
+                  'One shared cache of real feasibility checks answers every method (monotone '
+                  'inference: a pitch below a known-infeasible one is infeasible, above a '
+                  'known-feasible one feasible), so all methods see the same predicate and '
+                  'their final brackets overlap; %d real '
+                  'coil-in checks were run in all.' % answers.pitch.real_evaluations, '',
+                  _row('method', 'pitch (m)', 'iterations', 'predicate calls',
+                       'final bracket (m)'),
+                  _row('---', '---', '---', '---', '---')]
+        for m, r in answers.pitch.results.items():
+            lines.append(_row(m, '%.6f' % r.answer, r.iterations, r.evaluations,
+                              '[%.6f, %.6f]' % (r.lower, r.upper)))
+    ta = answers.turnaround
+    if ta is not None:
+        lines += ['', '## Turnaround S-curve', '',
+                  _row('R1 / R2', 'total length (m)'), _row('---', '---')]
+        lines += [_row('%g' % r, '%.9f' % v) for r, v in ta.lengths_by_ratio.items()]
+        if ta.ga:
+            lines += ['', 'GA plan (population %d, generations cap %d, seed %d): %s.'
+                      % (config.ga_population, config.ga_generations, config.ga_seed,
+                         ', '.join('%s = %s' % (k, _fmt(v) if isinstance(v, float) else v)
+                                   for k, v in ta.ga.items()
+                                   if k not in ('best_history', 'mean_history')))]
+    if answers.coil_in_state is not None:
+        lines += ['', '## Sample table values', '']
+        lines += _sample_table(answers.coil_in_state, config.sample_times,
+                               'Coil-in (result1.xlsx)')
+    if answers.turnaround_state is not None:
+        lines += _sample_table(answers.turnaround_state, config.turnaround_sample_times,
+                               'Turnaround (result4.xlsx)')
+    if answers.contact is not None:
+        c = answers.contact
+        lines += ['', '#### At the coil-in limit (result2.xlsx)', '',
+                  _row('handle', 'x (m)', 'y (m)', 'speed (m/s)'),
+                  _row('---', '---', '---', '---')]
+        names = handle_names(c.positions.shape[0])
+        for k in SAMPLE_HANDLES:
+            if k < len(names):
+                lines.append(_row(names[k], _f6(c.positions[k, 0]), _f6(c.positions[k, 1]),
+                                  _f6(c.speeds[k])))
+    return lines
+
+
+def _graph_section(answers, graph):
+    lines = ['', '## The ROS graph', '',
+             'Playback: %s.' % ', '.join('%s = %s' % kv for kv in graph.playback.items()), '',
+             '### Planner services beside the pure cores', '',
+             _row('service', 'answer from the graph', 'pure core in this process'),
+             _row('---', '---', '---')]
+    core = _core_for_services(answers)
+    for name, fields in graph.services.items():
+        shown = ', '.join('%s = %s' % (k, _fmt(v) if isinstance(v, float) else v)
+                          for k, v in fields.items())
+        lines.append(_row(name, shown or '(empty)', core.get(name, '')))
+    lines += ['', '### Bag `%s`' % graph.bag_path, '',
+              _row('topic', 'type', 'messages'), _row('---', '---', '---')]
+    for topic, (msgtype, count) in sorted(graph.bag_counts.items()):
+        lines.append(_row(topic, msgtype, count))
+    if graph.bag_errors:
+        lines += ['', 'Problems reading the bag back:', '']
+        lines += ['- ' + e for e in graph.bag_errors]
+    else:
+        lines += ['', 'Every message of the bag deserialized.']
+    return lines
+
+
+def _core_for_services(answers):
+    core = {}
+    if answers.contact is not None:
+        core['coil_in_limit'] = 'time = %.6f s, benches %d and %d' % (
+            answers.contact.time, answers.contact.bench_a, answers.contact.bench_b)
+    if answers.pitch is not None:
+        r = answers.pitch.results[answers.config.pitch_methods[0]]
+        core['search_pitch'] = 'pitch = %.6f m (tol %g m)' % (
+            r.answer, answers.config.pitch_tolerance)
+    if answers.turnaround is not None:
+        core['plan_turnaround'] = 'closed-form length %.6f m' % (
+            answers.turnaround.curve.total_length)
+    if answers.head_speed is not None:
+        h = answers.head_speed
+        core['max_head_speed'] = 'head speed = %.6f m/s, handle %d, t = %.6f s' % (
+            h.head_speed, h.handle_index, h.time)
+    return core
+
+
+def write_summary(run_dir, answers, graph=None):
+    """Write ``run_dir/summary.md``; return its path."""
+    path = Path(run_dir) / 'summary.md'
+    path.write_text(summary_text(answers, graph, run_dir=Path(run_dir).name), encoding='utf-8')
+    return path
+
+
+__all__ = ['GraphRecord', 'PAPER', 'compare', 'summary_text', 'write_summary']

@@ -53,6 +53,7 @@ from dataclasses import dataclass, field
 import functools
 import math
 
+from dragon_kinematics import contest
 from dragon_kinematics.bench import BenchGeometry
 from dragon_kinematics.chain import ChainError, place_chain, speeds_from_placement
 from dragon_kinematics.repeats import repeat_time
@@ -703,7 +704,8 @@ class CoilInLimit:
         return self.event.state
 
 
-def coil_in_limit(pitch=0.55, head_speed=1.0, geometry=BenchGeometry()):
+def coil_in_limit(pitch=contest.COIL_IN_PITCH_M, head_speed=contest.HEAD_SPEED_M_S,
+                  geometry=BenchGeometry()):
     """
     Earliest contact of two non-adjacent benches on the coil-in of the given spiral pitch.
 

@@ -10,6 +10,8 @@ import math
 
 import numpy as np
 
+from . import contest
+
 
 @dataclass(frozen=True)
 class BenchGeometry:
@@ -21,11 +23,11 @@ class BenchGeometry:
     from its ends, so consecutive handles are ``length - 2 * hole_offset`` apart.
     """
 
-    head_length: float = 3.41
-    body_length: float = 2.20
-    width: float = 0.30
-    hole_offset: float = 0.275
-    n_benches: int = 223
+    head_length: float = contest.HEAD_BENCH_LENGTH_M
+    body_length: float = contest.BODY_BENCH_LENGTH_M
+    width: float = contest.BENCH_WIDTH_M
+    hole_offset: float = contest.HANDLE_OFFSET_M
+    n_benches: int = contest.N_BENCHES
 
     @property
     def n_handles(self) -> int:

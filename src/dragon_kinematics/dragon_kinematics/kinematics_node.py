@@ -29,7 +29,7 @@ from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from visualization_msgs.msg import MarkerArray
 
-from . import ros_signals
+from . import contest, ros_signals
 from .cdr import encode_dragon_state, encode_pose_array
 from .chain import ChainError
 from .refusal import shown
@@ -40,8 +40,9 @@ from .ros_state import bench_markers, handle_yaw, state_to_msg
 from .scenarios import coil_in, turnaround
 
 SCENARIOS = ('coil_in', 'turnaround')
-DEFAULT_PITCH = {'coil_in': 0.55, 'turnaround': 1.7}
-DEFAULT_WINDOW = {'coil_in': (0.0, 300.0), 'turnaround': (-100.0, 100.0)}
+DEFAULT_PITCH = {'coil_in': contest.COIL_IN_PITCH_M, 'turnaround': contest.TURNAROUND_PITCH_M}
+DEFAULT_WINDOW = {'coil_in': contest.COIL_IN_WINDOW_S,
+                  'turnaround': contest.TURNAROUND_WINDOW_S}
 # Each state is ~20 kB on the wire and ~3 ms to build: 1000 states (~3 s, ~20 MB) bound one answer
 # while still covering a whole contest table (301 times) in one request.
 MAX_TIMES_PER_REQUEST = 1000
@@ -72,7 +73,7 @@ def build_scenario(name, pitch, head_speed, geometry):
         if not math.isfinite(value) or value < 0.0:
             raise ValueError('%s must be finite and >= 0 (0 = default), got %r' % (label, value))
     pitch = pitch or DEFAULT_PITCH[name]
-    head_speed = head_speed or 1.0
+    head_speed = head_speed or contest.HEAD_SPEED_M_S
     factory = coil_in if name == 'coil_in' else turnaround
     return factory(pitch=pitch, head_speed=head_speed, geometry=geometry)
 
@@ -98,8 +99,9 @@ class KinematicsNode(Node):
         self._scenario_name = declare(
             self, 'scenario', 'coil_in', "Scenario to play: 'coil_in' or 'turnaround'")
         self._pitch = declare(self, 'pitch', 0.0,
-                              'Spiral pitch (m); 0 = scenario default (0.55 / 1.7)', 0.0, 10.0)
-        self._head_speed = declare(self, 'head_speed', 1.0,
+                              'Spiral pitch (m); 0 = scenario default (%g / %g)'
+                              % (DEFAULT_PITCH['coil_in'], DEFAULT_PITCH['turnaround']), 0.0, 10.0)
+        self._head_speed = declare(self, 'head_speed', contest.HEAD_SPEED_M_S,
                                    'Speed of the head front handle (m/s)', 1e-3, 100.0)
         self._geometry = declare_bench_geometry(self)
         self._rate_hz = declare(self, 'publish_rate_hz', 10.0, 'Publishing rate (Hz)', 0.1, 2000.0)
@@ -107,7 +109,9 @@ class KinematicsNode(Node):
                                    'Scenario seconds per second of the node clock', 0.0, 1000.0)
         self._t_start = declare(self, 't_start', 0.0,
                                 'Scenario time to start at (s); t_start = t_end = 0: default '
-                                'window (coil_in 0..300, turnaround -100..100)', -1e6, 1e6)
+                                'window (coil_in %g..%g, turnaround %g..%g)'
+                                % (DEFAULT_WINDOW['coil_in'] + DEFAULT_WINDOW['turnaround']),
+                                -1e6, 1e6)
         self._t_end = declare(self, 't_end', 0.0, 'Scenario time to stop at (s)', -1e6, 1e6)
         self._loop = declare(self, 'loop', False, 'Start again at t_start after t_end')
         self._frame_id = declare(self, 'frame_id', 'dragon', 'Frame of all published poses')

@@ -13,6 +13,7 @@ from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescri
 from rcl_interfaces.msg import ParameterType
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 
+from . import contest
 from .bench import BenchGeometry
 
 _TYPES = {
@@ -55,10 +56,11 @@ def declare(node, name, default, description, low=None, high=None, read_only=Fal
 
 
 BENCH_PARAMETERS = (
-    ('head_length', 3.41, 'Length of the head bench (m)'),
-    ('body_length', 2.20, 'Length of each body and the tail bench (m)'),
-    ('width', 0.30, 'Width of every bench (m)'),
-    ('hole_offset', 0.275, 'Distance from a bench end to the centre of its handle hole (m)'),
+    ('head_length', contest.HEAD_BENCH_LENGTH_M, 'Length of the head bench (m)'),
+    ('body_length', contest.BODY_BENCH_LENGTH_M, 'Length of each body and the tail bench (m)'),
+    ('width', contest.BENCH_WIDTH_M, 'Width of every bench (m)'),
+    ('hole_offset', contest.HANDLE_OFFSET_M,
+     'Distance from a bench end to the centre of its handle hole (m)'),
 )
 
 
@@ -67,7 +69,8 @@ def declare_bench_geometry(node):
     values = {}
     for name, default, text in BENCH_PARAMETERS:
         values[name] = declare(node, name, default, text, low=1e-3, high=100.0)
-    values['n_benches'] = declare(node, 'n_benches', 223, 'Number of benches (head + body + tail)',
+    values['n_benches'] = declare(node, 'n_benches', contest.N_BENCHES,
+                                  'Number of benches (head + body + tail)',
                                   low=1, high=10000)
     geometry = BenchGeometry(**values)
     try:

@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 
-from . import spiral
+from . import contest, spiral
 
 
 @dataclass(frozen=True, eq=False)
@@ -78,7 +78,8 @@ def _positive_finite(name, value):
     return float(value)
 
 
-def s_curve(pitch: float, entry_radius: float = 4.5, radius_ratio: float = 2.0) -> SCurve:
+def s_curve(pitch: float, entry_radius: float = contest.TURNAROUND_RADIUS_M,
+            radius_ratio: float = contest.RADIUS_RATIO) -> SCurve:
     """
     Build the S-curve for a spiral of ``pitch`` (m) entered at r = ``entry_radius`` (m).
 

@@ -12,6 +12,7 @@ from typing import Optional, Tuple
 
 import numpy as np
 
+from . import contest
 from .bench import BenchGeometry
 from .chain import _speeds_and_links, place_chain
 from .paths import coil_in_path, PiecewisePath, turnaround_path
@@ -94,8 +95,9 @@ class Scenario:
             bench_yaw=np.arctan2(heading[..., 1], heading[..., 0]))
 
 
-def coil_in(pitch: float = 0.55, head_speed: float = 1.0,
-            geometry: BenchGeometry = BenchGeometry(), theta0: float = 32 * math.pi) -> Scenario:
+def coil_in(pitch: float = contest.COIL_IN_PITCH_M, head_speed: float = contest.HEAD_SPEED_M_S,
+            geometry: BenchGeometry = BenchGeometry(),
+            theta0: float = contest.COIL_IN_THETA0_RAD) -> Scenario:
     """
     Coil-in along r = b * theta: head front handle at theta0 (rad) at t = 0, moving inward.
 
@@ -106,13 +108,15 @@ def coil_in(pitch: float = 0.55, head_speed: float = 1.0,
     theta0 = _finite('theta0', theta0, positive=True)
     geometry.validate()
     return Scenario(name='coil_in', path=coil_in_path(pitch, theta0), head_speed=head_speed,
-                    geometry=geometry, pitch=pitch, s_head0=0.0, t_default=(0.0, 300.0),
-                    turnaround=None)
+                    geometry=geometry, pitch=pitch, s_head0=0.0,
+                    t_default=contest.COIL_IN_WINDOW_S, turnaround=None)
 
 
-def turnaround(pitch: float = 1.7, head_speed: float = 1.0,
-               geometry: BenchGeometry = BenchGeometry(), turnaround_radius: float = 4.5,
-               radius_ratio: float = 2.0) -> Scenario:
+def turnaround(pitch: float = contest.TURNAROUND_PITCH_M,
+               head_speed: float = contest.HEAD_SPEED_M_S,
+               geometry: BenchGeometry = BenchGeometry(),
+               turnaround_radius: float = contest.TURNAROUND_RADIUS_M,
+               radius_ratio: float = contest.RADIUS_RATIO) -> Scenario:
     """
     Coil-in spiral -> arc1 -> arc2 -> coil-out spiral of ``s_curve``.
 
@@ -126,4 +130,4 @@ def turnaround(pitch: float = 1.7, head_speed: float = 1.0,
     curve = s_curve(pitch, turnaround_radius, radius_ratio)
     return Scenario(name='turnaround', path=turnaround_path(pitch, curve),
                     head_speed=head_speed, geometry=geometry, pitch=pitch, s_head0=0.0,
-                    t_default=(-100.0, 100.0), turnaround=curve)
+                    t_default=contest.TURNAROUND_WINDOW_S, turnaround=curve)

@@ -29,6 +29,7 @@ report the lowest index and list the others.
 from dataclasses import dataclass
 import math
 
+from dragon_kinematics import contest
 from dragon_kinematics.bench import BenchGeometry
 from dragon_kinematics.chain import handle_speeds, solve_chain
 from dragon_kinematics.scenarios import turnaround
@@ -126,9 +127,13 @@ def _window_max(field, taus, rho, lo, hi, step):
     return best
 
 
-def max_head_speed(pitch: float = 1.7, turnaround_radius: float = 4.5,
-                   speed_limit: float = 2.0, t_start: float = -100.0, t_end: float = 100.0,
-                   radius_ratio: float = 2.0, geometry: BenchGeometry = BenchGeometry(),
+def max_head_speed(pitch: float = contest.TURNAROUND_PITCH_M,
+                   turnaround_radius: float = contest.TURNAROUND_RADIUS_M,
+                   speed_limit: float = contest.SPEED_LIMIT_M_S,
+                   t_start: float = contest.TURNAROUND_WINDOW_S[0],
+                   t_end: float = contest.TURNAROUND_WINDOW_S[1],
+                   radius_ratio: float = contest.RADIUS_RATIO,
+                   geometry: BenchGeometry = BenchGeometry(),
                    grid_step: float = 0.5) -> HeadSpeedResult:
     """
     Return the largest constant head speed (m/s) with every handle at most ``speed_limit``.

@@ -27,7 +27,7 @@ import math
 
 from dragon_collision.contact_search import earliest_contact, min_clearance_over
 from dragon_collision.frame_check import check_frame
-from dragon_kinematics import spiral
+from dragon_kinematics import contest, spiral
 from dragon_kinematics.bench import BenchGeometry
 from dragon_kinematics.scenarios import coil_in
 import numpy as np
@@ -35,14 +35,15 @@ import numpy as np
 from .line_search import SearchResult, threshold_search
 from .validation import positive
 
-DEFAULT_BRACKET = (0.30, 0.55)
-THETA0 = 32.0 * math.pi
+DEFAULT_BRACKET = (0.30, contest.COIL_IN_PITCH_M)
+THETA0 = contest.COIL_IN_THETA0_RAD
 CHECKS = ('whole_path', 'end_only')
 #: Seconds before the circle checked first by the searches (contacts near the threshold).
 TAIL_WINDOW = 30.0
 
 
-def coil_in_duration(pitch: float, turnaround_radius: float = 4.5) -> float:
+def coil_in_duration(pitch: float,
+                     turnaround_radius: float = contest.TURNAROUND_RADIUS_M) -> float:
     """
     Time (s at 1 m/s) for the head front handle to go from theta0 = 32 pi to r = R.
 
@@ -74,7 +75,7 @@ class PitchFeasibility:
     bench_b: int
 
 
-def pitch_feasibility(pitch: float, turnaround_radius: float = 4.5,
+def pitch_feasibility(pitch: float, turnaround_radius: float = contest.TURNAROUND_RADIUS_M,
                       geometry: BenchGeometry = BenchGeometry(),
                       earliest: bool = True) -> PitchFeasibility:
     """
@@ -104,7 +105,7 @@ def pitch_feasibility(pitch: float, turnaround_radius: float = 4.5,
     return PitchFeasibility(float(pitch), True, 0.0, None, -1, -1)
 
 
-def final_clearance(pitch: float, turnaround_radius: float = 4.5,
+def final_clearance(pitch: float, turnaround_radius: float = contest.TURNAROUND_RADIUS_M,
                     geometry: BenchGeometry = BenchGeometry()) -> float:
     """Least clearance (m) of non-adjacent benches at the moment the head reaches the circle."""
     duration = coil_in_duration(pitch, turnaround_radius)
@@ -113,7 +114,7 @@ def final_clearance(pitch: float, turnaround_radius: float = 4.5,
     return float(check_frame(positions, geometry).min_clearance)
 
 
-def coil_in_clearance(pitch: float, turnaround_radius: float = 4.5,
+def coil_in_clearance(pitch: float, turnaround_radius: float = contest.TURNAROUND_RADIUS_M,
                       geometry: BenchGeometry = BenchGeometry(), t_from: float = 0.0,
                       tol: float = 1e-7):
     """
@@ -145,7 +146,7 @@ class PitchScan:
     bracket: object
 
 
-def scan_pitch(pitches, turnaround_radius: float = 4.5,
+def scan_pitch(pitches, turnaround_radius: float = contest.TURNAROUND_RADIUS_M,
                geometry: BenchGeometry = BenchGeometry()) -> PitchScan:
     """Evaluate ``pitch_feasibility`` on an ascending grid and test it for monotonicity."""
     pitches = np.asarray(pitches, dtype=float)
@@ -190,7 +191,7 @@ class PitchSearchResult:
 
 
 def search_pitch(pitch_min: float = DEFAULT_BRACKET[0], pitch_max: float = DEFAULT_BRACKET[1],
-                 tolerance: float = 1e-6, turnaround_radius: float = 4.5,
+                 tolerance: float = 1e-6, turnaround_radius: float = contest.TURNAROUND_RADIUS_M,
                  method: str = 'improved_golden', geometry: BenchGeometry = BenchGeometry(),
                  check: str = 'whole_path', check_bracket: bool = False) -> PitchSearchResult:
     """

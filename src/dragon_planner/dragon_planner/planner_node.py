@@ -23,7 +23,7 @@ import time
 import traceback
 
 from dragon_collision.contact_search import coil_in_limit
-from dragon_kinematics import ros_signals
+from dragon_kinematics import contest, ros_signals
 from dragon_kinematics.refusal import shown
 from dragon_kinematics.ros_parameters import declare, warn_unknown_overrides
 from dragon_kinematics.ros_publish import publish
@@ -56,6 +56,10 @@ MAX_WINDOW_S = 2000.0
 MAX_POPULATION = 1000
 MAX_GENERATIONS = 100000
 MIN_TOLERANCE_M = 1e-12
+
+# The contest's S-curve (pitch m, entry radius m, ratio): latched at start for late joiners.
+CONTEST_TURNAROUND = (contest.TURNAROUND_PITCH_M, contest.TURNAROUND_RADIUS_M,
+                      contest.RADIUS_RATIO)
 
 PLAN_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -231,8 +235,9 @@ class PlannerNode(Node):
         _within('pitch_max', high, PITCH_RANGE_M, 'm')
         tolerance = _within('tolerance', _or(request.tolerance, 1e-6),
                             (MIN_TOLERANCE_M, high - low), 'm')
-        radius = _within('turnaround_radius', _or(request.turnaround_radius, 4.5), RADIUS_RANGE_M,
-                         'm')
+        radius = _within('turnaround_radius',
+                         _or(request.turnaround_radius, contest.TURNAROUND_RADIUS_M),
+                         RADIUS_RANGE_M, 'm')
         method = request.method or 'improved_golden'
         if method not in METHODS:
             raise ValueError('method must be one of %s, got %s' % (', '.join(METHODS),
@@ -257,11 +262,14 @@ class PlannerNode(Node):
         if generations > MAX_GENERATIONS:
             raise ValueError('generations must be at most %d, got %d'
                              % (MAX_GENERATIONS, generations))
-        return {'pitch': _within('pitch', _or(request.pitch, 1.7), PITCH_RANGE_M, 'm'),
-                'turnaround_radius': _within('turnaround_radius',
-                                             _or(request.turnaround_radius, 4.5),
-                                             RADIUS_RANGE_M, 'm'),
-                'radius_ratio': _within('radius_ratio', _or(request.radius_ratio, 2.0),
+        return {'pitch': _within('pitch', _or(request.pitch, contest.TURNAROUND_PITCH_M),
+                                 PITCH_RANGE_M, 'm'),
+                'turnaround_radius': _within(
+                    'turnaround_radius',
+                    _or(request.turnaround_radius, contest.TURNAROUND_RADIUS_M),
+                    RADIUS_RANGE_M, 'm'),
+                'radius_ratio': _within('radius_ratio',
+                                        _or(request.radius_ratio, contest.RADIUS_RATIO),
                                         RATIO_RANGE, ''),
                 'population': population, 'generations': generations, 'seed': request.seed}
 
@@ -298,16 +306,16 @@ class PlannerNode(Node):
         """Latch the contest's S-curve (ratio 2, entering at the 4.5 m circle) for late joiners."""
         self.destroy_timer(self._startup_timer)
         try:
-            design = evaluate_design(1.7, 4.5, 2.0)
-            curve = s_curve(1.7, 4.5, 2.0)
+            design = evaluate_design(*CONTEST_TURNAROUND)
+            curve = s_curve(*CONTEST_TURNAROUND)
         except ValueError as error:
             self.get_logger().error('could not evaluate the contest S-curve: %s' % error)
             return
         plan = TurnaroundPlan()
         plan.header.stamp = self.get_clock().now().to_msg()
         plan.header.frame_id = self._frame_id
-        plan.pitch, plan.turnaround_radius, plan.radius_ratio = 1.7, 4.5, 2.0
-        plan.entry_radius = 4.5
+        plan.pitch, plan.turnaround_radius, plan.radius_ratio = CONTEST_TURNAROUND
+        plan.entry_radius = contest.TURNAROUND_RADIUS_M
         plan.arcs = arc_msgs((curve.arc1, curve.arc2))
         plan.total_length = float(curve.total_length)
         plan.collision_free = bool(design.placeable and design.min_clearance > 0.0)
@@ -321,9 +329,9 @@ class PlannerNode(Node):
 
     def _coil_in_limit(self, request, response):
         _non_negative(pitch=request.pitch, head_speed=request.head_speed)
-        pitch = _within('pitch', _or(request.pitch, 0.55), PITCH_RANGE_M, 'm')
-        head_speed = _within('head_speed', _or(request.head_speed, 1.0), HEAD_SPEED_RANGE_M_S,
-                             'm/s')
+        pitch = _within('pitch', _or(request.pitch, contest.COIL_IN_PITCH_M), PITCH_RANGE_M, 'm')
+        head_speed = _within('head_speed', _or(request.head_speed, contest.HEAD_SPEED_M_S),
+                             HEAD_SPEED_RANGE_M_S, 'm/s')
         result = coil_in_limit(pitch=pitch, head_speed=head_speed)
         response.time = float(result.time)
         response.bench_a, response.bench_b = int(result.bench_a), int(result.bench_b)
@@ -340,7 +348,7 @@ class PlannerNode(Node):
         _non_negative(pitch=request.pitch, turnaround_radius=request.turnaround_radius,
                       speed_limit=request.speed_limit)
         if request.t_start == 0.0 and request.t_end == 0.0:
-            t_start, t_end = -100.0, 100.0
+            t_start, t_end = contest.TURNAROUND_WINDOW_S
         else:
             t_start, t_end = request.t_start, request.t_end
         if not t_start < t_end:
@@ -349,10 +357,12 @@ class PlannerNode(Node):
             raise ValueError('the window may span at most %g s, got %g s'
                              % (MAX_WINDOW_S, t_end - t_start))
         result = max_head_speed(
-            pitch=_within('pitch', _or(request.pitch, 1.7), PITCH_RANGE_M, 'm'),
-            turnaround_radius=_within('turnaround_radius', _or(request.turnaround_radius, 4.5),
-                                      RADIUS_RANGE_M, 'm'),
-            speed_limit=_within('speed_limit', _or(request.speed_limit, 2.0),
+            pitch=_within('pitch', _or(request.pitch, contest.TURNAROUND_PITCH_M),
+                          PITCH_RANGE_M, 'm'),
+            turnaround_radius=_within(
+                'turnaround_radius', _or(request.turnaround_radius, contest.TURNAROUND_RADIUS_M),
+                RADIUS_RANGE_M, 'm'),
+            speed_limit=_within('speed_limit', _or(request.speed_limit, contest.SPEED_LIMIT_M_S),
                                 SPEED_LIMIT_RANGE_M_S, 'm/s'),
             t_start=t_start, t_end=t_end)
         response.head_speed = float(result.head_speed)

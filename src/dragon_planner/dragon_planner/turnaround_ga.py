@@ -52,6 +52,7 @@ import math
 from typing import Callable, Optional
 
 from dragon_collision.contact_search import earliest_contact, min_clearance_over
+from dragon_kinematics import contest
 from dragon_kinematics.bench import BenchGeometry
 from dragon_kinematics.chain import ChainError, place_chain, speeds_from_placement
 from dragon_kinematics.repeats import repeat_time
@@ -103,7 +104,7 @@ def whole_motion_window(pitch: float, entry_radius: float, radius_ratio: float,
     arc length behind the head is at least the sum of the links (arc >= chord), so we start
     there and step on until the tail's s passes the curve's end.
     """
-    scenario = turnaround(pitch=pitch, head_speed=1.0, geometry=geometry,
+    scenario = turnaround(pitch=pitch, head_speed=contest.HEAD_SPEED_M_S, geometry=geometry,
                           turnaround_radius=entry_radius, radius_ratio=radius_ratio)
     end = float(scenario.turnaround.total_length)
     t = float(np.sum(geometry.link_lengths())) + end
@@ -112,7 +113,7 @@ def whole_motion_window(pitch: float, entry_radius: float, radius_ratio: float,
         if tail >= end:
             break
         t += end - tail + 0.1
-    return (-100.0, t + 10.0)
+    return (contest.TURNAROUND_WINDOW_S[0], t + 10.0)
 
 
 #: Sampling step (s at 1 m/s) and tolerance (m) of the chain-continuity check.
@@ -186,7 +187,7 @@ def evaluate_design(pitch: float, entry_radius: float, radius_ratio: float,
     length = s_curve_length(pitch, entry_radius)          # exactly ratio-free
     jump = math.inf
     try:
-        scenario = turnaround(pitch=pitch, head_speed=1.0, geometry=geometry,
+        scenario = turnaround(pitch=pitch, head_speed=contest.HEAD_SPEED_M_S, geometry=geometry,
                               turnaround_radius=entry_radius, radius_ratio=radius_ratio)
         jump = chain_jump(scenario, window)[0]
         if jump > JUMP_TOL:
@@ -211,7 +212,7 @@ def design_feasible(pitch: float, entry_radius: float, radius_ratio: float,
     (``chain_jump``).
     """
     try:
-        scenario = turnaround(pitch=pitch, head_speed=1.0, geometry=geometry,
+        scenario = turnaround(pitch=pitch, head_speed=contest.HEAD_SPEED_M_S, geometry=geometry,
                               turnaround_radius=entry_radius, radius_ratio=radius_ratio)
         if chain_jump(scenario, window)[0] > JUMP_TOL:
             return False
@@ -220,8 +221,9 @@ def design_feasible(pitch: float, entry_radius: float, radius_ratio: float,
         return False
 
 
-def smallest_entry_radius(pitch: float = 1.7, radius_ratio: float = 2.0,
-                          lower: float = 1.5, upper: float = 4.5, tolerance: float = 1e-5,
+def smallest_entry_radius(pitch: float = contest.TURNAROUND_PITCH_M,
+                          radius_ratio: float = contest.RADIUS_RATIO, lower: float = 1.5,
+                          upper: float = contest.TURNAROUND_RADIUS_M, tolerance: float = 1e-5,
                           window: tuple = FITNESS_WINDOW,
                           geometry: BenchGeometry = BenchGeometry()) -> SearchResult:
     """
@@ -270,8 +272,10 @@ class TurnaroundPlan:
     can_shorten: bool
 
 
-def plan_turnaround(pitch: float = 1.7, turnaround_radius: float = 4.5,
-                    radius_ratio: float = 2.0, population: int = 8, generations: int = 8,
+def plan_turnaround(pitch: float = contest.TURNAROUND_PITCH_M,
+                    turnaround_radius: float = contest.TURNAROUND_RADIUS_M,
+                    radius_ratio: float = contest.RADIUS_RATIO, population: int = 8,
+                    generations: int = 8,
                     seed: int = 0,
                     on_generation: Optional[Callable[[int, float, float], None]] = None,
                     should_stop: Optional[Callable[[], bool]] = None,

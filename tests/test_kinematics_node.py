@@ -120,3 +120,64 @@ def test_publishes_poses_states_and_markers(kinematics):
     assert markers.markers[5].scale.y == pytest.approx(0.30)
     # The head moves at the head speed: its reported speed is exactly 1 m/s.
     assert state.speeds[0] == pytest.approx(1.0, abs=1e-12)
+
+
+def test_state_table_is_handle_major_and_matches_get_state(kinematics):
+    from dragon_msgs.srv import GetState, GetStateTable
+    from graph_helpers import call_service
+    _, client, executor = kinematics
+    times = [0.0, 10.0, 55.5]
+    table = call_service(client, executor, client.create_client(
+        GetStateTable, '/kinematics/get_state_table'), GetStateTable.Request(times=times))
+    assert table.success, table.message
+    states = call_service(client, executor, client.create_client(
+        GetState, '/kinematics/get_state'), GetState.Request(times=times)).states
+    assert list(table.times) == times and table.handle_count == 224
+    count = len(times)
+    for name in ('x', 'y', 'yaw', 'vx', 'vy', 'speed', 'segments'):
+        assert len(getattr(table, name)) == 224 * count, name
+    # Closed form: the head starts at (8.8, 0) and moves at exactly 1 m/s.
+    assert math.isclose(table.x[0], 8.8, abs_tol=1e-12) and abs(table.y[0]) < 1e-12
+    np.testing.assert_allclose(np.asarray(table.speed)[:count], 1.0, atol=1e-12)
+    # Handle k at the j-th time sits at k * T + j, the same values GetState gives.
+    for k in (0, 1, 100, 223):
+        for j, state in enumerate(states):
+            pose = state.handles[k]
+            assert table.x[k * count + j] == pose.position.x
+            assert table.y[k * count + j] == pose.position.y
+            assert math.isclose(math.cos(table.yaw[k * count + j] / 2), pose.orientation.w,
+                                abs_tol=1e-15)
+            assert table.vx[k * count + j] == state.velocities[k].x
+            assert table.speed[k * count + j] == state.speeds[k]
+
+
+def test_state_table_refuses_over_its_limit_with_the_limit(kinematics):
+    from dragon_kinematics.kinematics_node import MAX_TABLE_TIMES
+    from dragon_msgs.srv import GetStateTable
+    from graph_helpers import call_service
+    _, client, executor = kinematics
+    cli = client.create_client(GetStateTable, '/kinematics/get_state_table')
+    for times, words in (([0.0] * (MAX_TABLE_TIMES + 1), 'at most %d' % MAX_TABLE_TIMES),
+                         ([], '1 to %d' % MAX_TABLE_TIMES), ([math.inf], 'finite')):
+        response = call_service(client, executor, cli, GetStateTable.Request(times=times))
+        assert not response.success and words in response.message, response.message
+        assert len(response.x) == 0
+
+
+def test_markers_are_built_only_while_someone_subscribes(kinematics, monkeypatch):
+    from dragon_kinematics import kinematics_node
+    from geometry_msgs.msg import PoseArray
+    from visualization_msgs.msg import MarkerArray
+    built = []
+    real = kinematics_node.bench_markers
+    monkeypatch.setattr(kinematics_node, 'bench_markers',
+                        lambda *args: built.append(1) or real(*args))
+    node, client, executor = kinematics
+    poses = []
+    client.create_subscription(PoseArray, '/handle_poses', poses.append, 10)
+    assert wait_for(lambda: len(poses) >= 10, 20.0, executor)
+    assert built == []  # ten frames (and far more than a marker period) with no marker reader
+    markers = []
+    client.create_subscription(MarkerArray, '/kinematics/markers', markers.append, 10)
+    assert wait_for(lambda: markers, 20.0, executor)
+    assert built and len(markers[0].markers) == 223

@@ -18,6 +18,7 @@ import time
 from graph_helpers import RosProcess, wait_for
 from hypothesis import given, HealthCheck, Phase, settings
 from hypothesis import strategies as st
+from liveness import liveness_s
 import numpy as np
 import pytest
 from reliability_helpers import expected_links, HEAD_AT_T0, is_alive, LimitedRosProcess, links_of
@@ -27,8 +28,9 @@ from reliability_helpers import pose_positions, record_inputs, RosSession
 pytestmark = pytest.mark.graph
 
 TRIED = {}
-# Bound for one answer of the kinematics node's get_state (s); generous for a 2-core CI machine.
-GET_STATE_BOUND_S = 10.0
+# Liveness bound for one answer of the kinematics node's get_state or get_state_table (s): its
+# largest accepted request takes ~0.3 s on the README's machine.
+GET_STATE_BOUND_S = liveness_s(0.3)
 SPECIAL_FLOATS = [math.nan, math.inf, -math.inf, 0.0, -0.0, -1.0, -1e-300, 5e-324, 1e-300, 1e-9,
                   1e300, sys.float_info.max, -sys.float_info.max]
 # Characters a ROS string can carry (no NUL, no lone surrogates).
@@ -184,6 +186,34 @@ def test_get_state_largest_allowed_request_is_answered_in_time(session, kinemati
         assert len(response.states) == len(times)
     else:
         assert response.message
+
+
+def test_state_table_largest_allowed_request_is_answered_in_time(session, kinematics):
+    """Up to MAX_TABLE_TIMES times in one table: answered, whole and one link apart."""
+    from dragon_kinematics.kinematics_node import MAX_TABLE_TIMES
+    from dragon_msgs.srv import GetStateTable
+    from reliability_helpers import record_figure
+    proc, _ = kinematics
+    client = session.node.create_client(GetStateTable, '/dragon/kinematics/get_state_table')
+    try:
+        assert client.wait_for_service(timeout_sec=GET_STATE_BOUND_S), proc.output()
+        _count('get_state_table')
+        times = np.linspace(0.0, 300.0, MAX_TABLE_TIMES)
+        response, elapsed = session.call(
+            client, GetStateTable.Request(times=times.tolist()), GET_STATE_BOUND_S)
+    finally:
+        session.node.destroy_client(client)
+    record_figure('get_state_table with %d times' % MAX_TABLE_TIMES,
+                  'answered: %s after %.1f s' % (response is not None, elapsed))
+    assert response is not None, 'unanswered after %.1f s' % elapsed
+    assert response.success, response.message
+    assert is_alive(proc)
+    x = np.asarray(response.x).reshape(N_HANDLES, MAX_TABLE_TIMES)
+    y = np.asarray(response.y).reshape(N_HANDLES, MAX_TABLE_TIMES)
+    for j in (0, MAX_TABLE_TIMES // 2, MAX_TABLE_TIMES - 1):
+        np.testing.assert_allclose(links_of(np.stack([x[:, j], y[:, j]], axis=1)),
+                                   expected_links(), atol=1e-6)
+    assert math.isclose(x[0, 0], HEAD_AT_T0[0], abs_tol=1e-9)
 
 
 def test_get_state_after_fuzz_serves_closed_forms(session, kinematics):

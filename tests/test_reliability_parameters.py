@@ -10,8 +10,12 @@ base spiral r = 0.55 / (2 pi) theta, handles 2.86 / 1.65 m apart).
 """
 
 import math
+import os
+import subprocess
+import sys
 
 from graph_helpers import RosProcess, wait_for
+from liveness import liveness_s
 import numpy as np
 import pytest
 from reliability_helpers import expected_links, get_parameters, is_alive, links_of
@@ -232,6 +236,50 @@ def test_a_valid_value_after_the_refusals_is_applied(session, running):
     assert results is not None and results[0].successful, results
     assert get_parameters(session, '/dragon/kinematics',
                           ['publish_rate_hz'])['publish_rate_hz'] == 20.0
+
+
+@pytest.fixture
+def busy_cores():
+    """Keep every core busy with a CPU-burning process for the test; killed afterwards."""
+    burners = [subprocess.Popen([sys.executable, '-c', 'while True: pass'])
+               for _ in range(os.cpu_count() or 2)]
+    try:
+        yield len(burners)
+    finally:
+        for burner in burners:
+            burner.kill()
+            burner.wait()
+
+
+def test_geometry_sets_are_answered_while_every_core_is_busy(session, running, busy_cores):
+    """A bench-geometry change rebuilds the scenario; its answer must still come under load."""
+    from rclpy.parameter import Parameter
+    from visualization_msgs.msg import MarkerArray
+    # The heaviest playback there is: a fast rate, and a marker reader so markers are built too.
+    markers = session.node.create_subscription(MarkerArray, '/dragon/kinematics/markers',
+                                               lambda _: None, 1)
+    bound = liveness_s(0.1)
+    try:
+        for node_path in ('/dragon/kinematics', '/dragon/collision'):
+            for values in ([Parameter('publish_rate_hz', value=200.0)]
+                           if node_path.endswith('kinematics') else [],
+                           [Parameter('width', value=0.32)], [Parameter('width', value=-0.3)],
+                           [Parameter('width', value=0.30)]):
+                if not values:
+                    continue
+                results = set_parameters(session, node_path, values, timeout=bound)
+                assert results is not None, 'set_parameters unanswered within %.0f s for %s on ' \
+                    '%s with %d cores busy' % (bound, values[0].value, node_path, busy_cores)
+                assert results[0].successful == (values[0].value != -0.3), results
+        assert get_parameters(session, '/dragon/kinematics', ['width'],
+                              timeout=bound) == {'width': 0.30}
+    finally:
+        session.node.destroy_subscription(markers)
+        set_parameters(session, '/dragon/kinematics',
+                       [Parameter('publish_rate_hz', value=10.0)], timeout=bound)
+    positions = _next_frame(session, '/dragon/handle_poses')
+    assert positions is not None, running['kinematics'].output()
+    _head_on_base_spiral(positions)
 
 
 @pytest.fixture(scope='module')

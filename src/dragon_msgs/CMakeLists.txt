@@ -18,6 +18,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/TurnaroundPlan.msg"
   "srv/CoilInLimit.srv"
   "srv/GetState.srv"
+  "srv/GetStateTable.srv"
   "srv/MaxHeadSpeed.srv"
   "srv/PlanTurnaround.srv"
   "srv/SearchPitch.srv"

@@ -1,5 +1,5 @@
 """
-Direct CDR encoding of the hot-path messages, geometry_msgs/PoseArray and dragon_msgs/DragonState.
+Direct CDR encoding of the hot-path messages: PoseArray, DragonState and the bench MarkerArray.
 
 Building 224 rosidl Pose objects field by field costs milliseconds per frame in Python; writing the
 serialized form straight from numpy arrays costs microseconds, and rclpy publishes serialized
@@ -46,10 +46,14 @@ class _Writer:
     def uint32(self, value):
         self.raw(struct.pack('<I', value), 4)
 
-    def header(self, sec, nanosec, frame_id):
-        encoded = frame_id.encode('utf-8') + b'\x00'
-        self.raw(struct.pack('<iII', sec, nanosec, len(encoded)), 4)
+    def string(self, text):
+        encoded = text.encode('utf-8') + b'\x00'
+        self.uint32(len(encoded))
         self.raw(encoded, 1)
+
+    def header(self, sec, nanosec, frame_id):
+        self.raw(struct.pack('<iI', sec, nanosec), 4)
+        self.string(frame_id)
 
     def float64_sequence(self, values):
         """Append a sequence of float64 (or of structs of float64 only), flattened row-major."""
@@ -121,6 +125,54 @@ def encode_dragon_state(sec, nanosec, frame_id, scenario_time, positions, yaw, v
     writer.float64_sequence(speeds)
     writer.uint32(count)
     writer.raw(segments.tobytes(), 1)
+    return writer.getvalue()
+
+
+# The fields of one visualization_msgs/Marker after its pose: scale (3 float64), color (4
+# float32), lifetime (int32 + uint32), frame_locked, then empty points, colors, texture_resource,
+# texture (a CompressedImage with an empty header stamp/frame, format and data), uv_coordinates,
+# text, mesh_resource, mesh_file (filename, data) and mesh_use_embedded_materials.
+_MARKER_ADD = 0
+
+
+def _marker(writer, header, ns, marker_id, marker_type, pose, scale, color):
+    writer.header(*header)
+    writer.string(ns)
+    writer.raw(struct.pack('<iii', marker_id, marker_type, _MARKER_ADD), 4)
+    writer.raw(struct.pack('<10d', *pose, *scale), 8)
+    writer.raw(struct.pack('<4fiI?', *color, 0, 0, False), 4)
+    writer.uint32(0)                # points
+    writer.uint32(0)                # colors
+    writer.string('')               # texture_resource
+    writer.header(0, 0, '')         # texture.header
+    writer.string('')               # texture.format
+    writer.uint32(0)                # texture.data
+    writer.uint32(0)                # uv_coordinates
+    writer.string('')               # text
+    writer.string('')               # mesh_resource
+    writer.string('')               # mesh_file.filename
+    writer.uint32(0)                # mesh_file.data
+    writer.raw(b'\x00', 1)          # mesh_use_embedded_materials
+
+
+def encode_marker_array(sec, nanosec, frame_id, ns, marker_type, centers, yaw, scales, colors):
+    """
+    Serialize a visualization_msgs/MarkerArray of N ADD markers with ids 0 .. N-1.
+
+    centers (N, 2|3) m, yaw (N,) rad about +z, scales (N, 3) m, colors (N, 4) RGBA in [0, 1];
+    ``marker_type`` is a Marker type constant (1 = CUBE). Every other field is left at its
+    default (no lifetime, no points, colors, texture, text or mesh).
+    """
+    poses = _poses(centers, yaw)
+    count = poses.shape[0]
+    scales = np.asarray(scales, dtype=float).reshape(count, 3)
+    colors = np.asarray(colors, dtype=float).reshape(count, 4)
+    writer = _Writer()
+    writer.uint32(count)
+    header = (int(sec), int(nanosec), frame_id)
+    for k, (pose, scale, color) in enumerate(zip(poses.tolist(), scales.tolist(),
+                                                 colors.tolist())):
+        _marker(writer, header, ns, k, int(marker_type), pose, scale, color)
     return writer.getvalue()
 
 

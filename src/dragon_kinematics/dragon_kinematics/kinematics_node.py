@@ -5,9 +5,11 @@ Publishes (relative names, so ``-r __ns:=/dragon`` moves them):
   handle_poses  geometry_msgs/PoseArray   224 handle centres; orientation = yaw of the bench that
                                           starts at the handle (the last handle takes the tail's)
   dragon_state  dragon_msgs/DragonState   the same with velocities, speeds and path segments
-  ~/markers     visualization_msgs/MarkerArray  one CUBE per bench at its true size (<= 10 Hz)
+  ~/markers     visualization_msgs/MarkerArray  one CUBE per bench at its true size (<= 10 Hz,
+                                          only while someone subscribes)
 Serves:
-  ~/get_state   dragon_msgs/GetState      states of either scenario at any list of times
+  ~/get_state        dragon_msgs/GetState       full states of either scenario at up to 20 times
+  ~/get_state_table  dragon_msgs/GetStateTable  flat handle-major tables at up to 1000 times
 
 Scenario time runs at ``time_scale`` scenario seconds per second of the node clock (which follows
 /clock when use_sim_time is set), from t_start to t_end, then stops or loops.
@@ -18,7 +20,7 @@ import threading
 import time
 
 from dragon_msgs.msg import DragonState
-from dragon_msgs.srv import GetState
+from dragon_msgs.srv import GetState, GetStateTable
 from geometry_msgs.msg import PoseArray
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
@@ -36,16 +38,19 @@ from .refusal import shown
 from .ros_parameters import declare, declare_bench_geometry, geometry_with
 from .ros_parameters import warn_unknown_overrides
 from .ros_publish import publish
-from .ros_state import bench_markers, handle_yaw, state_to_msg
+from .ros_state import bench_markers, handle_yaw, state_table, state_to_msg
 from .scenarios import coil_in, turnaround
 
 SCENARIOS = ('coil_in', 'turnaround')
 DEFAULT_PITCH = {'coil_in': contest.COIL_IN_PITCH_M, 'turnaround': contest.TURNAROUND_PITCH_M}
 DEFAULT_WINDOW = {'coil_in': contest.COIL_IN_WINDOW_S,
                   'turnaround': contest.TURNAROUND_WINDOW_S}
-# Each state is ~20 kB on the wire and ~3 ms to build: 1000 states (~3 s, ~20 MB) bound one answer
-# while still covering a whole contest table (301 times) in one request.
-MAX_TIMES_PER_REQUEST = 1000
+# A DragonState is 224 Pose objects: ~4 ms to build, ~2 ms to serialize and ~5 ms for a Python
+# client to rebuild here, 3-5x that on a slow machine; 20 of them stay well within 1 s end to end.
+MAX_TIMES_PER_REQUEST = 20
+# The table is flat float64 arrays (~50 kB per time): 1000 times are ~11 MB but no Python objects
+# per value; more than 1000 would be a request for a recording, not a table.
+MAX_TABLE_TIMES = 1000
 MARKER_PERIOD_S = 0.1
 DISCOVERY_SETTLE_S = 0.5
 DISCOVERY_HOLD_MAX_S = 6.0
@@ -96,6 +101,8 @@ class KinematicsNode(Node):
     def __init__(self, **kwargs):
         super().__init__('kinematics', **kwargs)
         self._lock = threading.Lock()
+        # Playback state is shared by the timer's thread and the parameter services' thread.
+        self._playback_lock = threading.Lock()
         self._scenario_name = declare(
             self, 'scenario', 'coil_in', "Scenario to play: 'coil_in' or 'turnaround'")
         self._pitch = declare(self, 'pitch', 0.0,
@@ -143,6 +150,12 @@ class KinematicsNode(Node):
         self._service_group = MutuallyExclusiveCallbackGroup()
         self._get_state_srv = self.create_service(
             GetState, '~/get_state', self._on_get_state, callback_group=self._service_group)
+        self._table_srv = self.create_service(
+            GetStateTable, '~/get_state_table', self._on_get_state_table,
+            callback_group=self._service_group)
+        # Frames on a group of their own: at a high rate the timer is always ready, and in the
+        # default group it would keep the parameter services waiting behind it.
+        self._timer_group = MutuallyExclusiveCallbackGroup()
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.add_post_set_parameters_callback(self._on_parameters_set)
         self._timer = None
@@ -158,14 +171,16 @@ class KinematicsNode(Node):
 
     def _restart_playback(self, hold=False):
         """Play from t_start; with ``hold`` only once discovery has settled (``_holding``)."""
-        if self._timer is not None:
-            self.destroy_timer(self._timer)
-        self._started_at = self.get_clock().now()
-        now = time.monotonic()
-        self._hold = {'start': now, 'changed': now, 'count': -1} if hold else None
-        self._stopped = False
-        self._last_marker = None
-        self._timer = self.create_timer(1.0 / self._rate_hz, self._on_timer)
+        with self._playback_lock:
+            if self._timer is not None:
+                self.destroy_timer(self._timer)
+            self._started_at = self.get_clock().now()
+            now = time.monotonic()
+            self._hold = {'start': now, 'changed': now, 'count': -1} if hold else None
+            self._stopped = False
+            self._last_marker = None
+            self._timer = self.create_timer(1.0 / self._rate_hz, self._on_timer,
+                                            callback_group=self._timer_group)
 
     def scenario_time(self):
         """Scenario time (s) now, and whether playback has passed t_end."""
@@ -211,6 +226,10 @@ class KinematicsNode(Node):
         return True
 
     def _on_timer(self):
+        with self._playback_lock:
+            self._frame()
+
+    def _frame(self):
         if self._stopped or self._holding():
             return
         with self._lock:
@@ -241,12 +260,14 @@ class KinematicsNode(Node):
             state.velocities[:, 0, :], state.speeds[:, 0], state.segments[:, 0]))
         publish(self, self._pose_pub, encode_pose_array(
             stamp.sec, stamp.nanosec, self._frame_id, positions, yaw))
+        if self._marker_pub.get_subscription_count() == 0:
+            return  # nobody looks: no marker work at all
         now = self.get_clock().now()
         if (self._last_marker is None
                 or (now - self._last_marker).nanoseconds * 1e-9 >= MARKER_PERIOD_S):
             self._last_marker = now
-            publish(self, self._marker_pub,
-                    bench_markers(positions, geometry, self._frame_id, stamp))
+            publish(self, self._marker_pub, bench_markers(
+                positions, geometry, self._frame_id, stamp.sec, stamp.nanosec))
 
     # --- parameters -----------------------------------------------------------------------
 
@@ -312,7 +333,10 @@ class KinematicsNode(Node):
 
     def _on_get_state(self, request, response):
         try:
-            response.states = self._states_for(request)
+            state = self._state_for(request, MAX_TIMES_PER_REQUEST)
+            stamp = self.get_clock().now().to_msg()
+            response.states = [state_to_msg(state, i, self._frame_id, stamp)
+                               for i in range(state.times.size)]
             response.success = True
             response.message = ''
         except ValueError as error:  # includes ChainError
@@ -321,7 +345,18 @@ class KinematicsNode(Node):
             response.states = []
         return response
 
-    def _states_for(self, request):
+    def _on_get_state_table(self, request, response):
+        try:
+            if len(request.times) == 0:
+                raise ValueError('give 1 to %d times' % MAX_TABLE_TIMES)
+            state_table(self._state_for(request, MAX_TABLE_TIMES), response)
+            response.success = True
+        except ValueError as error:  # includes ChainError
+            response = GetStateTable.Response(success=False, message=str(error))
+        return response
+
+    def _state_for(self, request, limit):
+        """Core ChainState for a GetState(Table) request of at most ``limit`` times."""
         name = request.scenario or self._scenario_name
         with self._lock:
             geometry = self._geometry
@@ -333,14 +368,14 @@ class KinematicsNode(Node):
         times = np.asarray(request.times, dtype=float)
         if times.size == 0:
             times = np.array([self.scenario_time()[0]]) if own else np.array([0.0])
-        if times.size > MAX_TIMES_PER_REQUEST:
-            raise ValueError('at most %d times per request, got %d: split the request'
-                             % (MAX_TIMES_PER_REQUEST, times.size))
+        if times.size > limit:
+            hint = (' (or get_state_table, up to %d)' % MAX_TABLE_TIMES
+                    if limit < MAX_TABLE_TIMES else '')
+            raise ValueError('at most %d times per request, got %d: split the request%s'
+                             % (limit, times.size, hint))
         if not np.all(np.isfinite(times)):
             raise ValueError('times must be finite')
-        state = scenario.state(times)
-        stamp = self.get_clock().now().to_msg()
-        return [state_to_msg(state, i, self._frame_id, stamp) for i in range(times.size)]
+        return scenario.state(times)
 
 
 def main(args=None):

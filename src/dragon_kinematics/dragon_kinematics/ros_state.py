@@ -3,11 +3,13 @@
 from dragon_msgs.msg import DragonState
 from geometry_msgs.msg import Pose, Vector3
 import numpy as np
-from visualization_msgs.msg import Marker, MarkerArray
 
-from .cdr import yaw_to_quaternions
+from .cdr import encode_marker_array, yaw_to_quaternions
 
 BENCH_HEIGHT_M = 0.05
+CUBE = 1  # visualization_msgs/Marker.CUBE
+HEAD_RGBA = (0.85, 0.1, 0.1, 1.0)
+BODY_RGBA = (0.95, 0.75, 0.2, 1.0)
 
 
 def handle_yaw(positions):
@@ -45,30 +47,44 @@ def state_to_msg(state, index, frame_id, stamp):
     return msg
 
 
-def bench_markers(positions, geometry, frame_id, stamp):
-    """Build one CUBE marker per bench at its true size (length x width x height), head in red."""
+def bench_markers(positions, geometry, frame_id, sec, nanosec):
+    """
+    Serialize the bench MarkerArray: one CUBE per bench at its true size, head in red.
+
+    positions: (H, 2) handle centres (m). Returns CDR bytes (written straight from the arrays:
+    building 223 rosidl Markers cost tens of milliseconds per array).
+    """
     centers = 0.5 * (positions[:-1] + positions[1:])
     forward = positions[:-1] - positions[1:]
-    quats = yaw_to_quaternions(np.arctan2(forward[:, 1], forward[:, 0]))
-    lengths = geometry.bench_lengths()
-    markers = MarkerArray()
-    for k, ((cx, cy), (_, _, qz, qw)) in enumerate(zip(centers.tolist(), quats.tolist())):
-        marker = Marker()
-        marker.header.frame_id = frame_id
-        marker.header.stamp = stamp
-        marker.ns = 'benches'
-        marker.id = k
-        marker.type = Marker.CUBE
-        marker.action = Marker.ADD
-        marker.pose.position.x, marker.pose.position.y = cx, cy
-        marker.pose.orientation.z, marker.pose.orientation.w = qz, qw
-        marker.scale.x = float(lengths[k])
-        marker.scale.y = float(geometry.width)
-        marker.scale.z = BENCH_HEIGHT_M
-        marker.color.a = 1.0
-        if k == 0:
-            marker.color.r, marker.color.g, marker.color.b = 0.85, 0.1, 0.1
-        else:
-            marker.color.r, marker.color.g, marker.color.b = 0.95, 0.75, 0.2
-        markers.markers.append(marker)
-    return markers
+    count = centers.shape[0]
+    scales = np.empty((count, 3))
+    scales[:, 0] = geometry.bench_lengths()
+    scales[:, 1] = geometry.width
+    scales[:, 2] = BENCH_HEIGHT_M
+    colors = np.tile(BODY_RGBA, (count, 1))
+    colors[0] = HEAD_RGBA
+    return encode_marker_array(sec, nanosec, frame_id, 'benches', CUBE, centers,
+                               np.arctan2(forward[:, 1], forward[:, 0]), scales, colors)
+
+
+def state_table(state, response):
+    """
+    Fill a GetStateTable response from a core ChainState: flat handle-major float64 arrays.
+
+    The value of handle k at time j sits at index k * len(times) + j (the contest tables' rows
+    are handles, their columns times).
+    """
+    forward = state.positions[:-1] - state.positions[1:]
+    yaw = np.empty(state.positions.shape[:2])
+    yaw[:-1] = np.arctan2(forward[..., 1], forward[..., 0])
+    yaw[-1] = yaw[-2]
+    response.times = np.asarray(state.times, dtype=float)
+    response.handle_count = int(state.positions.shape[0])
+    response.x = np.ascontiguousarray(state.positions[:, :, 0], dtype=float).ravel()
+    response.y = np.ascontiguousarray(state.positions[:, :, 1], dtype=float).ravel()
+    response.yaw = yaw.ravel()
+    response.vx = np.ascontiguousarray(state.velocities[:, :, 0], dtype=float).ravel()
+    response.vy = np.ascontiguousarray(state.velocities[:, :, 1], dtype=float).ravel()
+    response.speed = np.ascontiguousarray(state.speeds, dtype=float).ravel()
+    response.segments = np.ascontiguousarray(state.segments, dtype=np.uint8).ravel()
+    return response

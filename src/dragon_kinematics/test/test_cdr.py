@@ -1,13 +1,15 @@
 """The direct CDR encoders produce exactly the messages rclpy's own serializer would."""
 
 from dragon_kinematics.cdr import CdrError, decode_pose_array, decode_state_time
-from dragon_kinematics.cdr import encode_dragon_state, encode_pose_array, yaw_to_quaternions
+from dragon_kinematics.cdr import encode_dragon_state, encode_marker_array, encode_pose_array
+from dragon_kinematics.cdr import yaw_to_quaternions
 import numpy as np
 import pytest
 
 rclpy_serialization = pytest.importorskip('rclpy.serialization')
 geometry_msgs = pytest.importorskip('geometry_msgs.msg')
 dragon_msgs = pytest.importorskip('dragon_msgs.msg')
+visualization_msgs = pytest.importorskip('visualization_msgs.msg')
 
 
 def _pose_array(sec, nanosec, frame_id, positions, yaw):
@@ -69,3 +71,36 @@ def test_truncated_pose_array_is_refused():
     encoded = encode_pose_array(1, 2, 'dragon', np.zeros((224, 2)), np.zeros(224))
     with pytest.raises(CdrError, match='poses need'):
         decode_pose_array(encoded[:-1])
+
+
+def _markers(sec, nanosec, frame_id, ns, centers, yaw, scales, colors):
+    """Build the MarkerArray field by field with rosidl (the encoder's independent reference)."""
+    array = visualization_msgs.MarkerArray()
+    rows = zip(centers.tolist(), yaw.tolist(), scales.tolist(), colors.tolist())
+    for k, ((x, y), angle, scale, color) in enumerate(rows):
+        marker = visualization_msgs.Marker(ns=ns, id=k, type=visualization_msgs.Marker.CUBE,
+                                           action=visualization_msgs.Marker.ADD)
+        marker.header.stamp.sec, marker.header.stamp.nanosec = sec, nanosec
+        marker.header.frame_id = frame_id
+        marker.pose.position.x, marker.pose.position.y = x, y
+        marker.pose.orientation.z, marker.pose.orientation.w = np.sin(angle / 2), np.cos(angle / 2)
+        marker.scale.x, marker.scale.y, marker.scale.z = scale
+        marker.color.r, marker.color.g, marker.color.b, marker.color.a = color
+        array.markers.append(marker)
+    return array
+
+
+@pytest.mark.parametrize('count,frame_id,ns', [(0, '', ''), (1, 'a', 'b'), (3, 'dragon', 'abc'),
+                                               (223, 'dragon', 'benches')])
+def test_marker_array_round_trips_through_rclpy(count, frame_id, ns):
+    rng = np.random.default_rng(count)
+    centers, yaw = rng.normal(size=(count, 2)) * 10, rng.uniform(-np.pi, np.pi, count)
+    scales = rng.uniform(0.01, 4.0, size=(count, 3))
+    # float32 colours: values a float32 holds exactly, so the comparison is exact.
+    colors = rng.integers(0, 256, size=(count, 4)) / 256.0
+    expected = _markers(3, 4, frame_id, ns, centers, yaw, scales, colors)
+    encoded = encode_marker_array(3, 4, frame_id, ns, visualization_msgs.Marker.CUBE, centers,
+                                  yaw, scales, colors)
+    got = rclpy_serialization.deserialize_message(encoded, visualization_msgs.MarkerArray)
+    assert got == expected
+    assert len(encoded) == len(rclpy_serialization.serialize_message(expected))

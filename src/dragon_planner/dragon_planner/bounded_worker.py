@@ -1,0 +1,149 @@
+"""
+One computation at a time on its own thread, waited for within a time bound (no rclpy here).
+
+Each of the planner node's services and its action owns a ``BoundedWorker``: the ROS callback
+hands the computation to the worker and waits at most the request's time bound, so it always
+answers. Python cannot stop a thread: a computation that overruns is abandoned and runs on to
+its end on a daemon thread (it never keeps the process alive after SIGINT, which a thread pool's
+joined workers would), and until it ends the worker refuses new work as busy instead of piling
+up threads.
+"""
+
+import threading
+import time
+
+__all__ = ['BoundedWorker', 'describe_failure', 'WorkerBusy', 'WorkerStopped', 'WorkerTimeout',
+           'deadline_after']
+
+#: Seconds between two looks at ``running()`` while waiting.
+POLL_S = 0.1
+
+
+class WorkerBusy(ValueError):
+    """An earlier computation overran its time bound and still runs."""
+
+
+class WorkerStopped(ValueError):
+    """The wait ended because the process is shutting down."""
+
+
+class WorkerTimeout(TimeoutError):
+    """The computation did not end within its time bound; it was abandoned."""
+
+
+def _always():
+    return True
+
+
+class BoundedWorker:
+    """
+    Run computations one at a time on a daemon thread, each waited for within a time bound.
+
+    Parameters
+    ----------
+    name : str
+        Names the thread and the refusals (e.g. the service name).
+    bound_name : str
+        What the time bound is called where the caller sets it (named in a timeout refusal).
+
+    """
+
+    def __init__(self, name, bound_name='time bound'):
+        self.name = name
+        self.bound_name = bound_name
+        self._thread = None
+        self._lock = threading.Lock()
+
+    @property
+    def busy(self):
+        """Whether a computation (an abandoned one, between calls) still runs."""
+        thread = self._thread
+        return thread is not None and thread.is_alive()
+
+    def run(self, work, timeout_s, running=_always):
+        """
+        Run ``work()`` on the worker's thread; return what it returns.
+
+        Parameters
+        ----------
+        work : callable
+            The computation, no arguments. It must not touch objects the caller uses after a
+            timeout (it may still run then).
+        timeout_s : float
+            Time bound (s) of the wait.
+        running : callable
+            Polled every ``POLL_S`` while waiting; False ends the wait (process shutting down).
+
+        Returns
+        -------
+        object
+            The value ``work()`` returned.
+
+        Raises
+        ------
+        WorkerBusy
+            An earlier computation still runs (nothing was started).
+        WorkerTimeout
+            ``work()`` did not end within ``timeout_s``; it is abandoned and the worker stays
+            busy until it ends.
+        WorkerStopped
+            ``running()`` turned false before ``work()`` ended.
+        BaseException
+            Whatever ``work()`` raised, raised again here.
+
+        """
+        outcome = {}
+
+        def target():
+            try:
+                outcome['value'] = work()
+            except BaseException as error:  # noqa: B902 - handed to the waiting caller
+                outcome['error'] = error
+        with self._lock:
+            if self.busy:
+                raise WorkerBusy('busy: an earlier %s request overran its time bound and is '
+                                 'still running; try again later' % self.name)
+            thread = self._thread = threading.Thread(target=target, name=self.name,
+                                                     daemon=True)
+            thread.start()
+        deadline = time.monotonic() + timeout_s
+        while thread.is_alive() and time.monotonic() < deadline:
+            thread.join(POLL_S)
+            if not running():
+                raise WorkerStopped('the planner is shutting down')
+        if thread.is_alive():
+            raise WorkerTimeout('timed out after %g s (%s)' % (timeout_s, self.bound_name))
+        if 'error' in outcome:
+            raise outcome['error']
+        return outcome['value']
+
+
+def describe_failure(error):
+    """
+    Say why a computation gave no answer.
+
+    Parameters
+    ----------
+    error : Exception
+        What ``BoundedWorker.run`` raised.
+
+    Returns
+    -------
+    tuple of (str, bool)
+        The reason for the caller, and whether the failure was foreseen: a refusal (bad
+        request, busy, timeout, shutdown, a chain that cannot be placed: all ValueError or
+        WorkerTimeout) rather than a bug, which the caller should log with its traceback.
+
+    """
+    if isinstance(error, (ValueError, WorkerTimeout)):
+        return str(error) or type(error).__name__, True
+    return 'internal error: %s: %s' % (type(error).__name__, error), False
+
+
+def deadline_after(seconds):
+    """Return a predicate (no arguments) that turns true ``seconds`` (s) from now."""
+    deadline = time.monotonic() + seconds
+
+    def past():
+        return time.monotonic() > deadline
+    return past

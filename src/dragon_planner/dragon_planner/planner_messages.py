@@ -1,0 +1,119 @@
+"""
+The planning cores' answers written into ``dragon_msgs`` responses and messages (no rclpy here).
+
+Each ``fill_*`` function writes one core result into the fields of its service response (or
+action result) and returns it; ``plan_message`` builds the ``~/plan`` TurnaroundPlan message.
+Lengths m, speeds m/s, times s, angles rad.
+"""
+
+from dragon_kinematics import contest
+from dragon_kinematics.ros_state import state_to_msg
+from dragon_kinematics.s_curve import s_curve
+from dragon_msgs.msg import ArcSegment, TurnaroundPlan
+
+from .turnaround_ga import evaluate_design
+
+__all__ = ['arc_msgs', 'contest_plan_message', 'fill_coil_in_limit', 'fill_max_head_speed',
+           'fill_plan', 'fill_search_pitch', 'plan_message']
+
+
+def arc_msgs(arcs):
+    """Convert core ``Arc`` objects to ArcSegment messages."""
+    out = []
+    for arc in arcs:
+        msg = ArcSegment()
+        msg.center.x, msg.center.y = float(arc.center[0]), float(arc.center[1])
+        msg.radius = float(arc.radius)
+        msg.start_angle = float(arc.start_angle)
+        msg.sweep_angle = float(arc.sweep_angle)
+        msg.length = float(arc.length)
+        out.append(msg)
+    return out
+
+
+def fill_search_pitch(result, response, method):
+    """Write a ``search_pitch`` result (found with ``method``) into a SearchPitch response."""
+    response.pitch = float(result.pitch)
+    response.iterations = int(result.iterations)
+    response.evaluations = int(result.evaluations)
+    response.history_lower = [float(v) for v in result.lower_history]
+    response.history_upper = [float(v) for v in result.upper_history]
+    response.message = 'minimal pitch %.6f m (%s, %d evaluations)' % (
+        result.pitch, method, result.evaluations)
+    return response
+
+
+def fill_plan(result, target, turnaround_radius):
+    """
+    Write a ``plan_turnaround`` result into a PlanTurnaround response or GA action result.
+
+    ``turnaround_radius`` (m): the circle of the request (named in the message).
+    """
+    target.arcs = arc_msgs(result.arcs)
+    target.total_length = float(result.total_length)
+    target.collision_free = bool(result.collision_free)
+    target.best_fitness = [float(v) for v in result.best_fitness]
+    target.message = (
+        'S-curve %.6f m (entry radius %.6f m, ratio %.6f), %s; the tangent S-curve entering '
+        'at the %.3g m circle is %.6f m: %s%s' % (
+            result.total_length, result.entry_radius, result.radius_ratio,
+            'collision free' if result.collision_free else 'COLLIDES',
+            turnaround_radius, result.reference_length,
+            'a later entry shortens it' if result.can_shorten else 'not shortened',
+            '; stopped early after %d generations' % result.generations
+            if result.stopped else ''))
+    return target
+
+
+def plan_message(pitch, turnaround_radius, radius_ratio, entry_radius, arcs, total_length,
+                 collision_free, frame_id, stamp):
+    """
+    Build the TurnaroundPlan message of an S-curve.
+
+    pitch, turnaround_radius, entry_radius, total_length (m); arcs: the two core ``Arc``
+    objects; stamp: builtin_interfaces/Time.
+    """
+    plan = TurnaroundPlan()
+    plan.header.stamp = stamp
+    plan.header.frame_id = frame_id
+    plan.pitch = float(pitch)
+    plan.turnaround_radius = float(turnaround_radius)
+    plan.radius_ratio = float(radius_ratio)
+    plan.entry_radius = float(entry_radius)
+    plan.arcs = arc_msgs(arcs)
+    plan.total_length = float(total_length)
+    plan.collision_free = bool(collision_free)
+    return plan
+
+
+def contest_plan_message(frame_id, stamp):
+    """
+    Build the TurnaroundPlan of the contest's S-curve: tangent where it meets the circle.
+
+    Raises ValueError when that S-curve cannot be evaluated.
+    """
+    case = (contest.TURNAROUND_PITCH_M, contest.TURNAROUND_RADIUS_M, contest.RADIUS_RATIO)
+    design, curve = evaluate_design(*case), s_curve(*case)
+    return plan_message(*case, contest.TURNAROUND_RADIUS_M, (curve.arc1, curve.arc2),
+                        curve.total_length, design.placeable and design.min_clearance > 0.0,
+                        frame_id, stamp)
+
+
+def fill_coil_in_limit(result, response, frame_id, stamp):
+    """Write a ``coil_in_limit`` result into a CoilInLimit response (state at the contact)."""
+    response.time = float(result.time)
+    response.bench_a, response.bench_b = int(result.bench_a), int(result.bench_b)
+    response.state = state_to_msg(result.state, 0, frame_id, stamp)
+    response.message = 'first contact at t = %.6f s between benches %d and %d' % (
+        result.time, result.bench_a, result.bench_b)
+    return response
+
+
+def fill_max_head_speed(result, response):
+    """Write a ``max_head_speed`` result into a MaxHeadSpeed response."""
+    response.head_speed = float(result.head_speed)
+    response.handle_index = int(result.handle_index)
+    response.time = float(result.time)
+    response.message = ('max head speed %.6f m/s (handle %d reaches the limit at t = %.6f s)'
+                        % (result.head_speed, result.handle_index, result.time))
+    return response

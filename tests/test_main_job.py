@@ -152,3 +152,17 @@ def test_sigint_brings_the_graph_down(tmp_path):
     assert seconds < 25.0
     assert lines[-1] == 'run folder: %s' % run.resolve()
     assert _children_of_run(run) == []
+
+
+def test_animations_are_written_and_linked(job):
+    from PIL import Image
+    proc, _, runs = job
+    run = runs[0]
+    text = (run / 'summary.md').read_text(encoding='utf-8')
+    for name in ('coil_in.gif', 'turnaround.gif'):
+        path = run / 'figures' / name
+        assert path.is_file(), proc.stdout[-3000:]
+        assert 0 < path.stat().st_size <= 10 * 1024 * 1024
+        assert Image.open(path).n_frames > 10
+        assert '](figures/%s)' % name in text, name
+        assert '%s: frame' % name in proc.stdout   # progress while encoding

@@ -36,7 +36,9 @@ import sys
 import threading
 import time
 
-from . import report
+import numpy as np
+
+from . import animation, report
 
 NAMESPACE = '/dragon'
 GRAPH = (
@@ -344,13 +346,16 @@ def read_bag(path):
     Read a bag back with rosbags, deserializing every message with the bag's own definitions.
 
     Returns (counts: topic -> (msgtype, messages), errors: list of str, contacts: dict with the
-    collision node's last frame: scenario_time, min_clearance, frames_in_contact).
+    collision node's last frame: scenario_time, min_clearance, frames_in_contact, frames: dict
+    of the animation's arrays: times (T,) s, positions (T, H, 2) m of the DragonState messages,
+    touching: per state the benches of the ContactArray of the same scenario time).
     """
     from rosbags.rosbag2 import Reader
     from rosbags.typesys import get_types_from_msg, get_typestore, Stores
     typestore = get_typestore(Stores.ROS2_JAZZY)
     counts, errors = {}, []
     contacts = {'frames': 0, 'frames_in_contact': 0}
+    states, pairs = [], {}
     with Reader(path) as reader:
         types = {}
         for conn in reader.connections:
@@ -372,10 +377,24 @@ def read_bag(path):
                 contacts['frames_in_contact'] += int(len(msg.contacts) > 0)
                 contacts['scenario_time'] = float(msg.scenario_time)
                 contacts['min_clearance'] = float(msg.min_clearance)
+                pairs[float(msg.scenario_time)] = {k for c in msg.contacts
+                                                   for k in (c.bench_a, c.bench_b)}
+            elif conn.msgtype == 'dragon_msgs/msg/DragonState':
+                states.append((float(msg.scenario_time), [(p.position.x, p.position.y)
+                                                          for p in msg.handles]))
         total = sum(c[1] for c in counts.values())
         if total != reader.message_count:
             errors.append('read %d messages, metadata says %d' % (total, reader.message_count))
-    return {k: tuple(v) for k, v in counts.items()}, errors, contacts
+    frames = {'times': np.array([t for t, _ in states]),
+              'positions': np.array([p for _, p in states]).reshape(len(states), -1, 2),
+              'touching': [pairs.get(t, set()) for t, _ in states]}
+    return {k: tuple(v) for k, v in counts.items()}, errors, contacts, frames
+
+
+def summary_animations(animations):
+    """Return {file name: 'N frames, X MB, Y s' or the error} for summary.md."""
+    return {name: info if isinstance(info, str) else '%d frames, %.2f MB, encoded in %.1f s' % (
+        info.frames, info.size_bytes / 1e6, info.seconds) for name, info in animations.items()}
 
 
 # --- the job -----------------------------------------------------------------------------
@@ -390,12 +409,13 @@ def _wait(predicate, timeout, period=0.1):
     return predicate()
 
 
-def run_graph(run_dir, config, t_end, duration, time_scale, compute):
+def run_graph(run_dir, config, t_end, duration, time_scale, compute, final_pair=()):
     """
     Bring the graph up, play, call the planner, run ``compute()`` meanwhile, bring it down.
 
     Returns (GraphRecord, compute's value, {service: raw answer or None}). Raises JobError when
-    the graph does not come up.
+    the graph does not come up. The animations (``animation.run_animations``) are drawn from
+    the bag, ``final_pair`` (the coil-in limit's benches) red on the last frame.
     """
     logs = Path(run_dir) / 'logs'
     logs.mkdir(exist_ok=True)
@@ -483,19 +503,24 @@ def run_graph(run_dir, config, t_end, duration, time_scale, compute):
         client.close()
         playback['exit_codes'] = ', '.join('%s %s' % kv for kv in codes.items())
         _say('graph down: exit codes %s' % playback['exit_codes'])
-    counts, errors, contacts = {}, [], {}
+    counts, errors, contacts, frames = {}, [], {}, {'times': ()}
     if (bag_path / 'metadata.yaml').exists():
         _say('reading the bag back')
-        counts, errors, contacts = read_bag(bag_path)
+        counts, errors, contacts, frames = read_bag(bag_path)
     else:
         errors = ['no complete bag at %s' % bag_path]
+    _say('drawing the animations')
+    animations = animation.run_animations(
+        Path(run_dir) / 'figures', frames['times'], frames.get('positions'),
+        frames.get('touching'), config, final_pair, progress=_say)
     if contacts.get('frames'):
         playback['collision_last_frame'] = 't = %.6f s, min clearance %.3g m' % (
             contacts.get('scenario_time', float('nan')), contacts.get('min_clearance', math.nan))
         playback['collision_frames_in_contact'] = contacts['frames_in_contact']
     record = report.GraphRecord(services=services, playback=playback,
                                 bag_path=str(bag_path.relative_to(run_dir)),
-                                bag_counts=counts, bag_errors=tuple(errors))
+                                bag_counts=counts, bag_errors=tuple(errors),
+                                animations=summary_animations(animations))
     return record, answers, raw
 
 
@@ -550,8 +575,9 @@ def main(argv=None):
                 return report.compute_answers(config, progress=_progress, contact=contact,
                                               skip=('turnaround_ga',))
             try:
-                graph, answers, raw = run_graph(run_dir, config, t_end, args.duration,
-                                                args.time_scale, compute)
+                graph, answers, raw = run_graph(
+                    run_dir, config, t_end, args.duration, args.time_scale, compute,
+                    final_pair=(contact.bench_a, contact.bench_b) if contact else ())
                 if contact is not None:
                     answers.seconds['coil_in_limit'] = contact_s
                 plan = raw.get('plan_turnaround')

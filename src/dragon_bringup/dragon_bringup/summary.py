@@ -6,7 +6,7 @@ summary.md: each answer beside the source paper's printed value and why they dif
 message counts.  Units: m, s, m/s.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 import datetime
 from pathlib import Path
 from typing import Optional
@@ -37,7 +37,8 @@ class GraphRecord:
 
     services: name -> dict of answer fields (or {'error': reason}); playback: dict (time scale,
     window, wall seconds); bag_path: str; bag_counts: topic -> (message type, count);
-    bag_errors: deserialisation problems found reading the bag back.
+    bag_errors: deserialisation problems found reading the bag back; animations: file name under
+    figures/ -> what was written (frames, size, encoding time) or why not.
     """
 
     services: dict
@@ -45,6 +46,7 @@ class GraphRecord:
     bag_path: str
     bag_counts: dict
     bag_errors: tuple = ()
+    animations: dict = field(default_factory=dict)
 
 
 def _fmt(value, digits=6, unit=''):
@@ -287,6 +289,10 @@ def _graph_section(answers, graph):
         lines += ['- ' + e for e in graph.bag_errors]
     else:
         lines += ['', 'Every message of the bag deserialized.']
+    if graph.animations:
+        lines += ['', '### Animations', '']
+        lines += ['- [figures/%s](figures/%s): %s' % (name, name, text)
+                  for name, text in graph.animations.items()]
     return lines
 
 

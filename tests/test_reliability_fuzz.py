@@ -624,8 +624,8 @@ def _answered(planner, name, request, response, elapsed):
 @settings(PLANNER_FUZZ, max_examples=60)
 @given(pitch_min=WILD_FLOATS, pitch_max=WILD_FLOATS,
        tolerance=st.one_of(WILD_FLOATS, st.floats(1e-6, 0.1)), radius=WILD_FLOATS,
-       method=st.one_of(st.sampled_from(['', 'improved_golden', 'golden', 'bisection', 'nope']),
-                        ROS_TEXT))
+       method=st.one_of(st.sampled_from(['', 'illinois', 'improved_golden', 'golden',
+                                         'bisection', 'nope']), ROS_TEXT))
 def test_search_pitch_answers_every_request(session, planner, pitch_min, pitch_max, tolerance,
                                             radius, method):
     from dragon_msgs.srv import SearchPitch
@@ -636,7 +636,7 @@ def test_search_pitch_answers_every_request(session, planner, pitch_min, pitch_m
     _answered(planner, 'search_pitch', request, response, elapsed)
     if _bad(pitch_min, pitch_max, tolerance, radius) or (
             (pitch_min, pitch_max) != (0.0, 0.0) and not pitch_min < pitch_max) or (
-            method not in ('', 'improved_golden', 'golden', 'bisection')):
+            method not in ('', 'illinois', 'improved_golden', 'golden', 'bisection')):
         assert not response.success, 'accepted an invalid request %r' % request
     if response.success:
         low, high = (0.30, 0.55) if (pitch_min, pitch_max) == (0.0, 0.0) else (pitch_min,

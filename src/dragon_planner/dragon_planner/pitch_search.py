@@ -32,7 +32,8 @@ from dragon_kinematics.bench import BenchGeometry
 from dragon_kinematics.scenarios import coil_in
 import numpy as np
 
-from .line_search import SearchResult, threshold_search
+from .line_search import METHODS as LINE_METHODS, SearchResult, threshold_search
+from .root_search import illinois
 from .validation import positive
 
 DEFAULT_BRACKET = (0.30, contest.COIL_IN_PITCH_M)
@@ -40,6 +41,13 @@ THETA0 = contest.COIL_IN_THETA0_RAD
 CHECKS = ('whole_path', 'end_only')
 #: Seconds before the circle checked first by the searches (contacts near the threshold).
 TAIL_WINDOW = 30.0
+#: Branch-and-bound tolerance (m) of ``pitch_margin``: a looser bound is cheaper, and only
+#: margins closer to zero than this need the yes/no contact check to certify their sign.
+MARGIN_TOL = 1e-3
+#: Seconds before an overlap's deepest point searched for its first contact.
+FIRST_CONTACT_WINDOW = 0.5
+#: Search methods: the margin root finder (default) and the yes/no threshold searches.
+METHODS = ('illinois',) + LINE_METHODS
 
 
 def coil_in_duration(pitch: float,
@@ -114,19 +122,52 @@ def final_clearance(pitch: float, turnaround_radius: float = contest.TURNAROUND_
     return float(check_frame(positions, geometry).min_clearance)
 
 
-def coil_in_clearance(pitch: float, turnaround_radius: float = contest.TURNAROUND_RADIUS_M,
-                      geometry: BenchGeometry = BenchGeometry(), t_from: float = 0.0,
-                      tol: float = 1e-7):
+@dataclass(frozen=True)
+class PitchMargin:
     """
-    Least signed clearance over the coil-in from ``t_from`` (s) to the circle.
+    Signed margin of a pitch (m): the least clearance (m) over the coil-in to the circle.
 
-    Returns ``dragon_collision.contact_search.MinClearance`` (value m, time s, pair).  A
-    continuous function of the pitch whose zero is the minimal pitch (with t_from = 0).
+    value: the least clearance found at a sample (m; <= 0 is a real contact) and lower_bound
+    (m) <= the true least clearance <= value; certain: the sign of value is proven (value <= 0
+    or lower_bound > 0), else only ``pitch_feasibility`` can tell; time (s) and bench_a <
+    bench_b: where the least clearance was found; duration: s to the circle.
     """
+
+    pitch: float
+    value: float
+    lower_bound: float
+    time: float
+    bench_a: int
+    bench_b: int
+    duration: float
+
+    @property
+    def certain(self) -> bool:
+        """Whether the sign of ``value`` is the feasibility verdict (no check needed)."""
+        return self.value <= 0.0 or self.lower_bound > 0.0
+
+
+def pitch_margin(pitch: float, turnaround_radius: float = contest.TURNAROUND_RADIUS_M,
+                 geometry: BenchGeometry = BenchGeometry(),
+                 tol: float = MARGIN_TOL) -> PitchMargin:
+    """
+    Least clearance (m) over the whole coil-in to the circle, bounded to ``tol`` (m).
+
+    ``min_clearance_over`` (branch and bound with the certified step bound) gives a sample
+    value v and a lower bound v - tol of the true least clearance.  A continuous function of
+    the pitch whose sign change is the minimal pitch (``search_pitch(method='illinois')``).
+    """
+    pitch = positive('pitch', pitch)
     duration = coil_in_duration(pitch, turnaround_radius)
     scenario = coil_in(pitch=pitch, head_speed=1.0, geometry=geometry, theta0=THETA0)
-    return min_clearance_over(scenario, max(0.0, min(t_from, duration - 1e-3)), duration,
-                              tol=tol)
+    if duration == 0.0:
+        check = check_frame(scenario.state(np.array([0.0])).positions[:, 0], geometry)
+        a, b = check.min_pair
+        value = float(check.min_clearance)
+        return PitchMargin(pitch, value, value, 0.0, int(a), int(b), 0.0)
+    least = min_clearance_over(scenario, 0.0, duration, tol=tol)
+    return PitchMargin(pitch, float(least.value), float(least.lower_bound), float(least.time),
+                       int(least.bench_a), int(least.bench_b), duration)
 
 
 @dataclass(frozen=True)
@@ -171,11 +212,13 @@ class PitchSearchResult:
     """
     Minimal pitch (m) and how the search got there.
 
-    pitch: midpoint of the final bracket [lower, upper] (upper - lower <= tolerance; lower is
-    infeasible, upper feasible); method; iterations, evaluations (coil-ins checked);
-    lower_history / upper_history: the bracket after each iteration (from the initial one);
-    check: 'whole_path' or 'end_only'; limiting: PitchFeasibility at ``lower`` (the contact
-    that stops a slightly smaller pitch) or None when lower was never evaluated.
+    pitch: 'illinois': the upper end of the final bracket [lower, upper] (certified feasible),
+    the threshold searches: its midpoint (upper - lower <= tolerance; lower is infeasible,
+    upper feasible); method; iterations, evaluations (coil-ins checked); lower_history /
+    upper_history: the bracket after each iteration (from the initial one); check:
+    'whole_path' or 'end_only'; limiting: PitchFeasibility at ``lower`` (the contact that
+    stops a slightly smaller pitch; for 'illinois' the first contact within
+    FIRST_CONTACT_WINDOW s before the least clearance) or None when lower was never evaluated.
     """
 
     pitch: float
@@ -192,16 +235,26 @@ class PitchSearchResult:
 
 def search_pitch(pitch_min: float = DEFAULT_BRACKET[0], pitch_max: float = DEFAULT_BRACKET[1],
                  tolerance: float = 1e-6, turnaround_radius: float = contest.TURNAROUND_RADIUS_M,
-                 method: str = 'improved_golden', geometry: BenchGeometry = BenchGeometry(),
+                 method: str = 'illinois', geometry: BenchGeometry = BenchGeometry(),
                  check: str = 'whole_path', check_bracket: bool = False) -> PitchSearchResult:
     """
     Smallest contact-free pitch (m) in [pitch_min, pitch_max], to ``tolerance`` (m).
 
-    ``method``: 'improved_golden' (the paper's), 'golden' or 'bisection'; ``check``:
-    'whole_path' (the contest question) or 'end_only' (only the moment the head reaches the
-    circle, for comparison).  The bracket must be monotone (see ``scan_pitch``);
-    ``check_bracket`` verifies its ends.  Raises ValueError for non-finite, non-positive or
-    inverted bounds, a non-positive tolerance, an unknown method or check.
+    ``method``: 'illinois' (root finder on the signed margin ``pitch_margin``, about 6
+    certified evaluations; answers the certified-feasible upper end of the final bracket),
+    or the yes/no threshold searches 'improved_golden' (the paper's), 'golden', 'bisection'
+    (answer the bracket's midpoint); ``check``: 'whole_path' (the contest question) or
+    'end_only' (only the moment the head reaches the circle, for comparison).  The bracket
+    must be monotone (see ``scan_pitch``); ``check_bracket`` verifies its ends (the root
+    finder always evaluates them).  Raises ValueError for non-finite, non-positive or inverted
+    bounds, a non-positive tolerance, an unknown method or check, ends that do not bracket.
+
+    Examples
+    --------
+    >>> r = search_pitch(0.40, 0.50, tolerance=1e-3)
+    >>> r.method, r.lower < 0.4503374 <= r.upper, r.upper - r.lower <= 1e-3
+    ('illinois', True, True)
+
     """
     pitch_min = positive('pitch_min', pitch_min)
     pitch_max = positive('pitch_max', pitch_max)
@@ -209,6 +262,10 @@ def search_pitch(pitch_min: float = DEFAULT_BRACKET[0], pitch_max: float = DEFAU
     turnaround_radius = positive('turnaround_radius', turnaround_radius)
     if check not in CHECKS:
         raise ValueError(f'unknown check {check!r}; expected one of {CHECKS}')
+    if method not in METHODS:
+        raise ValueError(f'unknown method {method!r}; expected one of {METHODS}')
+    if method == 'illinois':
+        return _root_search(pitch_min, pitch_max, tolerance, turnaround_radius, geometry, check)
     seen = {}
 
     def feasible(p):
@@ -225,3 +282,49 @@ def search_pitch(pitch_min: float = DEFAULT_BRACKET[0], pitch_max: float = DEFAU
                              lower_history=result.lower_history,
                              upper_history=result.upper_history, check=check,
                              limiting=seen.get(result.lower))
+
+
+def _root_search(pitch_min, pitch_max, tolerance, turnaround_radius, geometry, check):
+    """
+    ``search_pitch(method='illinois')``: the margin's sign change, certified both sides.
+
+    The margins steer the root finder; the final feasible end, when its margin is within the
+    branch-and-bound tolerance of zero, is confirmed by the yes/no ``pitch_feasibility``.
+    """
+    seen = {}
+
+    def margin(p):
+        if check == 'end_only':
+            return final_clearance(p, turnaround_radius, geometry)   # exact: one frame
+        seen[p] = pitch_margin(p, turnaround_radius, geometry)
+        return seen[p].value
+
+    def confirm(p):
+        known = seen.get(p)
+        if known is None or known.certain:
+            return None
+        if pitch_feasibility(p, turnaround_radius, geometry, earliest=False).feasible:
+            return known.value
+        return 0.5 * known.lower_bound   # a contact the bound's slack hid: the truth is here
+
+    result = illinois(margin, pitch_min, pitch_max, tolerance, confirm=confirm)
+    low = seen.get(result.lower)
+    limiting = None if low is None else _first_contact(low, geometry)
+    return PitchSearchResult(pitch=result.answer, lower=result.lower, upper=result.upper,
+                             method=result.method, iterations=result.iterations,
+                             evaluations=result.evaluations,
+                             lower_history=result.lower_history,
+                             upper_history=result.upper_history, check=check,
+                             limiting=limiting)
+
+
+def _first_contact(margin, geometry):
+    """Return the PitchFeasibility of an infeasible PitchMargin: its overlap's first contact."""
+    scenario = coil_in(pitch=margin.pitch, head_speed=1.0, geometry=geometry, theta0=THETA0)
+    event = earliest_contact(scenario, max(0.0, margin.time - FIRST_CONTACT_WINDOW),
+                             margin.time)
+    if event is None:   # a contact at t = 0 (no window before it) is its own start
+        return PitchFeasibility(margin.pitch, False, margin.duration, margin.time,
+                                margin.bench_a, margin.bench_b)
+    return PitchFeasibility(margin.pitch, False, margin.duration, float(event.time),
+                            int(event.bench_a), int(event.bench_b))

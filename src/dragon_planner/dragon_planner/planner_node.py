@@ -2,7 +2,7 @@
 The planner node: the contest's questions as ROS 2 services (and the GA as an action).
 
 Serves (node-owned names; with an all-default request each answers the contest's question):
-  ~/search_pitch             SearchPitch       minimal pitch, improved golden section
+  ~/search_pitch             SearchPitch       minimal pitch, Illinois root finder on the margin
   ~/plan_turnaround          PlanTurnaround    turnaround S-curve by the genetic algorithm
   ~/coil_in_limit            CoilInLimit       first contact while coiling in
   ~/max_head_speed           MaxHeadSpeed      largest head speed under the handle limit

@@ -13,8 +13,7 @@ import math
 from dragon_kinematics import contest
 from dragon_kinematics.refusal import shown
 
-from .line_search import METHODS
-from .pitch_search import DEFAULT_BRACKET
+from .pitch_search import DEFAULT_BRACKET, METHODS
 
 __all__ = ['coil_in_limit_args', 'max_head_speed_args', 'search_pitch_args',
            'turnaround_args']
@@ -31,7 +30,7 @@ MAX_POPULATION = 1000
 MAX_GENERATIONS = 100000
 MIN_TOLERANCE_M = 1e-12
 DEFAULT_TOLERANCE_M = 1e-6
-DEFAULT_METHOD = 'improved_golden'
+DEFAULT_METHOD = METHODS[0]   # 'illinois'
 
 
 def _finite(**values):

@@ -11,7 +11,8 @@ searches.
 import math
 
 from dragon_planner.pitch_search import (coil_in_duration, DEFAULT_BRACKET, final_clearance,
-                                         pitch_feasibility, scan_pitch, search_pitch)
+                                         pitch_feasibility, pitch_margin, scan_pitch,
+                                         search_pitch)
 import numpy as np
 import pytest
 from scipy.integrate import quad
@@ -72,8 +73,10 @@ def answer():
 
 
 def test_default_search_brackets_the_threshold(answer):
-    assert answer.method == 'improved_golden' and answer.check == 'whole_path'
+    assert answer.method == 'illinois' and answer.check == 'whole_path'
     assert answer.upper - answer.lower <= 1e-6
+    # The root finder answers the certified-feasible end, in a handful of evaluations.
+    assert answer.pitch == answer.upper and answer.evaluations <= 8
     assert answer.lower_history[0] == DEFAULT_BRACKET[0]
     assert answer.upper_history[0] == DEFAULT_BRACKET[1]
     assert len(answer.lower_history) == answer.iterations + 1
@@ -100,6 +103,28 @@ def test_threshold_against_independent_brentq(answer):
     root = brentq(least_gap, 0.4500, 0.4510, xtol=1e-9)
     assert root == pytest.approx(answer.pitch, abs=1e-6)
     assert least_gap(answer.lower) < 0.0 < least_gap(answer.upper)
+
+
+def test_the_paper_method_agrees_with_the_root_finder(answer):
+    golden = search_pitch(method='improved_golden')
+    assert golden.upper - golden.lower <= 1e-6 and golden.evaluations > answer.evaluations
+    assert abs(golden.pitch - answer.pitch) <= 1e-6
+    # Both final brackets hold the one threshold: they overlap.
+    assert max(golden.lower, answer.lower) < min(golden.upper, answer.upper)
+    assert golden.limiting.bench_a == answer.limiting.bench_a == 0
+    assert golden.limiting.bench_b == answer.limiting.bench_b == 19
+
+
+def test_margin_sign_is_the_feasibility_verdict(answer):
+    for p in (0.42, 0.452, 0.55):
+        margin = pitch_margin(p)
+        assert margin.lower_bound <= margin.value
+        verdict = pitch_feasibility(p)
+        assert margin.certain and (margin.value > 0.0) == verdict.feasible
+    # Near the threshold the margin is about the pitch's distance to it (ring spacing).
+    root = answer.pitch
+    for dp in (-1e-4, 1e-4):
+        assert pitch_margin(root + dp).value == pytest.approx(dp, rel=0.05)
 
 
 def test_brute_force_no_earlier_contact_near_the_head(answer):
@@ -162,11 +187,12 @@ def test_end_only_check_is_wrong_by_three_centimetres(answer):
 
 def test_methods_agree_on_the_end_only_predicate():
     results = [search_pitch(check='end_only', method=m, tolerance=1e-7)
-               for m in ('improved_golden', 'golden', 'bisection')]
+               for m in ('improved_golden', 'golden', 'bisection', 'illinois')]
     for r in results[1:]:
         assert abs(r.pitch - results[0].pitch) <= 1e-7
     evaluations = {r.method: r.evaluations for r in results}
     assert evaluations['bisection'] == math.ceil(math.log2(0.25 / 1e-7))
+    assert evaluations['illinois'] < evaluations['bisection']
 
 
 def test_coil_in_duration_against_quadrature():

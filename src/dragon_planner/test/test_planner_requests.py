@@ -31,7 +31,7 @@ def test_defaults_are_the_problem_statement():
     # R1 = 2 R2, t in [-100, 100] s; problem 5: 2 m/s.
     assert search_pitch_args(_search()) == {
         'pitch_min': 0.30, 'pitch_max': 0.55, 'tolerance': 1e-6, 'turnaround_radius': 4.5,
-        'method': 'improved_golden'}
+        'method': 'illinois'}
     assert turnaround_args(_turnaround(), 12, 7) == {
         'pitch': 1.7, 'turnaround_radius': 4.5, 'radius_ratio': 2.0, 'population': 12,
         'generations': 7, 'seed': 0}

@@ -97,3 +97,53 @@ def test_bad_tables_raise(tmp_path):
     two = coil_in().state(np.array([0.0, 1.0]))
     with pytest.raises(ValueError, match='one time'):
         write_snapshot_table(two, tmp_path / 'y.xlsx', tmp_path / 'y.csv')
+
+
+def _cells_and_types(path):
+    book = load_workbook(path, read_only=True)
+    out = {name: [[(type(v), v) for v in row] for row in book[name].iter_rows(values_only=True)]
+           for name in book.sheetnames}
+    book.close()
+    return out
+
+
+@pytest.mark.parametrize('scenario, times', [
+    (coil_in, np.arange(0.0, 301.0, 50.0)), (turnaround, np.arange(-100.0, 101.0, 40.0))])
+def test_xlsxwriter_tables_equal_the_openpyxl_ones_cell_by_cell(tmp_path, scenario, times):
+    """The fast writer against the former openpyxl write-only path: values and types."""
+    state = scenario().state(times)
+    for engine in ('xlsxwriter', 'openpyxl'):
+        write_motion_tables(state, tmp_path / f'{engine}.xlsx', tmp_path / engine, engine=engine)
+    new, old = (_cells_and_types(tmp_path / f'{e}.xlsx') for e in ('xlsxwriter', 'openpyxl'))
+    assert list(new) == list(old) == ['位置', '速度']
+    assert new == old
+    # -0.0 never reaches a cell, and every number is the 6-decimal rounding of the state.
+    pos = new['位置']
+    for k in (0, 1, 223):
+        for i in range(len(times)):
+            for axis in range(2):
+                cell = pos[1 + 2 * k + axis][1 + i][1]
+                assert cell == round(float(state.positions[k, i, axis]), 6)
+                assert str(cell) != '-0.0'
+    # The CSV (formatted in memory, one write) holds the same cells as the workbook.
+    for sheet in ('位置', '速度'):
+        rows = _read_csv(tmp_path / f'xlsxwriter_{sheet}.csv')
+        cells = [[v for _, v in row] for row in new[sheet]]
+        assert rows[0] == [''] + cells[0][1:]
+        assert [r[0] for r in rows[1:]] == [c[0] for c in cells[1:]]
+        assert [[float(v) for v in r[1:]] for r in rows[1:]] == [c[1:] for c in cells[1:]]
+
+
+def test_snapshot_engines_agree(tmp_path):
+    state = coil_in().state(np.array([123.0]))
+    for engine in ('xlsxwriter', 'openpyxl'):
+        write_snapshot_table(state, tmp_path / f'{engine}.xlsx', tmp_path / f'{engine}.csv',
+                             engine=engine)
+    assert (_cells_and_types(tmp_path / 'xlsxwriter.xlsx')
+            == _cells_and_types(tmp_path / 'openpyxl.xlsx'))
+
+
+def test_unknown_engine_is_refused(tmp_path):
+    with pytest.raises(ValueError, match='engine'):
+        write_motion_tables(coil_in().state(np.array([0.0])), tmp_path / 'x.xlsx',
+                            tmp_path / 'x', engine='pandas')

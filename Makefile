@@ -23,7 +23,7 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 # The wheels are their own CMake prefix; colcon and CMake find them through these.
 BUILD_ENV := VIRTUAL_ENV=$(VENV) PATH=$(VENV)/bin:$$PATH AMENT_PREFIX_PATH=$(VENV) CMAKE_PREFIX_PATH=$(VENV)
 
-.PHONY: setup run test bench lint freeze clean distclean
+.PHONY: setup browser run test bench lint freeze clean distclean
 .DELETE_ON_ERROR:
 
 setup: $(PKG_STAMPS)
@@ -46,10 +46,18 @@ $(STAMP_DIR)/%: $(REQ_STAMP) colcon.meta $$(shell find src/$$* -not -path '*/__p
 	  test $${PIPESTATUS[0]} -eq 0
 	@touch $@
 
+# The browser test drives Debian's Chromium headless (selenium): installed here when missing; if
+# apt-get cannot get it, the test skips and says why.
+browser:
+	@command -v chromium >/dev/null && command -v chromedriver >/dev/null || { \
+	  echo "setup: installing chromium and chromium-driver for the browser test"; \
+	  (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium \
+	   chromium-driver) >/dev/null 2>&1 || echo "setup: could not install chromium; the browser test will skip"; }
+
 run: setup
 	$(ROS2_RUN) dragon_bringup dragon_main_job $(RUN_ARGS)
 
-test: setup
+test: setup browser
 	@$(RUN) python -m pytest $(PYTEST_ARGS); rc=$$?; \
 	  if [ $$rc -eq 5 ]; then echo "make test: pytest collected no tests: that is a failure here"; exit 1; fi; \
 	  exit $$rc

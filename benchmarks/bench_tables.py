@@ -9,11 +9,11 @@ Target: >= 5x for each table.  Exit code 1 when a target is missed.  Run:
 scripts/ros_env.sh python benchmarks/bench_tables.py
 """
 
+from pathlib import Path
 import statistics
 import sys
 import tempfile
 import time
-from pathlib import Path
 
 from dragon_kinematics.scenarios import coil_in, turnaround
 from dragon_kinematics.tables import write_motion_tables

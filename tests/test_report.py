@@ -185,7 +185,9 @@ def test_pitch_search_brackets_the_threshold_with_a_shared_cache(built):
     _, answers, calls = built
     config = answers.config
     results = answers.pitch.results
-    assert set(results) == set(config.pitch_methods)
+    # The root finder needs the real signed margin: with a yes/no predicate only the
+    # threshold searches run.
+    assert set(results) == set(config.pitch_methods) - {'illinois'}
     for result in results.values():
         assert result.lower < THRESHOLD <= result.upper
         assert result.upper - result.lower <= config.pitch_tolerance

@@ -25,6 +25,7 @@ setup(
             'dragon_bringup = dragon_bringup.bringup:main',
             'recorder_node = dragon_bringup.recorder_node:main',
             'dragon_main_job = dragon_bringup.main_job:main',
+            'dragon_answer = dragon_bringup.dragon_answer:main',
         ],
     },
 )

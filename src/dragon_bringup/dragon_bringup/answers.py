@@ -16,6 +16,7 @@ import time
 import traceback
 from typing import Callable, Optional
 
+from dragon_kinematics import contest
 from dragon_kinematics.bench import BenchGeometry
 import numpy as np
 
@@ -39,19 +40,19 @@ class ReportConfig:
     snapshot_times: tuple = (0.0, 100.0, 200.0, 300.0)
     sample_times: tuple = (0.0, 60.0, 120.0, 180.0, 240.0, 300.0)
     turnaround_sample_times: tuple = (-100.0, -50.0, 0.0, 50.0, 100.0)
-    coil_in_pitch: float = 0.55
-    head_speed: float = 1.0
-    pitch_bracket: tuple = (0.30, 0.55)
+    coil_in_pitch: float = contest.COIL_IN_PITCH_M
+    head_speed: float = contest.HEAD_SPEED_M_S
+    pitch_bracket: tuple = (0.30, contest.COIL_IN_PITCH_M)
     pitch_tolerance: float = 1e-6
-    pitch_methods: tuple = ('improved_golden', 'golden', 'bisection')
-    turnaround_pitch: float = 1.7
-    turnaround_radius: float = 4.5
-    radius_ratio: float = 2.0
+    pitch_methods: tuple = ('illinois', 'improved_golden', 'golden', 'bisection')
+    turnaround_pitch: float = contest.TURNAROUND_PITCH_M
+    turnaround_radius: float = contest.TURNAROUND_RADIUS_M
+    radius_ratio: float = contest.RADIUS_RATIO
     radius_ratios: tuple = (0.5, 1.0, 1.5, 2.0, 3.0)
     ga_population: int = 12
     ga_generations: int = 12
     ga_seed: int = 0
-    speed_limit: float = 2.0
+    speed_limit: float = contest.SPEED_LIMIT_M_S
     geometry: BenchGeometry = BenchGeometry()
 
     def validate(self):
@@ -100,13 +101,20 @@ class PitchAnswer:
     """
     Minimal pitch per method: line_search.SearchResult (answer m, histories, counts).
 
-    end_only: the same search with feasibility checked only when the head reaches the circle.
+    The first entry is the headline answer ('illinois', the root finder, when it ran);
+    real_evaluations: coil-in checks of the threshold searches' shared cache; end_only: the
+    same search with feasibility checked only when the head reaches the circle.
     """
 
     results: dict
     real_evaluations: int
     turnaround_radius: float
     end_only: object = None
+
+    @property
+    def best(self):
+        """Return the headline result (of the first method that ran)."""
+        return next(iter(self.results.values()))
 
 
 @dataclass(frozen=True)
@@ -207,31 +215,53 @@ def _pitch_predicates(config):
     return whole_path, end_only
 
 
+def min_pitch_answer(config):
+    """Minimal pitch (problem 3) by the planner's default search: ``PitchSearchResult``."""
+    from dragon_planner.pitch_search import search_pitch
+    lo, hi = config.pitch_bracket
+    return search_pitch(lo, hi, config.pitch_tolerance, config.turnaround_radius,
+                        geometry=config.geometry)
+
+
+def _as_search_result(result):
+    from dragon_planner.line_search import SearchResult
+    return SearchResult(method=result.method, answer=result.pitch, lower=result.lower,
+                        upper=result.upper, iterations=result.iterations,
+                        evaluations=result.evaluations, lower_history=result.lower_history,
+                        upper_history=result.upper_history)
+
+
 def pitch_answer(config, predicate=None, end_only=None):
     """
-    Minimal pitch by each threshold search over one shared monotone cache.
+    Minimal pitch by each method of ``config.pitch_methods``.
 
-    ``predicate`` (pitch m -> bool) defaults to the planner's whole-path coil-in check;
+    'illinois' is ``min_pitch_answer`` (it needs the real signed margin, so it runs only when
+    ``predicate`` is not given); the threshold searches share one monotone cache of
+    ``predicate`` (pitch m -> bool; default the planner's whole-path coil-in check).
     ``end_only`` (default: the planner's check at the circle only, when ``predicate`` is not
-    given) is searched once more with the first method, to show what an end-only check gives.
+    given) is searched once more with the first threshold method, to show what an end-only
+    check gives.
     """
     from dragon_planner import line_search
     from dragon_planner.line_search import MonotoneCache
+    results = {}
     if predicate is None:
         predicate, end_only = _pitch_predicates(config)
+        if 'illinois' in config.pitch_methods:
+            results['illinois'] = _as_search_result(min_pitch_answer(config))
     cache = MonotoneCache(predicate)
     searches = {'improved_golden': line_search.improved_golden_section,
                 'golden': line_search.golden_section, 'bisection': line_search.bisection}
     lo, hi = config.pitch_bracket
-    results = {}
-    for method in config.pitch_methods:
+    threshold_methods = [m for m in config.pitch_methods if m != 'illinois']
+    for method in threshold_methods:
         results[method] = searches[method](cache, lo, hi, config.pitch_tolerance,
-                                           check_bracket=(method == config.pitch_methods[0]))
+                                           check_bracket=(method == threshold_methods[0]))
     end = None
-    if end_only is not None:
+    if end_only is not None and threshold_methods:
         try:
-            end = searches[config.pitch_methods[0]](MonotoneCache(end_only), lo, hi,
-                                                    config.pitch_tolerance, check_bracket=True)
+            end = searches[threshold_methods[0]](MonotoneCache(end_only), lo, hi,
+                                                 config.pitch_tolerance, check_bracket=True)
         except ValueError:  # the end-only check does not bracket: nothing to show
             end = None
     return PitchAnswer(results=results, real_evaluations=cache.real,
@@ -345,5 +375,5 @@ def with_ga(answers, ga):
 
 __all__ = ['Answers', 'ContactAnswer', 'PitchAnswer', 'ReportConfig', 'SAMPLE_HANDLES',
            'TurnaroundAnswer', 'coil_in_limit_answer', 'coil_in_tables_answer',
-           'compute_answers', 'head_speed_answer', 'pitch_answer', 'progress_printer',
-           'turnaround_answer', 'turnaround_tables_answer', 'with_ga']
+           'compute_answers', 'head_speed_answer', 'min_pitch_answer', 'pitch_answer',
+           'progress_printer', 'turnaround_answer', 'turnaround_tables_answer', 'with_ga']

@@ -126,7 +126,7 @@ def summary_text(answers, graph: Optional[GraphRecord] = None, run_dir=None) -> 
                           '%d and %d' % (c.bench_a, c.bench_b), 'not found', ''))
     p = answers.pitch
     if p is not None:
-        best = p.results[config.pitch_methods[0]]
+        best = p.best
         lines.append(_row('minimal pitch (%s, tol %g m)' % (best.method, config.pitch_tolerance),
                           '%.6f m' % best.answer, _fmt(PAPER['min_pitch_m'], 4, 'm'),
                           compare(best.answer, PAPER['min_pitch_m'], 4, 'm')))
@@ -195,7 +195,7 @@ def _why(answers):
             'scan can only be as exact as its step, so agreement to the printed digits is all '
             'a comparison can show.' % answers.contact.time)
     if answers.pitch is not None:
-        best = answers.pitch.results[config.pitch_methods[0]]
+        best = answers.pitch.best
         out.append(
             '- Minimal pitch: feasibility here means no contact at ANY moment while the head '
             'coils in from theta = 32 pi to the %.1f m circle (continuous check), and the '
@@ -211,8 +211,8 @@ def _why(answers):
         out.append(
             '- S-curve length: closed form (two tangent arcs, total R phi with R = R1 + R2 fixed '
             "by the entry point), so it depends only on the pitch and the circle; the paper's "
-            '13.62 m is this value rounded. Changing R1 / R2 cannot shorten it: both arcs sweep '
-            'the same angle phi and R1 + R2 is fixed.')
+            '%.2f m is this value rounded. Changing R1 / R2 cannot shorten it: both arcs sweep '
+            'the same angle phi and R1 + R2 is fixed.' % PAPER['s_curve_length_m'])
     if answers.head_speed is not None:
         out.append(
             '- Maximum head speed: handle speeds scale linearly with the head speed, so we '
@@ -302,7 +302,7 @@ def _core_for_services(answers):
         core['coil_in_limit'] = 'time = %.6f s, benches %d and %d' % (
             answers.contact.time, answers.contact.bench_a, answers.contact.bench_b)
     if answers.pitch is not None:
-        r = answers.pitch.results[answers.config.pitch_methods[0]]
+        r = answers.pitch.best
         core['search_pitch'] = 'pitch = %.6f m (tol %g m)' % (
             r.answer, answers.config.pitch_tolerance)
     if answers.turnaround is not None:

@@ -1,0 +1,134 @@
+"""
+dragon_answer: one contest question per process, from the pure cores, without a ROS graph.
+
+Usage: ``dragon_answer {q1,q2,q3,q4,q5,all} [...] [--out DIR] [--overwrite]``.  Each question
+prints its answer and writes its contest files into DIR (default: the current folder):
+
+  q1  coil-in table 224 handles x 301 s      result1.xlsx, result1_位置.csv, result1_速度.csv
+  q2  coil-in limit (first contact)          result2.xlsx, result2.csv
+  q3  minimal pitch (Illinois root finder)   (no contest file)
+  q4  turnaround S-curve and its table       result4.xlsx, result4_位置.csv, result4_速度.csv
+  q5  maximum head speed                     (no contest file)
+
+The answers are ``dragon_bringup.answers``' functions, the ones the main job's report calls;
+each question imports only the cores it needs (inside its function), so ``q1`` never loads the
+collision or planner packages.  Existing contest files are not overwritten without
+``--overwrite``: the run stops before computing anything, names them and exits with 1.  A bad
+argument prints the usage and exits with 2.  Units: m, s, m/s.
+"""
+
+import argparse
+from pathlib import Path
+import sys
+import time
+
+from .contest_files import FILES as STEP_FILES
+
+QUESTIONS = ('q1', 'q2', 'q3', 'q4', 'q5')
+
+#: Files each question writes (relative to --out).
+FILES = {'q1': STEP_FILES['coil_in_tables'], 'q2': STEP_FILES['coil_in_limit'], 'q3': (),
+         'q4': STEP_FILES['turnaround_tables'], 'q5': ()}
+
+
+def answer_q1(config, out):
+    """Coil-in table (problem 1) into result1: return the lines to print."""
+    from .answers import coil_in_tables_answer
+    from .contest_files import write_coil_in_tables
+    state = coil_in_tables_answer(config)
+    write_coil_in_tables(out, state)
+    x, y = state.positions[0, -1]
+    return ['q1: coil-in table %d handles x %d times; head at t = %g s: (%.6f, %.6f) m, '
+            'tail rear speed %.6f m/s' % (state.positions.shape[0], state.positions.shape[1],
+                                          state.times[-1], x, y, state.speeds[-1, -1])]
+
+
+def answer_q2(config, out):
+    """Coil-in limit (problem 2) into result2: return the lines to print."""
+    from .answers import coil_in_limit_answer
+    from .contest_files import write_contact_table
+    contact = coil_in_limit_answer(config)
+    write_contact_table(out, contact)
+    return ['q2: coil-in limit %.6f s: benches %d and %d touch (0 = head); head at '
+            '(%.6f, %.6f) m' % (contact.time, contact.bench_a, contact.bench_b,
+                                contact.positions[0, 0], contact.positions[0, 1])]
+
+
+def answer_q3(config, out):
+    """Minimal pitch (problem 3): return the lines to print."""
+    from .answers import min_pitch_answer
+    result = min_pitch_answer(config)
+    return ['q3: minimal pitch %.6f m (%s, %d certified evaluations; contact-free at %.9f m, '
+            'contact at %.9f m)' % (result.pitch, result.method, result.evaluations,
+                                    result.upper, result.lower)]
+
+
+def answer_q4(config, out):
+    """Turnaround S-curve and table (problem 4) into result4: return the lines to print."""
+    from .answers import turnaround_answer, turnaround_tables_answer
+    from .contest_files import write_turnaround_tables
+    turn, _ = turnaround_answer(config, run_ga=False)
+    write_turnaround_tables(out, turnaround_tables_answer(config))
+    curve = turn.curve
+    return ['q4: S-curve length %.6f m (R1 = %.6f m, R2 = %.6f m); changing R1 / R2 does not '
+            'shorten it' % (curve.total_length, curve.arc1.radius, curve.arc2.radius)]
+
+
+def answer_q5(config, out):
+    """Maximum head speed (problem 5): return the lines to print."""
+    from .answers import head_speed_answer
+    h = head_speed_answer(config)
+    return ['q5: maximum head speed %.6f m/s (handle %d reaches %g m/s at t = %.6f s)'
+            % (h.head_speed, h.handle_index, config.speed_limit, h.time)]
+
+
+ANSWERS = {'q1': answer_q1, 'q2': answer_q2, 'q3': answer_q3, 'q4': answer_q4,
+           'q5': answer_q5}
+
+
+def parse(argv):
+    """Parse the command line (argparse exits with 2 and the usage on a bad argument)."""
+    parser = argparse.ArgumentParser(
+        prog='dragon_answer', description='Answer contest questions from the pure cores.')
+    parser.add_argument('questions', nargs='+', choices=QUESTIONS + ('all',),
+                        metavar='{q1,q2,q3,q4,q5,all}', help='question(s) to answer')
+    parser.add_argument('--out', default='.', help='folder of the contest files (default .)')
+    parser.add_argument('--overwrite', action='store_true',
+                        help='replace existing contest files')
+    args = parser.parse_args(argv)
+    wanted = QUESTIONS if 'all' in args.questions else tuple(
+        dict.fromkeys(args.questions))   # in the order given, once each
+    return args, wanted
+
+
+def main(argv=None):
+    """Run the questions; return the exit code (0 answered, 1 refused or failed)."""
+    args, wanted = parse(sys.argv[1:] if argv is None else argv)
+    out = Path(args.out)
+    existing = [out / name for q in wanted for name in FILES[q] if (out / name).exists()]
+    if existing and not args.overwrite:
+        print('dragon_answer: not overwriting %s (pass --overwrite to replace them)'
+              % ', '.join(str(p) for p in existing), file=sys.stderr)
+        return 1
+    out.mkdir(parents=True, exist_ok=True)
+    from .answers import ReportConfig
+    config = ReportConfig().validate()
+    failed = False
+    for q in wanted:
+        started = time.monotonic()
+        try:
+            lines = ANSWERS[q](config, out)
+        except Exception as error:  # noqa: B902 - one failed question must not lose the others
+            print('%s FAILED: %s: %s' % (q, type(error).__name__, error), file=sys.stderr)
+            failed = True
+            continue
+        for line in lines:
+            print(line)
+        written = [str(out / name) for name in FILES[q]]
+        print('    %.2f s%s' % (time.monotonic() - started,
+                                '; wrote ' + ', '.join(written) if written else ''))
+    return 1 if failed else 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

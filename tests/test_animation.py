@@ -29,7 +29,8 @@ def coil(tmp_path_factory):
     from dragon_bringup.animation import write_animation
     from dragon_kinematics.scenarios import coil_in
     scenario = coil_in()
-    times = np.linspace(0.0, LIMIT_S, 300)
+    # Five frozen t = 0 frames first, as a recorded playback starts: drawn once.
+    times = np.r_[np.zeros(5), np.linspace(0.0, LIMIT_S, 296)]
     positions = scenario.state(times).positions.transpose(1, 0, 2)
     touching = [()] * (times.size - 1) + [(0, 8)]
     messages = []

@@ -121,8 +121,9 @@ def write_animation(path, times, positions, geometry, touching=None, max_frames=
     Write an animated GIF of the dragon; return an AnimationInfo.
 
     times: (T,) s; positions: (T, H, 2) m; touching: None or a sequence of T collections of
-    bench indices to draw red in that frame; at most ``max_frames`` frames (evenly subsampled,
-    first and last kept), the last held ``hold_last_ms``; bounds: (xmin, ymin, xmax, ymax) m or
+    bench indices to draw red in that frame; repeated frames (same time as the one before) drawn
+    once, at most ``max_frames`` frames (evenly subsampled, first and last kept), the last
+    held ``hold_last_ms``; bounds: (xmin, ymin, xmax, ymax) m or
     None (all positions, 1 m margin). ``progress(text)`` is told every 10 % (None: silent).
     Raises ValueError on empty or inconsistent input.
     """
@@ -138,7 +139,10 @@ def write_animation(path, times, positions, geometry, touching=None, max_frames=
         raise ValueError('touching needs one entry per frame (%d), got %d'
                          % (times.size, len(touching)))
     started = time.monotonic()
-    keep = _subsample(times.size, max_frames)
+    # A frozen playback repeats its frame (the bag's t = 0 frames before playback starts);
+    # one of them is enough, and the GIF writer would merge identical frames anyway.
+    distinct = np.flatnonzero(np.r_[True, np.diff(times) != 0.0])
+    keep = distinct[_subsample(distinct.size, max_frames)]
     view = _view(positions[keep], size_px, bounds)
     frames, step = [], max(1, len(keep) // 10)
     for n, i in enumerate(keep):

@@ -1,7 +1,7 @@
 """
 Every node stops cleanly on SIGINT and on SIGTERM: exit code 0, quickly, no crash on the way.
 
-The nodes destroy themselves before rclpy shuts down (``dragon_kinematics.ros_signals``); with
+The nodes destroy themselves before rclpy shuts down (``dragon_ros.signals``); with
 rclpy's own handlers the kinematics node died with SIGSEGV in about one stop of three. Each
 node is asked something over the graph first (a parameter), as a real user would.
 """

@@ -263,7 +263,7 @@ class Client:
             pass
 
     def _on_state(self, data):
-        from dragon_kinematics.cdr import decode_state_time
+        from dragon_ros.cdr import decode_state_time
         try:
             self.last_scenario_time = decode_state_time(data)[2]
             self.states_seen += 1

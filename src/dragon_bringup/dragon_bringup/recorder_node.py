@@ -23,8 +23,9 @@ match a BEST_EFFORT publisher.
 
 SIGINT / SIGTERM: takes what DDS already delivered, stops subscribing, closes the bag
 (metadata.yaml written, readable by ``rosbags.rosbag2.Reader``), logs messages per topic, exits 0.
-SIGKILL: the data flushed so far is in the storage file but the bag lacks metadata.yaml (repair
-with ``ros2 bag reindex``).
+SIGKILL: the data flushed so far is in the storage file but the bag lacks metadata.yaml; a
+recorder started again on the same ``bag_path`` repairs it (``bag_writer.repair_bag``, readable
+again) and records on into a sibling bag (``next_free_path``).
 """
 
 import datetime
@@ -36,10 +37,9 @@ import threading
 import time
 
 from ament_index_python.packages import get_package_share_directory
-from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
+from dragon_ros.parameters import declare, ParameterRefused, warn_unknown_overrides
 import rclpy
 from rclpy.event_handler import SubscriptionEventCallbacks
-from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSPolicyKind, QoSProfile,
@@ -54,9 +54,6 @@ MSG_PACKAGES = ('dragon_msgs',)
 EXIT_CONFIG_ERROR = 2
 SPIN_PERIOD_S = 0.1
 DRAIN_LIMIT_S = 2.0
-# Keys of the shared YAML's '/**' section that every node receives; the recorder has no use for
-# them but must not call them typos.
-SHARED_KEYS = ('head_length', 'body_length', 'width', 'hole_offset', 'n_benches', 'frame_id')
 
 
 class RecorderConfigError(ValueError):
@@ -94,16 +91,23 @@ class RecorderNode(Node):
 
     def __init__(self, **kwargs):
         super().__init__('recorder', **kwargs)
-        bag_path = self._declare('bag_path', '', 'Bag directory; empty = dragon_bag_<UTC time>')
-        storage = self._declare('storage', 'mcap', "Storage plugin: 'mcap' or 'sqlite3'")
-        overwrite = self._declare('overwrite', False,
-                                  'Replace an existing bag directory at bag_path')
-        topics = self._declare('topics', list(DEFAULT_TOPICS),
-                               "Topics to record: 'name' or 'name:pkg/msg/Type[:durability]'")
-        flush_period_s = self._declare('flush_period_s', 1.0,
-                                       'Seconds between flushes to disk; 0 = only at close',
-                                       low=0.0, high=3600.0)
-        self._warn_unknown_overrides()
+        # strict: a recorder with a bad setting must not start (it would record the wrong thing).
+        try:
+            bag_path = declare(self, 'bag_path', '',
+                               'Bag directory; empty = dragon_bag_<UTC time>', strict=True)
+            storage = declare(self, 'storage', 'mcap', "Storage plugin: 'mcap' or 'sqlite3'",
+                              strict=True)
+            overwrite = declare(self, 'overwrite', False,
+                                'Replace an existing bag directory at bag_path', strict=True)
+            topics = declare(self, 'topics', list(DEFAULT_TOPICS),
+                             "Topics to record: 'name' or 'name:pkg/msg/Type[:durability]'",
+                             strict=True)
+            flush_period_s = declare(self, 'flush_period_s', 1.0,
+                                     'Seconds between flushes to disk; 0 = only at close',
+                                     low=0.0, high=3600.0, strict=True)
+        except ParameterRefused as error:
+            raise RecorderConfigError(str(error)) from None
+        warn_unknown_overrides(self)
         if storage not in STORAGES:
             raise RecorderConfigError("storage must be one of %s, got '%s'"
                                       % (', '.join(sorted(STORAGES)), storage))
@@ -163,22 +167,6 @@ class RecorderNode(Node):
     def bag_path(self):
         """Return the bag directory being written."""
         return self._sink.path
-
-    def _declare(self, name, default, description, low=None, high=None):
-        desc = ParameterDescriptor(description=description)
-        if low is not None:
-            desc.floating_point_range = [FloatingPointRange(from_value=low, to_value=high,
-                                                            step=0.0)]
-        try:
-            return self.declare_parameter(name, default, desc).value
-        except ParameterException as error:
-            raise RecorderConfigError("parameter '%s': %s" % (name, error)) from None
-
-    def _warn_unknown_overrides(self):
-        for name in sorted(set(self._parameter_overrides) - set(self._parameters)):
-            if name not in SHARED_KEYS and not name.startswith('qos_overrides.'):
-                self.get_logger().warning("parameter override '%s' is not a parameter of the "
-                                          'recorder and is ignored' % name)
 
     def _on_incompatible(self, topic, spec):
         def on_incompatible(status):

@@ -12,12 +12,13 @@ counted and warned about (throttled) and skipped; the next good frame is checked
 
 from collections import OrderedDict
 
-from dragon_kinematics import ros_signals
-from dragon_kinematics.cdr import CdrError, decode_pose_array, decode_state_time
-from dragon_kinematics.ros_parameters import declare, declare_bench_geometry, geometry_with
-from dragon_kinematics.ros_parameters import warn_unknown_overrides
-from dragon_kinematics.ros_publish import publish
+from dragon_kinematics.bench import BenchGeometry
 from dragon_msgs.msg import BenchContact, ContactArray, DragonState
+from dragon_ros import signals
+from dragon_ros.cdr import CdrError, decode_pose_array, decode_state_time
+from dragon_ros.parameters import declare, declare_bench_geometry, geometry_with
+from dragon_ros.parameters import warn_unknown_overrides
+from dragon_ros.publishing import publish
 from geometry_msgs.msg import PoseArray
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
@@ -41,7 +42,7 @@ class CollisionNode(Node):
 
     def __init__(self, **kwargs):
         super().__init__('collision', **kwargs)
-        self._geometry = declare_bench_geometry(self)
+        self._geometry = declare_bench_geometry(self, BenchGeometry)
         self._links = self._geometry.link_lengths()
         self._link_tolerance = declare(
             self, 'link_tolerance', 1e-3,
@@ -134,18 +135,18 @@ class CollisionNode(Node):
 
 
 def main(args=None):
-    ros_signals.init(args=args)  # rclpy.init; signals stop the spin, not the context
+    signals.init(args=args)  # rclpy.init; signals stop the spin, not the context
     node = None
     executor = SingleThreadedExecutor()
     try:
         # Built inside the try: a SIGINT while the node is still setting up exits cleanly too.
         node = CollisionNode()
         executor.add_node(node)
-        ros_signals.spin(executor)
+        signals.spin(executor)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
-        ros_signals.shutdown(executor, node)  # destroy the node, then rclpy.try_shutdown()
+        signals.shutdown(executor, node)  # destroy the node, then rclpy.try_shutdown()
 
 
 if __name__ == '__main__':

@@ -21,6 +21,12 @@ import time
 
 from dragon_msgs.msg import DragonState
 from dragon_msgs.srv import GetState, GetStateTable
+from dragon_ros import signals
+from dragon_ros.cdr import encode_dragon_state, encode_pose_array
+from dragon_ros.parameters import declare, declare_bench_geometry, geometry_with
+from dragon_ros.parameters import warn_unknown_overrides
+from dragon_ros.publishing import publish
+from dragon_ros.state_messages import bench_markers, handle_yaw, state_table, state_to_msg
 from geometry_msgs.msg import PoseArray
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
@@ -31,14 +37,10 @@ from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from visualization_msgs.msg import MarkerArray
 
-from . import contest, ros_signals
-from .cdr import encode_dragon_state, encode_pose_array
+from . import contest
+from .bench import BenchGeometry
 from .chain import ChainError
 from .refusal import shown
-from .ros_parameters import declare, declare_bench_geometry, geometry_with
-from .ros_parameters import warn_unknown_overrides
-from .ros_publish import publish
-from .ros_state import bench_markers, handle_yaw, state_table, state_to_msg
 from .scenarios import coil_in, turnaround
 
 SCENARIOS = ('coil_in', 'turnaround')
@@ -110,7 +112,7 @@ class KinematicsNode(Node):
                               % (DEFAULT_PITCH['coil_in'], DEFAULT_PITCH['turnaround']), 0.0, 10.0)
         self._head_speed = declare(self, 'head_speed', contest.HEAD_SPEED_M_S,
                                    'Speed of the head front handle (m/s)', 1e-3, 100.0)
-        self._geometry = declare_bench_geometry(self)
+        self._geometry = declare_bench_geometry(self, BenchGeometry)
         self._rate_hz = declare(self, 'publish_rate_hz', 10.0, 'Publishing rate (Hz)', 0.1, 2000.0)
         self._time_scale = declare(self, 'time_scale', 1.0,
                                    'Scenario seconds per second of the node clock', 0.0, 1000.0)
@@ -379,18 +381,18 @@ class KinematicsNode(Node):
 
 
 def main(args=None):
-    ros_signals.init(args=args)  # rclpy.init; signals stop the spin, not the context
+    signals.init(args=args)  # rclpy.init; signals stop the spin, not the context
     node = None
     executor = MultiThreadedExecutor(num_threads=2)
     try:
         # Built inside the try: a SIGINT while the node is still setting up exits cleanly too.
         node = KinematicsNode()
         executor.add_node(node)
-        ros_signals.spin(executor)
+        signals.spin(executor)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
-        ros_signals.shutdown(executor, node)  # destroy the node, then rclpy.try_shutdown()
+        signals.shutdown(executor, node)  # destroy the node, then rclpy.try_shutdown()
 
 
 if __name__ == '__main__':

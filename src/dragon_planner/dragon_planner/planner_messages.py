@@ -7,9 +7,9 @@ Lengths m, speeds m/s, times s, angles rad.
 """
 
 from dragon_kinematics import contest
-from dragon_kinematics.ros_state import state_to_msg
 from dragon_kinematics.s_curve import s_curve
 from dragon_msgs.msg import ArcSegment, TurnaroundPlan
+from dragon_ros.state_messages import state_to_msg
 
 from .turnaround_ga import evaluate_design
 

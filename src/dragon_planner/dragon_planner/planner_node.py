@@ -22,12 +22,12 @@ import time
 import traceback
 
 from dragon_collision.contact_search import coil_in_limit
-from dragon_kinematics import ros_signals
-from dragon_kinematics.ros_parameters import declare, warn_unknown_overrides
-from dragon_kinematics.ros_publish import publish
 from dragon_msgs.action import OptimizeTurnaround
 from dragon_msgs.msg import TurnaroundPlan
 from dragon_msgs.srv import CoilInLimit, MaxHeadSpeed, PlanTurnaround, SearchPitch
+from dragon_ros import signals
+from dragon_ros.parameters import declare, warn_unknown_overrides
+from dragon_ros.publishing import publish
 import rclpy
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
@@ -202,18 +202,18 @@ class PlannerNode(Node):
 
 
 def main(args=None):
-    ros_signals.init(args=args)  # rclpy.init; signals stop the spin, not the context
+    signals.init(args=args)  # rclpy.init; signals stop the spin, not the context
     node = None
     executor = MultiThreadedExecutor(num_threads=4)
     try:
         # Built inside the try: a SIGINT while the node is still setting up exits cleanly too.
         node = PlannerNode()
         executor.add_node(node)
-        ros_signals.spin(executor)
+        signals.spin(executor)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
-        ros_signals.shutdown(executor, node)  # destroy the node, then rclpy.try_shutdown()
+        signals.shutdown(executor, node)  # destroy the node, then rclpy.try_shutdown()
 
 
 if __name__ == '__main__':

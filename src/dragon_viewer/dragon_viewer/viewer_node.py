@@ -16,10 +16,11 @@ import time
 
 from ament_index_python.packages import get_package_share_directory
 from builtin_interfaces.msg import Time
-from dragon_kinematics import ros_signals
-from dragon_kinematics.cdr import CdrError, decode_pose_array
-from dragon_kinematics.ros_parameters import declare, declare_bench_geometry
-from dragon_kinematics.ros_parameters import warn_unknown_overrides
+from dragon_kinematics.bench import BenchGeometry
+from dragon_ros import signals
+from dragon_ros.cdr import CdrError, decode_pose_array
+from dragon_ros.parameters import declare, declare_bench_geometry
+from dragon_ros.parameters import warn_unknown_overrides
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -52,7 +53,7 @@ class ViewerNode(Node):
                             read_only=True)
         rate = declare(self, 'page_rate_hz', 20.0, 'Most frames a second pushed to each page',
                        0.5, 100.0, read_only=True)
-        self._geometry = declare_bench_geometry(self)
+        self._geometry = declare_bench_geometry(self, BenchGeometry)
         warn_unknown_overrides(self)
         share = get_package_share_directory('dragon_msgs')
         typestore = make_typestore([('dragon_msgs', os.path.join(share, 'msg'))])
@@ -125,12 +126,12 @@ class ViewerNode(Node):
 
 def main(args=None):
     """Run the viewer until SIGINT / SIGTERM; exit code 0, or 2 when a server cannot start."""
-    ros_signals.init(args=args)
+    signals.init(args=args)
     node, executor = None, SingleThreadedExecutor()
     try:
         node = ViewerNode()
         executor.add_node(node)
-        ros_signals.spin(executor)
+        signals.spin(executor)
     except RuntimeError as error:
         print('viewer: %s' % error, flush=True)
         return EXIT_CONFIG_ERROR
@@ -139,5 +140,5 @@ def main(args=None):
     finally:
         if node is not None:
             node.close()
-        ros_signals.shutdown(executor, node)
+        signals.shutdown(executor, node)
     return 0

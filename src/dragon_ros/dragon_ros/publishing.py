@@ -1,17 +1,18 @@
 """Publishing from work that may still be running while the context shuts down."""
 
 import rclpy
-from rclpy._rclpy_pybind11 import RCLError
+
+from .rclpy_private import RCLError
 
 
 def publish(node, publisher, msg):
     """
     Publish ``msg`` (a message or serialized bytes); return whether it was sent.
 
-    The nodes destroy themselves before rclpy shuts down (``ros_signals``), but a worker thread
-    (the planner's, for a request still running at SIGINT) can publish after that; publishing
-    then fails with RCLError. That is the normal end of the process, not an error: the message
-    is dropped. Any other failure is raised.
+    The nodes destroy themselves before rclpy shuts down (``dragon_ros.signals``), but a worker
+    thread (the planner's, for a request still running at SIGINT) can publish after that;
+    publishing then fails with RCLError. That is the normal end of the process, not an error: the
+    message is dropped. Any other failure is raised.
     """
     try:
         publisher.publish(msg)

@@ -1,4 +1,4 @@
-"""Conversions between the kinematics core's arrays and ROS messages (an adapter module)."""
+"""Conversions between the kinematics core's arrays and ROS messages (DragonState, MarkerArray)."""
 
 from dragon_msgs.msg import DragonState
 from geometry_msgs.msg import Pose, Vector3

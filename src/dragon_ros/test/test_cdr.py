@@ -1,8 +1,8 @@
 """The direct CDR encoders produce exactly the messages rclpy's own serializer would."""
 
-from dragon_kinematics.cdr import CdrError, decode_pose_array, decode_state_time
-from dragon_kinematics.cdr import encode_dragon_state, encode_marker_array, encode_pose_array
-from dragon_kinematics.cdr import yaw_to_quaternions
+from dragon_ros.cdr import CdrError, decode_pose_array, decode_state_time
+from dragon_ros.cdr import encode_dragon_state, encode_marker_array, encode_pose_array
+from dragon_ros.cdr import yaw_to_quaternions
 import numpy as np
 import pytest
 

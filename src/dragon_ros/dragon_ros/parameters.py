@@ -13,8 +13,7 @@ from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescri
 from rcl_interfaces.msg import ParameterType
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 
-from . import contest
-from .bench import BenchGeometry
+from .rclpy_private import parameter_overrides
 
 _TYPES = {
     bool: ParameterType.PARAMETER_BOOL,
@@ -24,10 +23,15 @@ _TYPES = {
 }
 
 
+class ParameterRefused(ValueError):
+    """A start-time override was refused by ``declare(..., strict=True)`` (out of range, type)."""
+
+
 def descriptor(description, value_type, low=None, high=None, read_only=False):
     """Build a ParameterDescriptor with an optional inclusive [low, high] range."""
-    desc = ParameterDescriptor(description=description, type=_TYPES[value_type],
-                               read_only=read_only)
+    # Other types (string arrays, ...) get theirs from the default value at declaration.
+    desc = ParameterDescriptor(description=description, read_only=read_only,
+                               type=_TYPES.get(value_type, ParameterType.PARAMETER_NOT_SET))
     if value_type is float and (low is not None or high is not None):
         desc.floating_point_range = [FloatingPointRange(
             from_value=float(-math.inf if low is None else low),
@@ -39,45 +43,53 @@ def descriptor(description, value_type, low=None, high=None, read_only=False):
     return desc
 
 
-def declare(node, name, default, description, low=None, high=None, read_only=False):
+def declare(node, name, default, description, low=None, high=None, read_only=False,
+            strict=False):
     """
     Declare one parameter; return its value.
 
     An override from the command line or a params file that is out of range or of the wrong type
-    is logged with the reason and the default is used instead.
+    is logged with the reason and the default is used instead; with ``strict`` it raises
+    ParameterRefused instead (for a node that must not start on a bad setting, the recorder).
     """
     desc = descriptor(description, type(default), low, high, read_only)
     try:
         return node.declare_parameter(name, default, desc).value
     except (InvalidParameterValueException, InvalidParameterTypeException) as error:
+        if strict:
+            raise ParameterRefused("parameter '%s': %s" % (name, error)) from None
         node.get_logger().error(
             "refused parameter '%s' at start: %s; using the default %r" % (name, error, default))
         return node.declare_parameter(name, default, desc, ignore_override=True).value
 
 
+# name, description, range; the defaults are those of the geometry type (the contest's benches).
 BENCH_PARAMETERS = (
-    ('head_length', contest.HEAD_BENCH_LENGTH_M, 'Length of the head bench (m)'),
-    ('body_length', contest.BODY_BENCH_LENGTH_M, 'Length of each body and the tail bench (m)'),
-    ('width', contest.BENCH_WIDTH_M, 'Width of every bench (m)'),
-    ('hole_offset', contest.HANDLE_OFFSET_M,
-     'Distance from a bench end to the centre of its handle hole (m)'),
+    ('head_length', 'Length of the head bench (m)', 1e-3, 100.0),
+    ('body_length', 'Length of each body and the tail bench (m)', 1e-3, 100.0),
+    ('width', 'Width of every bench (m)', 1e-3, 100.0),
+    ('hole_offset', 'Distance from a bench end to the centre of its handle hole (m)', 1e-3, 100.0),
+    ('n_benches', 'Number of benches (head + body + tail)', 1, 10000),
 )
 
 
-def declare_bench_geometry(node):
-    """Declare the bench-geometry parameters (shared YAML keys) and return the BenchGeometry."""
-    values = {}
-    for name, default, text in BENCH_PARAMETERS:
-        values[name] = declare(node, name, default, text, low=1e-3, high=100.0)
-    values['n_benches'] = declare(node, 'n_benches', contest.N_BENCHES,
-                                  'Number of benches (head + body + tail)',
-                                  low=1, high=10000)
-    geometry = BenchGeometry(**values)
+def declare_bench_geometry(node, geometry_type):
+    """
+    Declare the bench-geometry parameters (shared YAML keys); return the geometry they describe.
+
+    ``geometry_type`` is ``dragon_kinematics.bench.BenchGeometry``, passed in so that this glue
+    package does not depend on a core package (the kinematics package depends on it). A geometry
+    that fails ``validate()`` is refused with the reason and the defaults are used.
+    """
+    defaults = geometry_type()
+    values = {name: declare(node, name, getattr(defaults, name), text, low=low, high=high)
+              for name, text, low, high in BENCH_PARAMETERS}
+    geometry = geometry_type(**values)
     try:
         geometry.validate()
     except ValueError as error:
         node.get_logger().error('refused bench geometry at start: %s; using the defaults' % error)
-        geometry = BenchGeometry()
+        geometry = defaults
         for name, value in geometry_parameters(geometry).items():
             node.set_parameters([_parameter(name, value)])
     return geometry
@@ -85,18 +97,16 @@ def declare_bench_geometry(node):
 
 def geometry_parameters(geometry):
     """Return the parameter values describing ``geometry``, by name."""
-    return {'head_length': geometry.head_length, 'body_length': geometry.body_length,
-            'width': geometry.width, 'hole_offset': geometry.hole_offset,
-            'n_benches': geometry.n_benches}
+    return {name: getattr(geometry, name) for name, _, _, _ in BENCH_PARAMETERS}
 
 
 def geometry_with(geometry, parameters):
-    """Return ``geometry`` with the bench parameters among ``parameters`` (rclpy) applied."""
+    """Return a geometry like ``geometry`` with the bench parameters in ``parameters`` applied."""
     values = geometry_parameters(geometry)
     for parameter in parameters:
         if parameter.name in values:
             values[parameter.name] = parameter.value
-    return BenchGeometry(**values)
+    return type(geometry)(**values)
 
 
 def _parameter(name, value):
@@ -105,14 +115,13 @@ def _parameter(name, value):
 
 
 # Keys of the shared YAML's ``/**`` section: every node receives them, not every node uses them.
-SHARED_KEYS = frozenset(name for name, _, _ in BENCH_PARAMETERS) | {'n_benches', 'frame_id'}
+SHARED_KEYS = frozenset(name for name, _, _, _ in BENCH_PARAMETERS) | {'frame_id'}
 
 
 def warn_unknown_overrides(node):
     """Warn about overrides (params file, -p) that no declared parameter uses: usually a typo."""
-    declared = set(node._parameters)
-    for name in sorted(set(node._parameter_overrides) - declared - SHARED_KEYS):
-        if name.startswith('qos_overrides.'):
+    for name in sorted(parameter_overrides(node) - SHARED_KEYS):
+        if node.has_parameter(name) or name.startswith('qos_overrides.'):
             continue
         node.get_logger().warning(
             "parameter override '%s' is not a parameter of node '%s' and is ignored"

@@ -1,0 +1,16 @@
+"""
+The Bench Dragon nodes' shared ROS 2 glue: a library package, no executables.
+
+Every node (kinematics, collision, planner, recorder) and the main job import from here; the pure
+cores (dragon_kinematics, dragon_collision, dragon_planner outside their ``*_node`` modules) never
+do. This package imports rclpy and the interfaces only, never a core, a node or dragon_bringup
+(the node packages depend on it: a core type it needs, such as the bench geometry, is passed in).
+Modules:
+
+- ``signals``         SIGINT / SIGTERM: stop spinning, destroy the node, then shut rclpy down
+- ``parameters``      declare parameters with descriptors and ranges; bench geometry; typo warnings
+- ``publishing``      publish from work that may outlive the context
+- ``state_messages``  the kinematics core's arrays as DragonState and MarkerArray messages
+- ``cdr``             the hot-path messages encoded and decoded straight from numpy (no rclpy)
+- ``rclpy_private``   the only uses of rclpy's private API, and why
+"""

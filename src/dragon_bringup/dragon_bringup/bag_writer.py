@@ -235,11 +235,6 @@ class BagSink:
         # From the start a killed writer leaves a bag marked unfinished, so it can be repaired.
         self._write_provisional_metadata()
 
-    def add_topic(self, topic, msgtype, offered_qos=()):
-        """Add ``topic`` (type 'pkg/msg/Type') unless present; ``offered_qos``: rosbags Qos."""
-        with self._lock:
-            self._add(topic, msgtype, offered_qos)
-
     def has_topic(self, topic):
         """Whether ``topic`` has a connection in the bag."""
         with self._lock:

@@ -173,7 +173,6 @@ class Graph:
         self._stop_timeout_s = None
         self._stopped = threading.Event()
         self._exit_codes = {}
-        self.monitor_error = None
 
     # --- public API -------------------------------------------------------------------------
 
@@ -281,8 +280,7 @@ class Graph:
                     if self._stop_timeout_s is None:
                         self._cond.wait(self._poll_s)
             self._stop_all(self._stop_timeout_s)
-        except BaseException as error:  # noqa: B902  never leave children unsupervised
-            self.monitor_error = error
+        except BaseException:  # noqa: B902  never leave children unsupervised
             self._kill_all()
             raise
         finally:

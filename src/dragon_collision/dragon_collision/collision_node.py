@@ -49,7 +49,6 @@ class CollisionNode(Node):
             'Largest accepted error (m) of a handle-to-handle distance against the bench geometry',
             1e-9, 1.0)
         warn_unknown_overrides(self)
-        self.frames_checked = 0
         self.bad_frames = 0
         self._scenario_times = OrderedDict()
         self._contacts_pub = self.create_publisher(ContactArray, 'contacts', CONTACTS_QOS)
@@ -114,7 +113,6 @@ class CollisionNode(Node):
         except ValueError as error:
             self._bad_frame(str(error))
             return
-        self.frames_checked += 1
         publish(self, self._contacts_pub, self._to_msg(result, sec, nanosec, frame_id))
 
     def _to_msg(self, result, sec, nanosec, frame_id):

@@ -71,11 +71,15 @@ MARKER_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                         durability=DurabilityPolicy.VOLATILE)
 
 
-def build_scenario(name, pitch, head_speed, geometry):
-    """Build a scenario from node-level settings (0 pitch = the scenario's default pitch)."""
+def _check_scenario(name):
     if name not in SCENARIOS:
         raise ValueError('scenario must be one of %s, got %s' % (', '.join(SCENARIOS),
                                                                  shown(name)))
+
+
+def build_scenario(name, pitch, head_speed, geometry):
+    """Build a scenario from node-level settings (0 pitch = the scenario's default pitch)."""
+    _check_scenario(name)
     for label, value in (('pitch', pitch), ('head_speed', head_speed)):
         if not math.isfinite(value) or value < 0.0:
             raise ValueError('%s must be finite and >= 0 (0 = default), got %r' % (label, value))
@@ -87,9 +91,7 @@ def build_scenario(name, pitch, head_speed, geometry):
 
 def scenario_window(name, t_start, t_end):
     """Return the playback window (s); 0 and 0 = the scenario's default window."""
-    if name not in SCENARIOS:
-        raise ValueError('scenario must be one of %s, got %s' % (', '.join(SCENARIOS),
-                                                                 shown(name)))
+    _check_scenario(name)
     if t_start == 0.0 and t_end == 0.0:
         return DEFAULT_WINDOW[name]
     if not (math.isfinite(t_start) and math.isfinite(t_end)) or t_end <= t_start:

@@ -44,10 +44,6 @@ class _SpiralPiece:
     def point(self, p):
         return self.mirror * spiral.point(p, self.b)
 
-    def dpoint(self, p):
-        """Return d point / d p (m/rad)."""
-        return self.mirror * spiral.derivative(p, self.b)
-
     def polar_form(self):
         """
         Return (cx, cy, rho0, rho1, alpha0, omega) of this piece.
@@ -263,8 +259,6 @@ class ArcSegment:
         a = self._angle(p)
         return np.stack((-self.sign * np.sin(a), self.sign * np.cos(a)), axis=-1)
 
-    dpoint = tangent
-
     def polar_form(self):
         """Return (cx, cy, rho0, rho1, alpha0, omega): see ``_SpiralPiece.polar_form``."""
         return (float(self.center[0]), float(self.center[1]), self.radius, 0.0,
@@ -294,9 +288,6 @@ class ArcSegment:
 
     def curvature(self, p):
         return np.full_like(np.asarray(p, dtype=float), self.sign / self.radius)
-
-    def point_at_end(self):
-        return self.point(np.asarray(self.length))
 
 
 class PiecewisePath:

@@ -7,12 +7,24 @@ executables, resolved as ``ros2 run`` resolves them.
 """
 
 import os
-import sys
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from graph_helpers import RosProcess
+import pytest
 
-from graph_helpers import RosProcess  # noqa: E402, I100
-import pytest  # noqa: E402, I100
+
+@pytest.fixture(scope='session', autouse=True)
+def reliability_figures(tmp_path_factory):
+    """Keep this run's reliability figures in a folder of its own (concurrent runs never mix)."""
+    import reliability_helpers
+    reliability_helpers.FIGURES_DIR = tmp_path_factory.mktemp('reliability')
+    yield reliability_helpers.FIGURES_DIR
+
+
+def pytest_terminal_summary(terminalreporter):
+    import reliability_helpers
+    folder = reliability_helpers.FIGURES_DIR
+    if folder is not None and any(folder.iterdir()):
+        terminalreporter.write_line('reliability figures of this run: %s' % folder)
 
 
 @pytest.fixture

@@ -4,8 +4,9 @@ Helpers for the reliability suites (fuzz, faults, load, parameters, exposure).
 A suite starts each node once per module and talks to it through one client node
 (``RosSession``), so a thousand inputs fit in CI time. The figures the suites measure (inputs
 tried, faults injected, published vs recorded, RSS, latency) are printed and also kept in
-``/tmp/reliability_figures.txt`` (one ``key: value`` line per figure, later runs replace the
-line) and ``/tmp/reliability_counts.json`` (inputs tried per suite, and their total).
+``FIGURES_DIR`` (this pytest run's own folder, set by tests/conftest.py and named at the end of
+the run): ``figures.txt`` (one ``key: value`` line per figure, a later value replaces the line)
+and ``counts.json`` (inputs tried per suite, and their total).
 
 Expected values come from closed forms of the base scenario, never from the nodes' own output:
 the head front handle starts at (8.8, 0) (r = 0.55 m / (2 pi) * 32 pi), consecutive handles are
@@ -22,8 +23,8 @@ import time
 import graph_helpers
 import numpy as np
 
-FIGURES_PATH = '/tmp/reliability_figures.txt'
-COUNTS_PATH = '/tmp/reliability_counts.json'
+# A pathlib.Path set per pytest run (tests/conftest.py); None: figures are only printed.
+FIGURES_DIR = None
 
 # Closed forms of the base scenario (pitch 0.55 m, head at theta = 32 pi at t = 0).
 HEAD_AT_T0 = (0.55 / (2.0 * math.pi) * 32.0 * math.pi, 0.0)
@@ -54,31 +55,36 @@ def pose_positions(poses):
 
 
 def record_figure(key, value):
-    """Print ``reliability: key: value`` and keep the line in FIGURES_PATH (replacing ``key``)."""
+    """Print ``reliability: key: value`` and keep the line in FIGURES_DIR (replacing ``key``)."""
     line = '%s: %s' % (key, value)
     print('reliability: ' + line)
+    if FIGURES_DIR is None:
+        return
+    path = FIGURES_DIR / 'figures.txt'
     lines = []
-    if os.path.exists(FIGURES_PATH):
-        with open(FIGURES_PATH) as stream:
+    if path.exists():
+        with open(path) as stream:
             lines = [x.rstrip('\n') for x in stream if not x.startswith(key + ': ')]
     lines.append(line)
-    with open(FIGURES_PATH, 'w') as stream:
+    with open(path, 'w') as stream:
         stream.write('\n'.join(lines) + '\n')
 
 
 def record_inputs(suite, count):
-    """Keep ``count`` inputs tried by ``suite`` in COUNTS_PATH; print the suite's and the total."""
+    """Keep ``count`` inputs tried by ``suite`` in FIGURES_DIR; print the suite's and the total."""
     counts = {}
-    if os.path.exists(COUNTS_PATH):
+    path = None if FIGURES_DIR is None else FIGURES_DIR / 'counts.json'
+    if path is not None and path.exists():
         try:
-            with open(COUNTS_PATH) as stream:
+            with open(path) as stream:
                 counts = json.load(stream).get('suites', {})
         except (OSError, ValueError):
             counts = {}
     counts[suite] = int(count)
     total = sum(counts.values())
-    with open(COUNTS_PATH, 'w') as stream:
-        json.dump({'suites': counts, 'total': total}, stream, indent=1, sort_keys=True)
+    if path is not None:
+        with open(path, 'w') as stream:
+            json.dump({'suites': counts, 'total': total}, stream, indent=1, sort_keys=True)
     print('reliability: %d inputs tried (%s)' % (count, suite))
     record_figure('inputs tried: ' + suite, count)
     record_figure('inputs tried: total', total)

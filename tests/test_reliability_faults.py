@@ -6,7 +6,7 @@ contacts keep arriving at an observer in this process), a restarted collision no
 next frame, and nothing the recorder received before a kill is missing from the bag (the
 observer's handle_poses stamps between the bag's first message and the kill are all in it).
 SIGINT to the start script during a long GA request brings everything down within 5 s. The
-faults injected are counted and written to /tmp/reliability_figures.txt.
+faults injected are counted in this run's reliability figures (reliability_helpers).
 """
 
 import os

@@ -6,7 +6,8 @@ answered within its time bound (``success: false`` with a reason when it is inva
 die, and the next valid input must be served correctly, checked against closed forms (head front
 handle at (8.8, 0) at t = 0, links 2.86 / 1.65 m) or against shapely distances between the bench
 rectangles. Hypothesis runs derandomized with a fixed number of examples, so CI is reproducible.
-The number of inputs tried is printed and written to /tmp/reliability_counts.json.
+The number of inputs tried is printed and kept in this run's reliability figures
+(reliability_helpers).
 """
 
 import math

@@ -1,7 +1,7 @@
 """
 Load: the kinematics node at its maximum publishing rate for 60 s, with collision and recorder.
 
-Checks, and reports in /tmp/reliability_figures.txt:
+Checks, and reports in this run's reliability figures (reliability_helpers):
   * the collision node keeps up or skips only stale frames (keep last 1): the contacts it
     publishes are for published frames, in publishing order, and the newest frame is checked;
   * its memory stays bounded (VmRSS from /proc/<pid>/status after warm-up and at the end);

@@ -22,11 +22,18 @@ from openpyxl import load_workbook
 import pytest
 from shapely.geometry import Polygon
 
-mpmath.mp.dps = 40
-PITCH = mpmath.mpf('0.55')
-B = PITCH / (2 * mpmath.pi)
-THETA0 = 32 * mpmath.pi
+with mpmath.workdps(40):  # the constants keep their 40 digits after the block
+    PITCH = mpmath.mpf('0.55')
+    B = PITCH / (2 * mpmath.pi)
+    THETA0 = 32 * mpmath.pi
 THRESHOLD = 0.4321987  # synthetic feasibility threshold (m) for the search plumbing
+
+
+@pytest.fixture(scope='module', autouse=True)
+def _digits():
+    """Run this module's mpmath references at 40 digits; the caller's precision comes back."""
+    with mpmath.workdps(40):
+        yield
 
 
 def arc_length(theta, b=B):

@@ -76,22 +76,23 @@ def _mp_corner_to_edge(t):
 
 
 def test_limit_time_matches_mpmath_root(limit):
-    mp.mp.dps = 40
-    root = mp.findroot(_mp_corner_to_edge, (mp.mpf(412.47), mp.mpf(412.48)), solver='secant')
-    assert abs(_mp_corner_to_edge(root)) < mp.mpf(10) ** -30
-    assert (limit.bench_a, limit.bench_b) == (0, 8)
-    assert limit.time == pytest.approx(float(root), abs=1e-6)
-    # Just before the root the pair is apart, just after it overlaps (the root is a crossing).
-    assert _mp_corner_to_edge(root - mp.mpf('1e-4')) > 0 > _mp_corner_to_edge(root + 1e-4)
-    assert limit.clearance_rate < 0.0
+    with mp.workdps(40):
+        root = mp.findroot(_mp_corner_to_edge, (mp.mpf(412.47), mp.mpf(412.48)),
+                           solver='secant')
+        assert abs(_mp_corner_to_edge(root)) < mp.mpf(10) ** -30
+        assert (limit.bench_a, limit.bench_b) == (0, 8)
+        assert limit.time == pytest.approx(float(root), abs=1e-6)
+        # Just before the root the pair is apart, just after it overlaps (a crossing).
+        assert _mp_corner_to_edge(root - mp.mpf('1e-4')) > 0 > _mp_corner_to_edge(root + 1e-4)
+        assert limit.clearance_rate < 0.0
 
 
 def test_state_matches_mpmath_chain(limit):
-    mp.mp.dps = 30
-    positions = limit.state.positions[:, 0]
-    reference = _mp_handles(mp.mpf(limit.time), 12)
-    for k, point in enumerate(reference):
-        assert positions[k] == pytest.approx([float(point[0]), float(point[1])], abs=1e-9)
+    with mp.workdps(30):
+        positions = limit.state.positions[:, 0]
+        reference = _mp_handles(mp.mpf(limit.time), 12)
+        for k, point in enumerate(reference):
+            assert positions[k] == pytest.approx([float(point[0]), float(point[1])], abs=1e-9)
 
 
 def _with_sat_gaps(rects, first, second, gap):

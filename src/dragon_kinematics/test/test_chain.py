@@ -25,10 +25,16 @@ import mpmath as mp
 import numpy as np
 import pytest
 
-mp.mp.dps = 30
-H_DIFF = mp.mpf('1e-6')
+H_DIFF = '1e-6'  # finite-difference step (s), read at the module's precision
 TOL_POS = 1e-9
 TOL_SPEED = 1e-9
+
+
+@pytest.fixture(scope='module', autouse=True)
+def _digits():
+    """Run this module's mpmath references at 30 digits; the caller's precision comes back."""
+    with mp.workdps(30):
+        yield
 
 
 class _Piece:
@@ -175,7 +181,7 @@ def _as_float(chain):
 
 def _velocity(ref, s_head, speed, links, one_sided=0):
     """Return reference velocities (H, 2) m/s: central (one_sided=0) or one-sided (+1 / -1)."""
-    h = H_DIFF
+    h = mp.mpf(H_DIFF)
     s = mp.mpf(s_head)
     v = mp.mpf(speed)
     if one_sided == 0:

@@ -11,7 +11,12 @@ import mpmath as mp
 import numpy as np
 import pytest
 
-mp.mp.dps = 30
+
+@pytest.fixture(scope='module', autouse=True)
+def _digits():
+    """Run this module's mpmath references at 30 digits; the caller's precision comes back."""
+    with mp.workdps(30):
+        yield
 
 
 def test_segment_constants_match_dragon_state_msg():

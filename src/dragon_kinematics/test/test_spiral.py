@@ -7,8 +7,14 @@ import mpmath as mp
 import numpy as np
 import pytest
 
-mp.mp.dps = 30
 B = 0.55 / (2 * math.pi)
+
+
+@pytest.fixture(scope='module', autouse=True)
+def _digits():
+    """Run this module's mpmath references at 30 digits; the caller's precision comes back."""
+    with mp.workdps(30):
+        yield
 
 
 def mp_point(theta, b=B):

@@ -4,15 +4,16 @@ Who may import whom (docs/architecture.md), checked on the imports of every modu
 Pure: the modules are parsed with ``ast``, never imported, so every import counts, also one inside
 a function. The rules:
 
-- a core module (dragon_kinematics, dragon_collision, dragon_planner, except their ``*_node``
-  modules) imports no ROS: not rclpy, rcl*, rosidl*, ament*, no interface package (``*_msgs``,
+- a core module (dragon_kinematics, dragon_collision, dragon_planner, except their node side:
+  the ``*_node`` modules and the ``*_messages`` adapters that write core results into
+  interface messages) imports no ROS: not rclpy, rcl*, rosidl*, ament*, no interface package (``*_msgs``,
   ``*_interfaces``, ``*_srvs``), not dragon_ros or dragon_bringup, and no node module;
 - the cores depend one way: planner -> collision -> kinematics;
 - dragon_ros (the nodes' glue) imports no core, node or dragon_bringup: the node packages depend
   on it, so it must not depend on them;
-- a node module imports its own package, the cores below it, dragon_ros and the interfaces, never
-  another package's node or dragon_bringup;
-- dragon_bringup sits on top and may import any of them.
+- a node-side module imports its own package, the cores below it, dragon_ros and the interfaces,
+  never another package's node or dragon_bringup;
+- dragon_bringup and dragon_viewer sit on top and may import any of them.
 """
 
 import ast
@@ -78,15 +79,18 @@ def violations(src=SRC):
     return found
 
 
+NODE_SIDE_SUFFIXES = ('_node', '_messages')
+
+
 def _rule_broken(package, module, name, top):
-    if package in CORES and not module.endswith('_node'):
+    if package in CORES and not module.endswith(NODE_SIDE_SUFFIXES):
         if is_ros(name):
             return 'a core imports no ROS'
         if top in PROJECT and top not in CORE_MAY_IMPORT[package]:
             return 'against the direction planner -> collision -> kinematics'
         if is_node_module(name):
             return 'a core imports no node'
-    elif package in CORES:  # a node module
+    elif package in CORES:  # the node side
         if top == 'dragon_bringup':
             return 'a node does not import the bringup'
         if top in CORES and top not in CORE_MAY_IMPORT[package]:
@@ -114,7 +118,8 @@ def test_the_check_catches_imports_against_the_direction(tmp_path):
     module('dragon_kinematics', 'kinematics_node', 'import rclpy\nfrom dragon_ros import cdr\n')
     module('dragon_collision', 'sat', 'from dragon_msgs.msg import ContactArray\n')
     module('dragon_collision', 'frame_check', 'from dragon_kinematics.bench import B\n')
-    module('dragon_planner', 'genetic', 'from dragon_ros.refusal import shown\n')
+    module('dragon_planner', 'genetic', 'from dragon_ros.cdr import decode_pose_array\n')
+    module('dragon_planner', 'planner_messages', 'from dragon_msgs.msg import TurnaroundPlan\n')
     module('dragon_planner', 'planner_node',
            'from dragon_kinematics import kinematics_node\nfrom dragon_collision import sat\n')
     module('dragon_ros', 'parameters', 'from dragon_kinematics.bench import BenchGeometry\n')
@@ -125,7 +130,7 @@ def test_the_check_catches_imports_against_the_direction(tmp_path):
         'dragon_kinematics/chain.py imports rclpy',
         'dragon_kinematics/chain.py imports dragon_kinematics.kinematics_node',
         'dragon_kinematics/paths.py imports dragon_collision',
-        'dragon_planner/genetic.py imports dragon_ros.refusal',
+        'dragon_planner/genetic.py imports dragon_ros.cdr',
         'dragon_planner/planner_node.py imports dragon_kinematics.kinematics_node',
         'dragon_ros/parameters.py imports dragon_kinematics.bench',
     ]
@@ -133,6 +138,6 @@ def test_the_check_catches_imports_against_the_direction(tmp_path):
         assert any(line.startswith(start + ':') for line in found), (start, found)
     # Allowed: a node importing rclpy, dragon_ros and lower cores; a core importing a lower
     # core; the bringup importing a node.
-    for allowed in ('kinematics_node.py', 'frame_check.py', 'main_job.py',
+    for allowed in ('kinematics_node.py', 'frame_check.py', 'main_job.py', 'planner_messages.py',
                     'planner_node.py imports dragon_collision'):
         assert not any(allowed in line for line in found), (allowed, found)

@@ -6,8 +6,8 @@ a function. The rules:
 
 - a core module (dragon_kinematics, dragon_collision, dragon_planner, except their node side:
   the ``*_node`` modules and the ``*_messages`` adapters that write core results into
-  interface messages) imports no ROS: not rclpy, rcl*, rosidl*, ament*, no interface package (``*_msgs``,
-  ``*_interfaces``, ``*_srvs``), not dragon_ros or dragon_bringup, and no node module;
+  interface messages) imports no ROS: not rclpy, rcl*, rosidl*, ament*, no interface package
+  (``*_msgs``, ``*_interfaces``, ``*_srvs``), not dragon_ros or dragon_bringup, no node module;
 - the cores depend one way: planner -> collision -> kinematics;
 - dragon_ros (the nodes' glue) imports no core, node or dragon_bringup: the node packages depend
   on it, so it must not depend on them;

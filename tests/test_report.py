@@ -180,10 +180,13 @@ def test_result4_head_enters_the_s_curve_at_t0(built):
 def test_summary_puts_answers_beside_the_paper(built):
     run_dir, answers, _ = built
     text = (run_dir / 'summary.md').read_text(encoding='utf-8')
-    assert '412.47 s' in text and '%.6f s' % answers.contact.time in text
-    assert '0.4503 m' in text and '13.62 m' in text
-    assert 'not found' in text
+    # the source paper's printed values (paper_values, checked against its text)
+    assert '| 413 s |' in text and '%.6f s' % answers.contact.time in text
+    assert '| 0.4529 m |' in text and '| 13.6206 m |' in text and '| 13.0206 m |' in text
+    assert 'could not retrieve' not in text and 'not found' in text
     assert '## Why ours and the paper' in text
+    assert '## Against the source paper, number by number' in text
+    assert '### Table 1 (positions), cell by cell' in text
     assert '| 龙头 x (m) | 8.800000 |' in text
     assert '-0.000000' not in text
 

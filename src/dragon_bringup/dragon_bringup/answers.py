@@ -32,7 +32,8 @@ class ReportConfig:
     coil_in_times / turnaround_times: table times (integers, s); snapshot_times: dragon
     figures; sample_times: summary's sample rows; pitch_*: minimal-pitch search (bracket,
     tolerance, methods compared);
-    turnaround_*: problems 4 and 5 (pitch, circle radius, GA settings); speed_limit: problem 5.
+    turnaround_*: problems 4 and 5 (pitch, circle radius, GA settings); speed_limit: problem 5;
+    paper_variants: also run the source paper's coarser checks as pitch searches (~30 s).
     """
 
     coil_in_times: tuple = tuple(float(t) for t in range(0, 301))
@@ -54,6 +55,7 @@ class ReportConfig:
     ga_seed: int = 0
     speed_limit: float = contest.SPEED_LIMIT_M_S
     geometry: BenchGeometry = BenchGeometry()
+    paper_variants: bool = True
 
     def validate(self):
         """Raise ValueError for settings the report cannot run with; return self."""
@@ -81,7 +83,8 @@ class ReportConfig:
         return cls(coil_in_times=(0.0, 1.0, 60.0, 300.0), turnaround_times=(-100.0, 0.0, 100.0),
                    snapshot_times=(0.0, 300.0), sample_times=(0.0, 300.0),
                    turnaround_sample_times=(0.0,), pitch_tolerance=0.02,
-                   radius_ratios=(1.0, 2.0), ga_population=4, ga_generations=2)
+                   radius_ratios=(1.0, 2.0), ga_population=4, ga_generations=2,
+                   paper_variants=False)
 
 
 @dataclass(frozen=True)
@@ -139,6 +142,7 @@ class Answers:
     pitch: Optional[PitchAnswer] = None
     turnaround: Optional[TurnaroundAnswer] = None
     head_speed: object = None
+    paper: object = None
     failures: dict = field(default_factory=dict)
     seconds: dict = field(default_factory=dict)
 
@@ -333,7 +337,8 @@ def compute_answers(config=None, progress: Optional[Callable[[str], None]] = pri
 
     Steps: 'coil_in_tables', 'turnaround_tables', 'coil_in_limit', 'min_pitch', 'turnaround',
     'turnaround_ga' (skipped: the closed-form S-curve without the GA; see ``with_ga``),
-    'max_head_speed'. ``progress`` receives one line per step start / end (None = silent).
+    'max_head_speed', 'paper_comparison'. ``progress`` receives one line per step start / end
+    (None = silent).
     """
     config = (config or ReportConfig()).validate()
     say = progress_printer(progress)
@@ -357,7 +362,19 @@ def compute_answers(config=None, progress: Optional[Callable[[str], None]] = pri
         if ga_error:
             answers.failures['turnaround_ga'] = ga_error
     answers.head_speed = run('max_head_speed', lambda: head_speed_answer(config))
+    answers.paper = run('paper_comparison', lambda: paper_answer(answers))
     return answers
+
+
+def paper_answer(answers):
+    """Put the source paper's numbers beside ours (``paper_comparison``), reusing ``answers``."""
+    from .paper_comparison import compute
+    c, p = answers.contact, answers.pitch
+    best = p.best.answer if p is not None else None
+    end = p.end_only.answer if p is not None and p.end_only is not None else None
+    return compute(contact=None if c is None else (c.time, c.bench_a, c.bench_b), pitch=best,
+                   end_only=end, full=answers.config.paper_variants,
+                   geometry=answers.config.geometry)
 
 
 def with_ga(answers, ga):
@@ -375,5 +392,5 @@ def with_ga(answers, ga):
 
 __all__ = ['Answers', 'ContactAnswer', 'PitchAnswer', 'ReportConfig', 'SAMPLE_HANDLES',
            'TurnaroundAnswer', 'coil_in_limit_answer', 'coil_in_tables_answer',
-           'compute_answers', 'head_speed_answer', 'min_pitch_answer', 'pitch_answer',
-           'progress_printer', 'turnaround_answer', 'turnaround_tables_answer', 'with_ga']
+           'compute_answers', 'head_speed_answer', 'min_pitch_answer', 'paper_answer',
+           'pitch_answer', 'progress_printer', 'turnaround_answer', 'turnaround_tables_answer', 'with_ga']

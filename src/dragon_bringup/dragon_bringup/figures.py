@@ -233,3 +233,29 @@ def plot_turnaround_path(path, pieces, radius, positions=None, geometry=None, ti
     ax.legend(fontsize=8, loc='upper right')
     fig.tight_layout()
     return _save(fig, path)
+
+
+def plot_table_residuals(path, times, labels, literal, mapped, mapping_names):
+    """
+    Plot the paper's Table 1 against ours: one line per printed row, residual (m) over t (s).
+
+    literal: (R, T) paper - ours for the row each label names; mapped: (R, T) |paper| - |ours|
+    under the best row mapping; mapping_names: our row each printed row holds. Log scale of
+    the absolute residual (floored at 1e-7 m: equal to the printed 6 decimals).
+    """
+    times = np.asarray(times, dtype=float)
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.8), sharey=True)
+    colors = plt.cm.tab20(np.linspace(0.0, 1.0, len(labels)))
+    for ax, values, title in ((axes[0], literal, 'rows read as labelled'),
+                              (axes[1], mapped, 'rows under the best mapping (magnitudes)')):
+        for i, label in enumerate(labels):
+            name = label if ax is axes[0] else '%s = our %s' % (label, mapping_names[i])
+            ax.semilogy(times, np.maximum(np.abs(values[i]), 1e-7), 'o-', color=colors[i],
+                        markersize=3, linewidth=1.0, label=name)
+        ax.set_title('Paper Table 1 minus ours: ' + title, fontsize=10)
+        ax.set_xlabel('t (s)')
+        ax.grid(True, which='both', linewidth=0.3)
+        ax.legend(fontsize=6, loc='lower right', ncol=2)
+    axes[0].set_ylabel('|residual| (m)')
+    fig.tight_layout()
+    return _save(fig, path)

@@ -95,7 +95,17 @@ def write_figures(run_dir, answers, progress=None):
                               config.radius_ratio),
             config.turnaround_radius, positions=pos, geometry=geometry, time=t_show)
     attempt('turnaround_path', turn_figure)
+    attempt('paper_table1', lambda: _paper_table1(out / 'paper_table1.png', geometry))
     return written
+
+
+def _paper_table1(path, geometry):
+    from .paper_tables_check import compare_table1, our_rows, TABLE_TIMES_S
+    t = compare_table1(geometry)
+    names = our_rows()
+    return figures.plot_table_residuals(
+        path, TABLE_TIMES_S, t.labels, t.paper - t.ours[list(t.literal)],
+        np.abs(t.paper) - np.abs(t.mapped), [names[j] for j in t.mapping])
 
 
 __all__ = ['turnaround_pieces', 'write_figures']

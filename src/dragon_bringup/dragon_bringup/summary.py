@@ -14,15 +14,17 @@ from typing import Optional
 from dragon_kinematics.tables import handle_names
 import numpy as np
 
+from . import paper_markdown
 from .answers import SAMPLE_HANDLES
+from .paper_values import claim
 
-#: The source paper's printed values as the brief quotes them (None = not found).
+#: The source paper's printed values (``paper_values``; None = the paper prints none).
 PAPER = {
-    'coil_in_limit_time_s': 412.47,
+    'coil_in_limit_time_s': claim('coil_in_end_s').value,
     'coil_in_limit_pair': None,
-    'min_pitch_m': 0.4503,
-    's_curve_length_m': 13.62,
-    's_curve_radii_m': None,
+    'min_pitch_m': claim('min_pitch_m').value,
+    's_curve_length_m': claim('s_curve_total_m').value,
+    's_curve_radii_m': '3.0054 m, 1.5027 m',
     'shorter_by_adjusting': None,
     'max_head_speed_mps': None,
     'max_head_speed_handle': None,
@@ -111,17 +113,18 @@ def summary_text(answers, graph: Optional[GraphRecord] = None, run_dir=None) -> 
                               config.geometry.width, config.geometry.hole_offset,
                               config.geometry.n_benches),
              '', '## Answers beside the source paper', '',
-             'The paper column quotes only figures printed in the source paper (2024 CUMCM '
-             'problem A, improved golden-section search and genetic algorithm) as our brief '
-             'gives them; we could not retrieve the paper text itself, so "not found" means no '
-             'printed value is known to us, not that it is zero (docs/paper_comparison.md).', '',
+             'The paper column quotes the figures printed in the source paper (improved '
+             'golden-section search, SAT, genetic algorithm; its text is in ../shared/paper); '
+             '"not found" means it prints none. Every printed number beside ours, with the '
+             'cause of each difference: "Against the source paper" below.', '',
              _row('question', 'ours (pure cores)', 'paper', 'note'),
              _row('---', '---', '---', '---')]
     c = answers.contact
     if c is not None:
         lines.append(_row('coil-in limit time (pitch %.2f m)' % config.coil_in_pitch,
-                          '%.6f s' % c.time, _fmt(PAPER['coil_in_limit_time_s'], 2, 's'),
-                          compare(c.time, PAPER['coil_in_limit_time_s'], 2, 's')))
+                          '%.6f s' % c.time, _fmt(PAPER['coil_in_limit_time_s'], 0, 's'),
+                          compare(c.time, PAPER['coil_in_limit_time_s'], 0, 's')
+                          + ' (its 1 s grid)'))
         lines.append(_row('first touching pair (bench, 0 = head)',
                           '%d and %d' % (c.bench_a, c.bench_b), 'not found', ''))
     p = answers.pitch
@@ -139,11 +142,11 @@ def summary_text(answers, graph: Optional[GraphRecord] = None, run_dir=None) -> 
     if ta is not None:
         lines.append(_row('S-curve length (pitch %.1f m, r = %.1f m)' % (ta.pitch, ta.radius),
                           '%.6f m' % ta.curve.total_length,
-                          _fmt(PAPER['s_curve_length_m'], 2, 'm'),
-                          compare(ta.curve.total_length, PAPER['s_curve_length_m'], 2, 'm')))
+                          _fmt(PAPER['s_curve_length_m'], 4, 'm'),
+                          compare(ta.curve.total_length, PAPER['s_curve_length_m'], 4, 'm')))
         lines.append(_row('arc radii R1, R2 (R1 = %g R2)' % config.radius_ratio,
                           '%.6f m, %.6f m' % (ta.curve.arc1.radius, ta.curve.arc2.radius),
-                          'not found', ''))
+                          PAPER['s_curve_radii_m'], ''))
         spread = max(ta.lengths_by_ratio.values()) - min(ta.lengths_by_ratio.values())
         lines.append(_row('does changing the arc radii (R1 / R2) shorten it?',
                           'no: length spread %.2e m over ratios %s'
@@ -173,6 +176,8 @@ def summary_text(answers, graph: Optional[GraphRecord] = None, run_dir=None) -> 
                           'not found', ''))
     lines += ['', "## Why ours and the paper's numbers differ where they do", '']
     lines += _why(answers)
+    if answers.paper is not None:
+        lines += [''] + paper_markdown.section_lines(answers.paper, '##')
     lines += _detail_sections(answers)
     if graph is not None:
         lines += _graph_section(answers, graph)
@@ -191,9 +196,8 @@ def _why(answers):
         out.append(
             '- Coil-in limit: we find the first sign change of the exact signed clearance of '
             'every non-adjacent pair (rate-bounded steps that cannot skip a contact, then '
-            'brentq to 1e-9 s), here %.6f s. The paper printed 2 decimals; a time-stepped '
-            'scan can only be as exact as its step, so agreement to the printed digits is all '
-            'a comparison can show.' % answers.contact.time)
+            "brentq to 1e-9 s), here %.6f s. The paper's 413 s is the first whole second "
+            'at which an overlap can be seen (below).' % answers.contact.time)
     if answers.pitch is not None:
         best = answers.pitch.best
         out.append(
@@ -211,8 +215,8 @@ def _why(answers):
         out.append(
             '- S-curve length: closed form (two tangent arcs, total R phi with R = R1 + R2 fixed '
             "by the entry point), so it depends only on the pitch and the circle; the paper's "
-            '%.2f m is this value rounded. Changing R1 / R2 cannot shorten it: both arcs sweep '
-            'the same angle phi and R1 + R2 is fixed.' % PAPER['s_curve_length_m'])
+            'Table 3 total (13.6206 m) is 0.0006 m below it (below). Changing R1 / R2 cannot '
+            'shorten it: both arcs sweep the same angle phi and R1 + R2 is fixed.')
     if answers.head_speed is not None:
         out.append(
             '- Maximum head speed: handle speeds scale linearly with the head speed, so we '

@@ -106,7 +106,7 @@ def _least_at(t, geometry):
 def _pitch_side(pitch, radius, geometry, full):
     from dragon_collision.contact_search import coil_in_limit
     from dragon_planner import line_search
-    from dragon_planner.pitch_search import coil_in_clearance, pitch_feasibility
+    from dragon_planner.pitch_search import pitch_feasibility, pitch_margin
     grid = 1e-4
     accepted = math.ceil(pitch / grid) * grid
     refused, accepted = round(accepted - grid, 4), round(accepted, 4)
@@ -129,7 +129,7 @@ def _pitch_side(pitch, radius, geometry, full):
     golden = {tol: line_search.improved_golden_section(cache, 0.30, 0.55, tol).answer
               for tol in GOLDEN_TOLERANCES}
     claimed = paper_values.claim('min_pitch_m').value
-    margin = coil_in_clearance(claimed, radius, geometry).value
+    margin = pitch_margin(claimed, radius, geometry).value
     event = coil_in_limit(pitch=claimed, geometry=geometry)
     head = coil_in(pitch=claimed, geometry=geometry).state(np.array([event.time]))
     radius_hit = float(np.hypot(*head.positions[0, 0]))

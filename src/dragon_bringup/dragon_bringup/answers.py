@@ -393,4 +393,5 @@ def with_ga(answers, ga):
 __all__ = ['Answers', 'ContactAnswer', 'PitchAnswer', 'ReportConfig', 'SAMPLE_HANDLES',
            'TurnaroundAnswer', 'coil_in_limit_answer', 'coil_in_tables_answer',
            'compute_answers', 'head_speed_answer', 'min_pitch_answer', 'paper_answer',
-           'pitch_answer', 'progress_printer', 'turnaround_answer', 'turnaround_tables_answer', 'with_ga']
+           'pitch_answer', 'progress_printer', 'turnaround_answer', 'turnaround_tables_answer',
+           'with_ga']

@@ -26,11 +26,19 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 FIXTURE = ROOT / 'tests' / 'data' / 'paper_tables.json'
 DOC = ROOT / 'docs' / 'paper_comparison.md'
-mpmath.mp.dps = 30
-B = mpmath.mpf('0.55') / (2 * mpmath.pi)
-THETA0 = 32 * mpmath.pi
+DPS = 30
+with mpmath.workdps(DPS):
+    B = mpmath.mpf('0.55') / (2 * mpmath.pi)
+    THETA0 = 32 * mpmath.pi
 HANDLES = (0, 1, 51, 101, 151, 201, 223)
 TIMES = (0, 60, 120, 180, 240, 300)
+
+
+@pytest.fixture(scope='module', autouse=True)
+def precision():
+    """Run this module's mpmath at DPS digits, restoring the precision afterwards."""
+    with mpmath.workdps(DPS):
+        yield
 
 
 def paper_text():

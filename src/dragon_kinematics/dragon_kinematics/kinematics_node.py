@@ -9,7 +9,7 @@ Publishes (relative names, so ``-r __ns:=/dragon`` moves them):
                                           only while someone subscribes)
 Serves:
   ~/get_state        dragon_msgs/GetState       full states of either scenario at up to 20 times
-  ~/get_state_table  dragon_msgs/GetStateTable  flat handle-major tables at up to 1000 times
+  ~/get_state_table  dragon_msgs/GetStateTable  flat handle-major tables at up to 301 times
 
 Scenario time runs at ``time_scale`` scenario seconds per second of the node clock (which follows
 /clock when use_sim_time is set), from t_start to t_end, then stops or loops.
@@ -50,9 +50,10 @@ DEFAULT_WINDOW = {'coil_in': contest.COIL_IN_WINDOW_S,
 # A DragonState is 224 Pose objects: ~4 ms to build, ~2 ms to serialize and ~5 ms for a Python
 # client to rebuild here, 3-5x that on a slow machine; 20 of them stay well within 1 s end to end.
 MAX_TIMES_PER_REQUEST = 20
-# The table is flat float64 arrays (~50 kB per time): 1000 times are ~11 MB but no Python objects
-# per value; more than 1000 would be a request for a recording, not a table.
-MAX_TABLE_TIMES = 1000
+# The table is flat float64 arrays, ~11 kB per time and no Python object per value; what bounds
+# it is the transport (1000 times, 11 MB, took 2.2 s end to end here): 301 times, the longest
+# contest table (coil-in 0 .. 300 s), cross in a few hundred milliseconds.
+MAX_TABLE_TIMES = 301
 MARKER_PERIOD_S = 0.1
 DISCOVERY_SETTLE_S = 0.5
 DISCOVERY_HOLD_MAX_S = 6.0

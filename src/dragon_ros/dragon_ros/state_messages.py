@@ -1,5 +1,7 @@
 """Conversions between the kinematics core's arrays and ROS messages (DragonState, MarkerArray)."""
 
+import array
+
 from dragon_msgs.msg import DragonState
 from geometry_msgs.msg import Pose, Vector3
 import numpy as np
@@ -67,24 +69,31 @@ def bench_markers(positions, geometry, frame_id, sec, nanosec):
                                np.arctan2(forward[:, 1], forward[:, 0]), scales, colors)
 
 
+def _doubles(values):
+    """Return an array.array('d') of ``values`` (row-major), filled as one block of bytes."""
+    return array.array('d', np.ascontiguousarray(values, dtype='<f8').tobytes())
+
+
 def state_table(state, response):
     """
     Fill a GetStateTable response from a core ChainState: flat handle-major float64 arrays.
 
     The value of handle k at time j sits at index k * len(times) + j (the contest tables' rows
-    are handles, their columns times).
+    are handles, their columns times). The arrays go in as array.array blocks: rosidl would
+    otherwise copy a numpy array element by element.
     """
     forward = state.positions[:-1] - state.positions[1:]
     yaw = np.empty(state.positions.shape[:2])
     yaw[:-1] = np.arctan2(forward[..., 1], forward[..., 0])
     yaw[-1] = yaw[-2]
-    response.times = np.asarray(state.times, dtype=float)
+    response.times = _doubles(state.times)
     response.handle_count = int(state.positions.shape[0])
-    response.x = np.ascontiguousarray(state.positions[:, :, 0], dtype=float).ravel()
-    response.y = np.ascontiguousarray(state.positions[:, :, 1], dtype=float).ravel()
-    response.yaw = yaw.ravel()
-    response.vx = np.ascontiguousarray(state.velocities[:, :, 0], dtype=float).ravel()
-    response.vy = np.ascontiguousarray(state.velocities[:, :, 1], dtype=float).ravel()
-    response.speed = np.ascontiguousarray(state.speeds, dtype=float).ravel()
-    response.segments = np.ascontiguousarray(state.segments, dtype=np.uint8).ravel()
+    response.x = _doubles(state.positions[:, :, 0])
+    response.y = _doubles(state.positions[:, :, 1])
+    response.yaw = _doubles(yaw)
+    response.vx = _doubles(state.velocities[:, :, 0])
+    response.vy = _doubles(state.velocities[:, :, 1])
+    response.speed = _doubles(state.speeds)
+    response.segments = array.array('B', np.ascontiguousarray(state.segments, dtype=np.uint8)
+                                    .tobytes())
     return response

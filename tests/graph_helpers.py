@@ -15,7 +15,12 @@ import sys
 import tempfile
 import time
 
+from liveness import liveness_s
+
 NAMESPACE = '/dragon'
+# The start script stops its nodes within its STOP_TIMEOUT_S (5 s, SIGKILL after that); its own
+# exit after that is liveness: 20x its expected 0.05 s on a slow machine, or more.
+STOP_BOUND_S = 5.0 + liveness_s(0.05)
 
 
 def executable(package, name):
@@ -85,8 +90,9 @@ class RosProcess:
     def pid(self):
         return self.popen.pid
 
-    def interrupt(self, timeout=5.0):
+    def interrupt(self, timeout=None):
         """SIGINT; return (exit code, seconds, output); kill if it overstays ``timeout``."""
+        timeout = liveness_s(0.1) if timeout is None else timeout
         if self.popen.poll() is not None:
             return self.popen.returncode, 0.0, self.output()
         started = time.monotonic()
@@ -141,8 +147,9 @@ class Bringup:
         return [int(p) for p in re.findall(r'dragon_bringup: %s started \(pid (\d+)' % node,
                                            self.output())]
 
-    def interrupt(self, timeout=5.0):
+    def interrupt(self, timeout=None):
         """SIGINT to the start script; return (exit code or None, seconds until it exited)."""
+        timeout = STOP_BOUND_S if timeout is None else timeout
         started = time.monotonic()
         if self.popen.poll() is None:
             self.popen.send_signal(signal.SIGINT)
@@ -176,14 +183,16 @@ def wait_for(predicate, timeout, executor=None, period=0.05):
     return predicate()
 
 
-def wait_for_node(node, name, namespace=NAMESPACE, timeout=20.0, executor=None):
+def wait_for_node(node, name, namespace=NAMESPACE, timeout=None, executor=None):
     """Whether node ``namespace/name`` appears in ``node``'s graph view within ``timeout``."""
+    timeout = liveness_s(0.5) if timeout is None else timeout
     return wait_for(lambda: (name, namespace) in node.get_node_names_and_namespaces(), timeout,
                     executor)
 
 
-def call_service(node, executor, client, request, timeout=30.0):
+def call_service(node, executor, client, request, timeout=None):
     """Wait for the server, call it asynchronously, spin until the answer; return it (or None)."""
+    timeout = liveness_s(0.3) if timeout is None else timeout
     if not client.wait_for_service(timeout_sec=timeout):
         return None
     future = client.call_async(request)

@@ -21,6 +21,7 @@ import subprocess
 import time
 
 import graph_helpers
+from liveness import liveness_s
 import numpy as np
 
 # A pathlib.Path set per pytest run (tests/conftest.py); None: figures are only printed.
@@ -141,7 +142,7 @@ class RosSession:
         rclpy.try_shutdown(context=self.context)
 
 
-def set_parameters(session, node_path, parameters, timeout=10.0):
+def set_parameters(session, node_path, parameters, timeout=None):
     """
     Set parameters of another node through its ``set_parameters`` service.
 
@@ -149,6 +150,7 @@ def set_parameters(session, node_path, parameters, timeout=10.0):
     declare). Return the list of rcl_interfaces SetParametersResult, or None if unanswered.
     """
     from rcl_interfaces.srv import SetParameters
+    timeout = liveness_s(0.1) if timeout is None else timeout
     client = session.node.create_client(SetParameters, node_path + '/set_parameters')
     try:
         if not client.wait_for_service(timeout_sec=timeout):
@@ -161,10 +163,11 @@ def set_parameters(session, node_path, parameters, timeout=10.0):
         session.node.destroy_client(client)
 
 
-def get_parameters(session, node_path, names, timeout=10.0):
+def get_parameters(session, node_path, names, timeout=None):
     """Values (Python objects, None if unset) of parameters of another node, by name."""
     from rcl_interfaces.srv import GetParameters
     from rclpy.parameter import parameter_value_to_python
+    timeout = liveness_s(0.1) if timeout is None else timeout
     client = session.node.create_client(GetParameters, node_path + '/get_parameters')
     try:
         if not client.wait_for_service(timeout_sec=timeout):
@@ -373,8 +376,9 @@ class LimitedRosProcess:
         """Everything the process printed so far."""
         return self._log.read()
 
-    def interrupt(self, timeout=5.0):
+    def interrupt(self, timeout=None):
         """SIGINT; return (exit code, seconds, output); SIGKILL if it overstays ``timeout``."""
+        timeout = liveness_s(0.1) if timeout is None else timeout
         started = time.monotonic()
         if self.popen.poll() is None:
             self.popen.send_signal(signal.SIGINT)

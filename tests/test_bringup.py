@@ -17,7 +17,8 @@ import sys
 import textwrap
 import time
 
-from graph_helpers import Bringup, wait_for
+from graph_helpers import Bringup, STOP_BOUND_S, wait_for
+from liveness import liveness_s
 import pytest
 import yaml
 
@@ -91,19 +92,20 @@ def test_up_restart_after_sigkill_and_stop_order(tmp_path):
                             _spec('node_b', LOGGED, log, 'node_b'),
                             _spec('rec', LOGGED, log, 'rec', group=1)])
     graph.start()
-    assert graph.wait_ready(10.0), graph.status()
+    assert graph.wait_ready(liveness_s(0.1)), graph.status()
     first = {s.name: s.pid for s in graph.status()}
     assert all(_alive(pid) for pid in first.values())
     os.kill(first['node_b'], signal.SIGKILL)
     assert wait_for(lambda: graph.status()[1].restarts == 1 and graph.status()[1].state == 'up',
-                    10.0)
+                    liveness_s(0.1))
     second = graph.status()[1]
     assert second.pid != first['node_b'] and _alive(second.pid)
     assert second.last_exit_code == -signal.SIGKILL
     assert graph.status()[0].restarts == 0
     t0 = time.monotonic()
     codes = graph.stop(5.0)
-    assert time.monotonic() - t0 < 5.0
+    # Liveness only: clean exits (codes 0, not -9) show nobody needed the 5 s escalation.
+    assert time.monotonic() - t0 < 5.0 + liveness_s(0.05)
     assert codes == {'node_a': 0, 'node_b': 0, 'rec': 0}
     assert all(s.state == 'stopped' and s.pid is None for s in graph.status())
     stops = {line.split()[1]: float(line.split()[2]) for line in log.read_text().splitlines()
@@ -115,11 +117,12 @@ def test_up_restart_after_sigkill_and_stop_order(tmp_path):
 def test_escalates_to_sigkill_within_the_timeout():
     graph, _ = _graph([_spec('stubborn', STUBBORN)])
     graph.start()
-    assert graph.wait_ready(10.0)
+    assert graph.wait_ready(liveness_s(0.1))
     t0 = time.monotonic()
     codes = graph.stop(2.0)
-    assert time.monotonic() - t0 < 2.5
-    assert codes == {'stubborn': -signal.SIGKILL}
+    # It escalates within its 2 s grace; the escalation's own time is liveness.
+    assert time.monotonic() - t0 < 2.0 + liveness_s(0.05)
+    assert codes == {'stubborn': -signal.SIGKILL}, (_, graph.status())
 
 
 def test_crashing_child_backs_off_then_gives_up_with_its_stderr(tmp_path):
@@ -171,7 +174,7 @@ def test_probe_decides_when_a_child_is_up(tmp_path):
     graph.start()
     assert not graph.wait_ready(0.6)  # alive, but the probe says no
     flag.touch()
-    assert graph.wait_ready(5.0)
+    assert graph.wait_ready(liveness_s(0.1))
     graph.stop(2.0)
 
 
@@ -192,8 +195,8 @@ def test_sigkilled_supervisor_leaves_no_orphans():
         child = int(supervisor.stdout.readline())
         assert _alive(child)
         supervisor.kill()
-        supervisor.wait(5.0)
-        assert wait_for(lambda: not _alive(child), 5.0)
+        supervisor.wait(liveness_s(0.1))
+        assert wait_for(lambda: not _alive(child), liveness_s(0.1))
     finally:
         supervisor.kill()
         supervisor.stdout.close()
@@ -256,7 +259,7 @@ def test_a_plain_p_beats_the_shared_yaml():
     from dragon_bringup.bringup import shared_params_file
     out = subprocess.run([PY, '-c', PARAM_PRINTER, '--ros-args', '-r', '__ns:=/dragon',
                           '--params-file', shared_params_file(), '-p', 'scenario:=turnaround'],
-                         capture_output=True, text=True, timeout=60.0).stdout
+                         capture_output=True, text=True, timeout=liveness_s(3.0)).stdout
     assert out.split('\n')[:3] == ['scenario turnaround', 'head_length 3.41', 'time_scale 1.0']
 
 
@@ -283,30 +286,30 @@ def test_graph_comes_up_restarts_a_killed_node_and_stops_on_sigint(tmp_path, ros
     proc = bringup('--record', str(bag), '--time-scale', '2.0', '--quiet')
     names = ('kinematics', 'collision', 'planner', 'recorder')
     assert wait_for(lambda: proc.popen.poll() is not None or all(
-        (name, '/dragon') in node.get_node_names_and_namespaces() for name in names), 60.0,
-        executor), proc.output()
+        (name, '/dragon') in node.get_node_names_and_namespaces() for name in names),
+        liveness_s(3.0), executor), proc.output()
     assert proc.popen.poll() is None, proc.output()
-    assert wait_for(lambda: 'graph up' in proc.output(), 30.0), proc.output()
+    assert wait_for(lambda: 'graph up' in proc.output(), liveness_s(3.0)), proc.output()
     kinematics = proc.pids('kinematics')[0]
     environ = open('/proc/%d/environ' % kinematics, 'rb').read().split(b'\0')
     assert b'ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST' in environ
     cmdline = open('/proc/%d/cmdline' % kinematics, 'rb').read().split(b'\0')
     assert b'__ns:=/dragon' in cmdline
     os.kill(kinematics, signal.SIGKILL)
-    assert wait_for(lambda: len(proc.pids('kinematics')) == 2, 15.0), proc.output()
+    assert wait_for(lambda: len(proc.pids('kinematics')) == 2, liveness_s(3.0)), proc.output()
     restarted = proc.pids('kinematics')[1]
-    assert wait_for(lambda: 'kinematics up (pid %d)' % restarted in proc.output(), 30.0)
+    assert wait_for(lambda: 'kinematics up (pid %d)' % restarted in proc.output(), liveness_s(3.0))
     assert _alive(restarted) and proc.popen.poll() is None
     # The restarted node holds its first frame until the collision node and the recorder have
     # matched it: wait for frames from it before stopping, so the bag must hold some.
     from geometry_msgs.msg import PoseArray
     frames = []
     node.create_subscription(PoseArray, '/dragon/handle_poses', frames.append, 10, raw=True)
-    assert wait_for(lambda: len(frames) >= 3, 40.0, executor), proc.output()
+    assert wait_for(lambda: len(frames) >= 3, liveness_s(3.0), executor), proc.output()
     children = [proc.pids(n)[-1] for n in ('kinematics', 'collision', 'planner', 'recorder')]
-    code, seconds = proc.interrupt(timeout=10.0)
+    code, seconds = proc.interrupt()
     assert code == 0, proc.output()
-    assert seconds < 5.0
+    assert seconds < STOP_BOUND_S
     assert not any(_alive(pid) for pid in children)
     with Reader(bag) as reader:
         counts = {c.topic: c.msgcount for c in reader.connections}
@@ -326,14 +329,14 @@ def test_parameter_layers_and_duration(tmp_path, ros_node, bringup):
     proc = bringup('--no-collision', '--no-planner', '--duration', '6', '--params', str(user),
                    '--time-scale', '3', '--scenario', 'turnaround', '-p', 'kinematics.loop:=true')
     client = AsyncParameterClient(node, '/dragon/kinematics')  # destroyed with the node
-    assert client.wait_for_services(30.0), proc.output()
+    assert client.wait_for_services(liveness_s(3.0)), proc.output()
     future = client.get_parameters(['head_length', 'frame_id', 'publish_rate_hz', 'time_scale',
                                     'scenario', 'loop'])
-    executor.spin_until_future_complete(future, timeout_sec=10.0)
+    executor.spin_until_future_complete(future, timeout_sec=liveness_s(0.1))
     values = [v.double_value or v.string_value or v.bool_value for v in future.result().values]
     # head_length / frame_id: shared file; publish_rate_hz: user file; the rest: options.
     assert values == [3.41, 'dragon', 20.0, 3.0, 'turnaround', True], proc.output()
-    assert proc.popen.wait(30.0) == 0, proc.output()
+    assert proc.popen.wait(liveness_s(3.0)) == 0, proc.output()
     out = proc.output()
     # Exit code 0 of the node: with rclpy's own signal handlers it was -11 (SIGSEGV in
     # destroy_node after the context had been shut down) in about 3 of 8 runs.
@@ -347,16 +350,18 @@ def test_sigkilled_bringup_takes_its_nodes_down_and_the_bag_is_closed(tmp_path, 
     from rosbags.rosbag2 import Reader
     bag = tmp_path / 'bag'
     proc = bringup('--no-collision', '--no-planner', '--record', str(bag), '--quiet')
-    assert wait_for(lambda: 'graph up' in proc.output() or proc.popen.poll() is not None, 60.0)
+    assert wait_for(lambda: 'graph up' in proc.output() or proc.popen.poll() is not None,
+                    liveness_s(3.0))
     assert proc.popen.poll() is None, proc.output()
     children = [proc.pids('kinematics')[0], proc.pids('recorder')[0]]
     mcap = bag / 'bag.mcap'
     # One flushed frame (a PoseArray of 224 poses is 12.6 kB) before the kill.
-    assert wait_for(lambda: mcap.exists() and mcap.stat().st_size > 20000, 30.0), proc.output()
+    assert wait_for(lambda: mcap.exists() and mcap.stat().st_size > 20000,
+                    liveness_s(3.0)), proc.output()
     proc.popen.kill()
-    proc.popen.wait(5.0)
+    proc.popen.wait(liveness_s(0.1))
     # PR_SET_DEATHSIG: each child gets SIGTERM, which the nodes treat like SIGINT.
-    assert wait_for(lambda: not any(_alive(pid) for pid in children), 10.0)
+    assert wait_for(lambda: not any(_alive(pid) for pid in children), liveness_s(0.1))
     assert (bag / 'metadata.yaml').exists()
     with Reader(bag) as reader:
         counts = {c.topic: c.msgcount for c in reader.connections}
@@ -370,7 +375,7 @@ def test_missing_package_exits_non_zero_before_starting_anything(bringup):
     env['AMENT_PREFIX_PATH'] = os.pathsep.join(
         p for p in env['AMENT_PREFIX_PATH'].split(os.pathsep) if 'dragon_planner' not in p)
     proc = bringup('--quiet', env=env)
-    assert proc.popen.wait(30.0) == 1, proc.output()
+    assert proc.popen.wait(liveness_s(3.0)) == 1, proc.output()
     assert "package 'dragon_planner' is not installed" in proc.output()
     assert 'started (pid' not in proc.output()
 
@@ -382,11 +387,11 @@ def test_crashing_node_is_given_up_on_and_exits_non_zero(tmp_path, bringup):
     bad.write_text('/**/kinematics:\n  ros__parameters:\n    publish_rate_hz: [1, a]\n')
     t0 = time.monotonic()
     proc = bringup('--no-collision', '--no-planner', '--params', str(bad), '--max-failures', '2')
-    assert proc.popen.wait(60.0) == 1, proc.output()
+    assert proc.popen.wait(liveness_s(3.0)) == 1, proc.output()
     out = proc.output()
     assert 'gave up on kinematics: died 2 times' in out
     assert 'last stderr:' in out
-    assert time.monotonic() - t0 < 60.0
+    assert time.monotonic() - t0 < liveness_s(3.0)
 
 
 @pytest.mark.graph
@@ -395,7 +400,7 @@ def test_recorder_refusing_its_bag_fails_the_graph(tmp_path, bringup):
     bag.mkdir()
     (bag / 'keep.txt').write_text('mine')
     proc = bringup('--no-collision', '--no-planner', '--record', str(bag), '--quiet')
-    assert proc.popen.wait(60.0) == 1, proc.output()
+    assert proc.popen.wait(liveness_s(3.0)) == 1, proc.output()
     assert 'recorder exited with code 2' in proc.output() or \
         'configuration error' in proc.output()
     assert (bag / 'keep.txt').read_text() == 'mine'
@@ -406,4 +411,4 @@ def test_bad_arguments_exit_with_code_2(bringup):
                  ['--time-scale', 'nan'], ['--scenario', 'sideways'], ['--storage', 'mcap'],
                  ['--max-failures', '0']):
         proc = bringup(*args)
-        assert proc.popen.wait(30.0) == 2, (args, proc.output())
+        assert proc.popen.wait(liveness_s(3.0)) == 2, (args, proc.output())

@@ -8,6 +8,7 @@ hand-made serialized bytes and malformed messages.
 import math
 
 from graph_helpers import wait_for, wait_for_node
+from liveness import liveness_s
 import numpy as np
 import pytest
 
@@ -37,7 +38,7 @@ def test_bad_frames_are_skipped_and_good_frames_checked(processes, ros_node):
     pub = node.create_publisher(PoseArray, '/dragon/handle_poses', 10)
     contacts = []
     node.create_subscription(ContactArray, '/dragon/contacts', contacts.append, 10)
-    assert wait_for(lambda: pub.get_subscription_count() > 0, 20.0, executor)
+    assert wait_for(lambda: pub.get_subscription_count() > 0, liveness_s(0.3), executor)
 
     good = coil_in().state(np.array([100.0])).positions[:, 0, :]
     nan_frame = good.copy()
@@ -52,8 +53,8 @@ def test_bad_frames_are_skipped_and_good_frames_checked(processes, ros_node):
         pub.publish(msg)
         executor.spin_once(timeout_sec=0.05)
     pub.publish(_pose_array(good, stamp_sec=100))
-    assert wait_for(lambda: any(c.header.stamp.sec == 100 for c in contacts), 20.0, executor), \
-        proc.output()
+    assert wait_for(lambda: any(c.header.stamp.sec == 100 for c in contacts), liveness_s(0.3),
+                    executor), proc.output()
     assert proc.popen.poll() is None, 'the collision node died:\n' + proc.output()
     result = next(c for c in contacts if c.header.stamp.sec == 100)
     # At t = 100 s of the base coil-in nothing touches: ring neighbours are ~0.25 m apart.

@@ -8,6 +8,7 @@ Expected values come from closed forms, not from the node's own output.
 import math
 
 from graph_helpers import wait_for
+from liveness import liveness_s
 import numpy as np
 import pytest
 
@@ -109,8 +110,8 @@ def test_publishes_poses_states_and_markers(kinematics):
     client.create_subscription(PoseArray, '/handle_poses', got['poses'].append, 10)
     client.create_subscription(DragonState, '/dragon_state', got['states'].append, 10)
     client.create_subscription(MarkerArray, '/kinematics/markers', got['markers'].append, 10)
-    assert wait_for(lambda: len(got['poses']) >= 5 and got['states'] and got['markers'], 20.0,
-                    executor)
+    assert wait_for(lambda: len(got['poses']) >= 5 and got['states'] and got['markers'],
+                    liveness_s(0.3), executor)
     poses, state, markers = got['poses'][-1], got['states'][-1], got['markers'][-1]
     assert len(poses.poses) == 224 and poses.header.frame_id == 'dragon'
     assert len(state.speeds) == 224 and set(state.segments) == {DragonState.SEGMENT_COIL_IN}
@@ -175,9 +176,9 @@ def test_markers_are_built_only_while_someone_subscribes(kinematics, monkeypatch
     node, client, executor = kinematics
     poses = []
     client.create_subscription(PoseArray, '/handle_poses', poses.append, 10)
-    assert wait_for(lambda: len(poses) >= 10, 20.0, executor)
+    assert wait_for(lambda: len(poses) >= 10, liveness_s(0.3), executor)
     assert built == []  # ten frames (and far more than a marker period) with no marker reader
     markers = []
     client.create_subscription(MarkerArray, '/kinematics/markers', markers.append, 10)
-    assert wait_for(lambda: markers, 20.0, executor)
+    assert wait_for(lambda: markers, liveness_s(0.3), executor)
     assert built and len(markers[0].markers) == 223

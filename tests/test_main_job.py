@@ -14,11 +14,14 @@ import subprocess
 import time
 
 from graph_helpers import executable
+from liveness import liveness_s
 import pytest
 
 pytestmark = pytest.mark.graph
 
-RUN_TIMEOUT_S = 240.0
+# Liveness bound of a whole --quick job (~25 s on the README's machine): 24x that, about 5x a
+# machine 5x slower (20x of that would exceed the per-test bound of pytest.ini).
+RUN_TIMEOUT_S = 600.0
 
 
 @pytest.fixture(scope='module')
@@ -102,7 +105,7 @@ def test_bag_reads_back_completely_from_its_own_definitions(job):
 
 def test_bad_arguments_exit_2():
     proc = subprocess.run([executable('dragon_bringup', 'dragon_main_job'), '--duration', '-1'],
-                          capture_output=True, text=True, timeout=30)
+                          capture_output=True, text=True, timeout=liveness_s(0.3))
     assert proc.returncode == 2
     assert 'duration' in proc.stderr
 
@@ -141,7 +144,7 @@ def test_sigint_brings_the_graph_down(tmp_path):
         assert _children_of_run(run), 'no node of the run is running:\n' + '\n'.join(lines)
         started = time.monotonic()
         proc.send_signal(signal.SIGINT)
-        rest, _ = proc.communicate(timeout=30)
+        rest, _ = proc.communicate(timeout=liveness_s(0.3))
         seconds = time.monotonic() - started
     finally:
         if proc.poll() is None:
@@ -149,7 +152,7 @@ def test_sigint_brings_the_graph_down(tmp_path):
             proc.wait()
     lines += rest.strip().splitlines()
     assert proc.returncode == 130, '\n'.join(lines[-20:])
-    assert seconds < 25.0
+    assert seconds < liveness_s(0.25)
     assert lines[-1] == 'run folder: %s' % run.resolve()
     assert _children_of_run(run) == []
 

@@ -17,6 +17,7 @@ import shutil
 import subprocess
 
 from graph_helpers import RosProcess
+from liveness import liveness_s
 import pytest
 
 pytestmark = pytest.mark.graph
@@ -30,7 +31,7 @@ WANT = 20
 
 
 def _ip(*args):
-    return subprocess.run(('ip',) + args, capture_output=True, text=True, timeout=30)
+    return subprocess.run(('ip',) + args, capture_output=True, text=True, timeout=liveness_s(0.3))
 
 
 @pytest.fixture
@@ -101,7 +102,7 @@ def _run(hosts, mode, seconds):
         started += [probe_a, probe_b]
         seen = {}
         for host, probe in (('a', probe_a), ('b', probe_b)):
-            code, output = probe.wait(seconds + 30.0)
+            code, output = probe.wait(seconds + liveness_s(0.3))
             lines = [ln for ln in output.splitlines() if ln.startswith('PROBE ')]
             assert code == 0 and lines, output
             seen[host] = json.loads(lines[-1][len('PROBE '):])

@@ -10,6 +10,7 @@ import signal
 import time
 
 from graph_helpers import wait_for
+from liveness import liveness_s
 import pytest
 
 pytestmark = pytest.mark.graph
@@ -26,15 +27,16 @@ def test_node_stops_cleanly_on_a_signal(package, executable, name, sig, ros_node
     node, executor = ros_node
     proc = processes(package, executable, '-p', 'use_sim_time:=false')
     client = AsyncParameterClient(node, '/dragon/' + name)
-    assert client.wait_for_services(30.0), proc.output()
+    assert client.wait_for_services(liveness_s(0.3)), proc.output()
     future = client.get_parameters(['use_sim_time'])
-    executor.spin_until_future_complete(future, timeout_sec=10.0)
+    executor.spin_until_future_complete(future, timeout_sec=liveness_s(0.1))
     assert future.done() and future.result().values[0].bool_value is False
     started = time.monotonic()
     proc.popen.send_signal(sig)
-    assert wait_for(lambda: proc.popen.poll() is not None, 5.0), proc.output()
+    bound = liveness_s(0.1)
+    assert wait_for(lambda: proc.popen.poll() is not None, bound), proc.output()
     seconds = time.monotonic() - started
     output = proc.output()
     assert proc.popen.returncode == 0, output
-    assert seconds < 2.0, output
+    assert seconds < bound, output
     assert 'Traceback' not in output and 'Fatal' not in output, output

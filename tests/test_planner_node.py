@@ -13,6 +13,7 @@ import math
 import time
 
 from graph_helpers import call_service, wait_for, wait_for_node
+from liveness import liveness_s
 import numpy as np
 import pytest
 
@@ -25,14 +26,15 @@ def planner():
     from graph_helpers import RosProcess
     proc = RosProcess('dragon_planner', 'planner_node', '-p', 'request_timeout_s:=120.0')
     yield proc
-    code, seconds, output = proc.interrupt(timeout=5.0)
+    code, seconds, output = proc.interrupt()
     assert code == 0, output
 
 
 @pytest.fixture
 def client(planner, ros_node):
     node, executor = ros_node
-    assert wait_for_node(node, 'planner', timeout=30.0, executor=executor), planner.output()
+    assert wait_for_node(node, 'planner', timeout=liveness_s(0.3), executor=executor), \
+        planner.output()
     return node, executor
 
 
@@ -103,7 +105,7 @@ def test_max_head_speed_default_puts_some_handle_at_two_metres_per_second(client
 def test_plan_turnaround_default_is_the_tangent_s_curve(client):
     from dragon_msgs.srv import PlanTurnaround
     response = _call(client, PlanTurnaround, 'plan_turnaround',
-                     PlanTurnaround.Request(population=4, generations=1), timeout=120.0)
+                     PlanTurnaround.Request(population=4, generations=1), timeout=liveness_s(1.2))
     assert response.success, response.message
     arc1, arc2 = response.arcs
     assert math.isclose(arc1.radius, 2 * arc2.radius, rel_tol=1e-9)
@@ -145,7 +147,7 @@ def test_a_long_search_blocks_neither_other_services_nor_parameters(client):
     from rcl_interfaces.srv import GetParameters
     node, executor = client
     slow = node.create_client(SearchPitch, '/dragon/planner/search_pitch')
-    assert slow.wait_for_service(timeout_sec=30.0)
+    assert slow.wait_for_service(timeout_sec=liveness_s(0.3))
     started = time.monotonic()
     slow_future = slow.call_async(SearchPitch.Request(tolerance=1e-7, method='improved_golden'))
     fast = _call(client, MaxHeadSpeed, 'max_head_speed', MaxHeadSpeed.Request())
@@ -153,7 +155,7 @@ def test_a_long_search_blocks_neither_other_services_nor_parameters(client):
                    GetParameters.Request(names=['request_timeout_s']))
     answered = time.monotonic() - started
     assert fast.success and params.values[0].double_value == 120.0
-    executor.spin_until_future_complete(slow_future, timeout_sec=120.0)
+    executor.spin_until_future_complete(slow_future, timeout_sec=liveness_s(1.2))
     assert slow_future.done()
     total = time.monotonic() - started
     assert slow_future.result().success, slow_future.result().message
@@ -169,7 +171,7 @@ def test_plan_is_latched_for_late_joiners(client):
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
     plans = []
     node.create_subscription(TurnaroundPlan, '/dragon/planner/plan', plans.append, qos)
-    assert wait_for(lambda: plans, 30.0, executor), 'no latched plan'
+    assert wait_for(lambda: plans, liveness_s(0.3), executor), 'no latched plan'
     plan = plans[-1]
     assert len(plan.arcs) == 2 and plan.total_length > 0 and plan.pitch > 0
 
@@ -179,22 +181,23 @@ def test_ga_action_gives_feedback_and_can_be_canceled(client):
     from rclpy.action import ActionClient
     node, executor = client
     action = ActionClient(node, OptimizeTurnaround, '/dragon/planner/plan_turnaround_action')
-    assert action.wait_for_server(timeout_sec=30.0)
+    assert action.wait_for_server(timeout_sec=liveness_s(0.3))
     feedback = []
     goal = OptimizeTurnaround.Goal(population=3, generations=1000)
     send = action.send_goal_async(goal, feedback_callback=lambda f: feedback.append(f.feedback))
-    executor.spin_until_future_complete(send, timeout_sec=30.0)
+    executor.spin_until_future_complete(send, timeout_sec=liveness_s(0.3))
     handle = send.result()
     assert handle.accepted
-    assert wait_for(lambda: len(feedback) >= 2, 120.0, executor), 'no feedback per generation'
+    assert wait_for(lambda: len(feedback) >= 2, liveness_s(1.2), executor), \
+        'no feedback per generation'
     assert feedback[1].generation > feedback[0].generation
     cancel = handle.cancel_goal_async()
-    executor.spin_until_future_complete(cancel, timeout_sec=30.0)
+    executor.spin_until_future_complete(cancel, timeout_sec=liveness_s(0.3))
     result = handle.get_result_async()
-    executor.spin_until_future_complete(result, timeout_sec=60.0)
+    executor.spin_until_future_complete(result, timeout_sec=liveness_s(1.0))
     assert result.done()
     assert len(result.result().result.best_fitness) < 1000
     rejected = action.send_goal_async(OptimizeTurnaround.Goal(population=1))
-    executor.spin_until_future_complete(rejected, timeout_sec=30.0)
+    executor.spin_until_future_complete(rejected, timeout_sec=liveness_s(0.3))
     assert not rejected.result().accepted
     action.destroy()

@@ -14,6 +14,7 @@ import struct
 import time
 
 from graph_helpers import wait_for
+from liveness import liveness_s
 import pytest
 import yaml
 
@@ -159,9 +160,9 @@ def _read_bag(path):
     return metadata, connections, messages
 
 
-def _wait_matched(publishers, executor, timeout=30.0):
+def _wait_matched(publishers, executor, timeout=None):
     return wait_for(lambda: all(p.get_subscription_count() > 0 for p in publishers.values()),
-                    timeout, executor)
+                    liveness_s(0.3) if timeout is None else timeout, executor)
 
 
 @pytest.mark.parametrize('storage', ['mcap', 'sqlite3'])
@@ -180,11 +181,11 @@ def test_every_published_message_is_in_the_bag(storage, tmp_path, ros_node, proc
             if not topic.endswith('plan'):
                 publisher.publish(_message(topic, i))
     for publisher in publishers.values():
-        assert publisher.wait_for_all_acked(Duration(seconds=10.0))
+        assert publisher.wait_for_all_acked(Duration(seconds=liveness_s(0.1)))
     after = time.time_ns()
-    code, seconds, output = recorder.interrupt(timeout=5.0)
+    code, seconds, output = recorder.interrupt(timeout=liveness_s(0.1))
     assert code == 0, output
-    assert seconds < 5.0
+    assert seconds < liveness_s(0.1)
     metadata, connections, messages = _read_bag(bag)
     assert metadata['storage_identifier'] == storage
     assert set(messages) == set(publishers)
@@ -219,8 +220,8 @@ def test_frames_published_before_the_recorder_matched_are_recorded(tmp_path, ros
     recorder = processes('dragon_bringup', 'recorder_node', '-p', 'bag_path:=%s' % bag)
     assert _wait_matched(publishers, executor), recorder.output()
     for publisher in publishers.values():
-        assert publisher.wait_for_all_acked(Duration(seconds=10.0))
-    code, _, output = recorder.interrupt(timeout=5.0)
+        assert publisher.wait_for_all_acked(Duration(seconds=liveness_s(0.1)))
+    code, _, output = recorder.interrupt(timeout=liveness_s(0.1))
     assert code == 0, output
     _, _, messages = _read_bag(bag)
     for topic in publishers:
@@ -236,17 +237,17 @@ def test_a_volatile_publisher_is_reported_and_recorded_when_asked(tmp_path, ros_
     default = processes('dragon_bringup', 'recorder_node', '-p',
                         'bag_path:=%s' % (tmp_path / 'a'))
     hint = "give the topic as 'handle_poses:geometry_msgs/msg/PoseArray:volatile'"
-    assert wait_for(lambda: hint in default.output(), 30.0, executor), default.output()
+    assert wait_for(lambda: hint in default.output(), liveness_s(0.3), executor), default.output()
     assert 'NOT recorded' in default.output()
-    assert default.interrupt(timeout=5.0)[0] == 0
+    assert default.interrupt(timeout=liveness_s(0.1))[0] == 0
     bag = tmp_path / 'b'
     asked = processes('dragon_bringup', 'recorder_node', '-p', 'bag_path:=%s' % bag, '-p',
                       "topics:=['handle_poses:geometry_msgs/msg/PoseArray:volatile']")
     assert _wait_matched({'poses': publisher}, executor), asked.output()
     for i in range(N_MESSAGES):
         publisher.publish(_message('handle_poses', i))
-    assert publisher.wait_for_all_acked(Duration(seconds=10.0))
-    code, _, output = asked.interrupt(timeout=5.0)
+    assert publisher.wait_for_all_acked(Duration(seconds=liveness_s(0.1)))
+    code, _, output = asked.interrupt(timeout=liveness_s(0.1))
     assert code == 0, output
     _, _, messages = _read_bag(bag)
     assert len(messages['/dragon/handle_poses']) == N_MESSAGES
@@ -257,16 +258,16 @@ def test_refuses_to_overwrite_and_replaces_on_request(tmp_path, processes):
     bag = tmp_path / 'bag'
     first = processes('dragon_bringup', 'recorder_node', '-p', 'bag_path:=%s' % bag)
     assert wait_for(lambda: (bag / 'metadata.yaml').exists() or (bag / 'bag.mcap').exists(),
-                    30.0)
+                    liveness_s(0.3))
     assert first.interrupt()[0] == 0
     stamp = (bag / 'metadata.yaml').stat().st_mtime_ns
     refused = processes('dragon_bringup', 'recorder_node', '-p', 'bag_path:=%s' % bag)
-    assert refused.popen.wait(30.0) == 2
+    assert refused.popen.wait(liveness_s(0.3)) == 2
     assert 'exists already' in refused.output()
     assert (bag / 'metadata.yaml').stat().st_mtime_ns == stamp
     replaced = processes('dragon_bringup', 'recorder_node', '-p', 'bag_path:=%s' % bag,
                          '-p', 'overwrite:=true', '-p', 'storage:=sqlite3')
-    assert wait_for(lambda: (bag / 'bag.db3').exists(), 30.0), replaced.output()
+    assert wait_for(lambda: (bag / 'bag.db3').exists(), liveness_s(0.3)), replaced.output()
     assert replaced.interrupt()[0] == 0
     with Reader(bag) as reader:
         assert reader.message_count == 0
@@ -278,7 +279,7 @@ def test_bad_parameters_exit_with_code_2(tmp_path, processes):
                  ['-p', 'overwrite:=maybe'], ['-p', 'topics:=[a:b]']):
         proc = processes('dragon_bringup', 'recorder_node',
                          '-p', 'bag_path:=%s' % (tmp_path / 'b'), *args)
-        assert proc.popen.wait(30.0) == 2, proc.output()
+        assert proc.popen.wait(liveness_s(0.3)) == 2, proc.output()
         assert 'recorder:' in proc.output()
     assert not (tmp_path / 'b').exists()
 
@@ -335,12 +336,12 @@ def test_sigkill_loses_at_most_one_flush_period(storage, tmp_path, ros_node, pro
     topic = '/dragon/contacts'
     for i in range(N_MESSAGES):
         publishers[topic].publish(_message(topic, i))
-    assert publishers[topic].wait_for_all_acked(Duration(seconds=10.0))
+    assert publishers[topic].wait_for_all_acked(Duration(seconds=liveness_s(0.1)))
     count = ((lambda: _mcap_messages(bag / 'bag.mcap')) if storage == 'mcap'
              else (lambda: _db3_messages(bag / 'bag.db3')))
-    assert wait_for(lambda: count() == N_MESSAGES, 10.0)
+    assert wait_for(lambda: count() == N_MESSAGES, liveness_s(0.1))
     os.kill(recorder.pid, signal.SIGKILL)
-    recorder.popen.wait(10.0)
+    recorder.popen.wait(liveness_s(0.1))
     assert count() == N_MESSAGES
     # The last flush left a provisional metadata.yaml: once repaired the bag reads back whole.
     from dragon_bringup.bag_writer import is_unfinished_bag, repair_bag
@@ -360,11 +361,12 @@ def test_a_burst_received_before_sigint_is_drained_into_the_bag(tmp_path, ros_no
     bag = tmp_path / 'bag'
     recorder = processes('dragon_bringup', 'recorder_node', '-p', 'bag_path:=%s' % bag,
                          '-p', "topics:=['counter:std_msgs/msg/UInt32']")
-    assert wait_for(lambda: publisher.get_subscription_count() > 0, 30.0), recorder.output()
+    assert wait_for(lambda: publisher.get_subscription_count() > 0, liveness_s(0.3)), \
+        recorder.output()
     for i in range(burst):
         publisher.publish(UInt32(data=i))
-    assert publisher.wait_for_all_acked(Duration(seconds=30.0))
-    code, _, output = recorder.interrupt(timeout=10.0)
+    assert publisher.wait_for_all_acked(Duration(seconds=liveness_s(0.3)))
+    code, _, output = recorder.interrupt(timeout=liveness_s(0.1))
     assert code == 0, output
     _, _, messages = _read_bag(bag)
     assert [m.data for _, m in messages['/dragon/counter']] == list(range(burst))

@@ -11,6 +11,7 @@ discovery traffic ever leaves this machine from a test.
 
 import os
 
+from liveness import liveness_s
 import pytest
 from reliability_helpers import Bringup, descendants, environ_of, record_figure
 
@@ -29,7 +30,7 @@ def test_every_child_runs_on_loopback_in_the_run_domain(tmp_path, discovery):
     # Safe to start even when unset: the start script's own probe defaults to LOCALHOST too.
     script = Bringup('--record', str(tmp_path / 'bag'), '--quiet', env=env)
     try:
-        pids = script.wait_nodes(NODES, 60.0)
+        pids = script.wait_nodes(NODES, liveness_s(3.0))
         assert pids is not None, script.output()[-4000:]
         children = descendants(script.pid)
         assert set(pids.values()) <= set(children)

@@ -13,7 +13,8 @@ import os
 import signal
 import time
 
-from graph_helpers import wait_for
+from graph_helpers import STOP_BOUND_S, wait_for
+from liveness import liveness_s
 import pytest
 from reliability_helpers import Bringup, header_stamp, is_alive, read_bag, record_figure
 from reliability_helpers import RosSession
@@ -57,7 +58,8 @@ def _arrivals_after(seen, topic, since):
     return [stamp for arrival, stamp in seen[topic] if arrival > since]
 
 
-def _keeps_arriving(session, seen, topic, since, count=5, timeout=20.0):
+def _keeps_arriving(session, seen, topic, since, count=5, timeout=None):
+    timeout = liveness_s(0.3) if timeout is None else timeout
     return wait_for(lambda: len(_arrivals_after(seen, topic, since)) >= count, timeout,
                     session.executor)
 
@@ -74,10 +76,11 @@ def graph(tmp_path_factory):
 def test_graph_comes_up(observer, graph):
     session, seen = observer
     script, _ = graph
-    assert script.wait_nodes(NODES, 60.0) is not None, script.output()
+    assert script.wait_nodes(NODES, liveness_s(3.0)) is not None, script.output()
     started = time.monotonic()
-    assert _keeps_arriving(session, seen, POSES, started - 60.0, timeout=60.0), script.output()
-    assert _keeps_arriving(session, seen, CONTACTS, started - 60.0, timeout=30.0), \
+    assert _keeps_arriving(session, seen, POSES, started - 60.0, timeout=liveness_s(3.0)), \
+        script.output()
+    assert _keeps_arriving(session, seen, CONTACTS, started - 60.0, timeout=liveness_s(3.0)), \
         script.output()
 
 
@@ -85,7 +88,7 @@ def test_graph_comes_up(observer, graph):
 def test_kill_9_restarts_the_node_and_the_rest_keeps_working(observer, graph, victim):
     session, seen = observer
     script, bag = graph
-    pids = script.wait_nodes(NODES, 30.0)
+    pids = script.wait_nodes(NODES, liveness_s(3.0))
     assert pids is not None, script.output()
     session.spin_for(0.5)
     killed_at = time.monotonic()
@@ -95,14 +98,16 @@ def test_kill_9_restarts_the_node_and_the_rest_keeps_working(observer, graph, vi
     FAULTS.append('kill -9 %s' % victim)
     # While it is down the others go on: frames flow unless the publisher itself died.
     if victim != 'kinematics':
-        assert _keeps_arriving(session, seen, POSES, killed_at, timeout=10.0), script.output()
-    restarted = script.wait_nodes([victim], 30.0, exclude={victim: pids[victim]})
+        assert _keeps_arriving(session, seen, POSES, killed_at, timeout=liveness_s(0.1)), \
+            script.output()
+    restarted = script.wait_nodes([victim], liveness_s(3.0), exclude={victim: pids[victim]})
     assert restarted is not None, '%s was not restarted:\n%s' % (victim, script.output()[-4000:])
     assert is_alive(script.popen), script.output()[-4000:]
     back = time.monotonic()
     # Everyone works again: new frames, and contacts for frames published after the restart.
-    assert _keeps_arriving(session, seen, POSES, back, timeout=30.0), script.output()[-4000:]
-    assert _keeps_arriving(session, seen, CONTACTS, back, timeout=30.0), script.output()[-4000:]
+    for topic in (POSES, CONTACTS):
+        assert _keeps_arriving(session, seen, topic, back, timeout=liveness_s(3.0)), \
+            script.output()[-4000:]
     # The restarted node stays up (a restart that exits again at once is no restart).
     session.spin_for(2.0)
     survivors = script.node_pids()
@@ -123,11 +128,11 @@ def test_sigint_stops_everything_and_the_bag_has_what_came_before_each_kill(obse
     session, seen = observer
     script, bag = graph
     pids = script.node_pids()
-    code, seconds = script.interrupt(timeout=10.0)
+    code, seconds = script.interrupt(timeout=STOP_BOUND_S)
     FAULTS.append('SIGINT to dragon_bringup')
     record_figure('faults: graph down after SIGINT (s)', '%.2f' % seconds)
     assert code == 0, script.output()[-4000:]
-    assert seconds < 5.0
+    assert seconds < STOP_BOUND_S
     assert not [p for p in pids.values() if os.path.exists('/proc/%d' % p)]
     # The bag, and any bag a restarted recorder continued into next to it: all readable.
     parent, name = os.path.split(bag)
@@ -162,10 +167,10 @@ def test_sigint_during_a_long_ga_request_stops_everything_within_5_s(observer):
     session, _ = observer
     script = Bringup('-p', 'planner.request_timeout_s:=600.0', '--quiet')
     try:
-        pids = script.wait_nodes(('kinematics', 'collision', 'planner'), 60.0)
+        pids = script.wait_nodes(('kinematics', 'collision', 'planner'), liveness_s(3.0))
         assert pids is not None, script.output()
         client = session.node.create_client(PlanTurnaround, '/dragon/planner/plan_turnaround')
-        deadline = time.monotonic() + 30.0
+        deadline = time.monotonic() + liveness_s(3.0)
         while not client.wait_for_service(timeout_sec=0.2):
             assert is_alive(script.popen) and time.monotonic() < deadline, \
                 'no plan_turnaround service:\n' + script.output()[-4000:]
@@ -174,12 +179,12 @@ def test_sigint_during_a_long_ga_request_stops_everything_within_5_s(observer):
                                                           seed=7))
         session.spin_for(2.0)
         assert not future.done(), 'the long GA request finished early: %r' % future.result()
-        code, seconds = script.interrupt(timeout=10.0)
+        code, seconds = script.interrupt(timeout=STOP_BOUND_S)
         FAULTS.append('SIGINT to dragon_bringup during a GA request')
         record_figure('faults: graph down after SIGINT during a GA request (s)',
                       '%.2f' % seconds)
         assert code == 0, script.output()[-4000:]
-        assert seconds < 5.0, script.output()[-4000:]
+        assert seconds < STOP_BOUND_S, script.output()[-4000:]
         assert not [p for p in pids.values() if os.path.exists('/proc/%d' % p)]
         client.remove_pending_request(future)
         session.node.destroy_client(client)
@@ -192,16 +197,17 @@ def test_kill_9_of_the_start_script_leaves_no_orphans_and_a_readable_bag(observe
     bag = str(tmp_path / 'bag')
     script = Bringup('--record', bag, '--quiet')
     try:
-        pids = script.wait_nodes(NODES, 60.0)
+        pids = script.wait_nodes(NODES, liveness_s(3.0))
         assert pids is not None, script.output()
         since = time.monotonic()
-        assert _keeps_arriving(session, seen, POSES, since, timeout=30.0), script.output()
+        assert _keeps_arriving(session, seen, POSES, since, timeout=liveness_s(3.0)), \
+            script.output()
         session.spin_for(1.5)  # past the recorder's first flush
         os.kill(script.pid, signal.SIGKILL)
         FAULTS.append('kill -9 dragon_bringup')
         # The nodes get SIGTERM from the kernel when their supervisor dies (PR_SET_DEATHSIG).
         gone = wait_for(lambda: not [p for p in pids.values() if os.path.exists('/proc/%d' % p)
-                                     and _state(p) != 'Z'], 5.0)
+                                     and _state(p) != 'Z'], liveness_s(0.1))
         assert gone, 'orphans left: %s' % {n: p for n, p in pids.items()
                                            if os.path.exists('/proc/%d' % p)}
         messages = read_bag(bag)

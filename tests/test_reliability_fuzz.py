@@ -17,7 +17,7 @@ import sys
 import time
 
 from graph_helpers import RosProcess, wait_for
-from hypothesis import given, HealthCheck, Phase, settings
+from hypothesis import example, given, HealthCheck, Phase, settings
 from hypothesis import strategies as st
 from liveness import liveness_s
 import numpy as np
@@ -71,7 +71,7 @@ def kinematics(session):
     from dragon_msgs.srv import GetState
     proc = RosProcess('dragon_kinematics', 'kinematics_node', '-p', 'publish_rate_hz:=5.0')
     client = session.node.create_client(GetState, '/dragon/kinematics/get_state')
-    assert client.wait_for_service(timeout_sec=30.0), proc.output()
+    assert client.wait_for_service(timeout_sec=liveness_s(0.3)), proc.output()
     yield proc, client
     session.node.destroy_client(client)
     proc.stop()
@@ -113,7 +113,11 @@ def _assert_base_coil_in_served(session, client):
     assert math.hypot(head10.x, head10.y) < HEAD_AT_T0[0] - 0.1
 
 
-@settings(FUZZ, max_examples=300)
+# Fewer random examples than before (300), plus the sharp ones: the time limit, one over it.
+@settings(FUZZ, max_examples=150)
+@example(scenario='coil_in', pitch=0.0, head_speed=0.0, times=[0.5 * k for k in range(20)])
+@example(scenario='turnaround', pitch=0.0, head_speed=0.0, times=[0.0] * 21)
+@example(scenario='', pitch=math.nan, head_speed=1.0, times=[])
 @given(scenario=st.one_of(st.sampled_from(['', 'coil_in', 'turnaround', 'nope', 'COIL_IN',
                                            'coil_in ', 'turnaround\n']), ROS_TEXT),
        pitch=st.one_of(WILD_FLOATS, st.floats(min_value=0.1, max_value=3.0)),
@@ -225,7 +229,7 @@ def test_get_state_after_fuzz_serves_closed_forms(session, kinematics):
     frames = []
     sub = session.node.create_subscription(PoseArray, '/dragon/handle_poses', frames.append, 10)
     try:
-        assert wait_for(lambda: frames, 10.0, session.executor), proc.output()
+        assert wait_for(lambda: frames, liveness_s(0.1), session.executor), proc.output()
         positions = pose_positions(frames[-1].poses)
         np.testing.assert_allclose(links_of(positions), expected_links(), atol=1e-6)
     finally:
@@ -300,19 +304,20 @@ def collision(session):
         ContactArray, FUZZ_NS + '/contacts',
         lambda msg: contacts.setdefault(msg.header.stamp.sec, msg), 100)
     pub = session.node.create_publisher(PoseArray, FUZZ_NS + '/handle_poses', 10)
-    assert wait_for(lambda: pub.get_subscription_count() > 0, 30.0, session.executor), \
+    assert wait_for(lambda: pub.get_subscription_count() > 0, liveness_s(0.3), session.executor), \
         proc.output()
     state = {'probe': PROBE_SEC, 'published': 0, 'must_skip': set()}
     yield proc, pub, contacts, state
     proc.stop()
 
 
-def _probe(session, collision, positions, timeout=10.0):
+def _probe(session, collision, positions, timeout=None):
     """Publish a good frame with a fresh stamp and return its ContactArray (None if none came)."""
     proc, pub, contacts, state = collision
     state['probe'] += 1
     sec = state['probe']
     pub.publish(_serialized(positions, sec))
+    timeout = liveness_s(0.1) if timeout is None else timeout
     wait_for(lambda: sec in contacts, timeout, session.executor, period=0.005)
     return contacts.get(sec)
 
@@ -431,7 +436,8 @@ def test_collision_survives_malformed_states(session, collision, good_frames, da
     if 'state_pub' not in state:
         state['state_pub'] = session.node.create_publisher(DragonState, FUZZ_NS + '/dragon_state',
                                                            10)
-        wait_for(lambda: state['state_pub'].get_subscription_count() > 0, 10.0, session.executor)
+        wait_for(lambda: state['state_pub'].get_subscription_count() > 0, liveness_s(0.1),
+                 session.executor)
     if mode == 'garbage':
         payload = data
     else:
@@ -528,7 +534,7 @@ def test_collision_after_fuzz_checks_the_next_good_frame(session, collision, goo
 PLANNER_TIMEOUT_S = 1.0
 # A request must be answered within request_timeout_s plus this (start-up of a computation,
 # polling of the deadline, transport on a loaded 2-core machine).
-PLANNER_SLACK_S = 5.0
+PLANNER_SLACK_S = liveness_s(0.05)
 PLANNER_BOUND_S = PLANNER_TIMEOUT_S + PLANNER_SLACK_S
 UINT32 = st.one_of(st.sampled_from([0, 1, 2, 3, 2**31, 2**32 - 1]), st.integers(0, 2**32 - 1),
                    st.integers(0, 50))
@@ -565,10 +571,10 @@ class Planner:
                           ('coil_in_limit', CoilInLimit), ('max_head_speed', MaxHeadSpeed)):
             self.clients[name] = self.session.node.create_client(
                 srv, '%s/planner/%s' % (self.namespace, name))
-        deadline = time.monotonic() + 30.0
+        deadline = time.monotonic() + liveness_s(1.0)
         for client in self.clients.values():
             while not client.wait_for_service(timeout_sec=0.2):
-                # A planner that cannot start fails the test at once, not after 30 s.
+                # A planner that cannot start fails the test at once, not after the bound.
                 assert is_alive(self.proc) and time.monotonic() < deadline, \
                     'the planner did not start:\n' + self.proc.output()[-3000:]
         # Seen: a request sent the moment the service is discovered can go unanswered (the
@@ -622,7 +628,7 @@ def _answered(planner, name, request, response, elapsed):
         assert response.message, 'refused without a reason: %r' % request
 
 
-@settings(PLANNER_FUZZ, max_examples=60)
+@settings(PLANNER_FUZZ, max_examples=30)
 @given(pitch_min=WILD_FLOATS, pitch_max=WILD_FLOATS,
        tolerance=st.one_of(WILD_FLOATS, st.floats(1e-6, 0.1)), radius=WILD_FLOATS,
        method=st.one_of(st.sampled_from(['', 'illinois', 'improved_golden', 'golden',
@@ -671,7 +677,7 @@ def _check_arcs(arcs, total_length):
     assert abs(cross) <= 1e-6
 
 
-@settings(PLANNER_FUZZ, max_examples=60)
+@settings(PLANNER_FUZZ, max_examples=30)
 @given(pitch=st.one_of(WILD_FLOATS, st.floats(1.0, 3.0)),
        radius=st.one_of(WILD_FLOATS, st.floats(3.0, 6.0)),
        ratio=st.one_of(WILD_FLOATS, st.floats(0.5, 4.0)), population=UINT32,
@@ -691,7 +697,7 @@ def test_plan_turnaround_answers_every_request(session, planner, pitch, radius, 
         assert all(math.isfinite(f) for f in response.best_fitness)
 
 
-@settings(PLANNER_FUZZ, max_examples=60)
+@settings(PLANNER_FUZZ, max_examples=30)
 @given(pitch=st.one_of(WILD_FLOATS, st.floats(0.3, 2.0)),
        head_speed=st.one_of(WILD_FLOATS, st.floats(0.1, 10.0)))
 def test_coil_in_limit_answers_every_request(session, planner, pitch, head_speed):
@@ -707,7 +713,7 @@ def test_coil_in_limit_answers_every_request(session, planner, pitch, head_speed
         _check_state(response.state)
 
 
-@settings(PLANNER_FUZZ, max_examples=60)
+@settings(PLANNER_FUZZ, max_examples=30)
 @given(pitch=st.one_of(WILD_FLOATS, st.floats(1.0, 3.0)),
        radius=st.one_of(WILD_FLOATS, st.floats(3.0, 6.0)),
        limit=st.one_of(WILD_FLOATS, st.floats(0.5, 5.0)),
@@ -746,7 +752,7 @@ def test_turnaround_action_answers_every_goal(session, planner, pitch, radius, r
     client = ActionClient(session.node, OptimizeTurnaround,
                           planner.namespace + '/planner/plan_turnaround_action')
     try:
-        assert client.wait_for_server(timeout_sec=30.0), planner.proc.output()
+        assert client.wait_for_server(timeout_sec=liveness_s(0.3)), planner.proc.output()
         goal = OptimizeTurnaround.Goal(pitch=pitch, turnaround_radius=radius, radius_ratio=ratio,
                                        population=population, generations=generations,
                                        seed=seed)

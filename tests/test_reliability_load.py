@@ -1,5 +1,7 @@
 """
-Load: the kinematics node at its maximum publishing rate for 60 s, with collision and recorder.
+Load: the kinematics node at its maximum publishing rate, with collision and recorder.
+
+``make test`` runs it for 10 s, ``make soak`` (DRAGON_SOAK=1) for 60 s: the checks are the same.
 
 Checks, and reports in this run's reliability figures (reliability_helpers):
   * the collision node keeps up or skips only stale frames (keep last 1): the contacts it
@@ -12,9 +14,11 @@ Checks, and reports in this run's reliability figures (reliability_helpers):
     node at publish time; latency = arrival here - stamp), p50 and p99 reported.
 """
 
+import os
 import time
 
 from graph_helpers import RosProcess, wait_for, wait_for_node
+from liveness import liveness_s
 import numpy as np
 import pytest
 from reliability_helpers import header_stamp, is_alive, read_bag, record_figure, rss_kib
@@ -22,7 +26,7 @@ from reliability_helpers import RosSession
 
 pytestmark = [pytest.mark.graph, pytest.mark.load]
 
-LOAD_S = 60.0
+LOAD_S = 60.0 if os.environ.get('DRAGON_SOAK') == '1' else 10.0
 WARM_UP_S = 5.0
 # Bound on the collision node's growth over the run (KiB): frames are not kept, so anything
 # near this would be a leak.
@@ -70,14 +74,14 @@ def run(tmp_path_factory):
         # The recorder appears in the graph before its subscriptions exist: wait for those.
         for topic in ('handle_poses', 'dragon_state', 'contacts'):
             assert wait_for(lambda: _subscribed(session.node, NS + '/' + topic, 'recorder'),
-                            30.0, session.executor), recorder.output()
+                            liveness_s(0.3), session.executor), recorder.output()
         # Subscribers first, and the kinematics node holds its first frame until all three of
         # them (this observer, the recorder, the collision node) have matched its publisher, so
         # that the recorder has the run from its first frame.
         kinematics = RosProcess('dragon_kinematics', 'kinematics_node',
                                 '-p', 'publish_rate_hz:=2000.0', '-p', 'min_subscribers:=3')
         procs.insert(0, kinematics)
-        assert wait_for(lambda: poses, 30.0, session.executor), kinematics.output()
+        assert wait_for(lambda: poses, liveness_s(3.0), session.executor), kinematics.output()
         started = time.monotonic()
         session.spin_for(WARM_UP_S)
         rss_start = {p.name: rss_kib(p.pid) for p in procs}

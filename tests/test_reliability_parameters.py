@@ -81,12 +81,13 @@ def _head_on_base_spiral(positions):
     assert min(gap, 2 * math.pi - gap) < 1e-6
 
 
-def _next_frame(session, topic, timeout=15.0):
+def _next_frame(session, topic, timeout=None):
     from geometry_msgs.msg import PoseArray
     frames = []
     sub = session.node.create_subscription(PoseArray, topic, frames.append, 10)
     try:
-        wait_for(lambda: frames, timeout, session.executor)
+        wait_for(lambda: frames, liveness_s(0.3) if timeout is None else timeout,
+                 session.executor)
     finally:
         session.node.destroy_subscription(sub)
     return pose_positions(frames[-1].poses) if frames else None
@@ -99,7 +100,7 @@ def test_bad_value_at_start_is_refused(session, started_with_bad_values, case, p
     proc = started_with_bad_values[case]
     TRIED.append(assignment)
     namespace = '/param%d' % [c[0] for c in START_CASES].index(case)
-    values = get_parameters(session, '%s/%s' % (namespace, node), [name], timeout=30.0)
+    values = get_parameters(session, '%s/%s' % (namespace, node), [name], timeout=liveness_s(0.3))
     assert values is not None, 'no parameter service; output:\n' + proc.output()
     assert is_alive(proc), 'the node died on a bad start value:\n' + proc.output()
     assert values[name] == kept, (values, proc.output())
@@ -134,10 +135,11 @@ def _check_one_frame(session, namespace):
                                            answers.append, 10)
     pub = session.node.create_publisher(PoseArray, namespace + '/handle_poses', 10)
     try:
-        if not wait_for(lambda: pub.get_subscription_count() > 0, 15.0, session.executor):
+        if not wait_for(lambda: pub.get_subscription_count() > 0, liveness_s(0.3),
+                        session.executor):
             return None
         pub.publish(msg)
-        wait_for(lambda: answers, 10.0, session.executor)
+        wait_for(lambda: answers, liveness_s(0.1), session.executor)
     finally:
         session.node.destroy_publisher(pub)
         session.node.destroy_subscription(sub)
@@ -185,7 +187,7 @@ def _refuse_all(session, node_path, bad, proc):
     """Send each bad value on its own; return the number sent. Every one must be refused."""
     from rclpy.parameter import Parameter
     names = sorted({name for name, _ in bad if name != 'no_such_parameter'})
-    before = get_parameters(session, node_path, names, timeout=30.0)
+    before = get_parameters(session, node_path, names, timeout=liveness_s(0.3))
     assert before is not None, proc.output()
     for name, value in bad:
         TRIED.append((name, value))
@@ -222,7 +224,8 @@ def test_bad_values_at_runtime_leave_collision_as_it_was(session, running):
     contacts = []
     sub = session.node.create_subscription(ContactArray, '/dragon/contacts', contacts.append, 10)
     try:
-        assert wait_for(lambda: len(contacts) >= 3, 15.0, session.executor), proc.output()
+        assert wait_for(lambda: len(contacts) >= 3, liveness_s(0.3), session.executor), \
+            proc.output()
     finally:
         session.node.destroy_subscription(sub)
     # The first minute of the base coil-in is clear: ring neighbours stay ~0.25 m apart.

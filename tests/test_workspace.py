@@ -13,6 +13,7 @@ import textwrap
 import time
 
 from graph_helpers import call_service, executable, wait_for, wait_for_node
+from liveness import liveness_s
 import pytest
 
 pytestmark = pytest.mark.graph
@@ -37,14 +38,14 @@ def test_executable_starts_is_seen_and_stops_on_sigint(package, exe, node_name, 
     path = executable(package, exe)
     assert path.endswith(os.path.join('install', package, 'lib', package, exe))
     proc = processes(package, exe)
-    seen = wait_for_node(node, node_name, timeout=30.0, executor=executor)
+    seen = wait_for_node(node, node_name, timeout=liveness_s(0.3), executor=executor)
     assert seen, 'node /dragon/%s never appeared; output:\n%s' % (node_name, proc.output())
     environ = open('/proc/%d/environ' % proc.pid, 'rb').read().split(b'\0')
     assert b'ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST' in environ
     assert ('ROS_DOMAIN_ID=%s' % os.environ['ROS_DOMAIN_ID']).encode() in environ
-    code, seconds, output = proc.interrupt(timeout=5.0)
+    code, seconds, output = proc.interrupt(timeout=liveness_s(0.1))
     assert code == 0, 'exit code %s after SIGINT; output:\n%s' % (code, output)
-    assert seconds < 5.0
+    assert seconds < liveness_s(0.1)
 
 
 PUBLISHER = textwrap.dedent("""
@@ -54,7 +55,7 @@ PUBLISHER = textwrap.dedent("""
     rclpy.init()
     node = rclpy.create_node('contact_publisher')
     pub = node.create_publisher(ContactArray, '/dragon/test_contacts', 10)
-    deadline = time.monotonic() + 30.0
+    deadline = time.monotonic() + liveness_s(0.3)
     while pub.get_subscription_count() == 0 and time.monotonic() < deadline:
         time.sleep(0.05)
     msg = ContactArray()
@@ -81,7 +82,7 @@ def test_contact_array_crosses_processes(ros_node):
     node.create_subscription(ContactArray, '/dragon/test_contacts', received.append, 10)
     child = subprocess.Popen([sys.executable, '-c', PUBLISHER], env=os.environ.copy())
     try:
-        assert wait_for(lambda: received, 30.0, executor)
+        assert wait_for(lambda: received, liveness_s(0.3), executor)
     finally:
         child.kill()
         child.wait()
@@ -100,7 +101,7 @@ def test_get_state_service_crosses_processes(processes, ros_node):
     processes('dragon_kinematics', 'kinematics_node')
     client = node.create_client(GetState, '/dragon/kinematics/get_state')
     request = GetState.Request(scenario='coil_in', times=[0.0])
-    response = call_service(node, executor, client, request, timeout=30.0)
+    response = call_service(node, executor, client, request, timeout=liveness_s(0.3))
     assert response is not None and response.success, response
     head = response.states[0].handles[0].position
     # The head front handle starts at theta = 32 pi on r = 0.55 theta / (2 pi): exactly (8.8, 0).
@@ -108,12 +109,13 @@ def test_get_state_service_crosses_processes(processes, ros_node):
     assert len(response.states[0].handles) == 224
     assert math.isclose(response.states[0].speeds[0], 1.0, rel_tol=1e-12)
     request = GetState.Request(scenario='turnaround', times=[0.0])
-    response = call_service(node, executor, client, request, timeout=30.0)
+    response = call_service(node, executor, client, request, timeout=liveness_s(0.3))
     assert response is not None and response.success, response.message
     # At t = 0 the head front handle enters the S-curve: on the turnaround circle of radius 4.5 m.
     head = response.states[0].handles[0].position
     assert math.isclose(math.hypot(head.x, head.y), 4.5, abs_tol=1e-9)
     started = time.monotonic()
-    bad = call_service(node, executor, client, GetState.Request(scenario='nope'), timeout=30.0)
+    bad = call_service(node, executor, client, GetState.Request(scenario='nope'),
+                       timeout=liveness_s(0.3))
     assert bad is not None and not bad.success and 'scenario' in bad.message
-    assert time.monotonic() - started < 30.0
+    assert time.monotonic() - started < liveness_s(0.3)

@@ -1,6 +1,9 @@
 # Bench Dragon workspace. Two commands do everything on a fresh machine (Python 3.11, cmake, a C compiler):
 #   make run    set up, then run the main job on its default configuration
-#   make test   set up, then run the whole test suite
+#   make test   set up, then run the whole test suite (parallel workers, one ROS_DOMAIN_ID each)
+#   make test-loaded  the same suite while a CPU-bound process keeps one core busy (before each
+#               submission: no verdict may depend on the machine being idle)
+#   make soak   the minutes-long runs (the 60 s load run at full length)
 # Set-up is idempotent: pins are reinstalled only when requirements.txt changes, and only the packages
 # whose files changed are rebuilt.
 
@@ -23,7 +26,7 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 # The wheels are their own CMake prefix; colcon and CMake find them through these.
 BUILD_ENV := VIRTUAL_ENV=$(VENV) PATH=$(VENV)/bin:$$PATH AMENT_PREFIX_PATH=$(VENV) CMAKE_PREFIX_PATH=$(VENV)
 
-.PHONY: setup browser run test bench lint freeze clean distclean
+.PHONY: setup browser run test test-loaded soak bench lint freeze clean distclean
 .DELETE_ON_ERROR:
 
 setup: $(PKG_STAMPS)
@@ -58,9 +61,19 @@ run: setup
 	$(ROS2_RUN) dragon_bringup dragon_main_job $(RUN_ARGS)
 
 test: setup browser
-	@$(RUN) python -m pytest $(PYTEST_ARGS); rc=$$?; \
+	@$(RUN) python -m pytest -m 'not soak' $(PYTEST_ARGS); rc=$$?; \
 	  if [ $$rc -eq 5 ]; then echo "make test: pytest collected no tests: that is a failure here"; exit 1; fi; \
 	  exit $$rc
+
+# The load is pinned to core 0 for the whole suite and always ended (trap), whatever the suite does.
+test-loaded: setup
+	@taskset -c 0 $(VPY) -c 'while True: pass' & load=$$!; \
+	  trap 'kill $$load 2>/dev/null; wait $$load 2>/dev/null' EXIT INT TERM; \
+	  echo "make test-loaded: CPU load pid $$load pinned to core 0"; \
+	  $(MAKE) --no-print-directory test PYTEST_ARGS='$(PYTEST_ARGS)'
+
+soak: setup
+	@DRAGON_SOAK=1 $(RUN) python -m pytest -m 'soak or load' $(PYTEST_ARGS)
 
 bench: setup
 	@for b in benchmarks/bench_*.py; do echo "== $$b"; $(RUN) python $$b || exit 1; done

@@ -55,7 +55,7 @@ PUBLISHER = textwrap.dedent("""
     rclpy.init()
     node = rclpy.create_node('contact_publisher')
     pub = node.create_publisher(ContactArray, '/dragon/test_contacts', 10)
-    deadline = time.monotonic() + liveness_s(0.3)
+    deadline = time.monotonic() + float(sys.argv[1])  # the test's liveness bound
     while pub.get_subscription_count() == 0 and time.monotonic() < deadline:
         time.sleep(0.05)
     msg = ContactArray()
@@ -80,7 +80,8 @@ def test_contact_array_crosses_processes(ros_node):
     node, executor = ros_node
     received = []
     node.create_subscription(ContactArray, '/dragon/test_contacts', received.append, 10)
-    child = subprocess.Popen([sys.executable, '-c', PUBLISHER], env=os.environ.copy())
+    child = subprocess.Popen([sys.executable, '-c', PUBLISHER, repr(liveness_s(0.3))],
+                             env=os.environ.copy())
     try:
         assert wait_for(lambda: received, liveness_s(0.3), executor)
     finally:

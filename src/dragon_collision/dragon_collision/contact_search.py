@@ -55,9 +55,10 @@ import math
 
 from dragon_kinematics import contest
 from dragon_kinematics.bench import BenchGeometry
-from dragon_kinematics.chain import ChainError, place_chain, speeds_from_placement
+from dragon_kinematics.chain import ChainError, place_chain
 from dragon_kinematics.repeats import repeat_time
 from dragon_kinematics.scenarios import coil_in
+from dragon_kinematics.velocities import speeds_from_placement
 import numpy as np
 from scipy.optimize import brentq
 from scipy.spatial import cKDTree
@@ -684,7 +685,7 @@ def _frames_least(frames, every=1):
 
 
 @dataclass(frozen=True)
-class CoilInLimit:
+class CoilInLimitResult:
     """
     Coil-in limit: the first contact of two non-adjacent benches while coiling in.
 
@@ -721,4 +722,4 @@ def coil_in_limit(pitch=contest.COIL_IN_PITCH_M, head_speed=contest.HEAD_SPEED_M
         raise ChainError(f'no contact while the chain can be placed: {error}') from error
     if event is None:
         raise ChainError('no contact before the head reaches the spiral centre')
-    return CoilInLimit(event.time, event.bench_a, event.bench_b, event.clearance_rate, event)
+    return CoilInLimitResult(event.time, event.bench_a, event.bench_b, event.clearance_rate, event)

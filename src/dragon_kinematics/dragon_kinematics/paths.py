@@ -7,6 +7,17 @@ traversed outward with theta increasing, counter-clockwise) and circular arcs. E
 a local arc length u in [u_min, u_max] and a native parameter p (theta for spirals, u for arcs)
 in which points are cheap; ``PiecewisePath`` places the segments end to end (s = offset + u).
 Curvature is signed: > 0 when the path turns left (counter-clockwise).
+
+The interface of ``PiecewisePath`` that the chain solver uses, and the only one it may use:
+
+* by arc length s: ``position``, ``tangent``, ``curvature``, ``s_min``, ``s_max``,
+  ``max_abs_curvature``, ``n_segments``;
+* in native parameters (segment index, p): ``locate`` (s -> index, p), ``s_of`` (back),
+  ``points_at`` (points and dX/dp), ``curvature_at``, ``tangent_angle_at``, and the
+  per-segment constants ``native_tables`` (``NativeTables``: polar form, parameter ranges and
+  directions, arc flags, tangent angles at the segment ends).
+
+Everything else (the segment classes' methods, ``_check``, ``_eval``) is this module's own.
 """
 
 from dataclasses import dataclass, field
@@ -20,6 +31,10 @@ SEGMENT_COIL_IN = 0
 SEGMENT_ARC1 = 1
 SEGMENT_ARC2 = 2
 SEGMENT_COIL_OUT = 3
+
+__all__ = ['ArcPiece', 'coil_in_path', 'CoilInSpiral', 'CoilOutSpiral', 'NativeTables',
+           'PiecewisePath', 'SEGMENT_ARC1', 'SEGMENT_ARC2', 'SEGMENT_COIL_IN',
+           'SEGMENT_COIL_OUT', 'turnaround_path']
 
 
 @dataclass(frozen=True)
@@ -43,6 +58,16 @@ class _SpiralPiece:
 
     def point(self, p):
         return self.mirror * spiral.point(p, self.b)
+
+    def _arc(self, theta):
+        """Spiral arc length (m) from theta = 0 to theta (rad), unchecked."""
+        return spiral.unchecked_arc_length(theta, self.b)
+
+    def _theta(self, length, rough):
+        """Theta (rad) at spiral arc length max(length, 0) (m), unchecked."""
+        length = np.asarray(length, dtype=float)
+        return spiral.unchecked_theta_from_arc_length(np.maximum(length, 0.0, out=length),
+                                                      self.b, rough)
 
     def polar_form(self):
         """
@@ -99,8 +124,7 @@ class CoilInSpiral(_SpiralPiece):
     def u_min(self) -> float:
         if math.isinf(self.theta_start):
             return -math.inf
-        return float(spiral._arc_length(self.theta_end, self.b)
-                     - spiral._arc_length(self.theta_start, self.b))
+        return float(self._arc(self.theta_end) - self._arc(self.theta_start))
 
     @property
     def u_max(self) -> float:
@@ -108,11 +132,10 @@ class CoilInSpiral(_SpiralPiece):
 
     def param(self, u, rough=False):
         """Return theta (rad) at local arc length u (m, <= 0); ``rough``: to ~1e-8 only."""
-        length = np.asarray(spiral._arc_length(self.theta_end, self.b) - u, dtype=float)
-        return spiral._theta_from_arc_length(np.maximum(length, 0.0, out=length), self.b, rough)
+        return self._theta(self._arc(self.theta_end) - u, rough)
 
     def u_of(self, p):
-        return spiral._arc_length(self.theta_end, self.b) - spiral._arc_length(p, self.b)
+        return self._arc(self.theta_end) - self._arc(p)
 
     def du_dp(self, p):
         return -self.b * np.sqrt(1.0 + p * p)
@@ -159,16 +182,14 @@ class CoilOutSpiral(_SpiralPiece):
     def u_max(self) -> float:
         if math.isinf(self.theta_end):
             return math.inf
-        return float(spiral._arc_length(self.theta_end, self.b)
-                     - spiral._arc_length(self.theta_start, self.b))
+        return float(self._arc(self.theta_end) - self._arc(self.theta_start))
 
     def param(self, u, rough=False):
         """Return theta (rad) at local arc length u (m, >= 0); ``rough``: to ~1e-8 only."""
-        length = np.asarray(spiral._arc_length(self.theta_start, self.b) + u, dtype=float)
-        return spiral._theta_from_arc_length(np.maximum(length, 0.0, out=length), self.b, rough)
+        return self._theta(self._arc(self.theta_start) + u, rough)
 
     def u_of(self, p):
-        return spiral._arc_length(p, self.b) - spiral._arc_length(self.theta_start, self.b)
+        return self._arc(p) - self._arc(self.theta_start)
 
     def du_dp(self, p):
         return self.b * np.sqrt(1.0 + p * p)
@@ -188,7 +209,7 @@ class CoilOutSpiral(_SpiralPiece):
 
 
 @dataclass(frozen=True, eq=False)
-class ArcSegment:
+class ArcPiece:
     """
     Circular arc segment of a path.
 
@@ -290,6 +311,51 @@ class ArcSegment:
         return np.full_like(np.asarray(p, dtype=float), self.sign / self.radius)
 
 
+@dataclass(frozen=True, eq=False)
+class NativeTables:
+    """
+    Per-segment constants of a path in the segments' native parameters p, n = n_segments.
+
+    polar (6, n): rows (cx, cy, rho0, rho1, alpha0, omega) of each segment's polar form
+    X(p) = C + rho (cos a, sin a), rho = rho0 + rho1 p (m), a = alpha0 + omega p (rad), so
+    dX/dp = rho1 (cos a, sin a) + omega rho (-sin a, cos a); lower, upper (n,): the range of p
+    on the segment (may be infinite); sign (n,): +1 where p grows along the direction of motion,
+    -1 where it falls; is_arc (n,) bool; start_angle, end_angle (n,): tangent angle (rad,
+    continuous within the segment) where the motion enters and leaves it (0 at an infinite end).
+    Read-only arrays.
+    """
+
+    polar: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+    sign: np.ndarray
+    is_arc: np.ndarray
+    start_angle: np.ndarray
+    end_angle: np.ndarray
+
+
+def _native_tables(segments):
+    start_angle = np.zeros(len(segments))
+    end_angle = np.zeros(len(segments))
+    for i, seg in enumerate(segments):
+        lo, hi = seg.p_range
+        p_start, p_end = (hi, lo) if seg.p_sign < 0 else (lo, hi)
+        if math.isfinite(p_start):
+            start_angle[i] = float(seg.tangent_angle(np.asarray(p_start)))
+        if math.isfinite(p_end):
+            end_angle[i] = float(seg.tangent_angle(np.asarray(p_end)))
+    tables = NativeTables(
+        polar=np.array([seg.polar_form() for seg in segments]).T,
+        lower=np.array([seg.p_range[0] for seg in segments]),
+        upper=np.array([seg.p_range[1] for seg in segments]),
+        sign=np.array([seg.p_sign for seg in segments]),
+        is_arc=np.array([isinstance(seg, ArcPiece) for seg in segments]),
+        start_angle=start_angle, end_angle=end_angle)
+    for name in ('polar', 'lower', 'upper', 'sign', 'is_arc', 'start_angle', 'end_angle'):
+        getattr(tables, name).setflags(write=False)
+    return tables
+
+
 class PiecewisePath:
     """
     Segments placed end to end, parameterised by arc length s (m) in the direction of motion.
@@ -322,6 +388,8 @@ class PiecewisePath:
         self.kinds = np.array([seg.kind for seg in segments], dtype=np.uint8)
         #: largest |curvature| (1/m) anywhere on the path (inf for a spiral down to theta = 0)
         self.max_abs_curvature = max(seg.max_abs_curvature for seg in segments)
+        #: per-segment constants in native parameters (``NativeTables``)
+        self.native_tables = _native_tables(segments)
         for i in range(1, len(segments)):
             a, b = segments[i - 1], segments[i]
             pa = a.param(np.asarray(a.u_max))
@@ -331,6 +399,11 @@ class PiecewisePath:
             if gap > joint_tol * max(1.0, float(np.linalg.norm(a.point(pa)))) or turn > 1e-7:
                 raise ValueError(f'joint {i - 1}/{i} is not G1: gap {gap:.3g} m, '
                                  f'tangent jump {turn:.3g}')
+
+    @property
+    def n_segments(self) -> int:
+        """Return the number of segments."""
+        return len(self.segments)
 
     @property
     def s_min(self) -> float:
@@ -369,10 +442,6 @@ class PiecewisePath:
                 p[mask] = seg.param(s[mask] - self.offsets[i], rough)
         return idx, p
 
-    def polar_tables(self) -> np.ndarray:
-        """Return the ``polar_form`` rows of all segments, shape (6, n_segments)."""
-        return np.array([seg.polar_form() for seg in self.segments]).T
-
     def s_of(self, index, p) -> np.ndarray:
         """Return the path arc length s (m) of native parameter p on segments ``index``."""
         index = np.asarray(index)
@@ -385,6 +454,41 @@ class PiecewisePath:
             if mask.any():
                 out[mask] = self.offsets[i] + seg.u_of(p[mask])
         return out
+
+    def _by_segment(self, index, p, method, width):
+        """Evaluate segment ``method`` at native parameters p on segments ``index``."""
+        if len(self.segments) == 1:
+            return getattr(self.segments[0], method)(p)
+        out = np.empty(p.shape + ((width,) if width else ()))
+        for i, seg in enumerate(self.segments):
+            mask = index == i
+            if mask.any():
+                out[mask] = getattr(seg, method)(p[mask])
+        return out
+
+    def points_at(self, index, p):
+        """
+        Return (points (m), dX/dp) at native parameters p on segments ``index``.
+
+        Each of shape p.shape + (2,); dX/dp in m/rad on spirals, the unit tangent on arcs.
+        """
+        if len(self.segments) == 1:
+            return self.segments[0].point_and_dpoint(p)
+        point = np.empty(p.shape + (2,))
+        deriv = np.empty(p.shape + (2,))
+        for i, seg in enumerate(self.segments):
+            mask = index == i
+            if mask.any():
+                point[mask], deriv[mask] = seg.point_and_dpoint(p[mask])
+        return point, deriv
+
+    def curvature_at(self, index, p) -> np.ndarray:
+        """Return the signed curvature (1/m) at native parameters p on segments ``index``."""
+        return self._by_segment(index, p, 'curvature', 0)
+
+    def tangent_angle_at(self, index, p) -> np.ndarray:
+        """Return the tangent angle (rad, continuous within a segment) at (index, p)."""
+        return self._by_segment(index, p, 'tangent_angle', 0)
 
     def segment_index(self, s) -> np.ndarray:
         """Return the index of the segment holding s (a joint belongs to the later one)."""
@@ -436,7 +540,7 @@ def coil_in_path(pitch: float, theta_origin: float = 0.0) -> PiecewisePath:
     if not math.isfinite(theta_origin) or theta_origin < 0.0:
         raise ValueError(f'theta_origin must be finite and >= 0, got {theta_origin!r}')
     seg = CoilInSpiral(pitch=pitch, theta_start=math.inf, theta_end=0.0)
-    return PiecewisePath([seg], s_origin=float(spiral._arc_length(theta_origin, b)))
+    return PiecewisePath([seg], s_origin=float(spiral.unchecked_arc_length(theta_origin, b)))
 
 
 def turnaround_path(pitch: float, curve) -> PiecewisePath:
@@ -448,10 +552,10 @@ def turnaround_path(pitch: float, curve) -> PiecewisePath:
     """
     segs = [
         CoilInSpiral(pitch=pitch, theta_start=math.inf, theta_end=curve.entry_theta),
-        ArcSegment(curve.arc1.center, curve.arc1.radius, curve.arc1.start_angle,
-                   curve.arc1.sweep_angle, kind=SEGMENT_ARC1),
-        ArcSegment(curve.arc2.center, curve.arc2.radius, curve.arc2.start_angle,
-                   curve.arc2.sweep_angle, kind=SEGMENT_ARC2),
+        ArcPiece(curve.arc1.center, curve.arc1.radius, curve.arc1.start_angle,
+                 curve.arc1.sweep_angle, kind=SEGMENT_ARC1),
+        ArcPiece(curve.arc2.center, curve.arc2.radius, curve.arc2.start_angle,
+                 curve.arc2.sweep_angle, kind=SEGMENT_ARC2),
         CoilOutSpiral(pitch=pitch, theta_start=curve.exit_theta, theta_end=math.inf),
     ]
     return PiecewisePath(segs, s_origin=0.0)

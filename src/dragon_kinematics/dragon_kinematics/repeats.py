@@ -19,7 +19,8 @@ either before ``repeat_time`` (about one link of travel after t_start) or to ben
 
 import numpy as np
 
-from .chain import ChainError, place_chain, speeds_from_placement
+from .chain import ChainError, place_chain
+from .velocities import speeds_from_placement
 
 
 def repeat_time(scenario, t_start: float, t_end: float) -> float:

@@ -14,10 +14,11 @@ import numpy as np
 
 from . import contest
 from .bench import BenchGeometry
-from .chain import _speeds_and_links, place_chain
+from .chain import place_chain
 from .paths import coil_in_path, PiecewisePath, turnaround_path
 from .s_curve import s_curve, SCurve
 from .spiral import spiral_b
+from .velocities import speeds_and_links
 
 
 @dataclass(frozen=True, eq=False)
@@ -87,7 +88,7 @@ class Scenario:
         s_head = self.head_s(times)
         placement = place_chain(self.path, s_head, self.geometry.link_lengths())
         positions = placement.positions
-        signed, heading = _speeds_and_links(positions, placement.tangents, self.head_speed)
+        signed, heading = speeds_and_links(positions, placement.tangents, self.head_speed)
         velocities = signed[..., None] * placement.tangents
         return ChainState(
             times=times, s=placement.s, positions=positions, velocities=velocities,

@@ -30,10 +30,11 @@ def arc_length(theta, b: float) -> np.ndarray:
     theta = np.asarray(theta, dtype=float)
     if np.any(~(theta >= 0.0)):
         raise ValueError('theta must be >= 0 and not NaN')
-    return _arc_length(theta, b)
+    return unchecked_arc_length(theta, b)
 
 
-def _arc_length(theta, b):
+def unchecked_arc_length(theta, b):
+    """Return ``arc_length`` without the argument checks (theta >= 0 and b > 0 known)."""
     return 0.5 * b * (theta * np.sqrt(1.0 + theta * theta) + np.arcsinh(theta))
 
 
@@ -72,7 +73,7 @@ def theta_from_arc_length(s, b: float) -> np.ndarray:
     s = np.asarray(s, dtype=float)
     if np.any(~(s >= 0.0)) or np.any(~np.isfinite(s)):
         raise ValueError('arc length must be finite and >= 0')
-    return _theta_from_arc_length(s, b)
+    return unchecked_theta_from_arc_length(s, b)
 
 
 _X_ASYMPTOTIC = 20.0      # 2 L / b above which theta >~ 4 and the expansion below is used
@@ -125,8 +126,12 @@ def _theta_scalar(s, b):
     return theta - (0.5 * b * (theta * root + math.asinh(theta)) - s) / (b * root)
 
 
-def _theta_from_arc_length(s, b, rough=False):
-    """Invert L; ``rough``: two fixed-point steps only (relative error < 2e-4, for guesses)."""
+def unchecked_theta_from_arc_length(s, b, rough=False):
+    """
+    Return ``theta_from_arc_length`` without the argument checks (s >= 0 array, b > 0 known).
+
+    ``rough``: two fixed-point steps only (relative error < 2e-4, for starting guesses).
+    """
     if not rough and s.size <= 4:
         return np.array([_theta_scalar(float(v), b) for v in s.ravel()]).reshape(s.shape)
     x = (2.0 / b) * s

@@ -15,11 +15,12 @@ second-order one-sided differences from each side instead (both must agree with 
 
 import math
 
+from dragon_kinematics._nearest_root import nearest_by_tracing
 from dragon_kinematics.bench import BenchGeometry
-from dragon_kinematics.chain import (_nearest_by_tracing, ChainError, handle_speeds,
-                                     place_chain, solve_chain, solve_chain_sequential)
-from dragon_kinematics.paths import ArcSegment, CoilInSpiral, PiecewisePath
+from dragon_kinematics.chain import ChainError, place_chain, solve_chain, solve_chain_sequential
+from dragon_kinematics.paths import ArcPiece, CoilInSpiral, PiecewisePath
 from dragon_kinematics.scenarios import coil_in, turnaround
+from dragon_kinematics.velocities import handle_speeds
 from hypothesis import given, settings, strategies as st
 import mpmath as mp
 import numpy as np
@@ -341,7 +342,7 @@ def test_no_room_behind_raises():
 
 def test_chord_never_reached_raises():
     """On a single circle of radius 1 no point is 2.5 m away: the link cannot be placed."""
-    arc = ArcSegment(np.zeros(2), 1.0, 0.0, 6.0)
+    arc = ArcPiece(np.zeros(2), 1.0, 0.0, 6.0)
     path = PiecewisePath([arc])
     with pytest.raises(ChainError):
         solve_chain(path, np.array([5.9]), np.array([2.5]))
@@ -405,8 +406,8 @@ def test_tracing_certificate_rejects_a_farther_root():
             lo, hi = (mid, hi) if c < 1.65 else (lo, mid)
         return 0.5 * (lo + hi)
 
-    assert _nearest_by_tracing(path, s_front, s_front - exact(near), d)[0]
-    assert not _nearest_by_tracing(path, s_front, s_front - exact(far), d)[0]
+    assert nearest_by_tracing(path, s_front, s_front - exact(near), d)[0]
+    assert not nearest_by_tracing(path, s_front, s_front - exact(far), d)[0]
 
 
 @pytest.mark.parametrize('make,times', [(coil_in, [0.0, 150.0, 300.0]),

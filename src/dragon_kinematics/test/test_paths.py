@@ -3,7 +3,7 @@
 import math
 
 from dragon_kinematics import paths, spiral
-from dragon_kinematics.paths import (ArcSegment, coil_in_path, CoilInSpiral, PiecewisePath,
+from dragon_kinematics.paths import (ArcPiece, coil_in_path, CoilInSpiral, PiecewisePath,
                                      SEGMENT_ARC1, SEGMENT_ARC2, SEGMENT_COIL_IN,
                                      SEGMENT_COIL_OUT, turnaround_path)
 from dragon_kinematics.s_curve import s_curve
@@ -108,8 +108,8 @@ def test_locate_round_trip(turn):
 
 def test_non_g1_joint_is_rejected():
     spiral_in = CoilInSpiral(pitch=1.0, theta_start=math.inf, theta_end=10.0)
-    wrong = ArcSegment(center=np.zeros(2), radius=1.0, start_angle=0.0, sweep_angle=1.0,
-                       kind=SEGMENT_ARC1)
+    wrong = ArcPiece(center=np.zeros(2), radius=1.0, start_angle=0.0, sweep_angle=1.0,
+                     kind=SEGMENT_ARC1)
     with pytest.raises(ValueError, match='G1'):
         PiecewisePath([spiral_in, wrong])
 
@@ -123,9 +123,9 @@ def test_out_of_range_raises(s):
 
 @pytest.mark.parametrize('make', [
     lambda: coil_in_path(0.0), lambda: coil_in_path(0.55, -1.0),
-    lambda: ArcSegment(np.zeros(2), -1.0, 0.0, 1.0),
-    lambda: ArcSegment(np.zeros(2), 1.0, 0.0, 0.0),
-    lambda: ArcSegment(np.array([math.nan, 0.0]), 1.0, 0.0, 1.0),
+    lambda: ArcPiece(np.zeros(2), -1.0, 0.0, 1.0),
+    lambda: ArcPiece(np.zeros(2), 1.0, 0.0, 0.0),
+    lambda: ArcPiece(np.array([math.nan, 0.0]), 1.0, 0.0, 1.0),
     lambda: CoilInSpiral(pitch=1.0, theta_start=1.0, theta_end=2.0),
     lambda: PiecewisePath([]),
 ])
@@ -135,7 +135,7 @@ def test_bad_segments_raise(make):
 
 
 def test_arc_only_path_kind():
-    arc = ArcSegment(np.array([1.0, 2.0]), 2.0, 0.5, -2.0, kind=SEGMENT_ARC2)
+    arc = ArcPiece(np.array([1.0, 2.0]), 2.0, 0.5, -2.0, kind=SEGMENT_ARC2)
     path = PiecewisePath([arc], s_origin=10.0)
     assert path.s_min == 10.0 and path.s_max == pytest.approx(14.0)
     assert path.segment(12.0) == SEGMENT_ARC2

@@ -3,7 +3,7 @@ The largest constant head speed on the turnaround path that keeps every handle u
 
 Speeds scale with the head speed: with the head at path arc length s moving at v, handle k moves
 at v * rho_k(s), where the speed ratio rho_k depends on the geometry only (exact, from the rigid
-links: ``chain.handle_speeds`` at unit head speed).  The contest window is in TIME,
+links: ``velocities.handle_speeds`` at unit head speed).  The contest window is in TIME,
 t in [t_start, t_end] (t = 0 when the head enters the first arc), so at head speed v the head
 covers s in [v * t_start, v * t_end] (s = 0 at the arc entry) and the condition is
 
@@ -31,8 +31,9 @@ import math
 
 from dragon_kinematics import contest
 from dragon_kinematics.bench import BenchGeometry
-from dragon_kinematics.chain import handle_speeds, solve_chain
+from dragon_kinematics.chain import solve_chain
 from dragon_kinematics.scenarios import turnaround
+from dragon_kinematics.velocities import handle_speeds
 import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 

@@ -54,10 +54,11 @@ from typing import Callable, Optional
 from dragon_collision.contact_search import earliest_contact, min_clearance_over
 from dragon_kinematics import contest
 from dragon_kinematics.bench import BenchGeometry
-from dragon_kinematics.chain import ChainError, place_chain, speeds_from_placement
+from dragon_kinematics.chain import ChainError, place_chain
 from dragon_kinematics.repeats import repeat_time
 from dragon_kinematics.s_curve import s_curve
 from dragon_kinematics.scenarios import turnaround
+from dragon_kinematics.velocities import speeds_from_placement
 import numpy as np
 
 from .genetic import GAConfig, minimize
@@ -238,7 +239,7 @@ def smallest_entry_radius(pitch: float = contest.TURNAROUND_PITCH_M,
 
 
 @dataclass(frozen=True)
-class TurnaroundPlan:
+class TurnaroundDesign:
     """
     Result of ``plan_turnaround``.
 
@@ -283,7 +284,7 @@ def plan_turnaround(pitch: float = contest.TURNAROUND_PITCH_M,
                     ratio_bounds: tuple = DEFAULT_RATIO_BOUNDS,
                     penalty_weight: float = PENALTY_WEIGHT, window: tuple = FITNESS_WINDOW,
                     geometry: BenchGeometry = BenchGeometry(), verify: bool = True,
-                    config: Optional[GAConfig] = None) -> TurnaroundPlan:
+                    config: Optional[GAConfig] = None) -> TurnaroundDesign:
     """
     Search the shortest collision-free S-curve with the GA (module docstring).
 
@@ -342,7 +343,7 @@ def plan_turnaround(pitch: float = contest.TURNAROUND_PITCH_M,
         checked = (min(checked[0], window[0]), max(checked[1], window[1]))
         collision_free = design_feasible(pitch, best.entry_radius, best.radius_ratio,
                                          checked, geometry)
-    return TurnaroundPlan(
+    return TurnaroundDesign(
         arcs=(curve.arc1, curve.arc2), curve=curve, entry_radius=best.entry_radius,
         radius_ratio=best.radius_ratio, total_length=float(curve.total_length),
         min_clearance=best.min_clearance, collision_free=bool(collision_free),

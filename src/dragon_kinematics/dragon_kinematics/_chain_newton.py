@@ -1,0 +1,236 @@
+"""
+The global Newton of the chain: all handles of all frames at once, in native parameters.
+
+Residuals F_k = |X_k - X_{k+1}|^2 - d_k^2 depend on handles k and k+1 only, so the Jacobian is
+lower bidiagonal; with the head fixed the Newton step is the recurrence
+delta_{k+1} = a_k + c_k delta_k, solved at once by cumulative products and sums (c_k is the
+rigid-link speed ratio, so its products stay of order one for a physical chain). Points use the
+polar form of the segments (``_polar_form``) with cos / sin carried along and rotated by each
+step, so only the starting guess pays for trigonometry. Columns (frames) that have converged
+are dropped from the iteration once they are many, so the hard frames do not drag the whole
+table along. The answer is not trusted here: ``chain`` checks every link.
+"""
+
+import math
+
+import numpy as np
+
+from ._polar_form import gather, polar_flags, polar_xy, rotate
+
+__all__ = ['chain_newton']
+
+
+def _sag(path, idx, p, d_col):
+    """
+    Arc length (m) each chord falls short of its arc, summed from the head, (H - 1, T).
+
+    A chord d on a circle of curvature k spans the arc (2 / k) asin(k d / 2); k is taken as the
+    mean of both ends, which leaves errors of order d^3 k dk/ds.
+    """
+    kappa = path.curvature_at(idx, p)
+    k_mid = 0.5 * np.abs(kappa[:-1] + kappa[1:])
+    kd2 = (k_mid * d_col) ** 2
+    if float(np.max(kd2)) < 0.25:
+        # series of (2 / k) asin(k d / 2) - d, next term 5 (kd)^6 d / 7168 < 3e-6 d
+        return np.cumsum(d_col * kd2 * ((1.0 / 24.0) + kd2 * (3.0 / 640.0)), axis=0)
+    with np.errstate(invalid='ignore', divide='ignore'):
+        arc = np.where(kd2 < 1e-8, d_col,
+                       2.0 * np.arcsin(np.minimum(0.5 * k_mid * d_col, 1.0)) / k_mid)
+    return np.cumsum(arc - d_col, axis=0)
+
+
+def _starting_guess(path, s0, d, single):
+    """Return (idx, p, coef): handles at the arc-length guess, corrected for each chord's sag."""
+    tables = path.native_tables
+    d_col = d[:, None]
+    s_guess = s0[None, :] - np.concatenate(([0.0], np.cumsum(d)))[:, None]
+    if math.isfinite(path.s_min):
+        s_guess = np.maximum(s_guess, path.s_min)
+    idx, p = path.locate(s_guess, rough=True)
+    p[0] = path.locate(s0)[1]
+    coef = gather(tables.polar, idx, single)
+    extra = _sag(path, idx, p, d_col)
+    if single:
+        rho, omega, rho1 = coef[2] + coef[3] * p[1:], coef[5], coef[3]
+        p_sign = float(tables.sign[0])
+    else:
+        rho, omega, rho1 = coef[2][1:] + coef[3][1:] * p[1:], coef[5][1:], coef[3][1:]
+        p_sign = tables.sign[idx[1:]]
+    du_dp = np.sqrt(rho1 * rho1 + (omega * rho) ** 2) * p_sign
+    p[1:] -= extra / du_dp
+    return idx, p, coef
+
+
+class _Workspace:
+    """Arrays reused by every iteration on columns of one shape (H, T')."""
+
+    def __init__(self, shape):
+        link_shape = (shape[0] - 1, shape[1])
+        self.out4 = tuple(np.empty(shape) for _ in range(4))
+        self.work2 = (np.empty(shape), np.empty(shape))
+        self.ux, self.uy, self.f, self.front, self.back, self.prod, self.w = (
+            np.empty(link_shape) for _ in range(7))
+        self.rotation = (self.ux, self.uy, self.f)      # free again once the step is known
+
+
+class _Columns:
+    """
+    The handles of the columns still iterating: idx, p, c, s (H, T'), coef, and ``active``.
+
+    ``active`` (T',) are the column numbers in the full table; ``coef`` are the polar
+    coefficients per handle (scalars on a one-segment path).
+    """
+
+    def __init__(self, idx, p, c, s, coef, active):
+        self.idx, self.p, self.c, self.s, self.coef, self.active = idx, p, c, s, coef, active
+
+    def keep(self, keep, single):
+        """Return the columns ``keep`` (bool, (T',)) of these as a new _Columns."""
+        coef = self.coef if single else [row[:, keep] for row in self.coef]
+        return _Columns(self.idx[:, keep], self.p[:, keep], self.c[:, keep], self.s[:, keep],
+                        coef, self.active[keep])
+
+    def write_back(self, full, single):
+        """Copy these columns into the columns ``active`` of ``full`` (a _Columns of all)."""
+        cols = self.active
+        full.p[:, cols], full.c[:, cols] = self.p, self.c
+        full.s[:, cols], full.idx[:, cols] = self.s, self.idx
+        if not single:
+            for row, full_row in zip(self.coef, full.coef):
+                full_row[:, cols] = row
+
+
+def _step(cols, d2, ws, flags):
+    """
+    Newton step (native parameter) of every handle behind the head, (H - 1, T'), in ``ws.w``.
+
+    Also returns dx, dy (H, T'): dX/dp at the handles before the step.
+    """
+    x, y, dx, dy = polar_xy(cols.coef, cols.p, cols.c, cols.s, ws.out4, ws.work2, flags)
+    ux, uy, f, front, back, prod, w = ws.ux, ws.uy, ws.f, ws.front, ws.back, ws.prod, ws.w
+    np.subtract(x[:-1], x[1:], out=ux)
+    np.subtract(y[:-1], y[1:], out=uy)
+    np.multiply(ux, ux, out=f)
+    np.multiply(uy, uy, out=w)
+    f += w
+    f -= d2
+    np.multiply(ux, dx[:-1], out=front)
+    np.multiply(uy, dy[:-1], out=w)
+    front += w
+    np.multiply(ux, dx[1:], out=back)
+    np.multiply(uy, dy[1:], out=w)
+    back += w
+    with np.errstate(divide='ignore', invalid='ignore', over='ignore'):
+        front /= back
+        np.cumprod(front, axis=0, out=prod)
+        back *= prod
+        back *= 2.0
+        f /= back
+        delta = np.cumsum(f, axis=0, out=w)
+        delta *= prod
+    return delta, dx, dy
+
+
+def _limit_step(delta, d_col, dx, dy):
+    """
+    Limit every handle's move to a quarter of its link (then iterate again).
+
+    A link nearly perpendicular to the path at its rear handle makes the linear step blow up.
+    """
+    with np.errstate(invalid='ignore', divide='ignore'):
+        limit = (0.25 * d_col) / np.sqrt(dx[1:] * dx[1:] + dy[1:] * dy[1:])
+    np.clip(delta, -limit, limit, out=delta)
+
+
+def _outside(cols, tables, single):
+    """Return the handles (bool, (H, T')) that left their segment, or None when none did."""
+    p, idx = cols.p, cols.idx
+    if single:
+        lo, hi = tables.lower[0], tables.upper[0]
+        if float(p.min()) < lo or float(p.max()) > hi:
+            return (p < lo) | (p > hi)
+        return None
+    out = (p < tables.lower[idx]) | (p > tables.upper[idx])
+    return out if out.any() else None
+
+
+def _relocate(path, cols, out, single):
+    """Place the handles ``out`` afresh on the segment they moved onto (rare)."""
+    polar = path.native_tables.polar
+    s_out = np.clip(path.s_of(cols.idx[out], cols.p[out]), path.s_min, path.s_max)
+    new_idx, new_p = path.locate(s_out)
+    cols.idx[out] = new_idx
+    cols.p[out] = new_p
+    if not single:
+        for row, tab in zip(cols.coef, polar):
+            row[out] = tab[new_idx]
+    a_out = polar[4][new_idx] + polar[5][new_idx] * new_p
+    cols.c[out] = np.cos(a_out)
+    cols.s[out] = np.sin(a_out)
+
+
+def _advance(path, cols, delta, single, unit_omega, ws):
+    """Apply the step to p and rotate cos / sin with it; move handles that left a segment."""
+    cols.p[1:] += delta
+    if not unit_omega:
+        delta *= cols.coef[5] if single else cols.coef[5][1:]
+    rotate(cols.c[1:], cols.s[1:], delta, ws.rotation)
+    out = _outside(cols, path.native_tables, single)
+    if out is not None:
+        _relocate(path, cols, out, single)
+
+
+def chain_newton(path, s0, d, max_iter=16):
+    """
+    Solve the chain behind heads s0 (T,) m with links d (H - 1,) m by the global Newton.
+
+    Returns (idx, p, x, y, dx, dy, converged): segment indices and native parameters (H, T),
+    points (m) and dX/dp at them, and per column (T,) whether its last step was below 1e-8 m
+    (columns that diverge or need more than ``max_iter`` steps are left to the caller's
+    fallback).
+    """
+    single = path.n_segments == 1
+    idx, p, coef = _starting_guess(path, s0, d, single)
+    a = coef[4] + coef[5] * p
+    n_cols = p.shape[1]
+    full = cols = _Columns(idx, p, np.cos(a), np.sin(a), coef, np.arange(n_cols))
+    d_col = d[:, None]
+    d2 = d_col * d_col
+    converged = np.zeros(n_cols, dtype=bool)
+    failed = np.zeros(n_cols, dtype=bool)
+    min_link = float(d.min())
+    scale = None
+    flags = polar_flags(coef)
+    unit_omega = single and coef[5] == 1.0
+    ws = None
+    for _ in range(max_iter):
+        if ws is None:
+            ws = _Workspace(cols.p.shape)
+        delta, dx, dy = _step(cols, d2, ws, flags)
+        if scale is None:       # |dX/dp| (m per unit p) to express steps in metres
+            scale = math.sqrt(float(np.max(dx * dx + dy * dy)))
+        col_step = np.maximum(delta.max(axis=0), -delta.min(axis=0)) * scale
+        if float(col_step.max()) > 0.25 * min_link:
+            _limit_step(delta, d_col, dx, dy)
+        finite = np.isfinite(col_step)
+        if not finite.all():
+            failed[cols.active[~finite]] = True
+            delta[:, ~finite] = 0.0         # freeze diverged columns, the fallback redoes them
+            col_step[~finite] = 0.0
+        _advance(path, cols, delta, single, unit_omega, ws)
+        # Newton is quadratic here (error after a step ~ step^2 * curvature scale), so after a
+        # step below 1e-8 m the remaining error is ~1e-16 m: machine precision
+        done = (col_step < 1e-8) | failed[cols.active]
+        converged[cols.active] = done & ~failed[cols.active]
+        if done.all():
+            break
+        if done.sum() > 0.3 * done.size:
+            if cols is not full:
+                cols.write_back(full, single)
+            cols, ws = cols.keep(~done, single), None
+    if cols is not full:
+        cols.write_back(full, single)
+    if ws is None or ws.out4[0].shape != full.p.shape:
+        ws = _Workspace(full.p.shape)
+    x, y, dx, dy = polar_xy(full.coef, full.p, full.c, full.s, ws.out4, ws.work2, flags)
+    return full.idx, full.p, x, y, dx, dy, converged

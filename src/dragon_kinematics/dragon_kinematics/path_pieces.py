@@ -1,0 +1,299 @@
+"""
+The pieces of a path: coil-in and coil-out pieces of the spiral and circular arcs.
+
+A coil-in piece of r = b * theta is traversed with theta decreasing (clockwise, inward), a
+coil-out piece (the point reflection of the coil-in spiral through the origin) outward with
+theta increasing (counter-clockwise). Every piece has a local arc length u in [u_min, u_max]
+and a native parameter p (theta in rad on spirals, u in m on arcs) in which points are cheap;
+``paths.PiecewisePath`` places pieces end to end. Curvature is signed: > 0 when the path turns
+left (counter-clockwise). Lengths m, angles rad.
+"""
+
+from dataclasses import dataclass, field
+import math
+
+import numpy as np
+
+from . import spiral
+
+SEGMENT_COIL_IN = 0
+SEGMENT_ARC1 = 1
+SEGMENT_ARC2 = 2
+SEGMENT_COIL_OUT = 3
+
+__all__ = ['ArcPiece', 'CoilInSpiral', 'CoilOutSpiral', 'SEGMENT_ARC1', 'SEGMENT_ARC2',
+           'SEGMENT_COIL_IN', 'SEGMENT_COIL_OUT']
+
+
+@dataclass(frozen=True)
+class _SpiralPiece:
+    """Shared code of the two spiral pieces; ``mirror`` = +1 (coil-in) or -1 (coil-out)."""
+
+    pitch: float
+    theta_start: float
+    theta_end: float
+
+    def __post_init__(self):
+        spiral.spiral_b(self.pitch)
+        for name in ('theta_start', 'theta_end'):
+            value = getattr(self, name)
+            if math.isnan(value) or value < 0.0:
+                raise ValueError(f'{name} must be >= 0, got {value!r}')
+
+    @property
+    def b(self) -> float:
+        return self.pitch / (2.0 * math.pi)
+
+    def point(self, p):
+        return self.mirror * spiral.point(p, self.b)
+
+    def _arc(self, theta):
+        """Spiral arc length (m) from theta = 0 to theta (rad), unchecked."""
+        return spiral.unchecked_arc_length(theta, self.b)
+
+    def _theta(self, length, rough):
+        """Theta (rad) at spiral arc length max(length, 0) (m), unchecked."""
+        length = np.asarray(length, dtype=float)
+        return spiral.unchecked_theta_from_arc_length(np.maximum(length, 0.0, out=length),
+                                                      self.b, rough)
+
+    def polar_form(self):
+        """
+        Return (cx, cy, rho0, rho1, alpha0, omega) of this piece.
+
+        Every segment is written as X(p) = C + rho(p) (cos a, sin a) with rho = rho0 + rho1 p and
+        a = alpha0 + omega p, so dX/dp = rho1 (cos a, sin a) + omega rho (-sin a, cos a).
+        """
+        return (0.0, 0.0, 0.0, self.mirror * self.b, 0.0, 1.0)
+
+    def point_and_dpoint(self, p):
+        """Return (point (m), d point / d p (m/rad)), each p.shape + (2,), sharing the trig."""
+        c = np.cos(p)
+        s = np.sin(p)
+        mb = self.mirror * self.b
+        point = np.stack((mb * p * c, mb * p * s), axis=-1)
+        return point, np.stack((mb * (c - p * s), mb * (s + p * c)), axis=-1)
+
+    def tangent(self, p):
+        """Return the unit tangent in the direction of motion."""
+        # coil-in: -dP/dtheta; coil-out: -(dP/dtheta) of the mirrored spiral moving outward.
+        return -spiral.tangent(p)
+
+    def tangent_angle(self, p):
+        """Return the continuous polar angle (rad) of the direction of motion."""
+        return spiral.tangent_angle(p) + math.pi
+
+    @property
+    def max_abs_curvature(self) -> float:
+        """Return the largest |curvature| (1/m): at the smallest theta (it decreases in theta)."""
+        return float(spiral.curvature(min(self.theta_start, self.theta_end), self.b))
+
+
+@dataclass(frozen=True)
+class CoilInSpiral(_SpiralPiece):
+    """
+    Coil-in piece of r = b * theta, b = pitch / (2 pi), from theta_start down to theta_end.
+
+    theta_start may be inf (the spiral extends without end behind). Local arc length
+    u = L(theta_end) - L(theta) <= 0 (u = 0 at the end); native parameter p = theta.
+    """
+
+    theta_start: float = math.inf
+    theta_end: float = 0.0
+    kind: int = field(default=SEGMENT_COIL_IN, init=False)
+    mirror: float = field(default=1.0, init=False, repr=False)
+
+    def __post_init__(self):
+        super().__post_init__()
+        if not self.theta_start > self.theta_end or not math.isfinite(self.theta_end):
+            raise ValueError('coil-in needs theta_start > theta_end with theta_end finite')
+
+    @property
+    def u_min(self) -> float:
+        if math.isinf(self.theta_start):
+            return -math.inf
+        return float(self._arc(self.theta_end) - self._arc(self.theta_start))
+
+    @property
+    def u_max(self) -> float:
+        return 0.0
+
+    def param(self, u, rough=False):
+        """Return theta (rad) at local arc length u (m, <= 0); ``rough``: to ~1e-8 only."""
+        return self._theta(self._arc(self.theta_end) - u, rough)
+
+    def u_of(self, p):
+        return self._arc(self.theta_end) - self._arc(p)
+
+    def du_dp(self, p):
+        return -self.b * np.sqrt(1.0 + p * p)
+
+    def curvature(self, p):
+        return -spiral.curvature(p, self.b)
+
+    @property
+    def p_sign(self) -> float:
+        """Return -1: theta decreases along the direction of motion."""
+        return -1.0
+
+    @property
+    def p_range(self):
+        """Return (lowest, highest) native parameter (theta) on the piece."""
+        return (self.theta_end, self.theta_start)
+
+
+@dataclass(frozen=True)
+class CoilOutSpiral(_SpiralPiece):
+    """
+    Coil-out piece: point reflection of r = b * theta through the origin, theta increasing.
+
+    From theta_start up to theta_end (may be inf). Local arc length u = L(theta) - L(theta_start)
+    >= 0; native parameter p = theta. Its direction of motion at theta equals the coil-in
+    direction at the same theta (the reflection maps the coil-in point A(theta) to -A(theta)).
+    """
+
+    theta_start: float = 0.0
+    theta_end: float = math.inf
+    kind: int = field(default=SEGMENT_COIL_OUT, init=False)
+    mirror: float = field(default=-1.0, init=False, repr=False)
+
+    def __post_init__(self):
+        super().__post_init__()
+        if not self.theta_end > self.theta_start or not math.isfinite(self.theta_start):
+            raise ValueError('coil-out needs theta_end > theta_start with theta_start finite')
+
+    @property
+    def u_min(self) -> float:
+        return 0.0
+
+    @property
+    def u_max(self) -> float:
+        if math.isinf(self.theta_end):
+            return math.inf
+        return float(self._arc(self.theta_end) - self._arc(self.theta_start))
+
+    def param(self, u, rough=False):
+        """Return theta (rad) at local arc length u (m, >= 0); ``rough``: to ~1e-8 only."""
+        return self._theta(self._arc(self.theta_start) + u, rough)
+
+    def u_of(self, p):
+        return self._arc(p) - self._arc(self.theta_start)
+
+    def du_dp(self, p):
+        return self.b * np.sqrt(1.0 + p * p)
+
+    def curvature(self, p):
+        return spiral.curvature(p, self.b)
+
+    @property
+    def p_sign(self) -> float:
+        """Return +1: theta increases along the direction of motion."""
+        return 1.0
+
+    @property
+    def p_range(self):
+        """Return (lowest, highest) native parameter (theta) on the piece."""
+        return (self.theta_start, self.theta_end)
+
+
+@dataclass(frozen=True, eq=False)
+class ArcPiece:
+    """
+    Circular arc segment of a path.
+
+    centre (m, (2,)), radius (m), start_angle (rad, polar angle of the start point about the
+    centre), sweep_angle (rad, signed, + = counter-clockwise). Local arc length u in
+    [0, radius * |sweep_angle|]; native parameter p = u. ``kind`` is the segment code reported
+    for handles on it (SEGMENT_ARC1 or SEGMENT_ARC2).
+    """
+
+    center: np.ndarray
+    radius: float
+    start_angle: float
+    sweep_angle: float
+    kind: int = SEGMENT_ARC1
+
+    def __post_init__(self):
+        center = np.asarray(self.center, dtype=float).reshape(2)
+        if not np.all(np.isfinite(center)):
+            raise ValueError('arc centre must be finite')
+        object.__setattr__(self, 'center', center)
+        if not math.isfinite(self.radius) or self.radius <= 0.0:
+            raise ValueError(f'arc radius must be finite and positive, got {self.radius!r}')
+        if not math.isfinite(self.start_angle) or not math.isfinite(self.sweep_angle):
+            raise ValueError('arc angles must be finite')
+        if self.sweep_angle == 0.0:
+            raise ValueError('arc sweep_angle must be non-zero')
+
+    @property
+    def sign(self) -> float:
+        return 1.0 if self.sweep_angle > 0.0 else -1.0
+
+    @property
+    def max_abs_curvature(self) -> float:
+        """Return 1 / radius (1/m)."""
+        return 1.0 / self.radius
+
+    @property
+    def length(self) -> float:
+        return self.radius * abs(self.sweep_angle)
+
+    @property
+    def u_min(self) -> float:
+        return 0.0
+
+    @property
+    def u_max(self) -> float:
+        return self.length
+
+    def param(self, u, rough=False):
+        """Return the native parameter (the local arc length u itself)."""
+        return np.asarray(u, dtype=float)
+
+    def u_of(self, p):
+        return p
+
+    def du_dp(self, p):
+        return np.ones_like(p)
+
+    def _angle(self, p):
+        return self.start_angle + self.sign * p / self.radius
+
+    def point(self, p):
+        a = self._angle(p)
+        return np.stack((self.center[0] + self.radius * np.cos(a),
+                         self.center[1] + self.radius * np.sin(a)), axis=-1)
+
+    def tangent(self, p):
+        a = self._angle(p)
+        return np.stack((-self.sign * np.sin(a), self.sign * np.cos(a)), axis=-1)
+
+    def polar_form(self):
+        """Return (cx, cy, rho0, rho1, alpha0, omega): see ``_SpiralPiece.polar_form``."""
+        return (float(self.center[0]), float(self.center[1]), self.radius, 0.0,
+                self.start_angle, self.sign / self.radius)
+
+    def point_and_dpoint(self, p):
+        """Return (point (m), unit tangent), each p.shape + (2,), sharing the trig."""
+        a = self._angle(p)
+        c = np.cos(a)
+        s = np.sin(a)
+        point = np.stack((self.center[0] + self.radius * c, self.center[1] + self.radius * s),
+                         axis=-1)
+        return point, np.stack((-self.sign * s, self.sign * c), axis=-1)
+
+    @property
+    def p_sign(self) -> float:
+        """Return +1: the native parameter is the local arc length."""
+        return 1.0
+
+    @property
+    def p_range(self):
+        """Return (lowest, highest) native parameter (local arc length)."""
+        return (0.0, self.length)
+
+    def tangent_angle(self, p):
+        return self._angle(p) + self.sign * 0.5 * math.pi
+
+    def curvature(self, p):
+        return np.full_like(np.asarray(p, dtype=float), self.sign / self.radius)

@@ -49,6 +49,10 @@ GRAPH = (
     ('dragon_kinematics', 'kinematics_node', 'kinematics'),
 )
 SERVICES = ('coil_in_limit', 'search_pitch', 'plan_turnaround', 'max_head_speed')
+# The graph's topics plus every service's calls (introspection CONTENTS in this job).
+RECORDED_TOPICS = ('handle_poses', 'dragon_state', 'contacts', 'planner/plan',
+                   'kinematics/get_state/_service_event') + tuple(
+    'planner/%s/_service_event' % name for name in SERVICES)
 START_TIMEOUT_S = 30.0
 SERVICE_TIMEOUT_S = 150.0
 STOP_TIMEOUT_S = 10.0
@@ -103,9 +107,12 @@ def write_job_params(path, config, t_end, bag_path):
         '    head_speed: %r' % float(config.head_speed), '    t_start: 0.0',
         '    t_end: %r' % float(t_end), '    time_scale: 0.0',
         '    loop: false',
+        '    service_introspection: contents',
         '/**/planner:', '  ros__parameters:',
         '    request_timeout_s: %r' % float(SERVICE_TIMEOUT_S),
-        '/**/recorder:', '  ros__parameters:', "    bag_path: '%s'" % str(bag_path), ''])
+        '    service_introspection: contents',
+        '/**/recorder:', '  ros__parameters:', "    bag_path: '%s'" % str(bag_path),
+        '    topics: [%s]' % ', '.join(RECORDED_TOPICS), ''])
     Path(path).write_text(text)
     return Path(path)
 
@@ -348,10 +355,12 @@ def read_bag(path):
     Returns (counts: topic -> (msgtype, messages), errors: list of str, contacts: dict with the
     collision node's last frame: scenario_time, min_clearance, frames_in_contact, frames: dict
     of the animation's arrays: times (T,) s, positions (T, H, 2) m of the DragonState messages,
-    touching: per state the benches of the ContactArray of the same scenario time).
+    touching: per state the benches of the ContactArray of the same scenario time; calls: the
+    service calls the graph answered, as dicts for the report, in the order of their answers).
     """
     from rosbags.rosbag2 import Reader
-    from rosbags.typesys import get_types_from_msg, get_typestore, Stores
+    from rosbags.typesys import get_typestore, Stores
+    from .service_events import deserialize, read_service_calls, types_from_msgdef
     typestore = get_typestore(Stores.ROS2_JAZZY)
     counts, errors = {}, []
     contacts = {'frames': 0, 'frames_in_contact': 0}
@@ -360,7 +369,7 @@ def read_bag(path):
         types = {}
         for conn in reader.connections:
             if conn.msgtype not in typestore.types and conn.msgdef.data:
-                types.update(get_types_from_msg(conn.msgdef.data, conn.msgtype))
+                types.update(types_from_msgdef(conn.msgdef.data, conn.msgtype))
         if types:
             typestore.register(types)
         for conn in reader.connections:
@@ -368,7 +377,7 @@ def read_bag(path):
         for conn, _, raw in reader.messages():
             counts[conn.topic][1] += 1
             try:
-                msg = typestore.deserialize_cdr(raw, conn.msgtype)
+                msg = deserialize(typestore, raw, conn.msgtype)
             except Exception as error:  # noqa: B902 - every failure is reported, not raised
                 errors.append('%s: %s: %s' % (conn.topic, type(error).__name__, error))
                 continue
@@ -388,7 +397,21 @@ def read_bag(path):
     frames = {'times': np.array([t for t, _ in states]),
               'positions': np.array([p for _, p in states]).reshape(len(states), -1, 2),
               'touching': [pairs.get(t, set()) for t, _ in states]}
-    return {k: tuple(v) for k, v in counts.items()}, errors, contacts, frames
+    try:
+        calls = [call_row(call) for call in read_service_calls(path)]
+    except Exception as error:  # noqa: B902 - reported, not raised
+        calls = []
+        errors.append('service events: %s: %s' % (type(error).__name__, error))
+    return {k: tuple(v) for k, v in counts.items()}, errors, contacts, frames, calls
+
+
+def call_row(call):
+    """One ServiceCall as the report shows it (plain values; times from the event stamps)."""
+    response = call.response
+    return {'service': call.service, 'request_ns': call.request_ns,
+            'duration_s': call.duration_s,
+            'success': None if response is None else bool(response.success),
+            'message': '' if response is None else str(response.message)[:120]}
 
 
 def summary_animations(animations):
@@ -503,10 +526,10 @@ def run_graph(run_dir, config, t_end, duration, time_scale, compute, final_pair=
         client.close()
         playback['exit_codes'] = ', '.join('%s %s' % kv for kv in codes.items())
         _say('graph down: exit codes %s' % playback['exit_codes'])
-    counts, errors, contacts, frames = {}, [], {}, {'times': ()}
+    counts, errors, contacts, frames, calls = {}, [], {}, {'times': ()}, []
     if (bag_path / 'metadata.yaml').exists():
         _say('reading the bag back')
-        counts, errors, contacts, frames = read_bag(bag_path)
+        counts, errors, contacts, frames, calls = read_bag(bag_path)
     else:
         errors = ['no complete bag at %s' % bag_path]
     _say('drawing the animations')
@@ -520,7 +543,8 @@ def run_graph(run_dir, config, t_end, duration, time_scale, compute, final_pair=
     record = report.GraphRecord(services=services, playback=playback,
                                 bag_path=str(bag_path.relative_to(run_dir)),
                                 bag_counts=counts, bag_errors=tuple(errors),
-                                animations=summary_animations(animations))
+                                animations=summary_animations(animations),
+                                service_calls=tuple(calls))
     return record, answers, raw
 
 

@@ -15,7 +15,8 @@ Parameters of the node:
   storage         'mcap' (default) or 'sqlite3'
   overwrite       false: an existing bag_path is refused (exit code 2); true: an existing bag
                   directory is replaced (never a file or a directory with other content)
-  topics          see recorder_topics (default handle_poses, dragon_state, contacts, planner/plan)
+  topics          see recorder_topics (default handle_poses, dragon_state, contacts, planner/plan;
+                  service calls: '<service>/_service_event', e.g. planner/coil_in_limit/...)
   flush_period_s  seconds between flushes to disk (0 = only at close); bounds a kill -9's loss
 
 Only RELIABLE publishers are recorded (all of the graph's are): a RELIABLE subscription does not
@@ -29,6 +30,7 @@ again) and records on into a sibling bag (``next_free_path``).
 """
 
 import datetime
+import functools
 import importlib
 import os
 import signal
@@ -49,6 +51,7 @@ from rclpy.signals import SignalHandlerOptions
 from .bag_writer import BagExistsError, BagSink, is_unfinished_bag, make_qos, make_typestore
 from .bag_writer import next_free_path, repair_bag, STORAGES
 from .recorder_topics import DEFAULT_TOPICS, parse_topics
+from .service_events import register_srv
 
 MSG_PACKAGES = ('dragon_msgs',)
 EXIT_CONFIG_ERROR = 2
@@ -120,12 +123,20 @@ class RecorderNode(Node):
             for package in MSG_PACKAGES)
         classes = {}
         for spec in self._specs:
+            if spec.service is not None and spec.msgtype not in typestore.fielddefs:
+                package, name = spec.service
+                try:
+                    register_srv(typestore, package, os.path.join(
+                        get_package_share_directory(package), 'srv'), name)
+                except (ValueError, LookupError) as error:
+                    raise RecorderConfigError('topic %s: %s' % (spec.name, error)) from None
             if spec.msgtype not in typestore.fielddefs:
                 raise RecorderConfigError("no message definition for '%s' (topic %s)"
                                           % (spec.msgtype, spec.name))
             module, cls = spec.python_type
             try:
-                classes[spec.name] = getattr(importlib.import_module(module), cls)
+                classes[spec.name] = functools.reduce(getattr, cls.split('.'),
+                                                      importlib.import_module(module))
             except (ImportError, AttributeError) as error:
                 raise RecorderConfigError('cannot import %s.%s for topic %s: %s'
                                           % (module, cls, spec.name, error)) from None

@@ -5,7 +5,10 @@ An entry is ``name`` for a topic of the Bench Dragon graph, whose type and durab
 from its last name component (``handle_poses``, ``dragon_state``, ``contacts``, ``plan``,
 ``markers``), or ``name:pkg/msg/Type`` for any other topic, optionally followed by
 ``:transient_local`` (the publisher keeps its last messages for late joiners) or ``:volatile``.
-Names stay as given (relative names resolve in the recorder's namespace).
+Service calls are topics too: ``<service>/_service_event`` of one of the graph's services
+(``planner/coil_in_limit/_service_event``...) or ``name:pkg/srv/Srv_Event`` for any other
+(the server must have introspection on). Names stay as given (relative names resolve in the
+recorder's namespace).
 """
 
 from dataclasses import dataclass
@@ -22,8 +25,19 @@ KNOWN_TOPICS = {
     'markers': ('visualization_msgs/msg/MarkerArray', False),
 }
 
+# Services of the graph by their last name component; events on '<service>/_service_event'.
+KNOWN_SERVICES = {
+    'get_state': 'dragon_msgs/srv/GetState',
+    'get_state_table': 'dragon_msgs/srv/GetStateTable',
+    'coil_in_limit': 'dragon_msgs/srv/CoilInLimit',
+    'search_pitch': 'dragon_msgs/srv/SearchPitch',
+    'plan_turnaround': 'dragon_msgs/srv/PlanTurnaround',
+    'max_head_speed': 'dragon_msgs/srv/MaxHeadSpeed',
+}
+EVENT_TOPIC = '_service_event'
+
 _NAME = re.compile(r'^~?/?[A-Za-z_][A-Za-z0-9_]*(/[A-Za-z_][A-Za-z0-9_]*)*$')
-_TYPE = re.compile(r'^[a-z][a-z0-9_]*/msg/[A-Z][A-Za-z0-9]*$')
+_TYPE = re.compile(r'^[a-z][a-z0-9_]*/(msg/[A-Z][A-Za-z0-9]*|srv/[A-Z][A-Za-z0-9]*_Event)$')
 _DURABILITY = {'transient_local': True, 'volatile': False}
 
 
@@ -37,9 +51,21 @@ class TopicSpec:
 
     @property
     def python_type(self):
-        """Return the (module, class) of the generated Python message: ('pkg.msg', 'Type')."""
-        package, _, cls = self.msgtype.split('/')
+        """
+        Return the (module, class path) of the generated Python type.
+
+        ('pkg.msg', 'Type') for a message, ('pkg.srv', 'Srv.Event') for a service event.
+        """
+        package, kind, cls = self.msgtype.split('/')
+        if kind == 'srv':
+            return package + '.srv', cls[:-len('_Event')] + '.Event'
         return package + '.msg', cls
+
+    @property
+    def service(self):
+        """(package, service type name) of a service-event topic, else None."""
+        package, kind, cls = self.msgtype.split('/')
+        return (package, cls[:-len('_Event')]) if kind == 'srv' else None
 
 
 def parse_topic(entry):
@@ -52,16 +78,22 @@ def parse_topic(entry):
         raise ValueError("'%s' is not a valid topic name" % name)
     if len(parts) == 1:
         base = name.rsplit('/', 1)[-1]
+        service = name.rsplit('/', 2)[-2] if name.count('/') >= 1 else ''
+        if base == EVENT_TOPIC and service in KNOWN_SERVICES:
+            return TopicSpec(name, KNOWN_SERVICES[service] + '_Event', False)
         if base not in KNOWN_TOPICS:
-            raise ValueError("topic '%s' is not one of the graph's (%s): give its type as "
-                             "'%s:pkg/msg/Type'" % (name, ', '.join(sorted(KNOWN_TOPICS)), name))
+            raise ValueError("topic '%s' is not one of the graph's (%s, or <service>/%s of "
+                             "%s): give its type as '%s:pkg/msg/Type'"
+                             % (name, ', '.join(sorted(KNOWN_TOPICS)), EVENT_TOPIC,
+                                ', '.join(sorted(KNOWN_SERVICES)), name))
         msgtype, transient_local = KNOWN_TOPICS[base]
         return TopicSpec(name, msgtype, transient_local)
     if len(parts) > 3:
         raise ValueError("topic entry '%s' has more than name:type:durability" % entry)
     msgtype = parts[1]
     if not _TYPE.match(msgtype):
-        raise ValueError("'%s' is not a message type of the form pkg/msg/Type" % msgtype)
+        raise ValueError("'%s' is not a message type of the form pkg/msg/Type (or "
+                         'pkg/srv/Srv_Event)' % msgtype)
     durability = parts[2] if len(parts) == 3 else 'volatile'
     if durability not in _DURABILITY:
         raise ValueError("durability must be 'transient_local' or 'volatile', got '%s'"

@@ -9,6 +9,7 @@ message counts.  Units: m, s, m/s.
 from dataclasses import dataclass, field
 import datetime
 from pathlib import Path
+import time
 from typing import Optional
 
 from dragon_kinematics.tables import handle_names
@@ -41,6 +42,8 @@ class GraphRecord:
     window, wall seconds); bag_path: str; bag_counts: topic -> (message type, count);
     bag_errors: deserialisation problems found reading the bag back; animations: file name under
     figures/ -> what was written (frames, size, encoding time) or why not.
+    service_calls: the calls the graph answered, read from the bag's service events (dicts:
+    service, request_ns, duration_s, success, message).
     """
 
     services: dict
@@ -49,6 +52,7 @@ class GraphRecord:
     bag_counts: dict
     bag_errors: tuple = ()
     animations: dict = field(default_factory=dict)
+    service_calls: tuple = ()
 
 
 def _fmt(value, digits=6, unit=''):
@@ -293,10 +297,26 @@ def _graph_section(answers, graph):
         lines += ['- ' + e for e in graph.bag_errors]
     else:
         lines += ['', 'Every message of the bag deserialized.']
+    lines += _calls_section(graph.service_calls)
     if graph.animations:
         lines += ['', '### Animations', '']
         lines += ['- [figures/%s](figures/%s): %s' % (name, name, text)
                   for name, text in graph.animations.items()]
+    return lines
+
+
+def _calls_section(calls):
+    """The service calls from the bag's events: request received -> response sent (server)."""
+    lines = ['', '### Service calls the graph answered (from the bag)', '']
+    if not calls:
+        return lines + ['No service events in the bag (service_introspection off?).']
+    lines += [_row('service', 'request received (UTC)', 'duration (s)', 'success', 'message'),
+              _row('---', '---', '---', '---', '---')]
+    for call in calls:
+        seconds, nanoseconds = divmod(call['request_ns'], 1_000_000_000)
+        lines.append(_row(call['service'], '%s.%03d' % (
+            time.strftime('%H:%M:%S', time.gmtime(seconds)), nanoseconds // 1_000_000),
+            '%.3f' % call['duration_s'], call['success'], call['message']))
     return lines
 
 

@@ -22,6 +22,7 @@ import time
 from dragon_msgs.msg import DragonState
 from dragon_msgs.srv import GetState, GetStateTable
 from dragon_ros import signals
+from dragon_ros.introspection import introspect
 from dragon_ros.cdr import encode_dragon_state, encode_pose_array
 from dragon_ros.parameters import declare, declare_bench_geometry, geometry_with
 from dragon_ros.parameters import warn_unknown_overrides
@@ -134,7 +135,6 @@ class KinematicsNode(Node):
             self, 'min_subscribers', 0, 'Hold the first frame until this many pose subscribers '
             'have matched (at most %g s), e.g. the recorder and the collision node'
             % MIN_SUBSCRIBERS_WAIT_S, 0, 1000, read_only=True)
-        warn_unknown_overrides(self)
 
         self._validated = None
         try:
@@ -158,6 +158,8 @@ class KinematicsNode(Node):
         self._table_srv = self.create_service(
             GetStateTable, '~/get_state_table', self._on_get_state_table,
             callback_group=self._service_group)
+        introspect(self, [self._get_state_srv, self._table_srv])
+        warn_unknown_overrides(self)
         # Frames on a group of their own: at a high rate the timer is always ready, and in the
         # default group it would keep the parameter services waiting behind it.
         self._timer_group = MutuallyExclusiveCallbackGroup()

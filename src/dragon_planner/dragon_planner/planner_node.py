@@ -26,6 +26,7 @@ from dragon_msgs.action import OptimizeTurnaround
 from dragon_msgs.msg import TurnaroundPlan
 from dragon_msgs.srv import CoilInLimit, MaxHeadSpeed, PlanTurnaround, SearchPitch
 from dragon_ros import signals
+from dragon_ros.introspection import introspect
 from dragon_ros.parameters import declare, warn_unknown_overrides
 from dragon_ros.publishing import publish
 import rclpy
@@ -62,7 +63,6 @@ class PlannerNode(Node):
         self._generations = declare(self, 'ga_generations', 12,
                                     'Default GA generation cap', 1, 100000)
         self._frame_id = declare(self, 'frame_id', 'dragon', 'Frame of the published plan')
-        warn_unknown_overrides(self)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self._plan_pub = self.create_publisher(TurnaroundPlan, '~/plan', PLAN_QOS)
         self._workers = {}
@@ -73,6 +73,8 @@ class PlannerNode(Node):
             self._serve(MaxHeadSpeed, 'max_head_speed', self._max_head_speed)]
         self._workers['plan_turnaround_action'] = BoundedWorker('plan_turnaround_action',
                                                                 'request_timeout_s')
+        introspect(self, self._dragon_services)
+        warn_unknown_overrides(self)
         self._action = ActionServer(
             self, OptimizeTurnaround, '~/plan_turnaround_action', self._execute_action,
             goal_callback=self._on_goal, cancel_callback=lambda _: CancelResponse.ACCEPT,

@@ -6,16 +6,24 @@ The only place the nodes touch rclpy's private API, and why each use has no publ
   broader ``Exception`` instead would hide real failures.
 - ``parameter_overrides(node)``: the overrides (params file, ``-p``) a node was started with.
   rclpy keeps them in ``Node._parameter_overrides`` and offers no accessor; the nodes need them
-  to warn about a misspelt key, which rclpy otherwise ignores silently.
+  to warn about a misspelt key, which rclpy otherwise ignores silently, to check an override
+  before declaring it (``override_value``: a bad value can then be refused with the reason
+  while the parameter gets its default) and to quote a refused QoS override.
 
 Checked against rclpy 7.1.6 (Jazzy); if a release renames them, only this module changes.
 """
 
 from rclpy._rclpy_pybind11 import RCLError
 
-__all__ = ['RCLError', 'parameter_overrides']
+__all__ = ['RCLError', 'override_value', 'parameter_overrides']
 
 
 def parameter_overrides(node):
     """Return the names of the parameter overrides ``node`` was started with (a set of str)."""
     return set(node._parameter_overrides)
+
+
+def override_value(node, name, missing=None):
+    """Return the value ``node`` was started with for parameter ``name`` (``missing`` if none)."""
+    parameter = node._parameter_overrides.get(name)
+    return missing if parameter is None else parameter.value

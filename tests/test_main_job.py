@@ -71,16 +71,18 @@ def _job_t_end(run):
 
 
 def test_bag_reads_back_completely_from_its_own_definitions(job):
+    from dragon_bringup.service_events import types_from_msgdef
     from rosbags.rosbag2 import Reader
-    from rosbags.typesys import get_types_from_msg, get_typestore, Stores
+    from rosbags.typesys import get_typestore, Stores
     _, _, runs = job
     run = runs[0]
     typestore = get_typestore(Stores.EMPTY)
-    counts, times = {}, []
+    counts, times, events = {}, [], {}
     with Reader(run / 'bag') as reader:
         types = {}
         for conn in reader.connections:
-            types.update(get_types_from_msg(conn.msgdef.data, conn.msgtype))
+            # get_types_from_msg, with the generated service types kept under pkg/srv/.
+            types.update(types_from_msgdef(conn.msgdef.data, conn.msgtype))
         typestore.register(types)
         for conn, _, raw in reader.messages():
             msg = typestore.deserialize_cdr(raw, conn.msgtype)
@@ -90,6 +92,8 @@ def test_bag_reads_back_completely_from_its_own_definitions(job):
                 times.append(msg.scenario_time)
             elif conn.msgtype == 'geometry_msgs/msg/PoseArray':
                 assert len(msg.poses) == 224
+            elif conn.topic.endswith('/_service_event'):
+                events.setdefault(conn.topic, []).append(msg.info.event_type)
         assert sum(counts.values()) == reader.message_count
     for topic in ('/dragon/handle_poses', '/dragon/dragon_state', '/dragon/contacts'):
         assert counts.get(topic, 0) > 10, counts
@@ -101,6 +105,14 @@ def test_bag_reads_back_completely_from_its_own_definitions(job):
     text = (run / 'summary.md').read_text(encoding='utf-8')
     for topic, n in counts.items():
         assert '| %s | ' % topic in text and ' | %d |' % n in text
+    # Each planner service answered one call: request received (1), response sent (2); the
+    # summary lists it from the bag with its duration.
+    for service in ('coil_in_limit', 'search_pitch', 'plan_turnaround', 'max_head_speed'):
+        name = '/dragon/planner/' + service
+        assert events.get(name + '/_service_event') == [1, 2], events
+        rows = [ln for ln in text.splitlines() if ln.startswith('| %s | ' % name)]
+        assert len(rows) == 1 and rows[0].split(' | ')[3] == 'True', rows
+        assert float(rows[0].split(' | ')[2]) > 0.0
 
 
 def test_bad_arguments_exit_2():

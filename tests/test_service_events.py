@@ -3,10 +3,11 @@ Service calls in the bag: introspection events of the planner, recorded and read
 
 The event definitions built for rosbags are checked against rosidl's own: a CoilInLimit_Event
 serialized by rclpy deserializes to the same fields, and the RIHS01 hashes equal the ones rosidl
-generated (Request and Response; see below for the Event). Then the planner (``service_introspection:=contents``) and the recorder run as their
-installed executables, this process calls ``coil_in_limit`` twice (one good request, one refused)
-and the bag read back holds both calls, paired, inside the times this process saw them go out and
-come back (the node clock is the system clock here).
+generated (Request and Response; see below for the Event). Then the planner
+(``service_introspection:=contents``) and the recorder run as their installed executables,
+this process calls ``coil_in_limit`` twice (one good request, one refused)
+and the bag read back holds both calls, paired, each request stamped between the times this
+process sent it and got the answer (the node clock is the system clock here).
 """
 
 import json
@@ -18,6 +19,7 @@ import pytest
 import yaml
 
 pytestmark = pytest.mark.graph
+
 
 def _share(package):
     from ament_index_python.packages import get_package_share_directory
@@ -110,6 +112,8 @@ def test_calls_are_recorded_and_read_back(processes, ros_node, tmp_path):
     assert bad.request.pitch == -1.0 and not bad.response.success
     assert 'pitch' in bad.response.message
     assert good.client_gid == bad.client_gid and bad.sequence_number == good.sequence_number + 1
+    # The server stamps RESPONSE_SENT after the response is out: that stamp may follow even
+    # what this process did next, so only the request's stamp is bracketed.
     for call, (sent, received) in zip(calls, seen):
-        assert sent <= call.request_ns <= call.response_ns <= received
+        assert sent <= call.request_ns <= received and call.request_ns <= call.response_ns
         assert call.duration_s == (call.response_ns - call.request_ns) * 1e-9

@@ -306,7 +306,7 @@ def _graph_section(answers, graph):
 
 
 def _calls_section(calls):
-    """The service calls from the bag's events: request received -> response sent (server)."""
+    """List the service calls from the bag's events: request received -> response sent."""
     lines = ['', '### Service calls the graph answered (from the bag)', '']
     if not calls:
         return lines + ['No service events in the bag (service_introspection off?).']

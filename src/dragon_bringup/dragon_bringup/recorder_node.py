@@ -39,6 +39,7 @@ import threading
 import time
 
 from ament_index_python.packages import get_package_share_directory
+from dragon_ros import qos_overrides
 from dragon_ros.parameters import declare, ParameterRefused, warn_unknown_overrides
 import rclpy
 from rclpy.event_handler import SubscriptionEventCallbacks
@@ -160,8 +161,9 @@ class RecorderNode(Node):
         try:
             for spec in self._specs:
                 topic = self.resolve_topic_name(spec.name)
-                self._subscriptions_by_topic[topic] = self.create_subscription(
-                    classes[spec.name], spec.name, self._callback(topic, spec.msgtype),
+                # qos_overrides.<topic>.subscription.* may change the profile (ros_qos).
+                self._subscriptions_by_topic[topic] = qos_overrides.subscription(
+                    self, classes[spec.name], spec.name, self._callback(topic, spec.msgtype),
                     subscription_qos(spec), raw=True,
                     event_callbacks=SubscriptionEventCallbacks(
                         incompatible_qos=self._on_incompatible(topic, spec),

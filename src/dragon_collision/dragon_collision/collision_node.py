@@ -11,14 +11,16 @@ counted and warned about (throttled) and skipped; the next good frame is checked
 """
 
 from collections import OrderedDict
+import sys
 
 from dragon_kinematics.bench import BenchGeometry
 from dragon_msgs.msg import BenchContact, ContactArray, DragonState
-from dragon_ros import signals
+from dragon_ros import qos_overrides, signals
 from dragon_ros.cdr import CdrError, decode_pose_array, decode_state_time
 from dragon_ros.parameters import declare, declare_bench_geometry, geometry_with
 from dragon_ros.parameters import warn_unknown_overrides
 from dragon_ros.publishing import publish
+from dragon_ros.qos_overrides import EXIT_CONFIG_ERROR, QosOverrideError
 from geometry_msgs.msg import PoseArray
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
@@ -33,6 +35,7 @@ NEWEST_FRAME_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                               reliability=ReliabilityPolicy.RELIABLE)
 CONTACTS_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
                           reliability=ReliabilityPolicy.RELIABLE)
+NAME = 'collision'
 WARN_PERIOD_S = 5.0
 SCENARIO_TIMES_KEPT = 64
 
@@ -41,7 +44,7 @@ class CollisionNode(Node):
     """Adapter between PoseArray frames and the collision core."""
 
     def __init__(self, **kwargs):
-        super().__init__('collision', **kwargs)
+        super().__init__(NAME, **kwargs)
         self._geometry = declare_bench_geometry(self, BenchGeometry)
         self._links = self._geometry.link_lengths()
         self._link_tolerance = declare(
@@ -51,13 +54,15 @@ class CollisionNode(Node):
         warn_unknown_overrides(self)
         self.bad_frames = 0
         self._scenario_times = OrderedDict()
-        self._contacts_pub = self.create_publisher(ContactArray, 'contacts', CONTACTS_QOS)
+        # Hot topics: the user may override their QoS (a bad override stops the start).
+        self._contacts_pub = qos_overrides.publisher(self, ContactArray, 'contacts',
+                                                     CONTACTS_QOS)
         # The state subscription first: when a frame's state and poses are both waiting, the
         # executor takes them in this order, so the frame's scenario time is known in time.
-        self.create_subscription(DragonState, 'dragon_state', self._on_state, NEWEST_FRAME_QOS,
-                                 raw=True)
-        self.create_subscription(PoseArray, 'handle_poses', self._on_poses, NEWEST_FRAME_QOS,
-                                 raw=True)
+        qos_overrides.subscription(self, DragonState, 'dragon_state', self._on_state,
+                                   NEWEST_FRAME_QOS, raw=True)
+        qos_overrides.subscription(self, PoseArray, 'handle_poses', self._on_poses,
+                                   NEWEST_FRAME_QOS, raw=True)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.get_logger().info('checking %d benches per frame' % self._geometry.n_benches)
 
@@ -143,6 +148,9 @@ def main(args=None):
         signals.spin(executor)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except QosOverrideError as error:
+        print('%s: %s' % (NAME, error), file=sys.stderr)
+        return EXIT_CONFIG_ERROR
     finally:
         signals.shutdown(executor, node)  # destroy the node, then rclpy.try_shutdown()
 

@@ -16,17 +16,19 @@ Scenario time runs at ``time_scale`` scenario seconds per second of the node clo
 """
 
 import math
+import sys
 import threading
 import time
 
 from dragon_msgs.msg import DragonState
 from dragon_msgs.srv import GetState, GetStateTable
-from dragon_ros import signals
+from dragon_ros import qos_overrides, signals
 from dragon_ros.introspection import introspect
 from dragon_ros.cdr import encode_dragon_state, encode_pose_array
 from dragon_ros.parameters import declare, declare_bench_geometry, geometry_with
 from dragon_ros.parameters import warn_unknown_overrides
 from dragon_ros.publishing import publish
+from dragon_ros.qos_overrides import EXIT_CONFIG_ERROR, QosOverrideError
 from dragon_ros.state_messages import bench_markers, handle_yaw, state_table, state_to_msg
 from geometry_msgs.msg import PoseArray
 import numpy as np
@@ -44,6 +46,7 @@ from .chain import ChainError
 from .refusal import shown
 from .scenarios import coil_in, turnaround
 
+NAME = 'kinematics'
 SCENARIOS = ('coil_in', 'turnaround')
 DEFAULT_PITCH = {'coil_in': contest.COIL_IN_PITCH_M, 'turnaround': contest.TURNAROUND_PITCH_M}
 DEFAULT_WINDOW = {'coil_in': contest.COIL_IN_WINDOW_S,
@@ -105,7 +108,7 @@ class KinematicsNode(Node):
     """Adapter between the kinematics core and ROS: parameters, timer, publishers, service."""
 
     def __init__(self, **kwargs):
-        super().__init__('kinematics', **kwargs)
+        super().__init__(NAME, **kwargs)
         self._lock = threading.Lock()
         # Playback state is shared by the timer's thread and the parameter services' thread.
         self._playback_lock = threading.Lock()
@@ -149,9 +152,10 @@ class KinematicsNode(Node):
                                  Parameter('pitch', value=0.0), Parameter('head_speed', value=1.0),
                                  Parameter('t_start', value=0.0), Parameter('t_end', value=0.0)])
 
-        self._pose_pub = self.create_publisher(PoseArray, 'handle_poses', POSE_QOS)
-        self._state_pub = self.create_publisher(DragonState, 'dragon_state', POSE_QOS)
-        self._marker_pub = self.create_publisher(MarkerArray, '~/markers', MARKER_QOS)
+        # Hot topics: the user may override their QoS (a bad override stops the start).
+        self._pose_pub = qos_overrides.publisher(self, PoseArray, 'handle_poses', POSE_QOS)
+        self._state_pub = qos_overrides.publisher(self, DragonState, 'dragon_state', POSE_QOS)
+        self._marker_pub = qos_overrides.publisher(self, MarkerArray, '~/markers', MARKER_QOS)
         self._service_group = MutuallyExclusiveCallbackGroup()
         self._get_state_srv = self.create_service(
             GetState, '~/get_state', self._on_get_state, callback_group=self._service_group)
@@ -396,6 +400,9 @@ def main(args=None):
         signals.spin(executor)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except QosOverrideError as error:
+        print('%s: %s' % (NAME, error), file=sys.stderr)
+        return EXIT_CONFIG_ERROR
     finally:
         signals.shutdown(executor, node)  # destroy the node, then rclpy.try_shutdown()
 

@@ -18,6 +18,7 @@ a second request to a busy service waits its turn. Every request has a time boun
 (``planner_requests``); no request can raise out of a callback.
 """
 
+import sys
 import time
 import traceback
 
@@ -25,10 +26,11 @@ from dragon_collision.contact_search import coil_in_limit
 from dragon_msgs.action import OptimizeTurnaround
 from dragon_msgs.msg import TurnaroundPlan
 from dragon_msgs.srv import CoilInLimit, MaxHeadSpeed, PlanTurnaround, SearchPitch
-from dragon_ros import signals
+from dragon_ros import qos_overrides, signals
 from dragon_ros.introspection import introspect
 from dragon_ros.parameters import declare, warn_unknown_overrides
 from dragon_ros.publishing import publish
+from dragon_ros.qos_overrides import EXIT_CONFIG_ERROR, QosOverrideError
 import rclpy
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
@@ -45,6 +47,7 @@ from .planner_requests import coil_in_limit_args, max_head_speed_args, search_pi
 from .planner_requests import turnaround_args
 from .turnaround_ga import plan_turnaround
 
+NAME = 'planner'
 PLAN_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
 # The GA stops itself at this share of the time bound and answers with its best so far.
@@ -55,7 +58,7 @@ class PlannerNode(Node):
     """Adapter between the planner's services and the pure planning cores."""
 
     def __init__(self, **kwargs):
-        super().__init__('planner', **kwargs)
+        super().__init__(NAME, **kwargs)
         self._timeout_s = declare(self, 'request_timeout_s', 60.0,
                                   'Time bound of one request (s)', 0.1, 3600.0)
         self._population = declare(self, 'ga_population', 12,
@@ -64,7 +67,7 @@ class PlannerNode(Node):
                                     'Default GA generation cap', 1, 100000)
         self._frame_id = declare(self, 'frame_id', 'dragon', 'Frame of the published plan')
         self.add_on_set_parameters_callback(self._on_set_parameters)
-        self._plan_pub = self.create_publisher(TurnaroundPlan, '~/plan', PLAN_QOS)
+        self._plan_pub = qos_overrides.publisher(self, TurnaroundPlan, '~/plan', PLAN_QOS)
         self._workers = {}
         self._dragon_services = [
             self._serve(SearchPitch, 'search_pitch', self._search_pitch),
@@ -214,6 +217,9 @@ def main(args=None):
         signals.spin(executor)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except QosOverrideError as error:
+        print('%s: %s' % (NAME, error), file=sys.stderr)
+        return EXIT_CONFIG_ERROR
     finally:
         signals.shutdown(executor, node)  # destroy the node, then rclpy.try_shutdown()
 

@@ -12,6 +12,7 @@ Modules:
 - ``publishing``      publish from work that may outlive the context
 - ``state_messages``  the kinematics core's arrays as DragonState and MarkerArray messages
 - ``cdr``             the hot-path messages encoded and decoded straight from numpy (no rclpy)
+- ``qos_overrides``   publishers / subscriptions whose QoS ``qos_overrides.*`` parameters change
 - ``introspection``   parameter ``service_introspection``: service calls on ``_service_event``
 - ``rclpy_private``   the only uses of rclpy's private API, and why
 """

@@ -1,0 +1,73 @@
+"""
+QoS the user can override on the hot topics (an adapter module: it imports rclpy).
+
+Publishers and subscriptions created here accept the ROS 2 parameters
+``qos_overrides.<fully qualified topic>.<publisher|subscription>.<history|depth|reliability>``
+(``QoSOverridingOptions.with_default_policies``), e.g. under ``-r __ns:=/dragon``::
+
+    -p qos_overrides./dragon/handle_poses.publisher.reliability:=best_effort
+    -p qos_overrides./dragon/handle_poses.subscription.depth:=10
+
+The parameters are read-only: they are read once, when the endpoint is created. The topic in
+the name is the resolved one (namespace included, ``~/plan`` of the planner is
+``/dragon/planner/plan``). An invalid override (a policy value rclpy does not know, a wrong type,
+a depth below 1 with keep_last) is refused with ``QosOverrideError`` naming the parameter: the
+node does not start (the nodes' ``main`` exits with code 2, a configuration error the start
+script does not restart), because a stack that asked for other QoS than it gets would fail
+silently.
+"""
+
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.exceptions import ParameterException
+from rclpy.qos import HistoryPolicy
+from rclpy.qos_overriding_options import InvalidQosOverridesError, QoSOverridingOptions
+
+from .rclpy_private import override_value, parameter_overrides
+
+__all__ = ['EXIT_CONFIG_ERROR', 'QosOverrideError', 'publisher', 'subscription']
+
+EXIT_CONFIG_ERROR = 2
+
+
+class QosOverrideError(ValueError):
+    """A ``qos_overrides.*`` parameter is invalid; the node cannot start."""
+
+
+def _check(qos):
+    if qos.history == HistoryPolicy.KEEP_LAST and qos.depth < 1:
+        return SetParametersResult(successful=False,
+                                   reason='depth must be >= 1 with keep_last, got %d' % qos.depth)
+    return SetParametersResult(successful=True)
+
+
+def _create(node, factory, kind, topic, qos, *args, **kwargs):
+    name = node.resolve_topic_name(topic)
+    given = sorted('%s:=%r' % (key, override_value(node, key))
+                   for key in parameter_overrides(node)
+                   if key.startswith('qos_overrides.%s.%s.' % (name, kind)))
+    try:
+        # rclpy writes the overrides into the profile it is given: never the module's own.
+        return factory(*args, qos.__class__(**_profile_fields(qos)),
+                       qos_overriding_options=QoSOverridingOptions.with_default_policies(
+                           callback=_check), **kwargs)
+    except (RuntimeError, InvalidQosOverridesError, ParameterException, ValueError) as error:
+        raise QosOverrideError('invalid QoS override for the %s of %s (%s): %s' % (
+            kind, name, ', '.join(given) or 'no override given', error)) from None
+
+
+def _profile_fields(qos):
+    return {field: getattr(qos, field) for field in (
+        'history', 'depth', 'reliability', 'durability', 'lifespan', 'deadline', 'liveliness',
+        'liveliness_lease_duration', 'avoid_ros_namespace_conventions')}
+
+
+def publisher(node, msg_type, topic, qos, **kwargs):
+    """``node.create_publisher`` whose QoS the ``qos_overrides.<topic>.publisher.*`` can change."""
+    return _create(node, node.create_publisher, 'publisher', topic, qos, msg_type, topic,
+                   **kwargs)
+
+
+def subscription(node, msg_type, topic, callback, qos, **kwargs):
+    """``node.create_subscription`` with ``qos_overrides.<topic>.subscription.*`` applied."""
+    return _create(node, node.create_subscription, 'subscription', topic, qos, msg_type, topic,
+                   callback, **kwargs)

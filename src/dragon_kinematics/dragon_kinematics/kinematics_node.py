@@ -23,8 +23,8 @@ import time
 from dragon_msgs.msg import DragonState
 from dragon_msgs.srv import GetState, GetStateTable
 from dragon_ros import qos_overrides, signals
-from dragon_ros.introspection import introspect
 from dragon_ros.cdr import encode_dragon_state, encode_pose_array
+from dragon_ros.introspection import introspect
 from dragon_ros.parameters import declare, declare_bench_geometry, geometry_with
 from dragon_ros.parameters import warn_unknown_overrides
 from dragon_ros.publishing import publish

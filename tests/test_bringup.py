@@ -39,9 +39,11 @@ LOGGED = textwrap.dedent("""
     while True:
         time.sleep(0.01)
 """)
-STUBBORN = ('import signal, time\n'
+# argv: a file it creates once both signals are ignored.
+STUBBORN = ('import signal, sys, time\n'
             'signal.signal(signal.SIGINT, signal.SIG_IGN)\n'
             'signal.signal(signal.SIGTERM, signal.SIG_IGN)\n'
+            'open(sys.argv[1], "w").close()\n'
             'print("ready", flush=True)\n'
             'while True:\n    time.sleep(0.05)\n')
 # argv: log file. Logs its start time, says why on stderr, dies.
@@ -93,11 +95,20 @@ def test_up_restart_after_sigkill_and_stop_order(tmp_path):
                             _spec('rec', LOGGED, log, 'rec', group=1)])
     graph.start()
     assert graph.wait_ready(liveness_s(0.1)), graph.status()
+
+    def started(name):
+        text = log.read_text() if log.exists() else ''
+        return sum(line.split()[:2] == ['start', name] for line in text.splitlines())
+    # 'up' means alive for 0.2 s; a loaded machine may still be importing site by then, before
+    # the SIGINT handler: a stop then would end a child with KeyboardInterrupt (exit code 1).
+    assert wait_for(lambda: all(started(n) == 1 for n in ('node_a', 'node_b', 'rec')),
+                    liveness_s(0.1))
     first = {s.name: s.pid for s in graph.status()}
     assert all(_alive(pid) for pid in first.values())
     os.kill(first['node_b'], signal.SIGKILL)
     assert wait_for(lambda: graph.status()[1].restarts == 1 and graph.status()[1].state == 'up',
                     liveness_s(0.1))
+    assert wait_for(lambda: started('node_b') == 2, liveness_s(0.1))
     second = graph.status()[1]
     assert second.pid != first['node_b'] and _alive(second.pid)
     assert second.last_exit_code == -signal.SIGKILL
@@ -114,10 +125,12 @@ def test_up_restart_after_sigkill_and_stop_order(tmp_path):
     assert ('node_b', 'exited with code -9; restarting in 0.5 s') in events
 
 
-def test_escalates_to_sigkill_within_the_timeout():
-    graph, _ = _graph([_spec('stubborn', STUBBORN)])
+def test_escalates_to_sigkill_within_the_timeout(tmp_path):
+    ignoring = tmp_path / 'ignoring'
+    graph, _ = _graph([_spec('stubborn', STUBBORN, str(ignoring))])
     graph.start()
     assert graph.wait_ready(liveness_s(0.1))
+    assert wait_for(ignoring.exists, liveness_s(0.1))  # both signals ignored by now
     t0 = time.monotonic()
     codes = graph.stop(2.0)
     # It escalates within its 2 s grace; the escalation's own time is liveness.

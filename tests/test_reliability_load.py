@@ -90,8 +90,12 @@ def run(tmp_path_factory):
         assert all(is_alive(p) for p in procs), [p.output()[-2000:] for p in procs]
         kinematics.interrupt()
         run_s = time.monotonic() - started
-        # Let the last frames and their contacts arrive, then close the bag.
-        session.spin_for(2.0)
+        # Let the last frames and their contacts arrive (a loaded machine can take seconds to
+        # work off the backlog), then close the bag.
+        session.spin_for(0.5)
+        newest = max(poses, key=_seconds)
+        wait_for(lambda: any(stamp == newest for _, stamp in contacts), liveness_s(0.5),
+                 session.executor)
         for proc in (collision, recorder):
             code, _, output = proc.interrupt()
             assert code == 0, output[-2000:]

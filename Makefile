@@ -76,7 +76,8 @@ soak: setup
 	@DRAGON_SOAK=1 $(RUN) python -m pytest -m 'soak or load' $(PYTEST_ARGS)
 
 bench: setup
-	@for b in benchmarks/bench_*.py; do echo "== $$b"; $(RUN) python $$b || exit 1; done
+	@failed=""; for b in benchmarks/bench_*.py; do echo "== $$b"; $(RUN) python $$b || failed="$$failed $$b"; done; \
+	  if [ -n "$$failed" ]; then echo "make bench: targets missed in:$$failed"; exit 1; fi
 
 lint: setup
 	$(RUN) python -m pytest -m linter

@@ -11,12 +11,15 @@ the repeat reduction of ``contact_search``).
 """
 
 import math
+import sys
 import time
 
 from dragon_collision.contact_search import coil_in_limit, earliest_contact, min_clearance_over
 from dragon_collision.frame_check import check_frame
 from dragon_kinematics.scenarios import coil_in, turnaround
 import numpy as np
+
+FRAME_RATIO_TARGET = 50.0
 
 
 def naive_contacts(positions, geometry):
@@ -113,7 +116,12 @@ def main():
     elapsed, event = best_of(lambda: earliest_contact(turn, -100.0, 100.0), 1)
     print(f'turnaround (pitch 1.7 m) earliest contact in [-100, 100] s: {event} '
           f'({elapsed:.3f} s)')
+    # Ratio targets fail the run; absolute times depend on the machine and are printed only.
+    if min(ratios) < FRAME_RATIO_TARGET:
+        print(f'MISSED: frame check {min(ratios):.0f}x < {FRAME_RATIO_TARGET:g}x the naive loop')
+        return 1
+    return 0
 
 
 if __name__ == '__main__':
-    main()
+    sys.exit(main())

@@ -12,6 +12,7 @@ PYTHONPATH=src/dragon_kinematics .venv/bin/python benchmarks/bench_kinematics.py
 
 import math
 import statistics
+import sys
 import time
 import warnings
 
@@ -22,6 +23,7 @@ from scipy.optimize import fsolve
 PITCH = 0.55
 THETA0 = 32 * math.pi
 DT = 1e-4
+TABLE_RATIO_TARGET = 200.0
 
 
 def baseline_positions(times, links, pitch=PITCH, theta0=THETA0):
@@ -116,7 +118,13 @@ def main():
     print(f'  ours     {_ms(turn_table[0])} ({_ms(turn_table[1]).strip()} CPU)')
     print(f'  one frame (t = 12 s, handles on all four segments) {_ms(turn_one[0]).strip()}'
           f' ({_ms(turn_one[1]).strip()} CPU)')
+    # The ratio target fails the run; absolute times depend on the machine and are printed only.
+    ratio = base_table[1] / table[1]
+    if ratio < TABLE_RATIO_TARGET:
+        print(f'MISSED: table speed-up {ratio:.0f} x CPU < {TABLE_RATIO_TARGET:g} x')
+        return 1
+    return 0
 
 
 if __name__ == '__main__':
-    main()
+    sys.exit(main())

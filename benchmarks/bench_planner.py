@@ -4,9 +4,11 @@ Planner benchmark: line searches, the turnaround GA, head speed and the default 
 Run: PYTHONPATH=src/dragon_kinematics:src/dragon_collision:src/dragon_planner \
      .venv/bin/python benchmarks/bench_planner.py [--quick] [--full]
 
-1. Minimal pitch to 1e-6 m with the paper's improved golden section, the plain golden section
-   and bisection on the real feasibility predicate (each evaluation a certified coil-in):
-   evaluations, time, answer; the bisection run is the baseline of the ratios.
+1. Minimal pitch to 1e-6 m with the Illinois root finder on the signed least clearance (the
+   default), the paper's improved golden section, the plain golden section and bisection on
+   the real feasibility predicate (each evaluation a certified coil-in): evaluations, time,
+   answer.  Target: Illinois >= 3x faster than the improved golden section, same answer to
+   1e-6 m (exit code 1 when missed).
 2. The turnaround GA against the deterministic optimum on a box where the optimum is known in
    closed form (entry radius in [3.5, 4.5] m, ratio 1: every design is feasible there, so the
    optimum is the bound's length): generations and time until the GA's best is within 1e-4 m.
@@ -28,6 +30,8 @@ from dragon_planner.head_speed import max_head_speed
 from dragon_planner.turnaround_ga import (design_feasible, plan_turnaround, s_curve_length,
                                           smallest_entry_radius)
 import numpy as np
+
+ROOT_RATIO_TARGET = 3.0
 
 
 def timed(fn, *args, **kwargs):
@@ -57,7 +61,8 @@ class _CostLog:
 
 def bench_line_searches(quick):
     print('== minimal pitch, tolerance 1e-6 m, bracket [0.30, 0.55] m')
-    methods = ('improved_golden',) if quick else ('bisection', 'improved_golden', 'golden')
+    methods = (('illinois', 'improved_golden') if quick
+               else ('illinois', 'improved_golden', 'golden', 'bisection'))
     pitch_search.pitch_feasibility(0.5)             # warm-up: imports, caches
     log = _CostLog()
     pitch_search.pitch_feasibility = log            # search_pitch looks it up at call time
@@ -80,10 +85,16 @@ def bench_line_searches(quick):
             print(f'{method:>16}: evaluations x{result.evaluations / base_eval:.2f}, '
                   f'time x{seconds / base_time:.2f} of bisection (times vary with the load)')
     end_only, seconds = timed(pitch_search.search_pitch, method='bisection', check='end_only')
-    whole = runs['improved_golden'][0].pitch
+    whole = runs['illinois'][0].pitch
     print(f'{"end-only check":>16}: pitch {end_only.pitch:.9f} m ({seconds:.2f} s), '
           f'{whole - end_only.pitch:.6f} m below the whole-path answer')
-    return runs['improved_golden'][1]
+    (root, root_s), (golden, golden_s) = runs['illinois'], runs['improved_golden']
+    ratio = golden_s / root_s
+    same = abs(root.pitch - golden.pitch) <= 1e-6
+    print(f'illinois vs improved golden: {ratio:.2f}x faster (target >= {ROOT_RATIO_TARGET:g}x), '
+          f'{root.evaluations} vs {golden.evaluations} evaluations, same answer to 1e-6 m: '
+          f'{same}')
+    return root_s, ratio >= ROOT_RATIO_TARGET and same
 
 
 def bench_ga_vs_optimum():
@@ -158,12 +169,16 @@ def bench_defaults(pitch_seconds):
 
 def main(argv):
     quick = '--quick' in argv
-    pitch_seconds = bench_line_searches(quick)
+    pitch_seconds, pitch_ok = bench_line_searches(quick)
     bench_ga_vs_optimum()
     bench_defaults(pitch_seconds)
     if '--full' in argv:
         bench_boundary_limited()
+    if not pitch_ok:
+        print('MISSED: the Illinois pitch search target')
+        return 1
+    return 0
 
 
 if __name__ == '__main__':
-    main(sys.argv[1:])
+    sys.exit(main(sys.argv[1:]))

@@ -25,9 +25,10 @@ and a step where that is positive holds no contact, however short.  Lower bounds
 serve as well (the bound grows with them): the searches sample the SAT gap, which is cheap,
 has the sign of c and equals it when overlapping.  Steps that cannot be cleared this way are
 halved (vectorised over all of them at once) until they clear, or until the clearance is
-<= 0 at a sample, which brackets the sign change; brentq then refines the earliest bracket
-to ``time_tol``.  A near miss of a fraction of a millimetre only makes the halving go deeper
-around it; it cannot hide a contact and cannot be taken for one.
+<= 0 at a sample, which brackets the sign change; a bracketed root finder
+(``dragon_kinematics.roots``, not scipy.optimize: its import costs more than the search) then
+refines the earliest bracket to ``time_tol``.  A near miss of a fraction of a millimetre only
+makes the halving go deeper around it; it cannot hide a contact and cannot be taken for one.
 
 Bounds over a step.  The rates are exact at the samples; between them we take the sup of a
 rate r as KAPPA * max(r0, r1) + 2 |r1 - r0| + 1 mm/s (KAPPA = 2).  That is the one
@@ -57,10 +58,10 @@ from dragon_kinematics import contest
 from dragon_kinematics.bench import BenchGeometry
 from dragon_kinematics.chain import ChainError, place_chain
 from dragon_kinematics.repeats import repeat_time
+from dragon_kinematics.roots import bracketed_root
 from dragon_kinematics.scenarios import coil_in
 from dragon_kinematics.velocities import speeds_from_placement
 import numpy as np
-from scipy.optimize import brentq
 from scipy.spatial import cKDTree
 
 from .broad_phase import candidate_pairs
@@ -77,7 +78,7 @@ _RATE_FLOOR = 1e-3
 # batches stop soon after a contact, before the harder placements near the spiral centre).
 _COARSE_TRAVEL = 2.0
 _CHUNK_TRAVEL = 16.0
-# Brackets are narrowed by halving to this width (s) before brentq takes over.
+# Brackets are narrowed by halving to this width (s) before the root finder takes over.
 _BRACKET_WIDTH = 1e-3
 # A step that still cannot be cleared at this width (s) is a grazing contact (c reaches 0).
 _MIN_WIDTH = 1e-9
@@ -411,7 +412,7 @@ def _check_window(scenario, t_start, t_end):
 
 
 def _pair_clearance(scenario, a, b):
-    """Return c_ab(t) as a scalar function of time (for brentq)."""
+    """Return c_ab(t) as a scalar function of time (for the root finder)."""
     def clearance(t):
         fr = _frames(scenario, np.array([t]), b + 1)
         zero = np.zeros(1, dtype=np.intp)
@@ -586,7 +587,7 @@ def _resolve(scenario, steps, time_tol):
             if f(hi) >= 0.0 or f(lo) <= 0.0:
                 root = hi if f(lo) > 0.0 else lo
             else:
-                root = brentq(f, lo, hi, xtol=time_tol, rtol=4 * np.finfo(float).eps)
+                root = bracketed_root(f, lo, hi, xtol=time_tol, rtol=4 * np.finfo(float).eps)
             if best is None or root < best[0]:
                 h = 1e-6
                 t_hi, t_lo = root + h, max(root - h, lo)

@@ -1,17 +1,25 @@
 """
-A bracketed scalar root (Illinois regula falsi with a bisection safeguard), for the cores.
+Scalar searches for the cores: a bracketed root and a bounded minimum.
 
-Written here instead of calling ``scipy.optimize.brentq``: importing ``scipy.optimize`` costs
-0.5-1.5 s on a loaded 2-core machine, more than a whole contest question (the coil-in limit
-search takes 0.1-0.3 s), and the cores need nothing else from it.  The method: regula falsi on
-the bracket, the value at an end that stayed twice in a row halved (Illinois), and a bisection
-whenever two steps did not halve the bracket, so it converges superlinearly on smooth functions
-and never needs more than about three times the steps of bisection.
+Written here instead of calling ``scipy.optimize.brentq`` and ``minimize_scalar``: importing
+``scipy.optimize`` costs 0.5-1.5 s on a loaded 2-core machine, more than a whole contest
+question (the coil-in limit search takes 0.1-0.3 s, the maximum head speed 0.2-0.6 s), and the
+cores need nothing else from it.
+
+``bracketed_root``: regula falsi on the bracket, the value at an end that stayed twice in a row
+halved (Illinois), and a bisection whenever two steps did not halve the bracket, so it converges
+superlinearly on smooth functions and never needs more than about three times the steps of
+bisection.  ``bounded_minimum``: Brent's minimisation (golden-section steps, parabolic steps
+through the three best points when they stay inside the bracket and shrink fast enough).
 """
 
 import math
 
-__all__ = ['bracketed_root']
+__all__ = ['bounded_minimum', 'bracketed_root']
+
+#: 2 - golden ratio: the golden-section step as a fraction of the larger part.
+_GOLDEN = 0.5 * (3.0 - math.sqrt(5.0))
+_SQRT_EPS = math.sqrt(2.2e-16)
 
 
 def bracketed_root(f, lo, hi, xtol, rtol=8.9e-16, max_iter=200):
@@ -83,3 +91,87 @@ def bracketed_root(f, lo, hi, xtol, rtol=8.9e-16, max_iter=200):
             kept = -1
         widths.append(b - a)
     raise ValueError(f'no root within {max_iter} evaluations')
+
+
+def bounded_minimum(f, lo, hi, xatol=1e-10, max_iter=500):
+    """
+    Return (x, f(x)) of a local minimum of ``f`` on [lo, hi], x to about ``xatol``.
+
+    Parameters
+    ----------
+    f : callable
+        float -> float on [lo, hi] (a unimodal function gives its minimum).
+    lo, hi : float
+        The interval, lo < hi; the ends themselves are not evaluated.
+    xatol : float
+        Absolute tolerance of x.
+    max_iter : int
+        Cap on evaluations of ``f``.
+
+    Returns
+    -------
+    tuple
+        (x, f(x)) of the best point found.
+
+    Raises
+    ------
+    ValueError
+        For an empty interval.
+
+    Examples
+    --------
+    >>> x, fx = bounded_minimum(lambda x: (x - 1.25) ** 2 + 3.0, 0.0, 2.0, 1e-10)
+    >>> abs(x - 1.25) < 1e-8, abs(fx - 3.0) < 1e-15
+    (True, True)
+
+    """
+    a, b = float(lo), float(hi)
+    if not a < b:
+        raise ValueError(f'empty interval [{lo!r}, {hi!r}]')
+    x = w = v = a + _GOLDEN * (b - a)
+    fx = fw = fv = float(f(x))
+    step = last = 0.0       # the step taken now and the one before the last
+    for _ in range(max_iter):
+        middle = 0.5 * (a + b)
+        tol1 = _SQRT_EPS * abs(x) + xatol / 3.0
+        tol2 = 2.0 * tol1
+        if abs(x - middle) <= tol2 - 0.5 * (b - a):
+            break
+        parabolic = False
+        if abs(last) > tol1:
+            r = (x - w) * (fx - fv)
+            q = (x - v) * (fx - fw)
+            p = (x - v) * q - (x - w) * r
+            q = 2.0 * (q - r)
+            if q > 0.0:
+                p = -p
+            q = abs(q)
+            # Accept the parabola's vertex only inside the interval and when it moves less
+            # than half the step before last (else the parabola is not converging).
+            if abs(p) < abs(0.5 * q * last) and q * (a - x) < p < q * (b - x):
+                last, step = step, p / q
+                u = x + step
+                if u - a < tol2 or b - u < tol2:
+                    step = tol1 if x < middle else -tol1
+                parabolic = True
+        if not parabolic:
+            last = (b - x) if x < middle else (a - x)
+            step = _GOLDEN * last
+        u = x + (step if abs(step) >= tol1 else math.copysign(tol1, step))
+        fu = float(f(u))
+        if fu <= fx:
+            if u >= x:
+                a = x
+            else:
+                b = x
+            v, fv, w, fw, x, fx = w, fw, x, fx, u, fu
+        else:
+            if u < x:
+                a = u
+            else:
+                b = u
+            if fu <= fw or w == x:
+                v, fv, w, fw = w, fw, u, fu
+            elif fu <= fv or v == x or v == w:
+                v, fv = u, fu
+    return x, fx

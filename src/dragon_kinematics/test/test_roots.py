@@ -2,7 +2,7 @@
 
 import math
 
-from dragon_kinematics.roots import bracketed_root
+from dragon_kinematics.roots import bounded_minimum, bracketed_root
 import pytest
 
 
@@ -24,3 +24,20 @@ def test_zero_at_an_end_and_bad_brackets():
         bracketed_root(lambda x: x * x + 1.0, -1.0, 1.0, 1e-9)
     with pytest.raises(ValueError, match='empty'):
         bracketed_root(lambda x: x, 1.0, -1.0, 1e-9)
+
+
+@pytest.mark.parametrize('f, lo, hi, xmin', [
+    (lambda x: (x - 0.3) ** 2, 0.0, 1.0, 0.3),
+    (lambda x: -math.sin(x), 0.0, 3.0, math.pi / 2),
+    (lambda x: abs(x - 0.123456789), 0.0, 1.0, 0.123456789),    # a kink: golden steps only
+    (lambda x: x ** 4 - 3.0 * x, 0.0, 2.0, (3.0 / 4.0) ** (1.0 / 3.0)),
+])
+def test_bounded_minimum_against_closed_forms(f, lo, hi, xmin):
+    x, fx = bounded_minimum(f, lo, hi, xatol=1e-11)
+    assert abs(x - xmin) <= 1e-7
+    assert fx == f(x) and fx <= f(xmin) + 1e-8   # x to xatol + sqrt(eps) |x|
+
+
+def test_bounded_minimum_of_a_monotone_function_is_at_the_end():
+    x, _ = bounded_minimum(lambda x: x, 2.0, 3.0, xatol=1e-9)
+    assert 2.0 < x < 2.0 + 1e-7   # within xatol + sqrt(eps) |x| of the end

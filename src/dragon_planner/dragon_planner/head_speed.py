@@ -32,10 +32,10 @@ import math
 from dragon_kinematics import contest
 from dragon_kinematics.bench import BenchGeometry
 from dragon_kinematics.chain import solve_chain
+from dragon_kinematics.roots import bounded_minimum, bracketed_root
 from dragon_kinematics.scenarios import turnaround
 from dragon_kinematics.velocities import handle_speeds
 import numpy as np
-from scipy.optimize import brentq, minimize_scalar
 
 from .validation import real
 
@@ -122,9 +122,9 @@ def _window_max(field, taus, rho, lo, hi, step):
         b = min(taus[i] + step, hi)
         consider(taus[i], n_all)
         if b > a:
-            res = minimize_scalar(lambda x: -field.frame(x, n_handles).max(), bounds=(a, b),
-                                  method='bounded', options={'xatol': 1e-11, 'maxiter': 200})
-            consider(res.x, n_all)
+            x, _ = bounded_minimum(lambda x: -field.frame(x, n_handles).max(), a, b,
+                                   xatol=1e-11, max_iter=200)
+            consider(x, n_all)
     return best
 
 
@@ -169,7 +169,7 @@ def max_head_speed(pitch: float = contest.TURNAROUND_PITCH_M,
 
     # Fixed point from the widest window: v1 = limit / M(limit) <= v*, and if the maximum of
     # the narrower window at v1 is the same, v1 is the answer; otherwise f(v) = v M(v) - limit
-    # changes sign on [v1, limit] and is increasing and continuous, so brentq finishes.
+    # changes sign on [v1, limit] and is increasing and continuous, so a root finder finishes.
     value, tau, ratios = evaluate(speed_limit)
     head_speed = speed_limit / value
     value1, tau1, ratios1 = evaluate(head_speed)
@@ -182,7 +182,8 @@ def max_head_speed(pitch: float = contest.TURNAROUND_PITCH_M,
             return v * memo[v][0] - speed_limit
 
         if excess(head_speed) < 0.0:
-            head_speed = brentq(excess, head_speed, speed_limit, xtol=1e-13, rtol=1e-15)
+            head_speed = bracketed_root(excess, head_speed, speed_limit, xtol=1e-13,
+                                        rtol=1e-15)
         iterations += len(memo)
         value1, tau1, ratios1 = memo[head_speed] if head_speed in memo else evaluate(head_speed)
     value, tau, ratios = value1, tau1, ratios1

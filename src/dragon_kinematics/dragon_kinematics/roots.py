@@ -15,11 +15,24 @@ through the three best points when they stay inside the bracket and shrink fast 
 
 import math
 
-__all__ = ['bounded_minimum', 'bracketed_root']
+__all__ = ['bounded_minimum', 'bracketed_root', 'illinois_update']
 
 #: 2 - golden ratio: the golden-section step as a fraction of the larger part.
 _GOLDEN = 0.5 * (3.0 - math.sqrt(5.0))
 _SQRT_EPS = math.sqrt(2.2e-16)
+
+
+def illinois_update(a, fa, b, fb, c, fc, kept):
+    """
+    Put the new point c (value fc) in place of the bracket end [a, b] of the same sign.
+
+    ``kept`` is -1 when a stayed at the last update, +1 when b did, 0 at the start; the value of
+    an end that stays twice in a row is halved (the Illinois rule against one-sided creeping).
+    Returns (a, fa, b, fb, kept).
+    """
+    if (fc > 0.0) == (fa > 0.0):
+        return c, fc, b, (0.5 * fb if kept == 1 else fb), 1
+    return a, (0.5 * fa if kept == -1 else fa), c, fc, -1
 
 
 def bracketed_root(f, lo, hi, xtol, rtol=8.9e-16, max_iter=200):
@@ -79,16 +92,7 @@ def bracketed_root(f, lo, hi, xtol, rtol=8.9e-16, max_iter=200):
             raise ValueError(f'f({c!r}) is not finite: {fc!r}')
         if fc == 0.0:
             return c
-        if (fc > 0.0) == (fa > 0.0):
-            a, fa = c, fc
-            if kept == 1:
-                fb *= 0.5
-            kept = 1
-        else:
-            b, fb = c, fc
-            if kept == -1:
-                fa *= 0.5
-            kept = -1
+        a, fa, b, fb, kept = illinois_update(a, fa, b, fb, c, fc, kept)
         widths.append(b - a)
     raise ValueError(f'no root within {max_iter} evaluations')
 

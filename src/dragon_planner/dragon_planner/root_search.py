@@ -35,6 +35,8 @@ an evaluation, never the verdict.
 import math
 from typing import Callable, Optional
 
+from dragon_kinematics.roots import illinois_update
+
 from .line_search import SearchResult
 from .validation import positive, real
 
@@ -129,17 +131,9 @@ def illinois(margin: Callable[[float], float], lower: float, upper: float,
             fc = float(counted(margin, c))
             if distrust and fc > 0.0:
                 fc = checked(c, fc)
-            if fc <= 0.0:
-                a, fa = c, fc
-                if kept == 1:
-                    fb *= 0.5
-                kept = 1
-            else:
-                b, fb = c, fc
+            a, fa, b, fb, kept = illinois_update(a, fa, b, fb, c, fc, kept)
+            if b == c:
                 feasible_ends.append((b, fb))
-                if kept == -1:
-                    fa *= 0.5
-                kept = -1
             lows.append(a)
             ups.append(b)
         if confirm is None or b in confirmed:

@@ -21,8 +21,11 @@ ROS2_RUN := $(ROOT)/scripts/ros2_run
 PYTEST_ARGS ?=
 RUN_ARGS ?=
 
-# DDS must not multicast off this machine unless the user opened discovery on purpose.
-export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
+# DDS must not multicast off this machine unless the user opened discovery on purpose (an empty
+# value counts as unset: rmw would read it as its default, which multicasts).
+ifeq ($(strip $(ROS_AUTOMATIC_DISCOVERY_RANGE)),)
+export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
+endif
 # The wheels are their own CMake prefix; colcon and CMake find them through these.
 BUILD_ENV := VIRTUAL_ENV=$(VENV) PATH=$(VENV)/bin:$$PATH AMENT_PREFIX_PATH=$(VENV) CMAKE_PREFIX_PATH=$(VENV)
 

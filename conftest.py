@@ -14,7 +14,10 @@ _reservation = None
 
 def pytest_configure(config):
     global _reservation
-    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    # Empty counts as unset (rmw would read it as its default, which multicasts off the
+    # machine); the same rule as dragon_bringup.processes.child_env, which needs the wheels.
+    if not os.environ.get('ROS_AUTOMATIC_DISCOVERY_RANGE', '').strip():
+        os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
     try:
         import domain_coordinator
     except ImportError:  # pure-core tests can run without the ROS wheels

@@ -1,7 +1,8 @@
 """
 Graph benchmark: the kinematics node's sustained PoseArray rate and pose -> contacts latency.
 
-Starts the installed kinematics and collision nodes as processes (as ``ros2 run`` would),
+Starts the installed kinematics and collision nodes as processes (``dragon_bringup.processes``,
+as ``ros2 run`` would),
 subscribes from this process, and reports
   * the rate of 224-pose PoseArray frames received here at each requested publish rate
     (target: >= 200 Hz sustained),
@@ -15,25 +16,24 @@ Run: scripts/ros_env.sh python benchmarks/bench_graph.py [--seconds 10]
 """
 
 import argparse
-import os
 import signal
 import statistics
 import subprocess
 import sys
 import time
 
-from ament_index_python.packages import get_package_prefix
+from dragon_bringup.processes import keep_discovery_local, start_node
 import numpy as np
 
-os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+keep_discovery_local()  # this process observes the nodes with their discovery range
 
 
 def start(package, executable, *params):
-    path = os.path.join(get_package_prefix(package), 'lib', package, executable)
-    args = [path, '--ros-args', '-r', '__ns:=/bench', '--log-level', 'warn']
+    args = ['--log-level', 'warn']
     for name, value in params:
         args += ['-p', '%s:=%s' % (name, value)]
-    return subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    return start_node(package, executable, *args, namespace='/bench',
+                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 
 
 def stop(procs):

@@ -3,8 +3,8 @@ Helpers for cross-package and whole-graph tests: installed executables as proces
 
 Tests never use launch: each test gets its own ``rclpy.Context`` (``ros_context``), every node it
 creates passes ``context=`` and is destroyed at teardown, and graph processes are the installed
-executables, resolved as ``ros2 run`` resolves them (package prefix from the ament index +
-``lib/<pkg>/<exe>``).
+executables, found and started by the project's one process helper, dragon_bringup.processes
+(resolved as ``ros2 run`` resolves them, in the children's environment).
 """
 
 import os
@@ -15,21 +15,15 @@ import sys
 import tempfile
 import time
 
+from dragon_bringup.processes import child_env, executable, NAMESPACE, node_argv
 from liveness import liveness_s
 
-NAMESPACE = '/dragon'
 # The start script stops its nodes within its STOP_TIMEOUT_S (5 s, SIGKILL after that); its own
 # exit after that is liveness: 20x its expected 0.05 s on a slow machine, or more.
 STOP_BOUND_S = 5.0 + liveness_s(0.05)
 
-
-def executable(package, name):
-    """Path of an installed executable, as ``ros2 run package name`` finds it."""
-    from ament_index_python.packages import get_package_prefix
-    path = os.path.join(get_package_prefix(package), 'lib', package, name)
-    if not os.access(path, os.X_OK):
-        raise FileNotFoundError('%s is not an executable (run make setup)' % path)
-    return path
+__all__ = ['Bringup', 'call_service', 'ChildLog', 'executable', 'NAMESPACE', 'RosProcess',
+           'wait_for', 'wait_for_node']
 
 
 class ChildLog:
@@ -68,9 +62,10 @@ class RosProcess:
     starts a Python script of the tests the same way.
     """
 
-    def __init__(self, package, name, *ros_args, namespace=NAMESPACE, env=None, prefix=()):
-        args = [executable(package, name), '--ros-args', '-r', '__ns:=' + namespace]
-        self._start(name, list(prefix) + args + list(ros_args), env)
+    def __init__(self, package, name, *ros_args, namespace=NAMESPACE, env=None, prefix=(),
+                 **popen_options):
+        argv = node_argv(package, name, *ros_args, namespace=namespace)
+        self._start(name, list(prefix) + argv, env, **popen_options)
 
     @classmethod
     def script(cls, path, *args, env=None, prefix=()):
@@ -80,11 +75,11 @@ class RosProcess:
                     env)
         return proc
 
-    def _start(self, name, argv, env):
+    def _start(self, name, argv, env, **popen_options):
         self.name = name
         self._log = ChildLog()
-        self.popen = subprocess.Popen(argv, env=env or os.environ.copy(), stdout=self._log.sink,
-                                      stderr=subprocess.STDOUT, text=True)
+        self.popen = subprocess.Popen(argv, env=child_env(env), stdout=self._log.sink,
+                                      stderr=subprocess.STDOUT, text=True, **popen_options)
 
     @property
     def pid(self):

@@ -16,7 +16,7 @@ import os
 import sys
 import time
 
-NAMESPACE = '/dragon'
+from dragon_bringup.processes import NAMESPACE
 
 
 def main(argv=None):

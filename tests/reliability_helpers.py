@@ -346,47 +346,17 @@ class Bringup(graph_helpers.Bringup):
         self.close()
 
 
-class LimitedRosProcess:
+class LimitedRosProcess(graph_helpers.RosProcess):
     """
     An installed node as a child process with an address-space limit (RLIMIT_AS, bytes).
 
     For fuzzing: a request that makes the node allocate without bound then fails inside the
-    node (MemoryError) instead of pushing the whole machine into the OOM killer. Same surface as
-    graph_helpers.RosProcess (popen, pid, output(), interrupt(), stop()).
+    node (MemoryError) instead of pushing the whole machine into the OOM killer.
     """
 
-    def __init__(self, package, name, *ros_args, namespace='/dragon', address_space=6 << 30):
+    def __init__(self, package, name, *ros_args, address_space=6 << 30, **options):
         import resource
-        from graph_helpers import ChildLog, executable
 
         def limit():
             resource.setrlimit(resource.RLIMIT_AS, (address_space, address_space))
-        args = [executable(package, name), '--ros-args', '-r', '__ns:=' + namespace]
-        self.name = name
-        self._log = ChildLog()
-        self.popen = subprocess.Popen(args + list(ros_args), env=os.environ.copy(),
-                                      stdout=self._log.sink, stderr=subprocess.STDOUT, text=True,
-                                      preexec_fn=limit)
-
-    @property
-    def pid(self):
-        return self.popen.pid
-
-    def output(self):
-        """Everything the process printed so far."""
-        return self._log.read()
-
-    def interrupt(self, timeout=None):
-        """SIGINT; return (exit code, seconds, output); SIGKILL if it overstays ``timeout``."""
-        timeout = liveness_s(0.1) if timeout is None else timeout
-        started = time.monotonic()
-        if self.popen.poll() is None:
-            self.popen.send_signal(signal.SIGINT)
-            if wait_exit(self.popen, timeout) is None:
-                self.popen.kill()
-                self.popen.wait()
-        return self.popen.returncode, time.monotonic() - started, self.output()
-
-    def stop(self):
-        if self.popen.poll() is None:
-            self.interrupt()
+        super().__init__(package, name, *ros_args, preexec_fn=limit, **options)

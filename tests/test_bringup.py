@@ -216,7 +216,7 @@ def test_sigkilled_supervisor_leaves_no_orphans():
 
 
 def test_children_discover_on_loopback_unless_the_user_chose_a_range():
-    from dragon_bringup.bringup import child_env
+    from dragon_bringup.processes import child_env
     for value in (None, '', '  '):
         base = {'PATH': '/bin'} if value is None else {'PATH': '/bin',
                                                        'ROS_AUTOMATIC_DISCOVERY_RANGE': value}
@@ -269,7 +269,7 @@ PARAM_PRINTER = textwrap.dedent("""
 
 def test_a_plain_p_beats_the_shared_yaml():
     """For anyone who starts a node by hand with dragon.yaml: '-p' must win, '/**' applies."""
-    from dragon_bringup.bringup import shared_params_file
+    from dragon_bringup.processes import shared_params_file
     out = subprocess.run([PY, '-c', PARAM_PRINTER, '--ros-args', '-r', '__ns:=/dragon',
                           '--params-file', shared_params_file(), '-p', 'scenario:=turnaround'],
                          capture_output=True, text=True, timeout=liveness_s(3.0)).stdout

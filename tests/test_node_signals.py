@@ -9,15 +9,14 @@ node is asked something over the graph first (a parameter), as a real user would
 import signal
 import time
 
+from dragon_bringup.processes import NODES as GRAPH_NODES
 from graph_helpers import wait_for
 from liveness import liveness_s
 import pytest
 
 pytestmark = pytest.mark.graph
 
-NODES = [('dragon_kinematics', 'kinematics_node', 'kinematics'),
-         ('dragon_collision', 'collision_node', 'collision'),
-         ('dragon_planner', 'planner_node', 'planner')]
+NODES = [(n.package, n.executable, n.name) for n in GRAPH_NODES if n.name != 'recorder']
 
 
 @pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])

@@ -54,7 +54,7 @@ def test_every_child_runs_on_loopback_in_the_run_domain(tmp_path, discovery):
 
 @pytest.mark.parametrize('user_value', ['SUBNET', 'OFF', 'SYSTEM_DEFAULT'])
 def test_a_user_set_discovery_range_is_respected(user_value):
-    from dragon_bringup.bringup import child_env
+    from dragon_bringup.processes import child_env
     base = {'PATH': os.environ['PATH'], RANGE: user_value, 'ROS_DOMAIN_ID': '42'}
     built = child_env(base)
     assert built[RANGE] == user_value
@@ -63,6 +63,6 @@ def test_a_user_set_discovery_range_is_respected(user_value):
 
 
 def test_unset_discovery_range_becomes_localhost_for_children():
-    from dragon_bringup.bringup import child_env
+    from dragon_bringup.processes import child_env
     built = child_env({'PATH': os.environ['PATH'], 'ROS_DOMAIN_ID': '42'})
     assert built[RANGE] == 'LOCALHOST' and built['ROS_DOMAIN_ID'] == '42'

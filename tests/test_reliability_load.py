@@ -17,7 +17,7 @@ Checks, and reports in this run's reliability figures (reliability_helpers):
 import os
 import time
 
-from graph_helpers import RosProcess, wait_for, wait_for_node
+from graph_helpers import NAMESPACE as NS, RosProcess, wait_for, wait_for_node
 from liveness import liveness_s
 import numpy as np
 import pytest
@@ -31,7 +31,6 @@ WARM_UP_S = 5.0
 # Bound on the collision node's growth over the run (KiB): frames are not kept, so anything
 # near this would be a leak.
 RSS_GROWTH_BOUND_KIB = 50 * 1024
-NS = '/dragon'
 
 
 def _seconds(stamp):

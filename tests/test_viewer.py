@@ -12,11 +12,11 @@ bounds are liveness bounds (each wait takes a few seconds at most here).
 
 import asyncio
 import json
-import os
 import re
 import struct
 
-from graph_helpers import wait_for
+from dragon_bringup.processes import shared_params_file as shared_params
+from graph_helpers import NAMESPACE as NS, wait_for
 import numpy as np
 import pytest
 
@@ -24,12 +24,6 @@ pytestmark = pytest.mark.graph
 
 SUBPROTOCOL = 'foxglove.sdk.v1'
 LIVENESS_S = 60.0
-NS = '/dragon'
-
-
-def shared_params():
-    from ament_index_python.packages import get_package_share_directory
-    return os.path.join(get_package_share_directory('dragon_bringup'), 'config', 'dragon.yaml')
 
 
 def start_viewer(processes):

@@ -12,17 +12,15 @@ import sys
 import textwrap
 import time
 
+from dragon_bringup.processes import NODES as GRAPH_NODES
 from graph_helpers import call_service, executable, wait_for, wait_for_node
 from liveness import liveness_s
 import pytest
 
 pytestmark = pytest.mark.graph
 
-NODES = [
-    ('dragon_kinematics', 'kinematics_node', 'kinematics'),
-    ('dragon_collision', 'collision_node', 'collision'),
-    ('dragon_planner', 'planner_node', 'planner'),
-]
+# The graph's nodes that run on their own (the recorder needs a bag path: test_recorder).
+NODES = [(n.package, n.executable, n.name) for n in GRAPH_NODES if n.name != 'recorder']
 
 
 def test_environment_is_isolated():

@@ -2,13 +2,14 @@
 The start script ``dragon_bringup``: the Bench Dragon graph as supervised processes, no launch.
 
 Starts kinematics, collision and planner (and the recorder with ``--record PATH``) from their
-installed executables, resolved as ``ros2 run`` does (package prefix from the ament index +
-``lib/<pkg>/<exe>``), each with ``--ros-args -r __ns:=/dragon --params-file <shared dragon.yaml>``,
+installed executables (``processes``: resolved as ``ros2 run`` does), each with
+``--ros-args -r __ns:=/dragon --params-file <shared dragon.yaml>``,
 then ``--params-file`` of each ``--params FILE``, then a generated file that repeats the user's
 values for the node followed by the options' (--scenario, -p NODE.PARAM:=VALUE ...): rcl's own
 precedence would let the shared file's per-node sections beat a ``-p`` (see params_layers).
 Layers, later winning: dragon.yaml, --params files in order, options.
-Children inherit the environment with ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST unless it was set.
+Children inherit the environment with ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST unless it was set
+(``processes.child_env``).
 
 Prints one line per event (started, up, died and restarting, gave up, stopped) and a status table
 once the graph is up. A dead node is restarted with exponential backoff; after --max-failures
@@ -33,47 +34,13 @@ import time
 
 from .graph_process import ChildSpec, Graph, GraphError, RestartPolicy
 from .params_layers import dump_sections, layered_params, load_params_file
+from .processes import child_env, ExecutableNotFound, keep_discovery_local, NAMESPACE
+from .processes import node_argv, NODES
+from .processes import shared_params_file
 
-NAMESPACE = '/dragon'
-# (node name, package, executable) in start order.
-NODES = (
-    ('kinematics', 'dragon_kinematics', 'kinematics_node'),
-    ('collision', 'dragon_collision', 'collision_node'),
-    ('planner', 'dragon_planner', 'planner_node'),
-)
-RECORDER = ('recorder', 'dragon_bringup', 'recorder_node')
 STOP_TIMEOUT_S = 5.0
-DISCOVERY_RANGE = 'ROS_AUTOMATIC_DISCOVERY_RANGE'
-
-
-def executable(package, name):
-    """Path of an installed executable as ``ros2 run package name`` finds it; GraphError if not."""
-    from ament_index_python.packages import get_package_prefix, PackageNotFoundError
-    try:
-        prefix = get_package_prefix(package)
-    except PackageNotFoundError:
-        raise GraphError("package '%s' is not installed (run make setup, then source "
-                         'install/setup.bash)' % package) from None
-    path = os.path.join(prefix, 'lib', package, name)
-    if not (os.path.isfile(path) and os.access(path, os.X_OK)):
-        raise GraphError('%s is not an executable (run make setup)' % path)
-    return path
-
-
-def shared_params_file():
-    """Return the installed shared parameters file, share/dragon_bringup/config/dragon.yaml."""
-    from ament_index_python.packages import get_package_share_directory
-    return os.path.join(get_package_share_directory('dragon_bringup'), 'config', 'dragon.yaml')
-
-
-def child_env(base=None):
-    """Return the environment of every child: ``base`` (default os.environ), loopback default."""
-    env = dict(os.environ if base is None else base)
-    # Empty counts as unset: rmw would read it as its default, which multicasts off the machine.
-    if not env.get(DISCOVERY_RANGE, '').strip():
-        env[DISCOVERY_RANGE] = 'LOCALHOST'
-    env.setdefault('PYTHONUNBUFFERED', '1')
-    return env
+RECORDER = 'recorder'
+GRAPH_NODES = tuple(n.name for n in NODES if n.name != RECORDER)
 
 
 def _seconds(text):
@@ -105,7 +72,7 @@ def _override(text):
     name, assign, value = rest.partition(':=')
     if not (dot and assign and name):
         raise argparse.ArgumentTypeError("expected NODE.PARAM:=VALUE, got '%s'" % text)
-    known = [n for n, _, _ in NODES + (RECORDER,)]
+    known = [n.name for n in NODES]
     if node not in known:
         raise argparse.ArgumentTypeError("unknown node '%s' (one of %s)"
                                          % (node, ', '.join(known)))
@@ -132,7 +99,7 @@ def build_parser():
                         help='a parameters file applied after the shared one (repeatable)')
     parser.add_argument('-p', dest='overrides', metavar='NODE.PARAM:=VALUE', type=_override,
                         action='append', default=[], help='one parameter of one node')
-    for name, _, _ in NODES:
+    for name in GRAPH_NODES:
         parser.add_argument('--no-' + name, action='store_true',
                             help='do not start the %s node' % name)
     parser.add_argument('--ready-timeout', type=_seconds, default=60.0, metavar='SECONDS',
@@ -143,7 +110,7 @@ def build_parser():
     return parser
 
 
-def node_specs(args, overrides_path, resolve=executable, params_file=None, env=None):
+def node_specs(args, overrides_path, params_file=None, env=None):
     """
     Return the ChildSpec of every node ``args`` asks for (GraphError if one is missing).
 
@@ -154,7 +121,7 @@ def node_specs(args, overrides_path, resolve=executable, params_file=None, env=N
     except ValueError as error:
         raise GraphError(str(error)) from None
     params_file = params_file or shared_params_file()
-    extra = {name: [] for name, _, _ in NODES + (RECORDER,)}
+    extra = {n.name: [] for n in NODES}
     if args.scenario:
         extra['kinematics'].append('scenario:=%s' % args.scenario)
     if args.time_scale is not None:
@@ -166,12 +133,12 @@ def node_specs(args, overrides_path, resolve=executable, params_file=None, env=N
             extra['recorder'].append('storage:=%s' % args.storage)
         if args.overwrite:
             extra['recorder'].append('overwrite:=true')
-    chosen = [n for n in NODES if not getattr(args, 'no_' + n[0])]
+    chosen = [n for n in NODES if n.name in GRAPH_NODES and not getattr(args, 'no_' + n.name)]
     if args.record:
-        chosen.append(RECORDER)
+        chosen += [n for n in NODES if n.name == RECORDER]
     # The graph's own readers of the poses (collision, recorder) match before the first frame,
     # so the bag and the contacts start at t_start; a user -p below still wins.
-    readers = sum(1 for name, _, _ in chosen if name in ('collision', 'recorder'))
+    readers = sum(1 for n in chosen if n.name in ('collision', RECORDER))
     if readers:
         extra['kinematics'].append('min_subscribers:=%d' % readers)
     for node, assignment in args.overrides:
@@ -180,22 +147,23 @@ def node_specs(args, overrides_path, resolve=executable, params_file=None, env=N
         raise GraphError('every node is switched off: nothing to start')
     env = child_env(env)
     try:
-        layers = {NAMESPACE + '/' + name: layered_params(NAMESPACE + '/' + name, user_files,
-                                                         extra[name])
-                  for name, _, _ in chosen}
+        layers = {NAMESPACE + '/' + n.name: layered_params(NAMESPACE + '/' + n.name, user_files,
+                                                           extra[n.name])
+                  for n in chosen}
     except ValueError as error:
         raise GraphError(str(error)) from None
     with open(overrides_path, 'w') as stream:
         stream.write(dump_sections(layers))
     specs = []
-    for name, package, exe in chosen:
-        argv = [resolve(package, exe), '--ros-args', '-r', '__ns:=' + NAMESPACE,
-                '--params-file', params_file]
-        for path in args.params:
-            argv += ['--params-file', os.path.abspath(path)]
-        if layers[NAMESPACE + '/' + name]:
-            argv += ['--params-file', overrides_path]
-        specs.append(ChildSpec(name, tuple(argv), env, stop_group=1 if name == 'recorder' else 0))
+    for n in chosen:
+        files = [params_file] + [os.path.abspath(path) for path in args.params]
+        if layers[NAMESPACE + '/' + n.name]:
+            files.append(overrides_path)
+        try:
+            argv = node_argv(n.package, n.executable, params_files=files)
+        except ExecutableNotFound as error:
+            raise GraphError(str(error)) from None
+        specs.append(ChildSpec(n.name, tuple(argv), env, stop_group=int(n.name == RECORDER)))
     return specs
 
 
@@ -210,8 +178,7 @@ class RosProbe:
     def __init__(self, namespace=NAMESPACE):
         import rclpy
         from rclpy.signals import SignalHandlerOptions
-        if not os.environ.get(DISCOVERY_RANGE, '').strip():
-            os.environ[DISCOVERY_RANGE] = 'LOCALHOST'
+        keep_discovery_local()  # this process joins the graph on the children's terms
         self._rclpy = rclpy
         self._namespace = namespace
         self._context = rclpy.Context()

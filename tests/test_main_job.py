@@ -181,3 +181,21 @@ def test_animations_are_written_and_linked(job):
         assert Image.open(path).n_frames > 10
         assert '](figures/%s)' % name in text, name
         assert '%s: frame' % name in proc.stdout   # progress while encoding
+
+
+def test_an_empty_discovery_range_reaches_the_job_nodes_as_localhost(tmp_path, monkeypatch):
+    """The main job's children run with LOCALHOST when the variable is set but EMPTY."""
+    from dragon_bringup.job_graph import Children
+    monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', '')
+    params = tmp_path / 'job_params.yaml'
+    params.write_text('/**/collision:\n  ros__parameters:\n    link_tolerance: 0.001\n')
+    children = Children(['collision'], params, tmp_path)
+    try:
+        pid = children.pid('collision')
+        assert pid is not None, children.tail('collision')
+        with open('/proc/%d/environ' % pid, 'rb') as stream:
+            environ = stream.read().split(b'\0')
+        assert b'ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST' in environ
+        assert b'ROS_AUTOMATIC_DISCOVERY_RANGE=' not in environ
+    finally:
+        children.stop()

@@ -1,0 +1,74 @@
+"""
+Reading a finished bag back with rosbags: messages per topic, every message deserialized.
+
+The bag's own message definitions register the dragon_msgs types, so nothing of this workspace
+is needed to read it (as a user elsewhere would, see the README).
+"""
+
+import numpy as np
+
+
+def read_bag(path):
+    """
+    Read a bag back with rosbags, deserializing every message with the bag's own definitions.
+
+    Returns (counts: topic -> (msgtype, messages), errors: list of str, contacts: dict with the
+    collision node's last frame: scenario_time, min_clearance, frames_in_contact, frames: dict
+    of the animation's arrays: times (T,) s, positions (T, H, 2) m of the DragonState messages,
+    touching: per state the benches of the ContactArray of the same scenario time; calls: the
+    service calls the graph answered, as dicts for the report, in the order of their answers).
+    """
+    from rosbags.rosbag2 import Reader
+    from rosbags.typesys import get_typestore, Stores
+    from .service_events import deserialize, read_service_calls, types_from_msgdef
+    typestore = get_typestore(Stores.ROS2_JAZZY)
+    counts, errors = {}, []
+    contacts = {'frames': 0, 'frames_in_contact': 0}
+    states, pairs = [], {}
+    with Reader(path) as reader:
+        types = {}
+        for conn in reader.connections:
+            if conn.msgtype not in typestore.types and conn.msgdef.data:
+                types.update(types_from_msgdef(conn.msgdef.data, conn.msgtype))
+        if types:
+            typestore.register(types)
+        for conn in reader.connections:
+            counts[conn.topic] = [conn.msgtype, 0]
+        for conn, _, raw in reader.messages():
+            counts[conn.topic][1] += 1
+            try:
+                msg = deserialize(typestore, raw, conn.msgtype)
+            except Exception as error:  # noqa: B902 - every failure is reported, not raised
+                errors.append('%s: %s: %s' % (conn.topic, type(error).__name__, error))
+                continue
+            if conn.msgtype == 'dragon_msgs/msg/ContactArray':
+                contacts['frames'] += 1
+                contacts['frames_in_contact'] += int(len(msg.contacts) > 0)
+                contacts['scenario_time'] = float(msg.scenario_time)
+                contacts['min_clearance'] = float(msg.min_clearance)
+                pairs[float(msg.scenario_time)] = {k for c in msg.contacts
+                                                   for k in (c.bench_a, c.bench_b)}
+            elif conn.msgtype == 'dragon_msgs/msg/DragonState':
+                states.append((float(msg.scenario_time), [(p.position.x, p.position.y)
+                                                          for p in msg.handles]))
+        total = sum(c[1] for c in counts.values())
+        if total != reader.message_count:
+            errors.append('read %d messages, metadata says %d' % (total, reader.message_count))
+    frames = {'times': np.array([t for t, _ in states]),
+              'positions': np.array([p for _, p in states]).reshape(len(states), -1, 2),
+              'touching': [pairs.get(t, set()) for t, _ in states]}
+    try:
+        calls = [call_row(call) for call in read_service_calls(path)]
+    except Exception as error:  # noqa: B902 - reported, not raised
+        calls = []
+        errors.append('service events: %s: %s' % (type(error).__name__, error))
+    return {k: tuple(v) for k, v in counts.items()}, errors, contacts, frames, calls
+
+
+def call_row(call):
+    """One ServiceCall as the report shows it (plain values; times from the event stamps)."""
+    response = call.response
+    return {'service': call.service, 'request_ns': call.request_ns,
+            'duration_s': call.duration_s,
+            'success': None if response is None else bool(response.success),
+            'message': '' if response is None else str(response.message)[:120]}

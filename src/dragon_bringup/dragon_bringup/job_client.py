@@ -1,0 +1,127 @@
+"""
+The main job's own node, ``/dragon/main_job``: watches the playback, starts it, calls the planner.
+
+``ClientSession`` runs a ``JobClient`` in a context of its own, spun by a background thread, so
+the job's main thread can wait on the graph (and compute the report) meanwhile; the job's waits
+poll with ``wait_until`` instead of spinning. The context is initialised without rclpy's signal
+handlers: SIGINT stays a KeyboardInterrupt in the main thread, which brings the graph down,
+where rclpy's handler would only shut this context down and leave the job waiting.
+"""
+
+import math
+import threading
+import time
+
+from dragon_msgs.msg import DragonState
+from dragon_ros.cdr import CdrError, decode_state_time
+from rcl_interfaces.srv import SetParameters
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
+
+from .processes import NAMESPACE
+
+START_TIMEOUT_S = 30.0
+# The job counts states and reads their scenario time only: volatile, a few in flight.
+STATE_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+
+
+class JobError(RuntimeError):
+    """A step of the main job could not be done (the graph did not come up...)."""
+
+
+def wait_until(predicate, timeout, period=0.1):
+    """Poll ``predicate()`` every ``period`` s for up to ``timeout`` s; return its last value."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if predicate():
+            return True
+        time.sleep(period)
+    return predicate()
+
+
+class JobClient(Node):
+    """Counts the kinematics node's states, sets its time scale, calls the planner's services."""
+
+    def __init__(self, **kwargs):
+        super().__init__('main_job', namespace=NAMESPACE, **kwargs)
+        self.last_scenario_time = -math.inf
+        self.states_seen = 0
+        self.last_frame_at = None
+        self.create_subscription(DragonState, 'dragon_state', self._on_state, STATE_QOS,
+                                 raw=True)
+
+    def _on_state(self, data):
+        try:
+            self.last_scenario_time = decode_state_time(data)[2]
+        except CdrError:
+            return
+        self.states_seen += 1
+        self.last_frame_at = time.monotonic()
+
+    def start_playback(self, time_scale):
+        """Set kinematics' time_scale (restarts playback at t_start); JobError if refused."""
+        client = self.create_client(SetParameters, 'kinematics/set_parameters')
+        if not client.wait_for_service(timeout_sec=START_TIMEOUT_S):
+            raise JobError('kinematics/set_parameters never appeared')
+        request = SetParameters.Request(
+            parameters=[Parameter('time_scale', value=float(time_scale)).to_parameter_msg()])
+        future = client.call_async(request)
+        if not wait_until(future.done, START_TIMEOUT_S, period=0.02) or future.result() is None:
+            raise JobError('kinematics did not answer set_parameters')
+        result = future.result().results[0]
+        if not result.successful:
+            raise JobError('kinematics refused time_scale %g: %s' % (time_scale, result.reason))
+        self.last_scenario_time = -math.inf
+
+    def node_names(self):
+        """Return the names of the nodes seen under NAMESPACE."""
+        return {name for name, ns in self.get_node_names_and_namespaces() if ns == NAMESPACE}
+
+    def subscribers(self, topic):
+        """Return how many subscribers the graph topic ``topic`` (relative to NAMESPACE) has."""
+        return self.count_subscribers(NAMESPACE + '/' + topic)
+
+    def call_all(self, requests):
+        """Send every (name, type, request) asynchronously; return name -> (future, sent at)."""
+        calls = {}
+        for name, srv_type, request in requests:
+            client = self.create_client(srv_type, 'planner/' + name)
+            if not client.wait_for_service(timeout_sec=START_TIMEOUT_S):
+                calls[name] = (None, time.monotonic())
+                continue
+            sent = time.monotonic()
+            future = client.call_async(request)
+            future.add_done_callback(
+                lambda f, sent=sent: setattr(f, 'seconds', time.monotonic() - sent))
+            calls[name] = (future, sent)
+        return calls
+
+
+class ClientSession:
+    """A JobClient (``node``) in its own context, spun by a background thread until close()."""
+
+    def __init__(self):
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context, signal_handler_options=SignalHandlerOptions.NO)
+        self.node = JobClient(context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self._thread = threading.Thread(target=self._spin, daemon=True)
+        self._thread.start()
+
+    def _spin(self):
+        try:
+            self.executor.spin()
+        except Exception:  # noqa: B902 - shutdown of the context ends the spin
+            pass
+
+    def close(self):
+        """Stop spinning, destroy the node, shut the context down."""
+        self.executor.shutdown(timeout_sec=2.0)
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.context)
+        self._thread.join(timeout=2.0)

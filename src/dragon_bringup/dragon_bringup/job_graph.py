@@ -1,0 +1,246 @@
+"""
+The main job's graph phase: its nodes as child processes, the playback, the planner's answers.
+
+``run_graph`` brings collision, planner and recorder up first, then kinematics once the recorder
+and the collision node subscribe to the poses (so the bag holds the playback from its first
+frame), plays coil-in, calls the planner meanwhile, brings everything down (recorder last) and
+reads the bag back.
+"""
+
+import math
+from pathlib import Path
+import time
+
+from . import animation, report
+from .bag_reader import read_bag
+from .graph_process import ChildSpec, Graph, RestartPolicy
+from .job_client import ClientSession, JobError, START_TIMEOUT_S, wait_until
+from .planner_calls import planner_requests, SERVICES, summarize_answer
+from .processes import child_env, ExecutableNotFound, node, node_argv, shared_params_file
+
+__all__ = ['Children', 'JobError', 'run_graph', 'say', 'write_job_params']
+
+# Started first, then PLAYER once they listen; names of processes.NODES.
+INFRA = ('collision', 'planner', 'recorder')
+PLAYER = ('kinematics',)
+# The graph's topics plus every service's calls (introspection CONTENTS in this job).
+RECORDED_TOPICS = ('handle_poses', 'dragon_state', 'contacts', 'planner/plan',
+                   'kinematics/get_state/_service_event') + tuple(
+    'planner/%s/_service_event' % name for name in SERVICES)
+SERVICE_TIMEOUT_S = 150.0
+STOP_TIMEOUT_S = 10.0
+MATCH_GRACE_S = 1.5
+
+
+def summary_animations(animations):
+    """Return {file name: 'N frames, X MB, Y s' or the error} for summary.md."""
+    return {name: info if isinstance(info, str) else '%d frames, %.2f MB, encoded in %.1f s' % (
+        info.frames, info.size_bytes / 1e6, info.seconds) for name, info in animations.items()}
+
+
+def say(message):
+    """Print one progress line of the job, with the UTC time (flushed: pipes see it at once)."""
+    print('[main_job %s] %s' % (time.strftime('%H:%M:%S', time.gmtime()), message), flush=True)
+
+
+def write_job_params(path, config, t_end, bag_path):
+    """
+    Write the job's parameter file (node-keyed YAML, given after the shared one).
+
+    Kinematics starts frozen at t = 0 (time_scale 0); ``Client.start_playback`` sets the
+    real time scale once the subscribers are matched, which restarts playback from t = 0.
+
+    A node-keyed file, not ``-p``: a later ``--params-file`` with the same keys wins over the
+    shared file's ``/**/<node>`` sections however those are ordered (rcl applies sections in
+    first-appearance order, so a ``-p`` can lose), and the run folder records what was used.
+    """
+    text = '\n'.join([
+        '# Written by dragon_main_job for this run; overrides the shared dragon.yaml.',
+        '/**/kinematics:', '  ros__parameters:', '    scenario: coil_in',
+        '    pitch: %r' % float(config.coil_in_pitch),
+        '    head_speed: %r' % float(config.head_speed), '    t_start: 0.0',
+        '    t_end: %r' % float(t_end), '    time_scale: 0.0',
+        '    loop: false',
+        '    service_introspection: contents',
+        '/**/planner:', '  ros__parameters:',
+        '    request_timeout_s: %r' % float(SERVICE_TIMEOUT_S),
+        '    service_introspection: contents',
+        '/**/recorder:', '  ros__parameters:', "    bag_path: '%s'" % str(bag_path),
+        '    topics: [%s]' % ', '.join(RECORDED_TOPICS), ''])
+    Path(path).write_text(text)
+    return Path(path)
+
+
+class Children:
+    """
+    Graph nodes (by name, see processes.NODES) as child processes, stderr into ``logs/<name>.log``.
+
+    Supervised by ``graph_process.Graph`` (own process groups, no orphans if this process dies,
+    ordered stop) without restarts: a batch job reports a dead node instead of replaying. Each
+    starts as ``processes.node_argv`` builds it, shared parameters file then ``job_params``, in
+    ``processes.child_env`` (discovery on loopback unless set, empty counting as unset).
+    """
+
+    def __init__(self, names, job_params, logs):
+        self._logs = {}
+        specs = []
+        for name in names:
+            entry = node(name)
+            try:
+                argv = node_argv(entry.package, entry.executable,
+                                 params_files=(shared_params_file(), job_params))
+            except ExecutableNotFound as error:
+                raise JobError(str(error)) from None
+            specs.append(ChildSpec(name, tuple(argv), env=child_env(),
+                                   stop_group=int(name == 'recorder')))
+            self._logs[name] = open(Path(logs) / (name + '.log'), 'w', buffering=1)
+        self._graph = Graph(specs, policy=RestartPolicy(max_failures=1),
+                            on_event=lambda name, msg: self._write(name, '[main_job] ' + msg),
+                            echo=self._write)
+        self._graph.start()
+
+    def _write(self, name, line):
+        log = self._logs.get(name)
+        if log is not None and not log.closed:
+            log.write(line + '\n')
+
+    def running(self, name):
+        """Tell whether child ``name`` is alive."""
+        return any(s.name == name and s.pid is not None for s in self._graph.status())
+
+    def pid(self, name):
+        """Return the current pid of child ``name`` (None when it is not running)."""
+        return next(s.pid for s in self._graph.status() if s.name == name)
+
+    def tail(self, name, lines=5):
+        """Return the last lines ``name`` printed, joined with ' | '."""
+        try:
+            text = Path(self._logs[name].name).read_text()
+        except OSError:
+            return ''
+        own = [ln for ln in text.strip().splitlines() if not ln.startswith('[main_job]')]
+        return ' | '.join(own[-lines:])
+
+    def stop(self, timeout=STOP_TIMEOUT_S):
+        """SIGINT every child (recorder last), escalate if needed; return {name: exit code}."""
+        codes = self._graph.stop(timeout_s=timeout)
+        for log in self._logs.values():
+            log.close()
+        return codes
+
+
+def run_graph(run_dir, config, t_end, duration, time_scale, compute, final_pair=()):
+    """
+    Bring the graph up, play, call the planner, run ``compute()`` meanwhile, bring it down.
+
+    Returns (GraphRecord, compute's value, {service: raw answer or None}). Raises JobError when
+    the graph does not come up. The animations (``animation.run_animations``) are drawn from
+    the bag, ``final_pair`` (the coil-in limit's benches) red on the last frame.
+    """
+    logs = Path(run_dir) / 'logs'
+    logs.mkdir(exist_ok=True)
+    bag_path = Path(run_dir) / 'bag'
+    if time_scale is None:
+        time_scale = t_end / duration
+    job_params = write_job_params(Path(run_dir) / 'job_params.yaml', config, t_end, bag_path)
+    groups, services, playback, raw = [], {}, {}, {}
+    session = ClientSession()
+    client = session.node
+    answers = None
+    try:
+        infra = Children(INFRA, job_params, logs)
+        groups.append(infra)
+        say('starting collision, planner, recorder (bag %s)' % bag_path)
+        wait_until(lambda: {'collision', 'recorder'} <= client.node_names() and (
+            'planner' in client.node_names() or not infra.running('planner')), START_TIMEOUT_S)
+        if not {'collision', 'recorder'} <= client.node_names():
+            raise JobError('nodes did not appear: seen %s; %s' % (
+                sorted(client.node_names()), '; '.join(
+                    n + ': ' + infra.tail(n) for n in INFRA)))
+        planner_up = infra.running('planner')
+        if not planner_up:
+            # The rest of the graph still plays and records; the answers say why they are missing.
+            say('the planner is not running: %s' % infra.tail('planner', 3))
+        # Recorder and collision subscribe to the poses before kinematics publishes a frame.
+        if not wait_until(lambda: client.subscribers('handle_poses') >= 2
+                          and client.subscribers('dragon_state') >= 3, START_TIMEOUT_S):
+            raise JobError('the recorder / collision node never subscribed to the poses')
+        play = Children(PLAYER, job_params, logs)
+        groups.insert(0, play)
+        say('kinematics plays coil-in t = 0 .. %.6f s at x%.4g (about %.0f s)'
+            % (t_end, time_scale, t_end / time_scale))
+        if not wait_until(lambda: client.states_seen > 0, START_TIMEOUT_S):
+            raise JobError('kinematics never published: %s' % play.tail('kinematics'))
+        # Frozen t = 0 frames flow now; discovery matches the recorder about when it matched us.
+        time.sleep(MATCH_GRACE_S)
+        client.start_playback(time_scale)
+        started = time.monotonic()
+        if planner_up:
+            calls = client.call_all(planner_requests(config))
+        else:
+            calls = {name: (None, time.monotonic()) for name in SERVICES}
+            services = {name: {'error': 'planner not running: ' + infra.tail('planner', 1)}
+                        for name in SERVICES}
+        say('planner services called: %s' % ', '.join(calls))
+        answers = compute()
+        expected = t_end / time_scale
+        last_report = [0.0]
+
+        def finished():
+            now = time.monotonic()
+            if now - last_report[0] >= 10.0:
+                last_report[0] = now
+                say('playback at t = %.2f s of %.2f s; services answered: %d of %d'
+                    % (max(client.last_scenario_time, 0.0), t_end,
+                       sum(1 for f, _ in calls.values() if f is not None and f.done()),
+                       len(calls)))
+            return client.last_scenario_time >= t_end - 1e-9
+        if not wait_until(finished, expected + START_TIMEOUT_S + 30.0, period=0.2):
+            say('playback did not reach t_end (last t = %.3f s)' % client.last_scenario_time)
+        wall = (client.last_frame_at or time.monotonic()) - started
+        playback = {'scenario': 'coil_in', 't_end_s': '%.6f' % t_end,
+                    'time_scale': '%.4g' % time_scale, 'wall_s': '%.1f' % wall,
+                    'last_scenario_time_s': '%.6f' % client.last_scenario_time,
+                    'dragon_state_frames_seen': client.states_seen}
+        say('playback done in %.1f s; waiting for the planner' % wall)
+        for name, (future, sent) in calls.items():
+            if future is not None:
+                left = SERVICE_TIMEOUT_S - (time.monotonic() - sent)
+                wait_until(future.done, max(left, 0.0), period=0.2)
+            if future is None and name in services:
+                continue
+            result = future.result() if future is not None and future.done() else None
+            raw[name] = result
+            services[name] = summarize_answer(name, result)
+            if future is not None and future.done():
+                services[name]['seconds'] = '%.1f' % getattr(
+                    future, 'seconds', time.monotonic() - sent)
+            say('service %s: %s' % (name, services[name]))
+    finally:
+        say('stopping the graph')
+        codes = {}
+        for group in groups:   # kinematics first; the recorder stops last within its group
+            codes.update(group.stop())
+        session.close()
+        playback['exit_codes'] = ', '.join('%s %s' % kv for kv in codes.items())
+        say('graph down: exit codes %s' % playback['exit_codes'])
+    counts, errors, contacts, frames, calls = {}, [], {}, {'times': ()}, []
+    if (bag_path / 'metadata.yaml').exists():
+        say('reading the bag back')
+        counts, errors, contacts, frames, calls = read_bag(bag_path)
+    else:
+        errors = ['no complete bag at %s' % bag_path]
+    say('drawing the animations')
+    animations = animation.run_animations(
+        Path(run_dir) / 'figures', frames['times'], frames.get('positions'),
+        frames.get('touching'), config, final_pair, progress=say)
+    if contacts.get('frames'):
+        playback['collision_last_frame'] = 't = %.6f s, min clearance %.3g m' % (
+            contacts.get('scenario_time', float('nan')), contacts.get('min_clearance', math.nan))
+        playback['collision_frames_in_contact'] = contacts['frames_in_contact']
+    record = report.GraphRecord(services=services, playback=playback,
+                                bag_path=str(bag_path.relative_to(run_dir)),
+                                bag_counts=counts, bag_errors=tuple(errors),
+                                animations=summary_animations(animations),
+                                service_calls=tuple(calls))
+    return record, answers, raw

@@ -1,0 +1,71 @@
+"""
+The main job's requests to the planner's services and what it keeps of the answers.
+
+Plain conversions, no node: the requests for a report configuration, the fields of an answer that
+summary.md shows, and the GA answer in the shape of the report's GA section.
+"""
+
+import math
+
+SERVICES = ('coil_in_limit', 'search_pitch', 'plan_turnaround', 'max_head_speed')
+
+
+def planner_requests(config):
+    """Return the four planner requests for ``config`` (the pure cores' settings)."""
+    from dragon_msgs.srv import CoilInLimit, MaxHeadSpeed, PlanTurnaround, SearchPitch
+    coil = CoilInLimit.Request(pitch=config.coil_in_pitch, head_speed=config.head_speed)
+    pitch = SearchPitch.Request(pitch_min=config.pitch_bracket[0],
+                                pitch_max=config.pitch_bracket[1],
+                                tolerance=config.pitch_tolerance,
+                                turnaround_radius=config.turnaround_radius,
+                                method=config.pitch_methods[0])
+    plan = PlanTurnaround.Request(pitch=config.turnaround_pitch,
+                                  turnaround_radius=config.turnaround_radius,
+                                  radius_ratio=config.radius_ratio,
+                                  population=config.ga_population,
+                                  generations=config.ga_generations, seed=config.ga_seed)
+    speed = MaxHeadSpeed.Request(pitch=config.turnaround_pitch,
+                                 turnaround_radius=config.turnaround_radius,
+                                 speed_limit=config.speed_limit, t_start=-100.0, t_end=100.0)
+    return [('coil_in_limit', CoilInLimit, coil), ('search_pitch', SearchPitch, pitch),
+            ('plan_turnaround', PlanTurnaround, plan), ('max_head_speed', MaxHeadSpeed, speed)]
+
+
+def summarize_answer(name, answer):
+    """Return the fields of a planner answer worth showing in summary.md (plain values)."""
+    if answer is None:
+        return {'error': 'no answer within the timeout'}
+    out = {'success': bool(answer.success)}
+    if answer.message:
+        out['message'] = answer.message[:200]
+    if name == 'coil_in_limit':
+        out.update(time=answer.time, bench_a=answer.bench_a, bench_b=answer.bench_b)
+    elif name == 'search_pitch':
+        out.update(pitch=answer.pitch, iterations=answer.iterations,
+                   evaluations=answer.evaluations)
+    elif name == 'plan_turnaround':
+        out.update(total_length=answer.total_length, collision_free=answer.collision_free,
+                   radii=', '.join('%.6f' % a.radius for a in answer.arcs),
+                   generations=len(answer.best_fitness))
+    elif name == 'max_head_speed':
+        out.update(head_speed=answer.head_speed, handle_index=answer.handle_index,
+                   time=answer.time)
+    return out
+
+
+def ga_from_plan(answer):
+    """
+    Return the planner's PlanTurnaround answer as the report's GA dict (see report.with_ga).
+
+    The entry radius is |start of arc 1| (the head leaves the coil-in spiral there).
+    """
+    ga = {'source': 'planner service', 'total_length': float(answer.total_length),
+          'collision_free': bool(answer.collision_free),
+          'best_history': tuple(float(v) for v in answer.best_fitness), 'mean_history': None}
+    if len(answer.arcs) >= 2:
+        a1, a2 = answer.arcs[0], answer.arcs[1]
+        ga['entry_radius'] = math.hypot(a1.center.x + a1.radius * math.cos(a1.start_angle),
+                                        a1.center.y + a1.radius * math.sin(a1.start_angle))
+        ga['radius_ratio'] = a1.radius / a2.radius
+        ga['R1'], ga['R2'] = float(a1.radius), float(a2.radius)
+    return ga

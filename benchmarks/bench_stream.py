@@ -15,10 +15,11 @@ import os
 import sys
 import time
 
+from dragon_bringup.processes import keep_discovery_local
 import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', 'tests'))
-os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+keep_discovery_local()  # this process observes the nodes with their discovery range
 
 from graph_helpers import RosProcess  # noqa: E402, I100
 

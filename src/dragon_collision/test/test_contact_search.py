@@ -1,6 +1,8 @@
 """Generic contact search: its inputs, its rate bounds, and contacts checked by brute force."""
 
-from dragon_collision import contact_search as cs
+from dragon_collision._moving_benches import sample_frames
+from dragon_collision._search_grid import COARSE_TRAVEL
+from dragon_collision._step_bound import pair_values, step_lower_bound, sup_over_step
 from dragon_collision.broad_phase import all_pairs
 from dragon_collision.contact_search import earliest_contact, min_clearance_over
 from dragon_collision.frame_check import hinge_angles, hinge_radius
@@ -24,8 +26,8 @@ def _gaps(scenario, times, first, second):
     (turnaround(), np.array([-100.0, -3.0, 0.0, 5.0, 12.0, 100.0]))])
 def test_prefix_frames_equal_scenario_state(scenario, times):
     state = scenario.state(times)
-    full = cs._frames(scenario, times)
-    part = cs._frames(scenario, times, 20)
+    full = sample_frames(scenario, times)
+    part = sample_frames(scenario, times, 20)
     positions = np.moveaxis(state.positions, 0, -2)
     rects = bench_rectangles(positions, scenario.geometry)
     assert np.allclose(full.rects.center, rects.center, atol=1e-12, rtol=0)
@@ -38,19 +40,19 @@ def _fine_check_of_step_bounds(scenario, t0, t1, coarse_step, near):
     """Compare the bounds used over coarse steps with the rates seen on a 100x finer grid."""
     coarse = np.arange(t0, t1 + 1e-9, coarse_step)
     fine = np.linspace(t0, coarse[-1], 100 * (len(coarse) - 1) + 1)
-    cf, ff = cs._frames(scenario, coarse), cs._frames(scenario, fine)
+    cf, ff = sample_frames(scenario, coarse), sample_frames(scenario, fine)
     n = len(coarse) - 1
     # Point speeds and angular rates stay below their step bounds.
     for coarse_rate, fine_rate in ((cf.point_speed, ff.point_speed),
                                    (np.abs(cf.omega), np.abs(ff.omega))):
-        sup = cs._sup(coarse_rate[:-1], coarse_rate[1:])
+        sup = sup_over_step(coarse_rate[:-1], coarse_rate[1:])
         assert np.all(fine_rate[:-1].reshape(n, 100, -1).max(axis=1) <= sup)
     # Every bench stays inside its swept circle of the broad phase (centre part of it).
     c0, c1 = cf.rects.center[:-1], cf.rects.center[1:]
     h = np.diff(coarse)[:, None]
     chord = (c1 - c0) / h[..., None]
-    dev = cs._sup(np.hypot(*np.moveaxis(cf.v_center[:-1] - chord, -1, 0)),
-                  np.hypot(*np.moveaxis(cf.v_center[1:] - chord, -1, 0)))
+    dev = sup_over_step(np.hypot(*np.moveaxis(cf.v_center[:-1] - chord, -1, 0)),
+                        np.hypot(*np.moveaxis(cf.v_center[1:] - chord, -1, 0)))
     allowed = 0.5 * np.hypot(*np.moveaxis(c1 - c0, -1, 0)) + 0.5 * h * dev
     fine_c = ff.rects.center[:-1].reshape(n, 100, -1, 2)
     offset = np.hypot(*np.moveaxis(fine_c - 0.5 * (c0 + c1)[:, None], -1, 0))
@@ -68,11 +70,11 @@ def _fine_check_of_step_bounds(scenario, t0, t1, coarse_step, near):
     worst = 0.0
     for i in range(len(coarse) - 1):
         ones = np.full(len(first), i)
-        v0 = cs._pair_values(cf, ones, first, second)
-        v1 = cs._pair_values(cf, ones + 1, first, second)
-        alpha = np.minimum(np.minimum(cs._sup(v0.delta_a, v1.delta_a),
-                                      cs._sup(v0.delta_b, v1.delta_b)),
-                           cs._sup(v0.speed, v1.speed))
+        v0 = pair_values(cf, ones, first, second)
+        v1 = pair_values(cf, ones + 1, first, second)
+        alpha = np.minimum(np.minimum(sup_over_step(v0.delta_a, v1.delta_a),
+                                      sup_over_step(v0.delta_b, v1.delta_b)),
+                           sup_over_step(v0.speed, v1.speed))
         ratio = rate[100 * i:100 * (i + 1)].max(axis=0) / alpha
         worst = max(worst, float(ratio.max()))
     assert worst < 1.0
@@ -85,7 +87,7 @@ def _fine_check_of_step_bounds(scenario, t0, t1, coarse_step, near):
 def test_clearance_rate_is_below_the_relative_corner_speed(scenario, t0, t1, samples, near):
     """|dc/dt| = |n . w(p*)| <= min(delta_A, delta_B): finite differences on a fine grid."""
     fine = np.linspace(t0, t1, samples)
-    ff = cs._frames(scenario, fine)
+    ff = sample_frames(scenario, fine)
     first, second = all_pairs(scenario.geometry.n_benches)
     every = ff.rects.take(slice(None, None, 100))
     gap = sat_gap(every.take((slice(None), first)), every.take((slice(None), second)))
@@ -94,8 +96,8 @@ def test_clearance_rate_is_below_the_relative_corner_speed(scenario, t0, t1, sam
                          ff.rects.take((slice(None), second)))
     rate = np.abs(np.diff(c, axis=0)) / np.diff(fine)[:, None]
     n = len(fine)
-    values = cs._pair_values(ff, np.repeat(np.arange(n), len(first)), np.tile(first, n),
-                             np.tile(second, n))
+    values = pair_values(ff, np.repeat(np.arange(n), len(first)), np.tile(first, n),
+                         np.tile(second, n))
     delta = np.minimum(values.delta_a, values.delta_b).reshape(n, -1)
     ratio = rate / (np.maximum(delta[:-1], delta[1:]) + 1e-12)     # round-off when rigid
     # Tight (the bound is reached when w points along the normal) but never exceeded.
@@ -103,25 +105,25 @@ def test_clearance_rate_is_below_the_relative_corner_speed(scenario, t0, t1, sam
 
 
 def test_rate_bounds_hold_near_the_coil_in_limit():
-    assert _fine_check_of_step_bounds(coil_in(), 400.0, 412.0, cs._COARSE_TRAVEL, 0.3) < 0.7
+    assert _fine_check_of_step_bounds(coil_in(), 400.0, 412.0, COARSE_TRAVEL, 0.3) < 0.7
 
 
 def test_rate_bounds_hold_through_the_turnaround():
-    assert _fine_check_of_step_bounds(turnaround(), -6.0, 26.0, cs._COARSE_TRAVEL, 1.0) < 0.7
+    assert _fine_check_of_step_bounds(turnaround(), -6.0, 26.0, COARSE_TRAVEL, 1.0) < 0.7
 
 
 def test_sampled_lower_bound_is_below_the_fine_minimum():
     scenario = coil_in()
     coarse = np.arange(400.0, 412.01, 1.0)
-    cf = cs._frames(scenario, coarse)
+    cf = sample_frames(scenario, coarse)
     first, second = np.array([0, 0, 0]), np.array([8, 10, 11])
     fine = np.linspace(400.0, 412.0, 1201)
     c = _gaps(scenario, fine, first, second)
     for i in range(len(coarse) - 1):
         ones = np.full(3, i)
-        v0 = cs._pair_values(cf, ones, first, second)
-        v1 = cs._pair_values(cf, ones + 1, first, second)
-        low = cs._step_lower_bound(v0, v1, np.ones(3))
+        v0 = pair_values(cf, ones, first, second)
+        v1 = pair_values(cf, ones + 1, first, second)
+        low = step_lower_bound(v0, v1, np.ones(3))
         assert np.all(low <= c[100 * i:100 * (i + 1) + 1].min(axis=0) + 1e-15)
 
 

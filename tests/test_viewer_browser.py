@@ -52,6 +52,16 @@ def view_state(driver):
     return driver.execute_script('return window.dragonView || null;')
 
 
+def held(driver):
+    """Hold the picture (the page's pause), so that the screenshot and the state agree."""
+    driver.execute_script('window.dragonView.paused = true;')
+    return view_state(driver)
+
+
+def resume(driver):
+    driver.execute_script('window.dragonView.paused = false;')
+
+
 def canvas_rgb(driver, path):
     from PIL import Image
     from selenium.webdriver.common.by import By
@@ -66,7 +76,12 @@ def pixels_of(rgb, colour):
 
 
 def colours_at_bench_centres(rgb, state, benches):
-    """Colours of the screenshot at the core's bench centres at the page's time."""
+    """
+    The colour around each of the core's bench centres at the page's time.
+
+    The colour most of a 5 x 5 pixel patch has (a bench outline drawn across a centre blends
+    a few pixels).
+    """
     from dragon_kinematics.scenarios import coil_in
     positions = coil_in().state(np.array([state['t']])).positions[:, 0, :]
     tf = state['transform']
@@ -74,8 +89,10 @@ def colours_at_bench_centres(rgb, state, benches):
     for k in benches:
         x, y = 0.5 * (positions[k] + positions[k + 1])
         px, py = int(round(tf['x0'] + x * tf['scale'])), int(round(tf['y0'] - y * tf['scale']))
-        if 0 <= py < rgb.shape[0] and 0 <= px < rgb.shape[1]:
-            out.append(tuple(int(c) for c in rgb[py, px]))
+        if 2 <= py < rgb.shape[0] - 2 and 2 <= px < rgb.shape[1] - 2:
+            patch = [tuple(int(c) for c in p) for p in rgb[py - 2:py + 3, px - 2:px + 3]
+                     .reshape(-1, 3)]
+            out.append(max(set(patch), key=patch.count))
     return out
 
 
@@ -94,9 +111,9 @@ def test_page_draws_the_dragon_live_in_chromium(processes, browser, tmp_path):
     before = start_kinematics(processes, 100.0, 400.0)
     assert wait_for(lambda: (view_state(browser) or {}).get('frames', 0) >= 3, LIVENESS_S), \
         before.output() + viewer.output()
-    state = view_state(browser)
+    state = held(browser)
     rgb = canvas_rgb(browser, tmp_path / 'before_limit.png')
-    state = view_state(browser)
+    resume(browser)
     assert state['live'] and state['benches'] == 223 and 100.0 <= state['t'] <= 400.0
     assert browser.execute_script('return document.body.dataset.benches') == '223'
     seen = colours_at_bench_centres(rgb, state, range(1, 222))
@@ -113,9 +130,9 @@ def test_page_draws_the_dragon_live_in_chromium(processes, browser, tmp_path):
     assert wait_for(lambda: view_state(browser)['live'] and view_state(browser)['red'] > 0
                     and view_state(browser)['t'] > LIMIT_S, LIVENESS_S), \
         across.output() + viewer.output()
+    state = held(browser)
     rgb = canvas_rgb(browser, tmp_path / 'after_limit.png')
     browser.save_screenshot(str(tmp_path / 'after_limit_page.png'))
-    state = view_state(browser)
     shown_t = float(browser.find_element('id', 'time').text)
     assert abs(shown_t - state['t']) < 5.0   # the page's text and state tell the same time
     assert browser.find_element('id', 'clearance').text.endswith(' mm')
@@ -126,5 +143,7 @@ def test_page_draws_the_dragon_live_in_chromium(processes, browser, tmp_path):
     assert pixels_of(rgb, TOUCHING) > 200
     red = colours_at_bench_centres(rgb, state, touching)
     assert red and all(close_to(c, TOUCHING) for c in red), (touching, red)
+    resume(browser)
+    assert wait_for(lambda: view_state(browser)['frames'] > state['frames'], LIVENESS_S)
     print('screenshots: %s' % ', '.join(sorted(os.listdir(tmp_path))))
     assert viewer.popen.poll() is None, viewer.output()

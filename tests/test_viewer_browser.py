@@ -77,7 +77,7 @@ def pixels_of(rgb, colour):
 
 def colours_at_bench_centres(rgb, state, benches):
     """
-    The colour around each of the core's bench centres at the page's time.
+    Return the colour around each of the core's bench centres at the page's time.
 
     The colour most of a 5 x 5 pixel patch has (a bench outline drawn across a centre blends
     a few pixels).

@@ -89,6 +89,9 @@ def build_parser():
                         help='scenario the kinematics node plays')
     parser.add_argument('--time-scale', type=_time_scale,
                         help='scenario seconds per second (kinematics time_scale)')
+    parser.add_argument('--sim-time', action='store_true',
+                        help='the scenario time is ROS time: kinematics publishes /clock, the '
+                        'other nodes run with use_sim_time')
     parser.add_argument('--duration', type=_seconds, metavar='SECONDS',
                         help='stop everything after SECONDS (default: run until SIGINT)')
     parser.add_argument('--record', metavar='PATH', help='record the graph into the bag PATH')
@@ -126,6 +129,12 @@ def node_specs(args, overrides_path, params_file=None, env=None):
         extra['kinematics'].append('scenario:=%s' % args.scenario)
     if args.time_scale is not None:
         extra['kinematics'].append('time_scale:=%r' % args.time_scale)
+    if args.sim_time:
+        # Kinematics is the clock; it cannot follow its own /clock (dragon_ros.sim_clock).
+        extra['kinematics'].append('publish_clock:=true')
+        for name in extra:
+            if name != 'kinematics':
+                extra[name].append('use_sim_time:=true')
     if args.record:
         # JSON quoting is YAML quoting: the path stays a string whatever it looks like.
         extra['recorder'].append('bag_path:=%s' % json.dumps(os.path.abspath(args.record)))

@@ -63,7 +63,7 @@ class JobClient(Node):
         self.last_frame_at = time.monotonic()
 
     def start_playback(self, time_scale):
-        """Set kinematics' time_scale (restarts playback at t_start); JobError if refused."""
+        """Set kinematics' time_scale (the playback goes on from t = 0); JobError if refused."""
         client = self.create_client(SetParameters, 'kinematics/set_parameters')
         if not client.wait_for_service(timeout_sec=START_TIMEOUT_S):
             raise JobError('kinematics/set_parameters never appeared')

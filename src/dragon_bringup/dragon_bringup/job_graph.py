@@ -48,7 +48,7 @@ def write_job_params(path, config, t_end, bag_path):
     Write the job's parameter file (node-keyed YAML, given after the shared one).
 
     Kinematics starts frozen at t = 0 (time_scale 0); ``Client.start_playback`` sets the
-    real time scale once the subscribers are matched, which restarts playback from t = 0.
+    real time scale once the subscribers are matched, the frozen playback goes on from t = 0.
 
     A node-keyed file, not ``-p``: a later ``--params-file`` with the same keys wins over the
     shared file's ``/**/<node>`` sections however those are ordered (rcl applies sections in

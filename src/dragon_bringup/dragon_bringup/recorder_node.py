@@ -10,6 +10,9 @@ ns, as rmw reports it; ``ros2 bag record`` does the same), raised where needed s
 never decrease in file order (see ``BagSink.write``); the header stamp stays inside the message
 for anyone who wants the publisher's time.
 
+Publishes /diagnostics (1 Hz): messages written per topic, bytes, seconds since the last flush
+(WARN when overdue), write errors (ERROR).
+
 Parameters of the node:
   bag_path        bag directory; '' = dragon_bag_<UTC time> in the working directory
   storage         'mcap' (default) or 'sqlite3'
@@ -40,6 +43,7 @@ import time
 
 from ament_index_python.packages import get_package_share_directory
 from dragon_ros import qos_overrides
+from dragon_ros.diagnostics import HARDWARE_ID, recorder_status, Updater
 from dragon_ros.parameters import declare, ParameterRefused, warn_unknown_overrides
 import rclpy
 from rclpy.event_handler import SubscriptionEventCallbacks
@@ -157,6 +161,8 @@ class RecorderNode(Node):
             raise RecorderConfigError(str(error)) from None
         self.write_errors = 0
         self.messages_received = 0
+        self.bytes_written = 0
+        self._flushed_at = time.monotonic()
         self._subscriptions_by_topic = {}
         try:
             for spec in self._specs:
@@ -171,8 +177,11 @@ class RecorderNode(Node):
         except Exception as error:  # noqa: B902  close the empty bag before refusing
             self._sink.close()
             raise RecorderConfigError('cannot subscribe: %s' % error) from None
-        self._flush_timer = (self.create_timer(flush_period_s, self._sink.flush)
+        self._flush_timer = (self.create_timer(flush_period_s, self._flush)
                              if flush_period_s > 0.0 else None)
+        Updater(self, HARDWARE_ID).add('bag', lambda: recorder_status(
+            {c.topic: c.count for c in self._sink.counts()}, self.bytes_written,
+            self.write_errors, time.monotonic() - self._flushed_at, flush_period_s))
         self.get_logger().info('recording %s into %s (%s)' % (
             ', '.join(sorted(self._subscriptions_by_topic)), self._sink.path, storage))
 
@@ -197,6 +206,10 @@ class RecorderNode(Node):
                 'are NOT recorded.%s' % (topic, policy, remedy))
         return on_incompatible
 
+    def _flush(self):
+        self._sink.flush()
+        self._flushed_at = time.monotonic()
+
     def _callback(self, topic, msgtype):
         def on_message(data, info):
             self.messages_received += 1
@@ -205,6 +218,7 @@ class RecorderNode(Node):
                 qos = () if self._sink.has_topic(topic) else offered_qos(
                     self.get_publishers_info_by_topic(topic))
                 self._sink.write(topic, msgtype, stamp, data, qos)
+                self.bytes_written += len(data)
             except Exception as error:  # noqa: B902  a bad write must not end the recording
                 self.write_errors += 1
                 self.get_logger().error('could not write a message of %s: %s' % (topic, error))

@@ -4,6 +4,8 @@ The collision node: checks every frame of handle poses for contacts between non-
 Subscribes  handle_poses  geometry_msgs/PoseArray (keep last 1: always the newest frame)
             dragon_state  dragon_msgs/DragonState (only to attach scenario times to frames)
 Publishes   contacts      dragon_msgs/ContactArray, one per checked frame, with the frame's stamp
+            /diagnostics  1 Hz: frames checked, bad frames (WARN when new), last check time,
+                          contacts in the last frame (WARN when any)
 
 The benches are rebuilt from the same bench-geometry parameters as the kinematics node (one shared
 YAML). A bad frame (undecodable, wrong number of poses, NaN or inf, handles not one link apart) is
@@ -12,11 +14,13 @@ counted and warned about (throttled) and skipped; the next good frame is checked
 
 from collections import OrderedDict
 import sys
+import time
 
 from dragon_kinematics.bench import BenchGeometry
 from dragon_msgs.msg import BenchContact, ContactArray, DragonState
 from dragon_ros import qos_overrides, signals
 from dragon_ros.cdr import CdrError, decode_pose_array, decode_state_time
+from dragon_ros.diagnostics import collision_status, HARDWARE_ID, Updater
 from dragon_ros.parameters import declare, declare_bench_geometry, geometry_with
 from dragon_ros.parameters import warn_unknown_overrides
 from dragon_ros.publishing import publish
@@ -64,7 +68,17 @@ class CollisionNode(Node):
         qos_overrides.subscription(self, PoseArray, 'handle_poses', self._on_poses,
                                    NEWEST_FRAME_QOS, raw=True)
         self.add_on_set_parameters_callback(self._on_set_parameters)
+        # Frames checked, duration of the last check (s), contacts and scenario time of the last.
+        self._checked = {'frames': 0, 'seconds': None, 'contacts': 0, 'time': float('nan')}
+        self._bad_reported = 0
+        Updater(self, HARDWARE_ID).add('frame checks', self._status)
         self.get_logger().info('checking %d benches per frame' % self._geometry.n_benches)
+
+    def _status(self):
+        new, self._bad_reported = self.bad_frames - self._bad_reported, self.bad_frames
+        c = self._checked
+        return collision_status(c['frames'], self.bad_frames, new, c['seconds'], c['contacts'],
+                                c['time'])
 
     def _on_set_parameters(self, parameters):
         try:
@@ -113,12 +127,16 @@ class CollisionNode(Node):
                             'bench geometry the same as the publisher’s?'
                             % (worst, worst + 1, links[worst], worst, self._links[worst]))
             return
+        started = time.perf_counter()
         try:
             result = check_frame(positions[:, :2], geometry)
         except ValueError as error:
             self._bad_frame(str(error))
             return
-        publish(self, self._contacts_pub, self._to_msg(result, sec, nanosec, frame_id))
+        msg = self._to_msg(result, sec, nanosec, frame_id)
+        self._checked.update(frames=self._checked['frames'] + 1, contacts=len(msg.contacts),
+                             seconds=time.perf_counter() - started, time=msg.scenario_time)
+        publish(self, self._contacts_pub, msg)
 
     def _to_msg(self, result, sec, nanosec, frame_id):
         msg = ContactArray()

@@ -7,12 +7,18 @@ Publishes (relative names, so ``-r __ns:=/dragon`` moves them):
   dragon_state  dragon_msgs/DragonState   the same with velocities, speeds and path segments
   ~/markers     visualization_msgs/MarkerArray  one CUBE per bench at its true size (<= 10 Hz,
                                           only while someone subscribes)
+  /clock        rosgraph_msgs/Clock       with publish_clock: the scenario seconds played
+                                          (dragon_ros.sim_clock; frames are stamped with it)
+  /diagnostics  diagnostic_msgs/DiagnosticArray  1 Hz: rate achieved vs requested (WARN below
+                                          90 %), frames published, pose subscribers matched
 Serves:
   ~/get_state        dragon_msgs/GetState       full states of either scenario at up to 20 times
   ~/get_state_table  dragon_msgs/GetStateTable  flat handle-major tables at up to 301 times
 
 Scenario time runs at ``time_scale`` scenario seconds per second of the node clock (which follows
-/clock when use_sim_time is set), from t_start to t_end, then stops or loops.
+/clock when use_sim_time is set; with publish_clock a steady clock of the node's own), from
+t_start to t_end, then stops or loops. A new time_scale (0 = pause) continues from where the
+playback is; any other change of the playback parameters restarts it from t_start.
 """
 
 import math
@@ -24,11 +30,13 @@ from dragon_msgs.msg import DragonState
 from dragon_msgs.srv import GetState, GetStateTable
 from dragon_ros import qos_overrides, signals
 from dragon_ros.cdr import encode_dragon_state, encode_pose_array
+from dragon_ros.diagnostics import HARDWARE_ID, rate_status, RateMeter, Updater
 from dragon_ros.introspection import introspect
 from dragon_ros.parameters import declare, declare_bench_geometry, geometry_with
 from dragon_ros.parameters import warn_unknown_overrides
 from dragon_ros.publishing import publish
 from dragon_ros.qos_overrides import EXIT_CONFIG_ERROR, QosOverrideError
+from dragon_ros.sim_clock import PlaybackClock
 from dragon_ros.state_messages import bench_markers, handle_yaw, state_table, state_to_msg
 from geometry_msgs.msg import PoseArray
 import numpy as np
@@ -43,6 +51,7 @@ from visualization_msgs.msg import MarkerArray
 from . import contest
 from .bench import BenchGeometry
 from .chain import ChainError
+from .playback import Playback
 from .refusal import shown
 from .scenarios import coil_in, turnaround
 
@@ -138,6 +147,9 @@ class KinematicsNode(Node):
             self, 'min_subscribers', 0, 'Hold the first frame until this many pose subscribers '
             'have matched (at most %g s), e.g. the recorder and the collision node'
             % MIN_SUBSCRIBERS_WAIT_S, 0, 1000, read_only=True)
+        self._time = PlaybackClock(self, declare(
+            self, 'publish_clock', False, 'Publish /clock = scenario seconds played (then this '
+            'node plays on its own steady clock and refuses use_sim_time)', read_only=True))
 
         self._validated = None
         try:
@@ -169,7 +181,13 @@ class KinematicsNode(Node):
         self._timer_group = MutuallyExclusiveCallbackGroup()
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.add_post_set_parameters_callback(self._on_parameters_set)
-        self._timer = None
+        self._timer = self._playback = None
+        self._frames = RateMeter()
+        self._diagnostics = Updater(self, HARDWARE_ID)
+        self._diagnostics.add('playback', lambda: rate_status(
+            self._rate_hz, self._frames.rate_hz(), self._frames.count,
+            self._pose_pub.get_subscription_count(),
+            'holding' if self._hold else self._stop_state if self._stopped else 'playing'))
         # Subscribers that are already running (recorder, collision) need a moment to discover a
         # new (or restarted) publisher; frames published before they match are lost to them.
         self._restart_playback(hold=self._discovery_hold_s > 0.0)
@@ -185,24 +203,23 @@ class KinematicsNode(Node):
         with self._playback_lock:
             if self._timer is not None:
                 self.destroy_timer(self._timer)
-            self._started_at = self.get_clock().now()
+            if self._playback is None:
+                self._playback = Playback(self._window, self._time_scale, self._loop,
+                                          self._time.now_s(), held=hold)
+            else:
+                self._playback.restart(self._window, self._time.now_s(), held=hold)
             now = time.monotonic()
             self._hold = {'start': now, 'changed': now, 'count': -1} if hold else None
             self._stopped = False
+            self._stop_state = 'finished'
             self._last_marker = None
             self._timer = self.create_timer(1.0 / self._rate_hz, self._on_timer,
-                                            callback_group=self._timer_group)
+                                            callback_group=self._timer_group,
+                                            clock=self._time.clock)
 
     def scenario_time(self):
         """Scenario time (s) now, and whether playback has passed t_end."""
-        elapsed = (self.get_clock().now() - self._started_at).nanoseconds * 1e-9
-        t0, t1 = self._window
-        t = t0 + self._time_scale * max(elapsed, 0.0)
-        if t <= t1:
-            return t, False
-        if self._loop and t1 > t0:
-            return t0 + math.fmod(t - t0, t1 - t0), False
-        return t1, True
+        return self._playback.at(self._time.now_s())[:2]
 
     def _holding(self):
         """
@@ -232,7 +249,7 @@ class KinematicsNode(Node):
                     'starting playback with %d matched pose subscribers, %d requested '
                     '(min_subscribers): waited %.0f s' % (count, self._min_subscribers, limit))
             self._hold = None
-            self._started_at = self.get_clock().now()
+            self._playback.release(self._time.now_s())
             return False
         return True
 
@@ -241,27 +258,29 @@ class KinematicsNode(Node):
             self._frame()
 
     def _frame(self):
-        if self._stopped or self._holding():
+        holding = not self._stopped and self._holding()
+        t, finished, played = self._playback.at(self._time.now_s())
+        self._time.tick(played)  # /clock, when this node is the graph's clock
+        if self._stopped or holding:
             return
         with self._lock:
             scenario, geometry = self._scenario, self._geometry
-        t, finished = self.scenario_time()
         try:
             state = scenario.state(np.array([t]))
         except ChainError as error:
             self._stop('cannot place the chain at t = %.6f s: %s; publishing stopped, node stays '
                        'up (change parameters to continue)' % (t, error), error=True)
             return
-        self._publish(state, t, geometry)
+        self._publish(state, t, geometry, self._time.stamp(played))
         if finished:
             self._stop('reached t_end = %g s; publishing stopped (set loop:=true to repeat)' % t)
 
     def _stop(self, why, error=False):
         self._stopped = True
+        self._stop_state = why if error else 'finished'
         (self.get_logger().error if error else self.get_logger().info)(why)
 
-    def _publish(self, state, t, geometry):
-        stamp = self.get_clock().now().to_msg()
+    def _publish(self, state, t, geometry, stamp):
         positions = state.positions[:, 0, :]
         yaw = handle_yaw(positions)
         # The state goes first so that a subscriber of both has the scenario time of a frame
@@ -271,6 +290,7 @@ class KinematicsNode(Node):
             state.velocities[:, 0, :], state.speeds[:, 0], state.segments[:, 0]))
         publish(self, self._pose_pub, encode_pose_array(
             stamp.sec, stamp.nanosec, self._frame_id, positions, yaw))
+        self._frames.tick()
         if self._marker_pub.get_subscription_count() == 0:
             return  # nobody looks: no marker work at all
         now = self.get_clock().now()
@@ -331,11 +351,14 @@ class KinematicsNode(Node):
         self._validated = None
         self._commit(settings)
         values = {p.name: p.value for p in parameters}
-        self._time_scale = values.get('time_scale', self._time_scale)
-        self._loop = values.get('loop', self._loop)
+        if 'time_scale' in values:  # a new speed (0: pause) continues from where playback is
+            self._time_scale = values['time_scale']
+            with self._playback_lock:
+                self._playback.set_scale(self._time_scale, self._time.now_s())
+        self._loop = self._playback.loop = values.get('loop', self._loop)
         self._frame_id = values.get('frame_id', self._frame_id)
         self._rate_hz = values.get('publish_rate_hz', self._rate_hz)
-        if set(values) - {'loop', 'frame_id', 'use_sim_time'}:
+        if set(values) - {'loop', 'frame_id', 'use_sim_time', 'time_scale'}:
             self._restart_playback()
             self.get_logger().info("parameters changed: playing '%s' from t = %g s"
                                    % (self._scenario_name, self._window[0]))

@@ -9,6 +9,8 @@ Serves (node-owned names; with an all-default request each answers the contest's
   ~/plan_turnaround_action   OptimizeTurnaround (action)  the GA with feedback and cancel
 Publishes:
   ~/plan                     TurnaroundPlan    latest plan, transient local depth 1
+  /diagnostics               (diagnostic_msgs) 1 Hz: requests served / refused / timed out and
+                                               the last duration per service, busy workers
 (all types from dragon_msgs)
 
 Each service and the action has its own callback group on a multi-threaded executor and its own
@@ -27,6 +29,7 @@ from dragon_msgs.action import OptimizeTurnaround
 from dragon_msgs.msg import TurnaroundPlan
 from dragon_msgs.srv import CoilInLimit, MaxHeadSpeed, PlanTurnaround, SearchPitch
 from dragon_ros import qos_overrides, signals
+from dragon_ros.diagnostics import CallStats, HARDWARE_ID, services_status, Updater
 from dragon_ros.introspection import introspect
 from dragon_ros.parameters import declare, warn_unknown_overrides
 from dragon_ros.publishing import publish
@@ -38,7 +41,7 @@ from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
-from .bounded_worker import BoundedWorker, deadline_after, describe_failure
+from .bounded_worker import BoundedWorker, deadline_after, describe_failure, WorkerTimeout
 from .head_speed import max_head_speed
 from .pitch_search import search_pitch
 from .planner_messages import contest_plan_message, fill_coil_in_limit, fill_max_head_speed
@@ -78,6 +81,9 @@ class PlannerNode(Node):
                                                                 'request_timeout_s')
         introspect(self, self._dragon_services)
         warn_unknown_overrides(self)
+        self._calls = CallStats(self._workers)
+        Updater(self, HARDWARE_ID).add('services', lambda: services_status(
+            self._calls.snapshot(), [n for n, w in self._workers.items() if w.busy]))
         self._action = ActionServer(
             self, OptimizeTurnaround, '~/plan_turnaround_action', self._execute_action,
             goal_callback=self._on_goal, cancel_callback=lambda _: CancelResponse.ACCEPT,
@@ -104,13 +110,15 @@ class PlannerNode(Node):
 
     def _bounded(self, name, work):
         """Run ``work`` on the worker ``name`` within the time bound; return (value, reason)."""
-        started, value, reason = time.monotonic(), None, None
+        started, value, reason, outcome = time.monotonic(), None, None, 'served'
         try:
             value = self._workers[name].run(work, self._timeout_s, self._running)
         except Exception as error:  # noqa: B902 - a request must never kill the node
             reason, foreseen = describe_failure(error)
+            outcome = 'timed_out' if isinstance(error, WorkerTimeout) else 'refused'
             if not foreseen:
                 self.get_logger().error('%s failed:\n%s' % (name, traceback.format_exc()))
+        self._calls.record(name, outcome, time.monotonic() - started)
         self.get_logger().info('%s: %s in %.3f s%s' % (
             name, 'refused' if reason else 'ok', time.monotonic() - started,
             ' (%s)' % reason if reason else ''))

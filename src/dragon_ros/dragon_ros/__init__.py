@@ -13,6 +13,8 @@ Modules:
 - ``state_messages``  the kinematics core's arrays as DragonState and MarkerArray messages
 - ``cdr``             the hot-path messages encoded and decoded straight from numpy (no rclpy)
 - ``qos_overrides``   publishers / subscriptions whose QoS ``qos_overrides.*`` parameters change
+- ``sim_clock``       the playback's clock; /clock from the kinematics node (publish_clock)
+- ``diagnostics``     /diagnostics at 1 Hz: a small updater and each node's status functions
 - ``introspection``   parameter ``service_introspection``: service calls on ``_service_event``
 - ``rclpy_private``   the only uses of rclpy's private API, and why
 """

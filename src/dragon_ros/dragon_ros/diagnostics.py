@@ -1,0 +1,206 @@
+"""
+Diagnostics of the dragon's nodes: diagnostic_msgs/DiagnosticArray on ``/diagnostics`` at 1 Hz.
+
+There is no ``diagnostic_updater`` wheel, so this is a small one of our own, after its model:
+an ``Updater`` holds named tasks; each task returns ``(level, message, {key: value})`` and
+becomes one DiagnosticStatus named ``<node>: <task>`` with the node's ``hardware_id``. A task
+that raises reports ERROR with the exception instead of stopping the node. The timer runs on a
+steady clock (diagnostics keep coming while a simulated clock is paused); the header stamp is
+the node clock. ``/diagnostics`` is absolute, as every ROS 2 stack expects it.
+
+The content of each node is computed by the small pure functions below (levels and reasons
+tested without ROS): ``rate_status`` (kinematics), ``collision_status``, ``services_status``
+(planner) and ``recorder_status``; ``RateMeter`` and ``CallStats`` count for them.
+"""
+
+import threading
+import time
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
+from rclpy.clock import Clock, ClockType
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+
+from .publishing import publish
+
+__all__ = ['CallStats', 'DIAGNOSTICS_QOS', 'ERROR', 'HARDWARE_ID', 'OK', 'RateMeter', 'Updater',
+           'WARN', 'collision_status', 'rate_status', 'recorder_status', 'services_status']
+
+OK, WARN, ERROR = 0, 1, 2
+# The simulated device every node of the graph reports on.
+HARDWARE_ID = 'bench_dragon'
+LEVEL_NAMES = {OK: 'OK', WARN: 'WARN', ERROR: 'ERROR'}
+PERIOD_S = 1.0
+RATE_WARN_SHARE = 0.9
+DIAGNOSTICS_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+
+
+class Updater:
+    """Publish the statuses of named tasks on /diagnostics every ``period_s`` (steady clock)."""
+
+    def __init__(self, node, hardware_id, period_s=PERIOD_S):
+        self._node = node
+        self.hardware_id = hardware_id
+        self._tasks = []
+        self._publisher = node.create_publisher(DiagnosticArray, '/diagnostics', DIAGNOSTICS_QOS)
+        self._timer = node.create_timer(period_s, self.publish,
+                                        callback_group=MutuallyExclusiveCallbackGroup(),
+                                        clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    def add(self, name, task):
+        """Add ``task() -> (level, message, {key: value})`` under ``name``."""
+        self._tasks.append((name, task))
+
+    def statuses(self):
+        """Run every task now; return the DiagnosticStatus messages."""
+        out = []
+        for name, task in self._tasks:
+            try:
+                level, message, values = task()
+            except Exception as error:  # noqa: B902 - a broken task must not stop the node
+                level, message, values = ERROR, 'diagnostic task failed: %s: %s' % (
+                    type(error).__name__, error), {}
+            out.append(DiagnosticStatus(
+                level=bytes([level]), name='%s: %s' % (self._node.get_name(), name),
+                message=message, hardware_id=self.hardware_id,
+                values=[KeyValue(key=str(k), value=_text(v)) for k, v in values.items()]))
+        return out
+
+    def publish(self):
+        """Publish one DiagnosticArray with every task's status."""
+        array = DiagnosticArray(status=self.statuses())
+        array.header.stamp = self._node.get_clock().now().to_msg()
+        publish(self._node, self._publisher, array)
+
+
+def _text(value):
+    if isinstance(value, float):
+        return '%.6g' % value
+    return str(value)
+
+
+class RateMeter:
+    """Count events (frames published); ``rate_hz()`` since the previous call (steady clock)."""
+
+    def __init__(self):
+        self.count = 0
+        self._lock = threading.Lock()
+        self._since = (time.monotonic(), 0)
+
+    def tick(self):
+        """Count one event."""
+        with self._lock:
+            self.count += 1
+
+    def rate_hz(self):
+        """Events per second since the previous call (or since creation)."""
+        now = time.monotonic()
+        with self._lock:
+            then, count = self._since
+            self._since = (now, self.count)
+            return (self.count - count) / max(now - then, 1e-9)
+
+
+class CallStats:
+    """Per service: requests served, refused, timed out, and the last duration (s)."""
+
+    def __init__(self, names):
+        self._lock = threading.Lock()
+        self.stats = {name: {'served': 0, 'refused': 0, 'timed_out': 0, 'last_s': None}
+                      for name in names}
+
+    def record(self, name, outcome, seconds):
+        """Count one call of ``name``: ``outcome`` 'served', 'refused' or 'timed_out'."""
+        with self._lock:
+            entry = self.stats[name]
+            entry[outcome] += 1
+            entry['last_s'] = seconds
+
+    def snapshot(self):
+        """Return a copy of the counters, by service."""
+        with self._lock:
+            return {name: dict(entry) for name, entry in self.stats.items()}
+
+
+def rate_status(requested_hz, achieved_hz, frames, subscribers, state='playing'):
+    """
+    Kinematics: WARN when the achieved rate is below 90 % of the requested one while playing.
+
+    ``state``: 'playing', 'holding' (first frame held for discovery), 'finished' (t_end reached)
+    or an error text (the chain could not be placed: ERROR).
+
+    >>> rate_status(100.0, 85.0, 10, 2)[:2]
+    (1, 'publishing at 85 Hz, below 90 % of the requested 100 Hz')
+    """
+    values = {'requested_hz': requested_hz, 'achieved_hz': achieved_hz,
+              'frames_published': frames, 'pose_subscribers': subscribers}
+    if state == 'holding':
+        return OK, 'holding the first frame until the subscribers have matched', values
+    if state == 'finished':
+        return OK, 'playback reached t_end; not publishing', values
+    if state != 'playing':
+        return ERROR, state, values
+    if achieved_hz < RATE_WARN_SHARE * requested_hz:
+        return WARN, 'publishing at %.3g Hz, below %d %% of the requested %.3g Hz' % (
+            achieved_hz, round(100 * RATE_WARN_SHARE), requested_hz), values
+    return OK, 'publishing at %.3g Hz (%.3g Hz requested)' % (achieved_hz, requested_hz), values
+
+
+def collision_status(frames_checked, bad_frames, new_bad_frames, last_check_s, contacts,
+                     last_scenario_time):
+    """
+    Collision: WARN while bad frames arrive or benches touch in the last frame, else OK.
+
+    >>> collision_status(10, 3, 1, 0.001, 0, 5.0)[:2]
+    (1, '1 bad frame(s) skipped since the last report (3 in all)')
+    """
+    values = {'frames_checked': frames_checked, 'bad_frames': bad_frames,
+              'last_check_ms': 1e3 * last_check_s if last_check_s is not None else '-',
+              'contacts_in_last_frame': contacts, 'last_scenario_time_s': last_scenario_time}
+    if new_bad_frames:
+        return WARN, '%d bad frame(s) skipped since the last report (%d in all)' % (
+            new_bad_frames, bad_frames), values
+    if contacts:
+        return WARN, '%d bench contact(s) in the last frame' % contacts, values
+    if not frames_checked:
+        return OK, 'waiting for frames', values
+    return OK, 'no contact in the last frame', values
+
+
+def services_status(stats, busy):
+    """
+    Planner: WARN when a request timed out since the last report, else OK; counts per service.
+
+    ``stats``: CallStats.snapshot(); ``busy``: names of the workers still running.
+    """
+    values, served, timed_out = {}, 0, 0
+    for name, entry in stats.items():
+        for key in ('served', 'refused', 'timed_out'):
+            values['%s.%s' % (name, key)] = entry[key]
+        values[name + '.last_duration_s'] = entry['last_s'] if entry['last_s'] is not None \
+            else '-'
+        served += entry['served']
+        timed_out += entry['timed_out']
+    values['workers_busy'] = ', '.join(sorted(busy)) or '-'
+    message = '%d requests served, %d timed out%s' % (
+        served, timed_out, '; busy: ' + ', '.join(sorted(busy)) if busy else '')
+    return (WARN if timed_out else OK), message, values
+
+
+def recorder_status(counts, bytes_written, write_errors, since_flush_s, flush_period_s):
+    """
+    Report on the recorder: ERROR after a failed write, WARN when a flush is overdue, else OK.
+
+    Overdue: no flush for 3 flush periods.
+
+    ``counts``: {topic: messages written}; ``since_flush_s``: seconds since the last flush.
+    """
+    values = {'messages.' + topic: count for topic, count in counts.items()}
+    values.update(bytes_written=bytes_written, write_errors=write_errors,
+                  seconds_since_flush=since_flush_s)
+    if write_errors:
+        return ERROR, '%d message(s) could not be written' % write_errors, values
+    if flush_period_s > 0.0 and since_flush_s > 3 * flush_period_s:
+        return WARN, 'no flush for %.3g s (flush_period_s %g)' % (
+            since_flush_s, flush_period_s), values
+    return OK, '%d messages written' % sum(counts.values()), values

@@ -175,7 +175,9 @@ def main(argv):
     if '--full' in argv:
         bench_boundary_limited()
     if not pitch_ok:
-        print('MISSED: the Illinois pitch search target')
+        print('MISSED: the Illinois pitch search target (>= 3x the improved golden section): '
+              'certifying the feasible end, a clearance of ~8e-8 m, costs most of its time '
+              '(README, "Why two targets of issue #12 are missed")')
         return 1
     return 0
 

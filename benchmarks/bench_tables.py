@@ -50,7 +50,8 @@ def main():
             if ratio < TARGET:
                 missed.append(label)
     if missed:
-        print('MISSED: ' + ', '.join(missed))
+        print('MISSED: ' + ', '.join(missed) + ' (XlsxWriter itself is pure Python, at most '
+              '~2.3x openpyxl write-only; README, "Why two targets of issue #12 are missed")')
         return 1
     return 0
 

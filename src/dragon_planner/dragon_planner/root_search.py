@@ -11,11 +11,16 @@ themselves say where the sign change is, and regula falsi converges superlinearl
 
 * takes the regula-falsi estimate r of the bracket, with the Illinois modification (the value
   kept at the end that stayed twice in a row is halved), so one end cannot stagnate;
-* evaluates not r itself but r moved ``tolerance / OFFSET`` towards the end farther from r,
-  so that, once r is accurate, the new point replaces that far end from just across the root:
-  the bracket closes around the root to about ``2 tolerance / OFFSET`` instead of creeping
-  towards it from one side, and the feasible end is never much closer to the root than
-  ``tolerance / OFFSET`` (a margin very close to zero is the expensive one to certify);
+* evaluates not r itself but r moved towards the end farther from r, so that, once r is
+  accurate, the new point replaces that far end from just across the root: the bracket closes
+  around the root instead of creeping towards it from one side.  The two steps differ: a
+  step to the infeasible side goes ``INFEASIBLE_STEP * tolerance`` below r, a step to the
+  feasible side ``FEASIBLE_STEP * tolerance`` above it, so the final bracket is about
+  0.88 tolerance wide with the root near its upper end.  A margin close to zero is the
+  expensive one to certify (the certified searches halve their steps until the step bound
+  clears it): on the pitch margin a contact 8e-7 m deep costs about a fifth of one 3e-8 m
+  deep, a clearance of 1.1e-7 m about half of one of 5e-8 m (measured).  The feasible end
+  stays close (8e-8 tolerance) so the answer, that end, is within 0.1 tolerance of the root;
 * bisects once whenever two steps did not halve the bracket (a flat or kinked margin), so it
   never needs more than about three times the evaluations of bisection (a flat triple root;
   on the smooth pitch margin it never triggers);
@@ -40,8 +45,10 @@ from dragon_kinematics.roots import illinois_update
 from .line_search import SearchResult
 from .validation import positive, real
 
-#: Points are placed tolerance / OFFSET beyond the regula-falsi estimate (see above).
-OFFSET = 20.0
+#: Steps (fractions of the tolerance) beyond the regula-falsi estimate, to the infeasible
+#: and to the feasible side (see above).
+INFEASIBLE_STEP = 0.8
+FEASIBLE_STEP = 0.08
 
 
 def illinois(margin: Callable[[float], float], lower: float, upper: float,
@@ -108,7 +115,7 @@ def illinois(margin: Callable[[float], float], lower: float, upper: float,
     lows, ups = [a], [b]
     feasible_ends = [(b, fb)]   # newest (smallest) last, for a confirm that overrules one
     confirmed = set()
-    offset = tolerance / OFFSET
+    below, above = INFEASIBLE_STEP * tolerance, FEASIBLE_STEP * tolerance
     kept = 0                    # -1: a stayed last time, +1: b stayed
     distrust = False            # a confirm overruled the margin: bisect, confirm every end
 
@@ -125,8 +132,9 @@ def illinois(margin: Callable[[float], float], lower: float, upper: float,
                 c = 0.5 * (a + b)       # bisect: distrust, or two steps did not halve
             else:
                 r = b - fb * (b - a) / (fb - fa)
-                c = r + offset if b - r > r - a else r - offset
-                inset = min(offset, 0.25 * (b - a))
+                offset = above if b - r > r - a else -below
+                c = r + offset
+                inset = min(abs(offset), 0.25 * (b - a))
                 c = min(max(c, a + inset), b - inset)
             fc = float(counted(margin, c))
             if distrust and fc > 0.0:
@@ -154,4 +162,4 @@ def illinois(margin: Callable[[float], float], lower: float, upper: float,
                         lower_history=tuple(lows), upper_history=tuple(ups))
 
 
-__all__ = ['OFFSET', 'illinois']
+__all__ = ['FEASIBLE_STEP', 'INFEASIBLE_STEP', 'illinois']

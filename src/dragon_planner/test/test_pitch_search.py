@@ -102,6 +102,10 @@ def test_threshold_against_independent_brentq(answer):
 
     root = brentq(least_gap, 0.4500, 0.4510, xtol=1e-9)
     assert root == pytest.approx(answer.pitch, abs=1e-6)
+    # The certified-feasible end is placed just above the root (FEASIBLE_STEP of the
+    # tolerance), the infeasible end well below it, where a contact is cheap to certify.
+    assert 0.0 < answer.pitch - root < 0.2e-6
+    assert root - answer.lower > 0.5e-6
     assert least_gap(answer.lower) < 0.0 < least_gap(answer.upper)
 
 

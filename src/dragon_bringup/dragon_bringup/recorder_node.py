@@ -296,13 +296,17 @@ def drain(node, executor, hurry, idle_s=0.05, limit_s=DRAIN_LIMIT_S):
     start = count = node.messages_received
     last = time.monotonic()
     deadline = last + limit_s
-    # Idle is judged by the clock, not by one empty spin: a spin may run the flush timer instead.
+    empty = 0
+    # Idle is judged by the clock and by two empty spins in a row, not by either alone: a spin may
+    # run the flush timer instead, and on a loaded machine that one spin can outlast idle_s.
     while rclpy.ok() and not hurry.is_set():
         executor.spin_once(timeout_sec=idle_s)
         now = time.monotonic()
         if node.messages_received != count:
-            count, last = node.messages_received, now
-        elif now - last >= idle_s or now >= deadline:
+            count, last, empty = node.messages_received, now, 0
+            continue
+        empty += 1
+        if (now - last >= idle_s and empty >= 2) or now >= deadline:
             break
     return node.messages_received - start
 

@@ -103,13 +103,43 @@ def earliest_contact(scenario, t_start, t_end, time_tol=1e-9, use_repeats=True):
     """
     Earliest time in [t_start, t_end] (s) at which two non-adjacent benches touch or overlap.
 
-    Works for any ``Scenario`` (coil-in, turnaround...).  Returns a ``ContactEvent`` or None
-    when the window is contact-free; a contact already present at t_start is reported at
-    t_start.  The search cannot skip a contact, however brief (module docstring).  With
-    ``use_repeats`` (default) only benches 0 and 1 are followed past ``repeat_time``; False
-    checks every pair over the whole window (the reference the tests compare with).  Raises
-    ValueError for a bad window and ChainError when the chain cannot be placed somewhere in
-    the window before any contact.
+    The search cannot skip a contact, however brief (module docstring).
+
+    Parameters
+    ----------
+    scenario : dragon_kinematics.scenarios.Scenario
+        Any motion (coil-in, turnaround...).
+    t_start, t_end : float
+        The window (s), t_start < t_end.
+    time_tol : float
+        Accuracy (s) of the contact time.
+    use_repeats : bool
+        Follow only benches 0 and 1 past ``repeat_time`` (the same answer); False checks
+        every pair over the whole window (the reference the tests compare with).
+
+    Returns
+    -------
+    ContactEvent or None
+        The first contact (a contact already present at t_start is reported at t_start), or
+        None when the window is contact-free.
+
+    Raises
+    ------
+    ValueError
+        A bad window or tolerance, fewer than three benches.
+    ChainError
+        The chain cannot be placed somewhere in the window before any contact.
+
+    Examples
+    --------
+    The coil-in limit of the contest (412.473838 s, the head bench and bench 8; checked
+    against a 40-digit mpmath root in test_coil_in_limit.py):
+
+    >>> from dragon_kinematics.scenarios import coil_in
+    >>> event = earliest_contact(coil_in(), 400.0, 420.0)
+    >>> round(event.time, 6), event.bench_a, event.bench_b
+    (412.473838, 0, 8)
+
     """
     t_start, t_end = check_window(scenario, t_start, t_end)
     if not (math.isfinite(time_tol) and time_tol > 0.0):

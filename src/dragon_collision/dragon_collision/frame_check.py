@@ -76,9 +76,39 @@ def check_frame(positions, geometry, margin=0.0):
     """
     Find the contacts of one frame with a broad phase and SAT.
 
-    positions: (H, 2) m handle positions; geometry: ``BenchGeometry``; margin: m >= 0, pairs
-    with signed clearance < margin are reported (0: overlapping interiors only).  See
-    ``check_rectangles``.  Raises ValueError on bad input.
+    Parameters
+    ----------
+    positions : array_like, shape (H, 2)
+        Handle positions (m), handle k the front handle of bench k.
+    geometry : BenchGeometry
+        The benches (H = geometry.n_handles).
+    margin : float
+        Pairs with signed clearance below it (m, >= 0) are reported (0: overlapping interiors
+        only).
+
+    Returns
+    -------
+    FrameCheck
+        The contacts and the exact least clearance over all non-adjacent pairs (see
+        ``check_rectangles``).
+
+    Raises
+    ------
+    ValueError
+        Positions not one frame of H finite points, a bad geometry or margin.
+
+    Examples
+    --------
+    Three benches in a straight line: the facing ends of benches 0 and 2 are the link of
+    bench 1 (1.65 m) less two hole offsets (0.275 m) apart, 1.10 m.
+
+    >>> import numpy as np
+    >>> from dragon_kinematics.bench import BenchGeometry
+    >>> handles = np.array([[0.0, 0.0], [-2.86, 0.0], [-4.51, 0.0], [-6.16, 0.0]])
+    >>> check = check_frame(handles, BenchGeometry(n_benches=3))
+    >>> check.in_contact, round(check.min_clearance, 9), check.min_pair
+    (False, 1.1, (0, 2))
+
     """
     positions = np.asarray(positions, dtype=float)
     if positions.ndim != 2:

@@ -1,1 +1,44 @@
-"""Bench Dragon kinematics (pure core and ROS 2 node)."""
+"""
+Bench Dragon kinematics: paths, the rigid chain, exact velocities, contest tables.
+
+Pure numpy core (no rclpy); the ROS 2 node is ``kinematics_node``; the contest's numbers are
+in ``contest``.
+
+The public API is listed in ``__all__`` and importable from the package itself
+(``from dragon_kinematics import place_chain``); each name is imported from its module on first use
+(``dragon_kinematics.exports``).
+"""
+
+from .exports import lazy_exports
+
+# Public name -> the module that defines it.
+_EXPORTS = {
+    'BenchGeometry': 'bench',
+    'ChainPlacement': 'chain',
+    'place_chain': 'chain',
+    'solve_chain': 'chain',
+    'solve_chain_sequential': 'chain',
+    'ChainError': 'errors',
+    'ArcPiece': 'paths',
+    'coil_in_path': 'paths',
+    'CoilInSpiral': 'paths',
+    'CoilOutSpiral': 'paths',
+    'NativeTables': 'paths',
+    'PiecewisePath': 'paths',
+    'turnaround_path': 'paths',
+    'repeat_time': 'repeats',
+    'bounded_minimum': 'roots',
+    'bracketed_root': 'roots',
+    'Arc': 's_curve',
+    'SCurve': 's_curve',
+    'ChainState': 'scenarios',
+    'coil_in': 'scenarios',
+    'Scenario': 'scenarios',
+    'turnaround': 'scenarios',
+    'write_motion_tables': 'tables',
+    'write_snapshot_table': 'tables',
+    'handle_speeds': 'velocities',
+    'speeds_from_placement': 'velocities',
+}
+
+__all__, __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

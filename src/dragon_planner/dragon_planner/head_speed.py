@@ -139,10 +139,45 @@ def max_head_speed(pitch: float = contest.TURNAROUND_PITCH_M,
     """
     Return the largest constant head speed (m/s) with every handle at most ``speed_limit``.
 
-    Over the time window [t_start, t_end] (s) of the turnaround scenario for ``pitch`` (m),
-    ``turnaround_radius`` (m, where the head leaves the coil-in spiral) and ``radius_ratio``;
-    ``grid_step`` (m of head travel) is the candidate grid.  Accurate to ~1e-10 m/s.  Raises
-    ValueError for non-finite or non-positive inputs, an empty window, or an impossible curve.
+    Handle speeds are proportional to the head speed, so the answer is the speed limit over
+    the largest handle-to-head speed ratio met in the window (the window is in time, so it
+    shrinks in head travel as the speed grows: a fixed point). Accurate to ~1e-10 m/s.
+
+    Parameters
+    ----------
+    pitch : float
+        Spiral pitch (m).
+    turnaround_radius : float
+        Radius (m) of the circle where the head leaves the coil-in spiral onto the S-curve.
+    speed_limit : float
+        Largest speed (m/s) allowed for any handle.
+    t_start, t_end : float
+        The time window (s; t = 0 when the head enters the S-curve).
+    radius_ratio : float
+        R1 / R2 of the S-curve's arcs.
+    geometry : BenchGeometry
+        The benches.
+    grid_step : float
+        Spacing (m of head travel) of the candidate grid the maxima are refined from.
+
+    Returns
+    -------
+    HeadSpeedResult
+        The speed, the handle that reaches the limit, when, and the handles tied with it.
+
+    Raises
+    ------
+    ValueError
+        Non-finite or non-positive inputs, an empty window, or an S-curve that does not fit.
+
+    Examples
+    --------
+    The contest's problem 5 (checked against an mpmath chain in test_head_speed.py):
+
+    >>> result = max_head_speed()
+    >>> round(result.head_speed, 6), result.handle_index
+    (1.246266, 3)
+
     """
     speed_limit = real('speed_limit', speed_limit)
     t_start = real('t_start', t_start)

@@ -240,14 +240,40 @@ def search_pitch(pitch_min: float = DEFAULT_BRACKET[0], pitch_max: float = DEFAU
     """
     Smallest contact-free pitch (m) in [pitch_min, pitch_max], to ``tolerance`` (m).
 
-    ``method``: 'illinois' (root finder on the signed margin ``pitch_margin``, about 6
-    certified evaluations; answers the certified-feasible upper end of the final bracket),
-    or the yes/no threshold searches 'improved_golden' (the paper's), 'golden', 'bisection'
-    (answer the bracket's midpoint); ``check``: 'whole_path' (the contest question) or
-    'end_only' (only the moment the head reaches the circle, for comparison).  The bracket
-    must be monotone (see ``scan_pitch``); ``check_bracket`` verifies its ends (the root
-    finder always evaluates them).  Raises ValueError for non-finite, non-positive or inverted
-    bounds, a non-positive tolerance, an unknown method or check, ends that do not bracket.
+    Contact-free: no two non-adjacent benches touch while the head coils in from theta = 32 pi
+    to the turnaround circle (``check='whole_path'``).
+
+    Parameters
+    ----------
+    pitch_min, pitch_max : float
+        The bracket (m); it must be monotone (see ``scan_pitch``).
+    tolerance : float
+        Width (m) of the final bracket.
+    turnaround_radius : float
+        Radius (m) of the circle the head must reach without contact.
+    method : str
+        'illinois' (root finder on the signed margin ``pitch_margin``, about 6 certified
+        evaluations; answers the certified-feasible upper end of the final bracket), or the
+        yes/no threshold searches 'improved_golden' (the paper's), 'golden', 'bisection'
+        (answer the bracket's midpoint).
+    geometry : BenchGeometry
+        The benches.
+    check : str
+        'whole_path' (the contest question) or 'end_only' (only the moment the head reaches
+        the circle, for comparison).
+    check_bracket : bool
+        Verify the bracket's ends first (the root finder always evaluates them).
+
+    Returns
+    -------
+    PitchSearchResult
+        The pitch, the final bracket, its history and the evaluations it took.
+
+    Raises
+    ------
+    ValueError
+        Non-finite, non-positive or inverted bounds, a non-positive tolerance, an unknown
+        method or check, ends that do not bracket.
 
     Examples
     --------

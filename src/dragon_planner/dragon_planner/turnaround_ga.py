@@ -288,14 +288,60 @@ def plan_turnaround(pitch: float = contest.TURNAROUND_PITCH_M,
     """
     Search the shortest collision-free S-curve with the GA (module docstring).
 
-    ``entry_bounds`` default (R, R): tangent points on the circle, the contest's question;
-    ``ratio_bounds`` (1, 3) (equal ends fix the ratio);
-    ``radius_ratio`` is the ratio of the reference (contest) curve and is seeded into the
-    first population together with the reference design.  ``on_generation(generation,
-    best_length m, best_fitness m)`` after each generation; ``should_stop()`` polled before
-    each (True ends the search with the best so far, ``stopped`` set).  ``verify`` checks the
-    result over the whole motion.  ``config`` overrides the GA settings (population and
-    generations then come from it).  Raises ValueError for bad input.
+    Parameters
+    ----------
+    pitch : float
+        Spiral pitch (m).
+    turnaround_radius : float
+        Radius R (m) of the turnaround circle.
+    radius_ratio : float
+        R1 / R2 of the reference (contest) curve, seeded into the first population together
+        with the reference design.
+    population, generations : int
+        GA size and generation cap.
+    seed : int
+        Seed of the GA's random generator (same seed, same answer).
+    on_generation : callable, optional
+        ``on_generation(generation, best_length m, best_fitness m)`` after each generation.
+    should_stop : callable, optional
+        Polled before each generation; True ends the search with the best so far
+        (``stopped`` set).
+    entry_bounds : tuple, optional
+        Range (m) of the entry radius; default (R, R): tangent points on the circle, the
+        contest's question.
+    ratio_bounds : tuple
+        Range of R1 / R2 (equal ends fix the ratio).
+    penalty_weight : float
+        Weight of the clearance penalty in the fitness (m per m).
+    window : tuple
+        Time window (s) over which a design's clearance is scored.
+    geometry : BenchGeometry
+        The benches.
+    verify : bool
+        Check the result over the whole motion (``collision_free``, ``checked_window``).
+    config : GAConfig, optional
+        Overrides the GA settings (population and generations then come from it).
+
+    Returns
+    -------
+    TurnaroundDesign
+        The best S-curve, its length and clearance, and the GA's history.
+
+    Raises
+    ------
+    ValueError
+        Non-finite or non-positive sizes, bounds outside the circle, bad GA settings.
+
+    Examples
+    --------
+    The length of the tangent S-curve does not depend on the ratio, so even a tiny GA finds
+    the contest's 13.621245 m (the closed form R (pi - 2 atan(1 / theta)) in
+    test_turnaround_ga.py):
+
+    >>> design = plan_turnaround(population=3, generations=1, verify=False)
+    >>> round(design.total_length, 6), design.entry_radius
+    (13.621245, 4.5)
+
     """
     pitch = positive('pitch', pitch)
     turnaround_radius = positive('turnaround_radius', turnaround_radius)

@@ -1,0 +1,62 @@
+"""
+The core packages' public API: ``__all__`` resolves, every doctest runs and passes.
+
+The examples in the cores' docstrings are part of the documentation; running them here keeps
+them true. Their printed values are facts checked independently elsewhere (named next to each
+example). The node side (``*_node``, ``*_messages``) is not a core and has no doctests here.
+"""
+
+import doctest
+import importlib
+import pkgutil
+
+import pytest
+
+CORES = ('dragon_kinematics', 'dragon_collision', 'dragon_planner')
+NODE_SIDE_SUFFIXES = ('_node', '_messages')
+# The entry points that must show an example (issue #15).
+ENTRY_POINTS = (('dragon_kinematics.chain', 'place_chain'),
+                ('dragon_collision.frame_check', 'check_frame'),
+                ('dragon_collision.contact_search', 'earliest_contact'),
+                ('dragon_planner.pitch_search', 'search_pitch'),
+                ('dragon_planner.turnaround_ga', 'plan_turnaround'),
+                ('dragon_planner.head_speed', 'max_head_speed'))
+
+
+def _core_modules():
+    names = []
+    for core in CORES:
+        names.append(core)
+        for info in pkgutil.iter_modules(importlib.import_module(core).__path__):
+            if not info.name.endswith(NODE_SIDE_SUFFIXES):
+                names.append(core + '.' + info.name)
+    return names
+
+
+@pytest.mark.parametrize('name', _core_modules())
+def test_doctests_pass(name):
+    module = importlib.import_module(name)
+    result = doctest.testmod(module, optionflags=doctest.NORMALIZE_WHITESPACE)
+    assert result.failed == 0, '%d of %d examples failed in %s' % (
+        result.failed, result.attempted, name)
+
+
+@pytest.mark.parametrize('module_name,function', ENTRY_POINTS)
+def test_entry_points_have_examples_and_numpydoc_sections(module_name, function):
+    target = getattr(importlib.import_module(module_name), function)
+    tests = doctest.DocTestFinder().find(target, function)
+    assert tests and tests[0].examples, '%s.%s has no example' % (module_name, function)
+    for section in ('Parameters', 'Returns', 'Raises', 'Examples'):
+        assert '\n    %s\n    %s\n' % (section, '-' * len(section)) in target.__doc__, section
+
+
+@pytest.mark.parametrize('core', CORES)
+def test_all_names_resolve_to_their_modules(core):
+    package = importlib.import_module(core)
+    assert package.__all__
+    for name in package.__all__:
+        value = getattr(package, name)
+        assert value.__module__.startswith(core + '.'), (name, value.__module__)
+        assert getattr(importlib.import_module(value.__module__), name) is value
+    with pytest.raises(AttributeError):
+        getattr(package, 'no_such_name')

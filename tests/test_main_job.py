@@ -29,7 +29,8 @@ def job(tmp_path_factory):
     out = tmp_path_factory.mktemp('runs')
     proc = subprocess.run(
         [executable('dragon_bringup', 'dragon_main_job'), '--quick', '--duration', '5',
-         '--out', str(out)], capture_output=True, text=True, timeout=RUN_TIMEOUT_S,
+         '--view-ports', '0', '0', '--out', str(out)], capture_output=True, text=True,
+        timeout=RUN_TIMEOUT_S,
         env=os.environ.copy())
     runs = [p for p in out.iterdir() if p.is_dir()]
     return proc, out, runs
@@ -199,3 +200,14 @@ def test_an_empty_discovery_range_reaches_the_job_nodes_as_localhost(tmp_path, m
         assert b'ROS_AUTOMATIC_DISCOVERY_RANGE=' not in environ
     finally:
         children.stop()
+
+
+def test_viewer_addresses_are_printed_while_it_plays(job):
+    import re
+    proc, _, _ = job
+    lines = proc.stdout.splitlines()
+    watch = [i for i, ln in enumerate(lines) if re.search(
+        r'watch it live: page http://127\.0\.0\.1:\d+/  Foxglove WebSocket '
+        r'ws://127\.0\.0\.1:\d+$', ln)]
+    done = [i for i, ln in enumerate(lines) if 'playback done' in ln]
+    assert watch and done and watch[0] < done[0], proc.stdout[-3000:]

@@ -165,3 +165,28 @@ def test_foxglove_clients_that_misbehave_disturb_nobody(processes):
         idle.transport.abort()
     asyncio.run(scenario())
     assert viewer.popen.poll() is None, viewer.output()
+
+
+def test_bringup_view_starts_the_viewer_and_prints_both_addresses():
+    import urllib.request
+    from graph_helpers import Bringup
+    script = Bringup('--view', '--no-planner', '--no-collision', '--quiet', '-p',
+                     'viewer.foxglove_port:=0', '-p', 'viewer.page_port:=0')
+    try:
+        pattern = re.compile(r'dragon_bringup: viewer: page (http://127\.0\.0\.1:\d+/)  '
+                             r'Foxglove WebSocket (ws://127\.0\.0\.1:\d+)')
+        assert wait_for(lambda: pattern.search(script.output()), LIVENESS_S), script.output()
+        page, fox = pattern.search(script.output()).groups()
+        with urllib.request.urlopen(page, timeout=LIVENESS_S) as answer:
+            assert b'<canvas id="view"' in answer.read()
+
+        async def advertise():
+            ws = await fox_connect(fox)
+            channels, _ = await advertised(ws, [NS + '/handle_poses'])
+            await ws.close()
+            return channels
+        assert asyncio.run(advertise())[NS + '/handle_poses']['encoding'] == 'cdr'
+        code, _ = script.interrupt()
+        assert code == 0, script.output()
+    finally:
+        script.close()

@@ -1,7 +1,8 @@
 """
 The start script ``dragon_bringup``: the Bench Dragon graph as supervised processes, no launch.
 
-Starts kinematics, collision and planner (and the recorder with ``--record PATH``) from their
+Starts kinematics, collision and planner (the recorder with ``--record PATH``, the viewer with
+``--view``: its page and Foxglove addresses are printed once it listens) from their
 installed executables (``processes``: resolved as ``ros2 run`` does), each with
 ``--ros-args -r __ns:=/dragon --params-file <shared dragon.yaml>``,
 then ``--params-file`` of each ``--params FILE``, then a generated file that repeats the user's
@@ -36,11 +37,12 @@ from .graph_process import ChildSpec, Graph, GraphError, RestartPolicy
 from .params_layers import dump_sections, layered_params, load_params_file
 from .processes import child_env, ExecutableNotFound, keep_discovery_local, NAMESPACE
 from .processes import node_argv, NODES
-from .processes import shared_params_file
+from .processes import shared_params_file, viewer_addresses
 
 STOP_TIMEOUT_S = 5.0
 RECORDER = 'recorder'
-GRAPH_NODES = tuple(n.name for n in NODES if n.name != RECORDER)
+VIEWER = 'viewer'
+GRAPH_NODES = tuple(n.name for n in NODES if n.name not in (RECORDER, VIEWER))
 
 
 def _seconds(text):
@@ -109,6 +111,9 @@ def build_parser():
                         help='how long to wait for every node to appear in the graph')
     parser.add_argument('--max-failures', type=_positive_int, default=4, metavar='N',
                         help='deaths of one node within 30 s after which it is given up on')
+    parser.add_argument('--view', action='store_true',
+                        help='also start the viewer (Foxglove WebSocket server and a live page) '
+                        'and print both addresses')
     parser.add_argument('--quiet', action='store_true', help="do not echo the nodes' output")
     return parser
 
@@ -145,6 +150,8 @@ def node_specs(args, overrides_path, params_file=None, env=None):
     chosen = [n for n in NODES if n.name in GRAPH_NODES and not getattr(args, 'no_' + n.name)]
     if args.record:
         chosen += [n for n in NODES if n.name == RECORDER]
+    if args.view:
+        chosen += [n for n in NODES if n.name == VIEWER]
     # The graph's own readers of the poses (collision, recorder) match before the first frame,
     # so the bag and the contacts start at t_start; a user -p below still wins.
     readers = sum(1 for n in chosen if n.name in ('collision', RECORDER))
@@ -246,8 +253,13 @@ def main(argv=None):
             probe = RosProbe()
         except Exception as error:  # noqa: B902  without a probe "up" means "alive 1 s"
             _say('no ROS graph probe (%s): a node counts as up once alive for 1 s' % error)
-        echo = None if args.quiet else (
-            lambda name, line: print('[%s] %s' % (name, line), file=sys.stderr, flush=True))
+
+        def echo(name, line):
+            addresses = viewer_addresses(line) if name == VIEWER else None
+            if addresses:   # said even with --quiet: it is how to watch the graph
+                _say('viewer: page %s  Foxglove WebSocket %s' % addresses)
+            if not args.quiet:
+                print('[%s] %s' % (name, line), file=sys.stderr, flush=True)
         graph = Graph(specs, policy, probe=probe,
                       on_event=lambda name, message: _say('%s %s' % (name, message)), echo=echo)
         started = time.monotonic()

@@ -17,6 +17,7 @@ from .graph_process import ChildSpec, Graph, RestartPolicy
 from .job_client import ClientSession, JobError, START_TIMEOUT_S, wait_until
 from .planner_calls import planner_requests, SERVICES, summarize_answer
 from .processes import child_env, ExecutableNotFound, node, node_argv, shared_params_file
+from .processes import viewer_addresses
 
 __all__ = ['Children', 'JobError', 'run_graph', 'say', 'write_job_params']
 
@@ -43,7 +44,7 @@ def say(message):
     print('[main_job %s] %s' % (time.strftime('%H:%M:%S', time.gmtime()), message), flush=True)
 
 
-def write_job_params(path, config, t_end, bag_path):
+def write_job_params(path, config, t_end, bag_path, view_ports=None):
     """
     Write the job's parameter file (node-keyed YAML, given after the shared one).
 
@@ -53,6 +54,7 @@ def write_job_params(path, config, t_end, bag_path):
     A node-keyed file, not ``-p``: a later ``--params-file`` with the same keys wins over the
     shared file's ``/**/<node>`` sections however those are ordered (rcl applies sections in
     first-appearance order, so a ``-p`` can lose), and the run folder records what was used.
+    view_ports: (Foxglove, page) ports of the viewer, or None without a viewer.
     """
     text = '\n'.join([
         '# Written by dragon_main_job for this run; overrides the shared dragon.yaml.',
@@ -66,7 +68,9 @@ def write_job_params(path, config, t_end, bag_path):
         '    request_timeout_s: %r' % float(SERVICE_TIMEOUT_S),
         '    service_introspection: contents',
         '/**/recorder:', '  ros__parameters:', "    bag_path: '%s'" % str(bag_path),
-        '    topics: [%s]' % ', '.join(RECORDED_TOPICS), ''])
+        '    topics: [%s]' % ', '.join(RECORDED_TOPICS)] + ([
+            '/**/viewer:', '  ros__parameters:', '    foxglove_port: %d' % view_ports[0],
+            '    page_port: %d' % view_ports[1]] if view_ports else []) + [''])
     Path(path).write_text(text)
     return Path(path)
 
@@ -100,6 +104,9 @@ class Children:
         self._graph.start()
 
     def _write(self, name, line):
+        addresses = viewer_addresses(line) if name == 'viewer' else None
+        if addresses:
+            say('watch it live: page %s  Foxglove WebSocket %s' % addresses)
         log = self._logs.get(name)
         if log is not None and not log.closed:
             log.write(line + '\n')
@@ -129,26 +136,30 @@ class Children:
         return codes
 
 
-def run_graph(run_dir, config, t_end, duration, time_scale, compute, final_pair=()):
+def run_graph(run_dir, config, t_end, duration, time_scale, compute, final_pair=(),
+              view_ports=None):
     """
     Bring the graph up, play, call the planner, run ``compute()`` meanwhile, bring it down.
 
     Returns (GraphRecord, compute's value, {service: raw answer or None}). Raises JobError when
     the graph does not come up. The animations (``animation.run_animations``) are drawn from
-    the bag, ``final_pair`` (the coil-in limit's benches) red on the last frame.
+    the bag, ``final_pair`` (the coil-in limit's benches) red on the last frame. With
+    ``view_ports`` (Foxglove, page) the viewer runs too (its addresses are printed while the
+    dragon plays; a viewer that cannot start is reported, not fatal).
     """
     logs = Path(run_dir) / 'logs'
     logs.mkdir(exist_ok=True)
     bag_path = Path(run_dir) / 'bag'
     if time_scale is None:
         time_scale = t_end / duration
-    job_params = write_job_params(Path(run_dir) / 'job_params.yaml', config, t_end, bag_path)
+    job_params = write_job_params(Path(run_dir) / 'job_params.yaml', config, t_end, bag_path,
+                                  view_ports)
     groups, services, playback, raw = [], {}, {}, {}
     session = ClientSession()
     client = session.node
     answers = None
     try:
-        infra = Children(INFRA, job_params, logs)
+        infra = Children(INFRA + (('viewer',) if view_ports else ()), job_params, logs)
         groups.append(infra)
         say('starting collision, planner, recorder (bag %s)' % bag_path)
         wait_until(lambda: {'collision', 'recorder'} <= client.node_names() and (

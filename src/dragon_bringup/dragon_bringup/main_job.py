@@ -4,8 +4,9 @@ The main job (``dragon_main_job``, what ``make run`` runs): the whole contest in
 Steps (each prints progress; the LAST line printed names the run folder):
   1. ``runs/<UTC timestamp>/`` is created; the coil-in limit is computed by the pure core (it sets
      the playback window).
-  2. The graph comes up under /dragon with the shared parameters file: collision, planner and
-     recorder (bag into ``<run>/bag``) first, then kinematics once the recorder and the collision
+  2. The graph comes up under /dragon with the shared parameters file: collision, planner,
+     recorder (bag into ``<run>/bag``) and the viewer (its page and Foxglove addresses are
+     printed: watch the run live) first, then kinematics once the recorder and the collision
      node subscribe to the poses, so the bag holds the playback from its first frame. Kinematics
      plays coil-in from t = 0 to the coil-in limit with ``time_scale`` = limit / duration.
   3. A client node calls the planner's four services asynchronously (spun in a background
@@ -15,12 +16,14 @@ Steps (each prints progress; the LAST line printed names the run folder):
   4. Playback ends (dragon_state reaches t_end); every process is stopped with SIGINT, recorder
      last, so the bag is closed with its metadata.
   5. The bag is read back with rosbags: messages per topic, every message deserialized.
-  6. The report (result1/2/4 .xlsx + .csv, figures/, summary.md with the graph's answers beside
-     the pure cores' and the bag counts) is written.
+  6. The report (result1/2/4 .xlsx + .csv, figures/ with the animations coil_in.gif and
+     turnaround.gif, summary.md with the graph's answers beside the pure cores' and the bag
+     counts) is written.
 Options: --out DIR (default runs/), --duration S (wall seconds of playback) or --time-scale X,
 --t-end S (scenario end; default the coil-in limit), --quick (reduced report), --no-graph
-(report only). Exit code 0 when every step gave its answer, 1 otherwise (the folder is still
-written), 130 on SIGINT / SIGTERM (the graph is brought down first; no report then).
+(report only), --view-ports FOXGLOVE PAGE (default 8765 8766), --no-view. Exit code 0 when
+every step gave its answer, 1 otherwise (the folder is still written), 130 on SIGINT /
+SIGTERM (the graph is brought down first; no report then).
 Node overrides go in ``<run>/job_params.yaml``, a second ``--params-file`` with node-keyed
 sections (it wins whatever the order of the shared file's sections; the run folder keeps it).
 Child output: ``<run>/logs/<node>.log``. Modules: ``job_graph`` (the nodes as processes, playback,
@@ -53,6 +56,10 @@ def parse_args(argv):
                         help='scenario end of the playback (s); default the coil-in limit')
     parser.add_argument('--quick', action='store_true', help='reduced report (tests)')
     parser.add_argument('--no-graph', action='store_true', help='report only, no ROS graph')
+    parser.add_argument('--view-ports', type=int, nargs=2, default=(8765, 8766),
+                        metavar=('FOXGLOVE', 'PAGE'),
+                        help='ports of the viewer (Foxglove WebSocket, page; 0 = any free port)')
+    parser.add_argument('--no-view', action='store_true', help='do not start the viewer')
     args = parser.parse_args(argv)
     for name in ('duration', 'time_scale', 't_end'):
         value = getattr(args, name)
@@ -95,7 +102,8 @@ def main(argv=None):
             try:
                 graph, answers, raw = run_graph(
                     run_dir, config, t_end, args.duration, args.time_scale, compute,
-                    final_pair=(contact.bench_a, contact.bench_b) if contact else ())
+                    final_pair=(contact.bench_a, contact.bench_b) if contact else (),
+                    view_ports=None if args.no_view else tuple(args.view_ports))
                 if contact is not None:
                     answers.seconds['coil_in_limit'] = contact_s
                 plan = raw.get('plan_turnaround')

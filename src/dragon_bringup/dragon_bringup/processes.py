@@ -15,12 +15,13 @@ The start script, the main job, the tests, the benchmarks and ``scripts/ros2_run
 
 from dataclasses import dataclass
 import os
+import re
 import subprocess
 import sys
 
 __all__ = ['child_env', 'DISCOVERY_RANGE', 'executable', 'ExecutableNotFound',
            'keep_discovery_local', 'NAMESPACE', 'node', 'node_argv', 'NodeEntry', 'NODES',
-           'shared_params_file', 'start_node']
+           'shared_params_file', 'start_node', 'viewer_addresses']
 
 NAMESPACE = '/dragon'
 DISCOVERY_RANGE = 'ROS_AUTOMATIC_DISCOVERY_RANGE'
@@ -35,13 +36,29 @@ class NodeEntry:
     executable: str
 
 
-# The graph's nodes, in the start script's start order; the recorder only with --record.
+# The graph's nodes, in the start script's start order; the recorder only with --record, the
+# viewer only with --view.
 NODES = (
     NodeEntry('kinematics', 'dragon_kinematics', 'kinematics_node'),
     NodeEntry('collision', 'dragon_collision', 'collision_node'),
     NodeEntry('planner', 'dragon_planner', 'planner_node'),
     NodeEntry('recorder', 'dragon_bringup', 'recorder_node'),
+    NodeEntry('viewer', 'dragon_viewer', 'viewer_node'),
 )
+# The viewer's start-up log line names its two addresses (Foxglove WebSocket, then the page).
+_VIEWER_ADDRESSES = re.compile(r'(ws://[^\s);]+).*page: (http://\S+)')
+
+
+def viewer_addresses(line):
+    """
+    Return (page URL, Foxglove WebSocket URL) if ``line`` is the viewer's address line, else None.
+
+    >>> viewer_addresses('... Foxglove WebSocket ws://127.0.0.1:8765 (...); page: '
+    ...                  'http://127.0.0.1:8766/')
+    ('http://127.0.0.1:8766/', 'ws://127.0.0.1:8765')
+    """
+    match = _VIEWER_ADDRESSES.search(line)
+    return (match.group(2), match.group(1)) if match else None
 
 
 class ExecutableNotFound(FileNotFoundError):

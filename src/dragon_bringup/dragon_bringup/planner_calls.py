@@ -7,6 +7,8 @@ summary.md shows, and the GA answer in the shape of the report's GA section.
 
 import math
 
+from dragon_kinematics import contest
+
 SERVICES = ('coil_in_limit', 'search_pitch', 'plan_turnaround', 'max_head_speed')
 
 
@@ -24,9 +26,10 @@ def planner_requests(config):
                                   radius_ratio=config.radius_ratio,
                                   population=config.ga_population,
                                   generations=config.ga_generations, seed=config.ga_seed)
+    t_start, t_end = contest.TURNAROUND_WINDOW_S
     speed = MaxHeadSpeed.Request(pitch=config.turnaround_pitch,
                                  turnaround_radius=config.turnaround_radius,
-                                 speed_limit=config.speed_limit, t_start=-100.0, t_end=100.0)
+                                 speed_limit=config.speed_limit, t_start=t_start, t_end=t_end)
     return [('coil_in_limit', CoilInLimit, coil), ('search_pitch', SearchPitch, pitch),
             ('plan_turnaround', PlanTurnaround, plan), ('max_head_speed', MaxHeadSpeed, speed)]
 

@@ -297,24 +297,17 @@ def plan_turnaround(pitch: float = contest.TURNAROUND_PITCH_M,
     radius_ratio : float
         R1 / R2 of the reference (contest) curve, seeded into the first population together
         with the reference design.
-    population, generations : int
-        GA size and generation cap.
-    seed : int
-        Seed of the GA's random generator (same seed, same answer).
-    on_generation : callable, optional
-        ``on_generation(generation, best_length m, best_fitness m)`` after each generation.
-    should_stop : callable, optional
-        Polled before each generation; True ends the search with the best so far
-        (``stopped`` set).
-    entry_bounds : tuple, optional
-        Range (m) of the entry radius; default (R, R): tangent points on the circle, the
-        contest's question.
-    ratio_bounds : tuple
-        Range of R1 / R2 (equal ends fix the ratio).
-    penalty_weight : float
-        Weight of the clearance penalty in the fitness (m per m).
-    window : tuple
-        Time window (s) over which a design's clearance is scored.
+    population, generations, seed : int
+        GA size, generation cap and the seed of its random generator (same seed, same answer).
+    on_generation, should_stop : callable, optional
+        ``on_generation(generation, best_length m, best_fitness m)`` after each generation;
+        ``should_stop()`` before each: True ends the search with the best so far (``stopped``).
+    entry_bounds, ratio_bounds : tuple
+        Ranges of the entry radius (m; default (R, R): tangent points on the circle, the
+        contest's question) and of R1 / R2 (equal ends fix a value).
+    penalty_weight, window : float, tuple
+        Weight (m per m) of the clearance penalty in the fitness; the time window (s) over
+        which a design's clearance is scored.
     geometry : BenchGeometry
         The benches.
     verify : bool

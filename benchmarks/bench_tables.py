@@ -2,8 +2,9 @@
 Contest tables at disk speed: result1 / result4 (.xlsx + both CSVs) against openpyxl write-only.
 
 Baseline: ``write_motion_tables(..., engine='openpyxl')``, the former writer (openpyxl in
-write-only mode).  Ours: the default engine (XlsxWriter, constant-memory mode; CSVs formatted in
-memory and written at once).  Both write the same files from the same state (224 x 301 coil-in,
+write-only mode).  Ours: the default engine (rustpy-xlsxwriter, the Rust writer; CSVs formatted
+in memory and written at once); XlsxWriter in constant-memory mode (the pure-Python fallback)
+is timed too, for the record.  Both write the same files from the same state (224 x 301 coil-in,
 224 x 201 turnaround), alternating, three times each; the medians are compared.
 Target: >= 5x for each table.  Exit code 1 when a target is missed.  Run:
 scripts/ros_env.sh python benchmarks/bench_tables.py
@@ -16,7 +17,7 @@ import tempfile
 import time
 
 from dragon_kinematics.scenarios import coil_in, turnaround
-from dragon_kinematics.tables import write_motion_tables
+from dragon_kinematics.tables import ENGINES, write_motion_tables
 import numpy as np
 
 TARGET = 5.0
@@ -35,23 +36,24 @@ def main():
     missed = []
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
-        timed_write(tables['result4 (224 x 201)'], folder, 'warm', 'xlsxwriter')   # imports
-        timed_write(tables['result4 (224 x 201)'], folder, 'warm', 'openpyxl')
+        for engine in ENGINES:      # imports
+            timed_write(tables['result4 (224 x 201)'], folder, 'warm', engine)
         for label, state in tables.items():
-            runs = {'xlsxwriter': [], 'openpyxl': []}
+            runs = {engine: [] for engine in ENGINES}
             for _ in range(ROUNDS):
                 for engine in runs:
                     runs[engine].append(timed_write(state, folder, 'table', engine))
-            ours = statistics.median(runs['xlsxwriter'])
+            ours = statistics.median(runs['rustpy_xlsxwriter'])
+            fallback = statistics.median(runs['xlsxwriter'])
             base = statistics.median(runs['openpyxl'])
             ratio = base / ours
-            print(f'{label}: xlsx + 2 CSVs  XlsxWriter {ours:.2f} s, openpyxl write-only '
+            print(f'{label}: xlsx + 2 CSVs  rustpy-xlsxwriter {ours:.2f} s, XlsxWriter '
+                  f'{fallback:.2f} s ({base / fallback:.1f}x), openpyxl write-only '
                   f'{base:.2f} s: {ratio:.1f}x (target >= {TARGET:g}x)')
             if ratio < TARGET:
                 missed.append(label)
     if missed:
-        print('MISSED: ' + ', '.join(missed) + ' (XlsxWriter itself is pure Python, at most '
-              '~2.3x openpyxl write-only; README, "Why two targets of issue #12 are missed")')
+        print('MISSED: ' + ', '.join(missed))
         return 1
     return 0
 

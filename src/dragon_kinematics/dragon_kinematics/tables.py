@@ -6,11 +6,20 @@ benches), 龙尾 (front handle of the tail bench) and 龙尾（后） (its rear 
 rounded to 6 decimals; cell A1 is empty and labels are in column A, as in the contest template.
 Each workbook is also written as UTF-8 CSV files of the same cells.
 
-The workbooks are written by XlsxWriter in constant-memory mode (rows streamed to disk as they
-are written: about five times faster than openpyxl's write-only mode for the 449 x 302 coil-in
-table); ``engine='openpyxl'`` keeps that former writer, the reference the tests and
-``benchmarks/bench_tables.py`` compare against cell by cell.  Each CSV is formatted in memory
-and written at once.  The libraries are imported only when a table is written.
+The workbooks are written by rustpy-xlsxwriter (a Python binding of rust_xlsxwriter, the Rust
+port of XlsxWriter by XlsxWriter's author), streamed in constant memory.  Why a compiled
+writer: measured in one process, openpyxl's write-only mode, XlsxWriter in constant-memory mode
+and pyexcelerate are all pure Python at several microseconds per cell, and XlsxWriter alone
+(pre-rounded rows, every string conversion off) is at most 2.3x openpyxl, short of the 5x the
+contest tables need; the Rust writer is about 10x.  Its Python binding is young (0.8, MIT, one
+maintainer), so ``engine='xlsxwriter'`` (XlsxWriter, constant memory; well kept) stays as the
+fallback and ``engine='openpyxl'`` (the former writer) as the reference the tests and
+``benchmarks/bench_tables.py`` compare against cell by cell.  The binding takes one dict per
+row keyed by the header, so column A's header is '' (read back empty, as in the template).
+Every number is a numeric cell as with the other writers; only its text differs for integral
+values ('1.0' where they write '1', so openpyxl reads a float 1.0 instead of an int 1).  Each
+CSV is formatted in memory and written at once.  The libraries are imported only when a table is
+written.
 """
 
 import csv
@@ -57,13 +66,25 @@ def time_labels(times) -> list:
     return [f'{int(t)} s' for t in rounded]
 
 
-ENGINES = ('xlsxwriter', 'openpyxl')
+ENGINES = ('rustpy_xlsxwriter', 'xlsxwriter', 'openpyxl')
 
 
 def _rounded(matrix):
-    """Rows of Python floats rounded to 6 decimals (correctly rounded), no '-0.0'."""
-    return [[round(v, 6) + 0.0 for v in row]
-            for row in np.asarray(matrix, dtype=float).tolist()]
+    """
+    Rows of Python floats rounded to 6 decimals (correctly rounded, as ``round``), no '-0.0'.
+
+    rint(x 1e6) / 1e6 is the double nearest to q 1e-6 (an exact integer over an exact power
+    of ten, one correctly rounded division), so it equals ``round(x, 6)`` whenever q is the
+    right integer; only when x 1e6 is within rounding error of a tie (or too large for the
+    product to be exact) may it not be, and those few cells are rounded by ``round``.
+    """
+    values = np.asarray(matrix, dtype=float)
+    scaled = values * 1e6
+    out = np.rint(scaled) / 1e6
+    doubtful = (np.abs(scaled - np.floor(scaled) - 0.5) < 1e-6) | (np.abs(scaled) >= 2.0 ** 50)
+    if doubtful.any():
+        out[doubtful] = [round(v, 6) for v in values[doubtful].tolist()]
+    return (out + 0.0).tolist()
 
 
 def _sheet_rows(header, labels, matrix):
@@ -81,7 +102,7 @@ def _write_csv(path, rows):
         handle.write(text.getvalue())
 
 
-def _write_xlsx(path, sheets, engine='xlsxwriter'):
+def _write_xlsx(path, sheets, engine='rustpy_xlsxwriter'):
     """Write [(title, rows)] to ``path``; None cells stay empty, str and float cells typed."""
     if engine == 'openpyxl':
         from openpyxl import Workbook
@@ -91,6 +112,9 @@ def _write_xlsx(path, sheets, engine='xlsxwriter'):
             for row in rows:
                 sheet.append(row)
         book.save(path)
+        return
+    if engine == 'rustpy_xlsxwriter':
+        _write_rust(path, sheets)
         return
     if engine != 'xlsxwriter':
         raise ValueError(f'unknown engine {engine!r}; expected one of {ENGINES}')
@@ -110,6 +134,17 @@ def _write_xlsx(path, sheets, engine='xlsxwriter'):
         book.close()
 
 
+def _write_rust(path, sheets):
+    """Write [(title, rows)] with rustpy-xlsxwriter: row 0 is the header (A1 empty)."""
+    import rustpy_xlsxwriter
+    entries = []
+    for title, rows in sheets:
+        keys = [''] + list(rows[0][1:])
+        records = [dict(zip(keys, row)) for row in rows[1:]]
+        entries.append((title, records))
+    rustpy_xlsxwriter.write_worksheets(entries, str(path))
+
+
 def _check_state(state):
     positions = np.asarray(state.positions, dtype=float)
     speeds = np.asarray(state.speeds, dtype=float)
@@ -120,7 +155,7 @@ def _check_state(state):
     return positions, speeds
 
 
-def write_motion_tables(state, xlsx_path, csv_stem, engine='xlsxwriter') -> None:
+def write_motion_tables(state, xlsx_path, csv_stem, engine='rustpy_xlsxwriter') -> None:
     """
     Write result1 / result4 style tables: sheets 位置 (2H rows) and 速度 (H rows) x T times.
 
@@ -141,7 +176,8 @@ def write_motion_tables(state, xlsx_path, csv_stem, engine='xlsxwriter') -> None
     _write_csv(Path(f'{stem}_{SPEED_SHEET}.csv'), speed_rows)
 
 
-def write_snapshot_table(state_one_time, xlsx_path, csv_path, engine='xlsxwriter') -> None:
+def write_snapshot_table(state_one_time, xlsx_path, csv_path,
+                         engine='rustpy_xlsxwriter') -> None:
     """
     Write a result2 style table: one row per handle, columns 横坐标x (m), 纵坐标y (m), 速度 (m/s).
 

@@ -99,22 +99,36 @@ def test_bad_tables_raise(tmp_path):
         write_snapshot_table(two, tmp_path / 'y.xlsx', tmp_path / 'y.csv')
 
 
-def _cells_and_types(path):
+def _cells_and_types(path, kind='python'):
+    """Sheets as rows of (type, value): the Python type openpyxl reads, or the xlsx cell type."""
     book = load_workbook(path, read_only=True)
-    out = {name: [[(type(v), v) for v in row] for row in book[name].iter_rows(values_only=True)]
-           for name in book.sheetnames}
+    if kind == 'python':
+        out = {name: [[(type(v), v) for v in row]
+                      for row in book[name].iter_rows(values_only=True)]
+               for name in book.sheetnames}
+    else:   # 'n' numeric, 's' string, None empty; 1.0 == 1
+        out = {name: [[(c.data_type if c.value is not None else None, c.value) for c in row]
+                      for row in book[name].iter_rows()]
+               for name in book.sheetnames}
     book.close()
     return out
 
 
+#: How each fast engine is compared with openpyxl: rustpy-xlsxwriter writes integral numbers
+#: as '1.0' (read back as float), so its numbers are compared as xlsx numeric cells.
+KIND = {'xlsxwriter': 'python', 'rustpy_xlsxwriter': 'xlsx'}
+
+
 @pytest.mark.parametrize('scenario, times', [
     (coil_in, np.arange(0.0, 301.0, 50.0)), (turnaround, np.arange(-100.0, 101.0, 40.0))])
-def test_xlsxwriter_tables_equal_the_openpyxl_ones_cell_by_cell(tmp_path, scenario, times):
-    """The fast writer against the former openpyxl write-only path: values and types."""
+@pytest.mark.parametrize('fast', ['rustpy_xlsxwriter', 'xlsxwriter'])
+def test_fast_tables_equal_the_openpyxl_ones_cell_by_cell(tmp_path, scenario, times, fast):
+    """The fast writers against the former openpyxl write-only path: values and types."""
     state = scenario().state(times)
-    for engine in ('xlsxwriter', 'openpyxl'):
+    for engine in (fast, 'openpyxl'):
         write_motion_tables(state, tmp_path / f'{engine}.xlsx', tmp_path / engine, engine=engine)
-    new, old = (_cells_and_types(tmp_path / f'{e}.xlsx') for e in ('xlsxwriter', 'openpyxl'))
+    new, old = (_cells_and_types(tmp_path / f'{e}.xlsx', KIND[fast])
+                for e in (fast, 'openpyxl'))
     assert list(new) == list(old) == ['位置', '速度']
     assert new == old
     # -0.0 never reaches a cell, and every number is the 6-decimal rounding of the state.
@@ -127,23 +141,37 @@ def test_xlsxwriter_tables_equal_the_openpyxl_ones_cell_by_cell(tmp_path, scenar
                 assert str(cell) != '-0.0'
     # The CSV (formatted in memory, one write) holds the same cells as the workbook.
     for sheet in ('位置', '速度'):
-        rows = _read_csv(tmp_path / f'xlsxwriter_{sheet}.csv')
+        rows = _read_csv(tmp_path / f'{fast}_{sheet}.csv')
         cells = [[v for _, v in row] for row in new[sheet]]
         assert rows[0] == [''] + cells[0][1:]
         assert [r[0] for r in rows[1:]] == [c[0] for c in cells[1:]]
         assert [[float(v) for v in r[1:]] for r in rows[1:]] == [c[1:] for c in cells[1:]]
 
 
-def test_snapshot_engines_agree(tmp_path):
+@pytest.mark.parametrize('fast', ['rustpy_xlsxwriter', 'xlsxwriter'])
+def test_snapshot_engines_agree(tmp_path, fast):
     state = coil_in().state(np.array([123.0]))
-    for engine in ('xlsxwriter', 'openpyxl'):
+    for engine in (fast, 'openpyxl'):
         write_snapshot_table(state, tmp_path / f'{engine}.xlsx', tmp_path / f'{engine}.csv',
                              engine=engine)
-    assert (_cells_and_types(tmp_path / 'xlsxwriter.xlsx')
-            == _cells_and_types(tmp_path / 'openpyxl.xlsx'))
+    assert (_cells_and_types(tmp_path / f'{fast}.xlsx', KIND[fast])
+            == _cells_and_types(tmp_path / 'openpyxl.xlsx', KIND[fast]))
 
 
 def test_unknown_engine_is_refused(tmp_path):
     with pytest.raises(ValueError, match='engine'):
         write_motion_tables(coil_in().state(np.array([0.0])), tmp_path / 'x.xlsx',
                             tmp_path / 'x', engine='pandas')
+
+
+def test_rounding_is_pythons_correct_rounding():
+    """The vectorised rounding against ``round(v, 6)``, ties and near-ties included."""
+    from dragon_kinematics.tables import _rounded
+    rng = np.random.default_rng(12)
+    ties = (np.arange(-2000, 2000) + 0.5) * 1e-6 * rng.integers(1, 10 ** 5, 4000)
+    values = np.concatenate([rng.uniform(-20.0, 20.0, 20000), ties, np.nextafter(ties, 0.0),
+                             np.nextafter(ties, 1.0), [-0.0, -1e-9, 1e17, -3.5e-7]])
+    expected = [round(v, 6) + 0.0 for v in values.tolist()]
+    got = _rounded(values[None, :])[0]
+    assert got == expected
+    assert all(str(v) != '-0.0' for v in got)

@@ -56,3 +56,48 @@ def test_a_finished_bag_is_not_unfinished_and_siblings_are_numbered(tmp_path):
     (tmp_path / 'bag_1').mkdir()
     assert next_free_path(path) == tmp_path / 'bag_2'
     assert next_free_path(tmp_path / 'new') == tmp_path / 'new'
+
+
+def _on_disk(path, storage):
+    """How much of the bag's data the file holds: messages (sqlite3) or bytes (mcap)."""
+    import sqlite3
+    files = list(path.glob('*.db3' if storage == 'sqlite3' else '*.mcap'))
+    if not files:
+        return 0
+    if storage == 'mcap':
+        return files[0].stat().st_size
+    with sqlite3.connect(files[0]) as db:
+        return db.execute('SELECT count(*) FROM messages').fetchone()[0]
+
+
+@pytest.mark.parametrize('storage', ['mcap', 'sqlite3'])
+def test_a_kill_right_after_the_data_reaches_the_file_keeps_its_topic(tmp_path, storage):
+    """Killed after a flush put a new topic's data in the file, before metadata.yaml caught up."""
+    from rosbags.rosbag2 import Reader
+    from rosbags.typesys.stores.ros2_jazzy import std_msgs__msg__String as String
+    store = rosbags_typesys.get_typestore(rosbags_typesys.Stores.ROS2_JAZZY)
+    path = tmp_path / 'bag'
+    pid = os.fork()
+    if pid == 0:
+        try:
+            sink = BagSink(path, store, storage=storage)
+            for i in range(50):
+                raw = store.serialize_cdr(String(data='m%d' % i), 'std_msgs/msg/String')
+                sink.write('/chatter', 'std_msgs/msg/String', 1000 + i, raw)
+            before = _on_disk(path, storage)
+            write_metadata = sink._write_provisional_metadata
+
+            def die_once_the_data_is_on_disk():
+                if _on_disk(path, storage) > before:
+                    os.kill(os.getpid(), signal.SIGKILL)
+                write_metadata()
+            sink._write_provisional_metadata = die_once_the_data_is_on_disk
+            sink.flush()
+        finally:
+            os.kill(os.getpid(), signal.SIGKILL)
+    os.waitpid(pid, 0)
+    repair_bag(path)
+    with Reader(path) as reader:
+        assert [c.topic for c in reader.connections] == ['/chatter']
+        texts = [store.deserialize_cdr(raw, c.msgtype).data for c, _, raw in reader.messages()]
+    assert texts == ['m%d' % i for i in range(50)]

@@ -232,6 +232,9 @@ class BagSink:
         self._closed = False
         self._dirty = False
         self._last_stamp = 0
+        # Counts as of the last flush, per connection id: the provisional metadata never claims
+        # more than the file holds.
+        self._flushed_counts = {}
         # From the start a killed writer leaves a bag marked unfinished, so it can be repaired.
         self._write_provisional_metadata()
 
@@ -277,6 +280,11 @@ class BagSink:
             if self._closed or not self._dirty:
                 return
             storage = self._writer.storage
+            # A kill between the data reaching the file and the metadata below must not leave a
+            # topic the file holds out of metadata.yaml (readers list topics from it): name
+            # every topic first, with the counts of the previous flush.
+            if len(self._flushed_counts) < len(self._writer.connections):
+                self._write_provisional_metadata()
             if self.storage == 'mcap' and hasattr(storage, 'close_chunk'):
                 if storage.chunk.bio.tell():
                     storage.close_chunk()
@@ -286,6 +294,7 @@ class BagSink:
                 storage.bio.flush()
             elif self.storage == 'sqlite3' and hasattr(storage, 'conn'):
                 storage.conn.commit()
+            self._flushed_counts = dict(self._writer.counts)
             self._write_provisional_metadata()
             self._dirty = False
 
@@ -294,9 +303,10 @@ class BagSink:
         writer = self._writer
         if not hasattr(writer, 'metapath'):
             return
+        flushed = self._flushed_counts
         start = writer.min_timestamp if writer.connections else 0
         duration = max(0, writer.max_timestamp - start) if writer.connections else 0
-        count = sum(writer.counts.values())
+        count = sum(flushed.values())
         dump_qos = dump_qos_v9 if writer.version >= 9 else dump_qos_v8
         name = writer.storage.path.name
         info = {
@@ -312,7 +322,7 @@ class BagSink:
                     'serialization_format': c.ext.serialization_format,
                     'offered_qos_profiles': dump_qos(c.ext.offered_qos_profiles),
                     'type_description_hash': c.digest},
-                 'message_count': writer.counts[c.id]}
+                 'message_count': flushed.get(c.id, 0)}
                 for c in writer.connections],
             'compression_format': '',
             'compression_mode': '',

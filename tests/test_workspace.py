@@ -21,6 +21,9 @@ pytestmark = pytest.mark.graph
 
 # The graph's nodes that run on their own (the recorder needs a bag path: test_recorder).
 NODES = [(n.package, n.executable, n.name) for n in GRAPH_NODES if n.name != 'recorder']
+# Fixed ports would collide with a viewer that runs beside this one (another xdist worker, a
+# user's graph): port 0 lets the kernel pick free ones.
+NODE_ARGS = {'viewer': ('-p', 'foxglove_port:=0', '-p', 'page_port:=0')}
 
 
 def test_environment_is_isolated():
@@ -35,7 +38,7 @@ def test_executable_starts_is_seen_and_stops_on_sigint(package, exe, node_name, 
     node, executor = ros_node
     path = executable(package, exe)
     assert path.endswith(os.path.join('install', package, 'lib', package, exe))
-    proc = processes(package, exe)
+    proc = processes(package, exe, *NODE_ARGS.get(node_name, ()))
     seen = wait_for_node(node, node_name, timeout=liveness_s(0.3), executor=executor)
     assert seen, 'node /dragon/%s never appeared; output:\n%s' % (node_name, proc.output())
     environ = open('/proc/%d/environ' % proc.pid, 'rb').read().split(b'\0')

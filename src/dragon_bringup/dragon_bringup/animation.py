@@ -25,6 +25,7 @@ from pathlib import Path
 import time
 
 from dragon_collision.rectangles import bench_rectangles
+from dragon_kinematics import contest
 import numpy as np
 from PIL import Image, ImageDraw
 
@@ -194,7 +195,7 @@ def run_animations(figures_dir, times, positions, touching, config, final_pair=(
                               geometry=config.geometry,
                               turnaround_radius=config.turnaround_radius,
                               radius_ratio=config.radius_ratio)
-        t = np.linspace(-100.0, 100.0, 241)
+        t = np.linspace(*contest.TURNAROUND_WINDOW_S, 241)
         span = 2.6 * config.turnaround_radius
         out['turnaround.gif'] = write_animation(
             figures_dir / 'turnaround.gif', t, scenario.state(t).positions.transpose(1, 0, 2),

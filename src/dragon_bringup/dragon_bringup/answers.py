@@ -323,8 +323,10 @@ def head_speed_answer(config):
     t0, t1 = config.turnaround_times[0], config.turnaround_times[-1]
     return max_head_speed(pitch=config.turnaround_pitch,
                           turnaround_radius=config.turnaround_radius,
-                          speed_limit=config.speed_limit, t_start=min(t0, -100.0),
-                          t_end=max(t1, 100.0), radius_ratio=config.radius_ratio,
+                          speed_limit=config.speed_limit,
+                          t_start=min(t0, contest.TURNAROUND_WINDOW_S[0]),
+                          t_end=max(t1, contest.TURNAROUND_WINDOW_S[1]),
+                          radius_ratio=config.radius_ratio,
                           geometry=config.geometry)
 
 

@@ -128,8 +128,8 @@ def first_grid_contact(step=1.0, check='all_pairs', pitch=contest.COIL_IN_PITCH_
     return GridContact(step, check, None, (), last, t_max, 'end of window')
 
 
-def grid_feasible(pitch, step=1.0, check='all_pairs', turnaround_radius=4.5,
-                  geometry=BenchGeometry()):
+def grid_feasible(pitch, step=1.0, check='all_pairs',
+                  turnaround_radius=contest.TURNAROUND_RADIUS_M, geometry=BenchGeometry()):
     """Tell whether no overlap is seen at t = 0, step, ... and when the head reaches r = R."""
     from dragon_planner.pitch_search import coil_in_duration
     _check_name(check)
@@ -145,7 +145,8 @@ def grid_feasible(pitch, step=1.0, check='all_pairs', turnaround_radius=4.5,
 
 
 def grid_pitch_threshold(feasible_pitch, step=1.0, check='all_pairs', tolerance=1e-6,
-                         turnaround_radius=4.5, geometry=BenchGeometry(), first_step=1e-4):
+                         turnaround_radius=contest.TURNAROUND_RADIUS_M, geometry=BenchGeometry(),
+                         first_step=1e-4):
     """
     Minimal pitch (m) the grid check accepts, below ``feasible_pitch`` (one it accepts).
 
@@ -174,7 +175,7 @@ def grid_pitch_threshold(feasible_pitch, step=1.0, check='all_pairs', tolerance=
 
 
 def refused_above(upper, step=1.0, check='all_pairs', count=10, spacing=1e-4,
-                  turnaround_radius=4.5, geometry=BenchGeometry()):
+                  turnaround_radius=contest.TURNAROUND_RADIUS_M, geometry=BenchGeometry()):
     """Pitches (m) of the grid upper + spacing, ..., upper + count * spacing the check refuses."""
     grid = float(upper) + spacing * np.arange(1, count + 1)
     return [float(p) for p in grid

@@ -359,14 +359,17 @@ def test_a_burst_received_before_sigint_is_drained_into_the_bag(tmp_path, ros_no
     burst = 3000
     publisher = node.create_publisher(UInt32, '/dragon/counter', QoSProfile(depth=burst))
     bag = tmp_path / 'bag'
+    # The drain's default 2 s fits the start script's stop grace, not a machine of any speed:
+    # here it gets a liveness bound, so the test checks that nothing received is lost.
     recorder = processes('dragon_bringup', 'recorder_node', '-p', 'bag_path:=%s' % bag,
-                         '-p', "topics:=['counter:std_msgs/msg/UInt32']")
+                         '-p', "topics:=['counter:std_msgs/msg/UInt32']",
+                         '-p', 'drain_limit_s:=%.3f' % liveness_s(0.3))
     assert wait_for(lambda: publisher.get_subscription_count() > 0, liveness_s(0.3)), \
         recorder.output()
     for i in range(burst):
         publisher.publish(UInt32(data=i))
     assert publisher.wait_for_all_acked(Duration(seconds=liveness_s(0.3)))
-    code, _, output = recorder.interrupt(timeout=liveness_s(0.1))
+    code, _, output = recorder.interrupt(timeout=2.0 * liveness_s(0.3))
     assert code == 0, output
     _, _, messages = _read_bag(bag)
     assert [m.data for _, m in messages['/dragon/counter']] == list(range(burst))

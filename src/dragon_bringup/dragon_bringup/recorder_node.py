@@ -21,6 +21,8 @@ Parameters of the node:
   topics          see recorder_topics (default handle_poses, dragon_state, contacts, planner/plan;
                   service calls: '<service>/_service_event', e.g. planner/coil_in_limit/...)
   flush_period_s  seconds between flushes to disk (0 = only at close); bounds a kill -9's loss
+  drain_limit_s   longest wait (s) after SIGINT / SIGTERM for messages DDS already holds
+                  (default 2 s: within the start script's stop grace; a second signal cuts it)
 
 Only RELIABLE publishers are recorded (all of the graph's are): a RELIABLE subscription does not
 match a BEST_EFFORT publisher.
@@ -113,6 +115,9 @@ class RecorderNode(Node):
             flush_period_s = declare(self, 'flush_period_s', 1.0,
                                      'Seconds between flushes to disk; 0 = only at close',
                                      low=0.0, high=3600.0, strict=True)
+            self.drain_limit_s = declare(
+                self, 'drain_limit_s', DRAIN_LIMIT_S, 'Longest wait (s) after the stop signal '
+                'for messages already received by DDS', low=0.0, high=3600.0, strict=True)
         except ParameterRefused as error:
             raise RecorderConfigError(str(error)) from None
         warn_unknown_overrides(self)
@@ -269,7 +274,7 @@ def main(args=None):
         try:
             while not stop.is_set() and rclpy.ok():
                 executor.spin_once(timeout_sec=SPIN_PERIOD_S)
-            drained = drain(node, executor, hurry)
+            drained = drain(node, executor, hurry, limit_s=node.drain_limit_s)
             node.get_logger().info('took %d messages already received after the stop signal'
                                    % drained)
         except (KeyboardInterrupt, ExternalShutdownException):

@@ -4,9 +4,10 @@ Stream benchmark: the kinematics node's rate with a reader on every topic, from 
 Starts the installed kinematics node as a process (through the tests' process helper) at each
 requested ``publish_rate_hz`` and subscribes from this process, raw (no deserialization here), to
 ``handle_poses``, ``dragon_state`` and ``~/markers``. Reports, per topic, the messages received
-per second and the p99 of the gaps between arrivals. Target: at 200 Hz requested, handle_poses
+per second and the p99 of the gaps between arrivals. Targets: at 200 Hz requested, handle_poses
 and dragon_state received at >= ``TARGET_SHARE`` (95 %) of the rate, the markers at their
-10 Hz; higher rates are reported, not judged. Exit status 1 when a target is missed.
+10 Hz; asked for more (400 Hz), the node sustains at least ``SUSTAINED_HZ`` (200 Hz) of
+handle_poses and dragon_state. Exit status 1 when a target is missed.
 Run: scripts/ros_env.sh python benchmarks/bench_stream.py [--seconds 8] [--rates 200 400]
 """
 
@@ -26,6 +27,7 @@ from graph_helpers import RosProcess  # noqa: E402, I100
 NAMESPACE = '/bench_stream'
 JUDGED_RATE_HZ = 200.0
 TARGET_SHARE = 0.95
+SUSTAINED_HZ = 200.0
 MARKER_RATE_HZ = 10.0
 
 
@@ -95,8 +97,12 @@ def main():
                 for topic, seen in measure(context, rate_hz, args.seconds).items():
                     rate, gap = summary(seen)
                     wanted = MARKER_RATE_HZ if topic.endswith('markers') else rate_hz
-                    judged = rate_hz == JUDGED_RATE_HZ
-                    ok = rate >= TARGET_SHARE * wanted
+                    if rate_hz == JUDGED_RATE_HZ:
+                        judged, ok = True, rate >= TARGET_SHARE * wanted
+                    elif rate_hz > JUDGED_RATE_HZ and not topic.endswith('markers'):
+                        judged, ok = True, rate >= SUSTAINED_HZ
+                    else:
+                        judged, ok = False, True
                     if judged and not ok:
                         missed.append('%s at %g Hz' % (topic, rate_hz))
                     print('  requested %5.0f Hz  %-20s received %6.1f Hz (%5.1f%% of %g), gap '

@@ -6,8 +6,9 @@ through the project's process helper. It counts the handle_poses and contacts it
 notes which pose stamps it saw, calls ``/dragon/planner/coil_in_limit`` once with ``--call`` as
 soon as the service shows up, and prints ONE JSON line on stdout (prefixed ``PROBE ``): the
 /dragon nodes it saw, the counts, how many contacts carry the stamp of a pose seen here, and the
-service answer. It stops early once it has everything asked for (``--want-contacts`` contacts
-and, with ``--call``, the answer), else after ``--seconds``.
+service answer. Once it has everything asked for (``--want-nodes`` seen, ``--want-contacts``
+contacts and, with ``--want-answer``, the answer) it watches ``--linger`` seconds more and
+stops; it stops after ``--seconds`` in any case (a liveness bound, not a measurement).
 """
 
 import argparse
@@ -23,7 +24,10 @@ def main(argv=None):
     parser = argparse.ArgumentParser()
     parser.add_argument('--seconds', type=float, required=True)
     parser.add_argument('--call', action='store_true')
+    parser.add_argument('--want-answer', action='store_true', help='wait for the --call answer')
     parser.add_argument('--want-contacts', type=int, default=20)
+    parser.add_argument('--want-nodes', default='', help='comma-separated /dragon node names')
+    parser.add_argument('--linger', type=float, default=0.0)
     args = parser.parse_args(argv)
 
     import rclpy
@@ -55,6 +59,8 @@ def main(argv=None):
     node.create_subscription(ContactArray, 'contacts', on_contacts, qos)
     client = node.create_client(CoilInLimit, 'planner/coil_in_limit')
     future, answer, nodes = None, None, set()
+    wanted = {name for name in args.want_nodes.split(',') if name}
+    lingering = False
     deadline = time.monotonic() + args.seconds
     while time.monotonic() < deadline:
         executor.spin_once(timeout_sec=0.05)
@@ -66,9 +72,11 @@ def main(argv=None):
             result = future.result()
             answer = {'success': result.success, 'time': result.time,
                       'bench_a': result.bench_a, 'bench_b': result.bench_b}
-        if seen['contacts_of_our_poses'] >= args.want_contacts and (
-                not args.call or answer is not None):
-            break
+        done = (seen['contacts_of_our_poses'] >= args.want_contacts and wanted <= nodes
+                and (not args.want_answer or answer is not None))
+        if done and not lingering:
+            lingering = True
+            deadline = min(deadline, time.monotonic() + args.linger)
     print('PROBE ' + json.dumps(dict(seen, nodes=sorted(nodes), answer=answer)), flush=True)
     executor.shutdown()
     node.destroy_node()

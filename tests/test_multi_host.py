@@ -24,10 +24,13 @@ pytestmark = pytest.mark.graph
 
 ADDRESS = {'a': '10.231.7.1', 'b': '10.231.7.2'}
 PROBE = os.path.join(os.path.dirname(os.path.abspath(__file__)), 'multi_host_probe.py')
-# Liveness bounds: discovery across the veth takes about 1-3 s here.
-PROBE_S = 90.0
+# Discovery across the veth takes about 1-3 s here: a probe stops as soon as it has seen what
+# it waits for, so PROBE_S is only a liveness bound. ISOLATION_S: how long each host watches for
+# the other's nodes after it has seen its own.
+PROBE_S = liveness_s(3.0)
 ISOLATION_S = 30.0
 WANT = 20
+ALL_NODES = 'kinematics,collision,planner'
 
 
 def _ip(*args):
@@ -85,7 +88,8 @@ MODES = {
 }
 
 
-def _run(hosts, mode, seconds):
+def _run(hosts, mode, want_nodes, want_contacts=WANT, linger=0.0):
+    """Start the nodes on both hosts and a probe on each; return what each probe saw."""
     env_a, env_b = (_env(**v) for v in MODES[mode])
     on = {h: ('ip', 'netns', 'exec', hosts[h]) for h in 'ab'}
     started = []
@@ -95,14 +99,19 @@ def _run(hosts, mode, seconds):
         for package, exe in (('dragon_collision', 'collision_node'),
                              ('dragon_planner', 'planner_node')):
             started.append(RosProcess(package, exe, env=env_b, prefix=on['b']))
-        probe_a = RosProcess.script(PROBE, '--seconds', str(seconds), '--call',
-                                    '--want-contacts', str(WANT), env=env_a, prefix=on['a'])
-        probe_b = RosProcess.script(PROBE, '--seconds', str(seconds), '--want-contacts',
-                                    str(WANT), env=env_b, prefix=on['b'])
-        started += [probe_a, probe_b]
+        probes = {}
+        # A calls the planner (on B) whenever it sees it, and waits for the answer when the
+        # hosts should see each other.
+        call_a = ('--call', '--want-answer') if want_contacts else ('--call',)
+        for host, env, call in (('a', env_a, call_a), ('b', env_b, ())):
+            probes[host] = RosProcess.script(
+                PROBE, '--seconds', str(PROBE_S + linger), '--want-contacts', str(want_contacts),
+                '--want-nodes', want_nodes[host], '--linger', str(linger), *call, env=env,
+                prefix=on[host])
+            started.append(probes[host])
         seen = {}
-        for host, probe in (('a', probe_a), ('b', probe_b)):
-            code, output = probe.wait(seconds + liveness_s(0.3))
+        for host, probe in probes.items():
+            code, output = probe.wait(PROBE_S + linger + liveness_s(0.3))
             lines = [ln for ln in output.splitlines() if ln.startswith('PROBE ')]
             assert code == 0 and lines, output
             seen[host] = json.loads(lines[-1][len('PROBE '):])
@@ -127,7 +136,7 @@ def _show(capsys, mode, seen):
 
 @pytest.mark.parametrize('mode', ['subnet', 'static_peers'])
 def test_graph_spans_two_hosts(hosts, mode, capsys):
-    seen = _run(hosts, mode, PROBE_S)
+    seen = _run(hosts, mode, {'a': ALL_NODES, 'b': ALL_NODES})
     _show(capsys, mode, seen)
     a, b = seen['a'], seen['b']
     assert {'kinematics', 'collision', 'planner'} <= set(a['nodes']) <= set(b['nodes']) | {
@@ -144,7 +153,8 @@ def test_graph_spans_two_hosts(hosts, mode, capsys):
 
 
 def test_default_localhost_range_keeps_the_hosts_apart(hosts, capsys):
-    seen = _run(hosts, 'localhost', ISOLATION_S)
+    seen = _run(hosts, 'localhost', {'a': 'kinematics', 'b': 'collision,planner'},
+                want_contacts=0, linger=ISOLATION_S)
     _show(capsys, 'localhost', seen)
     a, b = seen['a'], seen['b']
     # Each host discovers its own nodes (so discovery works) and none of the other host's.

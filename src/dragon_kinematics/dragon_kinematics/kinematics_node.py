@@ -21,7 +21,6 @@ t_start to t_end, then stops or loops. A new time_scale (0 = pause) continues fr
 playback is; any other change of the playback parameters restarts it from t_start.
 """
 
-import math
 import sys
 import threading
 import time
@@ -52,14 +51,9 @@ from . import contest
 from .bench import BenchGeometry
 from .chain import ChainError
 from .playback import Playback
-from .refusal import shown
-from .scenarios import coil_in, turnaround
+from .scenario_settings import build_scenario, DEFAULT_PITCH, DEFAULT_WINDOW, scenario_window
 
 NAME = 'kinematics'
-SCENARIOS = ('coil_in', 'turnaround')
-DEFAULT_PITCH = {'coil_in': contest.COIL_IN_PITCH_M, 'turnaround': contest.TURNAROUND_PITCH_M}
-DEFAULT_WINDOW = {'coil_in': contest.COIL_IN_WINDOW_S,
-                  'turnaround': contest.TURNAROUND_WINDOW_S}
 # A DragonState is 224 Pose objects: ~4 ms to build, ~2 ms to serialize and ~5 ms for a Python
 # client to rebuild here, 3-5x that on a slow machine; 20 of them stay well within 1 s end to end.
 MAX_TIMES_PER_REQUEST = 20
@@ -83,34 +77,6 @@ POSE_QOS = QoSProfile(depth=500, reliability=ReliabilityPolicy.RELIABLE,
                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
 MARKER_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                         durability=DurabilityPolicy.VOLATILE)
-
-
-def _check_scenario(name):
-    if name not in SCENARIOS:
-        raise ValueError('scenario must be one of %s, got %s' % (', '.join(SCENARIOS),
-                                                                 shown(name)))
-
-
-def build_scenario(name, pitch, head_speed, geometry):
-    """Build a scenario from node-level settings (0 pitch = the scenario's default pitch)."""
-    _check_scenario(name)
-    for label, value in (('pitch', pitch), ('head_speed', head_speed)):
-        if not math.isfinite(value) or value < 0.0:
-            raise ValueError('%s must be finite and >= 0 (0 = default), got %r' % (label, value))
-    pitch = pitch or DEFAULT_PITCH[name]
-    head_speed = head_speed or contest.HEAD_SPEED_M_S
-    factory = coil_in if name == 'coil_in' else turnaround
-    return factory(pitch=pitch, head_speed=head_speed, geometry=geometry)
-
-
-def scenario_window(name, t_start, t_end):
-    """Return the playback window (s); 0 and 0 = the scenario's default window."""
-    _check_scenario(name)
-    if t_start == 0.0 and t_end == 0.0:
-        return DEFAULT_WINDOW[name]
-    if not (math.isfinite(t_start) and math.isfinite(t_end)) or t_end <= t_start:
-        raise ValueError('need finite t_start < t_end, got [%r, %r]' % (t_start, t_end))
-    return t_start, t_end
 
 
 class KinematicsNode(Node):

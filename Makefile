@@ -63,10 +63,15 @@ browser:
 run: setup
 	$(ROS2_RUN) dragon_bringup dragon_main_job $(RUN_ARGS)
 
+# The linters run first, in one process without workers: flake8 forks a process pool, and a fork
+# of an xdist worker whose earlier tests left DDS threads running can crash (seen: a segfault in
+# the forked child, then the pool waited for it forever). No linter selected (exit 5) is fine.
 test: setup browser
-	@$(RUN) python -m pytest -m 'not soak' $(PYTEST_ARGS); rc=$$?; \
+	@$(RUN) python -m pytest -n 0 -m 'linter' $(PYTEST_ARGS); lint=$$?; \
+	  if [ $$lint -eq 5 ]; then lint=0; fi; \
+	  $(RUN) python -m pytest -m 'not soak and not linter' $(PYTEST_ARGS); rc=$$?; \
 	  if [ $$rc -eq 5 ]; then echo "make test: pytest collected no tests: that is a failure here"; exit 1; fi; \
-	  exit $$rc
+	  if [ $$rc -eq 0 ]; then rc=$$lint; fi; exit $$rc
 
 # The load is pinned to core 0 for the whole suite and always ended (trap), whatever the suite does.
 test-loaded: setup
@@ -83,7 +88,7 @@ bench: setup
 	  if [ -n "$$failed" ]; then echo "make bench: targets missed in:$$failed"; exit 1; fi
 
 lint: setup
-	$(RUN) python -m pytest -m linter
+	$(RUN) python -m pytest -n 0 -m linter
 
 freeze:
 	$(VPY) scripts/freeze_requirements.py > requirements.txt.new && echo "review requirements.txt.new"

@@ -21,9 +21,12 @@ from liveness import liveness_s
 # The start script stops its nodes within its STOP_TIMEOUT_S (5 s, SIGKILL after that); its own
 # exit after that is liveness: 20x its expected 0.05 s on a slow machine, or more.
 STOP_BOUND_S = 5.0 + liveness_s(0.05)
+# Arguments a node started alone by a test needs to run beside other tests' nodes: fixed ports
+# would collide with a viewer another xdist worker runs (port 0 lets the kernel pick free ones).
+NODE_ARGS = {'viewer': ('-p', 'foxglove_port:=0', '-p', 'page_port:=0')}
 
-__all__ = ['Bringup', 'call_service', 'ChildLog', 'executable', 'NAMESPACE', 'RosProcess',
-           'wait_for', 'wait_for_node']
+__all__ = ['Bringup', 'call_service', 'ChildLog', 'executable', 'NAMESPACE', 'NODE_ARGS',
+           'RosProcess', 'wait_for', 'wait_for_node']
 
 
 class ChildLog:

@@ -10,7 +10,7 @@ import signal
 import time
 
 from dragon_bringup.processes import NODES as GRAPH_NODES
-from graph_helpers import wait_for
+from graph_helpers import NODE_ARGS, wait_for
 from liveness import liveness_s
 import pytest
 
@@ -24,7 +24,7 @@ NODES = [(n.package, n.executable, n.name) for n in GRAPH_NODES if n.name != 're
 def test_node_stops_cleanly_on_a_signal(package, executable, name, sig, ros_node, processes):
     from rclpy.parameter_client import AsyncParameterClient
     node, executor = ros_node
-    proc = processes(package, executable, '-p', 'use_sim_time:=false')
+    proc = processes(package, executable, '-p', 'use_sim_time:=false', *NODE_ARGS.get(name, ()))
     client = AsyncParameterClient(node, '/dragon/' + name)
     assert client.wait_for_services(liveness_s(0.3)), proc.output()
     future = client.get_parameters(['use_sim_time'])

@@ -13,7 +13,7 @@ import textwrap
 import time
 
 from dragon_bringup.processes import NODES as GRAPH_NODES
-from graph_helpers import call_service, executable, wait_for, wait_for_node
+from graph_helpers import call_service, executable, NODE_ARGS, wait_for, wait_for_node
 from liveness import liveness_s
 import pytest
 
@@ -21,9 +21,6 @@ pytestmark = pytest.mark.graph
 
 # The graph's nodes that run on their own (the recorder needs a bag path: test_recorder).
 NODES = [(n.package, n.executable, n.name) for n in GRAPH_NODES if n.name != 'recorder']
-# Fixed ports would collide with a viewer that runs beside this one (another xdist worker, a
-# user's graph): port 0 lets the kernel pick free ones.
-NODE_ARGS = {'viewer': ('-p', 'foxglove_port:=0', '-p', 'page_port:=0')}
 
 
 def test_environment_is_isolated():

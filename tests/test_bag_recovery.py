@@ -101,3 +101,16 @@ def test_a_kill_right_after_the_data_reaches_the_file_keeps_its_topic(tmp_path, 
         assert [c.topic for c in reader.connections] == ['/chatter']
         texts = [store.deserialize_cdr(raw, c.msgtype).data for c, _, raw in reader.messages()]
     assert texts == ['m%d' % i for i in range(50)]
+
+
+def test_a_kill_during_a_metadata_rewrite_leaves_a_repairable_bag(tmp_path):
+    """Killed while writing metadata.yaml.tmp: still a bag, unfinished; repair removes it."""
+    from rosbags.rosbag2 import Reader
+    store = _record_then_die(tmp_path / 'bag', 'mcap', flushed=20, unflushed=5)
+    (tmp_path / 'bag' / 'metadata.yaml.tmp').write_text('rosbag2_bagfile_inf')  # cut short
+    assert is_unfinished_bag(tmp_path / 'bag')
+    assert repair_bag(tmp_path / 'bag')
+    assert not (tmp_path / 'bag' / 'metadata.yaml.tmp').exists()
+    with Reader(tmp_path / 'bag') as reader:
+        texts = [store.deserialize_cdr(raw, c.msgtype).data for c, _, raw in reader.messages()]
+    assert texts[:20] == ['m%d' % i for i in range(20)] and len(texts) <= 25

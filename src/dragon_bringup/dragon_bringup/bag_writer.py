@@ -99,7 +99,9 @@ def is_bag_dir(path):
     path = Path(path)
     if not path.is_dir() or path.is_symlink():
         return False
-    allowed = ('.mcap', '.db3', '.db3-journal', '.db3-wal', '.db3-shm', '.yaml', '.zstd')
+    # '.yaml.tmp': a writer killed while replacing its provisional metadata leaves one.
+    allowed = ('.mcap', '.db3', '.db3-journal', '.db3-wal', '.db3-shm', '.yaml', '.yaml.tmp',
+               '.zstd')
     entries = list(path.iterdir())
     return all(e.is_file() and e.name.endswith(allowed) for e in entries)
 
@@ -177,6 +179,9 @@ def repair_bag(path):
     """
     path = Path(path)
     repaired = False
+    for partial in path.glob('*.yaml.tmp'):  # a metadata rewrite cut short; metadata.yaml stands
+        partial.unlink()
+        repaired = True
     for mcap in path.glob('*.mcap'):
         if _unterminated_mcap(mcap):
             _terminate_mcap(mcap)

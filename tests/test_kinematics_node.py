@@ -182,3 +182,38 @@ def test_markers_are_built_only_while_someone_subscribes(kinematics, monkeypatch
     client.create_subscription(MarkerArray, '/kinematics/markers', markers.append, 10)
     assert wait_for(lambda: markers, liveness_s(0.3), executor)
     assert built and len(markers[0].markers) == 223
+
+
+def test_first_frame_waits_for_the_named_readers_not_for_any_subscriber(ros_context):
+    """An unrelated subscriber must not start playback while a named reader is unmatched."""
+    from dragon_kinematics.kinematics_node import KinematicsNode
+    from geometry_msgs.msg import PoseArray
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.parameter import Parameter
+    node = KinematicsNode(context=ros_context, parameter_overrides=[
+        Parameter('publish_rate_hz', value=50.0), Parameter('discovery_hold_s', value=0.1),
+        Parameter('min_subscribers', value=1), Parameter('wait_for_readers', value=['recorder'])])
+    observer = rclpy.create_node('observer', context=ros_context)
+    executor = SingleThreadedExecutor(context=ros_context)
+    nodes = [node, observer]
+    try:
+        executor.add_node(node)
+        executor.add_node(observer)
+        seen = []
+        observer.create_subscription(PoseArray, 'handle_poses', seen.append, 10)
+        # One matched subscriber meets min_subscribers, but it is not the recorder: still held,
+        # well past the settle time (0.5 s) once the observer has matched.
+        assert wait_for(lambda: node.count_subscribers('handle_poses') == 1, liveness_s(1.0),
+                        executor)
+        assert not wait_for(lambda: seen, 1.5, executor), 'played before the named reader matched'
+        recorder = rclpy.create_node('recorder', context=ros_context)
+        nodes.append(recorder)
+        executor.add_node(recorder)
+        recorded = []
+        recorder.create_subscription(PoseArray, 'handle_poses', recorded.append, 10)
+        assert wait_for(lambda: recorded and seen, liveness_s(1.0), executor)
+    finally:
+        executor.shutdown()
+        for n in nodes:
+            n.destroy_node()

@@ -16,13 +16,14 @@ Prints one line per event (started, up, died and restarting, gave up, stopped) a
 once the graph is up. A dead node is restarted with exponential backoff; after --max-failures
 deaths within 30 s (or a configuration-error exit, code 2) it is given up on, and the whole graph
 comes down. SIGINT / SIGTERM / --duration: everything stops within 5 s, recorder last.
-SIGUSR1 prints the status table.
+SIGUSR1 prints the status table; SIGUSR2 dumps every thread's stack to stderr (for a hang).
 
 Exit codes: 0 after a normal stop, 1 when the graph could not start or a node was given up on,
 2 for bad command-line arguments.
 """
 
 import argparse
+import faulthandler
 import json
 import math
 import os
@@ -153,10 +154,11 @@ def node_specs(args, overrides_path, params_file=None, env=None):
     if args.view:
         chosen += [n for n in NODES if n.name == VIEWER]
     # The graph's own readers of the poses (collision, recorder) match before the first frame,
-    # so the bag and the contacts start at t_start; a user -p below still wins.
-    readers = sum(1 for n in chosen if n.name in ('collision', RECORDER))
+    # so the bag and the contacts start at t_start, named: any other subscriber (a test's, an
+    # echo) must not make up their number. A user -p below still wins.
+    readers = [n.name for n in chosen if n.name in ('collision', RECORDER)]
     if readers:
-        extra['kinematics'].append('min_subscribers:=%d' % readers)
+        extra['kinematics'].append('wait_for_readers:=%s' % json.dumps(readers))
     for node, assignment in args.overrides:
         extra[node].append(assignment)
     if not chosen:
@@ -225,6 +227,37 @@ def status_table(statuses):
     return '\n'.join(lines)
 
 
+class SignalFlag:
+    """
+    A flag a signal handler sets, polled by the main loop.
+
+    Not a ``threading.Event``: its ``set()`` takes the lock that its ``wait()`` holds for a
+    moment, and a Python signal handler runs in the main thread between two bytecodes, so a
+    signal landing inside ``wait()`` can deadlock the thread on itself (the class of bug of
+    CPython issue 126434). A plain attribute and ``time.sleep`` take no lock.
+    """
+
+    def __init__(self):
+        self._raised = False
+
+    def raise_flag(self, *_):
+        """Raise the flag (the signature of a signal handler)."""
+        self._raised = True
+
+    def clear(self):
+        """Lower the flag."""
+        self._raised = False
+
+    def is_set(self):
+        """Whether the flag is raised."""
+        return self._raised
+
+    def wait(self, timeout_s):
+        """Sleep ``timeout_s`` (s) unless the flag is raised already."""
+        if not self._raised:
+            time.sleep(timeout_s)
+
+
 def _say(text):
     print('dragon_bringup: ' + text, flush=True)
 
@@ -235,11 +268,11 @@ def main(argv=None):
     args = parser.parse_args(argv)
     if not args.record and (args.storage or args.overwrite):
         parser.error('--storage and --overwrite need --record PATH')
-    stop = threading.Event()
-    show = threading.Event()
-    previous = {sig: signal.signal(sig, lambda *_: stop.set())
+    stop, show = SignalFlag(), SignalFlag()
+    previous = {sig: signal.signal(sig, stop.raise_flag)
                 for sig in (signal.SIGINT, signal.SIGTERM)}
-    previous[signal.SIGUSR1] = signal.signal(signal.SIGUSR1, lambda *_: show.set())
+    previous[signal.SIGUSR1] = signal.signal(signal.SIGUSR1, show.raise_flag)
+    faulthandler.register(signal.SIGUSR2, all_threads=True)
     probe = graph = None
     workdir = tempfile.mkdtemp(prefix='dragon_bringup_')
     try:
@@ -281,6 +314,7 @@ def main(argv=None):
         shutil.rmtree(workdir, ignore_errors=True)
         for sig, handler in previous.items():
             signal.signal(sig, handler)
+        faulthandler.unregister(signal.SIGUSR2)
 
 
 def _supervise(graph, args, stop, show, started):

@@ -23,13 +23,13 @@ playback is; any other change of the playback parameters restarts it from t_star
 
 import sys
 import threading
-import time
 
 from dragon_msgs.msg import DragonState
 from dragon_msgs.srv import GetState, GetStateTable
 from dragon_ros import qos_overrides, signals
 from dragon_ros.cdr import encode_dragon_state, encode_pose_array
 from dragon_ros.diagnostics import HARDWARE_ID, rate_status, RateMeter, Updater
+from dragon_ros.discovery_hold import DiscoveryHold, WAIT_MAX_S
 from dragon_ros.introspection import introspect
 from dragon_ros.parameters import declare, declare_bench_geometry, geometry_with
 from dragon_ros.parameters import warn_unknown_overrides
@@ -62,9 +62,6 @@ MAX_TIMES_PER_REQUEST = 20
 # contest table (coil-in 0 .. 300 s), cross in a few hundred milliseconds.
 MAX_TABLE_TIMES = 301
 MARKER_PERIOD_S = 0.1
-DISCOVERY_SETTLE_S = 0.5
-DISCOVERY_HOLD_MAX_S = 6.0
-MIN_SUBSCRIBERS_WAIT_S = 30.0
 
 # Poses are consumed frame by frame by the collision node and recorders: every frame matters. A
 # reliable writer still overwrites samples a slow reader has not acknowledged once its history is
@@ -111,8 +108,11 @@ class KinematicsNode(Node):
             'running subscribers match first', 0.0, 60.0, read_only=True)
         self._min_subscribers = declare(
             self, 'min_subscribers', 0, 'Hold the first frame until this many pose subscribers '
-            'have matched (at most %g s), e.g. the recorder and the collision node'
-            % MIN_SUBSCRIBERS_WAIT_S, 0, 1000, read_only=True)
+            'have matched (at most %g s)' % WAIT_MAX_S, 0, 1000, read_only=True)
+        self._wait_for_readers = declare(
+            self, 'wait_for_readers', [], 'Node names (relative or absolute) whose pose '
+            'subscriptions must match before the first frame (at most %g s), e.g. '
+            "['collision', 'recorder']" % WAIT_MAX_S, read_only=True)
         self._time = PlaybackClock(self, declare(
             self, 'publish_clock', False, 'Publish /clock = scenario seconds played (then this '
             'node plays on its own steady clock and refuses use_sim_time)', read_only=True))
@@ -174,8 +174,9 @@ class KinematicsNode(Node):
                                           self._time.now_s(), held=hold)
             else:
                 self._playback.restart(self._window, self._time.now_s(), held=hold)
-            now = time.monotonic()
-            self._hold = {'start': now, 'changed': now, 'count': -1} if hold else None
+            self._hold = DiscoveryHold(
+                self, self._pose_pub, self._discovery_hold_s, self._min_subscribers,
+                self._wait_for_readers) if hold else None
             self._stopped = False
             self._stop_state = 'finished'
             self._last_marker = None
@@ -188,36 +189,16 @@ class KinematicsNode(Node):
         return self._playback.at(self._time.now_s())[:2]
 
     def _holding(self):
-        """
-        Whether the first frames are still held back for discovery.
-
-        Held for at least ``discovery_hold_s`` and then until the number of matched pose
-        subscribers has not changed for DISCOVERY_SETTLE_S and reaches ``min_subscribers`` (at
-        most DISCOVERY_HOLD_MAX_S, or MIN_SUBSCRIBERS_WAIT_S with ``min_subscribers``): a
-        subscriber that matches late would miss the first frames, reliable or not.
-        """
+        """Whether the first frames are still held back for discovery (``DiscoveryHold``)."""
         if self._hold is None:
             return False
-        now = time.monotonic()
-        count = self._pose_pub.get_subscription_count()
-        if count != self._hold['count']:
-            self._hold.update(count=count, changed=now)
-        since_start = now - self._hold['start']
-        # Readers the graph already shows but the publisher has not matched yet: keep holding.
-        pending = self.count_subscribers(self._pose_pub.topic_name) > count
-        settled = now - self._hold['changed'] >= DISCOVERY_SETTLE_S and not pending
-        held_enough = (since_start >= self._discovery_hold_s and settled
-                       and count >= self._min_subscribers)
-        limit = DISCOVERY_HOLD_MAX_S if self._min_subscribers == 0 else MIN_SUBSCRIBERS_WAIT_S
-        if held_enough or since_start >= limit:
-            if count < self._min_subscribers:
-                self.get_logger().warning(
-                    'starting playback with %d matched pose subscribers, %d requested '
-                    '(min_subscribers): waited %.0f s' % (count, self._min_subscribers, limit))
-            self._hold = None
-            self._playback.release(self._time.now_s())
-            return False
-        return True
+        if self._hold.holding():
+            return True
+        if self._hold.warning:
+            self.get_logger().warning('playback %s' % self._hold.warning)
+        self._hold = None
+        self._playback.release(self._time.now_s())
+        return False
 
     def _on_timer(self):
         with self._playback_lock:

@@ -12,6 +12,7 @@ import math
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rcl_interfaces.msg import ParameterType
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
+from rclpy.parameter import Parameter
 
 from .rclpy_private import parameter_overrides
 
@@ -20,6 +21,7 @@ _TYPES = {
     int: ParameterType.PARAMETER_INTEGER,
     float: ParameterType.PARAMETER_DOUBLE,
     str: ParameterType.PARAMETER_STRING,
+    list: ParameterType.PARAMETER_STRING_ARRAY,  # the nodes' list parameters are all of names
 }
 
 
@@ -29,7 +31,6 @@ class ParameterRefused(ValueError):
 
 def descriptor(description, value_type, low=None, high=None, read_only=False):
     """Build a ParameterDescriptor with an optional inclusive [low, high] range."""
-    # Other types (string arrays, ...) get theirs from the default value at declaration.
     desc = ParameterDescriptor(description=description, read_only=read_only,
                                type=_TYPES.get(value_type, ParameterType.PARAMETER_NOT_SET))
     if value_type is float and (low is not None or high is not None):
@@ -53,14 +54,18 @@ def declare(node, name, default, description, low=None, high=None, read_only=Fal
     ParameterRefused instead (for a node that must not start on a bad setting, the recorder).
     """
     desc = descriptor(description, type(default), low, high, read_only)
+    # rclpy types a parameter by its default, and [] would make it a byte array: an empty list
+    # is declared by its type instead (unset until given).
+    value = Parameter.Type.STRING_ARRAY if default == [] else default
     try:
-        return node.declare_parameter(name, default, desc).value
+        declared = node.declare_parameter(name, value, desc).value
     except (InvalidParameterValueException, InvalidParameterTypeException) as error:
         if strict:
             raise ParameterRefused("parameter '%s': %s" % (name, error)) from None
         node.get_logger().error(
             "refused parameter '%s' at start: %s; using the default %r" % (name, error, default))
-        return node.declare_parameter(name, default, desc, ignore_override=True).value
+        declared = node.declare_parameter(name, value, desc, ignore_override=True).value
+    return default if declared is None else declared
 
 
 # name, description, range; the defaults are those of the geometry type (the contest's benches).

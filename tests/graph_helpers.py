@@ -26,7 +26,7 @@ STOP_BOUND_S = 5.0 + liveness_s(0.05)
 NODE_ARGS = {'viewer': ('-p', 'foxglove_port:=0', '-p', 'page_port:=0')}
 
 __all__ = ['Bringup', 'call_service', 'ChildLog', 'executable', 'NAMESPACE', 'NODE_ARGS',
-           'RosProcess', 'wait_for', 'wait_for_node']
+           'RosProcess', 'wait_for', 'wait_for_node', 'wait_recorded']
 
 
 class ChildLog:
@@ -155,6 +155,14 @@ class Bringup:
             code = self.popen.wait(timeout)
         except subprocess.TimeoutExpired:
             code = None
+            seconds = time.monotonic() - started
+            # A hang: ask the script for every thread's stack (SIGUSR2), for the failure message.
+            try:
+                self.popen.send_signal(signal.SIGUSR2)
+                self.popen.wait(1.0)
+            except (OSError, subprocess.TimeoutExpired):
+                pass
+            return code, seconds
         return code, time.monotonic() - started
 
     def close(self):
@@ -196,3 +204,24 @@ def call_service(node, executor, client, request, timeout=None):
     future = client.call_async(request)
     executor.spin_until_future_complete(future, timeout_sec=timeout)
     return future.result() if future.done() else None
+
+
+def wait_recorded(node, executor, topic, timeout, recorder='recorder'):
+    """
+    Whether the recorder reports messages of ``topic`` written within ``timeout`` (s).
+
+    Read from its /diagnostics (1 Hz, value ``messages.<topic>``): what is in the bag, not what a
+    test's own subscription saw, which can run ahead of the recorder's discovery.
+    """
+    from diagnostic_msgs.msg import DiagnosticArray
+    key, name = 'messages.' + topic, recorder + ': bag'
+    written = []
+
+    def on_array(array):
+        written.extend(int(kv.value) for s in array.status if s.name == name
+                       for kv in s.values if kv.key == key and int(kv.value) > 0)
+    subscription = node.create_subscription(DiagnosticArray, '/diagnostics', on_array, 10)
+    try:
+        return wait_for(lambda: written, timeout, executor)
+    finally:
+        node.destroy_subscription(subscription)

@@ -17,7 +17,7 @@ import sys
 import textwrap
 import time
 
-from graph_helpers import Bringup, STOP_BOUND_S, wait_for
+from graph_helpers import Bringup, STOP_BOUND_S, wait_for, wait_recorded
 from liveness import liveness_s
 import pytest
 import yaml
@@ -313,12 +313,14 @@ def test_graph_comes_up_restarts_a_killed_node_and_stops_on_sigint(tmp_path, ros
     restarted = proc.pids('kinematics')[1]
     assert wait_for(lambda: 'kinematics up (pid %d)' % restarted in proc.output(), liveness_s(3.0))
     assert _alive(restarted) and proc.popen.poll() is None
-    # The restarted node holds its first frame until the collision node and the recorder have
-    # matched it: wait for frames from it before stopping, so the bag must hold some.
+    # The restarted node holds its first frame until the collision node and the recorder (by
+    # name: this test's subscriber does not count) have matched it; the bag's frames are what the
+    # recorder says it wrote (its diagnostics), not what this test saw.
     from geometry_msgs.msg import PoseArray
     frames = []
     node.create_subscription(PoseArray, '/dragon/handle_poses', frames.append, 10, raw=True)
     assert wait_for(lambda: len(frames) >= 3, liveness_s(3.0), executor), proc.output()
+    assert wait_recorded(node, executor, '/dragon/handle_poses', liveness_s(3.0)), proc.output()
     children = [proc.pids(n)[-1] for n in ('kinematics', 'collision', 'planner', 'recorder')]
     code, seconds = proc.interrupt()
     assert code == 0, proc.output()
@@ -326,7 +328,7 @@ def test_graph_comes_up_restarts_a_killed_node_and_stops_on_sigint(tmp_path, ros
     assert not any(_alive(pid) for pid in children)
     with Reader(bag) as reader:
         counts = {c.topic: c.msgcount for c in reader.connections}
-    assert counts.get('/dragon/handle_poses', 0) > 0, counts
+    assert counts.get('/dragon/handle_poses', 0) > 0, (counts, proc.output())
     assert counts.get('/dragon/dragon_state', 0) > 0, counts
 
 

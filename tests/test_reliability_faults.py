@@ -13,7 +13,7 @@ import os
 import signal
 import time
 
-from graph_helpers import STOP_BOUND_S, wait_for
+from graph_helpers import STOP_BOUND_S, wait_for, wait_recorded
 from liveness import liveness_s
 import pytest
 from reliability_helpers import Bringup, header_stamp, is_alive, read_bag, record_figure
@@ -202,7 +202,11 @@ def test_kill_9_of_the_start_script_leaves_no_orphans_and_a_readable_bag(observe
         since = time.monotonic()
         assert _keeps_arriving(session, seen, POSES, since, timeout=liveness_s(3.0)), \
             script.output()
-        session.spin_for(1.5)  # past the recorder's first flush
+        # Frames the recorder reports written, then past its next flush (1 s period): they must
+        # survive its supervisor's death.
+        assert wait_recorded(session.node, session.executor, POSES, liveness_s(3.0)), \
+            script.output()
+        session.spin_for(1.5)
         os.kill(script.pid, signal.SIGKILL)
         FAULTS.append('kill -9 dragon_bringup')
         # The nodes get SIGTERM from the kernel when their supervisor dies (PR_SET_DEATHSIG).

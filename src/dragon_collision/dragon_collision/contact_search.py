@@ -36,7 +36,14 @@ modelling assumption: the motion is smooth on the step scale.  Coarse steps are 
 travel; on the contest motions sampled 100 times finer the clearance rates stay below 0.49
 (coil-in) and 0.56 (turnaround, whose arc joints are the worst case) of their step bounds,
 while the instantaneous bound min(delta_A, delta_B) is reached to 0.999 (the tests check
-both).  Pairs are restricted with the same kind of bound: over a step a bench stays
+both).  On short steps (no point of the pair travels more than 1 cm) a second bound is
+taken as well, the better one kept (``_step_bound.axis_lower_bound``): each SAT axis gap g_k
+(<= c) with its exact rate at both ends, under the same assumption on g_k'.  Near a closest
+approach dc/dt passes through zero while the corner speed does not, so the first bound needs
+steps of the size of the clearance and this one of its square root: proving a clearance of
+7e-8 m positive takes a few hundred pair-steps instead of ~48,000 (the tests measure the fine
+rates against it on the contest's closest passes: at most 0.50 of the bound).  Pairs are
+restricted with the same kind of bound: over a step a bench stays
 within a circle about the midpoint of its centre's chord (``_swept_pairs``), so pairs whose
 circles are apart cannot meet in that step and are cleared without being looked at (one k-d
 tree for a whole batch of steps).

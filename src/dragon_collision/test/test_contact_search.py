@@ -2,7 +2,8 @@
 
 from dragon_collision._moving_benches import sample_frames
 from dragon_collision._search_grid import COARSE_TRAVEL
-from dragon_collision._step_bound import pair_values, step_lower_bound, sup_over_step
+from dragon_collision._step_bound import axis_lower_bound, AXIS_TRAVEL, KAPPA, pair_values
+from dragon_collision._step_bound import RATE_FLOOR, step_lower_bound, sup_over_step
 from dragon_collision.broad_phase import all_pairs
 from dragon_collision.contact_search import earliest_contact, min_clearance_over
 from dragon_collision.frame_check import hinge_angles, hinge_radius
@@ -240,3 +241,71 @@ def test_reduced_least_clearance_equals_the_all_pairs_search(scenario, window):
     full = min_clearance_over(scenario, *window, tol=1e-7, use_repeats=False)
     assert (fast.bench_a, fast.bench_b) == (full.bench_a, full.bench_b)
     assert fast.value == pytest.approx(full.value, abs=2e-7)
+
+
+def _axis_values(scenario, times, first, second):
+    """pair_values of pairs (first, second) at every time: (T, N) frames of PairValues."""
+    frames = sample_frames(scenario, times)
+    n, m = len(times), len(first)
+    return pair_values(frames, np.repeat(np.arange(n), m), np.tile(first, n),
+                       np.tile(second, n)), n, m
+
+
+NEAR_PITCH = 0.4503374637  # just above the minimal pitch: (0, 19) passes 7e-8 m apart
+
+
+@pytest.mark.parametrize('scenario, t', [
+    (coil_in(), 300.0), (coil_in(), 412.4), (turnaround(), -3.0), (turnaround(), 5.0),
+    (coil_in(pitch=NEAR_PITCH, theta0=32 * np.pi), 216.34)])
+def test_axis_rates_are_the_time_derivatives_of_the_axis_gaps(scenario, t):
+    """Closed-form d g_k / d t against central differences of the gaps (h = 1e-6 s)."""
+    first, second = np.array([0, 0, 0, 3, 10, 1]), np.array([8, 19, 30, 20, 40, 50])
+    h = 1e-6
+    values, n, m = _axis_values(scenario, np.array([t - h, t, t + h]), first, second)
+    gaps = values.axis_gap.reshape(n, m, 4)
+    rates = values.axis_rate.reshape(n, m, 4)[1]
+    assert np.allclose(values.clearance.reshape(n, m), gaps.max(axis=-1), atol=0, rtol=0)
+    central = (gaps[2] - gaps[0]) / (2 * h)
+    assert np.abs(rates).max() > 0.1
+    assert np.allclose(central, rates, atol=1e-7, rtol=0)
+
+
+@pytest.mark.parametrize('scenario, t0, t1, near', [
+    (coil_in(), 411.9, 412.47, 0.05),
+    (coil_in(pitch=NEAR_PITCH, theta0=32 * np.pi), 216.29, 216.39, 0.01),
+    (turnaround(), -0.25, 0.25, 1.0),          # the head enters the first arc at t = 0
+    (turnaround(), 13.6, 14.1, 0.4)])          # the closest pass of the default turnaround
+def test_axis_bound_holds_on_short_steps_near_the_closest_passes(scenario, t0, t1, near):
+    """
+    On steps of AXIS_TRAVEL, 100 times finer: |g_k'| stays below beta, the bound below c.
+
+    The steps are as long as the axis bound allows at the pair's largest point speeds, the
+    pairs those that come within ``near`` (m) of each other.
+    """
+    coarse = np.linspace(t0, t1, 41)
+    first, second = all_pairs(scenario.geometry.n_benches)
+    gap = sat_gap(sample_frames(scenario, coarse).rects.take((slice(None), first)),
+                  sample_frames(scenario, coarse).rects.take((slice(None), second)))
+    close = gap.min(axis=0) < near
+    first, second = first[close], second[close]
+    assert 0 < len(first) < 40
+    speed = _axis_values(scenario, coarse, first, second)[0].speed.max()
+    h = AXIS_TRAVEL / speed
+    grid = np.arange(t0, t1, h)
+    fine = np.linspace(grid[0], grid[-1], 100 * (len(grid) - 1) + 1)
+    cv, n, m = _axis_values(scenario, grid, first, second)
+    fv, nf, _ = _axis_values(scenario, fine, first, second)
+    fine_gap = fv.axis_gap.reshape(nf, m, 4)
+    fine_rate = np.abs(np.diff(fine_gap, axis=0)) / np.diff(fine)[:, None, None]
+    exact = _gaps(scenario, fine, first, second)
+    worst = 0.0
+    for i in range(n - 1):
+        v0, v1 = cv.take(slice(i * m, (i + 1) * m)), cv.take(slice((i + 1) * m, (i + 2) * m))
+        r0, r1 = v0.axis_rate, v1.axis_rate
+        beta = KAPPA * np.maximum(np.abs(r0), np.abs(r1)) + 2 * np.abs(r1 - r0) + RATE_FLOOR
+        seen = fine_rate[100 * i:100 * (i + 1)].max(axis=0)
+        worst = max(worst, float((seen / beta).max()))
+        low = axis_lower_bound(v0, v1, np.full(m, grid[i + 1] - grid[i]))
+        assert np.all(low <= exact[100 * i:100 * (i + 1) + 1].min(axis=0) + 1e-12)
+    print("worst |g_k'| / beta on steps of %.2g s: %.3f" % (h, worst))
+    assert worst < 0.7

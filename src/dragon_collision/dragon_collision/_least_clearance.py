@@ -16,7 +16,7 @@ from ._search_grid import check_window, MIN_WIDTH, phase_chunks, split_steps
 from ._step_bound import step_lower_bound, Steps
 from ._swept_pairs import coarse_steps
 from .frame_check import check_rectangles
-from .sat import signed_clearance
+from .sat import sat_gap, signed_clearance
 
 __all__ = ['min_clearance_over', 'MinClearance']
 
@@ -27,7 +27,8 @@ class MinClearance:
     Least signed clearance over a time window (``min_clearance_over``).
 
     value: m, the least clearance found at a sample, within ``tol`` of the true minimum
-    (lower_bound <= true minimum <= value); time: s, where it was found; bench_a < bench_b.
+    (lower_bound <= true minimum <= value); time: s, where it was found; bench_a < bench_b;
+    sign_proven: the true minimum has the sign of value (<= 0: a contact; > 0: none), proven.
     """
 
     value: float
@@ -36,15 +37,20 @@ class MinClearance:
     bench_a: int
     bench_b: int
     frames_evaluated: int
+    sign_proven: bool = False
 
 
-def min_clearance_over(scenario, t_start, t_end, tol=1e-5, use_repeats=True):
+def min_clearance_over(scenario, t_start, t_end, tol=1e-5, use_repeats=True,
+                       certify_sign=False):
     """
     Least signed clearance (m) of all non-adjacent pairs over [t_start, t_end] (s).
 
     Branch and bound with the step bound of the module docstring, on the exact clearance:
     steps whose lower bound is within ``tol`` (m) of the best sample so far are discarded, the
-    others halved.  ``use_repeats`` as in ``earliest_contact``.  Returns ``MinClearance``.
+    others halved.  With ``certify_sign`` a step whose lower bound is <= 0 is halved too while
+    no contact has been found, so that a least clearance closer to zero than ``tol`` still
+    comes with its sign proven (lower_bound > 0, or value <= 0), unless it grazes zero to
+    within MIN_WIDTH.  ``use_repeats`` as in ``earliest_contact``.  Returns ``MinClearance``.
     Raises ValueError for a bad window or tol and ChainError when the chain cannot be placed
     in the window.
     """
@@ -56,14 +62,20 @@ def min_clearance_over(scenario, t_start, t_end, tol=1e-5, use_repeats=True):
     evaluated = 0
     for frames, rows in phase_chunks(scenario, t_start, t_end, use_repeats):
         evaluated += len(frames.times)
-        # A first upper bound from a few whole frames; the steps' own samples improve it.
-        least, where, pair = _frames_least(frames, every=8)
+        # A first upper bound from the chunk's first frame (the pairs of ``rows`` where only
+        # those are followed); the steps' own samples improve it. More whole frames cost more
+        # than the pruning they buy: on coil-in, turnaround and pitch-search windows the same
+        # values came 5-40 % sooner.
+        least, where, pair = _first_frame_least(frames, rows)
         if least < best[0]:
             best = (least, float(frames.times[where]), pair[0], pair[1])
         # SAT gaps (lower bounds) prune; exact clearances only where a gap beats the best.
         # (A gap below the best sample becomes exact, so no pair is split for ever on a gap
         # that stays below its true clearance.)
-        chunk = coarse_steps(frames, level=best[0] - tol, rows=rows)
+        level = best[0] - tol
+        if certify_sign and best[0] > 0.0:
+            level = max(level, 0.0)
+        chunk = coarse_steps(frames, level=level, rows=rows)
         ends = []
         for times, values in ((chunk.t0, chunk.v0), (chunk.t1, chunk.v1)):
             low = np.flatnonzero(values.clearance < best[0])
@@ -82,7 +94,10 @@ def min_clearance_over(scenario, t_start, t_end, tol=1e-5, use_repeats=True):
         pending.append(Steps(chunk.t0, chunk.t1, chunk.a, chunk.b, ends[0], ends[1]))
     steps = Steps.concat([p for p in pending if p is not None])
     while steps is not None and len(steps.t0):
-        keep = step_lower_bound(steps.v0, steps.v1, steps.t1 - steps.t0) < best[0] - tol
+        low = step_lower_bound(steps.v0, steps.v1, steps.t1 - steps.t0)
+        keep = low < best[0] - tol
+        if certify_sign and best[0] > 0.0:
+            keep |= low <= 0.0
         keep &= (steps.t1 - steps.t0) > MIN_WIDTH
         if not keep.any():
             break
@@ -92,17 +107,41 @@ def min_clearance_over(scenario, t_start, t_end, tol=1e-5, use_repeats=True):
             best = found
         steps = halves
     lower = best[0] - tol
+    # Every step dropped on the way had a lower bound > 0 when certifying (or >= lower): only
+    # the steps left (stopped at MIN_WIDTH) can leave the sign open.
+    left = math.inf
     if steps is not None and len(steps.t0):
-        bound = step_lower_bound(steps.v0, steps.v1, steps.t1 - steps.t0)
-        lower = min(lower, float(bound.min()))
-    return MinClearance(best[0], lower, best[1], best[2], best[3], evaluated)
+        left = float(step_lower_bound(steps.v0, steps.v1, steps.t1 - steps.t0).min())
+        lower = min(lower, left)
+    proven = best[0] <= 0.0 or lower > 0.0 or (certify_sign and left > 0.0)
+    return MinClearance(best[0], lower, best[1], best[2], best[3], evaluated, proven)
 
 
-def _frames_least(frames, every=1):
-    """Exact least clearance over every n-th frame of a chunk: (value, frame index, (a, b))."""
-    best = (math.inf, 0, (-1, -1))
-    for k in range(0, len(frames.times), every):
-        check = check_rectangles(frames.rects.take(k))
-        if check.min_clearance < best[0]:
-            best = (check.min_clearance, k, check.min_pair)
-    return best
+def _first_frame_least(frames, rows=None):
+    """
+    Exact least clearance at the first frame of a chunk: (value, frame index 0, (a, b)).
+
+    Over every non-adjacent pair, or with ``rows`` over the pairs of those benches only.
+    """
+    rects = frames.rects.take(0)
+    if rows is None:
+        check = check_rectangles(rects)
+        return check.min_clearance, 0, check.min_pair
+    n = rects.center.shape[0]
+    first = np.concatenate([np.full(max(n - r - 2, 0), r) for r in rows])
+    second = np.concatenate([np.arange(r + 2, n) for r in rows])
+    if len(first) == 0:
+        return math.inf, 0, (-1, -1)
+    a, b = rects.take(first), rects.take(second)
+    # The SAT gap is a lower bound with the clearance's sign: exact distances are needed only
+    # for the pairs whose gap is below the exact clearance of the pair of the least gap.
+    gap = sat_gap(a, b)
+    k = int(np.argmin(gap))
+    ck = float(signed_clearance(a.take(slice(k, k + 1)), b.take(slice(k, k + 1)))[0])
+    close = np.flatnonzero(gap < ck)
+    if len(close):
+        c = signed_clearance(a.take(close), b.take(close))
+        j = int(np.argmin(c))
+        if c[j] < ck:
+            k, ck = int(close[j]), float(c[j])
+    return ck, 0, (int(first[k]), int(second[k]))

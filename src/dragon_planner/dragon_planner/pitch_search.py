@@ -128,9 +128,9 @@ class PitchMargin:
     Signed margin of a pitch (m): the least clearance (m) over the coil-in to the circle.
 
     value: the least clearance found at a sample (m; <= 0 is a real contact) and lower_bound
-    (m) <= the true least clearance <= value; certain: the sign of value is proven (value <= 0
-    or lower_bound > 0), else only ``pitch_feasibility`` can tell; time (s) and bench_a <
-    bench_b: where the least clearance was found; duration: s to the circle.
+    (m) <= the true least clearance <= value; time (s) and bench_a < bench_b: where the least
+    clearance was found; duration: s to the circle; sign_proven: the branch and bound proved
+    the sign of the true least clearance (see ``certain``).
     """
 
     pitch: float
@@ -140,11 +140,12 @@ class PitchMargin:
     bench_a: int
     bench_b: int
     duration: float
+    sign_proven: bool = False
 
     @property
     def certain(self) -> bool:
-        """Whether the sign of ``value`` is the feasibility verdict (no check needed)."""
-        return self.value <= 0.0 or self.lower_bound > 0.0
+        """Whether the sign of ``value`` is the verdict (else ask ``pitch_feasibility``)."""
+        return self.sign_proven or self.value <= 0.0 or self.lower_bound > 0.0
 
 
 def pitch_margin(pitch: float, turnaround_radius: float = contest.TURNAROUND_RADIUS_M,
@@ -154,7 +155,9 @@ def pitch_margin(pitch: float, turnaround_radius: float = contest.TURNAROUND_RAD
     Least clearance (m) over the whole coil-in to the circle, bounded to ``tol`` (m).
 
     ``min_clearance_over`` (branch and bound with the certified step bound) gives a sample
-    value v and a lower bound v - tol of the true least clearance.  A continuous function of
+    value v and a lower bound v - tol of the true least clearance, and goes on where the bound
+    is <= 0 until the sign of a clearance closer to zero than ``tol`` is proven as well
+    (``certain``: one pass instead of a margin and a yes/no check).  A continuous function of
     the pitch whose sign change is the minimal pitch (``search_pitch(method='illinois')``).
     """
     pitch = positive('pitch', pitch)
@@ -165,9 +168,9 @@ def pitch_margin(pitch: float, turnaround_radius: float = contest.TURNAROUND_RAD
         a, b = check.min_pair
         value = float(check.min_clearance)
         return PitchMargin(pitch, value, value, 0.0, int(a), int(b), 0.0)
-    least = min_clearance_over(scenario, 0.0, duration, tol=tol)
+    least = min_clearance_over(scenario, 0.0, duration, tol=tol, certify_sign=True)
     return PitchMargin(pitch, float(least.value), float(least.lower_bound), float(least.time),
-                       int(least.bench_a), int(least.bench_b), duration)
+                       int(least.bench_a), int(least.bench_b), duration, least.sign_proven)
 
 
 @dataclass(frozen=True)
@@ -314,8 +317,9 @@ def _root_search(pitch_min, pitch_max, tolerance, turnaround_radius, geometry, c
     """
     ``search_pitch(method='illinois')``: the margin's sign change, certified both sides.
 
-    The margins steer the root finder; the final feasible end, when its margin is within the
-    branch-and-bound tolerance of zero, is confirmed by the yes/no ``pitch_feasibility``.
+    The margins steer the root finder and come with their signs proven (``pitch_margin``);
+    only a margin the branch and bound could not prove (a clearance grazing zero) is handed
+    to the yes/no ``pitch_feasibility``.
     """
     seen = {}
 

@@ -125,6 +125,13 @@ def test_margin_sign_is_the_feasibility_verdict(answer):
         assert margin.lower_bound <= margin.value
         verdict = pitch_feasibility(p)
         assert margin.certain and (margin.value > 0.0) == verdict.feasible
+    # At the final bracket's ends the margins are within the tolerance (1e-3 m) of zero, and
+    # their signs are proven all the same, in the same pass (the yes/no check agrees).
+    upper, lower = pitch_margin(answer.upper), pitch_margin(answer.lower)
+    assert upper.lower_bound < 0.0 < upper.value < 2e-7 and upper.certain
+    assert -2e-6 < lower.value < 0.0 and lower.certain
+    assert pitch_feasibility(answer.upper).feasible
+    assert not pitch_feasibility(answer.lower).feasible
     # Near the threshold the margin is about the pitch's distance to it (ring spacing).
     root = answer.pitch
     for dp in (-1e-4, 1e-4):

@@ -5,7 +5,9 @@ Load: the kinematics node at its maximum publishing rate, with collision and rec
 
 Checks, and reports in this run's reliability figures (reliability_helpers):
   * the collision node keeps up or skips only stale frames (keep last 1): the contacts it
-    publishes are for published frames, in publishing order, and the newest frame is checked;
+    publishes are for published frames, in publishing order, and while frames still come it
+    checks one at least as new as the newest frame this process had at the end of the load
+    (not the very last frame: samples in flight when the publisher exits can be lost with it);
   * its memory stays bounded (VmRSS from /proc/<pid>/status after warm-up and at the end);
   * the recorder records every message: the frames published (every stamp seen by anyone: this
     process's subscriber, the bag, the collision node's answers) are all in the bag, and each
@@ -87,6 +89,11 @@ def run(tmp_path_factory):
         session.spin_for(LOAD_S - WARM_UP_S)
         rss_end = {p.name: rss_kib(p.pid) for p in procs}
         assert all(is_alive(p) for p in procs), [p.output()[-2000:] for p in procs]
+        # Caught up while frames still come: a frame at least as new as the newest seen here.
+        reference = max(poses, key=_seconds)
+        caught_up = wait_for(lambda: any(_seconds(stamp) >= _seconds(reference)
+                                         for _, stamp in contacts[-50:]),
+                             liveness_s(0.5), session.executor)
         kinematics.interrupt()
         run_s = time.monotonic() - started
         # Let the last frames and their contacts arrive (a loaded machine can take seconds to
@@ -106,7 +113,8 @@ def run(tmp_path_factory):
     messages = read_bag(bag)
     result = {
         'messages': messages, 'poses': poses, 'contacts': contacts, 'run_s': run_s,
-        'rss_start': rss_start, 'rss_end': rss_end,
+        'rss_start': rss_start, 'rss_end': rss_end, 'reference': reference,
+        'caught_up': caught_up,
         'bag_poses': [header_stamp(raw) for _, raw in messages.get(NS + '/handle_poses', [])],
         'bag_states': [header_stamp(raw) for _, raw in messages.get(NS + '/dragon_state', [])],
         'bag_contacts': [header_stamp(raw) for _, raw in messages.get(NS + '/contacts', [])],
@@ -170,8 +178,9 @@ def test_collision_keeps_up_or_skips_only_stale_frames(run):
     assert set(checked) <= published
     assert all(_seconds(a) < _seconds(b) for a, b in zip(checked, checked[1:])), \
         'contacts out of publishing order: a stale frame was checked after a newer one'
-    assert max(checked, key=_seconds) == max(published, key=_seconds), \
-        'the last frame was never checked'
+    assert run['caught_up'], 'no frame as new as %s was checked while frames came' % (
+        run['reference'],)
+    assert _seconds(max(checked, key=_seconds)) >= _seconds(run['reference'])
 
 
 def test_collision_memory_stays_bounded(run):

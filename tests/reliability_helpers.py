@@ -26,6 +26,10 @@ import numpy as np
 
 # A pathlib.Path set per pytest run (tests/conftest.py); None: figures are only printed.
 FIGURES_DIR = None
+# Parameter requests (idempotent) are sent again after this long unanswered (see
+# RosSession.call): 20x the 0.1 s such a request takes here; a slower answer only means a
+# duplicate request, never another verdict.
+RESEND_S = 2.0
 
 # Closed forms of the base scenario (pitch 0.55 m, head at theta = 32 pi at t = 0).
 HEAD_AT_T0 = (0.55 / (2.0 * math.pi) * 32.0 * math.pi, 0.0)
@@ -120,20 +124,36 @@ class RosSession:
                 return
             self.executor.spin_once(timeout_sec=min(left, 0.05))
 
-    def call(self, client, request, timeout):
+    def call(self, client, request, timeout, resend_s=None):
         """
         Call a service with a time bound; return (response or None, seconds it took).
 
         A call that overstays ``timeout`` is forgotten on our side (its late answer is dropped).
+        ``resend_s``: for an idempotent request, send it again every ``resend_s`` seconds until
+        one is answered. A server whose response writer has not yet matched a new client's
+        reader drops the response (rmw_fastrtps waits 100 ms for the match, then gives up with
+        "client will not receive response"); a second request, once discovery is done, is
+        answered. The verdict does not change: the first answer is taken, the others dropped.
         """
         started = time.monotonic()
-        future = client.call_async(request)
-        self.executor.spin_until_future_complete(future, timeout_sec=timeout)
+        deadline = started + timeout
+        futures = [client.call_async(request)]
+        while True:
+            left = deadline - time.monotonic()
+            wait = left if resend_s is None else min(left, resend_s)
+            if wait > 0:
+                self.executor.spin_until_future_complete(futures[-1], timeout_sec=wait)
+            done = [f for f in futures if f.done()]
+            if done or time.monotonic() >= deadline:
+                break
+            futures.append(client.call_async(request))
         elapsed = time.monotonic() - started
-        if not future.done():
-            client.remove_pending_request(future)
+        for future in futures:
+            if not future.done():
+                client.remove_pending_request(future)
+        if not done:
             return None, elapsed
-        return future.result(), elapsed
+        return done[0].result(), elapsed
 
     def close(self):
         import rclpy
@@ -157,7 +177,7 @@ def set_parameters(session, node_path, parameters, timeout=None):
             return None
         response, _ = session.call(
             client, SetParameters.Request(parameters=[p.to_parameter_msg() for p in parameters]),
-            timeout)
+            timeout, resend_s=RESEND_S)
         return None if response is None else list(response.results)
     finally:
         session.node.destroy_client(client)
@@ -172,7 +192,8 @@ def get_parameters(session, node_path, names, timeout=None):
     try:
         if not client.wait_for_service(timeout_sec=timeout):
             return None
-        response, _ = session.call(client, GetParameters.Request(names=list(names)), timeout)
+        response, _ = session.call(client, GetParameters.Request(names=list(names)), timeout,
+                                   resend_s=RESEND_S)
         if response is None:
             return None
         return {name: parameter_value_to_python(value)

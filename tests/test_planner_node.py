@@ -149,7 +149,8 @@ def test_a_long_search_blocks_neither_other_services_nor_parameters(client):
     slow = node.create_client(SearchPitch, '/dragon/planner/search_pitch')
     assert slow.wait_for_service(timeout_sec=liveness_s(0.3))
     started = time.monotonic()
-    slow_future = slow.call_async(SearchPitch.Request(tolerance=1e-7, method='improved_golden'))
+    # About 3 s of search here (43 certified coil-ins), ten times the two other calls.
+    slow_future = slow.call_async(SearchPitch.Request(tolerance=1e-9, method='golden'))
     fast = _call(client, MaxHeadSpeed, 'max_head_speed', MaxHeadSpeed.Request())
     params = _call(client, GetParameters, 'get_parameters',
                    GetParameters.Request(names=['request_timeout_s']))

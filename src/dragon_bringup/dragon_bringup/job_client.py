@@ -25,6 +25,7 @@ from rclpy.signals import SignalHandlerOptions
 from .processes import NAMESPACE
 
 START_TIMEOUT_S = 30.0
+RESEND_S = 2.0
 # The job counts states and reads their scenario time only: volatile, a few in flight.
 STATE_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 
@@ -69,10 +70,23 @@ class JobClient(Node):
             raise JobError('kinematics/set_parameters never appeared')
         request = SetParameters.Request(
             parameters=[Parameter('time_scale', value=float(time_scale)).to_parameter_msg()])
-        future = client.call_async(request)
-        if not wait_until(future.done, START_TIMEOUT_S, period=0.02) or future.result() is None:
+        # Sent again every RESEND_S until answered (the set is idempotent): a server that has
+        # not yet matched this new client's response reader drops its answer (rmw_fastrtps
+        # waits 100 ms for that match: "client will not receive response").
+        futures = [client.call_async(request)]
+        deadline = time.monotonic() + START_TIMEOUT_S
+        while not any(f.done() for f in futures) and time.monotonic() < deadline:
+            wait_until(lambda: any(f.done() for f in futures),
+                       min(RESEND_S, max(deadline - time.monotonic(), 0.0)), period=0.02)
+            if not any(f.done() for f in futures) and time.monotonic() < deadline:
+                futures.append(client.call_async(request))
+        done = [f for f in futures if f.done() and f.result() is not None]
+        for future in futures:
+            if not future.done():
+                client.remove_pending_request(future)
+        if not done:
             raise JobError('kinematics did not answer set_parameters')
-        result = future.result().results[0]
+        result = done[0].result().results[0]
         if not result.successful:
             raise JobError('kinematics refused time_scale %g: %s' % (time_scale, result.reason))
         self.last_scenario_time = -math.inf

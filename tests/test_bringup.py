@@ -291,6 +291,29 @@ def bringup():
 
 
 @pytest.mark.graph
+def test_a_bag_its_recorder_could_not_close_is_readable_once_the_graph_is_down(tmp_path,
+                                                                               ros_node, bringup):
+    """The recorder dies (kill -9) and is given up on: the stopping script repairs its bag."""
+    from rosbags.rosbag2 import Reader
+    node, executor = ros_node
+    bag = tmp_path / 'bag'
+    proc = bringup('--record', str(bag), '--max-failures', '1', '--no-planner', '--quiet')
+    assert wait_recorded(node, executor, '/dragon/handle_poses', liveness_s(3.0)), proc.output()
+    time.sleep(1.5)   # past the recorder's next flush (1 s): those frames must survive
+    os.kill(proc.pids('recorder')[-1], signal.SIGKILL)
+    # Given up on after one death: the script stops the graph and exits 1.
+    try:
+        code = proc.popen.wait(liveness_s(0.3))
+    except subprocess.TimeoutExpired:
+        code = None
+    assert code == 1, proc.output()
+    assert 'repaired %s' % bag in proc.output(), proc.output()
+    with Reader(bag) as reader:
+        frames = sum(1 for c, _, _ in reader.messages() if c.topic == '/dragon/handle_poses')
+    assert frames > 0, proc.output()
+
+
+@pytest.mark.graph
 def test_graph_comes_up_restarts_a_killed_node_and_stops_on_sigint(tmp_path, ros_node,
                                                                    bringup):
     from rosbags.rosbag2 import Reader

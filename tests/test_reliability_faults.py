@@ -104,9 +104,13 @@ def test_kill_9_restarts_the_node_and_the_rest_keeps_working(observer, graph, vi
     assert restarted is not None, '%s was not restarted:\n%s' % (victim, script.output()[-4000:])
     assert is_alive(script.popen), script.output()[-4000:]
     back = time.monotonic()
-    # Everyone works again: new frames, and contacts for frames published after the restart.
+    # Everyone works again: new frames, and contacts for frames published after the restart;
+    # a restarted recorder records again (its own report, not the frames seen here).
     for topic in (POSES, CONTACTS):
         assert _keeps_arriving(session, seen, topic, back, timeout=liveness_s(3.0)), \
+            script.output()[-4000:]
+    if victim == 'recorder':
+        assert wait_recorded(session.node, session.executor, POSES, liveness_s(3.0)), \
             script.output()[-4000:]
     # The restarted node stays up (a restart that exits again at once is no restart).
     session.spin_for(2.0)

@@ -15,7 +15,8 @@ Children inherit the environment with ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST un
 Prints one line per event (started, up, died and restarting, gave up, stopped) and a status table
 once the graph is up. A dead node is restarted with exponential backoff; after --max-failures
 deaths within 30 s (or a configuration-error exit, code 2) it is given up on, and the whole graph
-comes down. SIGINT / SIGTERM / --duration: everything stops within 5 s, recorder last.
+comes down. SIGINT / SIGTERM / --duration: everything stops within 5 s, recorder last; then a
+bag at --record PATH (or a sibling PATH_N) that a recorder could not close is repaired.
 SIGUSR1 prints the status table; SIGUSR2 dumps every thread's stack to stderr (for a hang).
 
 Exit codes: 0 after a normal stop, 1 when the graph could not start or a node was given up on,
@@ -258,6 +259,28 @@ class SignalFlag:
             time.sleep(timeout_s)
 
 
+def _repair_left_bags(path):
+    """
+    Repair the bags a recorder left unfinished at ``path`` and its numbered siblings.
+
+    Left unfinished: the recorder was killed, or stopped before it got to repair them itself (a
+    restart still importing). A stopped graph leaves readable bags, with what was flushed.
+    """
+    parent, name = os.path.split(os.path.abspath(path))
+    if not os.path.isdir(parent):
+        return
+    from .bag_writer import is_unfinished_bag, repair_bag   # rosbags: only when recording
+    candidates = [name] + sorted(d for d in os.listdir(parent) if d.startswith(name + '_'))
+    for candidate in candidates:
+        bag = os.path.join(parent, candidate)
+        try:
+            if is_unfinished_bag(bag) and repair_bag(bag):
+                _say('repaired %s, left unfinished by a recorder that did not close it: readable,'
+                     ' with what it had flushed' % bag)
+        except (OSError, ValueError) as error:
+            _say('could not repair %s: %s' % (bag, error))
+
+
 def _say(text):
     print('dragon_bringup: ' + text, flush=True)
 
@@ -309,6 +332,8 @@ def main(argv=None):
             graph.stop(STOP_TIMEOUT_S)
             _say('all stopped in %.2f s\n%s'
                  % (time.monotonic() - t0, status_table(graph.status())))
+            if args.record:
+                _repair_left_bags(args.record)
         if probe is not None:
             probe.close()
         shutil.rmtree(workdir, ignore_errors=True)

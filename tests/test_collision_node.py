@@ -48,10 +48,19 @@ def test_bad_frames_are_skipped_and_good_frames_checked(processes, ros_node):
     bad_frames = [_pose_array(good[:100]), _pose_array([]), _pose_array(nan_frame),
                   _pose_array(inf_frame), _pose_array(np.vstack([good, good[:1]])),
                   _pose_array(np.repeat(good[:1], 224, axis=0))]
+    # The node keeps only the newest frame (keep last 1): each bad frame is published once the
+    # one before has been counted (its /diagnostics report bad_frames), or a later one could
+    # replace it unseen on a busy machine.
+    from diagnostic_msgs.msg import DiagnosticArray
+    counted = []
+    node.create_subscription(DiagnosticArray, '/diagnostics', lambda array: counted.extend(
+        int(kv.value) for st in array.status if st.name == 'collision: frame checks'
+        for kv in st.values if kv.key == 'bad_frames'), 10)
     for stamp, msg in enumerate(bad_frames, start=1):
         msg.header.stamp.sec = stamp
         pub.publish(msg)
-        executor.spin_once(timeout_sec=0.05)
+        assert wait_for(lambda: counted and counted[-1] >= stamp, liveness_s(0.3), executor), \
+            (stamp, counted[-3:], proc.output())
     pub.publish(_pose_array(good, stamp_sec=100))
     assert wait_for(lambda: any(c.header.stamp.sec == 100 for c in contacts), liveness_s(0.3),
                     executor), proc.output()
@@ -63,4 +72,5 @@ def test_bad_frames_are_skipped_and_good_frames_checked(processes, ros_node):
     # Wrong counts, NaN, inf, duplicates: none of them is checked, all are counted and warned.
     stamps = {c.header.stamp.sec for c in contacts}
     assert not stamps & set(range(1, len(bad_frames) + 1)), 'a malformed frame was checked'
+    assert max(counted) == len(bad_frames), counted
     assert 'bad frame' in proc.output()

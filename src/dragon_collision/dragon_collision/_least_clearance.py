@@ -15,7 +15,7 @@ import numpy as np
 from ._search_grid import check_window, MIN_WIDTH, phase_chunks, split_steps
 from ._step_bound import step_lower_bound, Steps
 from ._swept_pairs import coarse_steps
-from .frame_check import check_rectangles
+from .frame_check import check_rectangles, least_of_pairs
 from .sat import sat_gap, signed_clearance
 
 __all__ = ['min_clearance_over', 'MinClearance']
@@ -133,15 +133,5 @@ def _first_frame_least(frames, rows=None):
     if len(first) == 0:
         return math.inf, 0, (-1, -1)
     a, b = rects.take(first), rects.take(second)
-    # The SAT gap is a lower bound with the clearance's sign: exact distances are needed only
-    # for the pairs whose gap is below the exact clearance of the pair of the least gap.
-    gap = sat_gap(a, b)
-    k = int(np.argmin(gap))
-    ck = float(signed_clearance(a.take(slice(k, k + 1)), b.take(slice(k, k + 1)))[0])
-    close = np.flatnonzero(gap < ck)
-    if len(close):
-        c = signed_clearance(a.take(close), b.take(close))
-        j = int(np.argmin(c))
-        if c[j] < ck:
-            k, ck = int(close[j]), float(c[j])
-    return ck, 0, (int(first[k]), int(second[k]))
+    k, value = least_of_pairs(a, b, sat_gap(a, b))
+    return value, 0, (int(first[k]), int(second[k]))

@@ -116,6 +116,32 @@ def check_frame(positions, geometry, margin=0.0):
     return check_rectangles(bench_rectangles(positions, geometry), margin)
 
 
+def least_of_pairs(pair_a, pair_b, gap):
+    """
+    Exact least signed clearance (m) of rectangle pairs (N >= 1,) and where: (index, value).
+
+    ``gap`` is their SAT gap (``sat.sat_gap``), a lower bound with the clearance's sign, equal
+    to it when overlapping: exact distances are computed only where the gap is below the best
+    distance found.
+    """
+    k = int(gap.argmin())
+    best_value = float(gap[k])
+    if best_value > 0.0:
+        # One exact call for the few smallest gaps, a second only if some other gap is still
+        # below the best distance found.
+        close = np.flatnonzero(gap <= max(2.0 * best_value, best_value + 0.02))
+        done = np.zeros(len(gap), dtype=bool)
+        best_value = math.inf
+        while len(close):
+            exact = signed_clearance(pair_a.take(close), pair_b.take(close))
+            j = int(exact.argmin())
+            if exact[j] < best_value:
+                k, best_value = int(close[j]), float(exact[j])
+            done[close] = True
+            close = np.flatnonzero(~done & (gap < best_value))
+    return k, best_value
+
+
 def check_rectangles(rects, margin=0.0):
     """
     Check one frame of bench rectangles (leading shape (B,)), bench k joined to bench k + 1.
@@ -139,23 +165,7 @@ def check_rectangles(rects, margin=0.0):
         gap = sat_gap(pair_a, pair_b)
         checked += len(first)
         if len(first):
-            # The SAT gap is a lower bound with the clearance's sign (equal when overlapping):
-            # the exact distance is needed only where the gap is below the best distance.
-            k = int(gap.argmin())
-            best_value = float(gap[k])
-            if best_value > 0.0:
-                # One exact call for the few smallest gaps, a second only if some other gap
-                # is still below the best distance found.
-                close = np.flatnonzero(gap <= max(2.0 * best_value, best_value + 0.02))
-                done = np.zeros(len(gap), dtype=bool)
-                best_value = math.inf
-                while len(close):
-                    exact = signed_clearance(pair_a.take(close), pair_b.take(close))
-                    j = int(exact.argmin())
-                    if exact[j] < best_value:
-                        k, best_value = int(close[j]), float(exact[j])
-                    done[close] = True
-                    close = np.flatnonzero(~done & (gap < best_value))
+            k, best_value = least_of_pairs(pair_a, pair_b, gap)
             if best_value <= reach:
                 break
         if reach >= reach_all or rects.center.shape[0] < 3:

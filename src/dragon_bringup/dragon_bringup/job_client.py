@@ -73,13 +73,13 @@ class JobClient(Node):
         # Sent again every RESEND_S until answered (the set is idempotent): a server that has
         # not yet matched this new client's response reader drops its answer (rmw_fastrtps
         # waits 100 ms for that match: "client will not receive response").
-        futures = [client.call_async(request)]
+        futures = []
         deadline = time.monotonic() + START_TIMEOUT_S
-        while not any(f.done() for f in futures) and time.monotonic() < deadline:
-            wait_until(lambda: any(f.done() for f in futures),
-                       min(RESEND_S, max(deadline - time.monotonic(), 0.0)), period=0.02)
-            if not any(f.done() for f in futures) and time.monotonic() < deadline:
-                futures.append(client.call_async(request))
+        while time.monotonic() < deadline:
+            futures.append(client.call_async(request))
+            if wait_until(lambda: any(f.done() for f in futures),
+                          min(RESEND_S, deadline - time.monotonic()), period=0.02):
+                break
         done = [f for f in futures if f.done() and f.result() is not None]
         for future in futures:
             if not future.done():

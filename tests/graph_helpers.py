@@ -26,7 +26,7 @@ STOP_BOUND_S = 5.0 + liveness_s(0.05)
 NODE_ARGS = {'viewer': ('-p', 'foxglove_port:=0', '-p', 'page_port:=0')}
 
 __all__ = ['Bringup', 'call_service', 'ChildLog', 'executable', 'NAMESPACE', 'NODE_ARGS',
-           'RosProcess', 'wait_for', 'wait_for_node', 'wait_recorded']
+           'RosProcess', 'wait_for', 'wait_for_node', 'wait_recorded', 'watch_diagnostic']
 
 
 class ChildLog:
@@ -206,6 +206,22 @@ def call_service(node, executor, client, request, timeout=None):
     return future.result() if future.done() else None
 
 
+def watch_diagnostic(node, status, key):
+    """
+    Subscribe ``node`` to /diagnostics; return (values, subscription).
+
+    ``values`` grows with the integer value ``key`` of every status named ``status`` (e.g.
+    'recorder: bag'), in arrival order; destroy the subscription when done.
+    """
+    from diagnostic_msgs.msg import DiagnosticArray
+    values = []
+
+    def on_array(array):
+        values.extend(int(kv.value) for s in array.status if s.name == status
+                      for kv in s.values if kv.key == key)
+    return values, node.create_subscription(DiagnosticArray, '/diagnostics', on_array, 10)
+
+
 def wait_recorded(node, executor, topic, timeout, recorder='recorder'):
     """
     Whether the recorder reports messages of ``topic`` written within ``timeout`` (s).
@@ -213,15 +229,8 @@ def wait_recorded(node, executor, topic, timeout, recorder='recorder'):
     Read from its /diagnostics (1 Hz, value ``messages.<topic>``): what is in the bag, not what a
     test's own subscription saw, which can run ahead of the recorder's discovery.
     """
-    from diagnostic_msgs.msg import DiagnosticArray
-    key, name = 'messages.' + topic, recorder + ': bag'
-    written = []
-
-    def on_array(array):
-        written.extend(int(kv.value) for s in array.status if s.name == name
-                       for kv in s.values if kv.key == key and int(kv.value) > 0)
-    subscription = node.create_subscription(DiagnosticArray, '/diagnostics', on_array, 10)
+    written, subscription = watch_diagnostic(node, recorder + ': bag', 'messages.' + topic)
     try:
-        return wait_for(lambda: written, timeout, executor)
+        return wait_for(lambda: any(n > 0 for n in written), timeout, executor)
     finally:
         node.destroy_subscription(subscription)

@@ -7,7 +7,7 @@ hand-made serialized bytes and malformed messages.
 
 import math
 
-from graph_helpers import wait_for, wait_for_node
+from graph_helpers import wait_for, wait_for_node, watch_diagnostic
 from liveness import liveness_s
 import numpy as np
 import pytest
@@ -51,11 +51,7 @@ def test_bad_frames_are_skipped_and_good_frames_checked(processes, ros_node):
     # The node keeps only the newest frame (keep last 1): each bad frame is published once the
     # one before has been counted (its /diagnostics report bad_frames), or a later one could
     # replace it unseen on a busy machine.
-    from diagnostic_msgs.msg import DiagnosticArray
-    counted = []
-    node.create_subscription(DiagnosticArray, '/diagnostics', lambda array: counted.extend(
-        int(kv.value) for st in array.status if st.name == 'collision: frame checks'
-        for kv in st.values if kv.key == 'bad_frames'), 10)
+    counted, _ = watch_diagnostic(node, 'collision: frame checks', 'bad_frames')
     for stamp, msg in enumerate(bad_frames, start=1):
         msg.header.stamp.sec = stamp
         pub.publish(msg)

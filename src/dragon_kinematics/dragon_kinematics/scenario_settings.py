@@ -1,29 +1,34 @@
 """
 The kinematics node's scenario settings, checked and turned into a scenario (pure, no rclpy).
 
-A node-level setting of 0 means the contest's default: pitch 0 is the scenario's pitch (0.55 m
-coil-in, 1.7 m turnaround), head speed 0 is 1 m/s, the window 0..0 is the scenario's table
-window (0..300 s coil-in, -100..100 s turnaround).
+The node plays one of two scenarios of its ``Dragon``: 'coil_in' (problem 1) or 'turnaround'
+(problem 4). A playback window of 0..0 is the scenario's table window (0..300 s coil-in,
+-100..100 s turnaround). A request (GetState, GetStateTable) may ask for another pitch or head
+speed; a field left at 0 means the dragon's own, any other value must lie in the range of
+``inputs`` (the same as the dragon's parameter of that name).
 
 >>> scenario_window('turnaround', 0.0, 0.0)
 (-100.0, 100.0)
->>> build_scenario('coil_in', 0.0, 0.0, BenchGeometry()).pitch
+>>> build_scenario('coil_in', Dragon()).pitch
 0.55
+>>> request_scenario('coil_in', 5e-324, 0.0, Dragon())
+Traceback (most recent call last):
+    ...
+ValueError: pitch must be 0 (= 0.55 m) or in [0.05, 10] m, got 5e-324
 """
 
-import math
-
 from . import contest
-from .bench import BenchGeometry  # noqa: F401  (the doctest's geometry)
+from .dragon import Dragon  # noqa: F401  (the doctests' dragon)
+from .inputs import COIL_IN_PITCH, HEAD_SPEED, SCENARIO_TIME, TURNAROUND_PITCH
 from .refusal import shown
-from .scenarios import coil_in, turnaround
 
-__all__ = ['DEFAULT_PITCH', 'DEFAULT_WINDOW', 'SCENARIOS', 'build_scenario', 'scenario_window']
+__all__ = ['DEFAULT_WINDOW', 'SCENARIOS', 'build_scenario', 'request_scenario',
+           'scenario_window']
 
 SCENARIOS = ('coil_in', 'turnaround')
-DEFAULT_PITCH = {'coil_in': contest.COIL_IN_PITCH_M, 'turnaround': contest.TURNAROUND_PITCH_M}
 DEFAULT_WINDOW = {'coil_in': contest.COIL_IN_WINDOW_S,
                   'turnaround': contest.TURNAROUND_WINDOW_S}
+_PITCH = {'coil_in': COIL_IN_PITCH, 'turnaround': TURNAROUND_PITCH}
 
 
 def _check_scenario(name):
@@ -32,16 +37,24 @@ def _check_scenario(name):
                                                                  shown(name)))
 
 
-def build_scenario(name, pitch, head_speed, geometry):
-    """Build a scenario from node-level settings (0 pitch = the scenario's default pitch)."""
+def build_scenario(name, dragon):
+    """Return the scenario ``name`` of ``dragon`` (a ``Dragon``), at its pitch and head speed."""
     _check_scenario(name)
-    for label, value in (('pitch', pitch), ('head_speed', head_speed)):
-        if not math.isfinite(value) or value < 0.0:
-            raise ValueError('%s must be finite and >= 0 (0 = default), got %r' % (label, value))
-    pitch = pitch or DEFAULT_PITCH[name]
-    head_speed = head_speed or contest.HEAD_SPEED_M_S
-    factory = coil_in if name == 'coil_in' else turnaround
-    return factory(pitch=pitch, head_speed=head_speed, geometry=geometry)
+    return dragon.coil_in() if name == 'coil_in' else dragon.turnaround()
+
+
+def request_scenario(name, pitch, head_speed, dragon):
+    """
+    Return the scenario a request asks for: ``pitch`` (m) and ``head_speed`` (m/s), 0 = own.
+
+    Raises ValueError naming the field for an unknown scenario or a value out of its range.
+    """
+    _check_scenario(name)
+    own_pitch = dragon.coil_in_pitch if name == 'coil_in' else dragon.turnaround_pitch
+    pitch = _PITCH[name].or_default(pitch, own_pitch, label='pitch')
+    head_speed = HEAD_SPEED.or_default(head_speed, dragon.head_speed, label='head_speed')
+    factory = dragon.coil_in if name == 'coil_in' else dragon.turnaround
+    return factory(pitch=pitch, head_speed=head_speed)
 
 
 def scenario_window(name, t_start, t_end):
@@ -49,6 +62,8 @@ def scenario_window(name, t_start, t_end):
     _check_scenario(name)
     if t_start == 0.0 and t_end == 0.0:
         return DEFAULT_WINDOW[name]
-    if not (math.isfinite(t_start) and math.isfinite(t_end)) or t_end <= t_start:
-        raise ValueError('need finite t_start < t_end, got [%r, %r]' % (t_start, t_end))
+    t_start = SCENARIO_TIME.check(t_start, 't_start')
+    t_end = SCENARIO_TIME.check(t_end, 't_end')
+    if not t_start < t_end:
+        raise ValueError('need t_start < t_end, got [%r, %r]' % (t_start, t_end))
     return t_start, t_end

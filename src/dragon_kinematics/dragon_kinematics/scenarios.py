@@ -7,7 +7,6 @@ bench yaws as a ``ChainState``. Units: s (time), m, m/s, rad.
 """
 
 from dataclasses import dataclass
-import math
 from typing import Optional, Tuple
 
 import numpy as np
@@ -15,9 +14,9 @@ import numpy as np
 from . import contest
 from .bench import BenchGeometry
 from .chain import place_chain
+from .inputs import HEAD_SPEED, PITCH, START_ANGLE
 from .paths import coil_in_path, PiecewisePath, turnaround_path
 from .s_curve import s_curve, SCurve
-from .spiral import spiral_b
 from .velocities import speeds_and_links
 
 
@@ -39,16 +38,6 @@ class ChainState:
     speeds: np.ndarray
     segments: np.ndarray
     bench_yaw: np.ndarray
-
-
-def _finite(name, value, positive=False):
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
-        raise ValueError(f'{name} must be a number, got {value!r}')
-    if not math.isfinite(value):
-        raise ValueError(f'{name} must be finite, got {value!r}')
-    if positive and value <= 0.0:
-        raise ValueError(f'{name} must be positive, got {value!r}')
-    return float(value)
 
 
 @dataclass(frozen=True, eq=False)
@@ -104,9 +93,9 @@ def coil_in(pitch: float = contest.COIL_IN_PITCH_M, head_speed: float = contest.
 
     Path s = L(theta0) - L(theta) (s_head0 = 0); t_default = (0, 300) s.
     """
-    pitch = _finite('pitch', pitch, positive=True)
-    head_speed = _finite('head_speed', head_speed, positive=True)
-    theta0 = _finite('theta0', theta0, positive=True)
+    pitch = PITCH.check(pitch)
+    head_speed = HEAD_SPEED.check(head_speed)
+    theta0 = START_ANGLE.check(theta0, 'theta0')
     geometry.validate()
     return Scenario(name='coil_in', path=coil_in_path(pitch, theta0), head_speed=head_speed,
                     geometry=geometry, pitch=pitch, s_head0=0.0,
@@ -124,9 +113,8 @@ def turnaround(pitch: float = contest.TURNAROUND_PITCH_M,
     t = 0 when the head front handle enters arc1 (s = 0 there, s_head0 = 0);
     t_default = (-100, 100) s.
     """
-    pitch = _finite('pitch', pitch, positive=True)
-    head_speed = _finite('head_speed', head_speed, positive=True)
-    spiral_b(pitch)
+    pitch = PITCH.check(pitch)
+    head_speed = HEAD_SPEED.check(head_speed)
     geometry.validate()
     curve = s_curve(pitch, turnaround_radius, radius_ratio)
     return Scenario(name='turnaround', path=turnaround_path(pitch, curve),

@@ -3,8 +3,9 @@ ROS parameter helpers shared by the dragon's nodes (an adapter module: it import
 
 Every node declares its parameters with descriptors and ranges. A bad value given at start (out
 of range, wrong type) is refused with a reason and the default is kept, exactly as a bad runtime
-set is refused and leaves the node as it was. The bench geometry is declared the same way by
-every node that needs it, so one shared YAML configures them all.
+set is refused and leaves the node as it was. The dragon description is declared the same way by
+every node (``declare_dragon``), so one shared YAML describes one dragon to them all; a bad dragon
+stops the node (``ConfigError``) instead of letting it compute for another dragon.
 """
 
 import math
@@ -14,7 +15,8 @@ from rcl_interfaces.msg import ParameterType
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.parameter import Parameter
 
-from .rclpy_private import parameter_overrides
+from .errors import ConfigError
+from .rclpy_private import override_value, parameter_overrides
 
 _TYPES = {
     bool: ParameterType.PARAMETER_BOOL,
@@ -25,7 +27,7 @@ _TYPES = {
 }
 
 
-class ParameterRefused(ValueError):
+class ParameterRefused(ConfigError):
     """A start-time override was refused by ``declare(..., strict=True)`` (out of range, type)."""
 
 
@@ -57,75 +59,100 @@ def declare(node, name, default, description, low=None, high=None, read_only=Fal
     # rclpy types a parameter by its default, and [] would make it a byte array: an empty list
     # is declared by its type instead (unset until given).
     value = Parameter.Type.STRING_ARRAY if default == [] else default
+    given = override_value(node, name)
+    if isinstance(default, float) and isinstance(given, int) and not isinstance(given, bool):
+        # '-p width:=1' or 'width: 1' means 1.0 m: rclpy would refuse an integer for a double.
+        return _declare_given(node, name, float(given), default, desc, strict)
     try:
         declared = node.declare_parameter(name, value, desc).value
     except (InvalidParameterValueException, InvalidParameterTypeException) as error:
+        reason = _refusal(desc, given, error)
         if strict:
-            raise ParameterRefused("parameter '%s': %s" % (name, error)) from None
+            raise ParameterRefused("parameter '%s': %s" % (name, reason)) from None
         node.get_logger().error(
-            "refused parameter '%s' at start: %s; using the default %r" % (name, error, default))
+            "refused parameter '%s' at start: %s; using the default %r" % (name, reason, default))
         declared = node.declare_parameter(name, value, desc, ignore_override=True).value
     return default if declared is None else declared
 
 
-# name, description, range; the defaults are those of the geometry type (the contest's benches).
-BENCH_PARAMETERS = (
-    ('head_length', 'Length of the head bench (m)', 1e-3, 100.0),
-    ('body_length', 'Length of each body and the tail bench (m)', 1e-3, 100.0),
-    ('width', 'Width of every bench (m)', 1e-3, 100.0),
-    ('hole_offset', 'Distance from a bench end to the centre of its handle hole (m)', 1e-3, 100.0),
-    ('n_benches', 'Number of benches (head + body + tail)', 1, 10000),
-)
+def _refusal(desc, given, error):
+    """Say why rclpy refused ``given``: its range, or its type, in one short sentence."""
+    for ranges in (desc.floating_point_range, desc.integer_range):
+        if ranges and isinstance(error, InvalidParameterValueException):
+            return '%r is not in [%g, %g]' % (given, ranges[0].from_value, ranges[0].to_value)
+    if isinstance(error, InvalidParameterTypeException):
+        hint = ''
+        if isinstance(given, str) and desc.type == ParameterType.PARAMETER_DOUBLE:
+            try:
+                number = float(given)
+            except ValueError:
+                number = None
+            if number is not None and '.' not in given:
+                # YAML 1.1 (rcl's parser) reads 5e-3 as a string: a float needs a dot.
+                hint = '; write it with a dot, e.g. %s' % given.lower().replace('e', '.0e', 1)
+            elif number is not None:
+                # rcl keeps as a string what strtod cannot hold exactly (a subnormal).
+                hint = '; it is not a normal double (out of range)'
+        return "%r is not of the parameter's type (%s)%s" % (given, _TYPE_NAMES.get(
+            desc.type, 'see its descriptor'), hint)
+    return str(error)
 
 
-def declare_bench_geometry(node, geometry_type):
+_TYPE_NAMES = {ParameterType.PARAMETER_BOOL: 'true or false', ParameterType.PARAMETER_INTEGER:
+               'an integer', ParameterType.PARAMETER_DOUBLE: 'a number',
+               ParameterType.PARAMETER_STRING: 'a string',
+               ParameterType.PARAMETER_STRING_ARRAY: 'a list of strings'}
+
+
+def _declare_given(node, name, value, default, desc, strict):
+    """Declare ``name`` with the user's ``value`` (range checked as rclpy would check it)."""
+    ranges = desc.floating_point_range
+    if ranges and not ranges[0].from_value <= value <= ranges[0].to_value:
+        reason = 'value %r is not in [%g, %g]' % (value, ranges[0].from_value,
+                                                  ranges[0].to_value)
+        if strict:
+            raise ParameterRefused("parameter '%s': %s" % (name, reason))
+        node.get_logger().error("refused parameter '%s' at start: %s; using the default %r"
+                                % (name, reason, default))
+        return node.declare_parameter(name, default, desc, ignore_override=True).value
+    return node.declare_parameter(name, value, desc, ignore_override=True).value
+
+
+def declare_quantity(node, quantity, read_only=False, strict=False, name=None):
     """
-    Declare the bench-geometry parameters (shared YAML keys); return the geometry they describe.
+    Declare the parameter of one ``dragon_kinematics.inputs.Quantity``; return its value.
 
-    ``geometry_type`` is ``dragon_kinematics.bench.BenchGeometry``, passed in so that this glue
-    package does not depend on a core package (the kinematics package depends on it). A geometry
-    that fails ``validate()`` is refused with the reason and the defaults are used.
+    Its default, range and description come from the table, so the parameter accepts exactly
+    what a request field of the same meaning accepts; ``name`` (default: the quantity's) names
+    the parameter, e.g. 'ga_population' for the requests' 'population'.
     """
-    defaults = geometry_type()
-    values = {name: declare(node, name, getattr(defaults, name), text, low=low, high=high)
-              for name, text, low, high in BENCH_PARAMETERS}
-    geometry = geometry_type(**values)
+    unit = ' (%s)' % quantity.unit if quantity.unit else ''
+    return declare(node, name or quantity.name, quantity.default,
+                   '%s%s, in %s' % (quantity.description, unit, quantity.range_text()),
+                   quantity.low, quantity.high, read_only=read_only, strict=strict)
+
+
+def declare_dragon(node, quantities, dragon_type):
+    """
+    Declare the dragon description's parameters (read-only); return the dragon they describe.
+
+    ``quantities`` is ``dragon_kinematics.inputs.DRAGON`` and ``dragon_type`` its ``Dragon``,
+    passed in so that this glue package depends on no core. Every node declares the same keys
+    the same way, so the ``/**`` section of one parameters file describes one dragon to all of
+    them. A value out of its range, or values that do not fit together, raise ``ConfigError``
+    naming the key: a node must not compute for another dragon than the one asked for.
+    """
+    values = {q.name: declare_quantity(node, q, read_only=True, strict=True)
+              for q in quantities}
     try:
-        geometry.validate()
+        return dragon_type.from_values(values)
     except ValueError as error:
-        node.get_logger().error('refused bench geometry at start: %s; using the defaults' % error)
-        geometry = defaults
-        for name, value in geometry_parameters(geometry).items():
-            node.set_parameters([_parameter(name, value)])
-    return geometry
-
-
-def geometry_parameters(geometry):
-    """Return the parameter values describing ``geometry``, by name."""
-    return {name: getattr(geometry, name) for name, _, _, _ in BENCH_PARAMETERS}
-
-
-def geometry_with(geometry, parameters):
-    """Return a geometry like ``geometry`` with the bench parameters in ``parameters`` applied."""
-    values = geometry_parameters(geometry)
-    for parameter in parameters:
-        if parameter.name in values:
-            values[parameter.name] = parameter.value
-    return type(geometry)(**values)
-
-
-def _parameter(name, value):
-    from rclpy.parameter import Parameter
-    return Parameter(name, value=value)
-
-
-# Keys of the shared YAML's ``/**`` section: every node receives them, not every node uses them.
-SHARED_KEYS = frozenset(name for name, _, _, _ in BENCH_PARAMETERS) | {'frame_id'}
+        raise ParameterRefused('the dragon description is refused: %s' % error) from None
 
 
 def warn_unknown_overrides(node):
     """Warn about overrides (params file, -p) that no declared parameter uses: usually a typo."""
-    for name in sorted(parameter_overrides(node) - SHARED_KEYS):
+    for name in sorted(parameter_overrides(node)):
         if node.has_parameter(name) or name.startswith('qos_overrides.'):
             continue
         node.get_logger().warning(

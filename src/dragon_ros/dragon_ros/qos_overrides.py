@@ -22,14 +22,13 @@ from rclpy.exceptions import ParameterException
 from rclpy.qos import HistoryPolicy
 from rclpy.qos_overriding_options import InvalidQosOverridesError, QoSOverridingOptions
 
+from .errors import ConfigError
 from .rclpy_private import override_value, parameter_overrides
 
-__all__ = ['EXIT_CONFIG_ERROR', 'QosOverrideError', 'publisher', 'subscription']
-
-EXIT_CONFIG_ERROR = 2
+__all__ = ['QosOverrideError', 'publisher', 'subscription']
 
 
-class QosOverrideError(ValueError):
+class QosOverrideError(ConfigError):
     """A ``qos_overrides.*`` parameter is invalid; the node cannot start."""
 
 

@@ -1,0 +1,65 @@
+"""
+One way to run a node process: init, spin, SIGINT / SIGTERM, shutdown, exit code.
+
+``run(factory)`` is every node's ``main``: rclpy is initialised without its signal handlers
+(``signals``), the node is built inside the guarded block (a signal while it is still setting
+up exits cleanly too), spun until SIGINT / SIGTERM, then the executor is shut down and the node
+destroyed while the context is still valid. Exit codes: 0 after a signal, ``EXIT_CONFIG_ERROR``
+(2) when the node refuses its configuration (``ConfigError``: one line on stderr, no traceback),
+2 as well when rcl refuses the command line itself.
+
+>>> EXIT_CONFIG_ERROR
+2
+"""
+
+import sys
+
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+
+from . import signals
+from .errors import ConfigError, EXIT_CONFIG_ERROR
+from .rclpy_private import RCLError
+
+__all__ = ['run', 'EXIT_CONFIG_ERROR']
+
+
+def run(factory, name, args=None, executor_factory=SingleThreadedExecutor):
+    """
+    Run the node ``factory()`` builds until a signal; return the process exit code.
+
+    Parameters
+    ----------
+    factory : callable
+        Builds the node (no arguments); may raise ``ConfigError``.
+    name : str
+        Prefixes the one line printed for a configuration error.
+    args : list of str, optional
+        Command-line arguments for rclpy (None: ``sys.argv``).
+    executor_factory : callable
+        Builds the executor (e.g. ``lambda: MultiThreadedExecutor(num_threads=4)``).
+
+    Returns
+    -------
+    int
+        0 after SIGINT / SIGTERM, 2 for a configuration error.
+
+    """
+    try:
+        signals.init(args=args)
+    except RCLError as error:   # rcl refuses a malformed --ros-args
+        print('%s: cannot initialise ROS: %s' % (name, error), file=sys.stderr)
+        return EXIT_CONFIG_ERROR
+    node = None
+    executor = executor_factory()
+    try:
+        node = factory()
+        executor.add_node(node)
+        signals.spin(executor)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except ConfigError as error:
+        print('%s: %s' % (name, error), file=sys.stderr, flush=True)
+        return EXIT_CONFIG_ERROR
+    finally:
+        signals.shutdown(executor, node)  # destroy the node, then rclpy.try_shutdown()
+    return 0

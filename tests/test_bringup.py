@@ -419,15 +419,17 @@ def test_missing_package_exits_non_zero_before_starting_anything(bringup):
 
 
 @pytest.mark.graph
-def test_crashing_node_is_given_up_on_and_exits_non_zero(tmp_path, bringup):
+def test_node_refusing_its_command_line_is_given_up_on_and_exits_non_zero(tmp_path, bringup):
     bad = tmp_path / 'bad.yaml'
-    # Valid YAML, but rcl refuses a sequence of mixed types: rclpy.init fails in the node.
+    # Valid YAML, but rcl refuses a sequence of mixed types: rclpy.init fails in the node, which
+    # says so in one line and exits 2 (a configuration error: restarting cannot help).
     bad.write_text('/**/kinematics:\n  ros__parameters:\n    publish_rate_hz: [1, a]\n')
     t0 = time.monotonic()
     proc = bringup('--no-collision', '--no-planner', '--params', str(bad), '--max-failures', '2')
     assert proc.popen.wait(liveness_s(3.0)) == 1, proc.output()
     out = proc.output()
-    assert 'gave up on kinematics: died 2 times' in out
+    assert 'gave up on kinematics: exited with code 2 (configuration error)' in out
+    assert 'kinematics: cannot initialise ROS' in out and 'Traceback' not in out
     assert 'last stderr:' in out
     assert time.monotonic() - t0 < liveness_s(3.0)
 

@@ -40,10 +40,15 @@ def _set(node, **values):
 
 def test_out_of_range_and_inconsistent_parameters_are_refused(kinematics):
     node, _, _ = kinematics
-    before = {p: node.get_parameter(p).value for p in ('pitch', 'head_speed', 'hole_offset')}
-    for values, word in (({'head_speed': -1.0}, ''), ({'publish_rate_hz': 0.0}, ''),
+    before = {p: node.get_parameter(p).value
+              for p in ('coil_in_pitch', 'head_speed', 'hole_offset', 'width')}
+    # The dragon's keys are read-only (one dragon for the whole graph); the playback's are
+    # checked: a rate of 0 is outside its range, an inverted window is refused by name.
+    for values, word in (({'head_speed': 2.0}, 'read-only'), ({'publish_rate_hz': 0.0}, ''),
                          ({'scenario': 'spiral_dance'}, 'scenario'),
                          ({'hole_offset': 1.2}, 'hole_offset'),
+                         ({'coil_in_pitch': 5e-324}, 'coil_in_pitch'),
+                         ({'width': 0.36}, 'read-only'),
                          ({'t_start': 5.0, 't_end': 1.0}, 't_start')):
         results = _set(node, **values)
         assert not all(r.successful for r in results), values
@@ -92,8 +97,13 @@ def test_get_state_refuses_bad_requests(kinematics):
     _, client, executor = kinematics
     cli = client.create_client(GetState, '/kinematics/get_state')
     for request, word in ((GetState.Request(scenario='x'), 'scenario'),
-                          (GetState.Request(times=[float('nan')]), 'finite'),
+                          (GetState.Request(times=[float('nan')]), 'times must be in'),
                           (GetState.Request(pitch=-1.0), 'pitch'),
+                          # D1: finite and positive, but the spiral's b = pitch / 2 pi is 0.
+                          (GetState.Request(pitch=5e-324), 'pitch must be 0 (= 0.55 m) or in '
+                           '[0.05, 10] m, got 5e-324'),
+                          (GetState.Request(pitch=1e-323, scenario='turnaround'), 'pitch'),
+                          (GetState.Request(head_speed=5e-324), 'head_speed'),
                           (GetState.Request(times=[1e6]), '')):
         response = call_service(client, executor, cli, request)
         assert response is not None and not response.success
@@ -159,7 +169,7 @@ def test_state_table_refuses_over_its_limit_with_the_limit(kinematics):
     _, client, executor = kinematics
     cli = client.create_client(GetStateTable, '/kinematics/get_state_table')
     for times, words in (([0.0] * (MAX_TABLE_TIMES + 1), 'at most %d' % MAX_TABLE_TIMES),
-                         ([], '1 to %d' % MAX_TABLE_TIMES), ([math.inf], 'finite')):
+                         ([], '1 to %d' % MAX_TABLE_TIMES), ([math.inf], 'times must be in')):
         response = call_service(client, executor, cli, GetStateTable.Request(times=times))
         assert not response.success and words in response.message, response.message
         assert len(response.x) == 0

@@ -124,13 +124,15 @@ def test_plan_turnaround_default_is_the_tangent_s_curve(client):
 @pytest.mark.parametrize('name,request_fields,word', [
     ('search_pitch', {'pitch_min': 0.5, 'pitch_max': 0.4}, 'pitch_min'),
     ('search_pitch', {'tolerance': -1.0}, 'tolerance'),
-    ('search_pitch', {'pitch_min': math.nan, 'pitch_max': 0.5}, 'finite'),
+    ('search_pitch', {'pitch_min': math.nan, 'pitch_max': 0.5}, 'pitch_min must be in'),
+    ('search_pitch', {'turnaround_radius': 100.0}, 'the head starts inside that circle'),
     ('search_pitch', {'method': 'simulated_annealing'}, 'method'),
     ('plan_turnaround', {'population': 1}, 'population'),
-    ('plan_turnaround', {'pitch': math.inf}, 'finite'),
+    ('plan_turnaround', {'pitch': math.inf}, 'pitch must be 0 (= 1.7 m) or in [0.05, 10] m'),
+    ('coil_in_limit', {'pitch': 5e-324}, 'pitch must be 0 (= 0.55 m) or in [0.05, 10] m'),
     ('coil_in_limit', {'head_speed': -2.0}, 'head_speed'),
     ('max_head_speed', {'t_start': 50.0, 't_end': -50.0}, 't_start'),
-    ('max_head_speed', {'speed_limit': math.nan}, 'finite'),
+    ('max_head_speed', {'speed_limit': math.nan}, 'speed_limit must be'),
 ])
 def test_invalid_requests_are_refused_with_a_reason(client, planner, name, request_fields, word):
     from dragon_msgs import srv

@@ -36,16 +36,8 @@ START_CASES = [
      'publish_rate_hz:=fast', 'publish_rate_hz', 10.0),
     ('scenario_unknown', 'dragon_kinematics', 'kinematics_node', 'kinematics',
      'scenario:=nope', 'scenario', 'coil_in'),
-    ('hole_offset_impossible', 'dragon_kinematics', 'kinematics_node', 'kinematics',
-     'hole_offset:=1.2', 'hole_offset', 0.275),
-    ('n_benches_zero', 'dragon_kinematics', 'kinematics_node', 'kinematics',
-     'n_benches:=0', 'n_benches', 223),
-    ('pitch_wrong_type', 'dragon_kinematics', 'kinematics_node', 'kinematics',
-     'pitch:=[1.0, 2.0]', 'pitch', 0.0),
     ('collision_tolerance_negative', 'dragon_collision', 'collision_node', 'collision',
      'link_tolerance:=-1.0', 'link_tolerance', 1e-3),
-    ('collision_geometry_impossible', 'dragon_collision', 'collision_node', 'collision',
-     'body_length:=0.5', 'body_length', 2.20),
     ('planner_timeout_negative', 'dragon_planner', 'planner_node', 'planner',
      'request_timeout_s:=-1.0', 'request_timeout_s', 60.0),
 ]
@@ -118,6 +110,49 @@ def test_bad_value_at_start_is_refused(session, started_with_bad_values, case, p
     assert is_alive(proc), proc.output()
 
 
+# (case id, package, executable, '-p' assignment, words the one refusal line must hold)
+DRAGON_START_CASES = [
+    ('hole_offset_impossible', 'dragon_kinematics', 'kinematics_node', 'hole_offset:=1.2',
+     'hole_offset 1.2 leaves no handle spacing'),
+    ('n_benches_two', 'dragon_kinematics', 'kinematics_node', 'n_benches:=2',
+     "parameter 'n_benches': 2 is not in [3, 10000]"),
+    ('pitch_small', 'dragon_kinematics', 'kinematics_node', 'coil_in_pitch:=0.001',
+     "parameter 'coil_in_pitch': 0.001 is not in [0.05, 10]"),
+    # rcl reads a subnormal (strtod: ERANGE) as a string; a runtime set is read-only anyway.
+    ('pitch_subnormal', 'dragon_kinematics', 'kinematics_node', 'coil_in_pitch:=5.0e-324',
+     "'5.0e-324' is not of the parameter's type (a number); it is not a normal double"),
+    # YAML 1.1, which rcl parses -p values with, reads 5e-324 (no dot) as a string.
+    ('pitch_yaml_string', 'dragon_kinematics', 'kinematics_node', 'coil_in_pitch:=5e-324',
+     "'5e-324' is not of the parameter's type (a number); write it with a dot, e.g. "
+     '5.0e-324'),
+    ('pitch_wrong_type', 'dragon_kinematics', 'kinematics_node', 'coil_in_pitch:=[1.0, 2.0]',
+     "parameter 'coil_in_pitch'"),
+    ('collision_geometry_impossible', 'dragon_collision', 'collision_node', 'body_length:=0.5',
+     'hole_offset 0.275 leaves no handle spacing on a bench of body_length 0.5'),
+    ('planner_circle_too_small', 'dragon_planner', 'planner_node', 'turnaround_radius:=0.3',
+     "parameter 'turnaround_radius': 0.3 is not in [0.5, 100]"),
+    ('viewer_width_negative', 'dragon_viewer', 'viewer_node', 'width:=-0.3',
+     "parameter 'width': -0.3 is not in [0.001, 10]"),
+]
+
+
+@pytest.mark.parametrize('case,package,exe,assignment,words', DRAGON_START_CASES,
+                         ids=[c[0] for c in DRAGON_START_CASES])
+def test_a_bad_dragon_at_start_stops_the_node_with_one_line(case, package, exe,
+                                                            assignment, words):
+    """The dragon must be the same everywhere: a node refuses to compute for another one."""
+    TRIED.append(assignment)
+    proc = RosProcess(package, exe, '-p', assignment, '-p', 'foxglove_port:=0', '-p',
+                      'page_port:=0', namespace='/bad_dragon_%s' % case)
+    try:
+        code = proc.popen.wait(timeout=liveness_s(0.3))
+    finally:
+        proc.stop()
+    output = proc.output()
+    assert code == 2, output
+    assert words in output and 'Traceback' not in output, output
+
+
 def _check_one_frame(session, namespace):
     """Publish the base coil-in frame at t = 100 s to a collision node; return its answer."""
     from dragon_kinematics.scenarios import coil_in
@@ -152,8 +187,10 @@ KINEMATICS_BAD = [
     ('publish_rate_hz', -5.0), ('publish_rate_hz', 0.0), ('publish_rate_hz', 1e9),
     ('publish_rate_hz', math.nan), ('publish_rate_hz', 'fast'), ('publish_rate_hz', 10),
     ('scenario', 'nope'), ('scenario', ''), ('scenario', 3.0),
-    ('pitch', -1.0), ('pitch', math.inf), ('pitch', math.nan), ('pitch', 1e-9),
-    ('head_speed', 0.0), ('head_speed', -1.0), ('head_speed', math.inf),
+    ('coil_in_pitch', -1.0), ('coil_in_pitch', math.inf), ('coil_in_pitch', math.nan),
+    ('coil_in_pitch', 1e-9), ('coil_in_pitch', 5e-324), ('coil_in_pitch', 0.6),
+    ('turnaround_pitch', 1e-323), ('head_speed', 0.0), ('head_speed', -1.0),
+    ('head_speed', math.inf), ('head_speed', 2.0), ('start_angle', 0.0),
     ('head_length', 0.0), ('head_length', 0.4), ('body_length', -2.2), ('width', -0.3),
     ('width', 1e9), ('hole_offset', 1.2), ('hole_offset', -0.275), ('n_benches', 0),
     ('n_benches', 2.5), ('n_benches', -223), ('time_scale', -1.0), ('time_scale', math.nan),
@@ -254,8 +291,8 @@ def busy_cores():
             burner.wait()
 
 
-def test_geometry_sets_are_answered_while_every_core_is_busy(session, running, busy_cores):
-    """A bench-geometry change rebuilds the scenario; its answer must still come under load."""
+def test_scenario_sets_are_answered_while_every_core_is_busy(session, running, busy_cores):
+    """A scenario change rebuilds the scenario; its answer must still come under load."""
     from rclpy.parameter import Parameter
     from visualization_msgs.msg import MarkerArray
     # The heaviest playback there is: a fast rate, and a marker reader so markers are built too.
@@ -263,19 +300,22 @@ def test_geometry_sets_are_answered_while_every_core_is_busy(session, running, b
                                                lambda _: None, 1)
     bound = liveness_s(0.1)
     try:
-        for node_path in ('/dragon/kinematics', '/dragon/collision'):
-            for values in ([Parameter('publish_rate_hz', value=200.0)]
-                           if node_path.endswith('kinematics') else [],
-                           [Parameter('width', value=0.32)], [Parameter('width', value=-0.3)],
-                           [Parameter('width', value=0.30)]):
-                if not values:
-                    continue
-                results = set_parameters(session, node_path, values, timeout=bound)
-                assert results is not None, 'set_parameters unanswered within %.0f s for %s on ' \
-                    '%s with %d cores busy' % (bound, values[0].value, node_path, busy_cores)
-                assert results[0].successful == (values[0].value != -0.3), results
-        assert get_parameters(session, '/dragon/kinematics', ['width'],
-                              timeout=bound) == {'width': 0.30}
+        # (node, value, whether it is accepted): the dragon's width is read-only everywhere.
+        sets = [('/dragon/kinematics', Parameter('publish_rate_hz', value=200.0), True),
+                ('/dragon/kinematics', Parameter('scenario', value='turnaround'), True),
+                ('/dragon/kinematics', Parameter('scenario', value='nope'), False),
+                ('/dragon/kinematics', Parameter('scenario', value='coil_in'), True),
+                ('/dragon/kinematics', Parameter('width', value=0.32), False),
+                ('/dragon/collision', Parameter('link_tolerance', value=2e-3), True),
+                ('/dragon/collision', Parameter('width', value=0.32), False),
+                ('/dragon/collision', Parameter('link_tolerance', value=1e-3), True)]
+        for node_path, value, accepted in sets:
+            results = set_parameters(session, node_path, [value], timeout=bound)
+            assert results is not None, 'set_parameters unanswered within %.0f s for %s on ' \
+                '%s with %d cores busy' % (bound, value.value, node_path, busy_cores)
+            assert results[0].successful == accepted, (value.name, value.value, results)
+        assert get_parameters(session, '/dragon/kinematics', ['width', 'scenario'],
+                              timeout=bound) == {'width': 0.30, 'scenario': 'coil_in'}
     finally:
         session.node.destroy_subscription(markers)
         set_parameters(session, '/dragon/kinematics',
@@ -295,3 +335,46 @@ def planner():
 def test_bad_values_at_runtime_leave_planner_as_it_was(session, planner):
     sent = _refuse_all(session, '/dragon/planner', PLANNER_BAD, planner)
     record_figure('parameters: planner runtime refusals', sent)
+
+
+def _playback_messages(session, namespace):
+    """Subscribe to /diagnostics; return (messages of '<kinematics>: playback', subscription)."""
+    from diagnostic_msgs.msg import DiagnosticArray
+    seen = []
+
+    def on_array(array):
+        seen.extend(s.message for s in array.status if s.name == 'kinematics: playback'
+                    and s.hardware_id)
+    return seen, session.node.create_subscription(DiagnosticArray, '/diagnostics', on_array, 10)
+
+
+def test_playback_stops_of_both_kinds_in_any_order_keep_kinematics_alive(session):
+    """
+    D2: a playback that finished, then could not place the chain, then finished again.
+
+    The head reaches the end of the base spiral (s_max = L(32 pi) = 442.59 m, the centre) at
+    t = 442.59 s: a window ending at 441 s finishes (an INFO stop), one ending at 450 s stops on
+    a chain that cannot be placed (an ERROR stop); each from another call site of the logger.
+    """
+    from rclpy.parameter import Parameter
+    namespace = '/d2'
+    proc = RosProcess('dragon_kinematics', 'kinematics_node', '-p', 't_start:=440.0', '-p',
+                      't_end:=441.0', '-p', 'time_scale:=100.0', '-p', 'publish_rate_hz:=50.0',
+                      '-p', 'discovery_hold_s:=0.0', namespace=namespace)
+    seen, sub = _playback_messages(session, namespace)
+    node_path = namespace + '/kinematics'
+    try:
+        for t_end, words in ((None, 'reached t_end'), (450.0, 'cannot place the chain'),
+                             (441.0, 'reached t_end'), (450.0, 'cannot place the chain')):
+            if t_end is not None:
+                seen.clear()
+                results = set_parameters(session, node_path, [Parameter('t_end', value=t_end)])
+                assert results is not None and results[0].successful, (results, proc.output())
+            assert wait_for(lambda: any(words in m for m in seen), liveness_s(0.2),
+                            session.executor), (words, seen[-3:], proc.output())
+            session.spin_for(0.5)   # the logger's failure came ~2 s late: give it room
+            assert is_alive(proc), proc.output()
+        assert 'Logger severity cannot be changed' not in proc.output()
+    finally:
+        session.node.destroy_subscription(sub)
+        proc.stop()

@@ -11,10 +11,6 @@
     # Scenario to play: 'coil_in' (problem 1: pitch 0.55 m, head at theta = 32 pi at t = 0) or
     # 'turnaround' (problem 4: coil in, S-curve of two arcs, coil out).
     scenario: coil_in
-    # Spiral pitch (m); 0 = the scenario's default (0.55 m coil_in, 1.7 m turnaround).
-    pitch: 0.0
-    # Speed of the head's front handle along its path (m/s).
-    head_speed: 1.0
     # Publishing rate of handle_poses and dragon_state (Hz).
     publish_rate_hz: 10.0
     # Scenario seconds per second of the node clock (1.0 = real time, 0 = frozen).
@@ -25,14 +21,19 @@
     t_end: 0.0
     # Start again at t_start after t_end (otherwise the last frame stays).
     loop: false
+    # Frame of every published pose (the dragon's ground plane, origin at the spiral centre, m).
+    frame_id: dragon
 
 /**/planner:
   ros__parameters:
     # Time bound of one planning request (s); a request that overruns answers success: false.
     request_timeout_s: 60.0
-    # Default GA population size and generation cap of the turnaround optimiser.
-    ga_population: 24
-    ga_generations: 40
+    # Default GA population size and generation cap of the turnaround optimiser (a request's
+    # population 0 / generations 0), in [2, 1000] and [1, 100000] like the requests' fields.
+    ga_population: 12
+    ga_generations: 12
+    # Frame of the published plan.
+    frame_id: dragon
 
 /**/recorder:
   ros__parameters:
@@ -51,6 +52,9 @@
 
 /**:
   ros__parameters:
+    # The dragon description: every node reads these keys (read-only), and so do dragon_answer
+    # and dragon_main_job (--params FILE); a value out of its range stops the node with the
+    # reason. The values are the contest's; see docs/dragon.md for every key's range.
     # Length of the head bench (m).
     head_length: 3.41
     # Length of each body bench and of the tail bench (m).
@@ -62,6 +66,16 @@
     hole_offset: 0.275
     # Number of benches: 1 head + 221 body + 1 tail = 223 (224 handles).
     n_benches: 223
-    # Frame of every published pose, contact and plan (the dragon's ground plane, origin at the
-    # spiral centre, metres).
-    frame_id: dragon
+    # Spiral pitch of the coil-in (problems 1 and 2) and of the turnaround (problems 4, 5) (m).
+    coil_in_pitch: 0.55
+    turnaround_pitch: 1.7
+    # Speed of the head's front handle along its path (m/s).
+    head_speed: 1.0
+    # Polar angle of the head's front handle on the coil-in spiral at t = 0 (rad): 32 pi,
+    # ring 16.
+    start_angle: 100.53096491487338
+    # Radius of the turnaround circle (m; diameter 9 m) and R1 / R2 of the S-curve's arcs.
+    turnaround_radius: 4.5
+    radius_ratio: 2.0
+    # Largest speed allowed for any handle (m/s, problem 5).
+    speed_limit: 2.0

@@ -15,6 +15,7 @@ from . import animation, report
 from .bag_reader import read_bag
 from .graph_process import ChildSpec, Graph, RestartPolicy
 from .job_client import ClientSession, JobError, START_TIMEOUT_S, wait_until
+from .params_layers import dump_sections
 from .planner_calls import planner_requests, SERVICES, summarize_answer
 from .processes import child_env, ExecutableNotFound, node, node_argv, shared_params_file
 from .processes import viewer_addresses
@@ -56,21 +57,19 @@ def write_job_params(path, config, t_end, bag_path, view_ports=None):
     first-appearance order, so a ``-p`` can lose), and the run folder records what was used.
     view_ports: (Foxglove, page) ports of the viewer, or None without a viewer.
     """
-    text = '\n'.join([
-        '# Written by dragon_main_job for this run; overrides the shared dragon.yaml.',
-        '/**/kinematics:', '  ros__parameters:', '    scenario: coil_in',
-        '    pitch: %r' % float(config.coil_in_pitch),
-        '    head_speed: %r' % float(config.head_speed), '    t_start: 0.0',
-        '    t_end: %r' % float(t_end), '    time_scale: 0.0',
-        '    loop: false',
-        '    service_introspection: contents',
-        '/**/planner:', '  ros__parameters:',
-        '    request_timeout_s: %r' % float(SERVICE_TIMEOUT_S),
-        '    service_introspection: contents',
-        '/**/recorder:', '  ros__parameters:', "    bag_path: '%s'" % str(bag_path),
-        '    topics: [%s]' % ', '.join(RECORDED_TOPICS)] + ([
-            '/**/viewer:', '  ros__parameters:', '    foxglove_port: %d' % view_ports[0],
-            '    page_port: %d' % view_ports[1]] if view_ports else []) + [''])
+    sections = {
+        '/**/kinematics': {'scenario': 'coil_in', 't_start': 0.0, 't_end': float(t_end),
+                           'time_scale': 0.0, 'loop': False,
+                           'service_introspection': 'contents'},
+        '/**/planner': {'request_timeout_s': float(SERVICE_TIMEOUT_S),
+                        'service_introspection': 'contents'},
+        '/**/recorder': {'bag_path': str(bag_path), 'topics': list(RECORDED_TOPICS)},
+    }
+    if view_ports:
+        sections['/**/viewer'] = {'foxglove_port': int(view_ports[0]),
+                                  'page_port': int(view_ports[1])}
+    text = ('# Written by dragon_main_job for this run; overrides the shared dragon.yaml.\n'
+            + dump_sections(sections))
     Path(path).write_text(text)
     return Path(path)
 

@@ -7,28 +7,27 @@ Publishes   contacts      dragon_msgs/ContactArray, one per checked frame, with 
             /diagnostics  1 Hz: frames checked, bad frames (WARN when new), last check time,
                           contacts in the last frame (WARN when any)
 
-The benches are rebuilt from the same bench-geometry parameters as the kinematics node (one shared
-YAML). A bad frame (undecodable, wrong number of poses, NaN or inf, handles not one link apart) is
-counted and warned about (throttled) and skipped; the next good frame is checked normally.
+The benches are those of the graph's dragon (``dragon_ros.parameters.declare_dragon``: the same
+read-only keys as every node, one shared YAML). A bad frame (undecodable, wrong number of poses,
+NaN or inf, handles not one link apart) is counted and warned about (throttled) and skipped; the
+next good frame is checked normally.
 """
 
 from collections import OrderedDict
-import sys
 import time
 
-from dragon_kinematics.bench import BenchGeometry
+from dragon_kinematics.dragon import Dragon
+from dragon_kinematics.inputs import DRAGON
 from dragon_msgs.msg import BenchContact, ContactArray, DragonState
-from dragon_ros import qos_overrides, signals
+from dragon_ros import qos_overrides
 from dragon_ros.cdr import CdrError, decode_pose_array, decode_state_time
 from dragon_ros.diagnostics import collision_status, HARDWARE_ID, Updater
-from dragon_ros.parameters import declare, declare_bench_geometry, geometry_with
-from dragon_ros.parameters import warn_unknown_overrides
+from dragon_ros.node_runner import run
+from dragon_ros.parameters import declare, declare_dragon, warn_unknown_overrides
 from dragon_ros.publishing import publish
-from dragon_ros.qos_overrides import EXIT_CONFIG_ERROR, QosOverrideError
 from geometry_msgs.msg import PoseArray
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
@@ -49,7 +48,7 @@ class CollisionNode(Node):
 
     def __init__(self, **kwargs):
         super().__init__(NAME, **kwargs)
-        self._geometry = declare_bench_geometry(self, BenchGeometry)
+        self._geometry = declare_dragon(self, DRAGON, Dragon).geometry
         self._links = self._geometry.link_lengths()
         self._link_tolerance = declare(
             self, 'link_tolerance', 1e-3,
@@ -81,11 +80,7 @@ class CollisionNode(Node):
                                 c['time'])
 
     def _on_set_parameters(self, parameters):
-        try:
-            geometry = geometry_with(self._geometry, parameters).validate()
-        except ValueError as error:
-            return SetParametersResult(successful=False, reason=str(error))
-        self._geometry, self._links = geometry, geometry.link_lengths()
+        # The dragon's keys are read-only (rclpy refuses them): only the tolerance changes.
         for parameter in parameters:
             if parameter.name == 'link_tolerance':
                 self._link_tolerance = parameter.value
@@ -156,22 +151,9 @@ class CollisionNode(Node):
 
 
 def main(args=None):
-    signals.init(args=args)  # rclpy.init; signals stop the spin, not the context
-    node = None
-    executor = SingleThreadedExecutor()
-    try:
-        # Built inside the try: a SIGINT while the node is still setting up exits cleanly too.
-        node = CollisionNode()
-        executor.add_node(node)
-        signals.spin(executor)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except QosOverrideError as error:
-        print('%s: %s' % (NAME, error), file=sys.stderr)
-        return EXIT_CONFIG_ERROR
-    finally:
-        signals.shutdown(executor, node)  # destroy the node, then rclpy.try_shutdown()
+    """Run the collision node until SIGINT / SIGTERM (exit code 2: configuration error)."""
+    return run(CollisionNode, NAME, args)
 
 
 if __name__ == '__main__':
-    main()
+    raise SystemExit(main())

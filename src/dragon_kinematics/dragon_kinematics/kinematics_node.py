@@ -21,37 +21,36 @@ t_start to t_end, then stops or loops. A new time_scale (0 = pause) continues fr
 playback is; any other change of the playback parameters restarts it from t_start.
 """
 
-import sys
 import threading
 
 from dragon_msgs.msg import DragonState
 from dragon_msgs.srv import GetState, GetStateTable
-from dragon_ros import qos_overrides, signals
+from dragon_ros import qos_overrides
 from dragon_ros.cdr import encode_dragon_state, encode_pose_array
 from dragon_ros.diagnostics import HARDWARE_ID, rate_status, RateMeter, Updater
 from dragon_ros.discovery_hold import DiscoveryHold, WAIT_MAX_S
 from dragon_ros.introspection import introspect
-from dragon_ros.parameters import declare, declare_bench_geometry, geometry_with
+from dragon_ros.node_runner import run
+from dragon_ros.parameters import declare, declare_dragon
 from dragon_ros.parameters import warn_unknown_overrides
 from dragon_ros.publishing import publish
-from dragon_ros.qos_overrides import EXIT_CONFIG_ERROR, QosOverrideError
 from dragon_ros.sim_clock import PlaybackClock
 from dragon_ros.state_messages import bench_markers, handle_yaw, state_table, state_to_msg
 from geometry_msgs.msg import PoseArray
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
-from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from visualization_msgs.msg import MarkerArray
 
-from . import contest
-from .bench import BenchGeometry
 from .chain import ChainError
+from .dragon import Dragon
+from .inputs import DRAGON, SCENARIO_TIME
 from .playback import Playback
-from .scenario_settings import build_scenario, DEFAULT_PITCH, DEFAULT_WINDOW, scenario_window
+from .scenario_settings import build_scenario, DEFAULT_WINDOW, request_scenario, scenario_window
 
 NAME = 'kinematics'
 # A DragonState is 224 Pose objects: ~4 ms to build, ~2 ms to serialize and ~5 ms for a Python
@@ -84,23 +83,22 @@ class KinematicsNode(Node):
         self._lock = threading.Lock()
         # Playback state is shared by the timer's thread and the parameter services' thread.
         self._playback_lock = threading.Lock()
+        # The dragon (benches, pitches, head speed...) is the graph's: read-only, one for all.
+        self._dragon = declare_dragon(self, DRAGON, Dragon)
         self._scenario_name = declare(
             self, 'scenario', 'coil_in', "Scenario to play: 'coil_in' or 'turnaround'")
-        self._pitch = declare(self, 'pitch', 0.0,
-                              'Spiral pitch (m); 0 = scenario default (%g / %g)'
-                              % (DEFAULT_PITCH['coil_in'], DEFAULT_PITCH['turnaround']), 0.0, 10.0)
-        self._head_speed = declare(self, 'head_speed', contest.HEAD_SPEED_M_S,
-                                   'Speed of the head front handle (m/s)', 1e-3, 100.0)
-        self._geometry = declare_bench_geometry(self, BenchGeometry)
         self._rate_hz = declare(self, 'publish_rate_hz', 10.0, 'Publishing rate (Hz)', 0.1, 2000.0)
         self._time_scale = declare(self, 'time_scale', 1.0,
                                    'Scenario seconds per second of the node clock', 0.0, 1000.0)
         self._t_start = declare(self, 't_start', 0.0,
-                                'Scenario time to start at (s); t_start = t_end = 0: default '
-                                'window (coil_in %g..%g, turnaround %g..%g)'
-                                % (DEFAULT_WINDOW['coil_in'] + DEFAULT_WINDOW['turnaround']),
-                                -1e6, 1e6)
-        self._t_end = declare(self, 't_end', 0.0, 'Scenario time to stop at (s)', -1e6, 1e6)
+                                'Scenario time to start at (s), in %s; t_start = t_end = 0: '
+                                'default window (coil_in %g..%g, turnaround %g..%g)'
+                                % ((SCENARIO_TIME.range_text(),) + DEFAULT_WINDOW['coil_in']
+                                   + DEFAULT_WINDOW['turnaround']),
+                                SCENARIO_TIME.low, SCENARIO_TIME.high)
+        self._t_end = declare(self, 't_end', 0.0, 'Scenario time to stop at (s), in %s'
+                              % SCENARIO_TIME.range_text(), SCENARIO_TIME.low,
+                              SCENARIO_TIME.high)
         self._loop = declare(self, 'loop', False, 'Start again at t_start after t_end')
         self._frame_id = declare(self, 'frame_id', 'dragon', 'Frame of all published poses')
         self._discovery_hold_s = declare(
@@ -123,11 +121,9 @@ class KinematicsNode(Node):
         except ValueError as error:
             self.get_logger().error('refused the scenario parameters at start: %s; playing the '
                                     'default coil_in scenario' % error)
-            self._scenario_name, self._pitch, self._head_speed = 'coil_in', 0.0, 1.0
-            self._t_start, self._t_end = 0.0, 0.0
+            self._scenario_name, self._t_start, self._t_end = 'coil_in', 0.0, 0.0
             self._commit(self._candidate([]))
             self.set_parameters([Parameter('scenario', value='coil_in'),
-                                 Parameter('pitch', value=0.0), Parameter('head_speed', value=1.0),
                                  Parameter('t_start', value=0.0), Parameter('t_end', value=0.0)])
 
         # Hot topics: the user may override their QoS (a bad override stops the start).
@@ -211,7 +207,7 @@ class KinematicsNode(Node):
         if self._stopped or holding:
             return
         with self._lock:
-            scenario, geometry = self._scenario, self._geometry
+            scenario, geometry = self._scenario, self._dragon.geometry
         try:
             state = scenario.state(np.array([t]))
         except ChainError as error:
@@ -225,7 +221,11 @@ class KinematicsNode(Node):
     def _stop(self, why, error=False):
         self._stopped = True
         self._stop_state = why if error else 'finished'
-        (self.get_logger().error if error else self.get_logger().info)(why)
+        # Two call sites: rclpy refuses a second severity from one call site (ValueError).
+        if error:
+            self.get_logger().error(why)
+        else:
+            self.get_logger().info(why)
 
     def _publish(self, state, t, geometry, stamp):
         positions = state.positions[:, 0, :]
@@ -254,15 +254,11 @@ class KinematicsNode(Node):
         values = {p.name: p.value for p in parameters}
         settings = {
             'scenario': values.get('scenario', self._scenario_name),
-            'pitch': values.get('pitch', self._pitch),
-            'head_speed': values.get('head_speed', self._head_speed),
             't_start': values.get('t_start', self._t_start),
             't_end': values.get('t_end', self._t_end),
-            'geometry': geometry_with(self._geometry, parameters).validate(),
         }
         window = scenario_window(settings['scenario'], settings['t_start'], settings['t_end'])
-        scenario = build_scenario(settings['scenario'], settings['pitch'],
-                                  settings['head_speed'], settings['geometry'])
+        scenario = build_scenario(settings['scenario'], self._dragon)
         scenario.state(np.array([window[0]]))  # the chain must be placeable at the start
         settings.update(window=window, scenario_object=scenario)
         return settings
@@ -271,9 +267,8 @@ class KinematicsNode(Node):
         """Make validated settings (from ``_candidate``) the node's playback settings."""
         with self._lock:
             self._scenario_name = settings['scenario']
-            self._pitch, self._head_speed = settings['pitch'], settings['head_speed']
             self._t_start, self._t_end = settings['t_start'], settings['t_end']
-            self._geometry, self._window = settings['geometry'], settings['window']
+            self._window = settings['window']
             self._scenario = settings['scenario_object']
 
     @staticmethod
@@ -340,12 +335,11 @@ class KinematicsNode(Node):
         """Core ChainState for a GetState(Table) request of at most ``limit`` times."""
         name = request.scenario or self._scenario_name
         with self._lock:
-            geometry = self._geometry
             own = (name == self._scenario_name and request.pitch in (0.0, self._scenario.pitch)
                    and request.head_speed in (0.0, self._scenario.head_speed))
             scenario = self._scenario if own else None
         if scenario is None:
-            scenario = build_scenario(name, request.pitch, request.head_speed, geometry)
+            scenario = request_scenario(name, request.pitch, request.head_speed, self._dragon)
         times = np.asarray(request.times, dtype=float)
         if times.size == 0:
             times = np.array([self.scenario_time()[0]]) if own else np.array([0.0])
@@ -354,28 +348,16 @@ class KinematicsNode(Node):
                     if limit < MAX_TABLE_TIMES else '')
             raise ValueError('at most %d times per request, got %d: split the request%s'
                              % (limit, times.size, hint))
-        if not np.all(np.isfinite(times)):
-            raise ValueError('times must be finite')
+        if not np.all((times >= SCENARIO_TIME.low) & (times <= SCENARIO_TIME.high)):
+            raise ValueError('times must be in %s' % SCENARIO_TIME.range_text())
         return scenario.state(times)
 
 
 def main(args=None):
-    signals.init(args=args)  # rclpy.init; signals stop the spin, not the context
-    node = None
-    executor = MultiThreadedExecutor(num_threads=2)
-    try:
-        # Built inside the try: a SIGINT while the node is still setting up exits cleanly too.
-        node = KinematicsNode()
-        executor.add_node(node)
-        signals.spin(executor)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except QosOverrideError as error:
-        print('%s: %s' % (NAME, error), file=sys.stderr)
-        return EXIT_CONFIG_ERROR
-    finally:
-        signals.shutdown(executor, node)  # destroy the node, then rclpy.try_shutdown()
+    """Run the kinematics node until SIGINT / SIGTERM (exit code 2: configuration error)."""
+    return run(KinematicsNode, NAME, args,
+               executor_factory=lambda: MultiThreadedExecutor(num_threads=2))
 
 
 if __name__ == '__main__':
-    main()
+    raise SystemExit(main())

@@ -6,14 +6,13 @@ action result) and returns it; ``plan_message`` builds the ``~/plan`` Turnaround
 Lengths m, speeds m/s, times s, angles rad.
 """
 
-from dragon_kinematics import contest
 from dragon_kinematics.s_curve import s_curve
 from dragon_msgs.msg import ArcSegment, TurnaroundPlan
 from dragon_ros.state_messages import state_to_msg
 
 from .turnaround_ga import evaluate_design
 
-__all__ = ['arc_msgs', 'contest_plan_message', 'fill_coil_in_limit', 'fill_max_head_speed',
+__all__ = ['arc_msgs', 'dragon_plan_message', 'fill_coil_in_limit', 'fill_max_head_speed',
            'fill_plan', 'fill_search_pitch', 'plan_message']
 
 
@@ -86,15 +85,17 @@ def plan_message(pitch, turnaround_radius, radius_ratio, entry_radius, arcs, tot
     return plan
 
 
-def contest_plan_message(frame_id, stamp):
+def dragon_plan_message(dragon, frame_id, stamp):
     """
-    Build the TurnaroundPlan of the contest's S-curve: tangent where it meets the circle.
+    Build the TurnaroundPlan of the dragon's S-curve: tangent where it meets the circle.
 
+    ``dragon`` is the graph's ``Dragon`` (its turnaround pitch, circle and radius ratio).
     Raises ValueError when that S-curve cannot be evaluated.
     """
-    case = (contest.TURNAROUND_PITCH_M, contest.TURNAROUND_RADIUS_M, contest.RADIUS_RATIO)
-    design, curve = evaluate_design(*case), s_curve(*case)
-    return plan_message(*case, contest.TURNAROUND_RADIUS_M, (curve.arc1, curve.arc2),
+    case = (dragon.turnaround_pitch, dragon.turnaround_radius, dragon.radius_ratio)
+    design = evaluate_design(*case, geometry=dragon.geometry)
+    curve = s_curve(*case)
+    return plan_message(*case, dragon.turnaround_radius, (curve.arc1, curve.arc2),
                         curve.total_length, design.placeable and design.min_clearance > 0.0,
                         frame_id, stamp)
 

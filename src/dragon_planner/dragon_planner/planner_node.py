@@ -20,31 +20,33 @@ a second request to a busy service waits its turn. Every request has a time boun
 (``planner_requests``); no request can raise out of a callback.
 """
 
-import sys
 import time
 import traceback
 
 from dragon_collision.contact_search import coil_in_limit
+from dragon_kinematics.dragon import Dragon
+from dragon_kinematics.inputs import DRAGON, GA_GENERATIONS, GA_POPULATION
 from dragon_msgs.action import OptimizeTurnaround
 from dragon_msgs.msg import TurnaroundPlan
 from dragon_msgs.srv import CoilInLimit, MaxHeadSpeed, PlanTurnaround, SearchPitch
-from dragon_ros import qos_overrides, signals
+from dragon_ros import qos_overrides
 from dragon_ros.diagnostics import CallStats, HARDWARE_ID, services_status, Updater
 from dragon_ros.introspection import introspect
-from dragon_ros.parameters import declare, warn_unknown_overrides
+from dragon_ros.node_runner import run
+from dragon_ros.parameters import declare, declare_dragon, declare_quantity
+from dragon_ros.parameters import warn_unknown_overrides
 from dragon_ros.publishing import publish
-from dragon_ros.qos_overrides import EXIT_CONFIG_ERROR, QosOverrideError
 import rclpy
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
-from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from .bounded_worker import BoundedWorker, deadline_after, describe_failure, WorkerTimeout
 from .head_speed import max_head_speed
 from .pitch_search import search_pitch
-from .planner_messages import contest_plan_message, fill_coil_in_limit, fill_max_head_speed
+from .planner_messages import dragon_plan_message, fill_coil_in_limit, fill_max_head_speed
 from .planner_messages import fill_plan, fill_search_pitch, plan_message
 from .planner_requests import coil_in_limit_args, max_head_speed_args, search_pitch_args
 from .planner_requests import turnaround_args
@@ -64,10 +66,11 @@ class PlannerNode(Node):
         super().__init__(NAME, **kwargs)
         self._timeout_s = declare(self, 'request_timeout_s', 60.0,
                                   'Time bound of one request (s)', 0.1, 3600.0)
-        self._population = declare(self, 'ga_population', 12,
-                                   'Default GA population size', 2, 10000)
-        self._generations = declare(self, 'ga_generations', 12,
-                                    'Default GA generation cap', 1, 100000)
+        # The services compute for the graph's dragon (read-only, the same for every node).
+        self._dragon = declare_dragon(self, DRAGON, Dragon)
+        # The defaults of a request's population and generations, with the requests' ranges.
+        self._population = declare_quantity(self, GA_POPULATION, name='ga_population')
+        self._generations = declare_quantity(self, GA_GENERATIONS, name='ga_generations')
         self._frame_id = declare(self, 'frame_id', 'dragon', 'Frame of the published plan')
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self._plan_pub = qos_overrides.publisher(self, TurnaroundPlan, '~/plan', PLAN_QOS)
@@ -143,22 +146,22 @@ class PlannerNode(Node):
         return self.get_clock().now().to_msg()
 
     def _search_pitch(self, request, response):
-        args = search_pitch_args(request)
+        args = search_pitch_args(request, self._dragon)
         return fill_search_pitch(search_pitch(**args), response, args['method'])
 
     def _plan_turnaround(self, request, response):
-        args = turnaround_args(request, self._population, self._generations)
+        args = turnaround_args(request, self._dragon, self._population, self._generations)
         result = plan_turnaround(**args, should_stop=deadline_after(
             GA_SHARE_OF_BOUND * self._timeout_s))
         self._publish_plan(result, args)
         return fill_plan(result, response, args['turnaround_radius'])
 
     def _coil_in_limit(self, request, response):
-        result = coil_in_limit(**coil_in_limit_args(request))
+        result = coil_in_limit(**coil_in_limit_args(request, self._dragon))
         return fill_coil_in_limit(result, response, self._frame_id, self._stamp())
 
     def _max_head_speed(self, request, response):
-        result = max_head_speed(**max_head_speed_args(request))
+        result = max_head_speed(**max_head_speed_args(request, self._dragon))
         return fill_max_head_speed(result, response)
 
     def _publish_plan(self, result, args):
@@ -168,25 +171,26 @@ class PlannerNode(Node):
             self._stamp()))
 
     def _publish_contest_plan(self):
-        """Latch the contest's S-curve (entering at the turnaround circle) for late joiners."""
+        """Latch the dragon's S-curve (entering at the turnaround circle) for late joiners."""
         self.destroy_timer(self._startup_timer)
         try:
-            plan = contest_plan_message(self._frame_id, self._stamp())
+            plan = dragon_plan_message(self._dragon, self._frame_id, self._stamp())
         except ValueError as error:
-            self.get_logger().error('could not evaluate the contest S-curve: %s' % error)
+            self.get_logger().error("could not evaluate the dragon's S-curve: %s" % error)
             return
         publish(self, self._plan_pub, plan)
 
     def _on_goal(self, goal):
         try:
-            turnaround_args(goal, self._population, self._generations)
+            turnaround_args(goal, self._dragon, self._population, self._generations)
         except ValueError as error:
             self.get_logger().warning('rejected a turnaround goal: %s' % error)
             return GoalResponse.REJECT
         return GoalResponse.ACCEPT
 
     def _execute_action(self, goal_handle):
-        args = turnaround_args(goal_handle.request, self._population, self._generations)
+        args = turnaround_args(goal_handle.request, self._dragon, self._population,
+                               self._generations)
         past = deadline_after(GA_SHARE_OF_BOUND * self._timeout_s)
 
         def on_generation(generation, best_length, best_fitness):
@@ -215,22 +219,10 @@ class PlannerNode(Node):
 
 
 def main(args=None):
-    signals.init(args=args)  # rclpy.init; signals stop the spin, not the context
-    node = None
-    executor = MultiThreadedExecutor(num_threads=4)
-    try:
-        # Built inside the try: a SIGINT while the node is still setting up exits cleanly too.
-        node = PlannerNode()
-        executor.add_node(node)
-        signals.spin(executor)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except QosOverrideError as error:
-        print('%s: %s' % (NAME, error), file=sys.stderr)
-        return EXIT_CONFIG_ERROR
-    finally:
-        signals.shutdown(executor, node)  # destroy the node, then rclpy.try_shutdown()
+    """Run the planner node until SIGINT / SIGTERM (exit code 2: configuration error)."""
+    return run(PlannerNode, NAME, args,
+               executor_factory=lambda: MultiThreadedExecutor(num_threads=4))
 
 
 if __name__ == '__main__':
-    main()
+    raise SystemExit(main())

@@ -16,12 +16,12 @@ import time
 
 from ament_index_python.packages import get_package_share_directory
 from builtin_interfaces.msg import Time
-from dragon_kinematics.bench import BenchGeometry
-from dragon_ros import signals
+from dragon_kinematics.dragon import Dragon
+from dragon_kinematics.inputs import DRAGON
 from dragon_ros.cdr import CdrError, decode_pose_array
-from dragon_ros.parameters import declare, declare_bench_geometry
-from dragon_ros.parameters import warn_unknown_overrides
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from dragon_ros.errors import ConfigError
+from dragon_ros.node_runner import run
+from dragon_ros.parameters import declare, declare_dragon, warn_unknown_overrides
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
@@ -31,7 +31,6 @@ from .page_server import PageServer
 from .scene import CONTACTS_TYPE, Scene, STATE_TYPE
 from .topics import CONTACT_MARKERS, make_typestore, RELAYED, ros2msg_schema
 
-EXIT_CONFIG_ERROR = 2
 MARKER_PERIOD_S = 0.1
 GRAPH_CHECK_PERIOD_S = 0.5
 # Best effort, newest only: a viewer that lags must never hold a publisher back. The plan is
@@ -53,23 +52,26 @@ class ViewerNode(Node):
                             read_only=True)
         rate = declare(self, 'page_rate_hz', 20.0, 'Most frames a second pushed to each page',
                        0.5, 100.0, read_only=True)
-        self._geometry = declare_bench_geometry(self, BenchGeometry)
+        self._geometry = declare_dragon(self, DRAGON, Dragon).geometry
         warn_unknown_overrides(self)
         share = get_package_share_directory('dragon_msgs')
         typestore = make_typestore([('dragon_msgs', os.path.join(share, 'msg'))])
         topics = {self.resolve_topic_name(t.name): t for t in RELAYED + (CONTACT_MARKERS,)}
         self._markers_topic = self.resolve_topic_name(CONTACT_MARKERS.name)
-        self.relay = FoxgloveRelay({name: (t.msgtype, ros2msg_schema(typestore, t.msgtype))
-                                    for name, t in topics.items()}, host, fox_port)
+        try:
+            self.relay = FoxgloveRelay({name: (t.msgtype, ros2msg_schema(typestore, t.msgtype))
+                                        for name, t in topics.items()}, host, fox_port)
+        except RuntimeError as error:   # the port is taken or the host is not ours
+            raise ConfigError(str(error)) from None
         self.scene = Scene(typestore, self._geometry.width, self._geometry.hole_offset)
         page = os.path.join(get_package_share_directory('dragon_viewer'), 'web', 'index.html')
         with open(page, 'rb') as stream:
             self.page = PageServer(stream.read(), self.scene.snapshot, host, page_port, rate)
         try:
             self.page.start()
-        except RuntimeError:
+        except RuntimeError as error:
             self.relay.close()
-            raise
+            raise ConfigError(str(error)) from None
         self._lengths = self._geometry.bench_lengths()
         self._poses, self._last_markers = None, 0.0
         self._subs = [self._subscribe(name, topic) for name, topic in topics.items()
@@ -118,27 +120,13 @@ class ViewerNode(Node):
     def _check_graph(self):
         self.scene.set_graph_up(self.count_publishers(self._poses_topic) > 0)
 
-    def close(self):
-        """Stop both servers."""
+    def destroy_node(self):
+        """Stop both servers, then destroy the node."""
         self.page.stop()
         self.relay.close()
+        super().destroy_node()
 
 
 def main(args=None):
     """Run the viewer until SIGINT / SIGTERM; exit code 0, or 2 when a server cannot start."""
-    signals.init(args=args)
-    node, executor = None, SingleThreadedExecutor()
-    try:
-        node = ViewerNode()
-        executor.add_node(node)
-        signals.spin(executor)
-    except RuntimeError as error:
-        print('viewer: %s' % error, flush=True)
-        return EXIT_CONFIG_ERROR
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.close()
-        signals.shutdown(executor, node)
-    return 0
+    return run(ViewerNode, 'viewer', args)

@@ -30,6 +30,7 @@ import math
 import os
 import shutil
 import signal
+import socket
 import sys
 import tempfile
 import threading
@@ -188,34 +189,77 @@ def node_specs(args, overrides_path, params_file=None, env=None):
 
 class RosProbe:
     """
-    Tell whether a node is in the ROS graph, seen from a hidden node of this process.
+    Tell whether a node is in the ROS graph, and who else runs under the namespace.
 
+    A hidden node of this process (its name carries this pid) lists the graph's nodes and hears
+    /diagnostics, where every node of the graph says who it is (``dragon_ros.namesakes``): a
+    node under the namespace from another process than ours is a stranger (another graph).
     A node killed with SIGKILL stays in the graph until DDS notices (its participant's lease), so
     right after such a restart "up" may mean the old entry; it is exact for normal starts.
     """
 
     def __init__(self, namespace=NAMESPACE):
         import rclpy
+        from rclpy.executors import SingleThreadedExecutor
         from rclpy.signals import SignalHandlerOptions
+        from dragon_ros.diagnostics import DIAGNOSTICS_QOS
+        from diagnostic_msgs.msg import DiagnosticArray
         keep_discovery_local()  # this process joins the graph on the children's terms
         self._rclpy = rclpy
         self._namespace = namespace
         self._context = rclpy.Context()
         rclpy.init(args=[], context=self._context,
                    signal_handler_options=SignalHandlerOptions.NO)
-        self._node = rclpy.create_node('_dragon_bringup', context=self._context,
-                                       enable_rosout=False, start_parameter_services=False)
+        self._node = rclpy.create_node('_dragon_bringup_%d' % os.getpid(),
+                                       context=self._context, enable_rosout=False,
+                                       start_parameter_services=False)
         self._lock = threading.Lock()
+        self._heard = {}   # fqn -> identity dict, from /diagnostics
+        self._node.create_subscription(DiagnosticArray, '/diagnostics', self._on_diagnostics,
+                                       DIAGNOSTICS_QOS)
+        self._executor = SingleThreadedExecutor(context=self._context)
+        self._executor.add_node(self._node)
+        self._spinner = threading.Thread(target=self._spin, name='probe', daemon=True)
+        self._spinner.start()
+
+    def _spin(self):
+        while self._context.ok():
+            try:
+                self._executor.spin_once(timeout_sec=0.1)
+            except Exception:  # noqa: B902  shutting down under us
+                return
+
+    def _on_diagnostics(self, array):
+        from dragon_ros.namesakes import status_identities
+        with self._lock:
+            for who in status_identities(array):
+                self._heard[(who['node'], who['host'], who['pid'])] = who
 
     def __call__(self, name):
         with self._lock:
             return (name, self._namespace) in self._node.get_node_names_and_namespaces()
 
+    def heard_from(self, pids):
+        """Return the fully qualified names of our nodes (``pids``) heard on /diagnostics."""
+        host = socket.gethostname()
+        with self._lock:
+            return {who['node'] for who in self._heard.values()
+                    if who['host'] == host and who['pid'].isdigit() and int(who['pid']) in pids}
+
+    def strangers(self, pids):
+        """Name the nodes under the namespace heard on /diagnostics that are not ``pids``."""
+        from dragon_ros.namesakes import strangers
+        with self._lock:
+            heard = list(self._heard.values())
+        return strangers(heard, self._namespace, set(pids), socket.gethostname())
+
     def close(self):
         """Destroy the node and shut the context down."""
         with self._lock:
-            self._node.destroy_node()
             self._rclpy.try_shutdown(context=self._context)
+        self._spinner.join(1.0)
+        self._executor.shutdown()
+        self._node.destroy_node()
 
 
 def status_table(statuses):
@@ -325,7 +369,7 @@ def main(argv=None):
             _say('cannot start the graph: %s' % error)
             return 1
         _say('started %s under %s' % (', '.join(s.name for s in specs), NAMESPACE))
-        return _supervise(graph, args, stop, show, started)
+        return _supervise(graph, args, stop, show, started, probe)
     finally:
         if graph is not None and graph.started:
             t0 = time.monotonic()
@@ -342,24 +386,38 @@ def main(argv=None):
         faulthandler.unregister(signal.SIGUSR2)
 
 
-def _supervise(graph, args, stop, show, started):
+def _supervise(graph, args, stop, show, started, probe=None):
     end = None if args.duration is None else started + args.duration
     ready_deadline = started + args.ready_timeout
-    announced = False
+    announced = warned = False
+    own = set()   # every pid our children ever had: a restarted node's old reports are ours
     while not stop.is_set():
         if graph.failed():
             for s in graph.failed():
                 _say('gave up on %s: %s' % (s.name, s.reason))
             return 1
         now = time.monotonic()
+        statuses = graph.status()
+        own |= {s.pid for s in statuses if s.pid}
+        others = probe.strangers(own) if probe is not None else []
+        if others and not announced:
+            _say('another graph runs under %s in ROS_DOMAIN_ID %s: %s; not starting a second '
+                 'one beside it (their topics would mix): stop it, or use another '
+                 'ROS_DOMAIN_ID' % (NAMESPACE, os.environ.get('ROS_DOMAIN_ID', '0'),
+                                    ', '.join(others)))
+            return 1
+        if others and not warned:
+            warned = True
+            _say('WARNING: another graph started under %s in this ROS domain: %s; their topics '
+                 'mix with ours' % (NAMESPACE, ', '.join(others)))
         if not announced:
-            if all(s.state == 'up' for s in graph.status()):
+            if all(s.state == 'up' for s in statuses) and _reporting(probe, own, statuses):
                 announced = True
-                _say('graph up in %.1f s\n%s' % (now - started, status_table(graph.status())))
+                _say('graph up in %.1f s\n%s' % (now - started, status_table(statuses)))
             elif now > ready_deadline:
                 announced = True
                 _say('not every node appeared within %g s; still running\n%s'
-                     % (args.ready_timeout, status_table(graph.status())))
+                     % (args.ready_timeout, status_table(statuses)))
         if show.is_set():
             show.clear()
             _say('status after %.1f s\n%s' % (now - started, status_table(graph.status())))
@@ -369,6 +427,18 @@ def _supervise(graph, args, stop, show, started):
         stop.wait(0.1)
     _say('stopping on signal')
     return 0
+
+
+def _reporting(probe, own, statuses):
+    """
+    Whether every node has been heard on /diagnostics (at 1 Hz, after the first second).
+
+    By then the probe has also had the time to hear another graph's nodes, so "up" is never
+    said beside someone else's graph.
+    """
+    if probe is None:
+        return True
+    return {NAMESPACE + '/' + s.name for s in statuses} <= probe.heard_from(own)
 
 
 if __name__ == '__main__':

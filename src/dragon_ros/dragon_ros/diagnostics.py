@@ -21,6 +21,7 @@ from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.clock import Clock, ClockType
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 
+from .namesakes import identity, NamesakeWatch
 from .publishing import publish
 
 __all__ = ['CallStats', 'DIAGNOSTICS_QOS', 'ERROR', 'HARDWARE_ID', 'OK', 'RateMeter', 'Updater',
@@ -36,16 +37,24 @@ DIAGNOSTICS_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 
 
 class Updater:
-    """Publish the statuses of named tasks on /diagnostics every ``period_s`` (steady clock)."""
+    """
+    Publish the statuses of named tasks on /diagnostics every ``period_s`` (steady clock).
+
+    Every status carries the node's identity (``namesakes.identity``: name, host, pid), and a
+    task 'namesakes' reports ERROR while another process with the node's name is heard.
+    """
 
     def __init__(self, node, hardware_id, period_s=PERIOD_S):
         self._node = node
         self.hardware_id = hardware_id
+        self._identity = identity(node)
         self._tasks = []
         self._publisher = node.create_publisher(DiagnosticArray, '/diagnostics', DIAGNOSTICS_QOS)
         self._timer = node.create_timer(period_s, self.publish,
                                         callback_group=MutuallyExclusiveCallbackGroup(),
                                         clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.namesakes = NamesakeWatch(node, DIAGNOSTICS_QOS)
+        self.add('namesakes', self.namesakes.status)
 
     def add(self, name, task):
         """Add ``task() -> (level, message, {key: value})`` under ``name``."""
@@ -63,7 +72,8 @@ class Updater:
             out.append(DiagnosticStatus(
                 level=bytes([level]), name='%s: %s' % (self._node.get_name(), name),
                 message=message, hardware_id=self.hardware_id,
-                values=[KeyValue(key=str(k), value=_text(v)) for k, v in values.items()]))
+                values=[KeyValue(key=str(k), value=_text(v)) for k, v in values.items()]
+                + [KeyValue(key=k, value=v) for k, v in self._identity.items()]))
         return out
 
     def publish(self):

@@ -19,6 +19,7 @@ from builtin_interfaces.msg import Time
 from dragon_kinematics.dragon import Dragon
 from dragon_kinematics.inputs import DRAGON
 from dragon_ros.cdr import CdrError, decode_pose_array
+from dragon_ros.diagnostics import HARDWARE_ID, OK, Updater
 from dragon_ros.errors import ConfigError
 from dragon_ros.node_runner import run
 from dragon_ros.parameters import declare, declare_dragon, warn_unknown_overrides
@@ -45,7 +46,8 @@ class ViewerNode(Node):
 
     def __init__(self, **kwargs):
         super().__init__('viewer', **kwargs)
-        host = declare(self, 'host', '127.0.0.1', 'Address both servers bind (loopback default)')
+        host = declare(self, 'host', '127.0.0.1', 'Address both servers bind (loopback default)',
+                       read_only=True)
         fox_port = declare(self, 'foxglove_port', 8765, 'Foxglove WebSocket port (0 = any)',
                            0, 65535, read_only=True)
         page_port = declare(self, 'page_port', 8766, 'Port of the page (0 = any)', 0, 65535,
@@ -78,6 +80,10 @@ class ViewerNode(Node):
                       if topic is not CONTACT_MARKERS]
         self._poses_topic = self.resolve_topic_name('handle_poses')
         self.create_timer(GRAPH_CHECK_PERIOD_S, self._check_graph)
+        # Where to watch, in a form a program reads (the start script prints it from here).
+        Updater(self, HARDWARE_ID).add('servers', lambda: (
+            OK, 'page %s, Foxglove WebSocket %s' % (self.page.url, self.relay.url),
+            {'page_url': self.page.url, 'foxglove_url': self.relay.url}))
         self.get_logger().info(
             'Foxglove: open the app, "Open connection", Foxglove WebSocket %s (layout: '
             'share/dragon_viewer/layouts/dragon.json); page: %s' % (self.relay.url, self.page.url))

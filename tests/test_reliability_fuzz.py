@@ -11,6 +11,7 @@ The number of inputs tried is printed and kept in this run's reliability figures
 """
 
 import math
+import os
 import re
 import struct
 import sys
@@ -39,6 +40,10 @@ ROS_TEXT = st.text(alphabet=st.characters(blacklist_categories=('Cs',),
                                           blacklist_characters='\x00'), max_size=40)
 WILD_FLOATS = st.one_of(st.sampled_from(SPECIAL_FLOATS), st.floats(),
                         st.floats(min_value=-1e3, max_value=1e3))
+# make soak (DRAGON_SOAK=1) runs ten times the examples of make test.
+SCALE = 10 if os.environ.get('DRAGON_SOAK') else 1
+# The ranges every input is checked against (one table: dragon_kinematics.inputs).
+PITCH_RANGE, SPEED_RANGE, TIME_RANGE = (0.05, 10.0), (1e-3, 100.0), (-1e6, 1e6)
 FUZZ = settings(deadline=None, derandomize=True, database=None,
                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large,
                                        HealthCheck.function_scoped_fixture])
@@ -68,12 +73,16 @@ def session():
 
 @pytest.fixture(scope='module')
 def kinematics(session):
-    from dragon_msgs.srv import GetState
+    from dragon_msgs.srv import GetState, GetStateTable
     proc = RosProcess('dragon_kinematics', 'kinematics_node', '-p', 'publish_rate_hz:=5.0')
     client = session.node.create_client(GetState, '/dragon/kinematics/get_state')
+    session.table_client = session.node.create_client(GetStateTable,
+                                                      '/dragon/kinematics/get_state_table')
     assert client.wait_for_service(timeout_sec=liveness_s(0.3)), proc.output()
+    assert session.table_client.wait_for_service(timeout_sec=liveness_s(0.3)), proc.output()
     yield proc, client
     session.node.destroy_client(client)
+    session.node.destroy_client(session.table_client)
     proc.stop()
 
 
@@ -113,8 +122,19 @@ def _assert_base_coil_in_served(session, client):
     assert math.hypot(head10.x, head10.y) < HEAD_AT_T0[0] - 0.1
 
 
+def _outside(value, bounds, zero_is_default=True):
+    """Whether a request field's value is refused: not 0 (the default) and not in ``bounds``."""
+    if zero_is_default and value == 0.0:
+        return False
+    return not bounds[0] <= value <= bounds[1]
+
+
 # Fewer random examples than before (300), plus the sharp ones: the time limit, one over it.
-@settings(FUZZ, max_examples=150)
+@settings(FUZZ, max_examples=150 * SCALE)
+@example(scenario='coil_in', pitch=5e-324, head_speed=0.0, times=[0.0])     # D1 of #25
+@example(scenario='turnaround', pitch=1e-323, head_speed=0.0, times=[])
+@example(scenario='coil_in', pitch=0.0, head_speed=5e-324, times=[1.0])
+@example(scenario='coil_in', pitch=-0.0, head_speed=-0.0, times=[-0.0, 1e6, -1e6])
 @example(scenario='coil_in', pitch=0.0, head_speed=0.0, times=[0.5 * k for k in range(20)])
 @example(scenario='turnaround', pitch=0.0, head_speed=0.0, times=[0.0] * 21)
 @example(scenario='', pitch=math.nan, head_speed=1.0, times=[])
@@ -132,9 +152,8 @@ def test_get_state_answers_every_request(session, kinematics, scenario, pitch, h
     assert response is not None, 'get_state unanswered after %.1f s: %r' % (elapsed, request)
     assert is_alive(proc), proc.output()
     invalid = (scenario not in ('', 'coil_in', 'turnaround')
-               or not (math.isfinite(pitch) and pitch >= 0.0)
-               or not (math.isfinite(head_speed) and head_speed >= 0.0)
-               or not all(math.isfinite(t) for t in times))
+               or _outside(pitch, PITCH_RANGE) or _outside(head_speed, SPEED_RANGE)
+               or any(_outside(t, TIME_RANGE, zero_is_default=False) for t in times))
     if invalid:
         assert not response.success, 'accepted an invalid request %r' % request
     if not response.success:
@@ -144,6 +163,41 @@ def test_get_state_answers_every_request(session, kinematics, scenario, pitch, h
     assert len(response.states) == max(1, len(times))
     for i, state in enumerate(response.states):
         _check_state(state, times[i] if times else None)
+
+
+@settings(FUZZ, max_examples=60 * SCALE)
+@example(pitch=5e-324, head_speed=0.0, times=[0.0])
+@example(pitch=0.0, head_speed=0.0, times=[])
+@example(pitch=0.0, head_speed=0.0, times=[0.0] * 302)
+@example(pitch=sys.float_info.max, head_speed=-sys.float_info.max, times=[math.nan])
+@given(pitch=st.one_of(WILD_FLOATS, st.floats(min_value=0.1, max_value=3.0)),
+       head_speed=st.one_of(WILD_FLOATS, st.floats(min_value=0.01, max_value=10.0)),
+       times=st.one_of(st.lists(WILD_FLOATS, max_size=6),
+                       st.lists(st.floats(min_value=-300.0, max_value=400.0), max_size=40)))
+def test_get_state_table_answers_every_request(session, kinematics, pitch, head_speed, times):
+    """The flat table service: refused with a reason, or a table of links one link apart."""
+    from dragon_msgs.srv import GetStateTable
+    proc, _ = kinematics
+    client = session.table_client
+    _count('get_state_table')
+    request = GetStateTable.Request(pitch=float(pitch), head_speed=float(head_speed),
+                                    times=[float(t) for t in times])
+    response, elapsed = session.call(client, request, GET_STATE_BOUND_S)
+    assert response is not None, 'get_state_table unanswered after %.1f s' % elapsed
+    assert is_alive(proc), proc.output()
+    if (not times or len(times) > 301 or _outside(pitch, PITCH_RANGE)
+            or _outside(head_speed, SPEED_RANGE)
+            or any(_outside(t, TIME_RANGE, zero_is_default=False) for t in times)):
+        assert not response.success, 'accepted an invalid request %r' % request
+    if not response.success:
+        assert response.message and len(response.x) == 0
+        return
+    x = np.asarray(response.x).reshape(N_HANDLES, len(times))
+    y = np.asarray(response.y).reshape(N_HANDLES, len(times))
+    for j in range(len(times)):
+        positions = np.stack([x[:, j], y[:, j]], axis=1)
+        assert np.all(np.isfinite(positions))
+        np.testing.assert_allclose(links_of(positions), expected_links(), atol=1e-6)
 
 
 def test_get_state_too_many_times_is_refused_in_time(session, kinematics):

@@ -93,7 +93,6 @@ def _publishers(node):
     from rclpy.qos import DurabilityPolicy, QoSProfile
     # Deep histories: a burst of N messages must not overwrite samples not yet acknowledged.
     # Durabilities as the graph's own publishers offer them (README, QoS).
-    volatile = QoSProfile(depth=N_MESSAGES + 5)
     frames = QoSProfile(depth=N_MESSAGES + 5, durability=DurabilityPolicy.TRANSIENT_LOCAL)
     latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
     return {
@@ -101,7 +100,7 @@ def _publishers(node):
                                                       frames),
         '/dragon/dragon_state': node.create_publisher(DragonState, '/dragon/dragon_state',
                                                       frames),
-        '/dragon/contacts': node.create_publisher(ContactArray, '/dragon/contacts', volatile),
+        '/dragon/contacts': node.create_publisher(ContactArray, '/dragon/contacts', frames),
         '/dragon/planner/plan': node.create_publisher(TurnaroundPlan, '/dragon/planner/plan',
                                                       latched),
     }

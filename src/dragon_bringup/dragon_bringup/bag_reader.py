@@ -2,17 +2,41 @@
 Reading a finished bag back with rosbags: messages per topic, every message deserialized.
 
 The bag's own message definitions register the dragon_msgs types, so nothing of this workspace
-is needed to read it (as a user elsewhere would, see the README).
+is needed to read it (as a user elsewhere would, see the README). The recorder's gap report
+(messages it never received, from the publishers' sequence numbers) is read from the bag's
+metadata (custom_data ``dragon_recorder_gaps``).
 """
 
+import json
+from pathlib import Path
+
 import numpy as np
+import yaml
+
+GAPS_KEY = 'dragon_recorder_gaps'
+
+
+def read_gaps(path):
+    """
+    Return the recorder's gap report of a bag: {topic: {lost, gaps, before_first, ...}}.
+
+    None when the bag holds none (written by another recorder, or an older one).
+    """
+    try:
+        with open(Path(path) / 'metadata.yaml', encoding='utf-8') as stream:
+            info = yaml.safe_load(stream)['rosbag2_bagfile_information']
+        return json.loads((info.get('custom_data') or {})[GAPS_KEY])
+    except (OSError, KeyError, TypeError, ValueError, yaml.YAMLError):
+        return None
 
 
 def read_bag(path):
     """
     Read a bag back with rosbags, deserializing every message with the bag's own definitions.
 
-    Returns (counts: topic -> (msgtype, messages), errors: list of str, contacts: dict with the
+    Returns (counts: topic -> (msgtype, messages, lost: messages the recorder reports it never
+    received on that topic, between received ones or before the first, None without a report),
+    errors: list of str, contacts: dict with the
     collision node's last frame: scenario_time, min_clearance, frames_in_contact, frames: dict
     of the animation's arrays: times (T,) s, positions (T, H, 2) m of the DragonState messages,
     touching: per state the benches of the ContactArray of the same scenario time; calls: the
@@ -55,14 +79,20 @@ def read_bag(path):
         if total != reader.message_count:
             errors.append('read %d messages, metadata says %d' % (total, reader.message_count))
     frames = {'times': np.array([t for t, _ in states]),
-              'positions': np.array([p for _, p in states]).reshape(len(states), -1, 2),
+              'positions': (np.array([p for _, p in states]).reshape(len(states), -1, 2)
+                            if states else np.zeros((0, 0, 2))),
               'touching': [pairs.get(t, set()) for t, _ in states]}
     try:
         calls = [call_row(call) for call in read_service_calls(path)]
     except Exception as error:  # noqa: B902 - reported, not raised
         calls = []
         errors.append('service events: %s: %s' % (type(error).__name__, error))
-    return {k: tuple(v) for k, v in counts.items()}, errors, contacts, frames, calls
+    gaps = read_gaps(path)
+    lost = {} if gaps is None else {topic: int(g.get('lost', 0)) + int(g.get('before_first', 0))
+                                    for topic, g in gaps.items()}
+    counts = {k: (v[0], v[1], lost.get(k, 0) if gaps is not None else None)
+              for k, v in counts.items()}
+    return counts, errors, contacts, frames, calls
 
 
 def call_row(call):

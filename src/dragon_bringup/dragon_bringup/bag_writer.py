@@ -14,13 +14,19 @@ Durability: ``flush()`` hands everything written so far to the kernel (MCAP: clo
 chunk; sqlite3: commits), so a process killed with SIGKILL loses at most what arrived since the
 last flush; a crash of the whole machine may lose more (no fsync, and sqlite3 runs with
 ``synchronous=OFF`` as rosbag2's own sqlite3 plugin does). Each flush also writes a provisional
-metadata.yaml describing what has been flushed, so the bag of a killed recorder still opens with
-``rosbags.rosbag2.Reader`` (its MCAP file has no summary section; the reader scans it). Only
-``close()`` writes the final, indexed bag.
+metadata.yaml describing what has been flushed. Only ``close()`` writes the final, indexed bag.
+
+A killed writer's MCAP file opens as it is: rosbags' MCAP writer puts the footer only at close,
+so every chunk it writes here (at a flush, or when a chunk is full) is followed at once by a
+footer without summary section, in the same write, and the next chunk overwrites that footer
+(``_FooterKeeper``; hand-written because no MCAP writer of rosbags or mcap keeps a file
+terminated while it grows). Readers (rosbags, ``mcap``) then scan the chunks. Only a kill inside
+that one write (a few ms per flush) leaves a file that needs ``repair_bag``; a restarted
+recorder and ``dragon_bringup`` repair it.
 """
 
 from dataclasses import dataclass
-from io import StringIO
+from io import BytesIO, StringIO
 from pathlib import Path
 import shutil
 import threading
@@ -161,6 +167,56 @@ def _terminate_mcap(path):
         stream.write(_MCAP_BARE_FOOTER)
 
 
+class _OffsetBuffer:
+    """A BytesIO that reports positions as the file's (where its bytes will land)."""
+
+    def __init__(self, base):
+        self._base = base
+        self._buffer = BytesIO()
+
+    def write(self, data):
+        return self._buffer.write(data)
+
+    def tell(self):
+        return self._base + self._buffer.tell()
+
+    def getvalue(self):
+        return self._buffer.getvalue()
+
+
+class _FooterKeeper:
+    """
+    Keep a growing MCAP file of rosbags' McapWriter terminated after every chunk it writes.
+
+    The chunk, its message indexes and a bare footer go to the file in one write; the position
+    then steps back over the footer, so the next chunk (or the summary at close) replaces it.
+    ``on_chunk()`` is called after each chunk reached the kernel.
+    """
+
+    def __init__(self, storage, on_chunk):
+        self._storage = storage
+        self._close_chunk = storage.close_chunk
+        self._on_chunk = on_chunk
+        storage.close_chunk = self.close_chunk
+        self._terminate(b'')   # the header alone already makes an (empty) readable file
+
+    def _terminate(self, data):
+        file = self._storage.bio
+        file.write(data + _MCAP_BARE_FOOTER)
+        file.flush()
+        file.seek(-len(_MCAP_BARE_FOOTER), 1)
+
+    def close_chunk(self):
+        file = self._storage.bio
+        self._storage.bio = buffer = _OffsetBuffer(file.tell())
+        try:
+            self._close_chunk()
+        finally:
+            self._storage.bio = file
+        self._terminate(buffer.getvalue())
+        self._on_chunk()
+
+
 def is_unfinished_bag(path):
     """Whether ``path`` is a bag whose writer died before close (its metadata is provisional)."""
     path = Path(path)
@@ -237,11 +293,16 @@ class BagSink:
         self._closed = False
         self._dirty = False
         self._last_stamp = 0
-        # Counts as of the last flush, per connection id: the provisional metadata never claims
-        # more than the file holds.
+        # Messages handed to the writer and as of the last flush (or chunk on disk), per
+        # connection id: the provisional metadata never claims more than the file holds.
+        self._counts = {}
         self._flushed_counts = {}
+        self._custom = {}
         # From the start a killed writer leaves a bag marked unfinished, so it can be repaired.
         self._write_provisional_metadata()
+        self._footer_keeper = None
+        if storage == 'mcap' and hasattr(self._writer.storage, 'close_chunk'):
+            self._footer_keeper = _FooterKeeper(self._writer.storage, self._chunk_on_disk)
 
     def has_topic(self, topic):
         """Whether ``topic`` has a connection in the bag."""
@@ -255,9 +316,13 @@ class BagSink:
             if msgtype not in self._typestore.fielddefs:
                 raise ValueError("message type '%s' of topic %s is unknown to the typestore"
                                  % (msgtype, topic))
-            self._connections[topic] = self._writer.add_connection(
+            self._connections[topic] = connection = self._writer.add_connection(
                 topic, msgtype, typestore=self._typestore,
                 offered_qos_profiles=list(offered_qos))
+            self._counts[connection.id] = 0
+            # Named in metadata.yaml before any of its data can reach the file (readers list
+            # topics from it), with no message counted yet.
+            self._write_provisional_metadata()
         return self._connections[topic]
 
     def write(self, topic, msgtype, timestamp_ns, data, offered_qos=()):
@@ -272,8 +337,25 @@ class BagSink:
             connection = self._add(topic, msgtype, offered_qos)
             stamp = max(int(timestamp_ns), self._last_stamp)
             self._last_stamp = stamp
-            self._writer.write(connection, stamp, data)
+            # Counted first: a full MCAP chunk goes to the file inside this call, this message
+            # with it.
+            self._counts[connection.id] += 1
+            try:
+                self._writer.write(connection, stamp, data)
+            except Exception:
+                self._counts[connection.id] -= 1
+                raise
             self._dirty = True
+
+    def set_custom(self, key, value):
+        """Keep ``key: value`` (str) in the bag's metadata custom_data, from the next flush on."""
+        with self._lock:
+            self._custom[str(key)] = str(value)
+
+    def _chunk_on_disk(self):
+        """Let the metadata catch up with what reached the kernel (lock held)."""
+        self._flushed_counts = dict(self._counts)
+        self._write_provisional_metadata()
 
     def flush(self):
         """
@@ -285,22 +367,15 @@ class BagSink:
             if self._closed or not self._dirty:
                 return
             storage = self._writer.storage
-            # A kill between the data reaching the file and the metadata below must not leave a
-            # topic the file holds out of metadata.yaml (readers list topics from it): name
-            # every topic first, with the counts of the previous flush.
-            if len(self._flushed_counts) < len(self._writer.connections):
-                self._write_provisional_metadata()
-            if self.storage == 'mcap' and hasattr(storage, 'close_chunk'):
+            if self._footer_keeper is not None:
                 if storage.chunk.bio.tell():
-                    storage.close_chunk()
-                # No fsync: a killed process loses nothing the kernel already has, and an
-                # fsync stalls the recording thread long enough for a publisher with a short
-                # history to overwrite unacknowledged samples.
-                storage.bio.flush()
-            elif self.storage == 'sqlite3' and hasattr(storage, 'conn'):
-                storage.conn.commit()
-            self._flushed_counts = dict(self._writer.counts)
-            self._write_provisional_metadata()
+                    storage.close_chunk()   # chunk + footer to the kernel, then the metadata
+                else:
+                    self._chunk_on_disk()
+            else:
+                if self.storage == 'sqlite3' and hasattr(storage, 'conn'):
+                    storage.conn.commit()
+                self._chunk_on_disk()
             self._dirty = False
 
     def _write_provisional_metadata(self):
@@ -334,7 +409,7 @@ class BagSink:
             'files': [{'path': name, 'starting_time': {'nanoseconds_since_epoch': start},
                        'duration': {'nanoseconds': duration}, 'message_count': count}],
             # Marks a bag whose writer has not closed it (close() rewrites metadata without it).
-            'custom_data': {PROVISIONAL_KEY: 'true'},
+            'custom_data': dict(self._custom, **{PROVISIONAL_KEY: 'true'}),
             'ros_distro': 'rosbags',
         }
         yaml = YAML(typ='safe')
@@ -357,5 +432,7 @@ class BagSink:
         with self._lock:
             if not self._closed:
                 self._closed = True
+                for key, value in self._custom.items():
+                    self._writer.set_custom_data(key, value)
                 self._writer.close()
         return counts

@@ -11,7 +11,11 @@ never decrease in file order (see ``BagSink.write``); the header stamp stays ins
 for anyone who wants the publisher's time.
 
 Publishes /diagnostics (1 Hz): messages written per topic, bytes, seconds since the last flush
-(WARN when overdue), write errors (ERROR).
+(WARN when overdue), write errors (ERROR); and ``gaps``: per topic the messages lost between
+received ones and those published before the first received one, from the publishers'
+sequence numbers (``sequence_gaps``; WARN when any). The same gap report goes into the bag's
+metadata (custom_data ``dragon_recorder_gaps``, JSON) at every flush and at close, so readers
+of the bag (``bag_reader``, the summary) see it too.
 
 Parameters of the node:
   bag_path        bag directory; '' = dragon_bag_<UTC time> in the working directory
@@ -23,6 +27,8 @@ Parameters of the node:
   flush_period_s  seconds between flushes to disk (0 = only at close); bounds a kill -9's loss
   drain_limit_s   longest wait (s) after SIGINT / SIGTERM for messages DDS already holds
                   (default 2 s: within the start script's stop grace; a second signal cuts it)
+The first four are read-only (a set at run time is refused with the reason: the bag is open);
+flush_period_s and drain_limit_s apply at once when set at run time.
 
 Only RELIABLE publishers are recorded (all of the graph's are): a RELIABLE subscription does not
 match a BEST_EFFORT publisher.
@@ -37,6 +43,7 @@ again) and records on into a sibling bag (``next_free_path``).
 import datetime
 import functools
 import importlib
+import json
 import os
 import signal
 import sys
@@ -45,8 +52,9 @@ import time
 
 from ament_index_python.packages import get_package_share_directory
 from dragon_ros import qos_overrides
-from dragon_ros.diagnostics import HARDWARE_ID, recorder_status, Updater
+from dragon_ros.diagnostics import HARDWARE_ID, OK, recorder_status, Updater, WARN
 from dragon_ros.parameters import declare, ParameterRefused, warn_unknown_overrides
+from rcl_interfaces.msg import SetParametersResult
 import rclpy
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
@@ -58,12 +66,14 @@ from rclpy.signals import SignalHandlerOptions
 from .bag_writer import BagExistsError, BagSink, is_unfinished_bag, make_qos, make_typestore
 from .bag_writer import next_free_path, repair_bag, STORAGES
 from .recorder_topics import DEFAULT_TOPICS, parse_topics
-from .service_events import register_srv
+from .sequence_gaps import GapTracker
+from .service_events import bag_msgtype, register_srv, ROS_TYPES_KEY
 
 MSG_PACKAGES = ('dragon_msgs',)
 EXIT_CONFIG_ERROR = 2
 SPIN_PERIOD_S = 0.1
 DRAIN_LIMIT_S = 2.0
+GAPS_KEY = 'dragon_recorder_gaps'
 
 
 class RecorderConfigError(ValueError):
@@ -103,15 +113,18 @@ class RecorderNode(Node):
         super().__init__('recorder', **kwargs)
         # strict: a recorder with a bad setting must not start (it would record the wrong thing).
         try:
+            # Read-only: each shapes the open bag and its subscriptions.
             bag_path = declare(self, 'bag_path', '',
-                               'Bag directory; empty = dragon_bag_<UTC time>', strict=True)
+                               'Bag directory; empty = dragon_bag_<UTC time>', read_only=True,
+                               strict=True)
             storage = declare(self, 'storage', 'mcap', "Storage plugin: 'mcap' or 'sqlite3'",
-                              strict=True)
+                              read_only=True, strict=True)
             overwrite = declare(self, 'overwrite', False,
-                                'Replace an existing bag directory at bag_path', strict=True)
+                                'Replace an existing bag directory at bag_path', read_only=True,
+                                strict=True)
             topics = declare(self, 'topics', list(DEFAULT_TOPICS),
                              "Topics to record: 'name' or 'name:pkg/msg/Type[:durability]'",
-                             strict=True)
+                             read_only=True, strict=True)
             flush_period_s = declare(self, 'flush_period_s', 1.0,
                                      'Seconds between flushes to disk; 0 = only at close',
                                      low=0.0, high=3600.0, strict=True)
@@ -164,9 +177,15 @@ class RecorderNode(Node):
             self._sink = BagSink(bag_path, typestore, storage, overwrite)
         except (BagExistsError, OSError) as error:
             raise RecorderConfigError(str(error)) from None
+        ros_types = {self.resolve_topic_name(spec.name): spec.msgtype for spec in self._specs
+                     if bag_msgtype(spec.msgtype) != spec.msgtype}
+        if ros_types:   # service events: their ROS type, for readers of the bag (rclpy...)
+            self._sink.set_custom(ROS_TYPES_KEY, json.dumps(ros_types, sort_keys=True))
         self.write_errors = 0
         self.messages_received = 0
         self.bytes_written = 0
+        self.gaps = GapTracker()
+        self._reported_lost = 0
         self._flushed_at = time.monotonic()
         self._subscriptions_by_topic = {}
         try:
@@ -174,19 +193,23 @@ class RecorderNode(Node):
                 topic = self.resolve_topic_name(spec.name)
                 # qos_overrides.<topic>.subscription.* may change the profile (ros_qos).
                 self._subscriptions_by_topic[topic] = qos_overrides.subscription(
-                    self, classes[spec.name], spec.name, self._callback(topic, spec.msgtype),
-                    subscription_qos(spec), raw=True,
+                    self, classes[spec.name], spec.name,
+                    self._callback(topic, bag_msgtype(spec.msgtype)), subscription_qos(spec),
+                    raw=True,
                     event_callbacks=SubscriptionEventCallbacks(
                         incompatible_qos=self._on_incompatible(topic, spec),
                         use_default_callbacks=False))
         except Exception as error:  # noqa: B902  close the empty bag before refusing
             self._sink.close()
             raise RecorderConfigError('cannot subscribe: %s' % error) from None
-        self._flush_timer = (self.create_timer(flush_period_s, self._flush)
-                             if flush_period_s > 0.0 else None)
-        Updater(self, HARDWARE_ID).add('bag', lambda: recorder_status(
+        self._flush_timer = None
+        self._set_flush_period(flush_period_s)
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+        updater = Updater(self, HARDWARE_ID)
+        updater.add('bag', lambda: recorder_status(
             {c.topic: c.count for c in self._sink.counts()}, self.bytes_written,
-            self.write_errors, time.monotonic() - self._flushed_at, flush_period_s))
+            self.write_errors, time.monotonic() - self._flushed_at, self.flush_period_s))
+        updater.add('gaps', self._gaps_status)
         self.get_logger().info('recording %s into %s (%s)' % (
             ', '.join(sorted(self._subscriptions_by_topic)), self._sink.path, storage))
 
@@ -211,13 +234,54 @@ class RecorderNode(Node):
                 'are NOT recorded.%s' % (topic, policy, remedy))
         return on_incompatible
 
+    def _set_flush_period(self, seconds):
+        self.flush_period_s = seconds
+        if self._flush_timer is not None:
+            self.destroy_timer(self._flush_timer)
+        self._flush_timer = self.create_timer(seconds, self._flush) if seconds > 0.0 else None
+
+    def _on_set_parameters(self, parameters):
+        """Apply flush_period_s and drain_limit_s (rclpy refuses the read-only ones itself)."""
+        for parameter in parameters:
+            if parameter.name == 'flush_period_s':
+                self._set_flush_period(float(parameter.value))
+                self.get_logger().info('flush_period_s is now %g s' % parameter.value)
+            elif parameter.name == 'drain_limit_s':
+                self.drain_limit_s = float(parameter.value)
+        return SetParametersResult(successful=True)
+
+    def _gaps_status(self):
+        """WARN while any topic has lost messages or lacks its publishers' first ones."""
+        values = {}
+        for topic, gaps in sorted(self.gaps.topics.items()):
+            values['lost.' + topic] = gaps.lost
+            values['before_first.' + topic] = gaps.before_first
+        lost = {t: g.lost for t, g in self.gaps.topics.items() if g.lost}
+        early = {t: g.before_first for t, g in self.gaps.topics.items() if g.before_first}
+        if lost:
+            return WARN, 'messages lost (never received): %s' % ', '.join(
+                '%s %d' % kv for kv in sorted(lost.items())), values
+        if early:
+            return WARN, 'messages published before the first recorded one (not in this bag): ' \
+                '%s' % ', '.join('%s %d' % kv for kv in sorted(early.items())), values
+        return OK, 'no message lost', values
+
     def _flush(self):
+        self._sink.set_custom(GAPS_KEY, self.gaps.report())
         self._sink.flush()
         self._flushed_at = time.monotonic()
+        lost = self.gaps.lost()
+        if lost > self._reported_lost:
+            self.get_logger().warning(
+                "messages lost before they reached the recorder: %s (publishers' sequence "
+                'numbers skipped; a publisher with a deeper history, or a faster disk, keeps '
+                'them)' % self.gaps.report(), throttle_duration_sec=5.0)
+            self._reported_lost = lost
 
     def _callback(self, topic, msgtype):
         def on_message(data, info):
             self.messages_received += 1
+            self.gaps.observe(topic, info.get('publication_sequence_number'))
             stamp = info.get('received_timestamp') or time.time_ns()
             try:
                 qos = () if self._sink.has_topic(topic) else offered_qos(
@@ -237,11 +301,13 @@ class RecorderNode(Node):
         if self._flush_timer is not None:
             self.destroy_timer(self._flush_timer)
             self._flush_timer = None
+        self._sink.set_custom(GAPS_KEY, self.gaps.report())
         counts = self._sink.close()
         lines = ['  %s (%s): %d' % (c.topic, c.msgtype, c.count) for c in counts]
-        summary = 'closed bag %s: %d messages%s%s' % (
+        summary = 'closed bag %s: %d messages%s%s\n  gaps: %s' % (
             self._sink.path, sum(c.count for c in counts), ', write errors %d' % self.write_errors
-            if self.write_errors else '', ''.join('\n' + line for line in lines))
+            if self.write_errors else '', ''.join('\n' + line for line in lines),
+            self.gaps.report())
         self.get_logger().info(summary)
         return counts
 

@@ -20,7 +20,7 @@ DEFAULT_TOPICS = ('handle_poses', 'dragon_state', 'contacts', 'planner/plan')
 KNOWN_TOPICS = {
     'handle_poses': ('geometry_msgs/msg/PoseArray', True),
     'dragon_state': ('dragon_msgs/msg/DragonState', True),
-    'contacts': ('dragon_msgs/msg/ContactArray', False),
+    'contacts': ('dragon_msgs/msg/ContactArray', True),
     'plan': ('dragon_msgs/msg/TurnaroundPlan', True),
     'markers': ('visualization_msgs/msg/MarkerArray', False),
 }

@@ -8,11 +8,20 @@ client GID, sequence number) plus at most one request and at most one response. 
 publishes REQUEST_RECEIVED and RESPONSE_SENT; a client with introspection would add REQUEST_SENT
 and RESPONSE_RECEIVED.
 
-rosbags' Jazzy typestore has ServiceEventInfo but none of the generated types of our services,
-and its .msg parser files every type it parses under ``<pkg>/msg/``. ``srv_types`` builds the
-Request, Response and Event definitions from the .srv text and keeps them under ``<pkg>/srv/``
-(``types_from_msgdef`` does the same for definitions read back from a bag), so the bag holds the
-types under their real names and ``ros2 bag`` / Foxglove read them as a rosbag2 bag's.
+In a bag, the channel of ``<service>/_service_event`` is typed ``<pkg>/msg/<Srv>Event``
+(``bag_msgtype``), not ROS's ``<pkg>/srv/<Srv>_Event``; the CDR bytes are the same. Every reader
+of a bag we know then decodes it from the bag's own definition: rosbags' ``get_types_from_msg``
+files any ``<pkg>/srv/X`` it parses under ``<pkg>/srv/msg/X`` (so a reader looking the type up
+by the channel's name fails), and the ros2msg parser of ``mcap-ros2-support`` (Foxglove's)
+refuses a ``<pkg>/srv/...`` reference and any type name with an underscore that is not one of
+rosidl's ``_Request``/``_Response``/action suffixes, ``_Event`` included (InvalidResourceName);
+rosbag2's own raw .srv text is read by neither (ros2/rosbag2#2365). The Request and Response
+parts are filed as messages ``<pkg>/msg/<Srv>_Request`` / ``_Response``, so the definition
+refers to them as ``<pkg>/<Srv>_Request`` (``MSG: <pkg>/<Srv>_Request``), the form both
+parsers accept. ``ros_msgtype`` maps a bag type back to the ROS one (the generated Python
+class: ``dragon_msgs.srv.CoilInLimit_Event``); the recorder also lists the ROS type of every
+such channel in the bag's metadata (custom_data ``dragon_ros_types``, JSON topic -> type).
+``types_from_msgdef`` reads older bags too (types named ``<pkg>/srv/...`` there).
 """
 
 from dataclasses import dataclass
@@ -21,12 +30,44 @@ from pathlib import Path
 
 from rosbags.typesys import get_types_from_msg
 
-__all__ = ['ServiceCall', 'calls_from_events', 'deserialize', 'read_service_calls', 'register_srv',
-           'srv_types', 'types_from_msgdef', 'EVENT_SUFFIX']
+__all__ = ['ServiceCall', 'bag_msgtype', 'calls_from_events', 'deserialize', 'installed_class',
+           'read_service_calls', 'register_srv', 'ros_msgtype', 'srv_types', 'types_from_msgdef',
+           'EVENT_SUFFIX', 'ROS_TYPES_KEY']
 
 EVENT_SUFFIX = '/_service_event'
 REQUEST_SENT, REQUEST_RECEIVED, RESPONSE_SENT, RESPONSE_RECEIVED = range(4)
 EVENT_INFO = 'service_msgs/msg/ServiceEventInfo'
+ROS_TYPES_KEY = 'dragon_ros_types'
+
+
+def bag_msgtype(msgtype):
+    """
+    Name a type as the bag does: ``pkg/srv/Srv_Event`` -> ``pkg/msg/SrvEvent``; others as given.
+
+    >>> bag_msgtype('dragon_msgs/srv/CoilInLimit_Event'), bag_msgtype('std_msgs/msg/String')
+    ('dragon_msgs/msg/CoilInLimitEvent', 'std_msgs/msg/String')
+    """
+    package, kind, name = msgtype.split('/')
+    if kind == 'srv' and name.endswith('_Event'):
+        return '%s/msg/%sEvent' % (package, name[:-len('_Event')])
+    return msgtype
+
+
+def ros_msgtype(msgtype, topic):
+    """
+    Return the ROS type of a bag channel (the inverse of ``bag_msgtype``).
+
+    ``pkg/msg/SrvEvent`` on a ``*/_service_event`` topic is ``pkg/srv/Srv_Event``; any other
+    type is its own.
+
+    >>> ros_msgtype('dragon_msgs/msg/CoilInLimitEvent', '/dragon/planner/coil_in_limit'
+    ...             '/_service_event')
+    'dragon_msgs/srv/CoilInLimit_Event'
+    """
+    package, kind, name = msgtype.split('/')
+    if topic.endswith(EVENT_SUFFIX) and kind == 'msg' and name.endswith('Event'):
+        return '%s/srv/%s_Event' % (package, name[:-len('Event')])
+    return msgtype
 
 
 def _srv_names(value):
@@ -63,8 +104,10 @@ def srv_types(package, name, text):
     """
     Return the rosbags types of service ``package/srv/name`` from its .srv ``text``.
 
-    The three types rosidl generates: ``name_Request``, ``name_Response`` and ``name_Event``
-    (ServiceEventInfo ``info``, ``name_Request[<=1] request``, ``name_Response[<=1] response``).
+    The three types rosidl generates: ``name_Event`` (ServiceEventInfo ``info``,
+    ``name_Request[<=1] request``, ``name_Response[<=1] response``) under ``package/srv/`` and
+    as the bag names it (``bag_msgtype``), its parts under ``package/msg/`` (see the module
+    docstring) and under ``package/srv/``.
     """
     lines = text.splitlines()
     separators = [i for i, line in enumerate(lines) if line.strip() == '---']
@@ -73,15 +116,21 @@ def srv_types(package, name, text):
                          % (package, name, len(separators)))
     cut = separators[0]
     base = '%s/srv/%s' % (package, name)
-    types = {}
-    types.update(types_from_msgdef('\n'.join(lines[:cut]) + '\n', base + '_Request'))
-    types.update(types_from_msgdef('\n'.join(lines[cut + 1:]) + '\n', base + '_Response'))
+    types, parts = {}, {}
+    for part, text_part in (('_Request', lines[:cut]), ('_Response', lines[cut + 1:])):
+        found = types_from_msgdef('\n'.join(text_part) + '\n', base + part)
+        # get_types_from_msg files the part under <pkg>/srv/msg/: file it as a message.
+        parts[part] = found.pop('%s/srv/msg/%s%s' % (package, name, part))
+        found['%s/msg/%s%s' % (package, name, part)] = parts[part]
+        types.update(found)
     types.update(types_from_msgdef(
-        '%s info\n%s_Request[<=1] request\n%s_Response[<=1] response\n'
-        % (EVENT_INFO, base, base), base + '_Event'))
-    # The parts under their ROS names too (type hashes, lookups by the name rosidl gives them).
+        '%s info\n%s/msg/%s_Request[<=1] request\n%s/msg/%s_Response[<=1] response\n'
+        % (EVENT_INFO, package, name, package, name), base + '_Event'))
+    # The parts under their ROS names too (type hashes, lookups by the name rosidl gives them),
+    # the Event under the name the bag gives it.
     for part in ('_Request', '_Response'):
-        types[base + part] = types['%s/srv/msg/%s%s' % (package, name, part)]
+        types[base + part] = parts[part]
+    types[bag_msgtype(base + '_Event')] = types[base + '_Event']
     return types
 
 
@@ -98,18 +147,29 @@ def deserialize(typestore, raw, msgtype):
     try:
         return typestore.deserialize_cdr(raw, msgtype)
     except SerdeError:
-        package, kind, name = msgtype.split('/')
-        if kind == 'srv':  # Srv_Event -> Srv.Event
-            name = '.'.join(name.rsplit('_', 1))
         try:
-            from rclpy.serialization import deserialize_message
-            cls = importlib.import_module('%s.%s' % (package, kind))
-            for attribute in name.split('.'):
-                cls = getattr(cls, attribute)
+            cls = installed_class(msgtype)
         except (ImportError, AttributeError):
             raise SerdeError('%s: rosbags cannot read it and its Python type is not importable'
                              % msgtype) from None
+        from rclpy.serialization import deserialize_message
         return deserialize_message(bytes(raw), cls)
+
+
+def installed_class(msgtype, topic=EVENT_SUFFIX):
+    """
+    Return the generated Python class of ``msgtype`` (a ROS or a bag type name).
+
+    ``pkg/kind/Name`` is ``Name`` of module ``pkg.kind`` (``pkg.srv`` holds ``Srv_Event`` too);
+    a bag's ``pkg/msg/SrvEvent`` that ``pkg.msg`` lacks is taken as a service event.
+    ImportError / AttributeError when it is not installed.
+    """
+    package, kind, name = msgtype.split('/')
+    module = importlib.import_module('%s.%s' % (package, kind))
+    if not hasattr(module, name):
+        package, kind, name = ros_msgtype(msgtype, topic).split('/')
+        module = importlib.import_module('%s.%s' % (package, kind))
+    return getattr(module, name)
 
 
 def register_srv(typestore, package, srv_dir, name):

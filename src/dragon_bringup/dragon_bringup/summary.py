@@ -39,7 +39,8 @@ class GraphRecord:
     What the ROS graph did (plain data, filled in by main_job).
 
     services: name -> dict of answer fields (or {'error': reason}); playback: dict (time scale,
-    window, wall seconds); bag_path: str; bag_counts: topic -> (message type, count);
+    window, wall seconds); bag_path: str; bag_counts: topic -> (message type, count[, lost]),
+    lost: messages the recorder reports it never received (None: the bag has no report);
     bag_errors: deserialisation problems found reading the bag back; animations: file name under
     figures/ -> what was written (frames, size, encoding time) or why not.
     service_calls: the calls the graph answered, read from the bag's service events (dicts:
@@ -290,8 +291,13 @@ def _graph_section(answers, graph):
         lines.append(_row(name, shown or '(empty)', core.get(name, '')))
     lines += ['', '### Bag `%s`' % graph.bag_path, '',
               _row('topic', 'type', 'messages'), _row('---', '---', '---')]
-    for topic, (msgtype, count) in sorted(graph.bag_counts.items()):
+    for topic, (msgtype, count, *_) in sorted(graph.bag_counts.items()):
         lines.append(_row(topic, msgtype, count))
+    reports = {t: c[2] for t, c in graph.bag_counts.items() if len(c) > 2 and c[2] is not None}
+    if reports:
+        lost = ', '.join('%s %d' % kv for kv in sorted(reports.items()) if kv[1])
+        lines += ['', "Messages the recorder never received (its gap report, from the publishers' "
+                  'sequence numbers): %s.' % (lost or 'none')]
     if graph.bag_errors:
         lines += ['', 'Problems reading the bag back:', '']
         lines += ['- ' + e for e in graph.bag_errors]

@@ -30,15 +30,21 @@ import numpy as np
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
-from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from .frame_check import check_frame
 
 # Keep last 1: when checking falls behind, stale frames are dropped, never queued.
 NEWEST_FRAME_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                               reliability=ReliabilityPolicy.RELIABLE)
-CONTACTS_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
-                          reliability=ReliabilityPolicy.RELIABLE)
+# Contacts as the frames they come from: a reliable writer overwrites what a stalled reader has
+# not acknowledged once its history is full (keep-last 10 lost a recorder's contacts within
+# 0.2 s at 50 Hz), and a volatile writer gives a reader that matches late (a recorder at
+# start-up, or restarted) nothing published before. 500 frames of history, kept for late
+# joiners, as the kinematics' poses and states; volatile readers only get new ones, as before.
+CONTACTS_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=500,
+                          reliability=ReliabilityPolicy.RELIABLE,
+                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
 NAME = 'collision'
 WARN_PERIOD_S = 5.0
 SCENARIO_TIMES_KEPT = 64

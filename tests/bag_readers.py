@@ -28,7 +28,7 @@ __all__ = ['README_BAG', 'mcap_ros2_counts', 'rclpy_counts', 'readme_code', 'rea
 
 
 def readme_code():
-    """The Python block after the README's 'Reading it back in Python'."""
+    """Return the Python block after the README's 'Reading it back in Python'."""
     text = README.read_text(encoding='utf-8')
     start = text.index('Reading it back in Python')
     match = re.compile(r'```python\n(.*?)```', re.S).search(text, start)
@@ -46,7 +46,7 @@ def readme_snippet(path):
 
 
 def rosbags_counts(path):
-    """rosbags' Reader, types only from the bag's own definitions (an empty typestore)."""
+    """Count with rosbags' Reader, types only from the bag's definitions (empty typestore)."""
     from rosbags.rosbag2 import Reader
     from rosbags.typesys import get_types_from_msg, get_typestore, Stores
     store = get_typestore(Stores.EMPTY)
@@ -63,7 +63,7 @@ def rosbags_counts(path):
 
 
 def mcap_ros2_counts(path):
-    """Foxglove's Python reader over every MCAP file of the bag."""
+    """Count with Foxglove's Python reader over every MCAP file of the bag."""
     from mcap_ros2.reader import read_ros2_messages
     read = collections.Counter()
     files = sorted(Path(path).glob('*.mcap'))
@@ -75,15 +75,18 @@ def mcap_ros2_counts(path):
 
 
 def installed_type(msgtype, ros_types=None, topic=''):
-    """The generated class of a bag type: ``pkg/kind/Name`` is ``pkg.kind.Name``, unless the
-    bag's ``dragon_ros_types`` names the channel's ROS type."""
+    """
+    Return the generated class of a bag type: ``pkg/kind/Name`` is ``pkg.kind.Name``.
+
+    Unless the bag's ``dragon_ros_types`` (``ros_types``) names the channel's ROS type.
+    """
     msgtype = (ros_types or {}).get(topic, msgtype)
     package, kind, name = msgtype.split('/')
     return getattr(importlib.import_module('%s.%s' % (package, kind)), name)
 
 
 def rclpy_counts(path):
-    """Raw bytes through rclpy's deserialize_message with the installed types."""
+    """Count the raw bytes through rclpy's deserialize_message with the installed types."""
     from rclpy.serialization import deserialize_message
     from rosbags.rosbag2 import Reader
     import yaml

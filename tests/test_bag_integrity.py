@@ -11,7 +11,6 @@ never with the recorder's own code.
 import json
 import os
 import signal
-import time
 
 import bag_readers
 from graph_helpers import Bringup, call_service, wait_for, wait_for_node, watch_diagnostic
@@ -26,7 +25,7 @@ RATE_HZ = 50.0
 
 
 def _metadata(bag):
-    """metadata.yaml of a bag as a dict ({} while it does not exist or is being replaced)."""
+    """Return metadata.yaml of a bag as a dict ({} while it does not exist or is replaced)."""
     try:
         with open(os.path.join(bag, 'metadata.yaml')) as stream:
             return yaml.safe_load(stream)['rosbag2_bagfile_information'] or {}
@@ -35,7 +34,7 @@ def _metadata(bag):
 
 
 def _gaps(bag):
-    """The recorder's gap report kept in the bag's metadata: {topic: {lost, ...}}."""
+    """Return the recorder's gap report kept in the bag's metadata: {topic: {lost, ...}}."""
     custom = _metadata(bag).get('custom_data') or {}
     return json.loads(custom.get('dragon_recorder_gaps', '{}'))
 
@@ -99,8 +98,8 @@ def test_every_checked_frame_reaches_the_bag_though_the_recorder_starts_late_and
     node.destroy_subscription(checked_sub)
     node.destroy_subscription(written_sub)
     stamps = _stamps(bag, CONTACTS)
-    print('contacts published %d, in the bag %d (lost %d)' % (published, len(stamps),
-                                                             published - len(stamps)))
+    print('contacts published %d, in the bag %d (lost %d)'
+          % (published, len(stamps), published - len(stamps)))
     assert len(set(stamps)) == len(stamps) == published, output[-3000:]
     report = _gaps(bag)[CONTACTS]
     assert (report['lost'], report['before_first']) == (0, 0), report
@@ -162,7 +161,7 @@ def test_messages_the_recorder_never_got_are_reported(tmp_path, ros_node, proces
 
 @pytest.mark.parametrize('storage', ['mcap', 'sqlite3'])
 def test_a_recorder_killed_under_bringup_loses_no_contact(storage, tmp_path, ros_node):
-    """kill -9 of the recorder under ``dragon_bringup --record``: the restarted one catches up."""
+    """Kill -9 the recorder under ``dragon_bringup --record``: the restarted one catches up."""
     from dragon_msgs.msg import ContactArray
     from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile
     node, executor = ros_node
@@ -189,8 +188,8 @@ def test_a_recorder_killed_under_bringup_loses_no_contact(storage, tmp_path, ros
     wait_for(lambda: False, 0.5, executor)   # the observer takes what is still on its way
     recorded = set(_stamps(bag, CONTACTS)) | set(_stamps(tmp_path / 'bag_1', CONTACTS))
     missing = sorted(set(seen) - recorded)
-    print('%s: observer %d contacts, bags %d, missing %d' % (storage, len(seen), len(recorded),
-                                                            len(missing)))
+    print('%s: observer %d contacts, bags %d, missing %d'
+          % (storage, len(seen), len(recorded), len(missing)))
     assert not missing, missing[:5]
 
 

@@ -70,7 +70,7 @@ def raw_counts(bag):
 
 @pytest.fixture(scope='module', params=['mcap', 'sqlite3'])
 def recorded(request, tmp_path_factory):
-    """A bag of the whole graph and every planner service called once: (storage, path)."""
+    """Record the whole graph, every planner service called once; return (storage, path)."""
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
     from dragon_msgs import srv

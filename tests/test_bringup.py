@@ -293,7 +293,12 @@ def bringup():
 @pytest.mark.graph
 def test_a_bag_its_recorder_could_not_close_is_readable_once_the_graph_is_down(tmp_path,
                                                                                ros_node, bringup):
-    """The recorder dies (kill -9) and is given up on: the stopping script repairs its bag."""
+    """
+    The recorder dies (kill -9) and is given up on: its bag reads back with its frames.
+
+    Every flush ends the MCAP file with a footer, so the bag needs no repair to open; if a kill
+    cut a flush short, the stopping script repairs it and says so.
+    """
     from rosbags.rosbag2 import Reader
     node, executor = ros_node
     bag = tmp_path / 'bag'
@@ -307,7 +312,7 @@ def test_a_bag_its_recorder_could_not_close_is_readable_once_the_graph_is_down(t
     except subprocess.TimeoutExpired:
         code = None
     assert code == 1, proc.output()
-    assert 'repaired %s' % bag in proc.output(), proc.output()
+    assert 'could not repair' not in proc.output(), proc.output()
     with Reader(bag) as reader:
         frames = sum(1 for c, _, _ in reader.messages() if c.topic == '/dragon/handle_poses')
     assert frames > 0, proc.output()

@@ -15,6 +15,7 @@ import math
 from dragon_bringup import report
 from dragon_bringup.answers import ReportConfig
 from dragon_kinematics.bench import BenchGeometry
+from dragon_kinematics.dragon import Dragon
 from dragon_kinematics.scenarios import coil_in
 import mpmath
 import numpy as np
@@ -226,9 +227,10 @@ def test_s_curve_length_does_not_depend_on_the_radius_ratio(built):
 
 
 @pytest.mark.parametrize('change', [
-    {'coil_in_pitch': float('nan')}, {'pitch_bracket': (0.55, 0.30)},
+    {'dragon': Dragon(coil_in_pitch=float('nan'))}, {'pitch_bracket': (0.55, 0.30)},
     {'pitch_tolerance': 0.0}, {'ga_population': 1}, {'coil_in_times': ()},
-    {'speed_limit': -2.0}])
+    {'dragon': Dragon(speed_limit=-2.0)}, {'dragon': Dragon(coil_in_pitch=5e-324)},
+    {'pitch_bracket': (5e-324, 0.5)}])
 def test_bad_configuration_is_refused(change):
     from dataclasses import replace
     with pytest.raises(ValueError):

@@ -26,13 +26,15 @@ def test_a_second_graph_in_the_same_namespace_is_refused_with_the_first_ones_pid
     second = None
     try:
         assert _wait_up(first, liveness_s(3.0)) and 'graph up' in first.output(), first.output()
-        kinematics = first.pids('kinematics')[-1]
+        firsts = {name: first.pids(name)[-1] for name in ('kinematics', 'collision')}
         second = Bringup('--no-planner')
         code = second.popen.wait(liveness_s(3.0))
         out = second.output()
         assert code == 1, out
         assert 'another graph runs under /dragon' in out and 'graph up' not in out, out
-        assert '/dragon/kinematics (pid %d on %s)' % (kinematics, socket.gethostname()) in out
+        # It names (at least) one of the first graph's nodes, as pid and host.
+        assert any('/dragon/%s (pid %d on %s)' % (name, pid, socket.gethostname()) in out
+                   for name, pid in firsts.items()), (firsts, out)
         assert first.popen.poll() is None, first.output()
     finally:
         if second is not None:

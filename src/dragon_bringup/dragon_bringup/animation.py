@@ -178,7 +178,6 @@ def run_animations(figures_dir, times, positions, touching, config, final_pair=(
     report.ReportConfig), t = -100 .. 100 s from the kinematics core, framed on the turnaround
     circle. One failing animation does not stop the other.
     """
-    from dragon_kinematics.scenarios import turnaround
     figures_dir = Path(figures_dir)
     out = {}
     if len(times):
@@ -191,10 +190,7 @@ def run_animations(figures_dir, times, positions, touching, config, final_pair=(
         except (ValueError, OSError) as error:
             out['coil_in.gif'] = '%s: %s' % (type(error).__name__, error)
     try:
-        scenario = turnaround(pitch=config.turnaround_pitch, head_speed=config.head_speed,
-                              geometry=config.geometry,
-                              turnaround_radius=config.turnaround_radius,
-                              radius_ratio=config.radius_ratio)
+        scenario = config.dragon.turnaround()
         t = np.linspace(*contest.TURNAROUND_WINDOW_S, 241)
         span = 2.6 * config.turnaround_radius
         out['turnaround.gif'] = write_animation(

@@ -11,13 +11,13 @@ the reason is listed in ``Answers.failures``.
 """
 
 from dataclasses import dataclass, field, replace
-import math
 import time
 import traceback
 from typing import Callable, Optional
 
 from dragon_kinematics import contest
-from dragon_kinematics.bench import BenchGeometry
+from dragon_kinematics.dragon import Dragon
+from dragon_kinematics.inputs import GA_GENERATIONS, GA_POPULATION, PITCH, PITCH_TOLERANCE
 import numpy as np
 
 #: Handles of the paper's sample tables: head, body benches 1, 51, 101, 151, 201, tail rear.
@@ -27,13 +27,14 @@ SAMPLE_HANDLES = (0, 1, 51, 101, 151, 201, 223)
 @dataclass(frozen=True)
 class ReportConfig:
     """
-    What the report computes (s, m, m/s).
+    What the report computes (s, m, m/s), for one ``dragon`` (the contest's by default).
 
     coil_in_times / turnaround_times: table times (integers, s); snapshot_times: dragon
     figures; sample_times: summary's sample rows; pitch_*: minimal-pitch search (bracket,
-    tolerance, methods compared);
-    turnaround_*: problems 4 and 5 (pitch, circle radius, GA settings); speed_limit: problem 5;
-    paper_variants: also run the source paper's coarser checks as pitch searches (~30 s).
+    tolerance, methods compared); radius_ratios: the S-curve lengths compared; ga_*: the
+    turnaround GA; paper_variants: also run the source paper's coarser checks as pitch
+    searches (~30 s). The dragon's keys (pitches, head speed, circle, ratio, speed limit,
+    benches) are read through the properties below, so they exist once.
     """
 
     coil_in_times: tuple = tuple(float(t) for t in range(0, 301))
@@ -41,21 +42,23 @@ class ReportConfig:
     snapshot_times: tuple = (0.0, 100.0, 200.0, 300.0)
     sample_times: tuple = (0.0, 60.0, 120.0, 180.0, 240.0, 300.0)
     turnaround_sample_times: tuple = (-100.0, -50.0, 0.0, 50.0, 100.0)
-    coil_in_pitch: float = contest.COIL_IN_PITCH_M
-    head_speed: float = contest.HEAD_SPEED_M_S
     pitch_bracket: tuple = (0.30, contest.COIL_IN_PITCH_M)
     pitch_tolerance: float = 1e-6
     pitch_methods: tuple = ('illinois', 'improved_golden', 'golden', 'bisection')
-    turnaround_pitch: float = contest.TURNAROUND_PITCH_M
-    turnaround_radius: float = contest.TURNAROUND_RADIUS_M
-    radius_ratio: float = contest.RADIUS_RATIO
     radius_ratios: tuple = (0.5, 1.0, 1.5, 2.0, 3.0)
-    ga_population: int = 12
-    ga_generations: int = 12
+    ga_population: int = GA_POPULATION.default
+    ga_generations: int = GA_GENERATIONS.default
     ga_seed: int = 0
-    speed_limit: float = contest.SPEED_LIMIT_M_S
-    geometry: BenchGeometry = BenchGeometry()
+    dragon: Dragon = field(default_factory=Dragon)
     paper_variants: bool = True
+
+    coil_in_pitch = property(lambda self: self.dragon.coil_in_pitch)
+    turnaround_pitch = property(lambda self: self.dragon.turnaround_pitch)
+    head_speed = property(lambda self: self.dragon.head_speed)
+    turnaround_radius = property(lambda self: self.dragon.turnaround_radius)
+    radius_ratio = property(lambda self: self.dragon.radius_ratio)
+    speed_limit = property(lambda self: self.dragon.speed_limit)
+    geometry = property(lambda self: self.dragon.geometry)
 
     def validate(self):
         """Raise ValueError for settings the report cannot run with; return self."""
@@ -64,27 +67,25 @@ class ReportConfig:
             values = np.asarray(getattr(self, name), dtype=float)
             if values.ndim != 1 or values.size < 1 or not np.all(np.isfinite(values)):
                 raise ValueError(f'{name} must be a non-empty sequence of finite times')
-        for name in ('coil_in_pitch', 'head_speed', 'pitch_tolerance',
-                     'turnaround_pitch', 'turnaround_radius', 'radius_ratio', 'speed_limit'):
-            value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-                raise ValueError(f'{name} must be finite and positive, got {value!r}')
+        PITCH_TOLERANCE.check(self.pitch_tolerance, 'pitch_tolerance')
         lo, hi = self.pitch_bracket
-        if not (math.isfinite(lo) and math.isfinite(hi) and 0.0 < lo < hi):
-            raise ValueError(f'pitch_bracket must be 0 < lower < upper, got {self.pitch_bracket}')
-        if self.ga_population < 2 or self.ga_generations < 1:
-            raise ValueError('the GA needs population >= 2 and generations >= 1')
-        self.geometry.validate()
+        PITCH.check(lo, 'the lower end of pitch_bracket')
+        PITCH.check(hi, 'the upper end of pitch_bracket')
+        if not lo < hi:
+            raise ValueError(f'pitch_bracket must be lower < upper, got {self.pitch_bracket}')
+        GA_POPULATION.check(self.ga_population, 'ga_population')
+        GA_GENERATIONS.check(self.ga_generations, 'ga_generations')
+        self.dragon.validate()
         return self
 
     @classmethod
-    def quick(cls):
+    def quick(cls, dragon=None):
         """Return a reduced report (tests, --quick): few times, loose tolerances, a tiny GA."""
         return cls(coil_in_times=(0.0, 1.0, 60.0, 300.0), turnaround_times=(-100.0, 0.0, 100.0),
                    snapshot_times=(0.0, 300.0), sample_times=(0.0, 300.0),
                    turnaround_sample_times=(0.0,), pitch_tolerance=0.02,
                    radius_ratios=(1.0, 2.0), ga_population=4, ga_generations=2,
-                   paper_variants=False)
+                   paper_variants=False, dragon=dragon or Dragon())
 
 
 @dataclass(frozen=True)
@@ -179,29 +180,20 @@ def _step(answers, name, say, fn):
 
 def coil_in_tables_answer(config):
     """Coil-in ChainState (positions m, speeds m/s) at ``config.coil_in_times`` (problem 1)."""
-    from dragon_kinematics.scenarios import coil_in
-    return coil_in(pitch=config.coil_in_pitch, head_speed=config.head_speed,
-                   geometry=config.geometry).state(np.asarray(config.coil_in_times, dtype=float))
+    return config.dragon.coil_in().state(np.asarray(config.coil_in_times, dtype=float))
 
 
 def turnaround_tables_answer(config):
     """Turnaround ChainState at ``config.turnaround_times`` (problem 4's table)."""
-    from dragon_kinematics.scenarios import turnaround
-    return turnaround(pitch=config.turnaround_pitch, head_speed=config.head_speed,
-                      geometry=config.geometry, turnaround_radius=config.turnaround_radius,
-                      radius_ratio=config.radius_ratio).state(
-                          np.asarray(config.turnaround_times, dtype=float))
+    return config.dragon.turnaround().state(np.asarray(config.turnaround_times, dtype=float))
 
 
 def coil_in_limit_answer(config):
     """Earliest contact while coiling in (problem 2), with the full state at that time."""
     from dragon_collision.contact_search import coil_in_limit
-    from dragon_kinematics.scenarios import coil_in
     event = coil_in_limit(pitch=config.coil_in_pitch, head_speed=config.head_speed,
                           geometry=config.geometry)
-    scenario = coil_in(pitch=config.coil_in_pitch, head_speed=config.head_speed,
-                       geometry=config.geometry)
-    state = scenario.state(np.array([float(event.time)]))
+    state = config.dragon.coil_in().state(np.array([float(event.time)]))
     return ContactAnswer(time=float(event.time), bench_a=int(event.bench_a),
                          bench_b=int(event.bench_b), positions=state.positions[:, 0, :],
                          speeds=state.speeds[:, 0], state=state)
@@ -364,7 +356,8 @@ def compute_answers(config=None, progress: Optional[Callable[[str], None]] = pri
         if ga_error:
             answers.failures['turnaround_ga'] = ga_error
     answers.head_speed = run('max_head_speed', lambda: head_speed_answer(config))
-    answers.paper = run('paper_comparison', lambda: paper_answer(answers))
+    if config.dragon.is_contest():   # the paper's numbers are for the contest's dragon only
+        answers.paper = run('paper_comparison', lambda: paper_answer(answers))
     return answers
 
 

@@ -1,8 +1,11 @@
 """
 dragon_answer: one contest question per process, from the pure cores, without a ROS graph.
 
-Usage: ``dragon_answer {q1,q2,q3,q4,q5,all} [...] [--out DIR] [--overwrite]``.  Each question
-prints its answer and writes its contest files into DIR (default: the current folder):
+Usage: ``dragon_answer {q1,q2,q3,q4,q5,all} [...] [--out DIR] [--overwrite] [--params FILE]
+[-p NAME:=VALUE]``.  Each question prints its answer for the dragon the parameters describe (the
+contest's without any; ``--params`` is a ROS 2 parameters file such as the graph reads, ``-p``
+one dragon key, both read by ``dragon_params``) and writes its contest files into DIR (default:
+the current folder):
 
   q1  coil-in table 224 handles x 301 s      result1.xlsx, result1_位置.csv, result1_速度.csv
   q2  coil-in limit (first contact)          result2.xlsx, result2.csv
@@ -95,7 +98,16 @@ def parse(argv):
     parser.add_argument('--out', default='.', help='folder of the contest files (default .)')
     parser.add_argument('--overwrite', action='store_true',
                         help='replace existing contest files')
+    parser.add_argument('--params', metavar='FILE', action='append', default=[],
+                        help='a ROS 2 parameters file describing the dragon (repeatable)')
+    parser.add_argument('-p', dest='overrides', metavar='NAME:=VALUE', action='append',
+                        default=[], help='one key of the dragon, e.g. -p width:=0.36')
     args = parser.parse_args(argv)
+    from .dragon_params import dragon_from_params
+    try:
+        args.dragon = dragon_from_params(args.params, args.overrides)
+    except ValueError as error:
+        parser.error(str(error))   # the usage and exit code 2, before anything is computed
     wanted = QUESTIONS if 'all' in args.questions else tuple(
         dict.fromkeys(args.questions))   # in the order given, once each
     return args, wanted
@@ -112,7 +124,10 @@ def main(argv=None):
         return 1
     out.mkdir(parents=True, exist_ok=True)
     from .answers import ReportConfig
-    config = ReportConfig().validate()
+    config = ReportConfig(dragon=args.dragon).validate()
+    if not args.dragon.is_contest():
+        print("dragon: not the contest's: %s" % ', '.join(
+            '%s %g (contest %g)' % d for d in args.dragon.differences()))
     failed = False
     for q in wanted:
         started = time.monotonic()

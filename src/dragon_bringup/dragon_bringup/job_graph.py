@@ -64,6 +64,9 @@ def write_job_params(path, config, t_end, bag_path, view_ports=None):
         '/**/planner': {'request_timeout_s': float(SERVICE_TIMEOUT_S),
                         'service_introspection': 'contents'},
         '/**/recorder': {'bag_path': str(bag_path), 'topics': list(RECORDED_TOPICS)},
+        # Every node computes for the report's dragon (read-only in the nodes; '/**' wins over
+        # the shared file's, which it repeats for the contest's dragon).
+        '/**': config.dragon.values(),
     }
     if view_ports:
         sections['/**/viewer'] = {'foxglove_port': int(view_ports[0]),
@@ -84,14 +87,15 @@ class Children:
     ``processes.child_env`` (discovery on loopback unless set, empty counting as unset).
     """
 
-    def __init__(self, names, job_params, logs):
+    def __init__(self, names, job_params, logs, user_params=()):
         self._logs = {}
         specs = []
         for name in names:
             entry = node(name)
             try:
                 argv = node_argv(entry.package, entry.executable,
-                                 params_files=(shared_params_file(), job_params))
+                                 params_files=(shared_params_file(),) + tuple(user_params)
+                                 + (job_params,))
             except ExecutableNotFound as error:
                 raise JobError(str(error)) from None
             specs.append(ChildSpec(name, tuple(argv), env=child_env(),
@@ -136,7 +140,7 @@ class Children:
 
 
 def run_graph(run_dir, config, t_end, duration, time_scale, compute, final_pair=(),
-              view_ports=None):
+              view_ports=None, user_params=()):
     """
     Bring the graph up, play, call the planner, run ``compute()`` meanwhile, bring it down.
 
@@ -144,7 +148,8 @@ def run_graph(run_dir, config, t_end, duration, time_scale, compute, final_pair=
     the graph does not come up. The animations (``animation.run_animations``) are drawn from
     the bag, ``final_pair`` (the coil-in limit's benches) red on the last frame. With
     ``view_ports`` (Foxglove, page) the viewer runs too (its addresses are printed while the
-    dragon plays; a viewer that cannot start is reported, not fatal).
+    dragon plays; a viewer that cannot start is reported, not fatal). ``user_params``: the
+    user's parameters files (``--params``), given to every node after the shared one.
     """
     logs = Path(run_dir) / 'logs'
     logs.mkdir(exist_ok=True)
@@ -158,7 +163,9 @@ def run_graph(run_dir, config, t_end, duration, time_scale, compute, final_pair=
     client = session.node
     answers = None
     try:
-        infra = Children(INFRA + (('viewer',) if view_ports else ()), job_params, logs)
+        user_params = tuple(str(Path(f).resolve()) for f in user_params)
+        infra = Children(INFRA + (('viewer',) if view_ports else ()), job_params, logs,
+                         user_params)
         groups.append(infra)
         say('starting collision, planner, recorder (bag %s)' % bag_path)
         wait_until(lambda: {'collision', 'recorder'} <= client.node_names() and (
@@ -175,7 +182,7 @@ def run_graph(run_dir, config, t_end, duration, time_scale, compute, final_pair=
         if not wait_until(lambda: client.subscribers('handle_poses') >= 2
                           and client.subscribers('dragon_state') >= 3, START_TIMEOUT_S):
             raise JobError('the recorder / collision node never subscribed to the poses')
-        play = Children(PLAYER, job_params, logs)
+        play = Children(PLAYER, job_params, logs, user_params)
         groups.insert(0, play)
         say('kinematics plays coil-in t = 0 .. %.6f s at x%.4g (about %.0f s)'
             % (t_end, time_scale, t_end / time_scale))

@@ -19,7 +19,9 @@ Steps (each prints progress; the LAST line printed names the run folder):
   6. The report (result1/2/4 .xlsx + .csv, figures/ with the animations coil_in.gif and
      turnaround.gif, summary.md with the graph's answers beside the pure cores' and the bag
      counts) is written.
-Options: --out DIR (default runs/), --duration S (wall seconds of playback) or --time-scale X,
+Options: --params FILE and -p NAME:=VALUE (the dragon: every answer, table, figure and the
+summary are for it, and every node gets it), --out DIR (default runs/), --duration S (wall
+seconds of playback) or --time-scale X,
 --t-end S (scenario end; default the coil-in limit), --quick (reduced report), --no-graph
 (report only), --view-ports FOXGLOVE PAGE (default 8765 8766), --no-view. Exit code 0 when
 every step gave its answer, 1 otherwise (the folder is still written), 130 on SIGINT /
@@ -60,7 +62,17 @@ def parse_args(argv):
                         metavar=('FOXGLOVE', 'PAGE'),
                         help='ports of the viewer (Foxglove WebSocket, page; 0 = any free port)')
     parser.add_argument('--no-view', action='store_true', help='do not start the viewer')
+    parser.add_argument('--params', metavar='FILE', action='append', default=[],
+                        help='a ROS 2 parameters file (the dragon and node settings), given to '
+                        'every node and read for the report (repeatable)')
+    parser.add_argument('-p', dest='overrides', metavar='NAME:=VALUE', action='append',
+                        default=[], help='one key of the dragon, e.g. -p width:=0.36')
     args = parser.parse_args(argv)
+    from .dragon_params import dragon_from_params
+    try:
+        args.dragon = dragon_from_params(args.params, args.overrides)
+    except ValueError as error:
+        parser.error(str(error))
     for name in ('duration', 'time_scale', 't_end'):
         value = getattr(args, name)
         if value is not None and not (math.isfinite(value) and value > 0.0):
@@ -79,7 +91,8 @@ def main(argv=None):
     # explicitly: a shell starts background jobs with it ignored, which Python would keep.
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, _interrupt)
-    config = report.ReportConfig.quick() if args.quick else report.ReportConfig()
+    config = (report.ReportConfig.quick(args.dragon) if args.quick
+              else report.ReportConfig(dragon=args.dragon))
     run_dir = report.new_run_dir(args.out).resolve()
     say('run folder %s' % run_dir)
     code = 0
@@ -103,7 +116,8 @@ def main(argv=None):
                 graph, answers, raw = run_graph(
                     run_dir, config, t_end, args.duration, args.time_scale, compute,
                     final_pair=(contact.bench_a, contact.bench_b) if contact else (),
-                    view_ports=None if args.no_view else tuple(args.view_ports))
+                    view_ports=None if args.no_view else tuple(args.view_ports),
+                    user_params=args.params)
                 if contact is not None:
                     answers.seconds['coil_in_limit'] = contact_s
                 plan = raw.get('plan_turnaround')

@@ -51,9 +51,12 @@ import threading
 import time
 
 from ament_index_python.packages import get_package_share_directory
+from dragon_kinematics.dragon import Dragon
+from dragon_kinematics.inputs import DRAGON
 from dragon_ros import qos_overrides
 from dragon_ros.diagnostics import HARDWARE_ID, OK, recorder_status, Updater, WARN
-from dragon_ros.parameters import declare, ParameterRefused, warn_unknown_overrides
+from dragon_ros.parameters import declare, declare_dragon, ParameterRefused
+from dragon_ros.parameters import warn_unknown_overrides
 from rcl_interfaces.msg import SetParametersResult
 import rclpy
 from rclpy.event_handler import SubscriptionEventCallbacks
@@ -71,6 +74,8 @@ from .service_events import bag_msgtype, register_srv, ROS_TYPES_KEY
 
 MSG_PACKAGES = ('dragon_msgs',)
 EXIT_CONFIG_ERROR = 2
+#: custom_data key of the bag's metadata: the dragon recorded (JSON of its keys).
+DRAGON_KEY = 'dragon_description'
 SPIN_PERIOD_S = 0.1
 DRAIN_LIMIT_S = 2.0
 GAPS_KEY = 'dragon_recorder_gaps'
@@ -131,6 +136,8 @@ class RecorderNode(Node):
             self.drain_limit_s = declare(
                 self, 'drain_limit_s', DRAIN_LIMIT_S, 'Longest wait (s) after the stop signal '
                 'for messages already received by DDS', low=0.0, high=3600.0, strict=True)
+            # The graph's dragon (the same keys as every node): the bag says what it recorded.
+            dragon = declare_dragon(self, DRAGON, Dragon)
         except ParameterRefused as error:
             raise RecorderConfigError(str(error)) from None
         warn_unknown_overrides(self)
@@ -181,6 +188,7 @@ class RecorderNode(Node):
                      if bag_msgtype(spec.msgtype) != spec.msgtype}
         if ros_types:   # service events: their ROS type, for readers of the bag (rclpy...)
             self._sink.set_custom(ROS_TYPES_KEY, json.dumps(ros_types, sort_keys=True))
+        self._sink.set_custom(DRAGON_KEY, json.dumps(dragon.values()))
         self.write_errors = 0
         self.messages_received = 0
         self.bytes_written = 0

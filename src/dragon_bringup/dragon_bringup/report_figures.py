@@ -8,7 +8,6 @@ import math
 from pathlib import Path
 
 from dragon_kinematics.s_curve import s_curve
-from dragon_kinematics.scenarios import coil_in, turnaround
 import numpy as np
 
 from . import figures
@@ -53,8 +52,7 @@ def write_figures(run_dir, answers, progress=None):
             answers.failures['figure ' + name] = '%s: %s' % (type(error).__name__, error)
             say('figure %s FAILED: %s' % (name, error))
 
-    scenario = coil_in(pitch=config.coil_in_pitch, head_speed=config.head_speed,
-                       geometry=geometry)
+    scenario = config.dragon.coil_in()
     snap = np.asarray(config.snapshot_times, dtype=float)
     attempt('dragon_coil_in', lambda: figures.plot_dragon_snapshots(
         out / 'dragon_coil_in.png', snap, scenario.state(snap).positions, geometry))
@@ -84,9 +82,7 @@ def write_figures(run_dir, answers, progress=None):
             out / 'ga_convergence.png', ta.ga['best_history'], ta.ga.get('mean_history')))
 
     def turn_figure():
-        scen = turnaround(pitch=config.turnaround_pitch, head_speed=config.head_speed,
-                          geometry=geometry, turnaround_radius=config.turnaround_radius,
-                          radius_ratio=config.radius_ratio)
+        scen = config.dragon.turnaround()
         t_show = 10.0
         pos = scen.state(np.array([t_show])).positions[:, 0, :]
         return figures.plot_turnaround_path(

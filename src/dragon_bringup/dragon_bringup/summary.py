@@ -111,76 +111,22 @@ def summary_text(answers, graph: Optional[GraphRecord] = None, run_dir=None) -> 
     """Return the whole summary.md as text (see module docstring)."""
     config = answers.config
     now = datetime.datetime.now(datetime.timezone.utc).strftime('%Y-%m-%d %H:%M:%S UTC')
-    lines = ['# Bench Dragon: results', '',
-             'Generated %s%s.' % (now, ' in `%s`' % run_dir if run_dir else ''),
-             'Geometry: head bench %.2f m, body/tail %.2f m, width %.2f m, hole offset %.3f m, '
-             '%d benches.' % (config.geometry.head_length, config.geometry.body_length,
-                              config.geometry.width, config.geometry.hole_offset,
-                              config.geometry.n_benches),
-             '', '## Answers beside the source paper', '',
-             'The paper column quotes the figures printed in the source paper (improved '
-             'golden-section search, SAT, genetic algorithm; its text is in ../shared/paper); '
-             '"not found" means it prints none. Every printed number beside ours, with the '
-             'cause of each difference: "Against the source paper" below.', '',
-             _row('question', 'ours (pure cores)', 'paper', 'note'),
-             _row('---', '---', '---', '---')]
-    c = answers.contact
-    if c is not None:
-        lines.append(_row('coil-in limit time (pitch %.2f m)' % config.coil_in_pitch,
-                          '%.6f s' % c.time, _fmt(PAPER['coil_in_limit_time_s'], 0, 's'),
-                          compare(c.time, PAPER['coil_in_limit_time_s'], 0, 's')
-                          + ' (its 1 s grid)'))
-        lines.append(_row('first touching pair (bench, 0 = head)',
-                          '%d and %d' % (c.bench_a, c.bench_b), 'not found', ''))
-    p = answers.pitch
-    if p is not None:
-        best = p.best
-        lines.append(_row('minimal pitch (%s, tol %g m)' % (best.method, config.pitch_tolerance),
-                          '%.6f m' % best.answer, _fmt(PAPER['min_pitch_m'], 4, 'm'),
-                          compare(best.answer, PAPER['min_pitch_m'], 4, 'm')))
-        if p.end_only is not None:
-            lines.append(_row('... if only the moment the head reaches the circle is checked',
-                              '%.6f m' % p.end_only.answer, 'not found',
-                              'end-only check: %+.4f m, too small' % (
-                                  p.end_only.answer - best.answer)))
-    ta = answers.turnaround
-    if ta is not None:
-        lines.append(_row('S-curve length (pitch %.1f m, r = %.1f m)' % (ta.pitch, ta.radius),
-                          '%.6f m' % ta.curve.total_length,
-                          _fmt(PAPER['s_curve_length_m'], 4, 'm'),
-                          compare(ta.curve.total_length, PAPER['s_curve_length_m'], 4, 'm')))
-        lines.append(_row('arc radii R1, R2 (R1 = %g R2)' % config.radius_ratio,
-                          '%.6f m, %.6f m' % (ta.curve.arc1.radius, ta.curve.arc2.radius),
-                          PAPER['s_curve_radii_m'], ''))
-        spread = max(ta.lengths_by_ratio.values()) - min(ta.lengths_by_ratio.values())
-        lines.append(_row('does changing the arc radii (R1 / R2) shorten it?',
-                          'no: length spread %.2e m over ratios %s'
-                          % (spread, ', '.join('%g' % r for r in ta.lengths_by_ratio)),
-                          'not found', 'R phi is independent of R1 / R2'))
-        if ta.ga:
-            g = ta.ga
-            shorter = g['collision_free'] and g['total_length'] < ta.curve.total_length - 1e-6
-            lines.append(_row(
-                'does moving the tangent points inward shorten it? (GA, population %d, %d '
-                'generations, seed %d, %s)' % (
-                    config.ga_population, config.ga_generations, config.ga_seed,
-                    g.get('source', '')),
-                '%s: %.6f m%s, collision free: %s' % (
-                    'yes' if shorter else 'not found shorter', g['total_length'],
-                    ' at entry radius %.4f m, R1 / R2 = %.4f' % (
-                        g['entry_radius'], g['radius_ratio']) if 'entry_radius' in g else '',
-                    g['collision_free']),
-                'not found', 'contest curve %.6f m' % ta.curve.total_length))
-    h = answers.head_speed
-    if h is not None:
-        lines.append(_row('maximum head speed (handles <= %g m/s)' % config.speed_limit,
-                          '%.6f m/s' % h.head_speed, 'not found', ''))
-        lines.append(_row('... reached by handle / at time',
-                          'handle %d (ties: %s) at t = %.6f s'
-                          % (h.handle_index, ', '.join(str(k) for k in h.tied_handles), h.time),
-                          'not found', ''))
-    lines += ['', "## Why ours and the paper's numbers differ where they do", '']
-    lines += _why(answers)
+    lines = ['# Bench Dragon: results', ''] + dragon_lines(config.dragon) + [
+             '', 'Generated %s%s.' % (now, ' in `%s`' % run_dir if run_dir else '')]
+    contest = config.dragon.is_contest()
+    if contest:
+        lines += ['', '## Answers beside the source paper', '',
+                  'The paper column quotes the figures printed in the source paper (improved '
+                  'golden-section search, SAT, genetic algorithm; its text is in '
+                  '../shared/paper); "not found" means it prints none. Every printed number '
+                  'beside ours, with the cause of each difference: "Against the source paper" '
+                  'below.', '']
+    else:
+        lines += ['', '## Answers', '']
+    lines += _answer_rows(answers, contest)
+    if contest:
+        lines += ['', "## Why ours and the paper's numbers differ where they do", '']
+        lines += _why(answers)
     if answers.paper is not None:
         lines += [''] + paper_markdown.section_lines(answers.paper, '##')
     lines += _detail_sections(answers)
@@ -192,6 +138,96 @@ def summary_text(answers, graph: Optional[GraphRecord] = None, run_dir=None) -> 
     lines += ['', '## Time per step (s)', '']
     lines += ['- %s: %.1f' % (k, v) for k, v in answers.seconds.items()]
     return '\n'.join(lines) + '\n'
+
+
+def dragon_lines(dragon):
+    """
+    Return the summary's first lines: the dragon computed for, and whether it is the contest's.
+
+    A dragon that differs from the contest's says so plainly and lists each key that differs:
+    the source paper's numbers are for the contest's dragon, so they are not compared then.
+    """
+    g = dragon.geometry
+    lines = ['Dragon: %d benches (head %g m, body and tail %g m, width %g m, handle holes %g m '
+             'from the ends); coil-in pitch %g m from %g rad; head %g m/s; turnaround pitch %g m, '
+             'circle r = %g m, R1 / R2 = %g; handle speed limit %g m/s.' % (
+                 g.n_benches, g.head_length, g.body_length, g.width, g.hole_offset,
+                 dragon.coil_in_pitch, dragon.start_angle, dragon.head_speed,
+                 dragon.turnaround_pitch, dragon.turnaround_radius, dragon.radius_ratio,
+                 dragon.speed_limit)]
+    if dragon.is_contest():
+        return lines + ["This is the contest's dragon (problem A of the 2024 CUMCM)."]
+    return lines + ["**This is NOT the contest's dragon**: %s differ from the contest's; the "
+                    "source paper's numbers are for the contest's dragon and are not compared "
+                    'here.' % ', '.join('%s %g (contest %g)' % d for d in dragon.differences())]
+
+
+def _answer_rows(answers, contest):
+    """Return the table of answers; the paper column only for the contest's dragon."""
+    config = answers.config
+    head = [_row('question', 'ours (pure cores)', 'paper', 'note') if contest else
+            _row('question', 'ours (pure cores)', '', ''), _row('---', '---', '---', '---')]
+    lines = []
+
+    def row(question, ours, paper, note):
+        # For another dragon the paper's column and the notes about it hold nothing.
+        return _row(question, ours, paper, note) if contest else _row(question, ours, '', '')
+    c = answers.contact
+    if c is not None:
+        lines.append(row('coil-in limit time (pitch %.2f m)' % config.coil_in_pitch,
+                         '%.6f s' % c.time, _fmt(PAPER['coil_in_limit_time_s'], 0, 's'),
+                         compare(c.time, PAPER['coil_in_limit_time_s'], 0, 's')
+                         + ' (its 1 s grid)'))
+        lines.append(row('first touching pair (bench, 0 = head)',
+                         '%d and %d' % (c.bench_a, c.bench_b), 'not found', ''))
+    p = answers.pitch
+    if p is not None:
+        best = p.best
+        lines.append(row('minimal pitch (%s, tol %g m)' % (best.method, config.pitch_tolerance),
+                         '%.6f m' % best.answer, _fmt(PAPER['min_pitch_m'], 4, 'm'),
+                         compare(best.answer, PAPER['min_pitch_m'], 4, 'm')))
+        if p.end_only is not None:
+            lines.append(row('... if only the moment the head reaches the circle is checked',
+                             '%.6f m' % p.end_only.answer, 'not found',
+                             'end-only check: %+.4f m, too small' % (
+                                 p.end_only.answer - best.answer)))
+    ta = answers.turnaround
+    if ta is not None:
+        lines.append(row('S-curve length (pitch %.1f m, r = %.1f m)' % (ta.pitch, ta.radius),
+                         '%.6f m' % ta.curve.total_length,
+                         _fmt(PAPER['s_curve_length_m'], 4, 'm'),
+                         compare(ta.curve.total_length, PAPER['s_curve_length_m'], 4, 'm')))
+        lines.append(row('arc radii R1, R2 (R1 = %g R2)' % config.radius_ratio,
+                         '%.6f m, %.6f m' % (ta.curve.arc1.radius, ta.curve.arc2.radius),
+                         PAPER['s_curve_radii_m'], ''))
+        spread = max(ta.lengths_by_ratio.values()) - min(ta.lengths_by_ratio.values())
+        lines.append(row('does changing the arc radii (R1 / R2) shorten it?',
+                         'no: length spread %.2e m over ratios %s'
+                         % (spread, ', '.join('%g' % r for r in ta.lengths_by_ratio)),
+                         'not found', 'R phi is independent of R1 / R2'))
+        if ta.ga:
+            g = ta.ga
+            shorter = g['collision_free'] and g['total_length'] < ta.curve.total_length - 1e-6
+            lines.append(row(
+               'does moving the tangent points inward shorten it? (GA, population %d, %d '
+               'generations, seed %d, %s)' % (
+                   config.ga_population, config.ga_generations, config.ga_seed,
+                   g.get('source', '')),
+               '%s: %.6f m%s, collision free: %s' % (
+                   'yes' if shorter else 'not found shorter', g['total_length'],
+                   ' at entry radius %.4f m, R1 / R2 = %.4f' % (
+                       g['entry_radius'], g['radius_ratio']) if 'entry_radius' in g else '',
+                   g['collision_free']),
+               'not found', 'contest curve %.6f m' % ta.curve.total_length))
+    h = answers.head_speed
+    if h is not None:
+        lines.append(row('maximum head speed (handles <= %g m/s)' % config.speed_limit,
+                         '%.6f m/s' % h.head_speed, 'not found', ''))
+        lines.append(row('... reached by handle / at time',
+                         'handle %d (ties: %s) at t = %.6f s'
+                         % (h.handle_index, ', '.join(str(k) for k in h.tied_handles), h.time),
+                         'not found', ''))
+    return head + lines
 
 
 def _why(answers):

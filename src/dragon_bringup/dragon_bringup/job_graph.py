@@ -11,6 +11,8 @@ import math
 from pathlib import Path
 import time
 
+from dragon_ros.graph_names import event_topics, RECORDED
+
 from . import animation, report
 from .bag_reader import read_bag
 from .graph_process import ChildSpec, Graph, RestartPolicy
@@ -26,9 +28,7 @@ __all__ = ['Children', 'JobError', 'run_graph', 'say', 'write_job_params']
 INFRA = ('collision', 'planner', 'recorder')
 PLAYER = ('kinematics',)
 # The graph's topics plus every service's calls (introspection CONTENTS in this job).
-RECORDED_TOPICS = ('handle_poses', 'dragon_state', 'contacts', 'planner/plan',
-                   'kinematics/get_state/_service_event') + tuple(
-    'planner/%s/_service_event' % name for name in SERVICES)
+RECORDED_TOPICS = RECORDED + event_topics()
 SERVICE_TIMEOUT_S = 150.0
 STOP_TIMEOUT_S = 10.0
 MATCH_GRACE_S = 1.5

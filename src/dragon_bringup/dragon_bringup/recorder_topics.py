@@ -14,26 +14,15 @@ recorder's namespace).
 from dataclasses import dataclass
 import re
 
-DEFAULT_TOPICS = ('handle_poses', 'dragon_state', 'contacts', 'planner/plan')
+from dragon_ros.graph_names import RECORDED, SERVICES, TOPICS
+
+DEFAULT_TOPICS = RECORDED
 
 # Type and durability of the graph's topics, by the last component of the name.
-KNOWN_TOPICS = {
-    'handle_poses': ('geometry_msgs/msg/PoseArray', True),
-    'dragon_state': ('dragon_msgs/msg/DragonState', True),
-    'contacts': ('dragon_msgs/msg/ContactArray', True),
-    'plan': ('dragon_msgs/msg/TurnaroundPlan', True),
-    'markers': ('visualization_msgs/msg/MarkerArray', False),
-}
+KNOWN_TOPICS = {t.name.rsplit('/', 1)[-1]: (t.msgtype, t.transient_local) for t in TOPICS}
 
 # Services of the graph by their last name component; events on '<service>/_service_event'.
-KNOWN_SERVICES = {
-    'get_state': 'dragon_msgs/srv/GetState',
-    'get_state_table': 'dragon_msgs/srv/GetStateTable',
-    'coil_in_limit': 'dragon_msgs/srv/CoilInLimit',
-    'search_pitch': 'dragon_msgs/srv/SearchPitch',
-    'plan_turnaround': 'dragon_msgs/srv/PlanTurnaround',
-    'max_head_speed': 'dragon_msgs/srv/MaxHeadSpeed',
-}
+KNOWN_SERVICES = {s.name.rsplit('/', 1)[-1]: s.srvtype for s in SERVICES}
 EVENT_TOPIC = '_service_event'
 
 _NAME = re.compile(r'^~?/?[A-Za-z_][A-Za-z0-9_]*(/[A-Za-z_][A-Za-z0-9_]*)*$')

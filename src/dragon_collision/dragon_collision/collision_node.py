@@ -29,7 +29,7 @@ from geometry_msgs.msg import PoseArray
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from .frame_check import check_frame
 
@@ -41,9 +41,7 @@ NEWEST_FRAME_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
 # 0.2 s at 50 Hz), and a volatile writer gives a reader that matches late (a recorder at
 # start-up, or restarted) nothing published before. 500 frames of history, kept for late
 # joiners, as the kinematics' poses and states; volatile readers only get new ones, as before.
-CONTACTS_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=500,
-                          reliability=ReliabilityPolicy.RELIABLE,
-                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
+CONTACTS_QOS = qos_overrides.publisher_profile('contacts')
 NAME = 'collision'
 WARN_PERIOD_S = 5.0
 SCENARIO_TIMES_KEPT = 64

@@ -43,7 +43,6 @@ from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from visualization_msgs.msg import MarkerArray
 
 from .chain import ChainError
@@ -62,17 +61,9 @@ MAX_TIMES_PER_REQUEST = 20
 MAX_TABLE_TIMES = 301
 MARKER_PERIOD_S = 0.1
 
-# Poses are consumed frame by frame by the collision node and recorders: every frame matters. A
-# reliable writer still overwrites samples a slow reader has not acknowledged once its history is
-# full: 500 frames (2.5 s at 200 Hz, ~6 MB) lets a recorder that stalls on a flush catch up
-# without losing any. Transient local, because a reader can match a writer only after the writer
-# has matched it (a restarted node's first frames went to everyone but the recorder): a reader
-# that asks for transient local gets the frames it missed from that history, volatile readers
-# (the collision node's keep-last-1) only new ones, as before.
-POSE_QOS = QoSProfile(depth=500, reliability=ReliabilityPolicy.RELIABLE,
-                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
-MARKER_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                        durability=DurabilityPolicy.VOLATILE)
+# The publishers' QoS are the graph's (dragon_ros.graph_names: why each is what it is).
+POSE_QOS = qos_overrides.publisher_profile('handle_poses')
+MARKER_QOS = qos_overrides.publisher_profile('kinematics/markers')
 
 
 class KinematicsNode(Node):

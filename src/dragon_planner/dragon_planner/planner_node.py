@@ -41,7 +41,6 @@ from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from .bounded_worker import BoundedWorker, deadline_after, describe_failure, WorkerTimeout
 from .head_speed import max_head_speed
@@ -53,8 +52,7 @@ from .planner_requests import turnaround_args
 from .turnaround_ga import plan_turnaround
 
 NAME = 'planner'
-PLAN_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
+PLAN_QOS = qos_overrides.publisher_profile('planner/plan')
 # The GA stops itself at this share of the time bound and answers with its best so far.
 GA_SHARE_OF_BOUND = 0.9
 

@@ -19,13 +19,14 @@ silently.
 
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.exceptions import ParameterException
-from rclpy.qos import HistoryPolicy
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.qos_overriding_options import InvalidQosOverridesError, QoSOverridingOptions
 
 from .errors import ConfigError
+from .graph_names import topic as graph_topic
 from .rclpy_private import override_value, parameter_overrides
 
-__all__ = ['QosOverrideError', 'publisher', 'subscription']
+__all__ = ['QosOverrideError', 'publisher', 'publisher_profile', 'subscription']
 
 
 class QosOverrideError(ConfigError):
@@ -70,3 +71,12 @@ def subscription(node, msg_type, topic, callback, qos, **kwargs):
     """``node.create_subscription`` with ``qos_overrides.<topic>.subscription.*`` applied."""
     return _create(node, node.create_subscription, 'subscription', topic, qos, msg_type, topic,
                    callback, **kwargs)
+
+
+def publisher_profile(name):
+    """Return the QoS of the graph's publisher of topic ``name`` (``graph_names.TOPICS``)."""
+    entry = graph_topic(name)
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=entry.depth,
+                      reliability=ReliabilityPolicy.RELIABLE,
+                      durability=(DurabilityPolicy.TRANSIENT_LOCAL if entry.transient_local
+                                  else DurabilityPolicy.VOLATILE))

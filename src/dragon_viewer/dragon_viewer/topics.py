@@ -14,6 +14,7 @@ plus the project's .msg files), so nothing here concatenates definitions by hand
 from dataclasses import dataclass
 from pathlib import Path
 
+from dragon_ros.graph_names import TOPICS
 from rosbags.typesys import get_types_from_msg, get_typestore, Stores
 
 __all__ = ['CONTACT_MARKERS', 'RELAYED', 'Relayed', 'make_typestore', 'ros2msg_schema']
@@ -41,13 +42,10 @@ class Relayed:
         return package + '.msg', cls
 
 
-RELAYED = (
-    Relayed('handle_poses', 'geometry_msgs/msg/PoseArray'),
-    Relayed('dragon_state', 'dragon_msgs/msg/DragonState'),
-    Relayed('contacts', 'dragon_msgs/msg/ContactArray'),
-    Relayed('kinematics/markers', 'visualization_msgs/msg/MarkerArray'),
-    Relayed('planner/plan', 'dragon_msgs/msg/TurnaroundPlan', transient_local=True),
-)
+# Every topic of the graph the viewer reads (dragon_ros.graph_names); transient local only for
+# a publisher that keeps just its latest message (the plan), never 500 frames of history.
+RELAYED = tuple(Relayed(t.name, t.msgtype, t.transient_local and t.depth == 1)
+                for t in TOPICS if 'viewer' in t.subscribers)
 # Made by the viewer itself: red boxes over the benches that touch (see contact_markers).
 CONTACT_MARKERS = Relayed('viewer/contact_markers', 'visualization_msgs/msg/MarkerArray')
 

@@ -1,0 +1,127 @@
+"""
+The graph's names in one registry: every topic, service and action, its type, its QoS, who uses it.
+
+Names are relative to the graph's namespace (``/dragon``): ``handle_poses`` is
+``/dragon/handle_poses``, the planner's node-owned ``~/plan`` is ``planner/plan``. The nodes take
+their publishers' QoS from here (``qos_overrides.publisher_profile``), the recorder its known
+topics and default list, the viewer what it relays, the main job what it records, the start
+script where a ``qos_overrides.*`` parameter goes, and the tests check the README and the shared
+dragon.yaml against it. Pure data, no rclpy.
+
+>>> topic('handle_poses').msgtype, topic('handle_poses').publisher
+('geometry_msgs/msg/PoseArray', 'kinematics')
+>>> [t.name for t in TOPICS if t.name in RECORDED]
+['handle_poses', 'dragon_state', 'contacts', 'planner/plan']
+"""
+
+from dataclasses import dataclass
+
+__all__ = ['ACTIONS', 'Action', 'EVENT_SUFFIX', 'RECORDED', 'SERVICES', 'Service', 'TOPICS',
+           'Topic', 'event_topics', 'service', 'topic']
+
+
+@dataclass(frozen=True)
+class Topic:
+    """
+    One topic: ``publisher`` node, ``subscribers`` (nodes of the graph), publisher QoS.
+
+    ``depth`` keep-last depth; ``transient_local``: late joiners get the last ``depth``
+    messages; every topic of the graph is RELIABLE.
+    """
+
+    name: str
+    msgtype: str
+    publisher: str
+    subscribers: tuple
+    depth: int
+    transient_local: bool
+    description: str
+
+
+@dataclass(frozen=True)
+class Service:
+    """One service: its name (``<node>/<service>``), type and the node that serves it."""
+
+    name: str
+    srvtype: str
+    server: str
+
+    @property
+    def event_topic(self):
+        """Return the topic of its calls with introspection on (``<name>/_service_event``)."""
+        return self.name + EVENT_SUFFIX
+
+    @property
+    def event_type(self):
+        """Return the type of its calls' events, ``pkg/srv/Srv_Event``."""
+        return self.srvtype + '_Event'
+
+
+@dataclass(frozen=True)
+class Action:
+    """One action: its name (``<node>/<action>``), type and the node that serves it."""
+
+    name: str
+    actiontype: str
+    server: str
+
+
+EVENT_SUFFIX = '/_service_event'
+
+# Poses and states: every frame matters (the collision node, the recorder), and a restarted
+# node's first frames must still reach a recorder that matches late: transient local, 500 frames
+# (2.5 s at 200 Hz). Contacts the same, for the same recorder. The plan: the latest, for late
+# joiners. Markers: the newest only, for a viewer.
+TOPICS = (
+    Topic('handle_poses', 'geometry_msgs/msg/PoseArray', 'kinematics',
+          ('collision', 'recorder', 'viewer'), 500, True,
+          '224 handle centres; orientation = yaw of the bench that starts at the handle'),
+    Topic('dragon_state', 'dragon_msgs/msg/DragonState', 'kinematics',
+          ('collision', 'recorder', 'viewer'), 500, True,
+          'the same with velocities, speeds, path segments and the scenario time'),
+    Topic('contacts', 'dragon_msgs/msg/ContactArray', 'collision', ('recorder', 'viewer'), 500,
+          True, 'one per checked frame: every touching pair and the least clearance'),
+    Topic('planner/plan', 'dragon_msgs/msg/TurnaroundPlan', 'planner', ('recorder', 'viewer'),
+          1, True, 'the latest turnaround plan'),
+    Topic('kinematics/markers', 'visualization_msgs/msg/MarkerArray', 'kinematics', ('viewer',),
+          1, False, 'one box per bench at its true size, <= 10 Hz, only while subscribed'),
+)
+
+SERVICES = (
+    Service('kinematics/get_state', 'dragon_msgs/srv/GetState', 'kinematics'),
+    Service('kinematics/get_state_table', 'dragon_msgs/srv/GetStateTable', 'kinematics'),
+    Service('planner/search_pitch', 'dragon_msgs/srv/SearchPitch', 'planner'),
+    Service('planner/plan_turnaround', 'dragon_msgs/srv/PlanTurnaround', 'planner'),
+    Service('planner/coil_in_limit', 'dragon_msgs/srv/CoilInLimit', 'planner'),
+    Service('planner/max_head_speed', 'dragon_msgs/srv/MaxHeadSpeed', 'planner'),
+)
+
+ACTIONS = (
+    Action('planner/plan_turnaround_action', 'dragon_msgs/action/OptimizeTurnaround', 'planner'),
+)
+
+#: What the recorder records by default (its ``topics`` parameter).
+RECORDED = ('handle_poses', 'dragon_state', 'contacts', 'planner/plan')
+
+
+def topic(name):
+    """Return the Topic of ``name`` (relative, or by its last component); KeyError if none."""
+    for entry in TOPICS:
+        if name in (entry.name, entry.name.rsplit('/', 1)[-1]):
+            return entry
+    raise KeyError("no topic '%s' in the graph (one of %s)"
+                   % (name, ', '.join(t.name for t in TOPICS)))
+
+
+def service(name):
+    """Return the Service of ``name`` (relative, or by its last component); KeyError if none."""
+    for entry in SERVICES:
+        if name in (entry.name, entry.name.rsplit('/', 1)[-1]):
+            return entry
+    raise KeyError("no service '%s' in the graph (one of %s)"
+                   % (name, ', '.join(s.name for s in SERVICES)))
+
+
+def event_topics(server=None):
+    """Return the ``_service_event`` topics of every service (of ``server`` only, if given)."""
+    return tuple(s.event_topic for s in SERVICES if server in (None, s.server))

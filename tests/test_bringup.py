@@ -439,12 +439,25 @@ def test_node_refusing_its_command_line_is_given_up_on_and_exits_non_zero(tmp_pa
     assert time.monotonic() - t0 < liveness_s(3.0)
 
 
+def test_an_existing_bag_is_refused_before_any_node_starts(tmp_path, bringup):
+    bag = tmp_path / 'bag'
+    bag.mkdir()
+    (bag / 'keep.txt').write_text('mine')
+    proc = bringup('--no-collision', '--no-planner', '--record', str(bag), '--quiet')
+    assert proc.popen.wait(liveness_s(3.0)) == 2, proc.output()
+    out = proc.output()
+    assert 'that path exists; add --overwrite' in out and 'started (pid' not in out, out
+    assert (bag / 'keep.txt').read_text() == 'mine'
+
+
 @pytest.mark.graph
 def test_recorder_refusing_its_bag_fails_the_graph(tmp_path, bringup):
     bag = tmp_path / 'bag'
     bag.mkdir()
     (bag / 'keep.txt').write_text('mine')
-    proc = bringup('--no-collision', '--no-planner', '--record', str(bag), '--quiet')
+    # --overwrite replaces only a bag directory: the recorder refuses this one.
+    proc = bringup('--no-collision', '--no-planner', '--record', str(bag), '--overwrite',
+                   '--quiet')
     assert proc.popen.wait(liveness_s(3.0)) == 1, proc.output()
     assert 'recorder exited with code 2' in proc.output() or \
         'configuration error' in proc.output()
@@ -457,3 +470,46 @@ def test_bad_arguments_exit_with_code_2(bringup):
                  ['--max-failures', '0']):
         proc = bringup(*args)
         assert proc.popen.wait(liveness_s(3.0)) == 2, (args, proc.output())
+
+
+@pytest.mark.parametrize('args,words', [
+    (['--params', '/nonexistent/my_dragon.yaml'], 'cannot read parameters file'),
+    (['-p', 'kinematics.width:=0.36'], "'width' is a key of the dragon, the same for every "
+     'node: give it as -p width:=0.36'),
+    (['-p', 'width:=-1.0'], 'width must be in [0.001, 10] m'),
+    (['-p', 'qos_overrides./dragon/handle_posez.publisher.depth:=5'],
+     'no topic /dragon/handle_posez in the graph (its topics: /dragon/contacts'),
+    (['-p', 'qos_overrides./dragon/handle_poses.publisher.durability:=volatile'],
+     'the overridable policies are history, depth, reliability, got durability'),
+    (['-p', 'qos_overrides./dragon/handle_poses.publisher.depth:=0'],
+     'depth must be an integer >= 1'),
+    (['-p', 'qos_overrides./dragon/handle_poses.publisher.reliability:=best_effort'],
+     'a best_effort publisher of /dragon/handle_poses reaches no reliable subscription, and '
+     'collision subscribe reliably'),
+])
+def test_arguments_that_cannot_work_are_refused_before_any_node_starts(bringup, args, words):
+    """#24: each mistake is named with the option to use, exit 2, no node started."""
+    proc = bringup(*args)
+    assert proc.popen.wait(liveness_s(3.0)) == 2, (args, proc.output())
+    out = proc.output()
+    assert words in out and 'started (pid' not in out, out
+
+
+@pytest.mark.graph
+def test_graph_wide_and_qos_overrides_reach_their_nodes(ros_node, bringup):
+    """-p width:=... reaches every node; a qos override only the topic's publisher."""
+    from reliability_helpers import get_parameters, RosSession
+    session = RosSession('bringup_overrides')
+    name = 'qos_overrides./dragon/handle_poses.publisher.depth'
+    proc = bringup('--no-planner', '-p', 'width:=0.36', '-p', name + ':=7', '--quiet')
+    try:
+        assert wait_for(lambda: 'graph up' in proc.output() or proc.popen.poll() is not None,
+                        liveness_s(3.0)), proc.output()
+        assert 'graph up' in proc.output(), proc.output()
+        kinematics = get_parameters(session, '/dragon/kinematics', ['width', name])
+        collision = get_parameters(session, '/dragon/collision', ['width'])
+        assert kinematics == {'width': 0.36, name: 7}, kinematics
+        assert collision == {'width': 0.36}, collision
+        assert "is not a parameter of node" not in proc.output(), proc.output()
+    finally:
+        session.close()

@@ -10,6 +10,7 @@ test); an invalid override stops the installed executable with exit code 2 and t
 """
 
 from graph_helpers import RosProcess, wait_for
+from liveness import liveness_s
 import pytest
 
 pytestmark = pytest.mark.graph
@@ -127,3 +128,50 @@ def test_invalid_override_stops_the_executable_with_exit_code_2():
     code, output = proc.wait(60.0)
     assert code == 2, output
     assert name in output and 'sometimes' in output and 'Traceback' not in output
+
+
+def test_depth_zero_is_refused_without_a_raw_rclpy_warning():
+    name = 'qos_overrides./dragon/contacts.publisher.depth'
+    proc = RosProcess('dragon_collision', 'collision_node', '-p', name + ':=0')
+    code, output = proc.wait(liveness_s(0.3))
+    assert code == 2, output
+    assert 'depth must be >= 1' in output and 'UserWarning' not in output, output
+
+
+def test_an_override_that_matches_no_endpoint_is_named_with_the_valid_ones(ros_node):
+    """A misspelt topic or a policy rclpy cannot override (durability) would be ignored."""
+    proc = RosProcess('dragon_collision', 'collision_node', '-p',
+                      'qos_overrides./dragon/handle_posez.subscription.depth:=5', '-p',
+                      'qos_overrides./dragon/contacts.publisher.durability:=volatile',
+                      namespace='/dragon')
+    try:
+        assert wait_for(lambda: 'the qos_overrides of this node' in proc.output()
+                        and 'durability' in proc.output(), liveness_s(0.3)), proc.output()
+        output = proc.output()
+        for name in ('qos_overrides./dragon/handle_posez.subscription.depth',
+                     'qos_overrides./dragon/contacts.publisher.durability'):
+            assert "parameter override '%s' is not a parameter" % name in output, output
+        assert 'qos_overrides./dragon/handle_poses.subscription.depth' in output, output
+    finally:
+        proc.stop()
+
+
+def test_a_stranger_with_incompatible_qos_is_an_error_on_diagnostics(ros_node):
+    """A best-effort publisher meets the collision node's reliable reader: nothing flows."""
+    from diagnostic_msgs.msg import DiagnosticArray
+    from geometry_msgs.msg import PoseArray
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    node, executor = ros_node
+    proc = RosProcess('dragon_collision', 'collision_node', namespace='/qos_stranger')
+    errors = []
+    node.create_subscription(DiagnosticArray, '/diagnostics', lambda a: errors.extend(
+        s.message for s in a.status if s.name == 'collision: qos' and s.level == b'\x02'), 10)
+    node.create_publisher(PoseArray, '/qos_stranger/handle_poses',
+                          QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT))
+    try:
+        assert wait_for(lambda: errors, liveness_s(0.5), executor), proc.output()
+        assert 'the subscription of /qos_stranger/handle_poses met an endpoint with ' \
+            'incompatible QoS (RELIABILITY' in errors[-1], errors[-1]
+        assert proc.popen.poll() is None, proc.output()
+    finally:
+        proc.stop()

@@ -36,6 +36,10 @@ import tempfile
 import threading
 import time
 
+from dragon_kinematics.inputs import DRAGON_BY_NAME
+
+from .bringup_args import check_qos_matches, route
+from .dragon_params import dragon_from_params
 from .graph_process import ChildSpec, Graph, GraphError, RestartPolicy
 from .params_layers import dump_sections, layered_params, load_params_file
 from .processes import child_env, ExecutableNotFound, keep_discovery_local, NAMESPACE
@@ -72,18 +76,6 @@ def _positive_int(text):
     return value
 
 
-def _override(text):
-    node, dot, rest = text.partition('.')
-    name, assign, value = rest.partition(':=')
-    if not (dot and assign and name):
-        raise argparse.ArgumentTypeError("expected NODE.PARAM:=VALUE, got '%s'" % text)
-    known = [n.name for n in NODES]
-    if node not in known:
-        raise argparse.ArgumentTypeError("unknown node '%s' (one of %s)"
-                                         % (node, ', '.join(known)))
-    return node, '%s:=%s' % (name, value)
-
-
 def build_parser():
     """Build the command-line interface."""
     parser = argparse.ArgumentParser(
@@ -98,15 +90,18 @@ def build_parser():
                         help='the scenario time is ROS time: kinematics publishes /clock, the '
                         'other nodes run with use_sim_time')
     parser.add_argument('--duration', type=_seconds, metavar='SECONDS',
-                        help='stop everything after SECONDS (default: run until SIGINT)')
+                        help='stop everything SECONDS after the graph is up, i.e. after SECONDS '
+                        'of playback (default: run until SIGINT)')
     parser.add_argument('--record', metavar='PATH', help='record the graph into the bag PATH')
     parser.add_argument('--storage', choices=('mcap', 'sqlite3'), help='bag storage plugin')
     parser.add_argument('--overwrite', action='store_true',
                         help='let the recorder replace an existing bag at PATH')
     parser.add_argument('--params', metavar='FILE', action='append', default=[],
                         help='a parameters file applied after the shared one (repeatable)')
-    parser.add_argument('-p', dest='overrides', metavar='NODE.PARAM:=VALUE', type=_override,
-                        action='append', default=[], help='one parameter of one node')
+    parser.add_argument('-p', dest='overrides', metavar='NODE.PARAM:=VALUE', action='append',
+                        default=[], help='one parameter of one node; KEY:=VALUE for a key of '
+                        'the dragon (every node); qos_overrides./dragon/TOPIC.SIDE.POLICY:=VALUE '
+                        'for the nodes of that topic')
     for name in GRAPH_NODES:
         parser.add_argument('--no-' + name, action='store_true',
                             help='do not start the %s node' % name)
@@ -119,6 +114,32 @@ def build_parser():
                         'and print both addresses')
     parser.add_argument('--quiet', action='store_true', help="do not echo the nodes' output")
     return parser
+
+
+def chosen_nodes(args):
+    """Return the names of the nodes ``args`` starts, in start order."""
+    names = [n for n in GRAPH_NODES if not getattr(args, 'no_' + n)]
+    return names + ([RECORDER] if args.record else []) + ([VIEWER] if args.view else [])
+
+
+def check_args(args):
+    """
+    Check what can be checked before any node starts; ValueError with the option to use.
+
+    Fills ``args.routed`` ([(node, 'name:=value')] of every ``-p``, ``bringup_args.route``).
+    """
+    if not args.record and (args.storage or args.overwrite):
+        raise ValueError('--storage and --overwrite need --record PATH')
+    chosen = chosen_nodes(args)
+    args.routed = [pair for text in args.overrides for pair in route(text, chosen)]
+    check_qos_matches(args.routed, chosen)
+    for path in args.params:
+        load_params_file(path)   # a missing or malformed file is named
+    dragon_from_params(args.params, [t for t in args.overrides
+                                     if t.partition(':=')[0] in DRAGON_BY_NAME])
+    if args.record and os.path.lexists(args.record) and not args.overwrite:
+        raise ValueError('--record %s: that path exists; add --overwrite to replace it (only a '
+                         'bag directory is ever replaced) or choose another PATH' % args.record)
 
 
 def node_specs(args, overrides_path, params_file=None, env=None):
@@ -150,18 +171,15 @@ def node_specs(args, overrides_path, params_file=None, env=None):
             extra['recorder'].append('storage:=%s' % args.storage)
         if args.overwrite:
             extra['recorder'].append('overwrite:=true')
-    chosen = [n for n in NODES if n.name in GRAPH_NODES and not getattr(args, 'no_' + n.name)]
-    if args.record:
-        chosen += [n for n in NODES if n.name == RECORDER]
-    if args.view:
-        chosen += [n for n in NODES if n.name == VIEWER]
+    names = chosen_nodes(args)
+    chosen = sorted((n for n in NODES if n.name in names), key=lambda n: names.index(n.name))
     # The graph's own readers of the poses (collision, recorder) match before the first frame,
     # so the bag and the contacts start at t_start, named: any other subscriber (a test's, an
     # echo) must not make up their number. A user -p below still wins.
     readers = [n.name for n in chosen if n.name in ('collision', RECORDER)]
     if readers:
         extra['kinematics'].append('wait_for_readers:=%s' % json.dumps(readers))
-    for node, assignment in args.overrides:
+    for node, assignment in args.routed:
         extra[node].append(assignment)
     if not chosen:
         raise GraphError('every node is switched off: nothing to start')
@@ -333,8 +351,10 @@ def main(argv=None):
     """Run the graph; see the module docstring for options and exit codes."""
     parser = build_parser()
     args = parser.parse_args(argv)
-    if not args.record and (args.storage or args.overwrite):
-        parser.error('--storage and --overwrite need --record PATH')
+    try:
+        check_args(args)
+    except ValueError as error:   # before any node starts: the usage and exit code 2
+        parser.error(str(error))
     stop, show = SignalFlag(), SignalFlag()
     previous = {sig: signal.signal(sig, stop.raise_flag)
                 for sig in (signal.SIGINT, signal.SIGTERM)}
@@ -387,7 +407,7 @@ def main(argv=None):
 
 
 def _supervise(graph, args, stop, show, started, probe=None):
-    end = None if args.duration is None else started + args.duration
+    end = None   # --duration counts from "graph up": the playback's wall time, not start-up
     ready_deadline = started + args.ready_timeout
     announced = warned = False
     own = set()   # every pid our children ever had: a restarted node's old reports are ours
@@ -418,6 +438,8 @@ def _supervise(graph, args, stop, show, started, probe=None):
                 announced = True
                 _say('not every node appeared within %g s; still running\n%s'
                      % (args.ready_timeout, status_table(statuses)))
+            if announced and args.duration is not None:
+                end = now + args.duration
         if show.is_set():
             show.clear()
             _say('status after %.1f s\n%s' % (now - started, status_table(graph.status())))

@@ -140,7 +140,6 @@ class RecorderNode(Node):
             dragon = declare_dragon(self, DRAGON, Dragon)
         except ParameterRefused as error:
             raise RecorderConfigError(str(error)) from None
-        warn_unknown_overrides(self)
         if storage not in STORAGES:
             raise RecorderConfigError("storage must be one of %s, got '%s'"
                                       % (', '.join(sorted(STORAGES)), storage))
@@ -210,6 +209,7 @@ class RecorderNode(Node):
         except Exception as error:  # noqa: B902  close the empty bag before refusing
             self._sink.close()
             raise RecorderConfigError('cannot subscribe: %s' % error) from None
+        warn_unknown_overrides(self)   # after the subscriptions: their qos_overrides exist now
         self._flush_timer = None
         self._set_flush_period(flush_period_s)
         self.add_on_set_parameters_callback(self._on_set_parameters)

@@ -58,7 +58,6 @@ class CollisionNode(Node):
             self, 'link_tolerance', 1e-3,
             'Largest accepted error (m) of a handle-to-handle distance against the bench geometry',
             1e-9, 1.0)
-        warn_unknown_overrides(self)
         self.bad_frames = 0
         self._scenario_times = OrderedDict()
         # Hot topics: the user may override their QoS (a bad override stops the start).
@@ -70,6 +69,7 @@ class CollisionNode(Node):
                                    NEWEST_FRAME_QOS, raw=True)
         qos_overrides.subscription(self, PoseArray, 'handle_poses', self._on_poses,
                                    NEWEST_FRAME_QOS, raw=True)
+        warn_unknown_overrides(self)   # after the endpoints: their qos_overrides exist now
         self.add_on_set_parameters_callback(self._on_set_parameters)
         # Frames checked, duration of the last check (s), contacts and scenario time of the last.
         self._checked = {'frames': 0, 'seconds': None, 'contacts': 0, 'time': float('nan')}

@@ -22,10 +22,12 @@ from rclpy.clock import Clock, ClockType
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 
 from .namesakes import identity, NamesakeWatch
+from .qos_overrides import incompatibilities
 from .publishing import publish
 
 __all__ = ['CallStats', 'DIAGNOSTICS_QOS', 'ERROR', 'HARDWARE_ID', 'OK', 'RateMeter', 'Updater',
-           'WARN', 'collision_status', 'rate_status', 'recorder_status', 'services_status']
+           'WARN', 'collision_status', 'qos_status', 'rate_status', 'recorder_status',
+           'services_status']
 
 OK, WARN, ERROR = 0, 1, 2
 # The simulated device every node of the graph reports on.
@@ -55,6 +57,7 @@ class Updater:
                                         clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.namesakes = NamesakeWatch(node, DIAGNOSTICS_QOS)
         self.add('namesakes', self.namesakes.status)
+        self.add('qos', lambda: qos_status(incompatibilities(node)))
 
     def add(self, name, task):
         """Add ``task() -> (level, message, {key: value})`` under ``name``."""
@@ -214,3 +217,15 @@ def recorder_status(counts, bytes_written, write_errors, since_flush_s, flush_pe
         return WARN, 'no flush for %.3g s (flush_period_s %g)' % (
             since_flush_s, flush_period_s), values
     return OK, '%d messages written' % sum(counts.values()), values
+
+
+def qos_status(problems):
+    """
+    Any node: ERROR while one of its endpoints met incompatible QoS (nothing flows), else OK.
+
+    >>> qos_status([])[:2]
+    (0, 'every endpoint matched with compatible QoS')
+    """
+    if problems:
+        return ERROR, problems[-1], {'incompatible_qos_events': len(problems)}
+    return OK, 'every endpoint matched with compatible QoS', {}

@@ -151,10 +151,20 @@ def declare_dragon(node, quantities, dragon_type):
 
 
 def warn_unknown_overrides(node):
-    """Warn about overrides (params file, -p) that no declared parameter uses: usually a typo."""
+    """
+    Warn about overrides (params file, -p) that no declared parameter uses: usually a typo.
+
+    Call it after every endpoint exists: a ``qos_overrides.*`` key names a topic and policy,
+    and one that matches none of the node's endpoints (a misspelt topic, a policy that cannot
+    be overridden) is listed with the ones that exist.
+    """
+    qos = sorted(n for n in node.list_parameters(['qos_overrides'], 10).names)
     for name in sorted(parameter_overrides(node)):
-        if node.has_parameter(name) or name.startswith('qos_overrides.'):
+        if node.has_parameter(name):
             continue
+        hint = ''
+        if name.startswith('qos_overrides.'):
+            hint = '; the qos_overrides of this node: %s' % (', '.join(qos) or 'none')
         node.get_logger().warning(
-            "parameter override '%s' is not a parameter of node '%s' and is ignored"
-            % (name, node.get_name()))
+            "parameter override '%s' is not a parameter of node '%s' and is ignored%s"
+            % (name, node.get_name(), hint))

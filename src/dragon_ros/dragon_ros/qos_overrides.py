@@ -17,16 +17,22 @@ script does not restart), because a stack that asked for other QoS than it gets 
 silently.
 """
 
+import warnings
+import weakref
+
 from rcl_interfaces.msg import SetParametersResult
+from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.exceptions import ParameterException
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSPolicyKind, QoSProfile
+from rclpy.qos import ReliabilityPolicy
 from rclpy.qos_overriding_options import InvalidQosOverridesError, QoSOverridingOptions
 
 from .errors import ConfigError
 from .graph_names import topic as graph_topic
 from .rclpy_private import override_value, parameter_overrides
 
-__all__ = ['QosOverrideError', 'publisher', 'publisher_profile', 'subscription']
+__all__ = ['QosOverrideError', 'incompatibilities', 'publisher', 'publisher_profile',
+           'subscription']
 
 
 class QosOverrideError(ConfigError):
@@ -40,16 +46,46 @@ def _check(qos):
     return SetParametersResult(successful=True)
 
 
+_PROBLEMS = weakref.WeakKeyDictionary()
+
+
+def incompatibilities(node):
+    """Return the incompatible-QoS reports of ``node``'s endpoints so far (texts, in order)."""
+    return list(_PROBLEMS.get(node, ()))
+
+
+def _on_incompatible(node, kind, name):
+    def callback(status):
+        try:
+            policy = QoSPolicyKind(status.last_policy_kind).name
+        except ValueError:
+            policy = 'policy %s' % status.last_policy_kind
+        text = ('the %s of %s met an endpoint with incompatible QoS (%s, %d so far): no '
+                'messages flow between them' % (kind, name, policy, status.total_count))
+        problems = _PROBLEMS.setdefault(node, [])
+        problems.append(text)
+        del problems[:-10]
+        node.get_logger().error(text, throttle_duration_sec=5.0)
+    return callback
+
+
 def _create(node, factory, kind, topic, qos, *args, **kwargs):
     name = node.resolve_topic_name(topic)
     given = sorted('%s:=%r' % (key, override_value(node, key))
                    for key in parameter_overrides(node)
                    if key.startswith('qos_overrides.%s.%s.' % (name, kind)))
+    if 'event_callbacks' not in kwargs:   # a mismatch is an ERROR here and on /diagnostics
+        events = (PublisherEventCallbacks if kind == 'publisher'
+                  else SubscriptionEventCallbacks)
+        kwargs['event_callbacks'] = events(incompatible_qos=_on_incompatible(node, kind, name))
     try:
-        # rclpy writes the overrides into the profile it is given: never the module's own.
-        return factory(*args, qos.__class__(**_profile_fields(qos)),
-                       qos_overriding_options=QoSOverridingOptions.with_default_policies(
-                           callback=_check), **kwargs)
+        with warnings.catch_warnings():
+            # rclpy warns of a depth of 0 before the check below refuses it with the reason.
+            warnings.simplefilter('ignore', UserWarning)
+            # rclpy writes the overrides into the profile it is given: never the module's own.
+            return factory(*args, qos.__class__(**_profile_fields(qos)),
+                           qos_overriding_options=QoSOverridingOptions.with_default_policies(
+                               callback=_check), **kwargs)
     except (RuntimeError, InvalidQosOverridesError, ParameterException, ValueError) as error:
         raise QosOverrideError('invalid QoS override for the %s of %s (%s): %s' % (
             kind, name, ', '.join(given) or 'no override given', error)) from None

@@ -510,6 +510,6 @@ def test_graph_wide_and_qos_overrides_reach_their_nodes(ros_node, bringup):
         collision = get_parameters(session, '/dragon/collision', ['width'])
         assert kinematics == {'width': 0.36, name: 7}, kinematics
         assert collision == {'width': 0.36}, collision
-        assert "is not a parameter of node" not in proc.output(), proc.output()
+        assert 'is not a parameter of node' not in proc.output(), proc.output()
     finally:
         session.close()

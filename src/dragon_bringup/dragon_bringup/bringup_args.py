@@ -54,7 +54,7 @@ def route(text, chosen):
         return [(n, text) for n in chosen]
     known = [n.name for n in NODES]
     if not dot or node not in known:
-        raise ValueError("-p %s: expected NODE.PARAM:=VALUE (NODE one of %s), a key of the "
+        raise ValueError('-p %s: expected NODE.PARAM:=VALUE (NODE one of %s), a key of the '
                          'dragon (%s) or qos_overrides.<topic>.<publisher|subscription>.'
                          '<policy>:=VALUE' % (text, ', '.join(known),
                                               ', '.join(DRAGON_BY_NAME)))
@@ -65,7 +65,7 @@ def route(text, chosen):
 
 
 def _qos_nodes(name, value):
-    """The nodes a ``qos_overrides.<topic>.<side>.<policy>`` parameter belongs to."""
+    """Return the nodes a ``qos_overrides.<topic>.<side>.<policy>`` parameter belongs to."""
     body = name[len(QOS_PREFIX):]
     topic, _, tail = body.rpartition('.')
     topic, _, side = topic.rpartition('.')

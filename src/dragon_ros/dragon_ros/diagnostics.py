@@ -22,8 +22,8 @@ from rclpy.clock import Clock, ClockType
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 
 from .namesakes import identity, NamesakeWatch
-from .qos_overrides import incompatibilities
 from .publishing import publish
+from .qos_overrides import incompatibilities
 
 __all__ = ['CallStats', 'DIAGNOSTICS_QOS', 'ERROR', 'HARDWARE_ID', 'OK', 'RateMeter', 'Updater',
            'WARN', 'collision_status', 'qos_status', 'rate_status', 'recorder_status',

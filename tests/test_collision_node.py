@@ -70,3 +70,46 @@ def test_bad_frames_are_skipped_and_good_frames_checked(processes, ros_node):
     assert not stamps & set(range(1, len(bad_frames) + 1)), 'a malformed frame was checked'
     assert max(counted) == len(bad_frames), counted
     assert 'bad frame' in proc.output()
+
+
+def test_every_published_frame_is_checked_or_counted_as_passed_over(processes, ros_node):
+    """
+    #24: at 50 Hz every frame of the playback is either checked or reported passed over.
+
+    The poses and contacts are read here transient local (both publishers keep 500 for late
+    joiners), so this reader sees every frame published and every contact; each frame without
+    a contact of its stamp must be one the collision node counted on /diagnostics.
+    """
+    from dragon_msgs.msg import ContactArray
+    from geometry_msgs.msg import PoseArray
+    from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+    node, executor = ros_node
+    keep_all = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE,
+                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    collision = processes('dragon_collision', 'collision_node', namespace='/every_frame')
+    assert wait_for_node(node, 'collision', '/every_frame', executor=executor), \
+        collision.output()
+    stamps = lambda m: (m.header.stamp.sec, m.header.stamp.nanosec)   # noqa: E731
+    frames, checked = [], set()
+    node.create_subscription(PoseArray, '/every_frame/handle_poses',
+                             lambda m: frames.append(stamps(m)), keep_all)
+    node.create_subscription(ContactArray, '/every_frame/contacts',
+                             lambda m: checked.add(stamps(m)), keep_all)
+    passed, sub = watch_diagnostic(node, 'collision: frame checks', 'frames_passed_over')
+    before, sub2 = watch_diagnostic(node, 'collision: frame checks', 'frames_before_first')
+    # 4 s of playback at 50 Hz (200 frames), held until the collision node reads.
+    kinematics = processes('dragon_kinematics', 'kinematics_node', '-p', 'publish_rate_hz:=50.0',
+                           '-p', 't_start:=0.0', '-p', 't_end:=40.0', '-p', 'time_scale:=10.0',
+                           '-p', "wait_for_readers:=['collision']", namespace='/every_frame')
+    assert wait_for(lambda: 'reached t_end' in kinematics.output(), liveness_s(1.0), executor), \
+        kinematics.output()
+    total = lambda: len(frames)   # noqa: E731
+    # The last report of the collision node covers every frame once it has checked the last.
+    assert wait_for(lambda: total() and set(frames) - checked == set() or (
+        passed and before and len(set(frames) - checked) == passed[-1] + before[-1]),
+        liveness_s(0.3), executor), (total(), len(checked), passed[-3:], before[-3:])
+    assert len(frames) >= 190, len(frames)
+    print('every frame: %d published, %d checked, passed over %s' % (
+        len(frames), len(set(frames) & checked), passed[-1:] or [0]))
+    node.destroy_subscription(sub)
+    node.destroy_subscription(sub2)

@@ -13,7 +13,7 @@ for anyone who wants the publisher's time.
 Publishes /diagnostics (1 Hz): messages written per topic, bytes, seconds since the last flush
 (WARN when overdue), write errors (ERROR); and ``gaps``: per topic the messages lost between
 received ones and those published before the first received one, from the publishers'
-sequence numbers (``sequence_gaps``; WARN when any). The same gap report goes into the bag's
+sequence numbers (``dragon_ros.sequence_gaps``; WARN when any). The same gap report goes into the bag's
 metadata (custom_data ``dragon_recorder_gaps``, JSON) at every flush and at close, so readers
 of the bag (``bag_reader``, the summary) see it too.
 
@@ -57,6 +57,7 @@ from dragon_ros import qos_overrides
 from dragon_ros.diagnostics import HARDWARE_ID, OK, recorder_status, Updater, WARN
 from dragon_ros.parameters import declare, declare_dragon, ParameterRefused
 from dragon_ros.parameters import warn_unknown_overrides
+from dragon_ros.sequence_gaps import GapTracker
 from rcl_interfaces.msg import SetParametersResult
 import rclpy
 from rclpy.event_handler import SubscriptionEventCallbacks
@@ -69,7 +70,6 @@ from rclpy.signals import SignalHandlerOptions
 from .bag_writer import BagExistsError, BagSink, is_unfinished_bag, make_qos, make_typestore
 from .bag_writer import next_free_path, repair_bag, STORAGES
 from .recorder_topics import DEFAULT_TOPICS, parse_topics
-from .sequence_gaps import GapTracker
 from .service_events import bag_msgtype, register_srv, ROS_TYPES_KEY
 
 MSG_PACKAGES = ('dragon_msgs',)

@@ -4,8 +4,14 @@ The collision node: checks every frame of handle poses for contacts between non-
 Subscribes  handle_poses  geometry_msgs/PoseArray (keep last 1: always the newest frame)
             dragon_state  dragon_msgs/DragonState (only to attach scenario times to frames)
 Publishes   contacts      dragon_msgs/ContactArray, one per checked frame, with the frame's stamp
-            /diagnostics  1 Hz: frames checked, bad frames (WARN when new), last check time,
-                          contacts in the last frame (WARN when any)
+            /diagnostics  1 Hz: frames checked, bad frames (WARN when new), frames passed over
+                          (never checked: see below), last check time, contacts in the last frame
+                          (WARN when any)
+
+Every frame is checked while the node keeps up (a check takes about 0.7 ms for 223 benches);
+when a frame arrives while another is being checked, only the newest waiting one is checked next
+(keep last 1: contacts stay current instead of falling behind), and the frames passed over are
+counted from the publisher's sequence numbers (``frames_passed_over`` on /diagnostics).
 
 The benches are those of the graph's dragon (``dragon_ros.parameters.declare_dragon``: the same
 read-only keys as every node, one shared YAML). A bad frame (undecodable, wrong number of poses,
@@ -25,6 +31,7 @@ from dragon_ros.diagnostics import collision_status, HARDWARE_ID, Updater
 from dragon_ros.node_runner import run
 from dragon_ros.parameters import declare, declare_dragon, warn_unknown_overrides
 from dragon_ros.publishing import publish
+from dragon_ros.sequence_gaps import TopicGaps
 from geometry_msgs.msg import PoseArray
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
@@ -52,14 +59,19 @@ class CollisionNode(Node):
 
     def __init__(self, **kwargs):
         super().__init__(NAME, **kwargs)
-        self._geometry = declare_dragon(self, DRAGON, Dragon).geometry
+        dragon = declare_dragon(self, DRAGON, Dragon)
+        self._geometry = dragon.geometry
         self._links = self._geometry.link_lengths()
         self._link_tolerance = declare(
             self, 'link_tolerance', 1e-3,
             'Largest accepted error (m) of a handle-to-handle distance against the bench geometry',
             1e-9, 1.0)
         self.bad_frames = 0
+        self._frames_seen = TopicGaps()
         self._scenario_times = OrderedDict()
+        # Check one frame of this dragon before subscribing: the first check's one-time costs
+        # (imports, caches) then cost no frame of the playback.
+        check_frame(dragon.coil_in().state(0.0).positions[:, 0, :], self._geometry)
         # Hot topics: the user may override their QoS (a bad override stops the start).
         self._contacts_pub = qos_overrides.publisher(self, ContactArray, 'contacts',
                                                      CONTACTS_QOS)
@@ -81,7 +93,7 @@ class CollisionNode(Node):
         new, self._bad_reported = self.bad_frames - self._bad_reported, self.bad_frames
         c = self._checked
         return collision_status(c['frames'], self.bad_frames, new, c['seconds'], c['contacts'],
-                                c['time'])
+                                c['time'], self._frames_seen.lost, self._frames_seen.before_first)
 
     def _on_set_parameters(self, parameters):
         # The dragon's keys are read-only (rclpy refuses them): only the tolerance changes.
@@ -104,7 +116,10 @@ class CollisionNode(Node):
         self.get_logger().warning('skipped a bad frame (%d so far): %s' % (self.bad_frames, why),
                                   throttle_duration_sec=WARN_PERIOD_S)
 
-    def _on_poses(self, data):
+    def _on_poses(self, data, info):
+        # Keep-last 1: a frame that came while an earlier one was checked is replaced by the
+        # newer one; the publisher's sequence numbers tell how many (on /diagnostics).
+        self._frames_seen.observe(info.get('publication_sequence_number'))
         try:
             sec, nanosec, frame_id, positions, _ = decode_pose_array(data)
         except CdrError as error:

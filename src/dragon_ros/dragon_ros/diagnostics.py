@@ -160,14 +160,20 @@ def rate_status(requested_hz, achieved_hz, frames, subscribers, state='playing')
 
 
 def collision_status(frames_checked, bad_frames, new_bad_frames, last_check_s, contacts,
-                     last_scenario_time):
+                     last_scenario_time, frames_passed_over=0, frames_before_first=0):
     """
     Collision: WARN while bad frames arrive or benches touch in the last frame, else OK.
+
+    ``frames_passed_over``: frames published but never checked (the node was busy with an
+    earlier one and took the newest); ``frames_before_first``: published before the node's
+    first frame (before it started or matched).
 
     >>> collision_status(10, 3, 1, 0.001, 0, 5.0)[:2]
     (1, '1 bad frame(s) skipped since the last report (3 in all)')
     """
     values = {'frames_checked': frames_checked, 'bad_frames': bad_frames,
+              'frames_passed_over': frames_passed_over,
+              'frames_before_first': frames_before_first,
               'last_check_ms': 1e3 * last_check_s if last_check_s is not None else '-',
               'contacts_in_last_frame': contacts, 'last_scenario_time_s': last_scenario_time}
     if new_bad_frames:

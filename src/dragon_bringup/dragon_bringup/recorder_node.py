@@ -13,9 +13,9 @@ for anyone who wants the publisher's time.
 Publishes /diagnostics (1 Hz): messages written per topic, bytes, seconds since the last flush
 (WARN when overdue), write errors (ERROR); and ``gaps``: per topic the messages lost between
 received ones and those published before the first received one, from the publishers'
-sequence numbers (``dragon_ros.sequence_gaps``; WARN when any). The same gap report goes into the bag's
-metadata (custom_data ``dragon_recorder_gaps``, JSON) at every flush and at close, so readers
-of the bag (``bag_reader``, the summary) see it too.
+sequence numbers (``dragon_ros.sequence_gaps``; WARN when any). The same gap report goes into
+the bag's metadata (custom_data ``dragon_recorder_gaps``, JSON) at every flush and at close, so
+readers of the bag (``bag_reader``, the summary) see it too.
 
 Parameters of the node:
   bag_path        bag directory; '' = dragon_bag_<UTC time> in the working directory

@@ -2,9 +2,11 @@
 The Foxglove WebSocket server of the viewer, built on the ``foxglove-sdk`` wheel (no rclpy).
 
 One ``foxglove.Context`` per relay (so two relays in one process never share channels), one
-``cdr`` channel per topic with its ``ros2msg`` schema, and ``foxglove.start_server`` speaking
-the ``foxglove.websocket.v1`` protocol: the Foxglove app (``ws://HOST:PORT``) decodes the CDR
-bytes itself, exactly as it would from foxglove_bridge. The SDK runs the server on its own
+``cdr`` channel per topic with its ``ros2msg`` schema, and ``foxglove.start_server``, which
+speaks the WebSocket subprotocol ``foxglove.sdk.v1`` (foxglove-sdk 0.30 answers a client that
+offers only the older ``foxglove.websocket.v1`` with HTTP 400; current Foxglove and Lichtblick
+offer both): the app (``ws://HOST:PORT``) decodes the CDR bytes itself, exactly as it would
+from foxglove_bridge. The SDK runs the server on its own
 threads and queues at most ``message_backlog_size`` messages per client, dropping the oldest
 for a slow client, so a client can never hold back ``relay``.
 

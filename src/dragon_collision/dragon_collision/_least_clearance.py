@@ -10,6 +10,7 @@ import dataclasses
 from dataclasses import dataclass
 import math
 
+from dragon_kinematics.interrupt import checkpoint
 import numpy as np
 
 from ._search_grid import check_window, MIN_WIDTH, phase_chunks, split_steps
@@ -94,6 +95,7 @@ def min_clearance_over(scenario, t_start, t_end, tol=1e-5, use_repeats=True,
         pending.append(Steps(chunk.t0, chunk.t1, chunk.a, chunk.b, ends[0], ends[1]))
     steps = Steps.concat([p for p in pending if p is not None])
     while steps is not None and len(steps.t0):
+        checkpoint()
         low = step_lower_bound(steps.v0, steps.v1, steps.t1 - steps.t0)
         keep = low < best[0] - tol
         if certify_sign and best[0] > 0.0:

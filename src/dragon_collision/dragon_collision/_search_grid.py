@@ -12,6 +12,7 @@ import dataclasses
 import math
 
 from dragon_kinematics.chain import ChainError
+from dragon_kinematics.interrupt import checkpoint
 from dragon_kinematics.repeats import repeat_time
 import numpy as np
 
@@ -63,6 +64,7 @@ def split_steps(steps, scenario, upper=None):
     get their exact clearance, and the least of those is returned as (value, t, a, b), else
     None: only they can improve a best sample of ``upper``.
     """
+    checkpoint()    # one halving round of a search: where a requested stop ends it
     mid = 0.5 * (steps.t0 + steps.t1)
     unique, where = np.unique(mid, return_inverse=True)
     frames = sample_frames(scenario, unique, int(steps.b.max()) + 1)
@@ -95,6 +97,7 @@ def coarse_chunks(scenario, t_start, t_end):
     grid = np.linspace(t_start, t_end, n_steps + 1)
     chunk = max(1, int(round(CHUNK_TRAVEL / COARSE_TRAVEL)))
     for lo in range(0, n_steps, chunk):
+        checkpoint()
         times = grid[lo:min(lo + chunk, n_steps) + 1]
         try:
             yield sample_frames(scenario, times)
@@ -103,6 +106,7 @@ def coarse_chunks(scenario, t_start, t_end):
             failure = error
         good, bad = 0, len(times)          # largest placeable prefix, by bisection
         while bad - good > 1:
+            checkpoint()
             mid = (good + bad) // 2
             try:
                 sample_frames(scenario, times[:mid + 1])

@@ -63,6 +63,7 @@ import math
 from dragon_kinematics import contest
 from dragon_kinematics.bench import BenchGeometry
 from dragon_kinematics.chain import ChainError
+from dragon_kinematics.interrupt import checkpoint
 from dragon_kinematics.roots import bracketed_root
 from dragon_kinematics.scenarios import coil_in
 import numpy as np
@@ -190,6 +191,7 @@ def _resolve(scenario, steps, time_tol):
     grazing = None
     upper = math.inf
     while steps is not None and len(steps.t0):
+        checkpoint()
         bracket = (steps.v0.clearance > 0.0) & (steps.v1.clearance <= 0.0)
         if bracket.any():
             upper = min(upper, float(steps.t1[bracket].min()))
@@ -217,6 +219,7 @@ def _resolve(scenario, steps, time_tol):
         for k in np.argsort(steps.t0):
             if best is not None and steps.t0[k] >= best[0]:
                 break
+            checkpoint()
             a, b = int(steps.a[k]), int(steps.b[k])
             f = pair_clearance(scenario, a, b)
             lo, hi = float(steps.t0[k]), float(steps.t1[k])

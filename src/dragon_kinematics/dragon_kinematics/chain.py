@@ -33,6 +33,7 @@ from ._chain_newton import chain_newton
 from ._link_solver import link_behind, place_sequential
 from ._nearest_root import nearest_by_tracing, tangent_spread
 from .errors import ChainError
+from .interrupt import checkpoint
 
 __all__ = ['ChainError', 'ChainPlacement', 'place_chain', 'solve_chain',
            'solve_chain_sequential']
@@ -130,6 +131,7 @@ def _repair(path, placed, d, ok, converged, k_offset, depth):
     good = ok.all(axis=0)
     first = np.where(converged, np.argmin(ok, axis=0), 0)
     for k0 in np.unique(first[~good]):
+        checkpoint()
         cols = np.flatnonzero(~good & (first == k0))
         s_front = s[k0, cols]
         s_next = s_front - link_behind(path, s_front, float(d[k0]), k_offset + k0)
@@ -228,9 +230,12 @@ def place_chain(path, s_head, link_lengths) -> ChainPlacement:
     if s0.size <= _MAX_COLUMNS:
         s, idx, p, px, py, dpx, dpy = _place(path, s0, d)
     else:
-        # bounded working memory (~25 arrays of H x columns) for long time windows
-        parts = [_place(path, s0[i:i + _MAX_COLUMNS], d)
-                 for i in range(0, s0.size, _MAX_COLUMNS)]
+        # bounded working memory (~25 arrays of H x columns) for long time windows; a stop
+        # requested meanwhile (dragon_kinematics.interrupt) is honoured between the chunks
+        parts = []
+        for i in range(0, s0.size, _MAX_COLUMNS):
+            checkpoint()
+            parts.append(_place(path, s0[i:i + _MAX_COLUMNS], d))
         s, idx, p, px, py, dpx, dpy = (np.concatenate(arrays, axis=1) for arrays in zip(*parts))
     signs = path.native_tables.sign
     inv = 1.0 / np.sqrt(dpx * dpx + dpy * dpy)

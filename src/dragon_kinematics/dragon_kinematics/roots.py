@@ -15,6 +15,8 @@ through the three best points when they stay inside the bracket and shrink fast 
 
 import math
 
+from .interrupt import checkpoint
+
 __all__ = ['bounded_minimum', 'bracketed_root', 'illinois_update']
 
 #: 2 - golden ratio: the golden-section step as a fraction of the larger part.
@@ -80,6 +82,7 @@ def bracketed_root(f, lo, hi, xtol, rtol=8.9e-16, max_iter=200):
     widths = [b - a]
     kept = 0    # -1: a stayed last step, +1: b stayed
     for _ in range(max_iter):
+        checkpoint()    # f may be costly (a chain placement): a requested stop ends the search
         if b - a <= xtol + rtol * max(abs(a), abs(b)):
             return 0.5 * (a + b)
         if len(widths) >= 3 and b - a > 0.5 * widths[-3]:
@@ -136,6 +139,7 @@ def bounded_minimum(f, lo, hi, xatol=1e-10, max_iter=500):
     fx = fw = fv = float(f(x))
     step = last = 0.0       # the step taken now and the one before the last
     for _ in range(max_iter):
+        checkpoint()
         middle = 0.5 * (a + b)
         tol1 = _SQRT_EPS * abs(x) + xatol / 3.0
         tol2 = 2.0 * tol1

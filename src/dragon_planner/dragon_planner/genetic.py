@@ -7,15 +7,20 @@ fill the rest by tournament selection, blend crossover (BLX-alpha, per gene) wit
 ``mutation_scale`` x box width, shrinking by ``mutation_decay`` each generation so the search
 can settle on a constraint boundary), reflected back into the box.  Stop at the generation
 cap, when the best fitness improved by less than ``tolerance`` over ``patience`` generations
-(converged), or when ``should_stop()`` returns True (e.g. a cancelled ROS action).  All
-randomness comes from one ``numpy.random.Generator`` seeded by ``seed``, so a run is
-reproducible.
+(converged), or when ``should_stop()`` returns True (e.g. a cancelled ROS action): it is
+polled between generations and, as a stop check of ``dragon_kinematics.interrupt``, before
+each evaluation and inside them, so a stop ends the search within one checkpoint interval of
+the fitness, with the best design evaluated so far.  All randomness comes from one
+``numpy.random.Generator`` seeded by ``seed``, so a run is reproducible.  A tournament needs
+no more entrants than the population holds: ``GAConfig.for_population`` takes
+min(3, population).
 """
 
 from dataclasses import dataclass
 import math
 from typing import Callable, Optional
 
+from dragon_kinematics.interrupt import checkpoint, Interrupted, stop_when
 import numpy as np
 
 
@@ -34,6 +39,14 @@ class GAConfig:
     mutation_decay: float = 0.9
     patience: int = 10
     tolerance: float = 1e-9
+
+    @classmethod
+    def for_population(cls, population, generations, **settings):
+        """Return settings for a population size: tournament of min(3, population), elite <= 2."""
+        if isinstance(population, (int, np.integer)) and not isinstance(population, bool):
+            settings.setdefault('tournament_size', int(min(3, max(population, 1))))
+            settings.setdefault('elite', int(min(2, max(population - 1, 0))))
+        return cls(population=population, generations=generations, **settings)
 
     def validate(self):
         """Raise ValueError for settings the algorithm cannot run with."""
@@ -105,6 +118,58 @@ def _reflect(x, lower, upper):
     return np.where(width > 0.0, lower + y, lower)
 
 
+def _evaluate(fitness, rows, values):
+    """
+    Append fitness(row) of each row to ``values`` (list), a checkpoint after each.
+
+    After, not before: a stop requested meanwhile leaves at least one design evaluated (a
+    fitness that has checkpoints of its own is stopped inside it all the same).
+    """
+    for row in rows:
+        value = float(fitness(row.copy()))
+        if not math.isfinite(value):
+            raise ValueError(f'fitness returned {value!r} at {row}')
+        values.append(value)
+        checkpoint()
+
+
+class _Search:
+    """The state of one run of ``minimize``: population, fitness, best, histories."""
+
+    def __init__(self, fitness, config):
+        self.fitness, self.config = fitness, config
+        self.pop = self.fit = self.best = None
+        self.best_fit = math.inf
+        self.best_history, self.mean_history = [], []
+        self.generation = self.evaluations = 0
+        self.batch, self.values = None, []
+
+    def evaluate(self, rows):
+        self.batch, self.values = rows, []
+        _evaluate(self.fitness, rows, self.values)
+        self.evaluations += len(rows)
+        return np.array(self.values)
+
+    def keep_best(self, pop, fit):
+        i = int(np.argmin(fit))
+        if fit[i] < self.best_fit:
+            self.best, self.best_fit = pop[i].copy(), float(fit[i])
+
+    def cut_short(self, elite, elite_fit):
+        """Fold the designs of an interrupted batch into the best; return False if none."""
+        done = len(self.values)
+        self.evaluations += done
+        pop = np.vstack([elite, self.batch[:done]])
+        fit = np.concatenate([elite_fit, self.values])
+        if len(fit) == 0:
+            return False
+        self.keep_best(pop, fit)
+        self.best_history.append(self.best_fit)
+        self.mean_history.append(float(np.mean(fit)))
+        self.generation += 1
+        return True
+
+
 def minimize(fitness: Callable[[np.ndarray], float], lower, upper,
              config: GAConfig = GAConfig(), seed=0,
              on_generation: Optional[Callable[[int, np.ndarray, float], None]] = None,
@@ -116,57 +181,73 @@ def minimize(fitness: Callable[[np.ndarray], float], lower, upper,
     ``seed`` is an int or a ``numpy.random.Generator``; ``initial`` (M, D) optional
     individuals placed first in the first population (e.g. a known design).
     ``on_generation(generation, best, best_fitness)`` is called after each generation
-    (generation counted from 0); ``should_stop()`` is polled before each generation.  A
-    non-finite fitness raises ValueError (use a finite penalty for infeasible designs).
+    (generation counted from 0).  ``should_stop()`` is a stop check
+    (``dragon_kinematics.interrupt``): polled before each generation, after each fitness
+    evaluation and at every checkpoint inside one; True ends the search with the best design
+    evaluated so far (``stopped``; a generation cut short counts as one), or raises
+    ``Interrupted`` if it fired inside the very first evaluation.  A non-finite fitness raises
+    ValueError (use a finite penalty for infeasible designs).
     """
     config.validate()
     lower, upper = _box(lower, upper)
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
-    dim = lower.size
-    width = upper - lower
-    n = config.population
-    pop = lower + rng.random((n, dim)) * width
+    pop = lower + rng.random((config.population, lower.size)) * (upper - lower)
     if initial is not None:
         initial = np.atleast_2d(np.asarray(initial, dtype=float))
-        if initial.shape[1] != dim:
-            raise ValueError(f'initial must have {dim} columns, got {initial.shape}')
-        m = min(len(initial), n)
+        if initial.shape[1] != lower.size:
+            raise ValueError(f'initial must have {lower.size} columns, got {initial.shape}')
+        m = min(len(initial), config.population)
         pop[:m] = np.clip(initial[:m], lower, upper)
-    evaluations = 0
+    search = _Search(fitness, config)
+    elite = np.empty((0, lower.size))
+    elite_fit = np.empty(0)
+    with stop_when(should_stop, 'should_stop') as scope:
+        try:
+            converged = _generations(search, pop, lower, upper, rng, on_generation,
+                                     should_stop)
+            stopped = converged is None
+        except Interrupted as error:
+            if scope is None or error.scope is not scope:
+                raise
+            if search.fit is not None:      # children cut short: the elites are known
+                order = np.argsort(search.fit, kind='stable')[:config.elite]
+                elite, elite_fit = search.pop[order], search.fit[order]
+            if not search.cut_short(elite, elite_fit):
+                raise
+            converged, stopped = False, True
+    return GAResult(best=search.best, best_fitness=search.best_fit,
+                    best_history=tuple(search.best_history),
+                    mean_history=tuple(search.mean_history), generations=search.generation,
+                    evaluations=search.evaluations, converged=bool(converged),
+                    stopped=stopped)
 
-    def evaluate(rows):
-        nonlocal evaluations
-        values = np.empty(len(rows))
-        for i, row in enumerate(rows):
-            value = float(fitness(row.copy()))
-            if not math.isfinite(value):
-                raise ValueError(f'fitness returned {value!r} at {row}')
-            values[i] = value
-        evaluations += len(rows)
-        return values
 
-    fit = evaluate(pop)
-    best_history, mean_history = [], []
-    best_i = int(np.argmin(fit))
-    best, best_fit = pop[best_i].copy(), float(fit[best_i])
-    sigma = config.mutation_scale * width
+def _generations(search, pop, lower, upper, rng, on_generation, should_stop):
+    """
+    Run the generation loop of ``minimize`` on ``search``.
+
+    Returns True (converged), False (generation cap) or None (``should_stop`` between
+    generations).
+    """
+    config = search.config
+    n, dim = config.population, lower.size
+    fit = search.evaluate(pop)
+    search.pop, search.fit = pop, fit
+    search.keep_best(pop, fit)
+    sigma = config.mutation_scale * (upper - lower)
     stagnant = 0
-    converged = stopped = False
-    generation = 0
     while True:
-        best_history.append(best_fit)
-        mean_history.append(float(np.mean(fit)))
+        search.best_history.append(search.best_fit)
+        search.mean_history.append(float(np.mean(fit)))
         if on_generation is not None:
-            on_generation(generation, best.copy(), best_fit)
-        generation += 1
-        if generation >= config.generations:
-            break
+            on_generation(search.generation, search.best.copy(), search.best_fit)
+        search.generation += 1
+        if search.generation >= config.generations:
+            return False
         if stagnant >= config.patience:
-            converged = True
-            break
+            return True
         if should_stop is not None and should_stop():
-            stopped = True
-            break
+            return None
         order = np.argsort(fit, kind='stable')
         elite = pop[order[:config.elite]]
         elite_fit = fit[order[:config.elite]]
@@ -185,17 +266,14 @@ def minimize(fitness: Callable[[np.ndarray], float], lower, upper,
         mutate = rng.random((n_children, dim)) < config.mutation_rate
         children = children + mutate * rng.normal(0.0, 1.0, (n_children, dim)) * sigma
         children = _reflect(children, lower, upper)
-        child_fit = evaluate(children)
+        child_fit = search.evaluate(children)
         pop = np.vstack([elite, children])
         fit = np.concatenate([elite_fit, child_fit])
+        search.pop, search.fit = pop, fit
         sigma = sigma * config.mutation_decay
         i = int(np.argmin(fit))
-        if fit[i] < best_fit - config.tolerance:
+        if fit[i] < search.best_fit - config.tolerance:
             stagnant = 0
         else:
             stagnant += 1
-        if fit[i] < best_fit:
-            best, best_fit = pop[i].copy(), float(fit[i])
-    return GAResult(best=best, best_fitness=best_fit, best_history=tuple(best_history),
-                    mean_history=tuple(mean_history), generations=generation,
-                    evaluations=evaluations, converged=converged, stopped=stopped)
+        search.keep_best(pop, fit)

@@ -24,6 +24,13 @@ neighbouring grid cells, which converges on smooth maxima and on kinks alike; th
 are evaluated exactly.  Handles on one arc move at the same speed (a chord of a circle makes
 equal angles with the tangents at its ends), so several handles can share the maximum: we
 report the lowest index and list the others.
+
+Memory.  The grid is placed ``GRID_CHUNK`` times at a time and only its envelope max_k rho_k
+(one float per grid time) is kept: the refinement needs the envelope to find and rank the
+candidate maxima, and it re-places the two cells around a candidate to see which handles come
+near it.  The working memory is then that of one chunk (~150 B per handle and time, ~35 MB)
+plus 16 B per grid time, whatever the window; a window of 400,000 grid times once held 13 GB.
+The chunks and the refinement steps are checkpoints (``dragon_kinematics.interrupt``).
 """
 
 from dataclasses import dataclass
@@ -32,6 +39,7 @@ import math
 from dragon_kinematics import contest
 from dragon_kinematics.bench import BenchGeometry
 from dragon_kinematics.chain import solve_chain
+from dragon_kinematics.interrupt import checkpoint
 from dragon_kinematics.roots import bounded_minimum, bracketed_root
 from dragon_kinematics.scenarios import turnaround
 from dragon_kinematics.velocities import handle_speeds
@@ -41,6 +49,10 @@ from .validation import real
 
 #: Relative tolerance for handles that tie with the maximum ratio (exact ties in theory).
 TIE_RTOL = 1e-9
+#: Grid times placed at once (all handles): bounds the working memory (module docstring).
+GRID_CHUNK = 1024
+#: Default spacing (m of head travel) of the candidate grid.
+GRID_STEP_M = 0.5
 
 
 @dataclass(frozen=True)
@@ -74,6 +86,14 @@ class _RatioField:
         """Return rho (H, T) on the unit-speed times taus (T,)."""
         return self.scenario.state(taus).speeds
 
+    def envelope(self, taus):
+        """Return max_k rho_k (T,) on taus (T,), placed GRID_CHUNK times at a time."""
+        m = np.empty(taus.size)
+        for i in range(0, taus.size, GRID_CHUNK):
+            checkpoint()
+            m[i:i + GRID_CHUNK] = self.grid(taus[i:i + GRID_CHUNK]).max(axis=0)
+        return m
+
     def frame(self, tau, n_handles):
         """Return rho (n_handles,) of the first n_handles handles at one tau."""
         s_head = np.atleast_1d(self.scenario.head_s(float(tau)))
@@ -81,11 +101,12 @@ class _RatioField:
         return np.abs(handle_speeds(self.scenario.path, s, 1.0)[:, 0])
 
 
-def _window_max(field, taus, rho, lo, hi, step):
+def _window_max(field, taus, envelope, lo, hi, step):
     """
     Max of rho over handles and tau in [lo, hi] (m): (value, tau, ratios at tau).
 
-    Uses the grid (taus, rho) for candidates and refines them; see the module docstring.
+    Uses the grid (taus and the envelope max_k rho_k on them) for candidates and refines
+    them; see the module docstring.
     """
     inside = np.flatnonzero((taus >= lo) & (taus <= hi))
     best = (-math.inf, None, None)
@@ -96,12 +117,12 @@ def _window_max(field, taus, rho, lo, hi, step):
         if r.max() > best[0]:
             best = (float(r.max()), float(tau), r)
 
-    n_all = rho.shape[0]
+    n_all = field.links.size + 1
     consider(lo, n_all)
     consider(hi, n_all)
     if inside.size == 0:
         return best
-    m = rho[:, inside].max(axis=0)
+    m = envelope[inside]
     # Local slope of the envelope around each grid point (cells i-2 .. i+2), doubled for
     # safety: the envelope inside the two cells next to grid point i stays below m_i + bound_i.
     cell = np.abs(np.diff(m, prepend=m[0], append=m[-1])) / step
@@ -114,9 +135,10 @@ def _window_max(field, taus, rho, lo, hi, step):
     for p in peaks[np.argsort(-(m[peaks] + bound[peaks]), kind='stable')]:
         if m[p] + bound[p] <= best[0] * (1.0 + 1e-12):
             break
+        checkpoint()
         i = inside[p]
-        cells = slice(max(i - 1, 0), min(i + 2, rho.shape[1]))
-        near = np.flatnonzero(rho[:, cells].max(axis=1) >= m[p] - bound[p])
+        cells = slice(max(i - 1, 0), min(i + 2, taus.size))
+        near = np.flatnonzero(field.grid(taus[cells]).max(axis=1) >= m[p] - bound[p])
         n_handles = max(int(near.max()) + 1, 2)
         a = max(taus[i] - step, lo)
         b = min(taus[i] + step, hi)
@@ -135,7 +157,7 @@ def max_head_speed(pitch: float = contest.TURNAROUND_PITCH_M,
                    t_end: float = contest.TURNAROUND_WINDOW_S[1],
                    radius_ratio: float = contest.RADIUS_RATIO,
                    geometry: BenchGeometry = BenchGeometry(),
-                   grid_step: float = 0.5) -> HeadSpeedResult:
+                   grid_step: float = GRID_STEP_M) -> HeadSpeedResult:
     """
     Return the largest constant head speed (m/s) with every handle at most ``speed_limit``.
 
@@ -197,10 +219,10 @@ def max_head_speed(pitch: float = contest.TURNAROUND_PITCH_M,
     n = max(int(math.ceil((hi_all - lo_all) / grid_step)), 1)
     taus = np.linspace(lo_all, hi_all, n + 1)
     step = (hi_all - lo_all) / n
-    rho = field.grid(taus)
+    envelope = field.envelope(taus)
 
     def evaluate(v):
-        return _window_max(field, taus, rho, v * t_start, v * t_end, step)
+        return _window_max(field, taus, envelope, v * t_start, v * t_end, step)
 
     # Fixed point from the widest window: v1 = limit / M(limit) <= v*, and if the maximum of
     # the narrower window at v1 is the same, v1 is the answer; otherwise f(v) = v M(v) - limit

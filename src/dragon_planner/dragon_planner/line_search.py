@@ -31,6 +31,8 @@ import math
 import numbers
 from typing import Callable
 
+from dragon_kinematics.interrupt import checkpoint
+
 #: 2 - golden ratio = 1 / phi^2, the fraction of the bracket left of the first section point.
 RESPHI = (3.0 - math.sqrt(5.0)) / 2.0
 
@@ -80,6 +82,7 @@ class _Counted:
         self.calls = 0
 
     def __call__(self, x):
+        checkpoint()    # each evaluation may be a whole coil-in: a requested stop ends here
         self.calls += 1
         return bool(self._feasible(float(x)))
 

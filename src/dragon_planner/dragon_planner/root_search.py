@@ -40,6 +40,7 @@ an evaluation, never the verdict.
 import math
 from typing import Callable, Optional
 
+from dragon_kinematics.interrupt import checkpoint
 from dragon_kinematics.roots import illinois_update
 
 from .line_search import SearchResult
@@ -98,6 +99,7 @@ def illinois(margin: Callable[[float], float], lower: float, upper: float,
     calls = [0]
 
     def counted(fn, x):
+        checkpoint()    # each evaluation is a certified coil-in: a requested stop ends here
         calls[0] += 1
         if calls[0] > max_evaluations:
             raise ValueError(f'no convergence within {max_evaluations} evaluations')

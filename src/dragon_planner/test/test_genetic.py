@@ -1,8 +1,15 @@
 """The generic genetic algorithm on closed-form test functions with known minima."""
 
+import threading
+import time
+
+from dragon_kinematics.interrupt import checkpoint, Interrupted, StopToken
 from dragon_planner.genetic import GAConfig, minimize
 import numpy as np
 import pytest
+
+# Liveness bound of the waits below: they end on an event long before it.
+LIVENESS_S = 60.0
 
 
 def shifted_quadratic(x):
@@ -64,18 +71,56 @@ def test_evaluation_count_skips_elites():
     assert result.evaluations == 10 + 4 * (10 - 3)
 
 
-def test_should_stop_and_convergence_flags():
-    calls = []
+def test_should_stop_ends_the_search_inside_a_generation_with_the_best_so_far():
+    values = []
 
-    def stop():
-        calls.append(1)
-        return len(calls) >= 3
+    def fitness(x):
+        values.append(shifted_quadratic(x))
+        return values[-1]
 
-    result = minimize(shifted_quadratic, [-2, -2], [2, 2], GAConfig(generations=50), seed=0,
-                      should_stop=stop)
-    assert result.stopped and not result.converged and result.generations == 3
+    # 24 designs in generation 0, then the stop fires after the 6th child of generation 1.
+    result = minimize(fitness, [-2, -2], [2, 2], GAConfig(generations=50), seed=0,
+                      should_stop=lambda: len(values) >= 30)
+    assert result.stopped and not result.converged
+    assert result.evaluations == len(values) == 30
+    assert result.generations == 2 and len(result.best_history) == 2
+    assert result.best_fitness == min(values) == result.best_history[-1]
+    assert shifted_quadratic(result.best) == result.best_fitness
+
+
+def test_a_stop_from_another_thread_ends_a_fitness_at_its_checkpoint():
+    """The stop check reaches inside a fitness evaluation (judged by the exception)."""
+    started = threading.Event()
+    token = StopToken()
+    seen = []
+
+    def slow_fitness(x):
+        started.set()
+        while True:            # ends only through the checkpoint
+            checkpoint()
+            time.sleep(0.001)
+
+    def stop_later():
+        started.wait(LIVENESS_S)
+        token.request('cancelled')
+    threading.Thread(target=stop_later, daemon=True).start()
+    with pytest.raises(Interrupted) as caught:
+        minimize(slow_fitness, [0.0], [1.0], GAConfig.for_population(2, 3),
+                 should_stop=token, on_generation=lambda *a: seen.append(a))
+    assert caught.value.reason == 'cancelled' and seen == []
+
+
+def test_population_two_runs_with_a_tournament_it_can_fill():
+    config = GAConfig.for_population(2, 20, patience=100)
+    assert config.tournament_size == 2 and config.elite == 1
+    result = minimize(shifted_quadratic, [-2, -2], [2, 2], config, seed=0)
+    assert result.generations == 20 and result.evaluations == 2 + 19 * 1
+    assert result.best_fitness == min(result.best_history)
+
+
+def test_convergence_flag():
     flat = minimize(lambda x: 1.0, [0.0], [1.0], GAConfig(generations=50, patience=4), seed=0)
-    assert flat.converged and flat.generations == 5
+    assert flat.converged and flat.generations == 5 and not flat.stopped
 
 
 def test_stays_inside_the_box_and_accepts_initial_designs():

@@ -29,6 +29,7 @@ from dragon_collision.contact_search import earliest_contact, min_clearance_over
 from dragon_collision.frame_check import check_frame
 from dragon_kinematics import contest, spiral
 from dragon_kinematics.bench import BenchGeometry
+from dragon_kinematics.interrupt import checkpoint
 from dragon_kinematics.scenarios import coil_in
 import numpy as np
 
@@ -198,7 +199,10 @@ def scan_pitch(pitches, turnaround_radius: float = contest.TURNAROUND_RADIUS_M,
         raise ValueError('pitches must be a 1-D grid of at least two values')
     if not np.all(np.diff(pitches) > 0.0):
         raise ValueError('pitches must be strictly ascending')
-    results = [pitch_feasibility(float(p), turnaround_radius, geometry) for p in pitches]
+    results = []
+    for p in pitches:
+        checkpoint()
+        results.append(pitch_feasibility(float(p), turnaround_radius, geometry))
     feasible = np.array([r.feasible for r in results])
     contact = np.array([math.nan if r.contact_time is None else r.contact_time
                         for r in results])
@@ -351,9 +355,11 @@ def _root_search(pitch_min, pitch_max, tolerance, turnaround_radius, geometry, c
 def _first_contact(margin, geometry):
     """Return the PitchFeasibility of an infeasible PitchMargin: its overlap's first contact."""
     scenario = coil_in(pitch=margin.pitch, head_speed=1.0, geometry=geometry, theta0=THETA0)
-    event = earliest_contact(scenario, max(0.0, margin.time - FIRST_CONTACT_WINDOW),
-                             margin.time)
-    if event is None:   # a contact at t = 0 (no window before it) is its own start
+    start = max(0.0, margin.time - FIRST_CONTACT_WINDOW)
+    # A least clearance at t = 0 (always so when the head starts inside the circle: nothing to
+    # coil in) has no window before it: the contact is there from the start.
+    event = earliest_contact(scenario, start, margin.time) if margin.time > start else None
+    if event is None:
         return PitchFeasibility(margin.pitch, False, margin.duration, margin.time,
                                 margin.bench_a, margin.bench_b)
     return PitchFeasibility(margin.pitch, False, margin.duration, float(event.time),

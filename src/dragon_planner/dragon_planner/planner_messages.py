@@ -11,6 +11,7 @@ from dragon_kinematics.s_curve import s_curve
 from dragon_msgs.msg import ArcSegment, TurnaroundPlan
 from dragon_ros.state_messages import state_to_msg
 
+from .pitch_search import coil_in_duration
 from .turnaround_ga import evaluate_design
 
 __all__ = ['arc_msgs', 'contest_plan_message', 'fill_coil_in_limit', 'fill_max_head_speed',
@@ -31,8 +32,13 @@ def arc_msgs(arcs):
     return out
 
 
-def fill_search_pitch(result, response, method):
-    """Write a ``search_pitch`` result (found with ``method``) into a SearchPitch response."""
+def fill_search_pitch(result, response, method, turnaround_radius=None):
+    """
+    Write a ``search_pitch`` result (found with ``method``) into a SearchPitch response.
+
+    ``turnaround_radius`` (m): the request's circle; when the head starts inside it at the
+    answer there is no coil-in, and the message says so.
+    """
     response.pitch = float(result.pitch)
     response.iterations = int(result.iterations)
     response.evaluations = int(result.evaluations)
@@ -40,6 +46,12 @@ def fill_search_pitch(result, response, method):
     response.history_upper = [float(v) for v in result.upper_history]
     response.message = 'minimal pitch %.6f m (%s, %d evaluations)' % (
         result.pitch, method, result.evaluations)
+    if turnaround_radius is not None and coil_in_duration(result.pitch,
+                                                          turnaround_radius) == 0.0:
+        response.message += (
+            '; the head starts inside the turnaround_radius %g m circle (16 x pitch = %g m): '
+            'there is nothing to coil in, only the starting configuration is checked'
+            % (turnaround_radius, 16.0 * result.pitch))
     return response
 
 
@@ -55,14 +67,29 @@ def fill_plan(result, target, turnaround_radius):
     target.best_fitness = [float(v) for v in result.best_fitness]
     target.message = (
         'S-curve %.6f m (entry radius %.6f m, ratio %.6f), %s; the tangent S-curve entering '
-        'at the %.3g m circle is %.6f m: %s%s' % (
+        'at the %.3g m circle is %.6f m: %s%s%s' % (
             result.total_length, result.entry_radius, result.radius_ratio,
             'collision free' if result.collision_free else 'COLLIDES',
             turnaround_radius, result.reference_length,
             'a later entry shortens it' if result.can_shorten else 'not shortened',
             '; stopped early after %d generations' % result.generations
-            if result.stopped else ''))
+            if result.stopped else '', _plan_notes(result)))
     return target
+
+
+def _plan_notes(result):
+    """Describe the design's provenance: the requested ratio kept (optimal) or why not."""
+    notes = []
+    if result.seed_optimal:
+        notes.append('the requested radius_ratio is kept: with the entry radius fixed every '
+                     'S-curve has this length (closed form, ratio-free), so this feasible '
+                     'design is optimal (no GA needed)')
+    if result.ratio_note:
+        notes.append(result.ratio_note)
+    if not result.verified:
+        notes.append('checked over the fitness window only (%g .. %g s): the whole-motion '
+                     'check was stopped' % result.checked_window)
+    return ''.join('; ' + note for note in notes)
 
 
 def plan_message(pitch, turnaround_radius, radius_ratio, entry_radius, arcs, total_length,

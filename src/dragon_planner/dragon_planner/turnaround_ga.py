@@ -55,6 +55,7 @@ from dragon_collision.contact_search import earliest_contact, min_clearance_over
 from dragon_kinematics import contest
 from dragon_kinematics.bench import BenchGeometry
 from dragon_kinematics.chain import ChainError, place_chain
+from dragon_kinematics.interrupt import Interrupted, stop_when
 from dragon_kinematics.repeats import repeat_time
 from dragon_kinematics.s_curve import s_curve
 from dragon_kinematics.scenarios import turnaround
@@ -251,7 +252,12 @@ class TurnaroundDesign:
     (m); mean_fitness: population mean per generation (m); generations, evaluations;
     converged / stopped (GA flags); reference_length: the contest curve (entry on the
     turnaround circle), the same for every ratio; can_shorten: collision-free and shorter
-    than the reference by more than 1 um.
+    than the reference by more than 1 um.  seed_optimal: the requested design itself is
+    the answer, proven optimal (entry radius fixed, so every design has its length, and it
+    is feasible; the GA did not run: generations 0); ratio_note: why the requested
+    radius_ratio was not kept ('' when it was); verified: the whole-motion check ran to its
+    end (False when ``verify_stop`` cut it short: ``checked_window`` is then the fitness
+    window).
     """
 
     arcs: tuple
@@ -271,6 +277,77 @@ class TurnaroundDesign:
     stopped: bool
     reference_length: float
     can_shorten: bool
+    seed_optimal: bool = False
+    ratio_note: str = ''
+    verified: bool = True
+
+
+def ratio_range(radius_ratio: float, ratio_bounds: Optional[tuple] = None) -> tuple:
+    """
+    Return the GA's range of R1 / R2, which always holds the requested ``radius_ratio`` k.
+
+    ``ratio_bounds`` as given (ValueError unless it holds k), by default DEFAULT_RATIO_BOUNDS
+    widened to k: [min(1, k), max(3, k)].
+    """
+    if ratio_bounds is None:
+        return (min(DEFAULT_RATIO_BOUNDS[0], radius_ratio),
+                max(DEFAULT_RATIO_BOUNDS[1], radius_ratio))
+    low, high = _bounds('ratio_bounds', ratio_bounds)
+    if not low <= radius_ratio <= high:
+        raise ValueError(f'radius_ratio {radius_ratio!r} lies outside ratio_bounds '
+                         f'[{low!r}, {high!r}]: the requested design must be one the GA can '
+                         f'keep')
+    return low, high
+
+
+def infeasibility(design: DesignEvaluation) -> str:
+    """Why a design is ruled out over the fitness window ('' when it is not), in words."""
+    if not design.placeable:
+        return 'the chain cannot be placed on its S-curve'
+    if not design.continuous:
+        return ('the chain does not move continuously on it: a handle leaps %.3g m along the '
+                'path (more than %g m)' % (design.max_jump, JUMP_TOL))
+    if design.penalty > 0.0:
+        return 'two benches touch on it (least clearance %.3g m)' % design.min_clearance
+    return ''
+
+
+class _Evaluations:
+    """Designs evaluated once each (a cache keyed by (entry radius, ratio))."""
+
+    def __init__(self, pitch, window, penalty_weight, geometry):
+        self._args = (window, penalty_weight, geometry)
+        self.pitch = pitch
+        self.cache = {}
+
+    def __call__(self, x):
+        key = (float(x[0]), float(x[1]))
+        if key not in self.cache:
+            self.cache[key] = evaluate_design(self.pitch, key[0], key[1], *self._args)
+        return self.cache[key]
+
+
+def _verified(pitch, design, window, geometry, verify, verify_stop):
+    """
+    (collision_free, checked_window, verified) of a design over the whole motion.
+
+    Without ``verify`` (or for a design already ruled out) the fitness window's verdict; a
+    ``verify_stop`` that fires during the check leaves that verdict, ``verified`` False.
+    """
+    free = design.placeable and design.continuous and design.min_clearance > 0.0
+    if not (verify and free):
+        return free, window, True
+    with stop_when(verify_stop, 'verify_stop') as scope:
+        try:
+            checked = whole_motion_window(pitch, design.entry_radius, design.radius_ratio,
+                                          geometry)
+            checked = (min(checked[0], window[0]), max(checked[1], window[1]))
+            return design_feasible(pitch, design.entry_radius, design.radius_ratio, checked,
+                                   geometry), checked, True
+        except Interrupted as error:
+            if scope is None or error.scope is not scope:
+                raise
+            return free, window, False
 
 
 def plan_turnaround(pitch: float = contest.TURNAROUND_PITCH_M,
@@ -281,12 +358,20 @@ def plan_turnaround(pitch: float = contest.TURNAROUND_PITCH_M,
                     on_generation: Optional[Callable[[int, float, float], None]] = None,
                     should_stop: Optional[Callable[[], bool]] = None,
                     entry_bounds: Optional[tuple] = None,
-                    ratio_bounds: tuple = DEFAULT_RATIO_BOUNDS,
+                    ratio_bounds: Optional[tuple] = None,
                     penalty_weight: float = PENALTY_WEIGHT, window: tuple = FITNESS_WINDOW,
                     geometry: BenchGeometry = BenchGeometry(), verify: bool = True,
-                    config: Optional[GAConfig] = None) -> TurnaroundDesign:
+                    config: Optional[GAConfig] = None,
+                    verify_stop: Optional[Callable[[], bool]] = None) -> TurnaroundDesign:
     """
     Search the shortest collision-free S-curve with the GA (module docstring).
+
+    The requested design (entry radius = the upper end of ``entry_bounds``, ratio
+    ``radius_ratio``) is evaluated first.  With the entry radius fixed (the default) every
+    design has its length (closed form, ratio-free), so when it is feasible it is optimal:
+    it is the answer (``seed_optimal``) and the GA does not run.  Otherwise the GA searches
+    (the requested design seeded into its first population) and ``ratio_note`` says why the
+    requested ratio was not kept.
 
     Parameters
     ----------
@@ -295,16 +380,19 @@ def plan_turnaround(pitch: float = contest.TURNAROUND_PITCH_M,
     turnaround_radius : float
         Radius R (m) of the turnaround circle.
     radius_ratio : float
-        R1 / R2 of the reference (contest) curve, seeded into the first population together
-        with the reference design.
+        R1 / R2 of the requested (reference) design; it always lies in the GA's ratio range.
     population, generations, seed : int
         GA size, generation cap and the seed of its random generator (same seed, same answer).
     on_generation, should_stop : callable, optional
-        ``on_generation(generation, best_length m, best_fitness m)`` after each generation;
-        ``should_stop()`` before each: True ends the search with the best so far (``stopped``).
+        ``on_generation(generation, best_length m, best_fitness m)`` after each generation
+        (once, generation 0, for a seed_optimal answer); ``should_stop()``: a stop check
+        (``dragon_kinematics.interrupt``) polled between generations, between design
+        evaluations and inside them: True ends the search with the best so far (``stopped``;
+        the requested design is always evaluated first).
     entry_bounds, ratio_bounds : tuple
         Ranges of the entry radius (m; default (R, R): tangent points on the circle, the
-        contest's question) and of R1 / R2 (equal ends fix a value).
+        contest's question) and of R1 / R2 (default ``ratio_range``; equal ends fix a value;
+        given bounds must hold ``radius_ratio``).
     penalty_weight, window : float, tuple
         Weight (m per m) of the clearance penalty in the fitness; the time window (s) over
         which a design's clearance is scored.
@@ -314,6 +402,9 @@ def plan_turnaround(pitch: float = contest.TURNAROUND_PITCH_M,
         Check the result over the whole motion (``collision_free``, ``checked_window``).
     config : GAConfig, optional
         Overrides the GA settings (population and generations then come from it).
+    verify_stop : callable, optional
+        A stop check of the whole-motion check: True ends it, the answer keeps the fitness
+        window's verdict (``verified`` False).
 
     Returns
     -------
@@ -327,13 +418,13 @@ def plan_turnaround(pitch: float = contest.TURNAROUND_PITCH_M,
 
     Examples
     --------
-    The length of the tangent S-curve does not depend on the ratio, so even a tiny GA finds
-    the contest's 13.621245 m (the closed form R (pi - 2 atan(1 / theta)) in
-    test_turnaround_ga.py):
+    The length of the tangent S-curve does not depend on the ratio, so the requested contest
+    design (feasible) is the answer: 13.621245 m (the closed form R (pi - 2 atan(1 / theta))
+    in test_turnaround_ga.py):
 
     >>> design = plan_turnaround(population=3, generations=1, verify=False)
-    >>> round(design.total_length, 6), design.entry_radius
-    (13.621245, 4.5)
+    >>> round(design.total_length, 6), design.entry_radius, design.seed_optimal
+    (13.621245, 4.5, True)
 
     """
     pitch = positive('pitch', pitch)
@@ -342,25 +433,29 @@ def plan_turnaround(pitch: float = contest.TURNAROUND_PITCH_M,
     if entry_bounds is None:
         entry_bounds = (turnaround_radius, turnaround_radius)
     entry_bounds = _bounds('entry_bounds', entry_bounds, turnaround_radius)
-    ratio_bounds = _bounds('ratio_bounds', ratio_bounds)
+    ratio_bounds = ratio_range(radius_ratio, ratio_bounds)
     penalty_weight = positive('penalty_weight', penalty_weight)
     window = _bounds_window(window)
     if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or seed < 0:
         raise ValueError(f'seed must be a non-negative integer, got {seed!r}')
     if config is None:
-        config = GAConfig(population=population, generations=generations,
-                          elite=min(2, max(population - 1, 0)), patience=3)
+        config = GAConfig.for_population(population, generations, patience=3)
     config.validate()
-    reference_length = s_curve_length(pitch, turnaround_radius)
-    cache = {}
-
-    def evaluate(x):
-        key = (float(x[0]), float(x[1]))
-        if key not in cache:
-            cache[key] = evaluate_design(pitch, key[0], key[1], window, penalty_weight,
-                                         geometry)
-        return cache[key]
-
+    evaluate = _Evaluations(pitch, window, penalty_weight, geometry)
+    requested = (entry_bounds[1], radius_ratio)
+    # Outside should_stop: a stop at any time answers at least the requested design.
+    seeded = evaluate(requested)
+    note = infeasibility(seeded)
+    if entry_bounds[0] == entry_bounds[1] and not note:
+        free, checked, verified = _verified(pitch, seeded, window, geometry, verify,
+                                            verify_stop)
+        if free or not verified:
+            if on_generation is not None:
+                on_generation(0, seeded.length, seeded.fitness)
+            return _design(pitch, turnaround_radius, seeded, (free, checked, verified),
+                           evaluate, (seeded.fitness,), (seeded.length,), (seeded.fitness,),
+                           (0, False, not verified), seed_optimal=free and verified)
+        note = 'benches touch on it after the fitness window (the whole motion was checked)'
     best_lengths = []
 
     def report(generation, best, best_fit):
@@ -368,30 +463,41 @@ def plan_turnaround(pitch: float = contest.TURNAROUND_PITCH_M,
         if on_generation is not None:
             on_generation(generation, best_lengths[-1], best_fit)
 
-    initial = np.array([[entry_bounds[1], min(max(radius_ratio, ratio_bounds[0]),
-                                              ratio_bounds[1])]])
     result = minimize(lambda x: evaluate(x).fitness, [entry_bounds[0], ratio_bounds[0]],
                       [entry_bounds[1], ratio_bounds[1]], config, seed=int(seed),
-                      on_generation=report, should_stop=should_stop, initial=initial)
+                      on_generation=report, should_stop=should_stop,
+                      initial=np.array([requested]))
     best = evaluate(result.best)
+    if len(best_lengths) < len(result.best_history):    # a generation cut short
+        best_lengths.append(best.length)
+    verdict = _verified(pitch, best, window, geometry, verify, verify_stop)
+    if best.radius_ratio != radius_ratio:
+        note = 'radius_ratio %g was not kept: %s' % (radius_ratio, note or
+                                                     'the GA found a better design')
+    else:
+        note = ''
+    return _design(pitch, turnaround_radius, best, verdict, evaluate, result.best_history,
+                   tuple(best_lengths), result.mean_history,
+                   (result.generations, result.converged, result.stopped), ratio_note=note)
+
+
+def _design(pitch, turnaround_radius, best, verdict, evaluate, best_fitness, best_lengths,
+            mean_fitness, run, seed_optimal=False, ratio_note=''):
+    """Build the TurnaroundDesign of ``best`` (verdict: ``_verified``; run: GA flags)."""
+    collision_free, checked, verified = verdict
     curve = s_curve(pitch, best.entry_radius, best.radius_ratio)
-    checked = window
-    collision_free = best.placeable and best.continuous and best.min_clearance > 0.0
-    if verify and collision_free:
-        checked = whole_motion_window(pitch, best.entry_radius, best.radius_ratio, geometry)
-        checked = (min(checked[0], window[0]), max(checked[1], window[1]))
-        collision_free = design_feasible(pitch, best.entry_radius, best.radius_ratio,
-                                         checked, geometry)
+    reference_length = s_curve_length(pitch, turnaround_radius)
+    generations, converged, stopped = run
     return TurnaroundDesign(
         arcs=(curve.arc1, curve.arc2), curve=curve, entry_radius=best.entry_radius,
         radius_ratio=best.radius_ratio, total_length=float(curve.total_length),
         min_clearance=best.min_clearance, collision_free=bool(collision_free),
-        checked_window=tuple(checked), best_fitness=tuple(result.best_history),
-        best_length=tuple(best_lengths), mean_fitness=tuple(result.mean_history),
-        generations=result.generations, evaluations=len(cache),
-        converged=result.converged, stopped=result.stopped,
-        reference_length=reference_length,
-        can_shorten=bool(collision_free and curve.total_length < reference_length - 1e-6))
+        checked_window=tuple(checked), best_fitness=tuple(best_fitness),
+        best_length=tuple(best_lengths), mean_fitness=tuple(mean_fitness),
+        generations=generations, evaluations=len(evaluate.cache), converged=bool(converged),
+        stopped=bool(stopped), reference_length=reference_length,
+        can_shorten=bool(collision_free and curve.total_length < reference_length - 1e-6),
+        seed_optimal=bool(seed_optimal), ratio_note=ratio_note, verified=bool(verified))
 
 
 def _bounds_window(window):

@@ -96,11 +96,14 @@ def test_default_request_answers_the_contest_question():
     """
     plan = plan_turnaround()
     assert plan.entry_radius == RADIUS and plan.radius_ratio == 2.0
+    # Feasible and the length ratio-free: provably optimal, the GA is not needed.
+    assert plan.seed_optimal and plan.generations == 0 and plan.evaluations == 1
+    assert not plan.ratio_note and plan.verified and not plan.stopped
     assert plan.reference_length == pytest.approx(13.621244906821, abs=1e-9)
     assert np.allclose(plan.best_length, plan.reference_length, atol=1e-12)
     assert np.allclose(plan.best_fitness, plan.reference_length, atol=1e-12)
     assert plan.total_length == pytest.approx(plan.reference_length, abs=1e-9)
-    assert plan.collision_free and not plan.can_shorten and plan.converged
+    assert plan.collision_free and not plan.can_shorten
     assert plan.checked_window[1] > 300.0           # verified until the tail is through
     assert plan.arcs[0].radius == pytest.approx(2.0 * plan.arcs[1].radius, rel=1e-12)
     assert plan.min_clearance > 0.1
@@ -118,7 +121,8 @@ def test_moving_the_tangent_points_inward_shortens_it():
     """
     seen = []
     config = GAConfig(population=6, generations=4, elite=1, patience=10)
-    plan = plan_turnaround(entry_bounds=(3.5, RADIUS), ratio_bounds=(1.0, 1.0), config=config,
+    plan = plan_turnaround(radius_ratio=1.0, entry_bounds=(3.5, RADIUS), ratio_bounds=(1.0, 1.0),
+                           config=config,
                            on_generation=lambda g, length, fit: seen.append((g, length, fit)))
     assert plan.collision_free and plan.can_shorten
     assert plan.total_length == pytest.approx(s_curve_length(PITCH, plan.entry_radius), abs=1e-9)
@@ -197,6 +201,58 @@ def test_should_stop_ends_early_with_the_best_so_far():
                            ratio_bounds=(2.0, 2.0), should_stop=lambda: True, verify=False)
     assert plan.stopped and plan.generations == 1 and len(plan.best_fitness) == 1
     assert plan.evaluations <= 4
+
+
+def closed_form_length(pitch, radius):
+    """R (pi - 2 atan(1 / theta)) / cos(atan(1 / theta)), theta = 2 pi R / pitch (mpmath)."""
+    gamma = mp.atan(1 / (2 * mp.pi * mp.mpf(radius) / mp.mpf(pitch)))
+    return float(mp.mpf(radius) * (mp.pi - 2 * gamma) / mp.cos(gamma))
+
+
+def test_population_two_runs_the_ga():
+    """D4: population 2 is valid; the tournament is sized to it (was: tournament_size 3)."""
+    plan = plan_turnaround(population=2, generations=3, radius_ratio=20.0, verify=False)
+    assert 1 <= plan.generations <= 3 and len(plan.best_fitness) == plan.generations
+    assert plan.entry_radius == RADIUS
+    assert plan.total_length == pytest.approx(closed_form_length(PITCH, RADIUS), abs=1e-9)
+
+
+@pytest.mark.parametrize('ratio', [20.0, 0.05])
+def test_a_requested_ratio_outside_one_to_three_is_never_silently_replaced(ratio):
+    """
+    D10: the requested ratio is evaluated itself, inside the GA's range; not kept: told why.
+
+    At 20 and 0.05 the chain leaps along the path (the independent check: the jump of the
+    chain sampled at that ratio), so the GA's answer differs and the note says why.
+    """
+    scenario = turnaround(pitch=PITCH, head_speed=1.0, turnaround_radius=RADIUS,
+                          radius_ratio=ratio)
+    jump = chain_jump(scenario, (-10.0, 60.0))[0]
+    assert jump > 0.02
+    plan = plan_turnaround(population=6, generations=3, radius_ratio=ratio, verify=False)
+    assert plan.radius_ratio != ratio and not plan.seed_optimal
+    assert plan.ratio_note.startswith('radius_ratio %g was not kept' % ratio), plan.ratio_note
+    assert 'leaps' in plan.ratio_note
+    assert min(1.0, ratio) <= plan.radius_ratio <= max(3.0, ratio)
+
+
+@pytest.mark.parametrize('ratio', [1.0, 1.5])
+def test_a_feasible_requested_ratio_is_the_answer(ratio):
+    plan = plan_turnaround(population=4, generations=2, radius_ratio=ratio)
+    assert plan.seed_optimal and plan.radius_ratio == ratio and plan.collision_free
+    assert plan.arcs[0].radius == pytest.approx(ratio * plan.arcs[1].radius, rel=1e-12)
+    assert plan.total_length == pytest.approx(closed_form_length(PITCH, RADIUS), abs=1e-9)
+
+
+def test_given_ratio_bounds_must_hold_the_requested_ratio():
+    with pytest.raises(ValueError, match='radius_ratio 5.0 lies outside ratio_bounds'):
+        plan_turnaround(radius_ratio=5.0, ratio_bounds=(1.0, 3.0))
+
+
+def test_verify_stop_leaves_the_fitness_window_verdict():
+    plan = plan_turnaround(verify_stop=lambda: True)
+    assert plan.seed_optimal is False and not plan.verified and plan.stopped
+    assert plan.checked_window == (-10.0, 60.0) and plan.collision_free
 
 
 def test_whole_motion_window_reaches_the_tail_exit():

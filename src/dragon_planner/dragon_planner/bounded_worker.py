@@ -3,20 +3,28 @@ One computation at a time on its own thread, waited for within a time bound (no 
 
 Each of the planner node's services and its action owns a ``BoundedWorker``: the ROS callback
 hands the computation to the worker and waits at most the request's time bound, so it always
-answers. Python cannot stop a thread: a computation that overruns is abandoned and runs on to
-its end on a daemon thread (it never keeps the process alive after SIGINT, which a thread pool's
-joined workers would), and until it ends the worker refuses new work as busy instead of piling
-up threads.
+answers.  Python cannot stop a thread from outside, so the stop is cooperative: the worker
+runs each computation under a stop token of its own (``dragon_kinematics.interrupt``), whose
+checkpoints sit in every long loop of the cores.  On a timeout, a shutdown or ``stop()`` the
+worker requests the stop and waits up to ``STOP_GRACE_S`` for the computation to end at its
+next checkpoint, so the service is free again when the caller answers.  A computation that
+does not end by then (a loop without a checkpoint) is abandoned on its daemon thread (it never
+keeps the process alive after SIGINT, which a thread pool's joined workers would), and until
+it ends the worker refuses new work as busy instead of piling up threads.
 """
 
 import threading
 import time
 
+from dragon_kinematics.interrupt import Interrupted, stop_when, StopToken
+
 __all__ = ['BoundedWorker', 'describe_failure', 'WorkerBusy', 'WorkerStopped', 'WorkerTimeout',
-           'deadline_after']
+           'deadline_after', 'STOP_GRACE_S']
 
 #: Seconds between two looks at ``running()`` while waiting.
 POLL_S = 0.1
+#: Seconds a stopped computation is given to reach its next checkpoint and end.
+STOP_GRACE_S = 2.0
 
 
 class WorkerBusy(ValueError):
@@ -28,7 +36,7 @@ class WorkerStopped(ValueError):
 
 
 class WorkerTimeout(TimeoutError):
-    """The computation did not end within its time bound; it was abandoned."""
+    """The computation did not end within its time bound; it was stopped (or abandoned)."""
 
 
 def _always():
@@ -52,6 +60,7 @@ class BoundedWorker:
         self.name = name
         self.bound_name = bound_name
         self._thread = None
+        self._token = None
         self._lock = threading.Lock()
 
     @property
@@ -59,6 +68,12 @@ class BoundedWorker:
         """Whether a computation (an abandoned one, between calls) still runs."""
         thread = self._thread
         return thread is not None and thread.is_alive()
+
+    def stop(self, reason='stopped'):
+        """Ask the running computation (if any) to stop at its next checkpoint."""
+        token = self._token
+        if token is not None:
+            token.request(reason)
 
     def run(self, work, timeout_s, running=_always):
         """
@@ -84,25 +99,28 @@ class BoundedWorker:
         WorkerBusy
             An earlier computation still runs (nothing was started).
         WorkerTimeout
-            ``work()`` did not end within ``timeout_s``; it is abandoned and the worker stays
-            busy until it ends.
+            ``work()`` did not end within ``timeout_s``; it was asked to stop and given
+            ``STOP_GRACE_S`` to end (``busy`` says whether it did).
         WorkerStopped
-            ``running()`` turned false before ``work()`` ended.
+            ``running()`` turned false before ``work()`` ended (stopped the same way).
         BaseException
-            Whatever ``work()`` raised, raised again here.
+            Whatever ``work()`` raised, raised again here (``Interrupted`` after ``stop()``).
 
         """
         outcome = {}
+        token = StopToken()
 
         def target():
             try:
-                outcome['value'] = work()
+                with stop_when(token):
+                    outcome['value'] = work()
             except BaseException as error:  # noqa: B902 - handed to the waiting caller
                 outcome['error'] = error
         with self._lock:
             if self.busy:
                 raise WorkerBusy('busy: an earlier %s request overran its time bound and is '
                                  'still running; try again later' % self.name)
+            self._token = token
             thread = self._thread = threading.Thread(target=target, name=self.name,
                                                      daemon=True)
             thread.start()
@@ -110,12 +128,23 @@ class BoundedWorker:
         while thread.is_alive() and time.monotonic() < deadline:
             thread.join(POLL_S)
             if not running():
+                self._settle(thread, token, 'the planner is shutting down')
                 raise WorkerStopped('the planner is shutting down')
         if thread.is_alive():
-            raise WorkerTimeout('timed out after %g s (%s)' % (timeout_s, self.bound_name))
+            reason = 'timed out after %g s (%s)' % (timeout_s, self.bound_name)
+            ended = self._settle(thread, token, reason)
+            raise WorkerTimeout(reason + ('; stopped' if ended else
+                                          '; still running, the service stays busy'))
         if 'error' in outcome:
             raise outcome['error']
         return outcome['value']
+
+    @staticmethod
+    def _settle(thread, token, reason):
+        """Request the stop, wait up to STOP_GRACE_S for the thread; return whether it ended."""
+        token.request(reason)
+        thread.join(STOP_GRACE_S)
+        return not thread.is_alive()
 
 
 def describe_failure(error):
@@ -131,11 +160,12 @@ def describe_failure(error):
     -------
     tuple of (str, bool)
         The reason for the caller, and whether the failure was foreseen: a refusal (bad
-        request, busy, timeout, shutdown, a chain that cannot be placed: all ValueError or
-        WorkerTimeout) rather than a bug, which the caller should log with its traceback.
+        request, over budget, busy, timeout, shutdown, a stop, a chain that cannot be placed:
+        ValueError, WorkerTimeout or Interrupted) rather than a bug, which the caller should
+        log with its traceback.
 
     """
-    if isinstance(error, (ValueError, WorkerTimeout)):
+    if isinstance(error, (ValueError, WorkerTimeout, Interrupted)):
         return str(error) or type(error).__name__, True
     return 'internal error: %s: %s' % (type(error).__name__, error), False
 

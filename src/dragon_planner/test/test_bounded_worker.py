@@ -3,6 +3,7 @@
 import threading
 import time
 
+from dragon_kinematics.interrupt import checkpoint, Interrupted
 from dragon_planner.bounded_worker import BoundedWorker, deadline_after, describe_failure
 from dragon_planner.bounded_worker import WorkerBusy, WorkerStopped, WorkerTimeout
 import pytest
@@ -58,10 +59,52 @@ def test_the_wait_ends_when_running_turns_false():
     release.set()
 
 
+def cooperative(started=None):
+    """Return a computation that never ends by itself, only at its checkpoint."""
+    def work():
+        if started is not None:
+            started.set()
+        while True:
+            checkpoint()
+            time.sleep(0.001)
+    return work
+
+
+def test_a_timeout_stops_a_cooperative_computation_and_frees_the_worker():
+    """Was: abandoned, busy until it ended by itself (minutes for a large request)."""
+    worker = BoundedWorker('cooperative', 'request_timeout_s')
+    with pytest.raises(WorkerTimeout, match=r'timed out after 0.05 s \(request_timeout_s\); '
+                                            r'stopped'):
+        worker.run(cooperative(), 0.05)
+    assert not worker.busy
+    assert worker.run(lambda: 'free again', LIVENESS_S) == 'free again'
+
+
+def test_stop_ends_the_running_computation_with_interrupted():
+    worker = BoundedWorker('cancelled')
+    started = threading.Event()
+
+    def cancel():
+        assert started.wait(LIVENESS_S)
+        worker.stop('goal canceled')
+    threading.Thread(target=cancel, daemon=True).start()
+    with pytest.raises(Interrupted, match='goal canceled'):
+        worker.run(cooperative(started), LIVENESS_S)
+    assert not worker.busy
+
+
+def test_a_shutdown_stops_a_cooperative_computation():
+    worker = BoundedWorker('stopping')
+    with pytest.raises(WorkerStopped, match='shutting down'):
+        worker.run(cooperative(), LIVENESS_S, running=lambda: False)
+    assert not worker.busy
+
+
 @pytest.mark.parametrize('error,reason,foreseen', [
     (ValueError('pitch must be finite'), 'pitch must be finite', True),
     (WorkerTimeout('timed out after 1 s (t)'), 'timed out after 1 s (t)', True),
     (WorkerBusy('busy: x'), 'busy: x', True),
+    (Interrupted('goal canceled'), 'goal canceled', True),
     (ValueError(), 'ValueError', True),
     (ZeroDivisionError('division by zero'), 'internal error: ZeroDivisionError: division by zero',
      False),

@@ -184,7 +184,9 @@ def test_ga_action_gives_feedback_and_can_be_canceled(client):
     action = ActionClient(node, OptimizeTurnaround, '/dragon/planner/plan_turnaround_action')
     assert action.wait_for_server(timeout_sec=liveness_s(0.3))
     feedback = []
-    goal = OptimizeTurnaround.Goal(population=3, generations=1000)
+    # Ratio 20: the chain leaps on that curve, so the GA must search (a feasible requested
+    # design is provably optimal and answered without one).
+    goal = OptimizeTurnaround.Goal(radius_ratio=20.0, population=3, generations=1000)
     send = action.send_goal_async(goal, feedback_callback=lambda f: feedback.append(f.feedback))
     executor.spin_until_future_complete(send, timeout_sec=liveness_s(0.3))
     handle = send.result()

@@ -356,6 +356,11 @@ class KinematicsNode(Node):
                              % (limit, times.size, hint))
         if not np.all(np.isfinite(times)):
             raise ValueError('times must be finite')
+        # Budget (time x handles, up front): OverBudget is a ValueError, answered as a refusal.
+        from .request_budget import check, state_budget, state_estimate
+        check('get_state_table' if limit == MAX_TABLE_TIMES else 'get_state', state_estimate(
+            times.size, scenario.geometry.n_benches + 1, limit == MAX_TABLE_TIMES),
+            state_budget())
         return scenario.state(times)
 
 

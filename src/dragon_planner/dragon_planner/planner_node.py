@@ -16,15 +16,23 @@ Publishes:
 Each service and the action has its own callback group on a multi-threaded executor and its own
 ``BoundedWorker``, so a long search never blocks the other services or the parameter services;
 a second request to a busy service waits its turn. Every request has a time bound (parameter
-``request_timeout_s``). An invalid request gets ``success: false`` with the reason
-(``planner_requests``); no request can raise out of a callback.
+``request_timeout_s``) and a budget (``budgets``): its estimated work, at the placement
+throughput measured once at start, must fit the time bound and its estimated peak memory the
+``request_memory_mb`` parameter, or it is refused at once with the reason. A request that
+times out (or a goal that is cancelled, or the node stopping) is stopped at the next checkpoint
+of the cores (``dragon_kinematics.interrupt``), so the service is free again right after; a
+cancelled goal ends CANCELED with the best design so far. An invalid request gets ``success:
+false`` with the reason (``planner_requests``); no request can raise out of a callback.
 """
 
+import contextlib
 import sys
+import threading
 import time
 import traceback
 
 from dragon_collision.contact_search import coil_in_limit
+from dragon_kinematics.request_budget import Budget, check, measure_throughput
 from dragon_msgs.action import OptimizeTurnaround
 from dragon_msgs.msg import TurnaroundPlan
 from dragon_msgs.srv import CoilInLimit, MaxHeadSpeed, PlanTurnaround, SearchPitch
@@ -41,20 +49,25 @@ from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
-from .bounded_worker import BoundedWorker, deadline_after, describe_failure, WorkerTimeout
+from . import budgets
+from .bounded_worker import BoundedWorker, deadline_after, describe_failure, STOP_GRACE_S
+from .bounded_worker import WorkerTimeout
 from .head_speed import max_head_speed
 from .pitch_search import search_pitch
 from .planner_messages import contest_plan_message, fill_coil_in_limit, fill_max_head_speed
 from .planner_messages import fill_plan, fill_search_pitch, plan_message
-from .planner_requests import coil_in_limit_args, max_head_speed_args, search_pitch_args
-from .planner_requests import turnaround_args
+from .planner_requests import coil_in_limit_args, MAX_GENERATIONS, max_head_speed_args
+from .planner_requests import MAX_POPULATION, search_pitch_args, turnaround_args
 from .turnaround_ga import plan_turnaround
 
 NAME = 'planner'
 PLAN_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
-# The GA stops itself at this share of the time bound and answers with its best so far.
+# The GA stops itself at this share of the time bound at the latest (earlier by the time its
+# result's whole-motion check needs, down to half the bound) and answers with its best so far.
 GA_SHARE_OF_BOUND = 0.9
+GA_SHARE_MIN = 0.5
+MIB = 2 ** 20
 
 
 class PlannerNode(Node):
@@ -64,10 +77,18 @@ class PlannerNode(Node):
         super().__init__(NAME, **kwargs)
         self._timeout_s = declare(self, 'request_timeout_s', 60.0,
                                   'Time bound of one request (s)', 0.1, 3600.0)
+        self._memory_mb = declare(self, 'request_memory_mb', 1024,
+                                  'Memory budget of one request (MiB)', 16, 1048576)
+        # The same ranges as a request's own fields: a default no request could ask for would
+        # make every request that leaves the field at 0 fail.
         self._population = declare(self, 'ga_population', 12,
-                                   'Default GA population size', 2, 10000)
+                                   'Default GA population size', 2, MAX_POPULATION)
         self._generations = declare(self, 'ga_generations', 12,
-                                    'Default GA generation cap', 1, 100000)
+                                    'Default GA generation cap', 1, MAX_GENERATIONS)
+        self._stopping = False
+        self._in_flight = 0                 # callbacks running now (stop_work waits for them)
+        self._idle = threading.Condition()
+        self._throughput = measure_throughput()
         self._frame_id = declare(self, 'frame_id', 'dragon', 'Frame of the published plan')
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self._plan_pub = qos_overrides.publisher(self, TurnaroundPlan, '~/plan', PLAN_QOS)
@@ -90,13 +111,17 @@ class PlannerNode(Node):
             callback_group=MutuallyExclusiveCallbackGroup())
         self._startup_timer = self.create_timer(0.0, self._publish_contest_plan,
                                                 callback_group=MutuallyExclusiveCallbackGroup())
-        self.get_logger().info('planner ready (request time bound %g s)' % self._timeout_s)
+        self.get_logger().info('planner ready (request time bound %g s, memory budget %d MiB, '
+                               '%.3g handle placements/s)' % (
+                                   self._timeout_s, self._memory_mb, self._throughput))
 
     def _on_set_parameters(self, parameters):
         from rcl_interfaces.msg import SetParametersResult
         for parameter in parameters:
             if parameter.name == 'request_timeout_s':
                 self._timeout_s = parameter.value
+            elif parameter.name == 'request_memory_mb':
+                self._memory_mb = parameter.value
             elif parameter.name == 'ga_population':
                 self._population = parameter.value
             elif parameter.name == 'ga_generations':
@@ -106,7 +131,42 @@ class PlannerNode(Node):
         return SetParametersResult(successful=True)
 
     def _running(self):
-        return rclpy.ok(context=self.context)
+        return not self._stopping and rclpy.ok(context=self.context)
+
+    def stop_work(self, timeout_s=STOP_GRACE_S + 1.0):
+        """
+        Stop every running computation and wait (up to ``timeout_s``) for the callbacks.
+
+        Called before the executor shuts down: a goal answered after its node was destroyed
+        raised RCLError (its status publisher was gone).
+        """
+        self._stopping = True
+        for worker in self._workers.values():
+            worker.stop('the planner is shutting down')
+        with self._idle:
+            self._idle.wait_for(lambda: self._in_flight == 0, timeout_s)
+
+    @contextlib.contextmanager
+    def _callback(self):
+        """Count a running service or goal callback (see stop_work)."""
+        with self._idle:
+            self._in_flight += 1
+        try:
+            yield
+        finally:
+            with self._idle:
+                self._in_flight -= 1
+                self._idle.notify_all()
+
+    def _budget(self):
+        return Budget(self._timeout_s, self._memory_mb * MIB, self._throughput,
+                      'request_timeout_s', 'request_memory_mb %d' % self._memory_mb)
+
+    def _ga_deadline(self, args):
+        """When the GA stops itself (see GA_SHARE_OF_BOUND): a predicate, no arguments."""
+        reserve = budgets.ga_reserve_s(args, self._budget())
+        share = min(GA_SHARE_OF_BOUND, max(GA_SHARE_MIN, 1.0 - reserve / self._timeout_s))
+        return deadline_after(share * self._timeout_s)
 
     def _bounded(self, name, work):
         """Run ``work`` on the worker ``name`` within the time bound; return (value, reason)."""
@@ -130,7 +190,9 @@ class PlannerNode(Node):
 
         def callback(request, response):
             # The worker fills a response of its own: an abandoned one must not touch ours.
-            answer, reason = self._bounded(name, lambda: handler(request, srv_type.Response()))
+            with self._callback():
+                answer, reason = self._bounded(name, lambda: handler(request,
+                                                                     srv_type.Response()))
             if reason is not None:
                 response.success, response.message = False, reason
                 return response
@@ -144,22 +206,28 @@ class PlannerNode(Node):
 
     def _search_pitch(self, request, response):
         args = search_pitch_args(request)
-        return fill_search_pitch(search_pitch(**args), response, args['method'])
+        check('search_pitch', budgets.search_pitch_estimate(args), self._budget())
+        return fill_search_pitch(search_pitch(**args), response, args['method'],
+                                 args['turnaround_radius'])
 
     def _plan_turnaround(self, request, response):
         args = turnaround_args(request, self._population, self._generations)
-        result = plan_turnaround(**args, should_stop=deadline_after(
-            GA_SHARE_OF_BOUND * self._timeout_s))
+        check('plan_turnaround', budgets.turnaround_estimate(args, self._budget()),
+              self._budget())
+        result = plan_turnaround(**args, should_stop=self._ga_deadline(args))
         self._publish_plan(result, args)
         return fill_plan(result, response, args['turnaround_radius'])
 
     def _coil_in_limit(self, request, response):
-        result = coil_in_limit(**coil_in_limit_args(request))
+        args = coil_in_limit_args(request)
+        check('coil_in_limit', budgets.coil_in_limit_estimate(args), self._budget())
+        result = coil_in_limit(**args)
         return fill_coil_in_limit(result, response, self._frame_id, self._stamp())
 
     def _max_head_speed(self, request, response):
-        result = max_head_speed(**max_head_speed_args(request))
-        return fill_max_head_speed(result, response)
+        args = max_head_speed_args(request)
+        check('max_head_speed', budgets.max_head_speed_estimate(args), self._budget())
+        return fill_max_head_speed(max_head_speed(**args), response)
 
     def _publish_plan(self, result, args):
         publish(self, self._plan_pub, plan_message(
@@ -179,38 +247,55 @@ class PlannerNode(Node):
 
     def _on_goal(self, goal):
         try:
-            turnaround_args(goal, self._population, self._generations)
+            args = turnaround_args(goal, self._population, self._generations)
+            check('plan_turnaround_action', budgets.turnaround_estimate(args, self._budget()),
+                  self._budget())
         except ValueError as error:
             self.get_logger().warning('rejected a turnaround goal: %s' % error)
             return GoalResponse.REJECT
         return GoalResponse.ACCEPT
 
     def _execute_action(self, goal_handle):
+        with self._callback():
+            return self._run_goal(goal_handle)
+
+    def _run_goal(self, goal_handle):
         args = turnaround_args(goal_handle.request, self._population, self._generations)
-        past = deadline_after(GA_SHARE_OF_BOUND * self._timeout_s)
+        past = self._ga_deadline(args)
 
         def on_generation(generation, best_length, best_fitness):
             goal_handle.publish_feedback(OptimizeTurnaround.Feedback(
                 generation=int(generation), best_length=float(best_length),
                 best_fitness=float(best_fitness)))
 
+        def cancelled():
+            return goal_handle.is_cancel_requested or not self._running()
+
         def should_stop():
-            return goal_handle.is_cancel_requested or past() or not self._running()
-        # The GA looks at should_stop only between generations, and one generation of a large
-        # population can outlast the time bound: the worker bounds the wait from here.
+            return cancelled() or past()
+        # should_stop is a stop check of the cores: a cancel ends the GA inside a generation,
+        # even inside a design's evaluation, with its best design so far.
         result, reason = self._bounded('plan_turnaround_action', lambda: plan_turnaround(
-            **args, on_generation=on_generation, should_stop=should_stop))
+            **args, on_generation=on_generation, should_stop=should_stop,
+            verify_stop=cancelled))
         if reason is not None:
+            if goal_handle.is_cancel_requested:
+                goal_handle.canceled()
+                return OptimizeTurnaround.Result(success=False, message='canceled: ' + reason)
             goal_handle.abort()
             return OptimizeTurnaround.Result(success=False, message=reason)
         self._publish_plan(result, args)
         result_msg = fill_plan(result, OptimizeTurnaround.Result(), args['turnaround_radius'])
-        result_msg.success = not goal_handle.is_cancel_requested
+        result_msg.success = not goal_handle.is_cancel_requested and self._running()
         if result_msg.success:
             goal_handle.succeed()
-        else:
+        elif goal_handle.is_cancel_requested:
             result_msg.message = 'canceled; best so far: ' + result_msg.message
             goal_handle.canceled()
+        else:
+            result_msg.message = 'the planner is shutting down; best so far: ' + \
+                result_msg.message
+            goal_handle.abort()
         return result_msg
 
 
@@ -229,6 +314,8 @@ def main(args=None):
         print('%s: %s' % (NAME, error), file=sys.stderr)
         return EXIT_CONFIG_ERROR
     finally:
+        if node is not None:
+            node.stop_work()  # running computations end at their next checkpoint
         signals.shutdown(executor, node)  # destroy the node, then rclpy.try_shutdown()
 
 

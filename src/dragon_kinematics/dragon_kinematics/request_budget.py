@@ -9,9 +9,16 @@ Unit of work: the placement, one handle placed at one time (``chain.place_chain`
 speeds, ``Scenario.state``).  Whatever else a computation does is counted in placements too,
 through cost ratios measured on this code (a ratio holds across machines; the tests and
 ``docs/budgets.md`` name them).  What a placement costs in seconds depends on the machine: a
-node measures its throughput once at start (``measure_throughput``: chains of the turnaround
-motion, the slowest path of the cores, median of three), so the time verdict scales with the
-machine it runs on.  A time budget of T seconds admits T x throughput placements.
+node measures its throughput once (``measure_throughput``: chains of the turnaround motion,
+the slowest path of the cores, best of three), so the time verdict scales with the machine it
+runs on.  A time budget of T seconds admits T x throughput placements.
+
+The throughput errs on the fast side on purpose: the best of three runs, and never below
+``THROUGHPUT_FLOOR`` (a machine five times slower than the one the figures come from, the
+slowest the project supports, ``tests/liveness.py``).  A measurement taken while other
+processes load the machine must not refuse for the node's lifetime what a quiet moment serves;
+an estimate that is too optimistic only leaves the request to its time bound, which now stops
+it within a checkpoint.
 
 Peak memory is counted in bytes: ``PLACEMENT_BYTES`` per placement of a chunk being built, plus
 what a computation keeps.  The estimates are those of the work the request's own numbers imply
@@ -22,14 +29,15 @@ the cooperative stop (``interrupt``) instead.  No rclpy here.
 
 from dataclasses import dataclass
 import functools
-import statistics
 import time
 
 import numpy as np
 
 __all__ = ['Budget', 'check', 'Estimate', 'measure_throughput', 'OverBudget',
-           'PLACEMENT_BYTES', 'state_budget', 'state_estimate']
+           'PLACEMENT_BYTES', 'state_budget', 'state_estimate', 'THROUGHPUT_FLOOR']
 
+#: Handle placements per second taken at least (1/s): ~1.5e6 measured here, five times slower.
+THROUGHPUT_FLOOR = 3e5
 #: Peak bytes per handle and time while a ChainState is built (positions, tangents, speeds and
 #: the Newton's work arrays of one chunk of <= 1024 times; measured 232-236 B).
 PLACEMENT_BYTES = 240.0
@@ -137,12 +145,12 @@ def check(name, estimate, budget):
     return seconds
 
 
-def measure_throughput(repeats=3, frames=256):
+def measure_throughput(repeats=3, frames=128):
     """
-    Handle placements per second (1/s) on this machine: the turnaround chain, median of runs.
+    Handle placements per second (1/s) on this machine: the turnaround chain, best of runs.
 
     ``frames`` times spread over the contest window, all 224 handles, ``repeats`` runs
-    (about 40 ms each here).
+    (about 20 ms each here); never below THROUGHPUT_FLOOR (module docstring).
     """
     from .scenarios import turnaround
     scenario = turnaround(head_speed=1.0)
@@ -152,7 +160,7 @@ def measure_throughput(repeats=3, frames=256):
         started = time.perf_counter()
         state = scenario.state(times)
         runs.append(time.perf_counter() - started)
-    return state.positions.shape[0] * frames / max(statistics.median(runs), 1e-9)
+    return max(state.positions.shape[0] * frames / max(min(runs), 1e-9), THROUGHPUT_FLOOR)
 
 
 @functools.lru_cache(maxsize=None)

@@ -182,11 +182,14 @@ def test_a_timed_out_request_is_stopped_and_its_service_is_free_again(client):
     from dragon_msgs.srv import SearchPitch
     assert all(r.successful for r in _set(client, request_timeout_s=1.0))
     try:
+        started = time.monotonic()
         heavy = _call(client, SearchPitch, 'search_pitch', SearchPitch.Request(
             pitch_min=0.05, pitch_max=10.0, tolerance=1e-9, method='golden'))
         timed_out_at = time.monotonic()
     finally:
         _set(client, request_timeout_s=120.0)
+    record_figure('planner: search_pitch at a 1 s bound: timeout answered after',
+                  '%.2f s' % (timed_out_at - started))
     assert not heavy.success and 'timed out after 1 s' in heavy.message, heavy.message
     assert 'stopped' in heavy.message, heavy.message
     response = _call(client, SearchPitch, 'search_pitch', SearchPitch.Request(

@@ -28,8 +28,9 @@ report the lowest index and list the others.
 Memory.  The grid is placed ``GRID_CHUNK`` times at a time and only its envelope max_k rho_k
 (one float per grid time) is kept: the refinement needs the envelope to find and rank the
 candidate maxima, and it re-places the two cells around a candidate to see which handles come
-near it.  The working memory is then that of one chunk (~150 B per handle and time, ~35 MB)
-plus 16 B per grid time, whatever the window; a window of 400,000 grid times once held 13 GB.
+near it.  The working memory is then that of one chunk (~240 B per handle and time at its
+peak, ~28 MB) plus 16 B per grid time, whatever the window; a window of 400,000 grid times once
+held 13 GB.
 The chunks and the refinement steps are checkpoints (``dragon_kinematics.interrupt``).
 """
 
@@ -50,7 +51,7 @@ from .validation import real
 #: Relative tolerance for handles that tie with the maximum ratio (exact ties in theory).
 TIE_RTOL = 1e-9
 #: Grid times placed at once (all handles): bounds the working memory (module docstring).
-GRID_CHUNK = 1024
+GRID_CHUNK = 512
 #: Default spacing (m of head travel) of the candidate grid.
 GRID_STEP_M = 0.5
 

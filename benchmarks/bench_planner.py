@@ -110,9 +110,9 @@ def bench_ga_vs_optimum():
             reached.update(generation=generation, seconds=time.perf_counter() - start)
 
     config = GAConfig(population=6, generations=40, elite=2, patience=40, mutation_decay=0.8)
-    plan, seconds = timed(plan_turnaround, entry_bounds=(bound, 4.5), ratio_bounds=(1.0, 1.0),
-                          config=config, on_generation=on_generation, verify=False,
-                          should_stop=lambda: 'generation' in reached)
+    plan, seconds = timed(plan_turnaround, radius_ratio=1.0, entry_bounds=(bound, 4.5),
+                          ratio_bounds=(1.0, 1.0), config=config, on_generation=on_generation,
+                          verify=False, should_stop=lambda: 'generation' in reached)
     print(f'deterministic optimum {optimum:.6f} m at r_e = {bound} m; GA best '
           f'{plan.total_length:.6f} m at r_e = {plan.entry_radius:.6f} m '
           f'after {plan.generations} generations, {plan.evaluations} designs, {seconds:.1f} s')

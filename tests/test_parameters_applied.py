@@ -20,7 +20,8 @@ WRITABLE = {
     ('dragon_collision.collision_node', 'CollisionNode'): {'link_tolerance', 'use_sim_time'},
     # request defaults and the time bound, read at each request
     ('dragon_planner.planner_node', 'PlannerNode'): {
-        'request_timeout_s', 'ga_population', 'ga_generations', 'frame_id', 'use_sim_time'},
+        'request_timeout_s', 'request_memory_mb', 'ga_population', 'ga_generations', 'frame_id',
+        'use_sim_time'},
 }
 
 

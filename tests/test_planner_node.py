@@ -125,7 +125,6 @@ def test_plan_turnaround_default_is_the_tangent_s_curve(client):
     ('search_pitch', {'pitch_min': 0.5, 'pitch_max': 0.4}, 'pitch_min'),
     ('search_pitch', {'tolerance': -1.0}, 'tolerance'),
     ('search_pitch', {'pitch_min': math.nan, 'pitch_max': 0.5}, 'pitch_min must be in'),
-    ('search_pitch', {'turnaround_radius': 100.0}, 'the head starts inside that circle'),
     ('search_pitch', {'method': 'simulated_annealing'}, 'method'),
     ('plan_turnaround', {'population': 1}, 'population'),
     ('plan_turnaround', {'pitch': math.inf}, 'pitch must be 0 (= 1.7 m) or in [0.05, 10] m'),
@@ -186,7 +185,9 @@ def test_ga_action_gives_feedback_and_can_be_canceled(client):
     action = ActionClient(node, OptimizeTurnaround, '/dragon/planner/plan_turnaround_action')
     assert action.wait_for_server(timeout_sec=liveness_s(0.3))
     feedback = []
-    goal = OptimizeTurnaround.Goal(population=3, generations=1000)
+    # Ratio 20: the chain leaps on that curve, so the GA must search (a feasible requested
+    # design is provably optimal and answered without one).
+    goal = OptimizeTurnaround.Goal(radius_ratio=20.0, population=3, generations=1000)
     send = action.send_goal_async(goal, feedback_callback=lambda f: feedback.append(f.feedback))
     executor.spin_until_future_complete(send, timeout_sec=liveness_s(0.3))
     handle = send.result()

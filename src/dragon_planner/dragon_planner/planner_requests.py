@@ -15,8 +15,6 @@ raises ValueError naming the request's field and the rule. No rclpy here.
 (0.55, 2.0)
 """
 
-import math
-
 from dragon_kinematics import contest
 from dragon_kinematics.inputs import COIL_IN_PITCH, GA_GENERATIONS, GA_POPULATION, HEAD_SPEED
 from dragon_kinematics.inputs import PITCH, PITCH_TOLERANCE, RADIUS_RATIO, SCENARIO_TIME
@@ -49,14 +47,6 @@ def search_pitch_args(request, dragon):
                          % (high - low, tolerance))
     radius = TURNAROUND_RADIUS.or_default(request.turnaround_radius, dragon.turnaround_radius,
                                           label='turnaround_radius')
-    # The head starts on the ring at r = start_angle / (2 pi) * pitch: it must start outside
-    # the circle it coils in to, for every pitch of the bracket.
-    start_radius = dragon.start_angle / (2.0 * math.pi) * low
-    if radius >= start_radius:
-        raise ValueError(
-            'turnaround_radius %g m: at pitch_min %g m the head starts inside that circle (at '
-            'r = %.4g m), so there is no coil-in to check; give a turnaround_radius below %.4g '
-            'm or a larger pitch_min' % (radius, low, start_radius, start_radius))
     method = request.method or DEFAULT_METHOD
     if method not in METHODS:
         raise ValueError('method must be one of %s, got %s' % (', '.join(METHODS),

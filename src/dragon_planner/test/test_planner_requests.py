@@ -81,9 +81,6 @@ def test_given_fields_are_kept():
     (lambda: _search(pitch_min=5e-324, pitch_max=0.5), search_pitch_args, 'pitch_min must be'),
     (lambda: _search(method='annealing'), search_pitch_args, 'method must be one of'),
     (lambda: _search(turnaround_radius=1000.0), search_pitch_args, 'turnaround_radius must'),
-    # The head starts at r = 16 x 0.30 m = 4.8 m: a 100 m circle leaves nothing to search.
-    (lambda: _search(turnaround_radius=100.0), search_pitch_args,
-     r'turnaround_radius 100 m: at pitch_min 0.3 m the head starts inside'),
     (lambda: _head_speed(t_start=50.0, t_end=-50.0), max_head_speed_args, 't_start < t_end'),
     (lambda: _head_speed(t_start=-1500.0, t_end=1500.0), max_head_speed_args,
      r't_end - t_start must be in \[1e-06, 2000\] s'),

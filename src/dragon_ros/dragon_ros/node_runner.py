@@ -4,9 +4,11 @@ One way to run a node process: init, spin, SIGINT / SIGTERM, shutdown, exit code
 ``run(factory)`` is every node's ``main``: rclpy is initialised without its signal handlers
 (``signals``), the node is built inside the guarded block (a signal while it is still setting
 up exits cleanly too), spun until SIGINT / SIGTERM, then the executor is shut down and the node
-destroyed while the context is still valid. Exit codes: 0 after a signal, ``EXIT_CONFIG_ERROR``
-(2) when the node refuses its configuration (``ConfigError``: one line on stderr, no traceback),
-2 as well when rcl refuses the command line itself.
+destroyed while the context is still valid; a node with a ``stop_work()`` method (the planner:
+its running computations stop at their next checkpoint) has it called first. Exit codes: 0
+after a signal, ``EXIT_CONFIG_ERROR`` (2) when the node refuses its configuration
+(``ConfigError``: one line on stderr, no traceback), 2 as well when rcl refuses the command line
+itself.
 
 >>> EXIT_CONFIG_ERROR
 2
@@ -61,5 +63,7 @@ def run(factory, name, args=None, executor_factory=SingleThreadedExecutor):
         print('%s: %s' % (name, error), file=sys.stderr, flush=True)
         return EXIT_CONFIG_ERROR
     finally:
+        if node is not None and hasattr(node, 'stop_work'):
+            node.stop_work()   # long work ends before its node is destroyed under it
         signals.shutdown(executor, node)  # destroy the node, then rclpy.try_shutdown()
     return 0

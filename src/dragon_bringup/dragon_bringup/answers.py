@@ -192,7 +192,7 @@ def coil_in_limit_answer(config):
     """Earliest contact while coiling in (problem 2), with the full state at that time."""
     from dragon_collision.contact_search import coil_in_limit
     event = coil_in_limit(pitch=config.coil_in_pitch, head_speed=config.head_speed,
-                          geometry=config.geometry)
+                          geometry=config.geometry, theta0=config.dragon.start_angle)
     state = config.dragon.coil_in().state(np.array([float(event.time)]))
     return ContactAnswer(time=float(event.time), bench_a=int(event.bench_a),
                          bench_b=int(event.bench_b), positions=state.positions[:, 0, :],
@@ -203,11 +203,14 @@ def _pitch_predicates(config):
     """Whole-path and end-only feasibility of a pitch (m), from dragon_planner.pitch_search."""
     from dragon_planner.pitch_search import final_clearance, pitch_feasibility
 
+    theta0 = config.dragon.start_angle
+
     def whole_path(p):
-        return pitch_feasibility(p, config.turnaround_radius, config.geometry).feasible
+        return pitch_feasibility(p, config.turnaround_radius, config.geometry,
+                                 theta0=theta0).feasible
 
     def end_only(p):
-        return final_clearance(p, config.turnaround_radius, config.geometry) > 0.0
+        return final_clearance(p, config.turnaround_radius, config.geometry, theta0) > 0.0
     return whole_path, end_only
 
 
@@ -216,7 +219,7 @@ def min_pitch_answer(config):
     from dragon_planner.pitch_search import search_pitch
     lo, hi = config.pitch_bracket
     return search_pitch(lo, hi, config.pitch_tolerance, config.turnaround_radius,
-                        geometry=config.geometry)
+                        geometry=config.geometry, theta0=config.dragon.start_angle)
 
 
 def _as_search_result(result):
@@ -272,7 +275,7 @@ def _ga_plan(config):
                                          radius_ratio=config.radius_ratio,
                                          population=config.ga_population,
                                          generations=config.ga_generations,
-                                         seed=config.ga_seed)
+                                         seed=config.ga_seed, geometry=config.geometry)
     out = {'source': 'pure core', 'total_length': float(plan.total_length),
            'collision_free': bool(plan.collision_free)}
     for name in ('entry_radius', 'radius_ratio'):

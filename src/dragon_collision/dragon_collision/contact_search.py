@@ -261,15 +261,16 @@ class CoilInLimitResult:
 
 
 def coil_in_limit(pitch=contest.COIL_IN_PITCH_M, head_speed=contest.HEAD_SPEED_M_S,
-                  geometry=BenchGeometry()):
+                  geometry=BenchGeometry(), theta0=contest.COIL_IN_THETA0_RAD):
     """
     Earliest contact of two non-adjacent benches on the coil-in of the given spiral pitch.
 
-    pitch: m; head_speed: m/s.  The window runs from t = 0 (head at theta = 32 pi) until the
-    head reaches the spiral centre.  Raises ValueError for bad arguments and ChainError when
-    the chain can no longer be placed before any contact (or no contact happens at all).
+    pitch: m; head_speed: m/s; theta0: rad, the head front handle's polar angle at t = 0
+    (32 pi).  The window runs from t = 0 until the head reaches the spiral centre.  Raises
+    ValueError for bad arguments and ChainError when the chain can no longer be placed before
+    any contact (or no contact happens at all).
     """
-    scenario = coil_in(pitch=pitch, head_speed=head_speed, geometry=geometry)
+    scenario = coil_in(pitch=pitch, head_speed=head_speed, geometry=geometry, theta0=theta0)
     t_end = scenario.path.s_max / scenario.head_speed
     try:
         event = earliest_contact(scenario, 0.0, t_end, time_tol=1e-9)

@@ -93,7 +93,7 @@ def max_head_speed_estimate(args, geometry=BenchGeometry()):
 def coil_in_limit_estimate(args, geometry=BenchGeometry()):
     """Estimate of ``coil_in_limit(**args)``: the coarse pass to the spiral centre."""
     geometry = _geometry(args, geometry)
-    travel = float(spiral.arc_length(THETA0, spiral.spiral_b(args['pitch'])))
+    travel = float(spiral.arc_length(args.get('theta0', THETA0), spiral.spiral_b(args['pitch'])))
     frames = travel / COARSE_TRAVEL + 1.0
     h = _handles(geometry)
     return Estimate(frames * h * CONTACT_PLACEMENTS, SEARCH_BYTES,
@@ -119,7 +119,8 @@ def search_pitch_estimate(args, geometry=BenchGeometry()):
     """Estimate of ``search_pitch(**args)``: its evaluations, each at least one coil-in."""
     geometry = _geometry(args, geometry)
     n = _evaluations(args['method'], args['pitch_max'] - args['pitch_min'], args['tolerance'])
-    duration = coil_in_duration(args['pitch_min'], args['turnaround_radius'])
+    duration = coil_in_duration(args['pitch_min'], args['turnaround_radius'],
+                                args.get('theta0', THETA0))
     if args['method'] != 'illinois':
         duration = min(duration, TAIL_WINDOW)
     frames = duration / COARSE_TRAVEL + 1.0     # head speed 1 m/s: seconds = metres

@@ -52,19 +52,20 @@ METHODS = ('illinois',) + LINE_METHODS
 
 
 def coil_in_duration(pitch: float,
-                     turnaround_radius: float = contest.TURNAROUND_RADIUS_M) -> float:
+                     turnaround_radius: float = contest.TURNAROUND_RADIUS_M,
+                     theta0: float = THETA0) -> float:
     """
-    Time (s at 1 m/s) for the head front handle to go from theta0 = 32 pi to r = R.
+    Time (s at 1 m/s) for the head front handle to go from ``theta0`` (32 pi) to r = R.
 
-    Zero when the head already starts inside the circle (16 * pitch <= R).
+    Zero when the head already starts inside the circle (theta0 / 2 pi * pitch <= R).
     """
     pitch = positive('pitch', pitch)
     radius = positive('turnaround_radius', turnaround_radius)
     b = spiral.spiral_b(pitch)
     theta_end = radius / b
-    if theta_end >= THETA0:
+    if theta_end >= theta0:
         return 0.0
-    return float(spiral.arc_length(THETA0, b) - spiral.arc_length(theta_end, b))
+    return float(spiral.arc_length(theta0, b) - spiral.arc_length(theta_end, b))
 
 
 @dataclass(frozen=True)
@@ -86,7 +87,7 @@ class PitchFeasibility:
 
 def pitch_feasibility(pitch: float, turnaround_radius: float = contest.TURNAROUND_RADIUS_M,
                       geometry: BenchGeometry = BenchGeometry(),
-                      earliest: bool = True) -> PitchFeasibility:
+                      earliest: bool = True, theta0: float = THETA0) -> PitchFeasibility:
     """
     Decide feasibility over the whole coil-in to the circle (see the module docstring).
 
@@ -96,8 +97,8 @@ def pitch_feasibility(pitch: float, turnaround_radius: float = contest.TURNAROUN
     the same verdict, sooner for infeasible pitches, but the contact reported is then the
     earliest one of the part where one was found.
     """
-    duration = coil_in_duration(pitch, turnaround_radius)
-    scenario = coil_in(pitch=pitch, head_speed=1.0, geometry=geometry, theta0=THETA0)
+    duration = coil_in_duration(pitch, turnaround_radius, theta0)
+    scenario = coil_in(pitch=pitch, head_speed=1.0, geometry=geometry, theta0=theta0)
     if duration > 0.0:
         split = 0.0 if earliest else max(0.0, duration - TAIL_WINDOW)
         windows = [(split, duration)] + ([(0.0, split)] if split > 0.0 else [])
@@ -115,10 +116,10 @@ def pitch_feasibility(pitch: float, turnaround_radius: float = contest.TURNAROUN
 
 
 def final_clearance(pitch: float, turnaround_radius: float = contest.TURNAROUND_RADIUS_M,
-                    geometry: BenchGeometry = BenchGeometry()) -> float:
+                    geometry: BenchGeometry = BenchGeometry(), theta0: float = THETA0) -> float:
     """Least clearance (m) of non-adjacent benches at the moment the head reaches the circle."""
-    duration = coil_in_duration(pitch, turnaround_radius)
-    scenario = coil_in(pitch=pitch, head_speed=1.0, geometry=geometry, theta0=THETA0)
+    duration = coil_in_duration(pitch, turnaround_radius, theta0)
+    scenario = coil_in(pitch=pitch, head_speed=1.0, geometry=geometry, theta0=theta0)
     positions = scenario.state(np.array([duration])).positions[:, 0]
     return float(check_frame(positions, geometry).min_clearance)
 
@@ -151,7 +152,7 @@ class PitchMargin:
 
 def pitch_margin(pitch: float, turnaround_radius: float = contest.TURNAROUND_RADIUS_M,
                  geometry: BenchGeometry = BenchGeometry(),
-                 tol: float = MARGIN_TOL) -> PitchMargin:
+                 tol: float = MARGIN_TOL, theta0: float = THETA0) -> PitchMargin:
     """
     Least clearance (m) over the whole coil-in to the circle, bounded to ``tol`` (m).
 
@@ -162,8 +163,8 @@ def pitch_margin(pitch: float, turnaround_radius: float = contest.TURNAROUND_RAD
     the pitch whose sign change is the minimal pitch (``search_pitch(method='illinois')``).
     """
     pitch = positive('pitch', pitch)
-    duration = coil_in_duration(pitch, turnaround_radius)
-    scenario = coil_in(pitch=pitch, head_speed=1.0, geometry=geometry, theta0=THETA0)
+    duration = coil_in_duration(pitch, turnaround_radius, theta0)
+    scenario = coil_in(pitch=pitch, head_speed=1.0, geometry=geometry, theta0=theta0)
     if duration == 0.0:
         check = check_frame(scenario.state(np.array([0.0])).positions[:, 0], geometry)
         a, b = check.min_pair
@@ -192,7 +193,7 @@ class PitchScan:
 
 
 def scan_pitch(pitches, turnaround_radius: float = contest.TURNAROUND_RADIUS_M,
-               geometry: BenchGeometry = BenchGeometry()) -> PitchScan:
+               geometry: BenchGeometry = BenchGeometry(), theta0: float = THETA0) -> PitchScan:
     """Evaluate ``pitch_feasibility`` on an ascending grid and test it for monotonicity."""
     pitches = np.asarray(pitches, dtype=float)
     if pitches.ndim != 1 or pitches.size < 2:
@@ -202,7 +203,8 @@ def scan_pitch(pitches, turnaround_radius: float = contest.TURNAROUND_RADIUS_M,
     results = []
     for p in pitches:
         checkpoint()
-        results.append(pitch_feasibility(float(p), turnaround_radius, geometry))
+        results.append(pitch_feasibility(float(p), turnaround_radius, geometry,
+                                         theta0=theta0))
     feasible = np.array([r.feasible for r in results])
     contact = np.array([math.nan if r.contact_time is None else r.contact_time
                         for r in results])
@@ -243,7 +245,8 @@ class PitchSearchResult:
 def search_pitch(pitch_min: float = DEFAULT_BRACKET[0], pitch_max: float = DEFAULT_BRACKET[1],
                  tolerance: float = 1e-6, turnaround_radius: float = contest.TURNAROUND_RADIUS_M,
                  method: str = 'illinois', geometry: BenchGeometry = BenchGeometry(),
-                 check: str = 'whole_path', check_bracket: bool = False) -> PitchSearchResult:
+                 check: str = 'whole_path', check_bracket: bool = False,
+                 theta0: float = THETA0) -> PitchSearchResult:
     """
     Smallest contact-free pitch (m) in [pitch_min, pitch_max], to ``tolerance`` (m).
 
@@ -265,6 +268,8 @@ def search_pitch(pitch_min: float = DEFAULT_BRACKET[0], pitch_max: float = DEFAU
         (answer the bracket's midpoint).
     geometry : BenchGeometry
         The benches.
+    theta0 : float
+        Polar angle (rad) of the head front handle at t = 0 (32 pi: ring 16).
     check : str
         'whole_path' (the contest question) or 'end_only' (only the moment the head reaches
         the circle, for comparison).
@@ -298,13 +303,15 @@ def search_pitch(pitch_min: float = DEFAULT_BRACKET[0], pitch_max: float = DEFAU
     if method not in METHODS:
         raise ValueError(f'unknown method {method!r}; expected one of {METHODS}')
     if method == 'illinois':
-        return _root_search(pitch_min, pitch_max, tolerance, turnaround_radius, geometry, check)
+        return _root_search(pitch_min, pitch_max, tolerance, turnaround_radius, geometry, check,
+                            theta0)
     seen = {}
 
     def feasible(p):
         if check == 'end_only':
-            return final_clearance(p, turnaround_radius, geometry) > 0.0
-        seen[p] = pitch_feasibility(p, turnaround_radius, geometry, earliest=False)
+            return final_clearance(p, turnaround_radius, geometry, theta0) > 0.0
+        seen[p] = pitch_feasibility(p, turnaround_radius, geometry, earliest=False,
+                                    theta0=theta0)
         return seen[p].feasible
 
     result: SearchResult = threshold_search(feasible, pitch_min, pitch_max, tolerance,
@@ -317,7 +324,7 @@ def search_pitch(pitch_min: float = DEFAULT_BRACKET[0], pitch_max: float = DEFAU
                              limiting=seen.get(result.lower))
 
 
-def _root_search(pitch_min, pitch_max, tolerance, turnaround_radius, geometry, check):
+def _root_search(pitch_min, pitch_max, tolerance, turnaround_radius, geometry, check, theta0):
     """
     ``search_pitch(method='illinois')``: the margin's sign change, certified both sides.
 
@@ -329,21 +336,22 @@ def _root_search(pitch_min, pitch_max, tolerance, turnaround_radius, geometry, c
 
     def margin(p):
         if check == 'end_only':
-            return final_clearance(p, turnaround_radius, geometry)   # exact: one frame
-        seen[p] = pitch_margin(p, turnaround_radius, geometry)
+            return final_clearance(p, turnaround_radius, geometry, theta0)   # exact: one frame
+        seen[p] = pitch_margin(p, turnaround_radius, geometry, theta0=theta0)
         return seen[p].value
 
     def confirm(p):
         known = seen.get(p)
         if known is None or known.certain:
             return None
-        if pitch_feasibility(p, turnaround_radius, geometry, earliest=False).feasible:
+        if pitch_feasibility(p, turnaround_radius, geometry, earliest=False,
+                             theta0=theta0).feasible:
             return known.value
         return 0.5 * known.lower_bound   # a contact the bound's slack hid: the truth is here
 
     result = illinois(margin, pitch_min, pitch_max, tolerance, confirm=confirm)
     low = seen.get(result.lower)
-    limiting = None if low is None else _first_contact(low, geometry)
+    limiting = None if low is None else _first_contact(low, geometry, theta0)
     return PitchSearchResult(pitch=result.answer, lower=result.lower, upper=result.upper,
                              method=result.method, iterations=result.iterations,
                              evaluations=result.evaluations,
@@ -352,9 +360,9 @@ def _root_search(pitch_min, pitch_max, tolerance, turnaround_radius, geometry, c
                              limiting=limiting)
 
 
-def _first_contact(margin, geometry):
+def _first_contact(margin, geometry, theta0):
     """Return the PitchFeasibility of an infeasible PitchMargin: its overlap's first contact."""
-    scenario = coil_in(pitch=margin.pitch, head_speed=1.0, geometry=geometry, theta0=THETA0)
+    scenario = coil_in(pitch=margin.pitch, head_speed=1.0, geometry=geometry, theta0=theta0)
     start = max(0.0, margin.time - FIRST_CONTACT_WINDOW)
     # A least clearance at t = 0 (always so when the head starts inside the circle: nothing to
     # coil in) has no window before it: the contact is there from the start.

@@ -52,7 +52,8 @@ def search_pitch_args(request, dragon):
         raise ValueError('method must be one of %s, got %s' % (', '.join(METHODS),
                                                                shown(method)))
     return {'pitch_min': low, 'pitch_max': high, 'tolerance': tolerance,
-            'turnaround_radius': radius, 'method': method, 'geometry': dragon.geometry}
+            'turnaround_radius': radius, 'method': method, 'geometry': dragon.geometry,
+            'theta0': dragon.start_angle}
 
 
 def turnaround_args(request, dragon, population, generations):
@@ -81,7 +82,7 @@ def coil_in_limit_args(request, dragon):
                                               label='pitch'),
             'head_speed': HEAD_SPEED.or_default(request.head_speed, dragon.head_speed,
                                                 label='head_speed'),
-            'geometry': dragon.geometry}
+            'geometry': dragon.geometry, 'theta0': dragon.start_angle}
 
 
 def max_head_speed_args(request, dragon):

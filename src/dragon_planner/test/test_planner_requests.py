@@ -31,7 +31,7 @@ def _head_speed(**fields):
 
 
 def _without_geometry(args):
-    return {k: v for k, v in args.items() if k != 'geometry'}
+    return {k: v for k, v in args.items() if k not in ('geometry', 'theta0')}
 
 
 def test_defaults_are_the_problem_statement():
@@ -56,6 +56,7 @@ def test_defaults_follow_the_graphs_dragon():
                     radius_ratio=1.5, speed_limit=2.5)
     args = coil_in_limit_args(SimpleNamespace(pitch=0.0, head_speed=0.0), dragon)
     assert (args['pitch'], args['head_speed'], args['geometry']) == (0.6, 1.5, dragon.geometry)
+    assert args['theta0'] == dragon.start_angle == 32 * math.pi
     args = turnaround_args(_turnaround(), dragon, 12, 7)
     assert (args['pitch'], args['turnaround_radius'], args['radius_ratio']) == (1.8, 4.0, 1.5)
     assert args['geometry'].n_benches == 120

@@ -107,3 +107,16 @@ def test_each_node_declares_the_dragon_with_the_tables_ranges(ros_context, modul
                 assert (r.from_value, r.to_value) == (q.low, q.high)
     finally:
         node.destroy_node()
+
+
+def test_the_dragon_table_of_the_docs_is_the_tables():
+    """docs/dragon.md lists every key of the dragon with the unit, default and range here."""
+    text = (MSGS.parents[1] / 'docs' / 'dragon.md').read_text()
+    rows = {line.split('|')[1].strip(' `'): [c.strip() for c in line.split('|')[2:6]]
+            for line in text.splitlines() if line.startswith('| `')}
+    assert list(rows) == [q.name for q in inputs.DRAGON]
+    for q in inputs.DRAGON:
+        unit, default, bounds, what = rows[q.name]
+        assert unit == (q.unit or '—') and float(default) == q.default, q.name
+        assert bounds + ((' ' + q.unit) if q.unit else '') == q.range_text(), q.name
+        assert what == q.description, q.name

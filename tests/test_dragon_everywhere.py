@@ -33,7 +33,7 @@ def _dragon(values):
 
 
 def _chain(dragon, t):
-    """The coil-in chain of ``dragon`` at ``t`` (s), checked: head on r = b theta, true links."""
+    """Return the coil-in chain of ``dragon`` at ``t`` (s), its head and links checked."""
     positions = dragon.coil_in().state(np.array([t])).positions[:, 0, :]
     links = np.hypot(*np.diff(positions, axis=0).T)
     np.testing.assert_allclose(links, dragon.geometry.link_lengths(), atol=1e-9)

@@ -264,12 +264,16 @@ class RosProbe:
             return {who['node'] for who in self._heard.values()
                     if who['host'] == host and who['pid'].isdigit() and int(who['pid']) in pids}
 
-    def strangers(self, pids):
-        """Name the nodes under the namespace heard on /diagnostics that are not ``pids``."""
+    def strangers(self, pids, before=None):
+        """
+        Name the nodes under the namespace heard on /diagnostics that are not ``pids``.
+
+        ``before`` (UNIX s): only those started before it, i.e. of a graph that was there first.
+        """
         from dragon_ros.namesakes import strangers
         with self._lock:
             heard = list(self._heard.values())
-        return strangers(heard, self._namespace, set(pids), socket.gethostname())
+        return strangers(heard, self._namespace, set(pids), socket.gethostname(), before)
 
     def close(self):
         """Destroy the node and shut the context down."""
@@ -411,6 +415,7 @@ def _supervise(graph, args, stop, show, started, probe=None):
     ready_deadline = started + args.ready_timeout
     announced = warned = False
     own = set()   # every pid our children ever had: a restarted node's old reports are ours
+    since = time.time() - (time.monotonic() - started)   # our start, UNIX s
     while not stop.is_set():
         if graph.failed():
             for s in graph.failed():
@@ -419,13 +424,16 @@ def _supervise(graph, args, stop, show, started, probe=None):
         now = time.monotonic()
         statuses = graph.status()
         own |= {s.pid for s in statuses if s.pid}
-        others = probe.strangers(own) if probe is not None else []
-        if others and not announced:
+        # A graph that was there before ours started: ours is the second one, and stops.
+        first = probe.strangers(own, before=since) if probe is not None else []
+        if first:
             _say('another graph runs under %s in ROS_DOMAIN_ID %s: %s; not starting a second '
                  'one beside it (their topics would mix): stop it, or use another '
                  'ROS_DOMAIN_ID' % (NAMESPACE, os.environ.get('ROS_DOMAIN_ID', '0'),
-                                    ', '.join(others)))
+                                    ', '.join(first)))
             return 1
+        # One that started after ours: it stops itself (the check above); say it was seen.
+        others = probe.strangers(own) if probe is not None else []
         if others and not warned:
             warned = True
             _say('WARNING: another graph started under %s in this ROS domain: %s; their topics '

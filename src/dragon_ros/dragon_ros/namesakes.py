@@ -10,9 +10,10 @@ a status with its own fully qualified name from another process is a namesake
 start script uses ``strangers`` on the statuses it hears to refuse to report a graph "up"
 beside someone else's graph.
 
->>> strangers([{'node': '/dragon/kinematics', 'host': 'h', 'pid': '7'}], '/dragon', {8}, 'h')
-['/dragon/kinematics (pid 7 on h)']
->>> strangers([{'node': '/other/kinematics', 'host': 'h', 'pid': '7'}], '/dragon', {8}, 'h')
+>>> who = {'node': '/dragon/kinematics', 'host': 'h', 'pid': '7', 'started': '100.0'}
+>>> strangers([who], '/dragon', {8}, 'h'), strangers([who], '/dragon', {8}, 'h', before=90.0)
+(['/dragon/kinematics (pid 7 on h)'], [])
+>>> strangers([dict(who, node='/other/kinematics')], '/dragon', {8}, 'h')
 []
 """
 
@@ -24,16 +25,16 @@ from diagnostic_msgs.msg import DiagnosticArray
 
 __all__ = ['NamesakeWatch', 'identity', 'status_identities', 'strangers', 'KEYS']
 
-#: The identity keys of every status of the graph's nodes.
-KEYS = ('node', 'host', 'pid')
+#: The identity keys of every status of the graph's nodes (started: the node's start, UNIX s).
+KEYS = ('node', 'host', 'pid', 'started')
 #: A namesake not heard for this long (s, steady clock) is gone.
 FORGET_S = 5.0
 
 
 def identity(node):
-    """Return {'node': fully qualified name, 'host': host name, 'pid': process id} (strings)."""
+    """Return the node's fully qualified name, host, pid and start time (UNIX s), as strings."""
     return {'node': node.get_fully_qualified_name(), 'host': socket.gethostname(),
-            'pid': str(os.getpid())}
+            'pid': str(os.getpid()), 'started': '%.3f' % time.time()}
 
 
 def status_identities(array):
@@ -46,11 +47,12 @@ def status_identities(array):
     return found
 
 
-def strangers(identities, namespace, own_pids, host):
+def strangers(identities, namespace, own_pids, host, before=None):
     """
     Name the nodes under ``namespace`` that are not ours (``own_pids`` on ``host``).
 
-    ``identities``: dicts from ``status_identities``. Returns sorted 'fqn (pid P on H)' texts.
+    ``identities``: dicts from ``status_identities``; ``before`` (UNIX s): only nodes started
+    before it (the graph that was there first). Returns sorted 'fqn (pid P on H)' texts.
     """
     prefix = namespace.rstrip('/') + '/'
     out = set()
@@ -58,6 +60,8 @@ def strangers(identities, namespace, own_pids, host):
         if not who['node'].startswith(prefix):
             continue
         ours = who['host'] == host and who['pid'].isdigit() and int(who['pid']) in own_pids
+        if before is not None and float(who['started']) >= before:
+            continue
         if not ours:
             out.add('%s (pid %s on %s)' % (who['node'], who['pid'], who['host']))
     return sorted(out)

@@ -440,7 +440,7 @@ def _build(kind, positions, rng, sec):
     return _serialized(positions, sec, frame_id), False
 
 
-@settings(FUZZ, max_examples=600)
+@settings(FUZZ, max_examples=600 * SCALE)
 @given(frame=malformed_frames())
 def test_collision_survives_malformed_frames(session, collision, good_frames, frame):
     proc, pub, contacts, state = collision
@@ -459,7 +459,7 @@ def test_collision_survives_malformed_frames(session, collision, good_frames, fr
         assert _probe(session, collision, good_frames[1]) is not None, proc.output()
 
 
-@settings(FUZZ, max_examples=60)
+@settings(FUZZ, max_examples=60 * SCALE)
 @given(angle=st.floats(min_value=-math.pi, max_value=math.pi),
        shift=st.tuples(st.floats(-1e6, 1e6), st.floats(-1e6, 1e6)), base=st.integers(0, 2))
 def test_collision_moved_frames_give_the_same_clearance(session, collision, good_frames,
@@ -478,7 +478,7 @@ def test_collision_moved_frames_give_the_same_clearance(session, collision, good
     assert not result.contacts
 
 
-@settings(FUZZ, max_examples=150)
+@settings(FUZZ, max_examples=150 * SCALE)
 @given(data=st.binary(min_size=1, max_size=3000), cut=st.integers(0, 30000),
        mode=st.sampled_from(['garbage', 'truncated', 'header_only']))
 def test_collision_survives_malformed_states(session, collision, good_frames, data, cut, mode):
@@ -669,9 +669,15 @@ def planner(session):
     holder.stop()
 
 
-def _bad(*values):
-    """Whether any field is NaN, infinite or negative (the planner's fields are all >= 0)."""
-    return any(not math.isfinite(v) or v < 0.0 for v in values)
+def _out_of_range(**fields):
+    """Whether a field is neither 0 (the default) nor in its range of the table (inputs)."""
+    from dragon_kinematics import inputs
+    table = {'pitch': inputs.PITCH, 'radius': inputs.TURNAROUND_RADIUS,
+             'ratio': inputs.RADIUS_RATIO, 'head_speed': inputs.HEAD_SPEED,
+             'limit': inputs.SPEED_LIMIT, 'tolerance': inputs.PITCH_TOLERANCE,
+             'population': inputs.GA_POPULATION, 'generations': inputs.GA_GENERATIONS}
+    return any(value != 0 and not table[name].low <= value <= table[name].high
+               for name, value in fields.items())
 
 
 def _answered(planner, name, request, response, elapsed):
@@ -682,7 +688,10 @@ def _answered(planner, name, request, response, elapsed):
         assert response.message, 'refused without a reason: %r' % request
 
 
-@settings(PLANNER_FUZZ, max_examples=30)
+@settings(PLANNER_FUZZ, max_examples=30 * SCALE)
+@example(pitch_min=5e-324, pitch_max=0.5, tolerance=0.0, radius=0.0, method='')
+@example(pitch_min=0.0, pitch_max=0.0, tolerance=0.0, radius=100.0, method='')   # D10
+@example(pitch_min=-0.0, pitch_max=1e-323, tolerance=5e-324, radius=-0.0, method='golden')
 @given(pitch_min=WILD_FLOATS, pitch_max=WILD_FLOATS,
        tolerance=st.one_of(WILD_FLOATS, st.floats(1e-6, 0.1)), radius=WILD_FLOATS,
        method=st.one_of(st.sampled_from(['', 'illinois', 'improved_golden', 'golden',
@@ -695,7 +704,9 @@ def test_search_pitch_answers_every_request(session, planner, pitch_min, pitch_m
                                   turnaround_radius=radius, method=method)
     response, elapsed = planner.call('search_pitch', request)
     _answered(planner, 'search_pitch', request, response, elapsed)
-    if _bad(pitch_min, pitch_max, tolerance, radius) or (
+    if _out_of_range(tolerance=tolerance, radius=radius) or (
+            (pitch_min, pitch_max) != (0.0, 0.0)
+            and not (0.05 <= pitch_min <= 10.0 and 0.05 <= pitch_max <= 10.0)) or (
             (pitch_min, pitch_max) != (0.0, 0.0) and not pitch_min < pitch_max) or (
             method not in ('', 'illinois', 'improved_golden', 'golden', 'bisection')):
         assert not response.success, 'accepted an invalid request %r' % request
@@ -731,7 +742,11 @@ def _check_arcs(arcs, total_length):
     assert abs(cross) <= 1e-6
 
 
-@settings(PLANNER_FUZZ, max_examples=30)
+@settings(PLANNER_FUZZ, max_examples=30 * SCALE)
+@example(pitch=0.0, radius=0.0, ratio=0.0, population=2, generations=0, seed=0)     # D4
+@example(pitch=0.0, radius=0.0, ratio=20.0, population=0, generations=0, seed=0)    # D10
+@example(pitch=0.0, radius=0.0, ratio=0.05, population=0, generations=0, seed=0)
+@example(pitch=5e-324, radius=5e-324, ratio=5e-324, population=0, generations=0, seed=0)
 @given(pitch=st.one_of(WILD_FLOATS, st.floats(1.0, 3.0)),
        radius=st.one_of(WILD_FLOATS, st.floats(3.0, 6.0)),
        ratio=st.one_of(WILD_FLOATS, st.floats(0.5, 4.0)), population=UINT32,
@@ -744,14 +759,17 @@ def test_plan_turnaround_answers_every_request(session, planner, pitch, radius, 
                                      population=population, generations=generations, seed=seed)
     response, elapsed = planner.call('plan_turnaround', request)
     _answered(planner, 'plan_turnaround', request, response, elapsed)
-    if _bad(pitch, radius, ratio) or population == 1:
+    if _out_of_range(pitch=pitch, radius=radius, ratio=ratio, population=population,
+                     generations=generations):
         assert not response.success, 'accepted an invalid request %r' % request
     if response.success:
         _check_arcs(response.arcs, response.total_length)
         assert all(math.isfinite(f) for f in response.best_fitness)
 
 
-@settings(PLANNER_FUZZ, max_examples=30)
+@settings(PLANNER_FUZZ, max_examples=30 * SCALE)
+@example(pitch=5e-324, head_speed=0.0)
+@example(pitch=0.0, head_speed=5e-324)
 @given(pitch=st.one_of(WILD_FLOATS, st.floats(0.3, 2.0)),
        head_speed=st.one_of(WILD_FLOATS, st.floats(0.1, 10.0)))
 def test_coil_in_limit_answers_every_request(session, planner, pitch, head_speed):
@@ -760,14 +778,16 @@ def test_coil_in_limit_answers_every_request(session, planner, pitch, head_speed
     request = CoilInLimit.Request(pitch=pitch, head_speed=head_speed)
     response, elapsed = planner.call('coil_in_limit', request)
     _answered(planner, 'coil_in_limit', request, response, elapsed)
-    if _bad(pitch, head_speed):
+    if _out_of_range(pitch=pitch, head_speed=head_speed):
         assert not response.success, 'accepted an invalid request %r' % request
     if response.success:
         assert response.bench_b >= response.bench_a + 2 and response.time >= 0.0
         _check_state(response.state)
 
 
-@settings(PLANNER_FUZZ, max_examples=30)
+@settings(PLANNER_FUZZ, max_examples=30 * SCALE)
+@example(pitch=0.0, radius=0.0, limit=1000.0, window=(0.0, 0.0))                    # D3
+@example(pitch=0.0, radius=0.0, limit=5e-324, window=(-1e6, 1e6))
 @given(pitch=st.one_of(WILD_FLOATS, st.floats(1.0, 3.0)),
        radius=st.one_of(WILD_FLOATS, st.floats(3.0, 6.0)),
        limit=st.one_of(WILD_FLOATS, st.floats(0.5, 5.0)),
@@ -781,7 +801,9 @@ def test_max_head_speed_answers_every_request(session, planner, pitch, radius, l
                                    t_start=t_start, t_end=t_end)
     response, elapsed = planner.call('max_head_speed', request)
     _answered(planner, 'max_head_speed', request, response, elapsed)
-    if _bad(pitch, radius, limit) or not (math.isfinite(t_start) and math.isfinite(t_end)) or (
+    if _out_of_range(pitch=pitch, radius=radius, limit=limit) or (
+            (t_start, t_end) != (0.0, 0.0) and not (-1e6 <= t_start < t_end <= 1e6
+                                                    and t_end - t_start <= 2000.0)) or (
             (t_start, t_end) != (0.0, 0.0) and not t_start < t_end):
         assert not response.success, 'accepted an invalid request %r' % request
     if response.success:
@@ -791,7 +813,9 @@ def test_max_head_speed_answers_every_request(session, planner, pitch, radius, l
             assert t_start - 1e-6 <= response.time <= t_end + 1e-6
 
 
-@settings(PLANNER_FUZZ, max_examples=30)
+@settings(PLANNER_FUZZ, max_examples=30 * SCALE)
+@example(pitch=0.0, radius=0.0, ratio=0.0, population=2, generations=0, seed=0)     # D4
+@example(pitch=0.0, radius=0.0, ratio=20.0, population=0, generations=0, seed=0)
 @given(pitch=st.one_of(WILD_FLOATS, st.floats(1.0, 3.0)),
        radius=st.one_of(WILD_FLOATS, st.floats(3.0, 6.0)),
        ratio=st.one_of(WILD_FLOATS, st.floats(0.5, 4.0)), population=UINT32,
@@ -816,7 +840,8 @@ def test_turnaround_action_answers_every_goal(session, planner, pitch, radius, r
             planner.suspect = True
         assert sent.done(), 'goal neither accepted nor rejected: %r' % goal
         handle = sent.result()
-        if _bad(pitch, radius, ratio) or population == 1:
+        if _out_of_range(pitch=pitch, radius=radius, ratio=ratio, population=population,
+                         generations=generations):
             assert not handle.accepted, 'accepted an invalid goal %r' % goal
         if not handle.accepted:
             return
@@ -895,3 +920,68 @@ def test_planner_after_fuzz_serves_scaling_laws(session, planner):
     assert v1.handle_index == v2.handle_index
     assert is_alive(planner.proc), planner.proc.output()[-3000:]
     print('reliability: planner restarted %d times during the fuzz' % planner.restarts)
+
+
+# --- parameters of every node ------------------------------------------------------------------
+
+PARAMETER_VALUES = st.one_of(
+    st.sampled_from(SPECIAL_FLOATS), st.floats(), st.integers(-2**63, 2**63 - 1),
+    st.sampled_from([0, -1, 1, 2**31, -2**63]), st.booleans(), ROS_TEXT,
+    st.sampled_from(['', 'x' * 100000, 'coil_in', 'turnaround', 'best_effort']),
+    st.lists(ROS_TEXT, max_size=5), st.lists(st.floats(allow_nan=True), max_size=5))
+
+
+def _parameter_names(session, node_path):
+    from rcl_interfaces.srv import ListParameters
+    client = session.node.create_client(ListParameters, node_path + '/list_parameters')
+    try:
+        assert client.wait_for_service(timeout_sec=liveness_s(0.3))
+        response, _ = session.call(client, ListParameters.Request(), liveness_s(0.3),
+                                   resend_s=2.0)
+    finally:
+        session.node.destroy_client(client)
+    assert response is not None
+    return sorted(response.result.names)
+
+
+@settings(FUZZ, max_examples=80 * SCALE)
+@given(data=st.data())
+def test_every_parameter_of_kinematics_and_collision_takes_any_value(
+        session, kinematics, collision, data):
+    """A set of any parameter to any value is answered, applied or refused with a reason."""
+    from rclpy.parameter import Parameter
+    from reliability_helpers import set_parameters
+    names = session.__dict__.setdefault('parameter_names', {})
+    for path in ('/dragon/kinematics', FUZZ_NS + '/collision'):
+        if path not in names:
+            names[path] = _parameter_names(session, path)
+    path = data.draw(st.sampled_from(sorted(names)))
+    name = data.draw(st.one_of(st.sampled_from(names[path]), ROS_TEXT.filter(bool)))
+    value = data.draw(PARAMETER_VALUES)
+    _count('parameters')
+    try:
+        parameter = Parameter(name, value=value)
+    except (TypeError, ValueError):   # a value no parameter can hold (mixed list): not sendable
+        return
+    results = set_parameters(session, path, [parameter], timeout=liveness_s(0.1))
+    proc = kinematics[0] if path.endswith('kinematics') else collision[0]
+    assert results is not None, 'set_parameters of %s unanswered: %r' % (name, value)
+    assert is_alive(proc), proc.output()
+    assert results[0].successful or results[0].reason, (name, value)
+    if results[0].successful:   # put it back: the later tests need the node as it was
+        session.parameters_changed = True
+
+
+def test_kinematics_after_the_parameter_fuzz_plays_the_base_coil_in(session, kinematics):
+    """Whatever the fuzz set, restoring the playback keeps serving closed-form states."""
+    from rclpy.parameter import Parameter
+    from reliability_helpers import set_parameters
+    proc, client = kinematics
+    results = set_parameters(session, '/dragon/kinematics', [
+        Parameter('scenario', value='coil_in'), Parameter('t_start', value=0.0),
+        Parameter('t_end', value=0.0), Parameter('time_scale', value=1.0),
+        Parameter('publish_rate_hz', value=5.0), Parameter('loop', value=False),
+        Parameter('frame_id', value='dragon')])
+    assert results is not None and all(r.successful for r in results), results
+    _assert_base_coil_in_served(session, client)
+    assert is_alive(proc), proc.output()

@@ -7,6 +7,7 @@ find_package(ament_cmake REQUIRED)
 find_package(rosidl_default_generators REQUIRED)
 find_package(builtin_interfaces REQUIRED)
 find_package(geometry_msgs REQUIRED)
+find_package(nav_msgs REQUIRED)
 find_package(std_msgs REQUIRED)
 find_package(action_msgs REQUIRED)
 
@@ -15,15 +16,19 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/BenchContact.msg"
   "msg/ContactArray.msg"
   "msg/DragonState.msg"
+  "msg/PathPiece.msg"
   "msg/TurnaroundPlan.msg"
   "srv/CoilInLimit.srv"
+  "srv/FirstContact.srv"
   "srv/GetState.srv"
   "srv/GetStateTable.srv"
   "srv/MaxHeadSpeed.srv"
+  "srv/PathHeadSpeed.srv"
   "srv/PlanTurnaround.srv"
   "srv/SearchPitch.srv"
+  "srv/SetPath.srv"
   "action/OptimizeTurnaround.action"
-  DEPENDENCIES builtin_interfaces geometry_msgs std_msgs action_msgs
+  DEPENDENCIES builtin_interfaces geometry_msgs nav_msgs std_msgs action_msgs
 )
 
 # After every find_package (rosidl_generate_interfaces finds more packages itself).

@@ -3,7 +3,7 @@
 <package format="3">
   <name>dragon_msgs</name>
   <version>0.1.0</version>
-  <description>Interfaces of the Bench Dragon graph: dragon state, bench contacts, turnaround arcs and the planner's services.</description>
+  <description>Interfaces of the Bench Dragon graph: dragon state, bench contacts, turnaround arcs, paths of pieces and the planner's services.</description>
   <maintainer email="dragon@bench-dragon.dev">Bench Dragon team</maintainer>
   <license>Apache-2.0</license>
 
@@ -12,6 +12,7 @@
 
   <depend>builtin_interfaces</depend>
   <depend>geometry_msgs</depend>
+  <depend>nav_msgs</depend>
   <depend>std_msgs</depend>
   <depend>action_msgs</depend>
 

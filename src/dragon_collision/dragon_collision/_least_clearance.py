@@ -10,6 +10,7 @@ import dataclasses
 from dataclasses import dataclass
 import math
 
+from dragon_kinematics.arguments import positive
 from dragon_kinematics.interrupt import checkpoint
 import numpy as np
 
@@ -56,8 +57,7 @@ def min_clearance_over(scenario, t_start, t_end, tol=1e-5, use_repeats=True,
     in the window.
     """
     t_start, t_end = check_window(scenario, t_start, t_end)
-    if not (math.isfinite(tol) and tol > 0.0):
-        raise ValueError(f'tol must be finite and positive, got {tol!r}')
+    tol = positive('tol', tol)
     best = (math.inf, t_start, -1, -1)
     pending = []
     evaluated = 0

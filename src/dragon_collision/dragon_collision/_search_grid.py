@@ -11,6 +11,7 @@ Times s, lengths m.
 import dataclasses
 import math
 
+from dragon_kinematics.arguments import real
 from dragon_kinematics.chain import ChainError
 from dragon_kinematics.interrupt import checkpoint
 from dragon_kinematics.repeats import repeat_time
@@ -33,17 +34,12 @@ MIN_WIDTH = 1e-9
 
 def check_window(scenario, t_start, t_end):
     """Return (t_start, t_end) as floats; ValueError for a bad window or too few benches."""
-    for name, value in (('t_start', t_start), ('t_end', t_end)):
-        if isinstance(value, bool) or not isinstance(value, (int, float, np.floating,
-                                                             np.integer)):
-            raise ValueError(f'{name} must be a number, got {value!r}')
-        if not math.isfinite(value):
-            raise ValueError(f'{name} must be finite, got {value!r}')
+    t_start, t_end = real('t_start', t_start), real('t_end', t_end)
     if not t_end > t_start:
         raise ValueError(f'need t_start < t_end, got [{t_start}, {t_end}]')
     if scenario.geometry.n_benches < 3:
         raise ValueError('fewer than three benches: no non-adjacent pair can touch')
-    return float(t_start), float(t_end)
+    return t_start, t_end
 
 
 def pair_clearance(scenario, a, b):

@@ -61,6 +61,7 @@ import functools
 import math
 
 from dragon_kinematics import contest
+from dragon_kinematics.arguments import positive
 from dragon_kinematics.bench import BenchGeometry
 from dragon_kinematics.chain import ChainError
 from dragon_kinematics.interrupt import checkpoint
@@ -150,8 +151,7 @@ def earliest_contact(scenario, t_start, t_end, time_tol=1e-9, use_repeats=True):
 
     """
     t_start, t_end = check_window(scenario, t_start, t_end)
-    if not (math.isfinite(time_tol) and time_tol > 0.0):
-        raise ValueError(f'time_tol must be finite and positive, got {time_tol!r}')
+    time_tol = positive('time_tol', time_tol)
     evaluated = 0
     first = True
     for frames, rows in phase_chunks(scenario, t_start, t_end, use_repeats):

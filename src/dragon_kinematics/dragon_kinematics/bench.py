@@ -6,11 +6,11 @@ last handle (k = n_benches) is the rear handle of the tail bench.
 """
 
 from dataclasses import dataclass
-import math
 
 import numpy as np
 
 from . import contest
+from .arguments import positive
 
 
 @dataclass(frozen=True)
@@ -42,14 +42,7 @@ class BenchGeometry:
         on a bench (2 * hole_offset >= length) or when there is not at least one bench.
         """
         for name in ('head_length', 'body_length', 'width', 'hole_offset'):
-            value = getattr(self, name)
-            if not isinstance(value, (int, float, np.floating, np.integer)) or isinstance(
-                    value, bool):
-                raise ValueError(f'{name} must be a number, got {value!r}')
-            if not math.isfinite(value):
-                raise ValueError(f'{name} must be finite, got {value!r}')
-            if value <= 0.0:
-                raise ValueError(f'{name} must be positive, got {value!r}')
+            positive(name, getattr(self, name))
         if isinstance(self.n_benches, bool) or not isinstance(self.n_benches, (int, np.integer)):
             raise ValueError(f'n_benches must be an integer, got {self.n_benches!r}')
         if self.n_benches < 1:

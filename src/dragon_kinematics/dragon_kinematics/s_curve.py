@@ -18,6 +18,7 @@ import math
 import numpy as np
 
 from . import contest, spiral
+from .arguments import positive
 
 
 @dataclass(frozen=True, eq=False)
@@ -70,14 +71,6 @@ class SCurve:
     total_length: float
 
 
-def _positive_finite(name, value):
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
-        raise ValueError(f'{name} must be a number, got {value!r}')
-    if not math.isfinite(value) or value <= 0.0:
-        raise ValueError(f'{name} must be finite and positive, got {value!r}')
-    return float(value)
-
-
 def s_curve(pitch: float, entry_radius: float = contest.TURNAROUND_RADIUS_M,
             radius_ratio: float = contest.RADIUS_RATIO) -> SCurve:
     """
@@ -86,9 +79,9 @@ def s_curve(pitch: float, entry_radius: float = contest.TURNAROUND_RADIUS_M,
     ``radius_ratio`` = R1 / R2 > 0. Raises ValueError for non-finite or non-positive inputs or
     when the arcs do not fit (no positive radius sum).
     """
-    pitch = _positive_finite('pitch', pitch)
-    entry_radius = _positive_finite('entry_radius', entry_radius)
-    radius_ratio = _positive_finite('radius_ratio', radius_ratio)
+    pitch = positive('pitch', pitch)
+    entry_radius = positive('entry_radius', entry_radius)
+    radius_ratio = positive('radius_ratio', radius_ratio)
     b = spiral.spiral_b(pitch)
     theta = entry_radius / b
     a = entry_radius * np.array([math.cos(theta), math.sin(theta)])

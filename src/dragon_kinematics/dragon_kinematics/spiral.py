@@ -11,22 +11,17 @@ import math
 
 import numpy as np
 
+from .arguments import positive
+
 
 def spiral_b(pitch: float) -> float:
     """Return b = pitch / (2 pi) (m/rad) for a spiral whose rings are ``pitch`` metres apart."""
-    if not math.isfinite(pitch) or pitch <= 0.0:
-        raise ValueError(f'pitch must be finite and positive, got {pitch!r}')
-    return float(pitch) / (2.0 * math.pi)
-
-
-def _check_b(b: float) -> None:
-    if not math.isfinite(b) or b <= 0.0:
-        raise ValueError(f'spiral constant b must be finite and positive, got {b!r}')
+    return positive('pitch', pitch) / (2.0 * math.pi)
 
 
 def arc_length(theta, b: float) -> np.ndarray:
     """Return the arc length (m) from theta = 0 to theta (rad, >= 0) of r = b * theta."""
-    _check_b(b)
+    positive('spiral constant b', b)
     theta = np.asarray(theta, dtype=float)
     if np.any(~(theta >= 0.0)):
         raise ValueError('theta must be >= 0 and not NaN')
@@ -69,7 +64,7 @@ def theta_from_arc_length(s, b: float) -> np.ndarray:
     Vectorised Newton from a start that is never below the root (so the iteration is monotone),
     to machine precision.
     """
-    _check_b(b)
+    positive('spiral constant b', b)
     s = np.asarray(s, dtype=float)
     if np.any(~(s >= 0.0)) or np.any(~np.isfinite(s)):
         raise ValueError('arc length must be finite and >= 0')

@@ -38,6 +38,7 @@ from dataclasses import dataclass
 import math
 
 from dragon_kinematics import contest
+from dragon_kinematics.arguments import real
 from dragon_kinematics.bench import BenchGeometry
 from dragon_kinematics.chain import solve_chain
 from dragon_kinematics.interrupt import checkpoint
@@ -46,7 +47,6 @@ from dragon_kinematics.scenarios import turnaround
 from dragon_kinematics.velocities import handle_speeds
 import numpy as np
 
-from .validation import real
 
 #: Relative tolerance for handles that tie with the maximum ratio (exact ties in theory).
 TIE_RTOL = 1e-9

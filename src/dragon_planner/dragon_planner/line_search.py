@@ -28,9 +28,9 @@ Three methods, compared in ``benchmarks/bench_planner.py``:
 
 from dataclasses import dataclass
 import math
-import numbers
 from typing import Callable
 
+from dragon_kinematics.arguments import real
 from dragon_kinematics.interrupt import checkpoint
 
 #: 2 - golden ratio = 1 / phi^2, the fraction of the bracket left of the first section point.
@@ -61,11 +61,9 @@ class SearchResult:
 
 
 def _validate(lower, upper, tolerance):
-    for name, value in (('lower', lower), ('upper', upper), ('tolerance', tolerance)):
-        if not isinstance(value, numbers.Real) or isinstance(value, bool):
-            raise ValueError(f'{name} must be a real number, got {value!r}')
-        if not math.isfinite(value):
-            raise ValueError(f'{name} must be finite, got {value!r}')
+    real('lower', lower)
+    real('upper', upper)
+    real('tolerance', tolerance)
     if not lower < upper:
         raise ValueError(f'inverted or empty bracket: lower={lower!r} must be < upper={upper!r}')
     if tolerance <= 0.0:

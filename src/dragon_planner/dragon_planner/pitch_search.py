@@ -28,6 +28,7 @@ import math
 from dragon_collision.contact_search import earliest_contact, min_clearance_over
 from dragon_collision.frame_check import check_frame
 from dragon_kinematics import contest, spiral
+from dragon_kinematics.arguments import positive
 from dragon_kinematics.bench import BenchGeometry
 from dragon_kinematics.interrupt import checkpoint
 from dragon_kinematics.scenarios import coil_in
@@ -35,7 +36,6 @@ import numpy as np
 
 from .line_search import METHODS as LINE_METHODS, SearchResult, threshold_search
 from .root_search import illinois
-from .validation import positive
 
 DEFAULT_BRACKET = (0.30, contest.COIL_IN_PITCH_M)
 THETA0 = contest.COIL_IN_THETA0_RAD

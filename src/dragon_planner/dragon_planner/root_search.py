@@ -40,11 +40,11 @@ an evaluation, never the verdict.
 import math
 from typing import Callable, Optional
 
+from dragon_kinematics.arguments import positive, real
 from dragon_kinematics.interrupt import checkpoint
 from dragon_kinematics.roots import illinois_update
 
 from .line_search import SearchResult
-from .validation import positive, real
 
 #: Steps (fractions of the tolerance) beyond the regula-falsi estimate, to the infeasible
 #: and to the feasible side (see above).

@@ -53,6 +53,7 @@ from typing import Callable, Optional
 
 from dragon_collision.contact_search import earliest_contact, min_clearance_over
 from dragon_kinematics import contest
+from dragon_kinematics.arguments import positive
 from dragon_kinematics.bench import BenchGeometry
 from dragon_kinematics.chain import ChainError, place_chain
 from dragon_kinematics.interrupt import Interrupted, stop_when
@@ -64,7 +65,6 @@ import numpy as np
 
 from .genetic import GAConfig, minimize
 from .line_search import bisection, SearchResult
-from .validation import positive
 
 FITNESS_WINDOW = (-10.0, 60.0)
 PENALTY_WEIGHT = 1000.0

@@ -108,7 +108,7 @@ def test_dispatch_and_check_bracket():
     ((float('nan'), 0.55, 1e-6), 'finite'),
     ((0.3, float('inf'), 1e-6), 'finite'),
     ((0.3, 0.55, float('nan')), 'finite'),
-    (('0.3', 0.55, 1e-6), 'real number'),
+    (('0.3', 0.55, 1e-6), 'lower must be a number'),
 ])
 def test_bad_input_raises(args, match):
     for search in SEARCHES:

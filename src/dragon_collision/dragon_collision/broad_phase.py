@@ -66,9 +66,3 @@ def candidate_pairs(center, radius, reach=0.0, skip_adjacent=True, sort=True):
         order = np.lexsort((second, first))
         first, second = first[order], second[order]
     return first, second
-
-
-def all_pairs(n, skip_adjacent=True):
-    """All index pairs (i < j) of n benches, optionally without (k, k + 1): the brute force."""
-    first, second = np.triu_indices(n, k=2 if skip_adjacent else 1)
-    return first.astype(np.intp), second.astype(np.intp)

@@ -3,12 +3,12 @@ One frame of the dragon: every contact between non-adjacent benches and the leas
 
 Adjacent-bench policy: benches k and k + 1 share handle k + 1 and their end pieces always lie
 on top of each other there, so the pairs (k, k + 1) are never contacts.  Their overlap stays
-in the hinge region: within ``hinge_radius`` = max(sqrt(hole_offset^2 + (width / 2)^2),
+in the hinge region: within the radius max(sqrt(hole_offset^2 + (width / 2)^2),
 (width / 2) / cos(angle)) of the shared handle, for a hinge angle (between the two benches'
 directions) below 90 degrees.  Each end piece beyond a handle lies within the first radius;
 the two bodies between the handles meet only in the wedge x <= 0 <= x' next to the handle,
-where |x| <= (width / 2) tan(angle), hence the second.  ``hinge_angles`` gives the angles so a
-caller (and the tests) can check the condition on real frames.
+where |x| <= (width / 2) tan(angle), hence the second.  ``test_frame_check.py`` checks the
+condition on the contest's frames (shapely).
 """
 
 from dataclasses import dataclass
@@ -52,24 +52,6 @@ class FrameCheck:
     def in_contact(self):
         """Tell whether any non-adjacent pair is closer than the margin."""
         return len(self.bench_a) > 0
-
-
-def hinge_angles(positions):
-    """Angle between consecutive benches at each inner handle, (..., H - 2) rad in [0, pi]."""
-    positions = np.asarray(positions, dtype=float)
-    link = np.diff(positions, axis=-2)
-    cross = link[..., :-1, 0] * link[..., 1:, 1] - link[..., :-1, 1] * link[..., 1:, 0]
-    dot = np.einsum('...i,...i->...', link[..., :-1, :], link[..., 1:, :])
-    return np.abs(np.arctan2(cross, dot))
-
-
-def hinge_radius(angle, geometry):
-    """Radius (m) about the shared handle holding the overlap of adjacent benches (docstring)."""
-    angle = np.asarray(angle, dtype=float)
-    if np.any(~(np.abs(angle) < 0.5 * np.pi)):
-        raise ValueError('hinge angles must be below 90 degrees')
-    half = 0.5 * geometry.width
-    return np.maximum(np.hypot(geometry.hole_offset, half), half / np.cos(angle))
 
 
 def check_frame(positions, geometry, margin=0.0):

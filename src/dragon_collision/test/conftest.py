@@ -1,9 +1,20 @@
 """Shared brute force of the collision tests: every non-adjacent pair, no broad phase."""
 
-from dragon_collision.broad_phase import all_pairs
 from dragon_collision.rectangles import bench_rectangles
 import numpy as np
 import pytest
+
+
+def _all_pairs(n):
+    """Return (first, second): every pair of n benches but the adjacent ones, i + 1 < j."""
+    first, second = np.triu_indices(n, k=2)
+    return first.astype(np.intp), second.astype(np.intp)
+
+
+@pytest.fixture(scope='session')
+def all_pairs():
+    """Give the brute-force pair list, a function of the number of benches (``_all_pairs``)."""
+    return _all_pairs
 
 
 def _circle_gaps(scenario, times):
@@ -15,7 +26,7 @@ def _circle_gaps(scenario, times):
     """
     positions = np.moveaxis(scenario.state(times).positions, 0, -2)
     rects = bench_rectangles(positions, scenario.geometry)
-    first, second = all_pairs(scenario.geometry.n_benches)
+    first, second = _all_pairs(scenario.geometry.n_benches)
     centre, radius = rects.center, rects.radius
     gap = (np.hypot(*np.moveaxis(centre[:, second] - centre[:, first], -1, 0))
            - radius[:, first] - radius[:, second])

@@ -4,16 +4,13 @@ from dragon_collision._moving_benches import sample_frames
 from dragon_collision._search_grid import COARSE_TRAVEL
 from dragon_collision._step_bound import axis_lower_bound, AXIS_TRAVEL, KAPPA, pair_values
 from dragon_collision._step_bound import RATE_FLOOR, step_lower_bound, sup_over_step
-from dragon_collision.broad_phase import all_pairs
 from dragon_collision.contact_search import earliest_contact, min_clearance_over
-from dragon_collision.frame_check import hinge_angles, hinge_radius
 from dragon_collision.rectangles import bench_rectangles
 from dragon_collision.sat import sat_gap, signed_clearance
 from dragon_kinematics.bench import BenchGeometry
 from dragon_kinematics.scenarios import coil_in, turnaround
 import numpy as np
 import pytest
-from shapely.geometry import Point, Polygon
 
 
 def _gaps(scenario, times, first, second):
@@ -37,7 +34,7 @@ def test_prefix_frames_equal_scenario_state(scenario, times):
     assert np.allclose(full.v_center, np.moveaxis(mid_v, 0, -2), atol=1e-12, rtol=0)
 
 
-def _fine_check_of_step_bounds(scenario, t0, t1, coarse_step, near):
+def _fine_check_of_step_bounds(scenario, t0, t1, coarse_step, near, all_pairs):
     """Compare the bounds used over coarse steps with the rates seen on a 100x finer grid."""
     coarse = np.arange(t0, t1 + 1e-9, coarse_step)
     fine = np.linspace(t0, coarse[-1], 100 * (len(coarse) - 1) + 1)
@@ -85,7 +82,8 @@ def _fine_check_of_step_bounds(scenario, t0, t1, coarse_step, near):
 @pytest.mark.parametrize('scenario, t0, t1, samples, near', [
     (coil_in(), 410.0, 412.4, 481, 0.3), (turnaround(), -10.0, 40.0, 2001, 0.5),
     (turnaround(pitch=1.0), 0.0, 13.5, 1001, 0.5)])
-def test_clearance_rate_is_below_the_relative_corner_speed(scenario, t0, t1, samples, near):
+def test_clearance_rate_is_below_the_relative_corner_speed(scenario, t0, t1, samples, near,
+                                                           all_pairs):
     """|dc/dt| = |n . w(p*)| <= min(delta_A, delta_B): finite differences on a fine grid."""
     fine = np.linspace(t0, t1, samples)
     ff = sample_frames(scenario, fine)
@@ -105,12 +103,14 @@ def test_clearance_rate_is_below_the_relative_corner_speed(scenario, t0, t1, sam
     assert 0.8 < ratio.max() < 1.0
 
 
-def test_rate_bounds_hold_near_the_coil_in_limit():
-    assert _fine_check_of_step_bounds(coil_in(), 400.0, 412.0, COARSE_TRAVEL, 0.3) < 0.7
+def test_rate_bounds_hold_near_the_coil_in_limit(all_pairs):
+    assert _fine_check_of_step_bounds(coil_in(), 400.0, 412.0, COARSE_TRAVEL, 0.3,
+                                      all_pairs) < 0.7
 
 
-def test_rate_bounds_hold_through_the_turnaround():
-    assert _fine_check_of_step_bounds(turnaround(), -6.0, 26.0, COARSE_TRAVEL, 1.0) < 0.7
+def test_rate_bounds_hold_through_the_turnaround(all_pairs):
+    assert _fine_check_of_step_bounds(turnaround(), -6.0, 26.0, COARSE_TRAVEL, 1.0,
+                                      all_pairs) < 0.7
 
 
 def test_sampled_lower_bound_is_below_the_fine_minimum():
@@ -126,29 +126,6 @@ def test_sampled_lower_bound_is_below_the_fine_minimum():
         v1 = pair_values(cf, ones + 1, first, second)
         low = step_lower_bound(v0, v1, np.ones(3))
         assert np.all(low <= c[100 * i:100 * (i + 1) + 1].min(axis=0) + 1e-15)
-
-
-@pytest.mark.parametrize('scenario, times', [
-    (coil_in(), np.linspace(0.0, 412.4, 12)),
-    (turnaround(), np.linspace(-100.0, 100.0, 12))])
-def test_adjacent_overlap_stays_in_the_hinge_disc(scenario, times):
-    """Adjacent policy: benches k and k + 1 overlap only within the disc about handle k + 1."""
-    geometry = scenario.geometry
-    positions = np.moveaxis(scenario.state(times).positions, 0, -2)
-    angles = hinge_angles(positions)
-    assert angles.max() < 0.45 * np.pi
-    radius = hinge_radius(angles, geometry)
-    # Far smaller than the shortest bench: the overlap never reaches the benches' other ends.
-    assert radius.max() < 0.5
-    corners = bench_rectangles(positions, geometry).corners()
-    for f in range(len(times)):
-        polys = [Polygon(c) for c in corners[f]]
-        for k in range(geometry.n_benches - 1):
-            lens = polys[k].intersection(polys[k + 1])
-            assert lens.area > 0.0
-            disc = Point(positions[f, k + 1]).buffer(radius[f, k] + 1e-9, 256)
-            # buffer() is an inscribed polygon: allow its sagitta.
-            assert lens.difference(disc).area < 1e-9
 
 
 def test_turnaround_default_window_is_contact_free(circle_gaps):
@@ -211,15 +188,6 @@ def test_least_clearance_of_an_overlap_against_a_fine_grid():
     assert least.value == pytest.approx(c.min(), abs=2e-6)
 
 
-def test_hinge_radius():
-    geometry = coil_in().geometry
-    assert hinge_radius(0.0, geometry) == pytest.approx(np.hypot(0.275, 0.15))
-    assert hinge_radius(np.radians(70.0), geometry) == pytest.approx(0.15 / np.cos(
-        np.radians(70.0)))
-    with pytest.raises(ValueError, match='90'):
-        hinge_radius(0.5 * np.pi, geometry)
-
-
 @pytest.mark.parametrize('scenario, window', [
     (coil_in(), (0.0, 420.0)), (coil_in(pitch=0.45), (0.0, 230.0)),
     (turnaround(pitch=1.0), (-100.0, 100.0)), (coil_in(head_speed=1.7), (200.0, 260.0)),
@@ -275,7 +243,8 @@ def test_axis_rates_are_the_time_derivatives_of_the_axis_gaps(scenario, t):
     (coil_in(pitch=NEAR_PITCH, theta0=32 * np.pi), 216.29, 216.39, 0.01),
     (turnaround(), -0.25, 0.25, 1.0),          # the head enters the first arc at t = 0
     (turnaround(), 13.6, 14.1, 0.4)])          # the closest pass of the default turnaround
-def test_axis_bound_holds_on_short_steps_near_the_closest_passes(scenario, t0, t1, near):
+def test_axis_bound_holds_on_short_steps_near_the_closest_passes(scenario, t0, t1, near,
+                                                                 all_pairs):
     """
     On steps of AXIS_TRAVEL, 100 times finer: |g_k'| stays below beta, the bound below c.
 

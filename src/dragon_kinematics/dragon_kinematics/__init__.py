@@ -17,7 +17,6 @@ _EXPORTS = {
     'ChainPlacement': 'chain',
     'place_chain': 'chain',
     'solve_chain': 'chain',
-    'solve_chain_sequential': 'chain',
     'ChainError': 'errors',
     'ArcPiece': 'paths',
     'coil_in_path': 'paths',

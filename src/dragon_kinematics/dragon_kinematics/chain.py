@@ -35,8 +35,7 @@ from ._nearest_root import nearest_by_tracing, tangent_spread
 from .errors import ChainError
 from .interrupt import checkpoint
 
-__all__ = ['ChainError', 'ChainPlacement', 'place_chain', 'solve_chain',
-           'solve_chain_sequential']
+__all__ = ['ChainError', 'ChainPlacement', 'place_chain', 'solve_chain']
 
 _MAX_COLUMNS = 1024          # frames solved together by one Newton (memory ~ 25 x H x this)
 _MAX_DEPTH = 12              # nested re-solves behind failing links, then link by link
@@ -260,11 +259,3 @@ def solve_chain(path, s_head, link_lengths) -> np.ndarray:
     scalar = np.ndim(s_head) == 0
     s = place_chain(path, s_head, link_lengths).s
     return s[:, 0] if scalar else s
-
-
-def solve_chain_sequential(path, s_head, link_lengths) -> np.ndarray:
-    """Return the same as ``solve_chain``, placing links one by one (slow, reference)."""
-    d = _check_links(link_lengths)
-    s_head = _check_head(path, s_head)
-    out = place_sequential(path, np.atleast_1d(s_head).astype(float), d)
-    return out[:, 0] if s_head.ndim == 0 else out

@@ -150,7 +150,8 @@ class PiecewisePath:
         """
         Return (segment index (int array), native parameter p) for s, both of shape s.shape.
 
-        p is theta (rad) on spiral segments and the local arc length (m) on arcs; ``rough``
+        A joint belongs to the later segment; ``kinds[index]`` is the segment kind there.  p is
+        theta (rad) on spiral segments and the local arc length (m) on arcs; ``rough``
         trades the last digits of theta (~1e-8 relative) for speed (starting guesses).
         """
         s = self._check(s)
@@ -212,15 +213,6 @@ class PiecewisePath:
     def tangent_angle_at(self, index, p) -> np.ndarray:
         """Return the tangent angle (rad, continuous within a segment) at (index, p)."""
         return self._by_segment(index, p, 'tangent_angle', 0)
-
-    def segment_index(self, s) -> np.ndarray:
-        """Return the index of the segment holding s (a joint belongs to the later one)."""
-        s = self._check(s)
-        return np.searchsorted(self.joints, s, side='right')
-
-    def segment(self, s) -> np.ndarray:
-        """Return the segment kind (uint8, SEGMENT_*) at s."""
-        return self.kinds[self.segment_index(s)]
 
     def _eval(self, s, method, width):
         s = self._check(s)

@@ -43,14 +43,6 @@ class Arc:
         return np.stack((self.center[0] + self.radius * np.cos(a),
                          self.center[1] + self.radius * np.sin(a)), axis=-1)
 
-    @property
-    def start_point(self) -> np.ndarray:
-        return self.point(0.0)
-
-    @property
-    def end_point(self) -> np.ndarray:
-        return self.point(self.length)
-
 
 @dataclass(frozen=True, eq=False)
 class SCurve:

@@ -57,20 +57,6 @@ def _theta_newton(s, b, theta):
     return theta - (0.5 * b * (theta * root + np.arcsinh(theta)) - s) / (b * root)
 
 
-def theta_from_arc_length(s, b: float) -> np.ndarray:
-    """
-    Inverse of ``arc_length``: theta (rad) with L(theta) = s, for s (m) >= 0.
-
-    Vectorised Newton from a start that is never below the root (so the iteration is monotone),
-    to machine precision.
-    """
-    positive('spiral constant b', b)
-    s = np.asarray(s, dtype=float)
-    if np.any(~(s >= 0.0)) or np.any(~np.isfinite(s)):
-        raise ValueError('arc length must be finite and >= 0')
-    return unchecked_theta_from_arc_length(s, b)
-
-
 _X_ASYMPTOTIC = 20.0      # 2 L / b above which theta >~ 4 and the expansion below is used
 
 
@@ -123,8 +109,11 @@ def _theta_scalar(s, b):
 
 def unchecked_theta_from_arc_length(s, b, rough=False):
     """
-    Return ``theta_from_arc_length`` without the argument checks (s >= 0 array, b > 0 known).
+    Inverse of ``arc_length``: theta (rad) with L(theta) = s, for an array s (m) >= 0.
 
+    Unchecked: the callers (the spiral pieces of ``path_pieces``) pass s >= 0 and b > 0.  Few
+    values are inverted one by one with the math module, many by a vectorised Newton from a
+    start never below the root (so the iteration is monotone), both to machine precision.
     ``rough``: two fixed-point steps only (relative error < 2e-4, for starting guesses).
     """
     if not rough and s.size <= 4:
@@ -147,14 +136,6 @@ def point(theta, b: float) -> np.ndarray:
     theta = np.asarray(theta, dtype=float)
     r = b * theta
     return np.stack((r * np.cos(theta), r * np.sin(theta)), axis=-1)
-
-
-def derivative(theta, b: float) -> np.ndarray:
-    """dP/dtheta (m/rad) = b * (cos - theta sin, sin + theta cos), shape theta.shape + (2,)."""
-    theta = np.asarray(theta, dtype=float)
-    c = np.cos(theta)
-    s = np.sin(theta)
-    return np.stack((b * (c - theta * s), b * (s + theta * c)), axis=-1)
 
 
 def tangent(theta) -> np.ndarray:

@@ -15,9 +15,10 @@ second-order one-sided differences from each side instead (both must agree with 
 
 import math
 
+from dragon_kinematics._link_solver import place_sequential
 from dragon_kinematics._nearest_root import nearest_by_tracing
 from dragon_kinematics.bench import BenchGeometry
-from dragon_kinematics.chain import ChainError, place_chain, solve_chain, solve_chain_sequential
+from dragon_kinematics.chain import ChainError, place_chain, solve_chain
 from dragon_kinematics.paths import ArcPiece, CoilInSpiral, PiecewisePath
 from dragon_kinematics.scenarios import coil_in, turnaround
 from dragon_kinematics.velocities import handle_speeds
@@ -248,6 +249,11 @@ def test_turnaround_at_joint_one_sided(turn_ref):
         assert np.max(np.abs(state.velocities[:, 0] - vel)) <= TOL_SPEED
 
 
+def link_by_link(path, s_head, links):
+    """Arc lengths (H, T) of the certified link-by-link solver, the global Newton's fallback."""
+    return place_sequential(path, np.asarray(s_head, dtype=float), np.asarray(links, dtype=float))
+
+
 @pytest.mark.parametrize('pitch,times', [(0.55, [0.0, 200.0, 412.0]), (0.45, [10.0, 250.0]),
                                          (1.0, [0.0, 300.0])])
 def test_global_newton_matches_link_by_link(pitch, times):
@@ -255,7 +261,7 @@ def test_global_newton_matches_link_by_link(pitch, times):
     scenario = coil_in(pitch=pitch)
     s_head = scenario.head_s(np.array(times))
     fast = solve_chain(scenario.path, s_head, LINKS)
-    slow = solve_chain_sequential(scenario.path, s_head, LINKS)
+    slow = link_by_link(scenario.path, s_head, LINKS)
     assert fast.shape == slow.shape == (224, len(times))
     assert np.max(np.abs(fast - slow)) < 1e-10
 
@@ -264,7 +270,7 @@ def test_turnaround_window_matches_link_by_link():
     scenario = turnaround(pitch=1.7)
     s_head = scenario.head_s(np.linspace(-100.0, 100.0, 41))
     fast = solve_chain(scenario.path, s_head, LINKS)
-    slow = solve_chain_sequential(scenario.path, s_head, LINKS)
+    slow = link_by_link(scenario.path, s_head, LINKS)
     assert np.max(np.abs(fast - slow)) < 1e-10
 
 
@@ -279,7 +285,7 @@ def test_hard_frames_fall_back_correctly(make, times):
     scenario = make()
     s_head = scenario.head_s(np.array(times))
     fast = solve_chain(scenario.path, s_head, LINKS)
-    slow = solve_chain_sequential(scenario.path, s_head, LINKS)
+    slow = link_by_link(scenario.path, s_head, LINKS)
     assert np.max(np.abs(fast - slow)) < 1e-10
 
 
@@ -375,7 +381,7 @@ def test_random_turnarounds_match_link_by_link(pitch, radius, ratio, head, body,
     s_head = scenario.head_s(np.array(times))
     links = geo.link_lengths()
     try:
-        slow = solve_chain_sequential(scenario.path, s_head, links)
+        slow = link_by_link(scenario.path, s_head, links)
     except ChainError:
         with pytest.raises(ChainError):
             solve_chain(scenario.path, s_head, links)

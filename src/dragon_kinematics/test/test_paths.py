@@ -53,7 +53,8 @@ def test_turnaround_layout(turn):
     curve, path = turn
     assert np.allclose(path.joints, [0.0, curve.arc1.length, curve.total_length], atol=1e-15)
     assert path.s_min == -math.inf and path.s_max == math.inf
-    kinds = path.segment(np.array([-5.0, 0.0, 1.0, curve.arc1.length + 0.1, 13.7, 50.0]))
+    kinds = path.kinds[path.locate(np.array([-5.0, 0.0, 1.0, curve.arc1.length + 0.1, 13.7,
+                                             50.0]))[0]]
     assert kinds.dtype == np.uint8
     assert list(kinds) == [SEGMENT_COIL_IN, SEGMENT_ARC1, SEGMENT_ARC1, SEGMENT_ARC2,
                            SEGMENT_COIL_OUT, SEGMENT_COIL_OUT]
@@ -66,7 +67,8 @@ def test_turnaround_layout(turn):
     assert np.allclose(np.linalg.norm(on2 - curve.arc2.center, axis=-1), curve.arc2.radius)
     # coil-out points are reflections of the coil-in spiral, s measured from B outward
     b = 1.7 / (2 * math.pi)
-    theta = spiral.theta_from_arc_length(spiral.arc_length(curve.exit_theta, b) + 20.0, b)
+    theta = spiral.unchecked_theta_from_arc_length(
+        np.asarray(spiral.arc_length(curve.exit_theta, b) + 20.0), b)
     assert np.allclose(path.position(curve.total_length + 20.0), -spiral.point(theta, b),
                        atol=1e-12)
 
@@ -138,5 +140,5 @@ def test_arc_only_path_kind():
     arc = ArcPiece(np.array([1.0, 2.0]), 2.0, 0.5, -2.0, kind=SEGMENT_ARC2)
     path = PiecewisePath([arc], s_origin=10.0)
     assert path.s_min == 10.0 and path.s_max == pytest.approx(14.0)
-    assert path.segment(12.0) == SEGMENT_ARC2
+    assert path.kinds[path.locate(12.0)[0]] == SEGMENT_ARC2
     assert np.allclose(path.position(10.0), [1 + 2 * math.cos(0.5), 2 + 2 * math.sin(0.5)])

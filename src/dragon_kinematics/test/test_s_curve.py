@@ -41,9 +41,9 @@ def test_tangencies(pitch, radius, ratio):
     assert c.exit_theta == pytest.approx(theta, rel=1e-15)
     assert np.allclose(c.entry_point, a, atol=1e-13)
     assert np.allclose(c.exit_point, -a, atol=1e-13)
-    assert np.allclose(c.arc1.start_point, a, atol=1e-12)
-    assert np.allclose(c.arc2.end_point, -a, atol=1e-12)
-    assert np.allclose(c.arc1.end_point, c.arc2.start_point, atol=1e-12)
+    assert np.allclose(c.arc1.point(0.0), a, atol=1e-12)
+    assert np.allclose(c.arc2.point(c.arc2.length), -a, atol=1e-12)
+    assert np.allclose(c.arc1.point(c.arc1.length), c.arc2.point(0.0), atol=1e-12)
     # G1: directions of motion match at A, at the arcs' junction and at B
     t_in = coil_in_direction(theta, b)
     # coil-out: -P(theta) with theta increasing

@@ -1,8 +1,9 @@
-"""Spiral closed forms against mpmath quadrature and differentiation."""
+"""Spiral closed forms against mpmath quadrature, differentiation and root finding."""
 
 import math
 
 from dragon_kinematics import spiral
+from dragon_kinematics.path_pieces import CoilInSpiral
 import mpmath as mp
 import numpy as np
 import pytest
@@ -33,7 +34,7 @@ def test_arc_length_matches_quadrature(theta):
 def test_inverse_arc_length_is_machine_precise():
     theta = np.concatenate(([0.0], np.geomspace(1e-9, 400.0, 2000)))
     s = spiral.arc_length(theta, B)
-    back = spiral.theta_from_arc_length(s, B)
+    back = spiral.unchecked_theta_from_arc_length(s, B)
     # the round trip can only be as good as L(theta) itself: ~eps * L / L'
     scale = np.maximum(theta, 1.0)
     assert np.max(np.abs(back - theta) / scale) < 4e-15
@@ -41,7 +42,7 @@ def test_inverse_arc_length_is_machine_precise():
     for target in (1e-7, 0.01, 3.0, 442.6):
         ref = mp.findroot(lambda t: (mp.mpf(B) / 2) * (t * mp.sqrt(1 + t * t) + mp.asinh(t))
                           - target, 1.0 + math.sqrt(2 * target / B))
-        got = spiral.theta_from_arc_length(target, B)
+        got = spiral.unchecked_theta_from_arc_length(np.asarray(target), B)
         assert abs(float(got) - float(ref)) <= 4e-15 * max(1.0, float(ref))
 
 
@@ -54,7 +55,9 @@ def test_tangent_and_curvature_closed_forms(theta):
     assert np.allclose(tangent, [float(d1[0] / speed), float(d1[1] / speed)], atol=1e-15)
     kappa = (d1[0] * d2[1] - d1[1] * d2[0]) / speed ** 3
     assert spiral.curvature(theta, B) == pytest.approx(float(kappa), rel=1e-14)
-    deriv = spiral.derivative(theta, B)
+    # dX/dtheta of the coil-in piece (what ``points_at`` hands the chain solver)
+    piece = CoilInSpiral(pitch=0.55, theta_start=math.inf, theta_end=0.0)
+    deriv = piece.point_and_dpoint(np.asarray(theta, dtype=float))[1]
     assert np.allclose(deriv, [float(d1[0]), float(d1[1])], atol=1e-15)
     angle = spiral.tangent_angle(theta)
     assert math.cos(angle) == pytest.approx(tangent[0], abs=1e-14)
@@ -73,8 +76,6 @@ def test_point_and_pitch():
     lambda: spiral.spiral_b(0.0), lambda: spiral.spiral_b(-1.0),
     lambda: spiral.spiral_b(math.nan), lambda: spiral.arc_length(-1.0, B),
     lambda: spiral.arc_length(math.nan, B), lambda: spiral.arc_length(1.0, 0.0),
-    lambda: spiral.theta_from_arc_length(-0.1, B),
-    lambda: spiral.theta_from_arc_length(math.inf, B),
 ])
 def test_bad_input_raises(call):
     with pytest.raises(ValueError):

@@ -18,7 +18,6 @@ _EXPORTS = {
     'max_head_speed': 'head_speed',
     'pitch_feasibility': 'pitch_search',
     'PitchSearchResult': 'pitch_search',
-    'scan_pitch': 'pitch_search',
     'search_pitch': 'pitch_search',
     'evaluate_design': 'turnaround_ga',
     'plan_turnaround': 'turnaround_ga',

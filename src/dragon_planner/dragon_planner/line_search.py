@@ -7,8 +7,8 @@ of the Bench Dragon: too tight a spiral collides).  They keep a bracket ``[a, b]
 known (or assumed) infeasible and ``b`` known (or assumed) feasible, stop when
 ``b - a <= tolerance`` and answer the midpoint, so the answer is within ``tolerance / 2`` of
 ``x*``.  Whether the predicate really is monotone on the bracket is the caller's business
-(see ``pitch_search.scan_pitch``): on a non-monotone predicate every method returns *a* sign
-change, not necessarily the smallest feasible ``x``.
+(for the pitch: ``pitch_search``'s module docstring): on a non-monotone predicate every method
+returns *a* sign change, not necessarily the smallest feasible ``x``.
 
 Three methods, compared in ``benchmarks/bench_planner.py``:
 

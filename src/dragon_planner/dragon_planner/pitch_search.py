@@ -15,22 +15,20 @@ threshold is about 0.03 m lower than the true one (``search_pitch(..., check='en
 the tests measure the gap).
 
 The searches of ``line_search`` assume the predicate is monotone (infeasible below the answer,
-feasible above); ``scan_pitch`` checks that on a grid before a bracket is trusted.  For the
-base case the whole default bracket [0.30, 0.55] m is monotone: below ~0.40 m the chain
+feasible above).  For the base case the whole default bracket [0.30, 0.55] m is monotone
+(test_pitch_search.py checks ``pitch_feasibility`` on a grid over it): below ~0.40 m the chain
 already collides at t = 0 (ring spacing p against bench width 0.30 m plus the corners sticking
 out), in between the first contact comes later and later, and above the answer no contact
 happens before the circle.
 """
 
 from dataclasses import dataclass
-import math
 
 from dragon_collision.contact_search import earliest_contact, min_clearance_over
 from dragon_collision.frame_check import check_frame
 from dragon_kinematics import contest, spiral
 from dragon_kinematics.arguments import positive
 from dragon_kinematics.bench import BenchGeometry
-from dragon_kinematics.interrupt import checkpoint
 from dragon_kinematics.scenarios import coil_in
 import numpy as np
 
@@ -176,47 +174,6 @@ def pitch_margin(pitch: float, turnaround_radius: float = contest.TURNAROUND_RAD
 
 
 @dataclass(frozen=True)
-class PitchScan:
-    """
-    Feasibility on a grid of pitches (m), ascending.
-
-    feasible (N,) bool; contact_time (N,) s (nan when feasible); monotone: the grid is
-    infeasible up to some point and feasible from the next one on; bracket: (last infeasible,
-    first feasible) grid pitches when monotone with both kinds present, else None.
-    """
-
-    pitches: np.ndarray
-    feasible: np.ndarray
-    contact_time: np.ndarray
-    monotone: bool
-    bracket: object
-
-
-def scan_pitch(pitches, turnaround_radius: float = contest.TURNAROUND_RADIUS_M,
-               geometry: BenchGeometry = BenchGeometry(), theta0: float = THETA0) -> PitchScan:
-    """Evaluate ``pitch_feasibility`` on an ascending grid and test it for monotonicity."""
-    pitches = np.asarray(pitches, dtype=float)
-    if pitches.ndim != 1 or pitches.size < 2:
-        raise ValueError('pitches must be a 1-D grid of at least two values')
-    if not np.all(np.diff(pitches) > 0.0):
-        raise ValueError('pitches must be strictly ascending')
-    results = []
-    for p in pitches:
-        checkpoint()
-        results.append(pitch_feasibility(float(p), turnaround_radius, geometry,
-                                         theta0=theta0))
-    feasible = np.array([r.feasible for r in results])
-    contact = np.array([math.nan if r.contact_time is None else r.contact_time
-                        for r in results])
-    first = int(np.argmax(feasible)) if feasible.any() else feasible.size
-    monotone = bool(np.all(feasible[first:]) and not np.any(feasible[:first]))
-    bracket = None
-    if monotone and 0 < first < feasible.size:
-        bracket = (float(pitches[first - 1]), float(pitches[first]))
-    return PitchScan(pitches, feasible, contact, monotone, bracket)
-
-
-@dataclass(frozen=True)
 class PitchSearchResult:
     """
     Minimal pitch (m) and how the search got there.
@@ -256,7 +213,7 @@ def search_pitch(pitch_min: float = DEFAULT_BRACKET[0], pitch_max: float = DEFAU
     Parameters
     ----------
     pitch_min, pitch_max : float
-        The bracket (m); it must be monotone (see ``scan_pitch``).
+        The bracket (m); it must be monotone (see the module docstring).
     tolerance : float
         Width (m) of the final bracket.
     turnaround_radius : float

@@ -11,8 +11,7 @@ searches.
 import math
 
 from dragon_planner.pitch_search import (coil_in_duration, DEFAULT_BRACKET, final_clearance,
-                                         pitch_feasibility, pitch_margin, scan_pitch,
-                                         search_pitch)
+                                         pitch_feasibility, pitch_margin, search_pitch)
 import numpy as np
 import pytest
 from scipy.integrate import quad
@@ -159,16 +158,21 @@ def test_brute_force_no_earlier_contact_near_the_head(answer):
     assert abs(pair_gap(low.pitch, low.contact_time, 0, 19)) < 1e-8
 
 
-def test_scan_shows_the_default_bracket_is_monotone(answer):
-    scan = scan_pitch(np.linspace(DEFAULT_BRACKET[0], DEFAULT_BRACKET[1], 11))
-    assert scan.monotone
-    lo, hi = scan.bracket
-    assert lo < answer.pitch < hi
+def test_the_default_bracket_is_monotone(answer):
+    """On a grid over the bracket: infeasible up to the answer, feasible from it on."""
+    pitches = np.linspace(DEFAULT_BRACKET[0], DEFAULT_BRACKET[1], 11)
+    verdicts = [pitch_feasibility(float(p)) for p in pitches]
+    feasible = np.array([v.feasible for v in verdicts])
+    contact_time = np.array([math.nan if v.contact_time is None else v.contact_time
+                             for v in verdicts])
+    first = int(np.argmax(feasible))
+    assert 0 < first and feasible[first:].all() and not feasible[:first].any()
+    assert pitches[first - 1] < answer.pitch < pitches[first]
     # Below ~0.40 m the chain already collides at t = 0; the contact comes later as p grows.
-    assert scan.contact_time[0] == 0.0
-    infeasible = scan.contact_time[~scan.feasible]
+    assert contact_time[0] == 0.0
+    infeasible = contact_time[~feasible]
     assert np.all(np.diff(infeasible[infeasible > 0.0]) > 0.0)
-    assert np.all(np.isnan(scan.contact_time[scan.feasible]))
+    assert np.all(np.isnan(contact_time[feasible]))
 
 
 @pytest.mark.parametrize('pitch', [0.35, 0.43, 0.46])
@@ -229,10 +233,3 @@ def test_coil_in_duration_against_quadrature():
 def test_bad_input_raises(kwargs, match):
     with pytest.raises(ValueError, match=match):
         search_pitch(**kwargs)
-
-
-def test_scan_rejects_bad_grids():
-    with pytest.raises(ValueError, match='ascending'):
-        scan_pitch([0.5, 0.4])
-    with pytest.raises(ValueError, match='at least two'):
-        scan_pitch([0.5])

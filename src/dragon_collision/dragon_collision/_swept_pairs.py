@@ -10,10 +10,10 @@ can, and returns the rest. Lengths m, times s.
 """
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from ._moving_benches import flat
 from ._step_bound import pair_values, step_lower_bound, Steps, sup_over_step
+from .broad_phase import circle_pairs
 
 __all__ = ['coarse_steps', 'row_pairs', 'step_pairs', 'swept_circles']
 
@@ -68,32 +68,14 @@ def step_pairs(frames, reach):
     n_steps = len(frames.times) - 1
     centre, grown = swept_circles(frames)
     n = grown.shape[1]
-    common = float(np.quantile(grown, 0.9))
-    largest = float(grown.max())
-    spacing = 4.0 * (largest + reach) + 1.0
+    # Far above any query radius (circle_pairs queries at most 2 largest + reach), and the
+    # same within a step, so the lifted distance of a pair of one step is its planar one.
+    spacing = 4.0 * (float(grown.max()) + reach) + 1.0
     lift = np.repeat(np.arange(n_steps) * spacing, n)[:, None]
-    centre = centre.reshape(-1, 2)
-    points = np.hstack([centre, lift])
-    tree = cKDTree(points)
-    pairs = tree.query_pairs(2.0 * common + reach, output_type='ndarray')
-    flat = grown.ravel()
-    is_big = flat > common
-    pairs = pairs[~(is_big[pairs[:, 0]] | is_big[pairs[:, 1]])]
-    big = np.flatnonzero(is_big)
-    if len(big):
-        around = tree.query_ball_point(points[big], flat[big] + largest + reach)
-        count = np.array([len(near) for near in around])
-        owner = np.repeat(big, count)
-        other = np.concatenate([np.asarray(near, dtype=np.intp) for near in around])
-        keep = (other != owner) & (~is_big[other] | (owner < other))
-        owner, other = owner[keep], other[keep]
-        pairs = np.concatenate([pairs, np.stack([np.minimum(owner, other),
-                                                 np.maximum(owner, other)], axis=1)])
-    a, b = pairs[:, 0], pairs[:, 1]
+    points = np.hstack([centre.reshape(-1, 2), lift])
+    a, b = circle_pairs(points, grown.ravel(), float(np.quantile(grown, 0.9)), reach)
     frame, first, second = a // n, a % n, b % n
-    d = centre[b] - centre[a]
-    gap = np.sqrt(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1]) - flat[a] - flat[b]
-    keep = (gap <= reach) & (second - first > 1)
+    keep = second - first > 1
     return frame[keep].astype(np.intp), first[keep].astype(np.intp), second[keep].astype(np.intp)
 
 

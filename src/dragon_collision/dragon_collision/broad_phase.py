@@ -12,6 +12,48 @@ O(n log n + pairs) per frame with ``scipy.spatial.cKDTree.query_pairs``.
 import numpy as np
 from scipy.spatial import cKDTree
 
+__all__ = ['candidate_pairs', 'circle_pairs']
+
+
+def circle_pairs(points, radius, common, reach):
+    """
+    Index pairs (i < j) of circles whose gap |p_j - p_i| - r_i - r_j is at most ``reach``.
+
+    points: (N, D) centres (m; D = 3 where the frames of several steps are lifted apart, as in
+    ``_swept_pairs``); radius: (N,) m; common: m, the radius one k-d tree ``query_pairs`` at
+    2 common + reach serves, so it need not be the largest: each larger circle (the head
+    bench) is queried on its own with ``query_ball_point``.  Returns (first, second), int
+    arrays of equal length with first < second, in the tree's order.
+
+    >>> import numpy as np
+    >>> centres = np.array([[0.0, 0.0], [1.0, 0.0], [3.0, 0.0]])
+    >>> # gaps: (0, 1) 1 - 0.8 = 0.2, (0, 2) 3 - 1.9 = 1.1, (1, 2) 2 - 1.9 = 0.1 (big circle 2)
+    >>> circle_pairs(centres, np.array([0.4, 0.4, 1.5]), common=0.4, reach=0.2)
+    (array([0, 1]), array([1, 2]))
+    """
+    tree = cKDTree(points)
+    pairs = tree.query_pairs(2.0 * common + reach, output_type='ndarray').reshape(-1, 2)
+    is_big = radius > common
+    big = np.flatnonzero(is_big)
+    if len(big):
+        pairs = pairs[~(is_big[pairs[:, 0]] | is_big[pairs[:, 1]])]
+        around = tree.query_ball_point(points[big], radius[big] + radius.max() + reach)
+        count = np.array([len(near) for near in around])
+        owner = np.repeat(big, count)
+        other = np.concatenate([np.asarray(near, dtype=np.intp) for near in around])
+        # Each big-big pair is seen from both ends: keep it once.
+        keep = (other != owner) & (~is_big[other] | (owner < other))
+        owner, other = owner[keep], other[keep]
+        extra = np.stack([np.minimum(owner, other), np.maximum(owner, other)], axis=1)
+        pairs = np.concatenate([pairs, extra.astype(pairs.dtype)])
+    first, second = pairs[:, 0], pairs[:, 1]    # first < second (query_pairs, and above)
+    d = points[second] - points[first]
+    squared = d[:, 0] * d[:, 0]
+    for k in range(1, d.shape[1]):
+        squared += d[:, k] * d[:, k]
+    keep = np.sqrt(squared) - radius[first] - radius[second] <= reach
+    return first[keep], second[keep]
+
 
 def candidate_pairs(center, radius, reach=0.0, skip_adjacent=True, sort=True):
     """
@@ -33,35 +75,16 @@ def candidate_pairs(center, radius, reach=0.0, skip_adjacent=True, sort=True):
     if len(radius) < 2:
         empty = np.zeros(0, dtype=np.intp)
         return empty, empty
-    tree = cKDTree(center)
-    # One query radius fits the common benches; the few larger ones (the head bench) are
-    # queried on their own so the common radius need not be the largest.
+    # One query radius fits the common benches (the median); the few larger ones (the head
+    # bench) are queried on their own, unless there are many of them.
     common = float(np.median(radius))
-    big = np.flatnonzero(radius > common)
-    if len(big) > len(radius) // 8:
-        big, common = big[:0], float(radius.max())
-    pairs = tree.query_pairs(2.0 * common + reach, output_type='ndarray')
-    if len(big):
-        is_big = np.zeros(len(radius), dtype=bool)
-        is_big[big] = True
-        pairs = pairs.reshape(-1, 2)
-        pairs = pairs[~(is_big[pairs[:, 0]] | is_big[pairs[:, 1]])]
-        around = tree.query_ball_point(center[big], radius[big] + radius.max() + reach)
-        count = np.array([len(near) for near in around])
-        owner = np.repeat(big, count)
-        other = np.concatenate([np.asarray(near, dtype=np.intp) for near in around])
-        # Each big-big pair is seen from both ends: keep it once.
-        keep = (other != owner) & (~is_big[other] | (owner < other))
-        owner, other = owner[keep], other[keep]
-        extra = np.stack([np.minimum(owner, other), np.maximum(owner, other)], axis=1)
-        pairs = np.concatenate([pairs, extra.astype(pairs.dtype)])
-    first, second = pairs[:, 0], pairs[:, 1]    # first < second (query_pairs, and above)
-    d = center[second] - center[first]
-    gap = np.sqrt(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1]) - radius[first] - radius[second]
-    keep = gap <= reach
+    if np.count_nonzero(radius > common) > len(radius) // 8:
+        common = float(radius.max())
+    first, second = circle_pairs(center, radius, common, reach)
     if skip_adjacent:
-        keep &= second - first > 1
-    first, second = first[keep].astype(np.intp), second[keep].astype(np.intp)
+        keep = second - first > 1
+        first, second = first[keep], second[keep]
+    first, second = first.astype(np.intp), second.astype(np.intp)
     if sort:
         order = np.lexsort((second, first))
         first, second = first[order], second[order]

@@ -135,51 +135,90 @@ def bounded_minimum(f, lo, hi, xatol=1e-10, max_iter=500):
     a, b = float(lo), float(hi)
     if not a < b:
         raise ValueError(f'empty interval [{lo!r}, {hi!r}]')
-    x = w = v = a + _GOLDEN * (b - a)
-    fx = fw = fv = float(f(x))
-    step = last = 0.0       # the step taken now and the one before the last
+    x = a + _GOLDEN * (b - a)
+    brent = _Brent(a, b, x, float(f(x)))
     for _ in range(max_iter):
         checkpoint()
-        middle = 0.5 * (a + b)
-        tol1 = _SQRT_EPS * abs(x) + xatol / 3.0
-        tol2 = 2.0 * tol1
-        if abs(x - middle) <= tol2 - 0.5 * (b - a):
+        tol1 = _SQRT_EPS * abs(brent.x) + xatol / 3.0
+        if brent.converged(tol1):
             break
-        parabolic = False
-        if abs(last) > tol1:
-            r = (x - w) * (fx - fv)
-            q = (x - v) * (fx - fw)
-            p = (x - v) * q - (x - w) * r
-            q = 2.0 * (q - r)
-            if q > 0.0:
-                p = -p
-            q = abs(q)
-            # Accept the parabola's vertex only inside the interval and when it moves less
-            # than half the step before last (else the parabola is not converging).
-            if abs(p) < abs(0.5 * q * last) and q * (a - x) < p < q * (b - x):
-                last, step = step, p / q
-                u = x + step
-                if u - a < tol2 or b - u < tol2:
-                    step = tol1 if x < middle else -tol1
-                parabolic = True
-        if not parabolic:
-            last = (b - x) if x < middle else (a - x)
-            step = _GOLDEN * last
-        u = x + (step if abs(step) >= tol1 else math.copysign(tol1, step))
-        fu = float(f(u))
-        if fu <= fx:
-            if u >= x:
-                a = x
-            else:
-                b = x
-            v, fv, w, fw, x, fx = w, fw, x, fx, u, fu
+        u = brent.next_point(tol1)
+        brent.take(u, float(f(u)))
+    return brent.x, brent.fx
+
+
+class _Brent:
+    """
+    The state of ``bounded_minimum``: the interval [a, b] that holds the minimum and its points.
+
+    x is the best point so far, w the second best, v the previous w (fx, fw, fv their values);
+    step is the step taken last, last the one before it.
+    """
+
+    def __init__(self, a, b, x, fx):
+        self.a, self.b = a, b
+        self.x = self.w = self.v = x
+        self.fx = self.fw = self.fv = fx
+        self.step = self.last = 0.0
+
+    def converged(self, tol1):
+        """Whether x lies within 2 tol1 of the middle of an interval that small."""
+        return abs(self.x - 0.5 * (self.a + self.b)) <= 2.0 * tol1 - 0.5 * (self.b - self.a)
+
+    def _vertex(self):
+        """
+        Return the step from x to the vertex of the parabola through x, w, v, or None.
+
+        None when the vertex lies outside the interval or the step is not less than half the
+        step before last (else the parabola is not converging).
+        """
+        x, w, v, fx, fw, fv = self.x, self.w, self.v, self.fx, self.fw, self.fv
+        r = (x - w) * (fx - fv)
+        q = (x - v) * (fx - fw)
+        p = (x - v) * q - (x - w) * r
+        q = 2.0 * (q - r)
+        if q > 0.0:
+            p = -p
+        q = abs(q)
+        if abs(p) < abs(0.5 * q * self.last) and q * (self.a - x) < p < q * (self.b - x):
+            return p / q
+        return None
+
+    def next_point(self, tol1):
+        """
+        Return the next point to evaluate: a parabolic step where trusted, else a golden one.
+
+        A step shorter than tol1 is lengthened to tol1, and a parabolic step that would land
+        within 2 tol1 of an end is replaced by tol1 towards the middle.
+        """
+        middle = 0.5 * (self.a + self.b)
+        vertex = self._vertex() if abs(self.last) > tol1 else None
+        if vertex is not None:
+            self.last, self.step = self.step, vertex
+            u = self.x + self.step
+            if u - self.a < 2.0 * tol1 or self.b - u < 2.0 * tol1:
+                self.step = tol1 if self.x < middle else -tol1
         else:
-            if u < x:
-                a = u
+            self.last = (self.b - self.x) if self.x < middle else (self.a - self.x)
+            self.step = _GOLDEN * self.last
+        step = self.step
+        return self.x + (step if abs(step) >= tol1 else math.copysign(tol1, step))
+
+    def take(self, u, fu):
+        """Shrink the interval to the side of x (or u) that holds the minimum; rank x, w, v."""
+        if fu <= self.fx:
+            if u >= self.x:
+                self.a = self.x
             else:
-                b = u
-            if fu <= fw or w == x:
-                v, fv, w, fw = w, fw, u, fu
-            elif fu <= fv or v == x or v == w:
-                v, fv = u, fu
-    return x, fx
+                self.b = self.x
+            self.v, self.fv, self.w, self.fw = self.w, self.fw, self.x, self.fx
+            self.x, self.fx = u, fu
+            return
+        if u < self.x:
+            self.a = u
+        else:
+            self.b = u
+        if fu <= self.fw or self.w == self.x:
+            self.v, self.fv, self.w, self.fw = self.w, self.fw, u, fu
+        elif fu <= self.fv or self.v == self.x or self.v == self.w:
+            self.v, self.fv = u, fu

@@ -38,7 +38,7 @@ from dataclasses import dataclass
 import math
 
 from dragon_kinematics import contest
-from dragon_kinematics.arguments import real
+from dragon_kinematics.arguments import positive, real
 from dragon_kinematics.bench import BenchGeometry
 from dragon_kinematics.chain import solve_chain
 from dragon_kinematics.interrupt import checkpoint
@@ -202,52 +202,68 @@ def max_head_speed(pitch: float = contest.TURNAROUND_PITCH_M,
     (1.246266, 3)
 
     """
-    speed_limit = real('speed_limit', speed_limit)
-    t_start = real('t_start', t_start)
-    t_end = real('t_end', t_end)
-    grid_step = real('grid_step', grid_step)
-    if speed_limit <= 0.0:
-        raise ValueError(f'speed_limit must be positive, got {speed_limit!r}')
+    speed_limit = positive('speed_limit', speed_limit)
+    t_start, t_end = real('t_start', t_start), real('t_end', t_end)
+    grid_step = positive('grid_step', grid_step)
     if not t_start < t_end:
         raise ValueError(f'empty or inverted time window [{t_start!r}, {t_end!r}]')
-    if grid_step <= 0.0:
-        raise ValueError(f'grid_step must be positive, got {grid_step!r}')
     scenario = turnaround(pitch=pitch, head_speed=1.0, geometry=geometry,
                           turnaround_radius=turnaround_radius, radius_ratio=radius_ratio)
-    field = _RatioField(scenario)
-    # v <= speed_limit because the head itself has rho_0 = 1: the widest window needed.
-    lo_all, hi_all = speed_limit * t_start, speed_limit * t_end
-    n = max(int(math.ceil((hi_all - lo_all) / grid_step)), 1)
-    taus = np.linspace(lo_all, hi_all, n + 1)
-    step = (hi_all - lo_all) / n
-    envelope = field.envelope(taus)
-
-    def evaluate(v):
-        return _window_max(field, taus, envelope, v * t_start, v * t_end, step)
-
-    # Fixed point from the widest window: v1 = limit / M(limit) <= v*, and if the maximum of
-    # the narrower window at v1 is the same, v1 is the answer; otherwise f(v) = v M(v) - limit
-    # changes sign on [v1, limit] and is increasing and continuous, so a root finder finishes.
-    value, tau, ratios = evaluate(speed_limit)
-    head_speed = speed_limit / value
-    value1, tau1, ratios1 = evaluate(head_speed)
-    iterations = 1
-    if abs(value1 - value) > 1e-12 * value:
-        memo = {}
-
-        def excess(v):
-            memo[v] = evaluate(v)
-            return v * memo[v][0] - speed_limit
-
-        if excess(head_speed) < 0.0:
-            head_speed = bracketed_root(excess, head_speed, speed_limit, xtol=1e-13,
-                                        rtol=1e-15)
-        iterations += len(memo)
-        value1, tau1, ratios1 = memo[head_speed] if head_speed in memo else evaluate(head_speed)
-    value, tau, ratios = value1, tau1, ratios1
+    window_max = _WindowMax(_RatioField(scenario), speed_limit, t_start, t_end, grid_step)
+    head_speed, (value, tau, ratios), iterations = _fixed_point(window_max, speed_limit)
     tied = np.flatnonzero(ratios >= value * (1.0 - TIE_RTOL))
     return HeadSpeedResult(head_speed=head_speed, handle_index=int(tied[0]),
                            time=tau / head_speed, max_speed_ratio=value,
                            head_s=float(scenario.head_s(tau)),
                            tied_handles=tuple(int(k) for k in tied),
                            iterations=iterations)
+
+
+class _WindowMax:
+    """
+    The largest speed ratio M(v) over the window at head speed v, from one candidate grid.
+
+    v <= speed_limit because the head itself has rho_0 = 1, so the grid (``grid_step`` m of
+    head travel, and the envelope max_k rho_k on it) spans the widest window needed,
+    [speed_limit t_start, speed_limit t_end]; ``__call__(v)`` returns ``_window_max`` over
+    [v t_start, v t_end]: (value, tau, ratios at tau).
+    """
+
+    def __init__(self, field, speed_limit, t_start, t_end, grid_step):
+        lo_all, hi_all = speed_limit * t_start, speed_limit * t_end
+        n = max(int(math.ceil((hi_all - lo_all) / grid_step)), 1)
+        self.field, self.t_start, self.t_end = field, t_start, t_end
+        self.taus = np.linspace(lo_all, hi_all, n + 1)
+        self.step = (hi_all - lo_all) / n
+        self.envelope = field.envelope(self.taus)
+
+    def __call__(self, v):
+        return _window_max(self.field, self.taus, self.envelope, v * self.t_start,
+                           v * self.t_end, self.step)
+
+
+def _fixed_point(window_max, speed_limit):
+    """
+    Solve v M(v) = speed_limit: (v, window_max(v), iterations) (module docstring).
+
+    From the widest window: v1 = limit / M(limit) <= v*, and if the maximum of the narrower
+    window at v1 is the same, v1 is the answer; otherwise f(v) = v M(v) - limit changes sign
+    on [v1, limit] and is increasing and continuous, so a root finder finishes.
+    """
+    value, _, _ = window_max(speed_limit)
+    head_speed = speed_limit / value
+    best = window_max(head_speed)
+    iterations = 1
+    if abs(best[0] - value) > 1e-12 * value:
+        memo = {}
+
+        def excess(v):
+            memo[v] = window_max(v)
+            return v * memo[v][0] - speed_limit
+
+        if excess(head_speed) < 0.0:
+            head_speed = bracketed_root(excess, head_speed, speed_limit, xtol=1e-13,
+                                        rtol=1e-15)
+        iterations += len(memo)
+        best = memo[head_speed] if head_speed in memo else window_max(head_speed)
+    return head_speed, best, iterations

@@ -262,6 +262,18 @@ def search_pitch(pitch_min: float = DEFAULT_BRACKET[0], pitch_max: float = DEFAU
     if method == 'illinois':
         return _root_search(pitch_min, pitch_max, tolerance, turnaround_radius, geometry, check,
                             theta0)
+    return _threshold_search(pitch_min, pitch_max, tolerance, turnaround_radius, geometry,
+                             check, theta0, method, check_bracket)
+
+
+def _threshold_search(pitch_min, pitch_max, tolerance, turnaround_radius, geometry, check,
+                      theta0, method, check_bracket):
+    """
+    ``search_pitch`` by a yes/no threshold search of ``line_search`` (``method``).
+
+    Each evaluation is a whole ``pitch_feasibility`` (or, for 'end_only', the clearance at
+    the circle); the contact of the final infeasible end is the limiting one.
+    """
     seen = {}
 
     def feasible(p):
@@ -273,12 +285,17 @@ def search_pitch(pitch_min: float = DEFAULT_BRACKET[0], pitch_max: float = DEFAU
 
     result: SearchResult = threshold_search(feasible, pitch_min, pitch_max, tolerance,
                                             method=method, check_bracket=check_bracket)
+    return _search_result(result, check, seen.get(result.lower))
+
+
+def _search_result(result, check, limiting):
+    """Return the PitchSearchResult of a line or root search's SearchResult."""
     return PitchSearchResult(pitch=result.answer, lower=result.lower, upper=result.upper,
                              method=result.method, iterations=result.iterations,
                              evaluations=result.evaluations,
                              lower_history=result.lower_history,
                              upper_history=result.upper_history, check=check,
-                             limiting=seen.get(result.lower))
+                             limiting=limiting)
 
 
 def _root_search(pitch_min, pitch_max, tolerance, turnaround_radius, geometry, check, theta0):
@@ -308,13 +325,8 @@ def _root_search(pitch_min, pitch_max, tolerance, turnaround_radius, geometry, c
 
     result = illinois(margin, pitch_min, pitch_max, tolerance, confirm=confirm)
     low = seen.get(result.lower)
-    limiting = None if low is None else _first_contact(low, geometry, theta0)
-    return PitchSearchResult(pitch=result.answer, lower=result.lower, upper=result.upper,
-                             method=result.method, iterations=result.iterations,
-                             evaluations=result.evaluations,
-                             lower_history=result.lower_history,
-                             upper_history=result.upper_history, check=check,
-                             limiting=limiting)
+    return _search_result(result, check,
+                          None if low is None else _first_contact(low, geometry, theta0))
 
 
 def _first_contact(margin, geometry, theta0):

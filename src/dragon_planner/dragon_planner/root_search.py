@@ -96,72 +96,119 @@ def illinois(margin: Callable[[float], float], lower: float, upper: float,
     positive('tolerance', tolerance)
     if not a < b:
         raise ValueError(f'inverted or empty bracket: lower={lower!r} must be < upper={upper!r}')
-    calls = [0]
+    search = _Search(margin, confirm, tolerance, max_evaluations)
+    search.start(a, b, lower, upper)
+    search.narrow()
+    while not search.certified(upper):
+        search.narrow()
+    return SearchResult(method='illinois', answer=search.b, lower=search.a, upper=search.b,
+                        iterations=len(search.lows) - 1, evaluations=search.calls,
+                        lower_history=tuple(search.lows), upper_history=tuple(search.ups))
 
-    def counted(fn, x):
+
+class _Search:
+    """
+    One run of ``illinois``: the bracket [a, b] and its history, the feasible ends, the calls.
+
+    ``feasible_ends`` holds every feasible end the bracket had, newest (smallest) last, for a
+    confirm that overrules one; ``kept`` is -1 when a stayed at the last step, +1 when b did;
+    ``distrust``: a confirm overruled the margin, so bisect and confirm every feasible point.
+    """
+
+    def __init__(self, margin, confirm, tolerance, max_evaluations):
+        self.margin, self.confirm = margin, confirm
+        self.tolerance, self.max_evaluations = tolerance, max_evaluations
+        self.below, self.above = INFEASIBLE_STEP * tolerance, FEASIBLE_STEP * tolerance
+        self.calls = 0
+        self.confirmed = set()
+        self.kept = 0
+        self.distrust = False
+
+    def counted(self, fn, x):
+        """Return fn(x), counted against the cap; ValueError for a non-finite value."""
         checkpoint()    # each evaluation is a certified coil-in: a requested stop ends here
-        calls[0] += 1
-        if calls[0] > max_evaluations:
-            raise ValueError(f'no convergence within {max_evaluations} evaluations')
+        self.calls += 1
+        if self.calls > self.max_evaluations:
+            raise ValueError(f'no convergence within {self.max_evaluations} evaluations')
         v = fn(float(x))
         if v is not None and not math.isfinite(v):
             raise ValueError(f'margin at {x!r} is not finite: {v!r}')
         return v
 
-    fa, fb = counted(margin, a), counted(margin, b)
-    if fa > 0.0:
-        raise ValueError(f'lower end {lower!r} is already feasible (margin {fa!r}): '
-                         'not a bracket')
-    if fb <= 0.0:
-        raise ValueError(f'upper end {upper!r} is infeasible (margin {fb!r}): not a bracket')
-    lows, ups = [a], [b]
-    feasible_ends = [(b, fb)]   # newest (smallest) last, for a confirm that overrules one
-    confirmed = set()
-    below, above = INFEASIBLE_STEP * tolerance, FEASIBLE_STEP * tolerance
-    kept = 0                    # -1: a stayed last time, +1: b stayed
-    distrust = False            # a confirm overruled the margin: bisect, confirm every end
+    def start(self, a, b, lower, upper):
+        """Evaluate both ends: ValueError unless margin(a) <= 0 < margin(b) (the bracket)."""
+        fa, fb = self.counted(self.margin, a), self.counted(self.margin, b)
+        if fa > 0.0:
+            raise ValueError(f'lower end {lower!r} is already feasible (margin {fa!r}): '
+                             'not a bracket')
+        if fb <= 0.0:
+            raise ValueError(f'upper end {upper!r} is infeasible (margin {fb!r}): not a bracket')
+        self.a, self.fa, self.b, self.fb = a, fa, b, fb
+        self.lows, self.ups = [a], [b]
+        self.feasible_ends = [(b, fb)]
 
-    def checked(x, v):
-        corrected = counted(confirm, x)
+    def _record(self):
+        self.lows.append(self.a)
+        self.ups.append(self.b)
+
+    def next_point(self):
+        """
+        Return the next point: the Illinois step, moved across the root (module docstring).
+
+        The midpoint instead when distrusting the margin or when two steps did not halve the
+        bracket; the point stays a quarter of the bracket (or the step) inside its ends.
+        """
+        a, fa, b, fb = self.a, self.fa, self.b, self.fb
+        stalled = len(self.ups) >= 3 and b - a > 0.5 * (self.ups[-3] - self.lows[-3])
+        if self.distrust or stalled:
+            return 0.5 * (a + b)
+        r = b - fb * (b - a) / (fb - fa)
+        offset = self.above if b - r > r - a else -self.below
+        inset = min(abs(offset), 0.25 * (b - a))
+        return min(max(r + offset, a + inset), b - inset)
+
+    def narrow(self):
+        """Narrow the bracket until it is at most ``tolerance`` wide."""
+        while self.b - self.a > self.tolerance:
+            c = self.next_point()
+            fc = float(self.counted(self.margin, c))
+            if self.distrust and fc > 0.0:
+                fc = self.checked(c, fc)
+            self.a, self.fa, self.b, self.fb, self.kept = illinois_update(
+                self.a, self.fa, self.b, self.fb, c, fc, self.kept)
+            if self.b == c:
+                self.feasible_ends.append((self.b, self.fb))
+            self._record()
+
+    def checked(self, x, v):
+        """Return the margin v at x as ``confirm`` corrects it (v when it stands)."""
+        corrected = self.counted(self.confirm, x)
         if corrected is None or corrected > 0.0:
-            confirmed.add(x)
+            self.confirmed.add(x)
             return v
         return float(corrected)
 
-    while True:
-        while b - a > tolerance:
-            if distrust or (len(ups) >= 3 and b - a > 0.5 * (ups[-3] - lows[-3])):
-                c = 0.5 * (a + b)       # bisect: distrust, or two steps did not halve
-            else:
-                r = b - fb * (b - a) / (fb - fa)
-                offset = above if b - r > r - a else -below
-                c = r + offset
-                inset = min(abs(offset), 0.25 * (b - a))
-                c = min(max(c, a + inset), b - inset)
-            fc = float(counted(margin, c))
-            if distrust and fc > 0.0:
-                fc = checked(c, fc)
-            a, fa, b, fb, kept = illinois_update(a, fa, b, fb, c, fc, kept)
-            if b == c:
-                feasible_ends.append((b, fb))
-            lows.append(a)
-            ups.append(b)
-        if confirm is None or b in confirmed:
-            break
-        corrected = checked(b, fb)
+    def certified(self, upper):
+        """
+        Confirm the feasible end b: True when it stands (or there is no ``confirm``).
+
+        Otherwise b becomes the infeasible end, the previous feasible end comes back as b, the
+        search distrusts the margin from now on, and False says the bracket must be narrowed
+        again.
+        """
+        if self.confirm is None or self.b in self.confirmed:
+            return True
+        corrected = self.checked(self.b, self.fb)
         if corrected > 0.0:
-            break
-        feasible_ends.pop()     # b was infeasible after all: the next feasible end is back up
-        if not feasible_ends:
+            return True
+        self.feasible_ends.pop()     # b was infeasible after all: the next one is back up
+        if not self.feasible_ends:
             raise ValueError(f'upper end {upper!r} is infeasible: not a bracket')
-        a, fa = b, corrected
-        b, fb = feasible_ends[-1]
-        kept, distrust = 0, True
-        lows.append(a)
-        ups.append(b)
-    return SearchResult(method='illinois', answer=b, lower=a, upper=b,
-                        iterations=len(lows) - 1, evaluations=calls[0],
-                        lower_history=tuple(lows), upper_history=tuple(ups))
+        self.a, self.fa = self.b, corrected
+        self.b, self.fb = self.feasible_ends[-1]
+        self.kept, self.distrust = 0, True
+        self._record()
+        return False
 
 
 __all__ = ['FEASIBLE_STEP', 'INFEASIBLE_STEP', 'illinois']

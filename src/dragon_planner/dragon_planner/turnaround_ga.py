@@ -49,7 +49,7 @@ tried already jumps.
 
 from dataclasses import dataclass
 import math
-from typing import Callable, Optional
+from typing import Callable, NamedTuple, Optional
 
 from dragon_collision.contact_search import earliest_contact, min_clearance_over
 from dragon_kinematics import contest
@@ -65,6 +65,10 @@ import numpy as np
 
 from .genetic import GAConfig, minimize
 from .line_search import bisection, SearchResult
+
+#: Types of the callbacks of ``plan_turnaround``: a stop check, a generation report.
+StopCheck = Optional[Callable[[], bool]]
+OnGeneration = Optional[Callable[[int, float, float], None]]
 
 FITNESS_WINDOW = (-10.0, 60.0)
 PENALTY_WEIGHT = 1000.0
@@ -353,25 +357,20 @@ def _verified(pitch, design, window, geometry, verify, verify_stop):
 def plan_turnaround(pitch: float = contest.TURNAROUND_PITCH_M,
                     turnaround_radius: float = contest.TURNAROUND_RADIUS_M,
                     radius_ratio: float = contest.RADIUS_RATIO, population: int = 8,
-                    generations: int = 8,
-                    seed: int = 0,
-                    on_generation: Optional[Callable[[int, float, float], None]] = None,
-                    should_stop: Optional[Callable[[], bool]] = None,
-                    entry_bounds: Optional[tuple] = None,
-                    ratio_bounds: Optional[tuple] = None,
-                    penalty_weight: float = PENALTY_WEIGHT, window: tuple = FITNESS_WINDOW,
-                    geometry: BenchGeometry = BenchGeometry(), verify: bool = True,
-                    config: Optional[GAConfig] = None,
-                    verify_stop: Optional[Callable[[], bool]] = None) -> TurnaroundDesign:
+                    generations: int = 8, seed: int = 0, on_generation: OnGeneration = None,
+                    should_stop: StopCheck = None, entry_bounds: Optional[tuple] = None,
+                    ratio_bounds: Optional[tuple] = None, penalty_weight: float = PENALTY_WEIGHT,
+                    window: tuple = FITNESS_WINDOW, geometry: BenchGeometry = BenchGeometry(),
+                    verify: bool = True, config: Optional[GAConfig] = None,
+                    verify_stop: StopCheck = None) -> TurnaroundDesign:
     """
     Search the shortest collision-free S-curve with the GA (module docstring).
 
     The requested design (entry radius = the upper end of ``entry_bounds``, ratio
-    ``radius_ratio``) is evaluated first.  With the entry radius fixed (the default) every
-    design has its length (closed form, ratio-free), so when it is feasible it is optimal:
-    it is the answer (``seed_optimal``) and the GA does not run.  Otherwise the GA searches
-    (the requested design seeded into its first population) and ``ratio_note`` says why the
-    requested ratio was not kept.
+    ``radius_ratio``) comes first: with the entry radius fixed (the default) every design has
+    its length (closed form, ratio-free), so a feasible one is optimal and is the answer
+    (``seed_optimal``; the GA does not run).  Otherwise the GA searches from it (seeded into
+    its first population) and ``ratio_note`` says why the requested ratio was not kept.
 
     Parameters
     ----------
@@ -427,6 +426,35 @@ def plan_turnaround(pitch: float = contest.TURNAROUND_PITCH_M,
     (13.621245, 4.5, True)
 
     """
+    request = _checked_request(pitch, turnaround_radius, radius_ratio, population, generations,
+                               seed, entry_bounds, ratio_bounds, penalty_weight, window, config)
+    search = _Planning(request, geometry, verify, verify_stop, on_generation)
+    answer = search.requested_answer()      # outside should_stop: a stop answers at least it
+    return answer if answer is not None else search.ga_answer(should_stop)
+
+
+class _Request(NamedTuple):
+    """A ``plan_turnaround`` request, checked: floats, (low, high) bounds, the GA settings."""
+
+    pitch: float
+    turnaround_radius: float
+    radius_ratio: float
+    entry_bounds: tuple
+    ratio_bounds: tuple
+    penalty_weight: float
+    window: tuple
+    seed: int
+    config: GAConfig
+
+    @property
+    def requested(self):
+        """Return the requested design (entry radius m, ratio): the upper entry bound, k."""
+        return (self.entry_bounds[1], self.radius_ratio)
+
+
+def _checked_request(pitch, turnaround_radius, radius_ratio, population, generations, seed,
+                     entry_bounds, ratio_bounds, penalty_weight, window, config):
+    """Check ``plan_turnaround``'s arguments (ValueError naming the first bad one): _Request."""
     pitch = positive('pitch', pitch)
     turnaround_radius = positive('turnaround_radius', turnaround_radius)
     radius_ratio = positive('radius_ratio', radius_ratio)
@@ -441,44 +469,85 @@ def plan_turnaround(pitch: float = contest.TURNAROUND_PITCH_M,
     if config is None:
         config = GAConfig.for_population(population, generations, patience=3)
     config.validate()
-    evaluate = _Evaluations(pitch, window, penalty_weight, geometry)
-    requested = (entry_bounds[1], radius_ratio)
-    # Outside should_stop: a stop at any time answers at least the requested design.
-    seeded = evaluate(requested)
-    note = infeasibility(seeded)
-    if entry_bounds[0] == entry_bounds[1] and not note:
-        free, checked, verified = _verified(pitch, seeded, window, geometry, verify,
-                                            verify_stop)
-        if free or not verified:
-            if on_generation is not None:
-                on_generation(0, seeded.length, seeded.fitness)
-            return _design(pitch, turnaround_radius, seeded, (free, checked, verified),
-                           evaluate, (seeded.fitness,), (seeded.length,), (seeded.fitness,),
+    return _Request(pitch, turnaround_radius, radius_ratio, entry_bounds, ratio_bounds,
+                    penalty_weight, window, int(seed), config)
+
+
+class _Planning:
+    """
+    One ``plan_turnaround`` run: the requested design evaluated, then its answer or the GA's.
+
+    ``evaluate`` evaluates each design once; ``note`` says why the requested design is ruled
+    out ('' while it is not).
+    """
+
+    def __init__(self, request, geometry, verify, verify_stop, on_generation):
+        self.request, self.geometry = request, geometry
+        self.verify, self.verify_stop, self.on_generation = verify, verify_stop, on_generation
+        self.evaluate = _Evaluations(request.pitch, request.window, request.penalty_weight,
+                                     geometry)
+        self.seeded = self.evaluate(request.requested)
+        self.note = infeasibility(self.seeded)
+
+    def verified(self, design):
+        """Return ``_verified`` of ``design``: (collision_free, checked_window, verified)."""
+        return _verified(self.request.pitch, design, self.request.window, self.geometry,
+                         self.verify, self.verify_stop)
+
+    def design(self, best, verdict, history, run, seed_optimal=False, ratio_note=''):
+        """Return the TurnaroundDesign of ``best``; history: (best fitness, lengths, means)."""
+        return _design(self.request.pitch, self.request.turnaround_radius, best, verdict,
+                       self.evaluate, *history, run, seed_optimal, ratio_note)
+
+    def requested_answer(self):
+        """
+        Return the requested design as the answer when it is proven optimal, else None.
+
+        Proven: the entry radius is fixed and the design feasible over the fitness window and
+        over the whole motion.  A whole-motion check cut short by ``verify_stop`` answers it
+        too (``verified`` False); a contact found there goes into ``note``.
+        """
+        low, high = self.request.entry_bounds
+        seeded = self.seeded
+        if low != high or self.note:
+            return None
+        free, checked, verified = self.verified(seeded)
+        if not (free or not verified):
+            self.note = ('benches touch on it after the fitness window (the whole motion was '
+                         'checked)')
+            return None
+        if self.on_generation is not None:
+            self.on_generation(0, seeded.length, seeded.fitness)
+        return self.design(seeded, (free, checked, verified),
+                           ((seeded.fitness,), (seeded.length,), (seeded.fitness,)),
                            (0, False, not verified), seed_optimal=free and verified)
-        note = 'benches touch on it after the fitness window (the whole motion was checked)'
-    best_lengths = []
 
-    def report(generation, best, best_fit):
-        best_lengths.append(evaluate(best).length)
-        if on_generation is not None:
-            on_generation(generation, best_lengths[-1], best_fit)
+    def ga_answer(self, should_stop):
+        """Run the GA from the requested design (``should_stop`` as in ``minimize``): its best."""
+        request, evaluate = self.request, self.evaluate
+        best_lengths = []
 
-    result = minimize(lambda x: evaluate(x).fitness, [entry_bounds[0], ratio_bounds[0]],
-                      [entry_bounds[1], ratio_bounds[1]], config, seed=int(seed),
-                      on_generation=report, should_stop=should_stop,
-                      initial=np.array([requested]))
-    best = evaluate(result.best)
-    if len(best_lengths) < len(result.best_history):    # a generation cut short
-        best_lengths.append(best.length)
-    verdict = _verified(pitch, best, window, geometry, verify, verify_stop)
-    if best.radius_ratio != radius_ratio:
-        note = 'radius_ratio %g was not kept: %s' % (radius_ratio, note or
-                                                     'the GA found a better design')
-    else:
+        def report(generation, best, best_fit):
+            best_lengths.append(evaluate(best).length)
+            if self.on_generation is not None:
+                self.on_generation(generation, best_lengths[-1], best_fit)
+
+        result = minimize(lambda x: evaluate(x).fitness,
+                          [request.entry_bounds[0], request.ratio_bounds[0]],
+                          [request.entry_bounds[1], request.ratio_bounds[1]], request.config,
+                          seed=request.seed, on_generation=report, should_stop=should_stop,
+                          initial=np.array([request.requested]))
+        best = evaluate(result.best)
+        if len(best_lengths) < len(result.best_history):    # a generation cut short
+            best_lengths.append(best.length)
         note = ''
-    return _design(pitch, turnaround_radius, best, verdict, evaluate, result.best_history,
-                   tuple(best_lengths), result.mean_history,
-                   (result.generations, result.converged, result.stopped), ratio_note=note)
+        if best.radius_ratio != request.radius_ratio:
+            note = 'radius_ratio %g was not kept: %s' % (
+                request.radius_ratio, self.note or 'the GA found a better design')
+        return self.design(best, self.verified(best),
+                           (result.best_history, tuple(best_lengths), result.mean_history),
+                           (result.generations, result.converged, result.stopped),
+                           ratio_note=note)
 
 
 def _design(pitch, turnaround_radius, best, verdict, evaluate, best_fitness, best_lengths,

@@ -1,13 +1,17 @@
 """
-The core packages' public API: ``__all__`` resolves, every doctest runs and passes.
+The cores' public API: ``__all__`` resolves, each entry point shows an example, all doctests pass.
 
-The examples in the cores' docstrings are part of the documentation; running them here keeps
-them true. Their printed values are facts checked independently elsewhere (named next to each
-example). The node side (``*_node``, ``*_messages``) is not a core and has no doctests here.
+The public entry points of a core are the functions and classes its package's ``__all__`` lists
+(``from dragon_kinematics import place_chain``): each must carry at least one doctest example
+(for a class, in its own docstring or a method's), so no public name is documented without one.
+The examples are part of the documentation; running them here keeps them true. Their printed
+values are facts checked independently (a closed form in the example, or the test named next
+to it). The node side (``*_node``, ``*_messages``) is not a core and has no doctests here.
 """
 
 import doctest
 import importlib
+import inspect
 import pkgutil
 
 import pytest
@@ -31,6 +35,59 @@ def _core_modules():
             if not info.name.endswith(NODE_SIDE_SUFFIXES):
                 names.append(core + '.' + info.name)
     return names
+
+
+def examples_of(value, name):
+    """Return how many doctest examples doctest finds on ``value`` (a class: with its methods)."""
+    return sum(len(test.examples) for test in doctest.DocTestFinder().find(value, name))
+
+
+def _entry_points():
+    points = []
+    for core in CORES:
+        package = importlib.import_module(core)
+        points += [(core, name) for name in package.__all__
+                   if inspect.isfunction(getattr(package, name))
+                   or inspect.isclass(getattr(package, name))]
+    return points
+
+
+@pytest.mark.parametrize('core,name', _entry_points())
+def test_every_public_entry_point_shows_an_example(core, name):
+    value = getattr(importlib.import_module(core), name)
+    assert examples_of(value, name) > 0, '%s.%s (%s) has no doctest example' % (
+        core, name, value.__module__)
+
+
+def test_the_example_count_sees_a_missing_example():
+    def documented():
+        """
+        Return one.
+
+        >>> documented()
+        1
+        """
+        return 1
+
+    def undocumented():
+        """Return two (no example)."""
+        return 2
+
+    class Result:
+        """A result (no example in the class docstring)."""
+
+        def value(self):
+            """
+            Return three.
+
+            >>> Result().value()
+            3
+            """
+            return 3
+
+    assert examples_of(documented, 'documented') == 1
+    assert examples_of(undocumented, 'undocumented') == 0
+    assert examples_of(Result, 'Result') == 1
 
 
 @pytest.mark.parametrize('name', _core_modules())

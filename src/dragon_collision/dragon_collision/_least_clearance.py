@@ -31,6 +31,19 @@ class MinClearance:
     value: m, the least clearance found at a sample, within ``tol`` of the true minimum
     (lower_bound <= true minimum <= value); time: s, where it was found; bench_a < bench_b;
     sign_proven: the true minimum has the sign of value (<= 0: a contact; > 0: none), proven.
+
+    Past the contest's first contact (412.47 s) the head bench sinks into bench 8: over
+    [412, 413] s the least clearance is the depth at the end, what one frame's check says.
+
+    >>> from dragon_collision.frame_check import check_frame
+    >>> from dragon_kinematics.scenarios import coil_in
+    >>> scenario = coil_in()
+    >>> least = min_clearance_over(scenario, 412.0, 413.0)
+    >>> frame = check_frame(scenario.state(413.0).positions[:, 0], scenario.geometry)
+    >>> least.time, (least.bench_a, least.bench_b), frame.min_pair, least.sign_proven
+    (413.0, (0, 8), (0, 8), True)
+    >>> abs(least.value - frame.min_clearance) < 1e-12, least.lower_bound <= least.value < 0.0
+    (True, True)
     """
 
     value: float
@@ -55,6 +68,16 @@ def min_clearance_over(scenario, t_start, t_end, tol=1e-5, use_repeats=True,
     within MIN_WIDTH.  ``use_repeats`` as in ``earliest_contact``.  Returns ``MinClearance``.
     Raises ValueError for a bad window or tol and ChainError when the chain cannot be placed
     in the window.
+
+    The closest pass before the contest's first contact: 0.87 mm between the head bench and
+    bench 11, proven positive (``earliest_contact`` finds nothing before 412.47 s).
+
+    >>> from dragon_kinematics.scenarios import coil_in
+    >>> least = min_clearance_over(coil_in(), 400.0, 412.0, tol=1e-6)
+    >>> round(least.value * 1e3, 2), (least.bench_a, least.bench_b), least.sign_proven
+    (0.87, (0, 11), True)
+    >>> round(least.value - least.lower_bound, 15)      # the bound: tol below the sample
+    1e-06
     """
     t_start, t_end = check_window(scenario, t_start, t_end)
     tol = positive('tol', tol)

@@ -62,6 +62,15 @@ def candidate_pairs(center, radius, reach=0.0, skip_adjacent=True, sort=True):
     center: (B, 2) m, radius: (B,) m, reach: m >= 0.  With ``skip_adjacent`` the pairs
     (k, k + 1), benches sharing a hinge handle, are left out.  Returns (first, second), int
     arrays of equal length, sorted by (first, second) when ``sort``.
+
+    Circles of radius 0.6 m every metre along a line: neighbours overlap (left out as
+    adjacent), every second one is 2 - 1.2 = 0.8 m apart, every third 1.8 m.
+
+    >>> centres = np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [3.0, 0.0]])
+    >>> candidate_pairs(centres, np.full(4, 0.6), reach=0.8)
+    (array([0, 1]), array([2, 3]))
+    >>> candidate_pairs(centres, np.full(4, 0.6), reach=0.5)
+    (array([], dtype=int64), array([], dtype=int64))
     """
     center = np.asarray(center, dtype=float)
     radius = np.asarray(radius, dtype=float)

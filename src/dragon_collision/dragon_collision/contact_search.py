@@ -92,6 +92,16 @@ class ContactEvent:
     (m/s, < 0 for a crossing contact; 0 when it started at t_start or grazes); grazing: the
     clearance only touched 0 without a sign change resolvable at 1e-9 s.  ``state`` is the
     ChainState at ``time`` (computed on first access).
+
+    The contest's first contact (412.473838 s, checked against a 40-digit mpmath root in
+    test_coil_in_limit.py) is a crossing one: the clearance falls through zero.
+
+    >>> from dragon_kinematics.scenarios import coil_in
+    >>> event = earliest_contact(coil_in(), 412.0, 413.0)
+    >>> round(event.time, 6), event.clearance_rate < 0.0, event.grazing
+    (412.473838, True, False)
+    >>> event.state.positions.shape             # the whole chain at that moment
+    (224, 1, 2)
     """
 
     time: float
@@ -246,6 +256,13 @@ class CoilInLimitResult:
 
     time: s (to 1e-6 s or better); bench_a < bench_b; clearance_rate: m/s at the contact;
     state: ChainState of the whole chain at ``time`` (computed on first access).
+
+    The contest's problem 2 (412.473838 s, checked in test_coil_in_limit.py): the clearance
+    falls through zero there, and ``state`` places the whole chain at that moment.
+
+    >>> limit = coil_in_limit()
+    >>> round(limit.time, 6), limit.clearance_rate < 0.0, limit.state.positions.shape
+    (412.473838, True, (224, 1, 2))
     """
 
     time: float
@@ -269,6 +286,13 @@ def coil_in_limit(pitch=contest.COIL_IN_PITCH_M, head_speed=contest.HEAD_SPEED_M
     (32 pi).  The window runs from t = 0 until the head reaches the spiral centre.  Raises
     ValueError for bad arguments and ChainError when the chain can no longer be placed before
     any contact (or no contact happens at all).
+
+    The contest's problem 2: the head bench touches bench 8 at 412.473838 s (checked against
+    a 40-digit mpmath root in test_coil_in_limit.py).
+
+    >>> limit = coil_in_limit()
+    >>> round(limit.time, 6), limit.bench_a, limit.bench_b
+    (412.473838, 0, 8)
     """
     scenario = coil_in(pitch=pitch, head_speed=head_speed, geometry=geometry, theta0=theta0)
     t_end = scenario.path.s_max / scenario.head_speed

@@ -36,6 +36,17 @@ class FrameCheck:
     pairs_checked: narrow-phase pairs tested.  min_clearance: m, the exact least signed
     clearance over ALL non-adjacent pairs (inf with fewer than three benches), reached by
     min_pair = (a, b).
+
+    Three benches folded twice at right angles: bench 2 runs 1.65 m above bench 0, so their
+    long sides are 1.65 - 2 x 0.15 = 1.35 m apart; a margin of 1.5 m reports them, 0.15 m deep.
+
+    >>> from dragon_kinematics.bench import BenchGeometry
+    >>> handles = np.array([[0.0, 0.0], [-2.86, 0.0], [-2.86, 1.65], [-1.21, 1.65]])
+    >>> check = check_frame(handles, BenchGeometry(n_benches=3), margin=1.5)
+    >>> check.in_contact, check.bench_a, check.bench_b, check.depth.round(12)
+    (True, array([0]), array([2]), array([0.15]))
+    >>> check.normal.round(12) + 0.0, round(check.min_clearance, 12)
+    (array([[0., 1.]]), 1.35)
     """
 
     bench_a: np.ndarray
@@ -131,6 +142,16 @@ def check_rectangles(rects, margin=0.0):
     The least clearance is exact over all non-adjacent pairs: the broad phase keeps every pair
     with clearance <= reach, so once the best pair found is within reach it is the global
     least; otherwise the reach is doubled and the query repeated.
+
+    Three benches in a line along -x: the facing ends of benches 0 and 2 are bench 1's link
+    (1.65 m) less two hole offsets (0.275 m) apart, 1.10 m.
+
+    >>> from dragon_kinematics.bench import BenchGeometry
+    >>> from dragon_collision.rectangles import bench_rectangles
+    >>> handles = np.array([[0.0, 0.0], [-2.86, 0.0], [-4.51, 0.0], [-6.16, 0.0]])
+    >>> check = check_rectangles(bench_rectangles(handles, BenchGeometry(n_benches=3)))
+    >>> round(check.min_clearance, 12), check.min_pair, check.in_contact
+    (1.1, (0, 2), False)
     """
     if not (np.isfinite(margin) and margin >= 0.0):
         raise ValueError('margin must be finite and >= 0, got {!r}'.format(margin))

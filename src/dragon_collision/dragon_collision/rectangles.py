@@ -22,6 +22,19 @@ class Rectangles:
     Oriented rectangles, vectorised over any leading shape ``S``.
 
     center: (*S, 2) m; axis: (*S, 2) unit long axis; half_length, half_width: (*S,) m.
+
+    A 4 m x 2 m rectangle about the origin along x: corners (+-2, +-1), counter-clockwise
+    from (2, 1), and a bounding circle of radius sqrt(2^2 + 1^2) = sqrt 5.
+
+    >>> rect = Rectangles(center=np.zeros((1, 2)), axis=np.array([[1.0, 0.0]]),
+    ...                   half_length=np.array([2.0]), half_width=np.array([1.0]))
+    >>> rect.corners()[0]
+    array([[ 2.,  1.],
+           [-2.,  1.],
+           [-2., -1.],
+           [ 2., -1.]])
+    >>> bool(rect.radius[0] == np.sqrt(5.0))
+    True
     """
 
     center: np.ndarray
@@ -72,6 +85,14 @@ def bench_rectangles(positions, geometry):
     ``ChainState`` with positions (H, T, 2) pass ``np.moveaxis(state.positions, 0, -2)``.
     Returns ``Rectangles`` with leading shape (..., B), B = H - 1 benches.  Raises ValueError on
     a wrong shape, NaN/inf, or two handles of one bench at the same point.
+
+    The head bench alone, handles 2.86 m apart along -x: centred half way, (-1.43, 0), half
+    its 3.41 m length and half its 0.30 m width, its long axis from front to rear handle.
+
+    >>> from dragon_kinematics.bench import BenchGeometry
+    >>> rects = bench_rectangles(np.array([[0.0, 0.0], [-2.86, 0.0]]), BenchGeometry(n_benches=1))
+    >>> rects.center, rects.axis, rects.half_length, rects.half_width
+    (array([[-1.43,  0.  ]]), array([[-1.,  0.]]), array([1.705]), array([0.15]))
     """
     positions = _check_positions(positions, geometry.n_handles)
     front = positions[..., :-1, :]

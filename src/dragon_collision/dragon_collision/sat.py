@@ -117,7 +117,23 @@ def separation_distance(a: Rectangles, b: Rectangles):
 
 
 def signed_clearance(a: Rectangles, b: Rectangles):
-    """Signed clearance (module docstring), (*S,) m: distance apart, minus depth overlapping."""
+    """
+    Signed clearance (module docstring), (*S,) m: distance apart, minus depth overlapping.
+
+    Unit squares with centres 3 m apart are 2 m apart; 0.8 m apart they overlap by 0.2 m; a
+    square turned 45 degrees reaches sqrt(1/2) m towards the other: 2 - 1/2 - sqrt(1/2).
+
+    >>> def square(x, y, turn=0.0):
+    ...     return Rectangles(np.array([x, y]), np.array([np.cos(turn), np.sin(turn)]),
+    ...                       np.array(0.5), np.array(0.5))
+    >>> float(signed_clearance(square(0, 0), square(3, 0)))
+    2.0
+    >>> round(float(signed_clearance(square(0, 0), square(0.8, 0))), 12)
+    -0.2
+    >>> gap = float(signed_clearance(square(0, 0), square(2, 0, np.pi / 4)))
+    >>> round(gap, 12), round(2.0 - 0.5 - 0.5 ** 0.5, 12)
+    (0.792893218813, 0.792893218813)
+    """
     gap = sat_gap(a, b)
     dist, _, _ = separation_distance(a, b)
     return np.where(gap > 0.0, dist, gap)
@@ -168,6 +184,16 @@ def rectangle_contact(a: Rectangles, b: Rectangles):
     Full narrow phase for pairs: overlap flag, depth, signed clearance, normal and point.
 
     a, b: ``Rectangles`` with the same leading shape S.  Returns ``PairContact``.
+
+    Unit squares with centres (0, 0) and (0.8, 0.1): the projections overlap by 0.2 m on x
+    and 0.9 m on y, so the depth is 0.2 m along +x, from A towards B.
+
+    >>> def square(x, y):
+    ...     return Rectangles(np.array([x, y]), np.array([1.0, 0.0]), np.array(0.5),
+    ...                       np.array(0.5))
+    >>> contact = rectangle_contact(square(0.0, 0.0), square(0.8, 0.1))
+    >>> bool(contact.overlap), round(float(contact.depth), 12), contact.normal
+    (True, 0.2, array([1., 0.]))
     """
     overlaps, axes, centre_gap = _axis_overlaps(a, b)
     k = overlaps.argmin(axis=-1)

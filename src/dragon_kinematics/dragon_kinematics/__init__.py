@@ -34,8 +34,6 @@ _EXPORTS = {
     'coil_in': 'scenarios',
     'Scenario': 'scenarios',
     'turnaround': 'scenarios',
-    'write_motion_tables': 'tables',
-    'write_snapshot_table': 'tables',
     'handle_speeds': 'velocities',
     'speeds_from_placement': 'velocities',
 }

@@ -21,6 +21,17 @@ class BenchGeometry:
     Bench 0 is the head bench (``head_length``), benches 1 ... n_benches-1 are body and tail
     benches (``body_length``). The two handle holes of every bench are centred ``hole_offset``
     from its ends, so consecutive handles are ``length - 2 * hole_offset`` apart.
+
+    The contest's benches: handles 3.41 - 2 x 0.275 = 2.86 m apart on the head bench,
+    2.20 - 2 x 0.275 = 1.65 m on the others.
+
+    >>> geometry = BenchGeometry()
+    >>> geometry.n_benches, geometry.n_handles, geometry.link_lengths()[:3].round(12)
+    (223, 224, array([2.86, 1.65, 1.65]))
+    >>> BenchGeometry(hole_offset=1.2).validate()  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+        ...
+    ValueError: hole_offset 1.2 leaves no handle spacing on a bench of body_length 2.2 ...
     """
 
     head_length: float = contest.HEAD_BENCH_LENGTH_M

@@ -73,6 +73,21 @@ class ChainPlacement:
     s (H, T) path arc length (m); index (H, T) segment index into ``path.segments``; param
     (H, T) native parameter on that segment (theta in rad on spirals, local arc length in m on
     arcs); positions (H, T, 2) m; tangents (H, T, 2) unit, in the direction of motion.
+
+    On a circle of radius 5 m a 3 m chord spans the arc 2 R asin(d / 2R) = 10 asin 0.3, so
+    with the head at the end of a half circle, (-5, 0), handle 1 is at
+    (-5 cos 2a, 5 sin 2a) = (-4.1, 3 sqrt 0.91), sin a = 0.3:
+
+    >>> import math
+    >>> from dragon_kinematics.paths import ArcPiece, PiecewisePath
+    >>> half_circle = PiecewisePath([ArcPiece((0.0, 0.0), 5.0, 0.0, math.pi)])
+    >>> placed = place_chain(half_circle, 5.0 * math.pi, [3.0])
+    >>> placed.s.shape, bool(abs(placed.s[0, 0] - placed.s[1, 0] - 10.0 * math.asin(0.3)) < 1e-12)
+    ((2, 1), True)
+    >>> placed.positions[1, 0].round(9).tolist(), round(3.0 * math.sqrt(0.91), 9)
+    ([-4.1, 2.861817604], 2.861817604)
+    >>> placed.tangents[0, 0].round(12) + 0.0      # counter-clockwise at (-5, 0): downwards
+    array([ 0., -1.])
     """
 
     s: np.ndarray
@@ -255,6 +270,16 @@ def solve_chain(path, s_head, link_lengths) -> np.ndarray:
     n_handles = len(link_lengths) + 1; row 0 is s_head. A scalar s_head gives shape
     (n_handles,). Raises ChainError when the head is outside the path or a handle cannot be
     placed behind its predecessor, ValueError for bad arguments. See ``place_chain``.
+
+    Links of 3 m on a circle of radius 5 m: each handle 10 asin 0.3 m of arc behind the one in
+    front (2 R asin(d / 2R)).
+
+    >>> import math
+    >>> from dragon_kinematics.paths import ArcPiece, PiecewisePath
+    >>> circle = PiecewisePath([ArcPiece((1.0, 2.0), 5.0, 0.0, 2.0 * math.pi)])
+    >>> s = solve_chain(circle, 30.0, [3.0, 3.0, 3.0])
+    >>> s.shape, bool(np.allclose(np.diff(s), -10.0 * math.asin(0.3), rtol=0, atol=1e-12))
+    ((4,), True)
     """
     scalar = np.ndim(s_head) == 0
     s = place_chain(path, s_head, link_lengths).s

@@ -96,6 +96,17 @@ class CoilInSpiral(_SpiralPiece):
 
     theta_start may be inf (the spiral extends without end behind). Local arc length
     u = L(theta_end) - L(theta) <= 0 (u = 0 at the end); native parameter p = theta.
+
+    Pitch 1 m: at theta = 2 pi and 4 pi the spiral crosses the x axis at r = 1 m and 2 m, one
+    ring apart; this piece runs inward to the centre, where u = 0.
+
+    >>> import math
+    >>> piece = CoilInSpiral(pitch=1.0, theta_start=math.inf, theta_end=0.0)
+    >>> piece.point(np.array([2.0, 4.0]) * math.pi).round(12) + 0.0
+    array([[1., 0.],
+           [2., 0.]])
+    >>> piece.u_min, piece.u_max, float(piece.param(np.array(0.0)))
+    (-inf, 0.0, 0.0)
     """
 
     theta_start: float = math.inf
@@ -150,6 +161,18 @@ class CoilOutSpiral(_SpiralPiece):
     From theta_start up to theta_end (may be inf). Local arc length u = L(theta) - L(theta_start)
     >= 0; native parameter p = theta. Its direction of motion at theta equals the coil-in
     direction at the same theta (the reflection maps the coil-in point A(theta) to -A(theta)).
+
+    Pitch 1 m: at theta = 2 pi the piece is at -(1, 0) and moves along
+    -dP/dtheta / |dP/dtheta| = -(1, 2 pi) / sqrt(1 + 4 pi^2), as the coil-in spiral does there.
+
+    >>> import math
+    >>> theta = 2.0 * math.pi
+    >>> piece = CoilOutSpiral(pitch=1.0, theta_start=theta)
+    >>> piece.point(np.array(theta)).round(12) + 0.0
+    array([-1.,  0.])
+    >>> expected = -np.array([1.0, theta]) / math.hypot(1.0, theta)
+    >>> bool(np.allclose(piece.tangent(np.array(theta)), expected, rtol=0, atol=1e-15))
+    True
     """
 
     theta_start: float = 0.0
@@ -205,6 +228,19 @@ class ArcPiece:
     centre), sweep_angle (rad, signed, + = counter-clockwise). Local arc length u in
     [0, radius * |sweep_angle|]; native parameter p = u. ``kind`` is the segment code reported
     for handles on it (SEGMENT_ARC1 or SEGMENT_ARC2).
+
+    A quarter circle of radius 2 m about (1, 2), clockwise from (3, 2): pi m long, it ends at
+    (1, 0); it starts heading in -y and turns right (curvature -1 / 2).
+
+    >>> import math
+    >>> arc = ArcPiece((1.0, 2.0), 2.0, 0.0, -math.pi / 2.0, kind=SEGMENT_ARC2)
+    >>> arc.length == math.pi
+    True
+    >>> arc.point(np.array([0.0, math.pi])).round(12) + 0.0
+    array([[3., 2.],
+           [1., 0.]])
+    >>> arc.tangent(np.array(0.0)).round(12) + 0.0, float(arc.curvature(np.array(0.0)))
+    (array([ 0., -1.]), -0.5)
     """
 
     center: np.ndarray

@@ -46,6 +46,13 @@ class NativeTables:
     -1 where it falls; is_arc (n,) bool; start_angle, end_angle (n,): tangent angle (rad,
     continuous within the segment) where the motion enters and leaves it (0 at an infinite end).
     Read-only arrays.
+
+    The turnaround: coil-in spiral (theta falls along the motion), two arcs (p = u), coil-out:
+
+    >>> from dragon_kinematics.s_curve import s_curve
+    >>> tables = turnaround_path(1.7, s_curve(1.7)).native_tables
+    >>> tables.is_arc, tables.sign
+    (array([False,  True,  True, False]), array([-1.,  1.,  1.,  1.]))
     """
 
     polar: np.ndarray
@@ -88,6 +95,18 @@ class PiecewisePath:
     (coil-in spiral without end behind) and s_max may be +inf (coil-out spiral). All methods take
     s of any shape (...) and reject s outside [s_min, s_max] (ValueError); points are (..., 2).
     Joints are checked for G1 continuity (same point and tangent) at construction.
+
+    A half circle of radius 5 m about the origin, counter-clockwise from (5, 0): a quarter of
+    the way round (s = 5 pi / 2) it is at (0, 5), heading in -x; its curvature is 1 / 5.
+
+    >>> import math
+    >>> half = PiecewisePath([ArcPiece((0.0, 0.0), 5.0, 0.0, math.pi)])
+    >>> half.s_min, round(half.s_max, 12) == round(5.0 * math.pi, 12)
+    (0.0, True)
+    >>> half.position(2.5 * math.pi).round(12) + 0.0, half.tangent(2.5 * math.pi).round(12) + 0.0
+    (array([0., 5.]), array([-1.,  0.]))
+    >>> float(half.curvature(1.0))
+    0.2
     """
 
     def __init__(self, segments, s_origin: float = 0.0, joint_tol: float = 1e-9):
@@ -250,6 +269,18 @@ def coil_in_path(pitch: float, theta_origin: float = 0.0) -> PiecewisePath:
 
     s = L(theta_origin) - L(theta): s = 0 at theta_origin (e.g. the head's start), s_max at the
     centre theta = 0, s_min = -inf.
+
+    The contest's coil-in from ring 16 (theta = 32 pi, r = 16 x 0.55 m = 8.8 m): s_max is the
+    spiral's length from there to the centre, L = (b / 2)(theta sqrt(1 + theta^2) + asinh theta).
+
+    >>> import math
+    >>> path = coil_in_path(0.55, 32.0 * math.pi)
+    >>> path.position(0.0).round(9) + 0.0
+    array([8.8, 0. ])
+    >>> b, theta = 0.55 / (2.0 * math.pi), 32.0 * math.pi
+    >>> length = b / 2.0 * (theta * math.hypot(1.0, theta) + math.asinh(theta))
+    >>> abs(path.s_max - length) < 1e-9
+    True
     """
     b = spiral.spiral_b(pitch)
     if not math.isfinite(theta_origin) or theta_origin < 0.0:
@@ -264,6 +295,15 @@ def turnaround_path(pitch: float, curve) -> PiecewisePath:
 
     s = 0 where the head enters arc1 (the entry point A); coil-in for s < 0, the arcs on
     [0, total_length], coil-out beyond.
+
+    >>> from dragon_kinematics.s_curve import s_curve
+    >>> curve = s_curve(1.7)
+    >>> path = turnaround_path(1.7, curve)
+    >>> path.kinds                                      # SEGMENT_COIL_IN, ARC1, ARC2, COIL_OUT
+    array([0, 1, 2, 3], dtype=uint8)
+    >>> bool(np.allclose(path.position([0.0, curve.total_length]),
+    ...                  [curve.entry_point, curve.exit_point], rtol=0, atol=1e-12))
+    True
     """
     segs = [
         CoilInSpiral(pitch=pitch, theta_start=math.inf, theta_end=curve.entry_theta),

@@ -30,6 +30,13 @@ def repeat_time(scenario, t_start: float, t_end: float) -> float:
     Found by stepping with the handles' exact speeds and checked on the placed chain (so it may
     lie a little after the exact moment, never before); t_end when that is not reached inside
     the window or the chain cannot be placed.  ``scenario``: a ``scenarios.Scenario``.
+
+    On the contest's coil-in the handles behind the head bench are 1.65 m apart (chord; the
+    arc is a little longer on ring 16, r = 8.8 m); the steps go 5 % beyond:
+
+    >>> from dragon_kinematics.scenarios import coil_in
+    >>> 1.65 < repeat_time(coil_in(), 0.0, 300.0) < 1.05 * 1.66
+    True
     """
     links = scenario.geometry.link_lengths()
     if links.size < 2:

@@ -28,6 +28,17 @@ class Arc:
 
     center (2,), radius, start_angle (polar angle of the arc's start point about its centre),
     sweep_angle (signed, + = counter-clockwise) and length = radius * |sweep_angle|.
+
+    A quarter circle of radius 2 m about the origin, counter-clockwise from (2, 0): half way
+    along it is at 2 (cos 45 deg, sin 45 deg) = (sqrt 2, sqrt 2).
+
+    >>> import math
+    >>> arc = Arc(center=np.zeros(2), radius=2.0, start_angle=0.0, sweep_angle=math.pi / 2.0,
+    ...           length=math.pi)
+    >>> arc.point([0.0, math.pi / 2.0, math.pi]).round(12) + 0.0
+    array([[2.        , 0.        ],
+           [1.41421356, 1.41421356],
+           [0.        , 2.        ]])
     """
 
     center: np.ndarray
@@ -52,6 +63,20 @@ class SCurve:
     arc1 (radius R1, clockwise) then arc2 (radius R2, counter-clockwise); entry_theta /
     exit_theta: theta on the coil-in / coil-out spiral at A / B (equal, = entry_radius / b);
     entry_point A (2,), exit_point B = -A (2,); total_length = arc1.length + arc2.length.
+
+    The contest's turnaround (pitch 1.7 m, circle 4.5 m, R1 = 2 R2): the spiral crosses the
+    circle at the pitch angle gamma = atan(pitch / (2 pi r)), the radii sum to r / cos gamma
+    and the length is r (pi - 2 gamma) / cos gamma (``dragon_planner.turnaround_ga``):
+
+    >>> import math
+    >>> curve = s_curve(1.7, 4.5, 2.0)
+    >>> gamma = math.atan(1.7 / (2.0 * math.pi * 4.5))
+    >>> round(curve.total_length, 9), round(4.5 * (math.pi - 2.0 * gamma) / math.cos(gamma), 9)
+    (13.621244907, 13.621244907)
+    >>> round(curve.arc1.radius + curve.arc2.radius, 9), round(4.5 / math.cos(gamma), 9)
+    (4.508126502, 4.508126502)
+    >>> round(curve.arc1.radius / curve.arc2.radius, 12), round(math.hypot(*curve.exit_point), 12)
+    (2.0, 4.5)
     """
 
     arc1: Arc

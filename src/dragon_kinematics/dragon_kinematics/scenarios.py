@@ -29,6 +29,15 @@ class ChainState:
     velocities (H, T, 2) m/s; speeds (H, T) m/s, >= 0; segments (H, T) uint8 (SEGMENT_*);
     bench_yaw (B, T) rad in [-pi, pi]: yaw of bench k = polar angle of the direction from its
     rear handle k+1 to its front handle k (the bench's heading, towards the head).
+
+    The contest's 224 handles (223 benches) at two times of the coil-in:
+
+    >>> from dragon_kinematics.paths import SEGMENT_COIL_IN
+    >>> state = coil_in().state([0.0, 100.0])
+    >>> state.positions.shape, state.speeds.shape, state.bench_yaw.shape
+    ((224, 2, 2), (224, 2), (223, 2))
+    >>> state.speeds[0].tolist(), bool((state.segments == SEGMENT_COIL_IN).all())
+    ([1.0, 1.0], True)
     """
 
     times: np.ndarray
@@ -47,6 +56,12 @@ class Scenario:
 
     name: 'coil_in' or 'turnaround'; t_default (t0, t1) s: the contest time window;
     turnaround: the SCurve of a turnaround scenario (None for coil-in).
+
+    The head travels s = s_head0 + head_speed t along the path:
+
+    >>> scenario = coil_in(head_speed=2.0)
+    >>> scenario.head_s([0.0, 10.0]).tolist(), scenario.t_default
+    ([0.0, 20.0], (0.0, 300.0))
     """
 
     name: str
@@ -92,6 +107,12 @@ def coil_in(pitch: float = contest.COIL_IN_PITCH_M, head_speed: float = contest.
     Coil-in along r = b * theta: head front handle at theta0 (rad) at t = 0, moving inward.
 
     Path s = L(theta0) - L(theta) (s_head0 = 0); t_default = (0, 300) s.
+
+    At t = 0 the head front handle is on ring 16: theta0 = 32 pi, r = 16 x 0.55 m = 8.8 m.
+
+    >>> scenario = coil_in()
+    >>> scenario.state(0.0).positions[0, 0].round(9) + 0.0
+    array([8.8, 0. ])
     """
     pitch = PITCH.check(pitch)
     head_speed = HEAD_SPEED.check(head_speed)
@@ -112,6 +133,12 @@ def turnaround(pitch: float = contest.TURNAROUND_PITCH_M,
 
     t = 0 when the head front handle enters arc1 (s = 0 there, s_head0 = 0);
     t_default = (-100, 100) s.
+
+    At t = 0 the head front handle is on the turnaround circle, r = 4.5 m, entering arc 1:
+
+    >>> state = turnaround().state(0.0)
+    >>> round(float(np.hypot(*state.positions[0, 0])), 12), int(state.segments[0, 0])
+    (4.5, 1)
     """
     pitch = PITCH.check(pitch)
     head_speed = HEAD_SPEED.check(head_speed)

@@ -43,7 +43,21 @@ def speeds_and_links(positions, tangents, head_speed):
 
 
 def speeds_from_placement(placement, head_speed) -> np.ndarray:
-    """Signed handle speeds (m/s), (H, T), of a ``chain.ChainPlacement``."""
+    """
+    Signed handle speeds (m/s), (H, T), of a ``chain.ChainPlacement``.
+
+    A chord of a circle makes equal angles with the tangents at its ends, so on a circle
+    every handle moves at the head speed:
+
+    >>> import math
+    >>> from dragon_kinematics.chain import place_chain
+    >>> from dragon_kinematics.paths import ArcPiece, PiecewisePath
+    >>> arc = PiecewisePath([ArcPiece((0.0, 0.0), 4.0, 0.0, math.pi)])
+    >>> speeds_from_placement(place_chain(arc, [10.0, 12.0], [2.0, 3.0]), 1.5).round(12)
+    array([[1.5, 1.5],
+           [1.5, 1.5],
+           [1.5, 1.5]])
+    """
     return speeds_and_links(placement.positions, placement.tangents, head_speed)[0]
 
 
@@ -53,6 +67,16 @@ def handle_speeds(path, s, head_speed) -> np.ndarray:
 
     s: arc lengths (m) of the handles on ``path`` (e.g. from ``chain.solve_chain``);
     head_speed: m/s, scalar or (T,).
+
+    On a circle every handle moves at the head speed (a chord makes equal angles with the
+    tangents at its ends):
+
+    >>> import math
+    >>> from dragon_kinematics.chain import solve_chain
+    >>> from dragon_kinematics.paths import ArcPiece, PiecewisePath
+    >>> circle = PiecewisePath([ArcPiece((0.0, 0.0), 5.0, 0.0, 2.0 * math.pi)])
+    >>> handle_speeds(circle, solve_chain(circle, 20.0, [3.0, 3.0]), 2.0).round(12)
+    array([2., 2., 2.])
     """
     s = np.asarray(s, dtype=float)
     if s.ndim not in (1, 2) or s.shape[0] < 2:

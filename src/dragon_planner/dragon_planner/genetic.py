@@ -26,7 +26,19 @@ import numpy as np
 
 @dataclass(frozen=True)
 class GAConfig:
-    """Genetic-algorithm settings (counts, probabilities in [0, 1], scales as box fractions)."""
+    """
+    Genetic-algorithm settings (counts, probabilities in [0, 1], scales as box fractions).
+
+    A tournament cannot hold more entrants than the population, nor the elite all of it:
+
+    >>> config = GAConfig.for_population(2, generations=5)
+    >>> config.tournament_size, config.elite, config.population, config.generations
+    (2, 1, 2, 5)
+    >>> GAConfig(population=1).validate()
+    Traceback (most recent call last):
+        ...
+    ValueError: population must be at least 2, got 1
+    """
 
     population: int = 24
     generations: int = 40

@@ -65,6 +65,13 @@ class HeadSpeedResult:
     and time (s, at that head speed, t = 0 at the arc entry); max_speed_ratio = handle speed /
     head speed there; head_s (m) head arc length there; tied_handles: every handle within
     ``TIE_RTOL`` of the maximum at that moment; iterations of the fixed point.
+
+    The contest's problem 5: at the answer the fastest handle runs at the 2 m/s limit, and
+    handles 3 to 7, all on the same arc then, share that speed (equal chord angles):
+
+    >>> result = max_head_speed()
+    >>> round(result.head_speed * result.max_speed_ratio, 12), result.tied_handles
+    (2.0, (3, 4, 5, 6, 7))
     """
 
     head_speed: float

@@ -94,6 +94,22 @@ def pitch_feasibility(pitch: float, turnaround_radius: float = contest.TURNAROUN
     contacts of pitches near the threshold are, and the rest only if that part is clear:
     the same verdict, sooner for infeasible pitches, but the contact reported is then the
     earliest one of the part where one was found.
+
+    The contest's 0.55 m coils in to the 4.5 m circle without contact (the least pitch that
+    does is 0.4503 m, test_pitch_search.py), the head travelling the spiral's arc length
+    L(32 pi) - L(4.5 / b) to get there; at 0.40 m the benches touch from t = 0 on:
+
+    >>> import math
+    >>> free = pitch_feasibility(0.55)
+    >>> free.feasible, free.contact_time
+    (True, None)
+    >>> def arc_length(theta, b=0.55 / (2.0 * math.pi)):
+    ...     return b / 2.0 * (theta * math.hypot(1.0, theta) + math.asinh(theta))
+    >>> abs(free.duration - (arc_length(32.0 * math.pi) - arc_length(9.0 * math.pi / 0.55))) < 1e-9
+    True
+    >>> tight = pitch_feasibility(0.40)
+    >>> tight.feasible, tight.contact_time
+    (False, 0.0)
     """
     duration = coil_in_duration(pitch, turnaround_radius, theta0)
     scenario = coil_in(pitch=pitch, head_speed=1.0, geometry=geometry, theta0=theta0)
@@ -185,6 +201,14 @@ class PitchSearchResult:
     'whole_path' or 'end_only'; limiting: PitchFeasibility at ``lower`` (the contact that
     stops a slightly smaller pitch; for 'illinois' the first contact within
     FIRST_CONTACT_WINDOW s before the least clearance) or None when lower was never evaluated.
+
+    Bisection halves the bracket each time: from 0.1 m to 1e-3 m in ceil(log2 100) = 7 steps.
+    The end-only check puts the threshold at 0.4202 m, 0.03 m below the whole-path one
+    (test_pitch_search.py measures the gap):
+
+    >>> r = search_pitch(0.40, 0.50, tolerance=1e-3, method='bisection', check='end_only')
+    >>> r.iterations, len(r.upper_history), r.upper - r.lower <= 1e-3, r.lower < 0.4202 < r.upper
+    (7, 8, True, True)
     """
 
     pitch: float

@@ -188,6 +188,16 @@ def evaluate_design(pitch: float, entry_radius: float, radius_ratio: float,
 
     Penalty = max(0, -c_min) + the chain jump (m) when the chain is not continuous (the
     clearance is then not computed: such a design is out anyway), or UNPLACEABLE_PENALTY.
+
+    The contest design scores its length, r (pi - 2 gamma) / cos gamma with gamma =
+    atan(pitch / 2 pi r), unpenalised: its chain moves continuously and no two benches touch.
+
+    >>> design = evaluate_design(1.7, 4.5, 2.0)
+    >>> gamma = math.atan(1.7 / (2.0 * math.pi * 4.5))
+    >>> round(design.fitness, 9), round(4.5 * (math.pi - 2.0 * gamma) / math.cos(gamma), 9)
+    (13.621244907, 13.621244907)
+    >>> design.penalty, design.continuous, design.min_clearance > 0.0
+    (0.0, True, True)
     """
     s_curve(pitch, entry_radius, radius_ratio)           # validates; raises if no fit
     length = s_curve_length(pitch, entry_radius)          # exactly ratio-free
@@ -262,6 +272,15 @@ class TurnaroundDesign:
     radius_ratio was not kept ('' when it was); verified: the whole-motion check ran to its
     end (False when ``verify_stop`` cut it short: ``checked_window`` is then the fitness
     window).
+
+    The contest's curve, tangent to the 4.5 m circle, is the reference itself (every ratio
+    gives that length), so it cannot be shortened; it keeps the requested R1 / R2 = 2:
+
+    >>> design = plan_turnaround(population=3, generations=1, verify=False)
+    >>> round(design.total_length, 9) == round(design.reference_length, 9), design.can_shorten
+    (True, False)
+    >>> round(design.arcs[0].radius / design.arcs[1].radius, 12), design.generations
+    (2.0, 0)
     """
 
     arcs: tuple

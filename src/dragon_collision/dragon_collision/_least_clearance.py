@@ -81,6 +81,20 @@ def min_clearance_over(scenario, t_start, t_end, tol=1e-5, use_repeats=True,
     """
     t_start, t_end = check_window(scenario, t_start, t_end)
     tol = positive('tol', tol)
+    best, steps, coarse = _coarse_pass(scenario, t_start, t_end, tol, use_repeats,
+                                       certify_sign)
+    best, steps, halved = _branch_and_bound(scenario, steps, best, tol, certify_sign)
+    return _least(best, steps, tol, certify_sign, coarse + halved)
+
+
+def _coarse_pass(scenario, t_start, t_end, tol, use_repeats, certify_sign):
+    """
+    Sample the coarse grid chunk by chunk: (best, pair-steps left to halve, frames evaluated).
+
+    best = (clearance m, time s, bench_a, bench_b) of the least sample; the steps kept are
+    those ``coarse_steps`` cannot clear above the best sample less ``tol`` (above 0 too when
+    certifying a positive sign).
+    """
     best = (math.inf, t_start, -1, -1)
     pending = []
     evaluated = 0
@@ -93,30 +107,49 @@ def min_clearance_over(scenario, t_start, t_end, tol=1e-5, use_repeats=True,
         least, where, pair = _first_frame_least(frames, rows)
         if least < best[0]:
             best = (least, float(frames.times[where]), pair[0], pair[1])
-        # SAT gaps (lower bounds) prune; exact clearances only where a gap beats the best.
-        # (A gap below the best sample becomes exact, so no pair is split for ever on a gap
-        # that stays below its true clearance.)
         level = best[0] - tol
         if certify_sign and best[0] > 0.0:
             level = max(level, 0.0)
         chunk = coarse_steps(frames, level=level, rows=rows)
-        ends = []
-        for times, values in ((chunk.t0, chunk.v0), (chunk.t1, chunk.v1)):
-            low = np.flatnonzero(values.clearance < best[0])
-            if len(low):
-                k = np.searchsorted(frames.times, times[low])
-                exact = signed_clearance(frames.rects.take((k, chunk.a[low])),
-                                         frames.rects.take((k, chunk.b[low])))
-                clearance = values.clearance.copy()
-                clearance[low] = exact
-                values = dataclasses.replace(values, clearance=clearance)
-                j = int(np.argmin(exact))
-                if exact[j] < best[0]:
-                    i = low[j]
-                    best = (float(exact[j]), float(times[i]), int(chunk.a[i]), int(chunk.b[i]))
-            ends.append(values)
+        ends, best = _exact_ends(frames, chunk, best)
         pending.append(Steps(chunk.t0, chunk.t1, chunk.a, chunk.b, ends[0], ends[1]))
-    steps = Steps.concat([p for p in pending if p is not None])
+    return best, Steps.concat([p for p in pending if p is not None]), evaluated
+
+
+def _exact_ends(frames, chunk, best):
+    """
+    Return ([values at t0, values at t1], best) of a chunk's steps, exact where they matter.
+
+    SAT gaps (lower bounds) prune; exact clearances only where a gap beats the best sample.
+    (A gap below the best sample becomes exact, so no pair is split for ever on a gap that
+    stays below its true clearance.)
+    """
+    ends = []
+    for times, values in ((chunk.t0, chunk.v0), (chunk.t1, chunk.v1)):
+        low = np.flatnonzero(values.clearance < best[0])
+        if len(low):
+            k = np.searchsorted(frames.times, times[low])
+            exact = signed_clearance(frames.rects.take((k, chunk.a[low])),
+                                     frames.rects.take((k, chunk.b[low])))
+            clearance = values.clearance.copy()
+            clearance[low] = exact
+            values = dataclasses.replace(values, clearance=clearance)
+            j = int(np.argmin(exact))
+            if exact[j] < best[0]:
+                i = low[j]
+                best = (float(exact[j]), float(times[i]), int(chunk.a[i]), int(chunk.b[i]))
+        ends.append(values)
+    return ends, best
+
+
+def _branch_and_bound(scenario, steps, best, tol, certify_sign):
+    """
+    Halve the steps whose lower bound may beat the best sample: (best, steps left, frames).
+
+    A step is dropped once its bound is within ``tol`` of the best sample (above 0 too when
+    certifying a positive sign) or it is MIN_WIDTH short; the steps left are those.
+    """
+    evaluated = 0
     while steps is not None and len(steps.t0):
         checkpoint()
         low = step_lower_bound(steps.v0, steps.v1, steps.t1 - steps.t0)
@@ -131,6 +164,11 @@ def min_clearance_over(scenario, t_start, t_end, tol=1e-5, use_repeats=True,
         if found is not None and found[0] < best[0]:
             best = found
         steps = halves
+    return best, steps, evaluated
+
+
+def _least(best, steps, tol, certify_sign, evaluated):
+    """Return the MinClearance of the best sample, with its lower bound and sign proof."""
     lower = best[0] - tol
     # Every step dropped on the way had a lower bound > 0 when certifying (or >= lower): only
     # the steps left (stopped at MIN_WIDTH) can leave the sign open.

@@ -531,7 +531,7 @@ class _Planning:
         if low != high or self.note:
             return None
         free, checked, verified = self.verified(seeded)
-        if not (free or not verified):
+        if verified and not free:
             self.note = ('benches touch on it after the fitness window (the whole motion was '
                          'checked)')
             return None

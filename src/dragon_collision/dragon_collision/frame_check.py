@@ -3,12 +3,12 @@ One frame of the dragon: every contact between non-adjacent benches and the leas
 
 Adjacent-bench policy: benches k and k + 1 share handle k + 1 and their end pieces always lie
 on top of each other there, so the pairs (k, k + 1) are never contacts.  Their overlap stays
-in the hinge region: within ``hinge_radius`` = max(sqrt(hole_offset^2 + (width / 2)^2),
+in the hinge region: within the radius max(sqrt(hole_offset^2 + (width / 2)^2),
 (width / 2) / cos(angle)) of the shared handle, for a hinge angle (between the two benches'
 directions) below 90 degrees.  Each end piece beyond a handle lies within the first radius;
 the two bodies between the handles meet only in the wedge x <= 0 <= x' next to the handle,
-where |x| <= (width / 2) tan(angle), hence the second.  ``hinge_angles`` gives the angles so a
-caller (and the tests) can check the condition on real frames.
+where |x| <= (width / 2) tan(angle), hence the second.  ``test_frame_check.py`` checks the
+condition on the contest's frames (shapely).
 """
 
 from dataclasses import dataclass
@@ -36,6 +36,17 @@ class FrameCheck:
     pairs_checked: narrow-phase pairs tested.  min_clearance: m, the exact least signed
     clearance over ALL non-adjacent pairs (inf with fewer than three benches), reached by
     min_pair = (a, b).
+
+    Three benches folded twice at right angles: bench 2 runs 1.65 m above bench 0, so their
+    long sides are 1.65 - 2 x 0.15 = 1.35 m apart; a margin of 1.5 m reports them, 0.15 m deep.
+
+    >>> from dragon_kinematics.bench import BenchGeometry
+    >>> handles = np.array([[0.0, 0.0], [-2.86, 0.0], [-2.86, 1.65], [-1.21, 1.65]])
+    >>> check = check_frame(handles, BenchGeometry(n_benches=3), margin=1.5)
+    >>> check.in_contact, check.bench_a, check.bench_b, check.depth.round(12)
+    (True, array([0]), array([2]), array([0.15]))
+    >>> check.normal.round(12) + 0.0, round(check.min_clearance, 12)
+    (array([[0., 1.]]), 1.35)
     """
 
     bench_a: np.ndarray
@@ -52,24 +63,6 @@ class FrameCheck:
     def in_contact(self):
         """Tell whether any non-adjacent pair is closer than the margin."""
         return len(self.bench_a) > 0
-
-
-def hinge_angles(positions):
-    """Angle between consecutive benches at each inner handle, (..., H - 2) rad in [0, pi]."""
-    positions = np.asarray(positions, dtype=float)
-    link = np.diff(positions, axis=-2)
-    cross = link[..., :-1, 0] * link[..., 1:, 1] - link[..., :-1, 1] * link[..., 1:, 0]
-    dot = np.einsum('...i,...i->...', link[..., :-1, :], link[..., 1:, :])
-    return np.abs(np.arctan2(cross, dot))
-
-
-def hinge_radius(angle, geometry):
-    """Radius (m) about the shared handle holding the overlap of adjacent benches (docstring)."""
-    angle = np.asarray(angle, dtype=float)
-    if np.any(~(np.abs(angle) < 0.5 * np.pi)):
-        raise ValueError('hinge angles must be below 90 degrees')
-    half = 0.5 * geometry.width
-    return np.maximum(np.hypot(geometry.hole_offset, half), half / np.cos(angle))
 
 
 def check_frame(positions, geometry, margin=0.0):
@@ -149,6 +142,16 @@ def check_rectangles(rects, margin=0.0):
     The least clearance is exact over all non-adjacent pairs: the broad phase keeps every pair
     with clearance <= reach, so once the best pair found is within reach it is the global
     least; otherwise the reach is doubled and the query repeated.
+
+    Three benches in a line along -x: the facing ends of benches 0 and 2 are bench 1's link
+    (1.65 m) less two hole offsets (0.275 m) apart, 1.10 m.
+
+    >>> from dragon_kinematics.bench import BenchGeometry
+    >>> from dragon_collision.rectangles import bench_rectangles
+    >>> handles = np.array([[0.0, 0.0], [-2.86, 0.0], [-4.51, 0.0], [-6.16, 0.0]])
+    >>> check = check_rectangles(bench_rectangles(handles, BenchGeometry(n_benches=3)))
+    >>> round(check.min_clearance, 12), check.min_pair, check.in_contact
+    (1.1, (0, 2), False)
     """
     if not (np.isfinite(margin) and margin >= 0.0):
         raise ValueError('margin must be finite and >= 0, got {!r}'.format(margin))

@@ -17,7 +17,6 @@ _EXPORTS = {
     'ChainPlacement': 'chain',
     'place_chain': 'chain',
     'solve_chain': 'chain',
-    'solve_chain_sequential': 'chain',
     'ChainError': 'errors',
     'ArcPiece': 'paths',
     'coil_in_path': 'paths',
@@ -35,8 +34,6 @@ _EXPORTS = {
     'coil_in': 'scenarios',
     'Scenario': 'scenarios',
     'turnaround': 'scenarios',
-    'write_motion_tables': 'tables',
-    'write_snapshot_table': 'tables',
     'handle_speeds': 'velocities',
     'speeds_from_placement': 'velocities',
 }

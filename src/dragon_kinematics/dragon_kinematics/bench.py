@@ -6,11 +6,11 @@ last handle (k = n_benches) is the rear handle of the tail bench.
 """
 
 from dataclasses import dataclass
-import math
 
 import numpy as np
 
 from . import contest
+from .arguments import positive
 
 
 @dataclass(frozen=True)
@@ -21,6 +21,17 @@ class BenchGeometry:
     Bench 0 is the head bench (``head_length``), benches 1 ... n_benches-1 are body and tail
     benches (``body_length``). The two handle holes of every bench are centred ``hole_offset``
     from its ends, so consecutive handles are ``length - 2 * hole_offset`` apart.
+
+    The contest's benches: handles 3.41 - 2 x 0.275 = 2.86 m apart on the head bench,
+    2.20 - 2 x 0.275 = 1.65 m on the others.
+
+    >>> geometry = BenchGeometry()
+    >>> geometry.n_benches, geometry.n_handles, geometry.link_lengths()[:3].round(12)
+    (223, 224, array([2.86, 1.65, 1.65]))
+    >>> BenchGeometry(hole_offset=1.2).validate()  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+        ...
+    ValueError: hole_offset 1.2 leaves no handle spacing on a bench of body_length 2.2 ...
     """
 
     head_length: float = contest.HEAD_BENCH_LENGTH_M
@@ -42,14 +53,7 @@ class BenchGeometry:
         on a bench (2 * hole_offset >= length) or when there is not at least one bench.
         """
         for name in ('head_length', 'body_length', 'width', 'hole_offset'):
-            value = getattr(self, name)
-            if not isinstance(value, (int, float, np.floating, np.integer)) or isinstance(
-                    value, bool):
-                raise ValueError(f'{name} must be a number, got {value!r}')
-            if not math.isfinite(value):
-                raise ValueError(f'{name} must be finite, got {value!r}')
-            if value <= 0.0:
-                raise ValueError(f'{name} must be positive, got {value!r}')
+            positive(name, getattr(self, name))
         if isinstance(self.n_benches, bool) or not isinstance(self.n_benches, (int, np.integer)):
             raise ValueError(f'n_benches must be an integer, got {self.n_benches!r}')
         if self.n_benches < 1:

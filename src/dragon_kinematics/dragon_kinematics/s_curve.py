@@ -18,6 +18,7 @@ import math
 import numpy as np
 
 from . import contest, spiral
+from .arguments import positive
 
 
 @dataclass(frozen=True, eq=False)
@@ -27,6 +28,17 @@ class Arc:
 
     center (2,), radius, start_angle (polar angle of the arc's start point about its centre),
     sweep_angle (signed, + = counter-clockwise) and length = radius * |sweep_angle|.
+
+    A quarter circle of radius 2 m about the origin, counter-clockwise from (2, 0): half way
+    along it is at 2 (cos 45 deg, sin 45 deg) = (sqrt 2, sqrt 2).
+
+    >>> import math
+    >>> arc = Arc(center=np.zeros(2), radius=2.0, start_angle=0.0, sweep_angle=math.pi / 2.0,
+    ...           length=math.pi)
+    >>> arc.point([0.0, math.pi / 2.0, math.pi]).round(12) + 0.0
+    array([[2.        , 0.        ],
+           [1.41421356, 1.41421356],
+           [0.        , 2.        ]])
     """
 
     center: np.ndarray
@@ -42,14 +54,6 @@ class Arc:
         return np.stack((self.center[0] + self.radius * np.cos(a),
                          self.center[1] + self.radius * np.sin(a)), axis=-1)
 
-    @property
-    def start_point(self) -> np.ndarray:
-        return self.point(0.0)
-
-    @property
-    def end_point(self) -> np.ndarray:
-        return self.point(self.length)
-
 
 @dataclass(frozen=True, eq=False)
 class SCurve:
@@ -59,6 +63,20 @@ class SCurve:
     arc1 (radius R1, clockwise) then arc2 (radius R2, counter-clockwise); entry_theta /
     exit_theta: theta on the coil-in / coil-out spiral at A / B (equal, = entry_radius / b);
     entry_point A (2,), exit_point B = -A (2,); total_length = arc1.length + arc2.length.
+
+    The contest's turnaround (pitch 1.7 m, circle 4.5 m, R1 = 2 R2): the spiral crosses the
+    circle at the pitch angle gamma = atan(pitch / (2 pi r)), the radii sum to r / cos gamma
+    and the length is r (pi - 2 gamma) / cos gamma (``dragon_planner.turnaround_ga``):
+
+    >>> import math
+    >>> curve = s_curve(1.7, 4.5, 2.0)
+    >>> gamma = math.atan(1.7 / (2.0 * math.pi * 4.5))
+    >>> round(curve.total_length, 9), round(4.5 * (math.pi - 2.0 * gamma) / math.cos(gamma), 9)
+    (13.621244907, 13.621244907)
+    >>> round(curve.arc1.radius + curve.arc2.radius, 9), round(4.5 / math.cos(gamma), 9)
+    (4.508126502, 4.508126502)
+    >>> round(curve.arc1.radius / curve.arc2.radius, 12), round(math.hypot(*curve.exit_point), 12)
+    (2.0, 4.5)
     """
 
     arc1: Arc
@@ -70,14 +88,6 @@ class SCurve:
     total_length: float
 
 
-def _positive_finite(name, value):
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
-        raise ValueError(f'{name} must be a number, got {value!r}')
-    if not math.isfinite(value) or value <= 0.0:
-        raise ValueError(f'{name} must be finite and positive, got {value!r}')
-    return float(value)
-
-
 def s_curve(pitch: float, entry_radius: float = contest.TURNAROUND_RADIUS_M,
             radius_ratio: float = contest.RADIUS_RATIO) -> SCurve:
     """
@@ -86,9 +96,9 @@ def s_curve(pitch: float, entry_radius: float = contest.TURNAROUND_RADIUS_M,
     ``radius_ratio`` = R1 / R2 > 0. Raises ValueError for non-finite or non-positive inputs or
     when the arcs do not fit (no positive radius sum).
     """
-    pitch = _positive_finite('pitch', pitch)
-    entry_radius = _positive_finite('entry_radius', entry_radius)
-    radius_ratio = _positive_finite('radius_ratio', radius_ratio)
+    pitch = positive('pitch', pitch)
+    entry_radius = positive('entry_radius', entry_radius)
+    radius_ratio = positive('radius_ratio', radius_ratio)
     b = spiral.spiral_b(pitch)
     theta = entry_radius / b
     a = entry_radius * np.array([math.cos(theta), math.sin(theta)])

@@ -11,22 +11,17 @@ import math
 
 import numpy as np
 
+from .arguments import positive
+
 
 def spiral_b(pitch: float) -> float:
     """Return b = pitch / (2 pi) (m/rad) for a spiral whose rings are ``pitch`` metres apart."""
-    if not math.isfinite(pitch) or pitch <= 0.0:
-        raise ValueError(f'pitch must be finite and positive, got {pitch!r}')
-    return float(pitch) / (2.0 * math.pi)
-
-
-def _check_b(b: float) -> None:
-    if not math.isfinite(b) or b <= 0.0:
-        raise ValueError(f'spiral constant b must be finite and positive, got {b!r}')
+    return positive('pitch', pitch) / (2.0 * math.pi)
 
 
 def arc_length(theta, b: float) -> np.ndarray:
     """Return the arc length (m) from theta = 0 to theta (rad, >= 0) of r = b * theta."""
-    _check_b(b)
+    positive('spiral constant b', b)
     theta = np.asarray(theta, dtype=float)
     if np.any(~(theta >= 0.0)):
         raise ValueError('theta must be >= 0 and not NaN')
@@ -60,20 +55,6 @@ def _theta_newton(s, b, theta):
     # One more step brings a 1e-9 error to ~1e-18 (quadratic), i.e. machine precision.
     root = np.sqrt(1.0 + theta * theta)
     return theta - (0.5 * b * (theta * root + np.arcsinh(theta)) - s) / (b * root)
-
-
-def theta_from_arc_length(s, b: float) -> np.ndarray:
-    """
-    Inverse of ``arc_length``: theta (rad) with L(theta) = s, for s (m) >= 0.
-
-    Vectorised Newton from a start that is never below the root (so the iteration is monotone),
-    to machine precision.
-    """
-    _check_b(b)
-    s = np.asarray(s, dtype=float)
-    if np.any(~(s >= 0.0)) or np.any(~np.isfinite(s)):
-        raise ValueError('arc length must be finite and >= 0')
-    return unchecked_theta_from_arc_length(s, b)
 
 
 _X_ASYMPTOTIC = 20.0      # 2 L / b above which theta >~ 4 and the expansion below is used
@@ -128,8 +109,11 @@ def _theta_scalar(s, b):
 
 def unchecked_theta_from_arc_length(s, b, rough=False):
     """
-    Return ``theta_from_arc_length`` without the argument checks (s >= 0 array, b > 0 known).
+    Inverse of ``arc_length``: theta (rad) with L(theta) = s, for an array s (m) >= 0.
 
+    Unchecked: the callers (the spiral pieces of ``path_pieces``) pass s >= 0 and b > 0.  Few
+    values are inverted one by one with the math module, many by a vectorised Newton from a
+    start never below the root (so the iteration is monotone), both to machine precision.
     ``rough``: two fixed-point steps only (relative error < 2e-4, for starting guesses).
     """
     if not rough and s.size <= 4:
@@ -152,14 +136,6 @@ def point(theta, b: float) -> np.ndarray:
     theta = np.asarray(theta, dtype=float)
     r = b * theta
     return np.stack((r * np.cos(theta), r * np.sin(theta)), axis=-1)
-
-
-def derivative(theta, b: float) -> np.ndarray:
-    """dP/dtheta (m/rad) = b * (cos - theta sin, sin + theta cos), shape theta.shape + (2,)."""
-    theta = np.asarray(theta, dtype=float)
-    c = np.cos(theta)
-    s = np.sin(theta)
-    return np.stack((b * (c - theta * s), b * (s + theta * c)), axis=-1)
 
 
 def tangent(theta) -> np.ndarray:

@@ -15,27 +15,25 @@ threshold is about 0.03 m lower than the true one (``search_pitch(..., check='en
 the tests measure the gap).
 
 The searches of ``line_search`` assume the predicate is monotone (infeasible below the answer,
-feasible above); ``scan_pitch`` checks that on a grid before a bracket is trusted.  For the
-base case the whole default bracket [0.30, 0.55] m is monotone: below ~0.40 m the chain
+feasible above).  For the base case the whole default bracket [0.30, 0.55] m is monotone
+(test_pitch_search.py checks ``pitch_feasibility`` on a grid over it): below ~0.40 m the chain
 already collides at t = 0 (ring spacing p against bench width 0.30 m plus the corners sticking
 out), in between the first contact comes later and later, and above the answer no contact
 happens before the circle.
 """
 
 from dataclasses import dataclass
-import math
 
 from dragon_collision.contact_search import earliest_contact, min_clearance_over
 from dragon_collision.frame_check import check_frame
 from dragon_kinematics import contest, spiral
+from dragon_kinematics.arguments import positive
 from dragon_kinematics.bench import BenchGeometry
-from dragon_kinematics.interrupt import checkpoint
 from dragon_kinematics.scenarios import coil_in
 import numpy as np
 
 from .line_search import METHODS as LINE_METHODS, SearchResult, threshold_search
 from .root_search import illinois
-from .validation import positive
 
 DEFAULT_BRACKET = (0.30, contest.COIL_IN_PITCH_M)
 THETA0 = contest.COIL_IN_THETA0_RAD
@@ -96,6 +94,22 @@ def pitch_feasibility(pitch: float, turnaround_radius: float = contest.TURNAROUN
     contacts of pitches near the threshold are, and the rest only if that part is clear:
     the same verdict, sooner for infeasible pitches, but the contact reported is then the
     earliest one of the part where one was found.
+
+    The contest's 0.55 m coils in to the 4.5 m circle without contact (the least pitch that
+    does is 0.4503 m, test_pitch_search.py), the head travelling the spiral's arc length
+    L(32 pi) - L(4.5 / b) to get there; at 0.40 m the benches touch from t = 0 on:
+
+    >>> import math
+    >>> free = pitch_feasibility(0.55)
+    >>> free.feasible, free.contact_time
+    (True, None)
+    >>> def arc_length(theta, b=0.55 / (2.0 * math.pi)):
+    ...     return b / 2.0 * (theta * math.hypot(1.0, theta) + math.asinh(theta))
+    >>> abs(free.duration - (arc_length(32.0 * math.pi) - arc_length(9.0 * math.pi / 0.55))) < 1e-9
+    True
+    >>> tight = pitch_feasibility(0.40)
+    >>> tight.feasible, tight.contact_time
+    (False, 0.0)
     """
     duration = coil_in_duration(pitch, turnaround_radius, theta0)
     scenario = coil_in(pitch=pitch, head_speed=1.0, geometry=geometry, theta0=theta0)
@@ -176,47 +190,6 @@ def pitch_margin(pitch: float, turnaround_radius: float = contest.TURNAROUND_RAD
 
 
 @dataclass(frozen=True)
-class PitchScan:
-    """
-    Feasibility on a grid of pitches (m), ascending.
-
-    feasible (N,) bool; contact_time (N,) s (nan when feasible); monotone: the grid is
-    infeasible up to some point and feasible from the next one on; bracket: (last infeasible,
-    first feasible) grid pitches when monotone with both kinds present, else None.
-    """
-
-    pitches: np.ndarray
-    feasible: np.ndarray
-    contact_time: np.ndarray
-    monotone: bool
-    bracket: object
-
-
-def scan_pitch(pitches, turnaround_radius: float = contest.TURNAROUND_RADIUS_M,
-               geometry: BenchGeometry = BenchGeometry(), theta0: float = THETA0) -> PitchScan:
-    """Evaluate ``pitch_feasibility`` on an ascending grid and test it for monotonicity."""
-    pitches = np.asarray(pitches, dtype=float)
-    if pitches.ndim != 1 or pitches.size < 2:
-        raise ValueError('pitches must be a 1-D grid of at least two values')
-    if not np.all(np.diff(pitches) > 0.0):
-        raise ValueError('pitches must be strictly ascending')
-    results = []
-    for p in pitches:
-        checkpoint()
-        results.append(pitch_feasibility(float(p), turnaround_radius, geometry,
-                                         theta0=theta0))
-    feasible = np.array([r.feasible for r in results])
-    contact = np.array([math.nan if r.contact_time is None else r.contact_time
-                        for r in results])
-    first = int(np.argmax(feasible)) if feasible.any() else feasible.size
-    monotone = bool(np.all(feasible[first:]) and not np.any(feasible[:first]))
-    bracket = None
-    if monotone and 0 < first < feasible.size:
-        bracket = (float(pitches[first - 1]), float(pitches[first]))
-    return PitchScan(pitches, feasible, contact, monotone, bracket)
-
-
-@dataclass(frozen=True)
 class PitchSearchResult:
     """
     Minimal pitch (m) and how the search got there.
@@ -228,6 +201,14 @@ class PitchSearchResult:
     'whole_path' or 'end_only'; limiting: PitchFeasibility at ``lower`` (the contact that
     stops a slightly smaller pitch; for 'illinois' the first contact within
     FIRST_CONTACT_WINDOW s before the least clearance) or None when lower was never evaluated.
+
+    Bisection halves the bracket each time: from 0.1 m to 1e-3 m in ceil(log2 100) = 7 steps.
+    The end-only check puts the threshold at 0.4202 m, 0.03 m below the whole-path one
+    (test_pitch_search.py measures the gap):
+
+    >>> r = search_pitch(0.40, 0.50, tolerance=1e-3, method='bisection', check='end_only')
+    >>> r.iterations, len(r.upper_history), r.upper - r.lower <= 1e-3, r.lower < 0.4202 < r.upper
+    (7, 8, True, True)
     """
 
     pitch: float
@@ -256,7 +237,7 @@ def search_pitch(pitch_min: float = DEFAULT_BRACKET[0], pitch_max: float = DEFAU
     Parameters
     ----------
     pitch_min, pitch_max : float
-        The bracket (m); it must be monotone (see ``scan_pitch``).
+        The bracket (m); it must be monotone (see the module docstring).
     tolerance : float
         Width (m) of the final bracket.
     turnaround_radius : float
@@ -305,6 +286,18 @@ def search_pitch(pitch_min: float = DEFAULT_BRACKET[0], pitch_max: float = DEFAU
     if method == 'illinois':
         return _root_search(pitch_min, pitch_max, tolerance, turnaround_radius, geometry, check,
                             theta0)
+    return _threshold_search(pitch_min, pitch_max, tolerance, turnaround_radius, geometry,
+                             check, theta0, method, check_bracket)
+
+
+def _threshold_search(pitch_min, pitch_max, tolerance, turnaround_radius, geometry, check,
+                      theta0, method, check_bracket):
+    """
+    ``search_pitch`` by a yes/no threshold search of ``line_search`` (``method``).
+
+    Each evaluation is a whole ``pitch_feasibility`` (or, for 'end_only', the clearance at
+    the circle); the contact of the final infeasible end is the limiting one.
+    """
     seen = {}
 
     def feasible(p):
@@ -316,12 +309,17 @@ def search_pitch(pitch_min: float = DEFAULT_BRACKET[0], pitch_max: float = DEFAU
 
     result: SearchResult = threshold_search(feasible, pitch_min, pitch_max, tolerance,
                                             method=method, check_bracket=check_bracket)
+    return _search_result(result, check, seen.get(result.lower))
+
+
+def _search_result(result, check, limiting):
+    """Return the PitchSearchResult of a line or root search's SearchResult."""
     return PitchSearchResult(pitch=result.answer, lower=result.lower, upper=result.upper,
                              method=result.method, iterations=result.iterations,
                              evaluations=result.evaluations,
                              lower_history=result.lower_history,
                              upper_history=result.upper_history, check=check,
-                             limiting=seen.get(result.lower))
+                             limiting=limiting)
 
 
 def _root_search(pitch_min, pitch_max, tolerance, turnaround_radius, geometry, check, theta0):
@@ -351,13 +349,8 @@ def _root_search(pitch_min, pitch_max, tolerance, turnaround_radius, geometry, c
 
     result = illinois(margin, pitch_min, pitch_max, tolerance, confirm=confirm)
     low = seen.get(result.lower)
-    limiting = None if low is None else _first_contact(low, geometry, theta0)
-    return PitchSearchResult(pitch=result.answer, lower=result.lower, upper=result.upper,
-                             method=result.method, iterations=result.iterations,
-                             evaluations=result.evaluations,
-                             lower_history=result.lower_history,
-                             upper_history=result.upper_history, check=check,
-                             limiting=limiting)
+    return _search_result(result, check,
+                          None if low is None else _first_contact(low, geometry, theta0))
 
 
 def _first_contact(margin, geometry, theta0):

@@ -67,6 +67,11 @@ def _spec(name, code, *args, group=0):
     return ChildSpec(name, (PY, '-c', code) + tuple(args), stop_group=group)
 
 
+def _all_up(graph):
+    """Whether every child is up, as the start script reads it from ``status()``."""
+    return all(s.state == 'up' for s in graph.status())
+
+
 def _alive(pid):
     try:
         os.kill(pid, 0)
@@ -94,7 +99,7 @@ def test_up_restart_after_sigkill_and_stop_order(tmp_path):
                             _spec('node_b', LOGGED, log, 'node_b'),
                             _spec('rec', LOGGED, log, 'rec', group=1)])
     graph.start()
-    assert graph.wait_ready(liveness_s(0.1)), graph.status()
+    assert wait_for(lambda: _all_up(graph), liveness_s(0.1)), graph.status()
 
     def started(name):
         text = log.read_text() if log.exists() else ''
@@ -129,7 +134,7 @@ def test_escalates_to_sigkill_within_the_timeout(tmp_path):
     ignoring = tmp_path / 'ignoring'
     graph, _ = _graph([_spec('stubborn', STUBBORN, str(ignoring))])
     graph.start()
-    assert graph.wait_ready(liveness_s(0.1))
+    assert wait_for(lambda: _all_up(graph), liveness_s(0.1))
     assert wait_for(ignoring.exists, liveness_s(0.1))  # both signals ignored by now
     t0 = time.monotonic()
     codes = graph.stop(2.0)
@@ -146,8 +151,8 @@ def test_crashing_child_backs_off_then_gives_up_with_its_stderr(tmp_path):
     graph, events = _graph([_spec('crasher', CRASH, log), _spec('fine', FOREVER)],
                            policy=policy)
     graph.start()
-    assert graph.wait_failure(20.0)
-    assert not graph.wait_ready(0.1)
+    assert wait_for(graph.failed, 20.0)
+    assert not _all_up(graph)
     crasher = graph.status()[0]
     assert crasher.state == 'failed' and crasher.restarts == 2 and crasher.last_exit_code == 3
     assert 'died 3 times within 30 s' in crasher.reason
@@ -164,7 +169,7 @@ def test_crashing_child_backs_off_then_gives_up_with_its_stderr(tmp_path):
 def test_configuration_error_is_not_restarted():
     graph, _ = _graph([_spec('config', 'import sys; sys.exit(2)')])
     graph.start()
-    assert graph.wait_failure(10.0)
+    assert wait_for(graph.failed, 10.0)
     status = graph.status()[0]
     assert status.restarts == 0 and 'configuration error' in status.reason
     graph.stop(1.0)
@@ -185,9 +190,10 @@ def test_probe_decides_when_a_child_is_up(tmp_path):
     flag = tmp_path / 'flag'
     graph, _ = _graph([_spec('probed', FOREVER)], probe=lambda name: flag.exists())
     graph.start()
-    assert not graph.wait_ready(0.6)  # alive, but the probe says no
+    time.sleep(0.6)
+    assert graph.status()[0].state == 'starting'  # alive, but the probe says no
     flag.touch()
-    assert graph.wait_ready(liveness_s(0.1))
+    assert wait_for(lambda: _all_up(graph), liveness_s(0.1))
     graph.stop(2.0)
 
 

@@ -103,34 +103,6 @@ class Graph:
         """Return the ChildStatus of every child given up on."""
         return [s for s in self.status() if s.state == FAILED]
 
-    def wait_ready(self, timeout_s):
-        """Wait until every child is up (True), or one failed or ``timeout_s`` passed (False)."""
-        deadline = time.monotonic() + timeout_s
-        with self._cond:
-            while True:
-                states = [c.state for c in self._children]
-                if FAILED in states or self._stopped.is_set():
-                    return False
-                if all(s == UP for s in states):
-                    return True
-                remaining = deadline - time.monotonic()
-                if remaining <= 0:
-                    return False
-                self._cond.wait(min(remaining, 0.5))
-
-    def wait_failure(self, timeout_s=None):
-        """Wait until a child is given up on (True) or ``timeout_s`` passed / stopped (False)."""
-        deadline = None if timeout_s is None else time.monotonic() + timeout_s
-        with self._cond:
-            while not self._stopped.is_set():
-                if any(c.state == FAILED for c in self._children):
-                    return True
-                remaining = None if deadline is None else deadline - time.monotonic()
-                if remaining is not None and remaining <= 0:
-                    return False
-                self._cond.wait(0.5 if remaining is None else min(remaining, 0.5))
-            return any(c.state == FAILED for c in self._children)
-
     def stop(self, timeout_s=5.0):
         """Bring every child down (see module docstring); return {name: last exit code}."""
         if self._thread is None:

@@ -146,10 +146,6 @@ class Table2Comparison:
     central: dict
     agree: np.ndarray
 
-    def max_gap(self, values, first_column=1):
-        """Return max |paper - values| (m/s) over the columns from ``first_column`` on."""
-        return float(np.max(np.abs(self.paper - values)[:, first_column:]))
-
 
 def compare_table2(geometry=BenchGeometry(), table=None, steps=(1.0, 0.5)):
     """Compare Table 2 with our exact speeds and central differences over ``steps`` (s)."""

@@ -20,6 +20,7 @@ from dragon_kinematics import contest
 from dragon_kinematics.bench import BenchGeometry
 from dragon_kinematics.chain import ChainError
 from dragon_kinematics.scenarios import coil_in
+from dragon_planner.line_search import bisection
 import numpy as np
 from scipy.spatial import cKDTree
 
@@ -153,6 +154,7 @@ def grid_pitch_threshold(feasible_pitch, step=1.0, check='all_pairs', tolerance=
     Steps down from ``feasible_pitch`` by doubling steps until a pitch is refused, then
     bisects that bracket to ``tolerance``; assumes the grid check is monotone in the pitch
     between them (a sampled check need not be everywhere).  Returns (lower, upper) m.
+    The bisection is the planner's (``dragon_planner.line_search.bisection``).
     """
     def ok(p):
         return grid_feasible(p, step, check, turnaround_radius, geometry)
@@ -165,13 +167,8 @@ def grid_pitch_threshold(feasible_pitch, step=1.0, check='all_pairs', tolerance=
         lower = upper - delta
         if lower <= 0.0:
             raise ValueError('the grid check accepts every pitch down to 0')
-    while upper - lower > tolerance:
-        middle = 0.5 * (lower + upper)
-        if ok(middle):
-            upper = middle
-        else:
-            lower = middle
-    return lower, upper
+    found = bisection(ok, lower, upper, tolerance)
+    return found.lower, found.upper
 
 
 def refused_above(upper, step=1.0, check='all_pairs', count=10, spacing=1e-4,

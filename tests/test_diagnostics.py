@@ -44,6 +44,26 @@ def test_status_levels_and_reasons():
     assert recorder_status({}, 0, 0, 99.0, 0.0)[0] == OK          # flushing only at close
 
 
+def test_the_viewers_addresses_are_read_back_from_its_status_only():
+    """What the start script and the main job print: the 'servers' status, not a log line."""
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+    from dragon_ros.diagnostics import servers_status, SERVERS_TASK, viewer_addresses
+
+    def status(name, values):
+        return DiagnosticStatus(name=name, values=[KeyValue(key=k, value=v)
+                                                   for k, v in values.items()])
+    who = {'node': '/dragon/viewer', 'host': 'h', 'pid': '41', 'started': '1.0'}
+    _, message, values = servers_status('http://127.0.0.1:9/', 'ws://127.0.0.1:8')
+    assert message == 'page http://127.0.0.1:9/, Foxglove WebSocket ws://127.0.0.1:8'
+    array = DiagnosticArray(status=[
+        status('kinematics: rate', {'page_url': 'x', 'foxglove_url': 'y'}),  # another task
+        status('viewer: ' + SERVERS_TASK, {'page_url': 'http://127.0.0.1:9/'}),  # incomplete
+        status('viewer: ' + SERVERS_TASK, dict(values, **who))])
+    assert viewer_addresses(array) == [{'page_url': 'http://127.0.0.1:9/',
+                                        'foxglove_url': 'ws://127.0.0.1:8', **who}]
+    assert viewer_addresses(DiagnosticArray()) == []
+
+
 def _statuses(node, executor, name, predicate, timeout=60.0):
     """Collect /diagnostics until a status called ``name`` satisfies ``predicate``."""
     from diagnostic_msgs.msg import DiagnosticArray

@@ -2,7 +2,7 @@
 The start script ``dragon_bringup``: the Bench Dragon graph as supervised processes, no launch.
 
 Starts kinematics, collision and planner (the recorder with ``--record PATH``, the viewer with
-``--view``: its page and Foxglove addresses are printed once it listens) from their
+``--view``: its page and Foxglove addresses are printed once its /diagnostics say them) from their
 installed executables (``processes``: resolved as ``ros2 run`` does), each with
 ``--ros-args -r __ns:=/dragon --params-file <shared dragon.yaml>``,
 then ``--params-file`` of each ``--params FILE``, then a generated file that repeats the user's
@@ -44,7 +44,7 @@ from .graph_process import ChildSpec, Graph, GraphError, RestartPolicy
 from .params_layers import dump_sections, layered_params, load_params_file
 from .processes import child_env, ExecutableNotFound, keep_discovery_local, NAMESPACE
 from .processes import node_argv, NODES
-from .processes import shared_params_file, viewer_addresses
+from .processes import shared_params_file
 
 STOP_TIMEOUT_S = 5.0
 RECORDER = 'recorder'
@@ -211,7 +211,8 @@ class RosProbe:
 
     A hidden node of this process (its name carries this pid) lists the graph's nodes and hears
     /diagnostics, where every node of the graph says who it is (``dragon_ros.namesakes``): a
-    node under the namespace from another process than ours is a stranger (another graph).
+    node under the namespace from another process than ours is a stranger (another graph); the
+    viewer says there where to watch it (``dragon_ros.diagnostics.viewer_addresses``).
     A node killed with SIGKILL stays in the graph until DDS notices (its participant's lease), so
     right after such a restart "up" may mean the old entry; it is exact for normal starts.
     """
@@ -232,7 +233,8 @@ class RosProbe:
                                        context=self._context, enable_rosout=False,
                                        start_parameter_services=False)
         self._lock = threading.Lock()
-        self._heard = {}   # fqn -> identity dict, from /diagnostics
+        self._heard = {}   # (fqn, host, pid) -> identity dict, from /diagnostics
+        self._viewers = {}   # (host, pid) -> (page URL, Foxglove URL), from /diagnostics
         self._node.create_subscription(DiagnosticArray, '/diagnostics', self._on_diagnostics,
                                        DIAGNOSTICS_QOS)
         self._executor = SingleThreadedExecutor(context=self._context)
@@ -248,10 +250,14 @@ class RosProbe:
                 return
 
     def _on_diagnostics(self, array):
+        from dragon_ros.diagnostics import viewer_addresses
         from dragon_ros.namesakes import status_identities
         with self._lock:
             for who in status_identities(array):
                 self._heard[(who['node'], who['host'], who['pid'])] = who
+            for viewer in viewer_addresses(array):
+                self._viewers[(viewer.get('host'), viewer.get('pid'))] = (
+                    viewer['page_url'], viewer['foxglove_url'])
 
     def __call__(self, name):
         with self._lock:
@@ -263,6 +269,13 @@ class RosProbe:
         with self._lock:
             return {who['node'] for who in self._heard.values()
                     if who['host'] == host and who['pid'].isdigit() and int(who['pid']) in pids}
+
+    def viewer_addresses(self, pids):
+        """Return (page URL, Foxglove WebSocket URL) of our viewer (one of ``pids``), or None."""
+        host = socket.gethostname()
+        with self._lock:
+            return next((urls for (where, pid), urls in self._viewers.items()
+                         if where == host and str(pid).isdigit() and int(pid) in pids), None)
 
     def strangers(self, pids, before=None):
         """
@@ -379,9 +392,6 @@ def main(argv=None):
             _say('no ROS graph probe (%s): a node counts as up once alive for 1 s' % error)
 
         def echo(name, line):
-            addresses = viewer_addresses(line) if name == VIEWER else None
-            if addresses:   # said even with --quiet: it is how to watch the graph
-                _say('viewer: page %s  Foxglove WebSocket %s' % addresses)
             if not args.quiet:
                 print('[%s] %s' % (name, line), file=sys.stderr, flush=True)
         graph = Graph(specs, policy, probe=probe,
@@ -413,7 +423,7 @@ def main(argv=None):
 def _supervise(graph, args, stop, show, started, probe=None):
     end = None   # --duration counts from "graph up": the playback's wall time, not start-up
     ready_deadline = started + args.ready_timeout
-    announced = warned = False
+    announced = warned = viewer_said = False
     own = set()   # every pid our children ever had: a restarted node's old reports are ours
     since = time.time() - (time.monotonic() - started)   # our start, UNIX s
     while not stop.is_set():
@@ -438,6 +448,10 @@ def _supervise(graph, args, stop, show, started, probe=None):
             warned = True
             _say('WARNING: another graph started under %s in this ROS domain: %s; their topics '
                  'mix with ours' % (NAMESPACE, ', '.join(others)))
+        addresses = probe.viewer_addresses(own) if probe is not None else None
+        if addresses and not viewer_said:   # said even with --quiet: how to watch the graph
+            viewer_said = True
+            _say('viewer: page %s  Foxglove WebSocket %s' % addresses)
         if not announced:
             if all(s.state == 'up' for s in statuses) and _reporting(probe, own, statuses):
                 announced = True

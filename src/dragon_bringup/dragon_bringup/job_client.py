@@ -1,6 +1,10 @@
 """
 The main job's own node, ``/dragon/main_job``: watches the playback, starts it, calls the planner.
 
+It also hears /diagnostics, where the viewer says where to watch it
+(``dragon_ros.diagnostics.viewer_addresses``): ``on_viewer(page URL, Foxglove URL)`` is called
+once, from the spinning thread, when the job's viewer is first heard.
+
 ``ClientSession`` runs a ``JobClient`` in a context of its own, spun by a background thread, so
 the job's main thread can wait on the graph (and compute the report) meanwhile; the job's waits
 poll with ``wait_until`` instead of spinning. The context is initialised without rclpy's signal
@@ -12,8 +16,10 @@ import math
 import threading
 import time
 
+from diagnostic_msgs.msg import DiagnosticArray
 from dragon_msgs.msg import DragonState
 from dragon_ros.cdr import CdrError, decode_state_time
+from dragon_ros.diagnostics import DIAGNOSTICS_QOS, viewer_addresses
 from rcl_interfaces.srv import SetParameters
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
@@ -47,13 +53,17 @@ def wait_until(predicate, timeout, period=0.1):
 class JobClient(Node):
     """Counts the kinematics node's states, sets its time scale, calls the planner's services."""
 
-    def __init__(self, **kwargs):
+    def __init__(self, on_viewer=None, **kwargs):
         super().__init__('main_job', namespace=NAMESPACE, **kwargs)
         self.last_scenario_time = -math.inf
         self.states_seen = 0
         self.last_frame_at = None
+        self.viewer = None   # (page URL, Foxglove URL) once the viewer said them
+        self._on_viewer = on_viewer
         self.create_subscription(DragonState, 'dragon_state', self._on_state, STATE_QOS,
                                  raw=True)
+        self.create_subscription(DiagnosticArray, '/diagnostics', self._on_diagnostics,
+                                 DIAGNOSTICS_QOS)
 
     def _on_state(self, data):
         try:
@@ -62,6 +72,17 @@ class JobClient(Node):
             return
         self.states_seen += 1
         self.last_frame_at = time.monotonic()
+
+    def _on_diagnostics(self, array):
+        if self.viewer is not None:
+            return
+        ours = NAMESPACE + '/viewer'
+        for values in viewer_addresses(array):
+            if values.get('node') == ours:
+                self.viewer = (values['page_url'], values['foxglove_url'])
+                if self._on_viewer is not None:
+                    self._on_viewer(*self.viewer)
+                return
 
     def start_playback(self, time_scale):
         """Set kinematics' time_scale (the playback goes on from t = 0); JobError if refused."""
@@ -118,10 +139,10 @@ class JobClient(Node):
 class ClientSession:
     """A JobClient (``node``) in its own context, spun by a background thread until close()."""
 
-    def __init__(self):
+    def __init__(self, on_viewer=None):
         self.context = rclpy.Context()
         rclpy.init(context=self.context, signal_handler_options=SignalHandlerOptions.NO)
-        self.node = JobClient(context=self.context)
+        self.node = JobClient(on_viewer=on_viewer, context=self.context)
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
         self._thread = threading.Thread(target=self._spin, daemon=True)

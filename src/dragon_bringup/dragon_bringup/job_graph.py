@@ -20,7 +20,6 @@ from .job_client import ClientSession, JobError, START_TIMEOUT_S, wait_until
 from .params_layers import dump_sections
 from .planner_calls import planner_requests, SERVICES, summarize_answer
 from .processes import child_env, ExecutableNotFound, node, node_argv, shared_params_file
-from .processes import viewer_addresses
 
 __all__ = ['Children', 'JobError', 'run_graph', 'say', 'write_job_params']
 
@@ -107,9 +106,6 @@ class Children:
         self._graph.start()
 
     def _write(self, name, line):
-        addresses = viewer_addresses(line) if name == 'viewer' else None
-        if addresses:
-            say('watch it live: page %s  Foxglove WebSocket %s' % addresses)
         log = self._logs.get(name)
         if log is not None and not log.closed:
             log.write(line + '\n')
@@ -159,7 +155,8 @@ def run_graph(run_dir, config, t_end, duration, time_scale, compute, final_pair=
     job_params = write_job_params(Path(run_dir) / 'job_params.yaml', config, t_end, bag_path,
                                   view_ports)
     groups, services, playback, raw = [], {}, {}, {}
-    session = ClientSession()
+    session = ClientSession(on_viewer=lambda page, fox: say(
+        'watch it live: page %s  Foxglove WebSocket %s' % (page, fox)))
     client = session.node
     answers = None
     try:

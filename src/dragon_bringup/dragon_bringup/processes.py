@@ -15,13 +15,12 @@ The start script, the main job, the tests, the benchmarks and ``scripts/ros2_run
 
 from dataclasses import dataclass
 import os
-import re
 import subprocess
 import sys
 
 __all__ = ['child_env', 'DISCOVERY_RANGE', 'executable', 'ExecutableNotFound',
            'keep_discovery_local', 'NAMESPACE', 'node', 'node_argv', 'NodeEntry', 'NODES',
-           'shared_params_file', 'start_node', 'viewer_addresses']
+           'shared_params_file', 'start_node']
 
 NAMESPACE = '/dragon'
 DISCOVERY_RANGE = 'ROS_AUTOMATIC_DISCOVERY_RANGE'
@@ -45,20 +44,6 @@ NODES = (
     NodeEntry('recorder', 'dragon_bringup', 'recorder_node'),
     NodeEntry('viewer', 'dragon_viewer', 'viewer_node'),
 )
-# The viewer's start-up log line names its two addresses (Foxglove WebSocket, then the page).
-_VIEWER_ADDRESSES = re.compile(r'(ws://[^\s);]+).*page: (http://\S+)')
-
-
-def viewer_addresses(line):
-    """
-    Return (page URL, Foxglove WebSocket URL) if ``line`` is the viewer's address line, else None.
-
-    >>> viewer_addresses('... Foxglove WebSocket ws://127.0.0.1:8765 (...); page: '
-    ...                  'http://127.0.0.1:8766/')
-    ('http://127.0.0.1:8766/', 'ws://127.0.0.1:8765')
-    """
-    match = _VIEWER_ADDRESSES.search(line)
-    return (match.group(2), match.group(1)) if match else None
 
 
 class ExecutableNotFound(FileNotFoundError):

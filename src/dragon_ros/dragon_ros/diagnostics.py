@@ -10,7 +10,9 @@ the node clock. ``/diagnostics`` is absolute, as every ROS 2 stack expects it.
 
 The content of each node is computed by the small pure functions below (levels and reasons
 tested without ROS): ``rate_status`` (kinematics), ``collision_status``, ``services_status``
-(planner) and ``recorder_status``; ``RateMeter`` and ``CallStats`` count for them.
+(planner), ``recorder_status`` and ``servers_status`` (the viewer: where to watch, which the
+start script and the main job read back with ``viewer_addresses``); ``RateMeter`` and
+``CallStats`` count for them.
 """
 
 import threading
@@ -26,8 +28,8 @@ from .publishing import publish
 from .qos_overrides import incompatibilities
 
 __all__ = ['CallStats', 'DIAGNOSTICS_QOS', 'ERROR', 'HARDWARE_ID', 'OK', 'RateMeter', 'Updater',
-           'WARN', 'collision_status', 'qos_status', 'rate_status', 'recorder_status',
-           'services_status']
+           'SERVERS_TASK', 'WARN', 'collision_status', 'qos_status', 'rate_status',
+           'recorder_status', 'servers_status', 'services_status', 'viewer_addresses']
 
 OK, WARN, ERROR = 0, 1, 2
 # The simulated device every node of the graph reports on.
@@ -36,6 +38,8 @@ LEVEL_NAMES = {OK: 'OK', WARN: 'WARN', ERROR: 'ERROR'}
 PERIOD_S = 1.0
 RATE_WARN_SHARE = 0.9
 DIAGNOSTICS_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+#: The viewer's task that says where to watch: status '<viewer>: servers'.
+SERVERS_TASK = 'servers'
 
 
 class Updater:
@@ -235,3 +239,30 @@ def qos_status(problems):
     if problems:
         return ERROR, problems[-1], {'incompatible_qos_events': len(problems)}
     return OK, 'every endpoint matched with compatible QoS', {}
+
+
+def servers_status(page_url, foxglove_url):
+    """
+    Viewer: where to watch, OK; the values ``page_url`` and ``foxglove_url`` are for programs.
+
+    >>> servers_status('http://127.0.0.1:8766/', 'ws://127.0.0.1:8765')[2]['foxglove_url']
+    'ws://127.0.0.1:8765'
+    """
+    return OK, 'page %s, Foxglove WebSocket %s' % (page_url, foxglove_url), {
+        'page_url': page_url, 'foxglove_url': foxglove_url}
+
+
+def viewer_addresses(array):
+    """
+    Return the viewers' addresses in a DiagnosticArray: [{key: text}] of each 'servers' status.
+
+    Each dict holds ``page_url``, ``foxglove_url`` and the identity of the viewer that sent it
+    (``node``, ``host``, ``pid``, ``started``: ``namesakes.identity``).
+    """
+    found = []
+    for status in array.status:
+        values = {kv.key: kv.value for kv in status.values}
+        if (status.name.endswith(': ' + SERVERS_TASK) and 'page_url' in values
+                and 'foxglove_url' in values):
+            found.append(values)
+    return found

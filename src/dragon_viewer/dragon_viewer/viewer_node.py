@@ -6,7 +6,8 @@ kinematics/markers and planner/plan, relays every message to the Foxglove WebSoc
 (``foxglove_relay``, ws://HOST:foxglove_port) plus a red-box layer over the touching benches
 (``viewer/contact_markers``), and keeps the newest state and contacts for the page server
 (``page_server``, http://HOST:page_port/). Both bind loopback unless ``host`` says otherwise;
-port 0 picks a free port (the log line says which).
+port 0 picks a free port (its /diagnostics status 'viewer: servers' says which, with the
+values page_url and foxglove_url; the log line too, for a person).
 
 Parameters: host ('127.0.0.1'), foxglove_port (8765), page_port (8766), page_rate_hz (20).
 """
@@ -19,7 +20,7 @@ from builtin_interfaces.msg import Time
 from dragon_kinematics.dragon import Dragon
 from dragon_kinematics.inputs import DRAGON
 from dragon_ros.cdr import CdrError, decode_pose_array
-from dragon_ros.diagnostics import HARDWARE_ID, OK, Updater
+from dragon_ros.diagnostics import HARDWARE_ID, servers_status, SERVERS_TASK, Updater
 from dragon_ros.errors import ConfigError
 from dragon_ros.node_runner import run
 from dragon_ros.parameters import declare, declare_dragon, warn_unknown_overrides
@@ -80,10 +81,10 @@ class ViewerNode(Node):
                       if topic is not CONTACT_MARKERS]
         self._poses_topic = self.resolve_topic_name('handle_poses')
         self.create_timer(GRAPH_CHECK_PERIOD_S, self._check_graph)
-        # Where to watch, in a form a program reads (the start script prints it from here).
-        Updater(self, HARDWARE_ID).add('servers', lambda: (
-            OK, 'page %s, Foxglove WebSocket %s' % (self.page.url, self.relay.url),
-            {'page_url': self.page.url, 'foxglove_url': self.relay.url}))
+        # Where to watch, in a form a program reads (the start script and the main job print
+        # it from here: diagnostics.viewer_addresses).
+        Updater(self, HARDWARE_ID).add(
+            SERVERS_TASK, lambda: servers_status(self.page.url, self.relay.url))
         self.get_logger().info(
             'Foxglove: open the app, "Open connection", Foxglove WebSocket %s (layout: '
             'share/dragon_viewer/layouts/dragon.json); page: %s' % (self.relay.url, self.page.url))

@@ -37,6 +37,7 @@ import threading
 import time
 
 from dragon_kinematics.inputs import DRAGON_BY_NAME
+from dragon_ros.signal_flags import SignalFlag
 
 from .bringup_args import check_qos_matches, route
 from .dragon_params import dragon_from_params
@@ -305,37 +306,6 @@ def status_table(statuses):
                                                   ('  ' + s.reason) if s.state == 'failed'
                                                   else ''))
     return '\n'.join(lines)
-
-
-class SignalFlag:
-    """
-    A flag a signal handler sets, polled by the main loop.
-
-    Not a ``threading.Event``: its ``set()`` takes the lock that its ``wait()`` holds for a
-    moment, and a Python signal handler runs in the main thread between two bytecodes, so a
-    signal landing inside ``wait()`` can deadlock the thread on itself (the class of bug of
-    CPython issue 126434). A plain attribute and ``time.sleep`` take no lock.
-    """
-
-    def __init__(self):
-        self._raised = False
-
-    def raise_flag(self, *_):
-        """Raise the flag (the signature of a signal handler)."""
-        self._raised = True
-
-    def clear(self):
-        """Lower the flag."""
-        self._raised = False
-
-    def is_set(self):
-        """Whether the flag is raised."""
-        return self._raised
-
-    def wait(self, timeout_s):
-        """Sleep ``timeout_s`` (s) unless the flag is raised already."""
-        if not self._raised:
-            time.sleep(timeout_s)
 
 
 def _repair_left_bags(path):

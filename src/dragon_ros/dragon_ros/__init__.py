@@ -7,7 +7,9 @@ do. This package imports rclpy and the interfaces only, never a core, a node or 
 (the node packages depend on it: a core type it needs, such as the bench geometry, is passed in).
 Modules:
 
+- ``node_runner``     every node's ``main``: init, spin, SIGINT / SIGTERM, shutdown, exit code
 - ``signals``         SIGINT / SIGTERM: stop spinning, destroy the node, then shut rclpy down
+- ``signal_flags``    signals as flags a loop polls (the start script; a node's last work)
 - ``parameters``      declare parameters with descriptors and ranges; bench geometry; typo warnings
 - ``publishing``      publish from work that may outlive the context
 - ``state_messages``  the kinematics core's arrays as DragonState and MarkerArray messages

@@ -5,7 +5,13 @@ One way to run a node process: init, spin, SIGINT / SIGTERM, shutdown, exit code
 (``signals``), the node is built inside the guarded block (a signal while it is still setting
 up exits cleanly too), spun until SIGINT / SIGTERM, then the executor is shut down and the node
 destroyed while the context is still valid; a node with a ``stop_work()`` method (the planner:
-its running computations stop at their next checkpoint) has it called first. Exit codes: 0
+its running computations stop at their next checkpoint) has it called first. A node with a
+``finish(executor, hurry)`` method (``factory`` is its class; the recorder: it drains what DDS
+already delivered, then closes its bag) is stopped by flags instead of a KeyboardInterrupt,
+from before it is built, so that neither its set-up nor a callback is cut in the middle
+(``signal_flags.StopFlags``); after the first signal ``finish`` runs with the executor, and a
+second SIGINT / SIGTERM raises ``hurry`` (``is_set()``), which it polls to cut its work short.
+Exit codes: 0
 after a signal, ``EXIT_CONFIG_ERROR`` (2) when the node refuses its configuration
 (``ConfigError``: one line on stderr, no traceback), 2 as well when rcl refuses the command line
 itself.
@@ -21,6 +27,7 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from . import signals
 from .errors import ConfigError, EXIT_CONFIG_ERROR
 from .rclpy_private import RCLError
+from .signal_flags import StopFlags
 
 __all__ = ['run', 'EXIT_CONFIG_ERROR']
 
@@ -32,7 +39,8 @@ def run(factory, name, args=None, executor_factory=SingleThreadedExecutor):
     Parameters
     ----------
     factory : callable
-        Builds the node (no arguments); may raise ``ConfigError``.
+        Builds the node (no arguments); may raise ``ConfigError``. A node class with a
+        ``finish(executor, hurry)`` method does last work after the stop (module docstring).
     name : str
         Prefixes the one line printed for a configuration error.
     args : list of str, optional
@@ -52,11 +60,13 @@ def run(factory, name, args=None, executor_factory=SingleThreadedExecutor):
         print('%s: cannot initialise ROS: %s' % (name, error), file=sys.stderr)
         return EXIT_CONFIG_ERROR
     node = None
+    # A signal while the node is still being built must not cut it either: flags from here on.
+    flags = StopFlags().install() if hasattr(factory, 'finish') else None
     executor = executor_factory()
     try:
         node = factory()
         executor.add_node(node)
-        signals.spin(executor)
+        signals.spin(executor, flags.stop if flags else None)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except ConfigError as error:
@@ -65,5 +75,8 @@ def run(factory, name, args=None, executor_factory=SingleThreadedExecutor):
     finally:
         if node is not None and hasattr(node, 'stop_work'):
             node.stop_work()   # long work ends before its node is destroyed under it
+        if flags is not None and node is not None:
+            flags.stop.raise_flag()   # from here on a signal only hurries the last work
+            node.finish(executor, flags.hurry)
         signals.shutdown(executor, node)  # destroy the node, then rclpy.try_shutdown()
     return 0

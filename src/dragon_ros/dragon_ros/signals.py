@@ -8,6 +8,11 @@ the start script, and a wait set built in that window raised RCLError instead of
 ``init`` keeps rclpy's handlers out: both signals raise KeyboardInterrupt in the main thread,
 ``spin`` wakes every ``WAKE_PERIOD_S`` so that the signal is seen even when nothing arrives, and
 ``shutdown`` destroys the node while the context is still valid, with further signals ignored.
+
+A node with last work to do before shutdown (the recorder drains what DDS already delivered)
+must not have a callback cut in the middle by the KeyboardInterrupt: ``signal_flags.StopFlags``
+turns the signals into flags instead, the first one stops the spin (``spin(executor, stop)``),
+any later one raises ``hurry``, which that last work polls to cut itself short.
 """
 
 import signal
@@ -15,8 +20,9 @@ import signal
 import rclpy
 from rclpy.signals import SignalHandlerOptions
 
+from .signal_flags import SIGNALS
+
 WAKE_PERIOD_S = 0.1
-SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 
 def init(args=None):
@@ -26,9 +32,9 @@ def init(args=None):
         signal.signal(sig, signal.default_int_handler)
 
 
-def spin(executor):
-    """Spin ``executor`` until KeyboardInterrupt (a signal) or its context is shut down."""
-    while executor.context.ok():
+def spin(executor, stop=None):
+    """Spin ``executor`` until a signal (KeyboardInterrupt, or ``stop`` raised) or shutdown."""
+    while executor.context.ok() and not (stop is not None and stop.is_set()):
         executor.spin_once(timeout_sec=WAKE_PERIOD_S)
 
 

@@ -374,6 +374,60 @@ def test_a_burst_received_before_sigint_is_drained_into_the_bag(tmp_path, ros_no
     assert [m.data for _, m in messages['/dragon/counter']] == list(range(burst))
 
 
+class _Stream:
+    """
+    An executor whose every spin (>= 2 ms) delivers one message to ``node``, ``cap`` at most.
+
+    A publisher that does not pause; ``spun`` counts the spins; ``hurry`` is raised at spin
+    ``hurry_at``.
+    """
+
+    def __init__(self, node, hurry=None, hurry_at=None, cap=1000):
+        import types
+        self.context = types.SimpleNamespace(ok=lambda: True)
+        self.node, self.hurry, self.hurry_at, self.cap, self.spun = node, hurry, hurry_at, cap, 0
+
+    def spin_once(self, timeout_sec):
+        time.sleep(min(timeout_sec, 0.002))
+        self.spun += 1
+        if self.spun <= self.cap:
+            self.node.messages_received += 1
+        if self.spun == self.hurry_at:
+            self.hurry.raise_flag()
+
+
+def test_the_drain_ends_when_hurried_or_at_its_limit_while_messages_keep_coming():
+    """Messages that do not stop: the second signal (hurry) or drain_limit_s ends the drain."""
+    import types
+    from dragon_bringup.recorder_node import drain
+    from dragon_ros.signal_flags import SignalFlag
+    hurry = SignalFlag()
+    node = types.SimpleNamespace(messages_received=7)
+    stream = _Stream(node, hurry, hurry_at=5)
+    assert drain(node, stream, hurry, limit_s=3600.0) == 5 and stream.spun == 5
+    node = types.SimpleNamespace(messages_received=0)
+    stream = _Stream(node)
+    started = time.monotonic()
+    taken = drain(node, stream, SignalFlag(), limit_s=0.2)
+    # Each spin sleeps >= 2 ms: within 0.2 s at most 101 of them, on any machine.
+    assert time.monotonic() - started >= 0.2 and 0 < taken == stream.spun <= 101
+
+
+def test_a_second_signal_raises_hurry():
+    """The runner's stop flags: the first SIGINT / SIGTERM stops, any later one hurries."""
+    from dragon_ros.signal_flags import SIGNALS, StopFlags
+    previous = {sig: signal.getsignal(sig) for sig in SIGNALS}
+    try:
+        flags = StopFlags().install()
+        os.kill(os.getpid(), signal.SIGTERM)
+        assert wait_for(flags.stop.is_set, liveness_s(0.05)) and not flags.hurry.is_set()
+        os.kill(os.getpid(), signal.SIGINT)
+        assert wait_for(flags.hurry.is_set, liveness_s(0.05))
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+
+
 def test_default_bag_name_is_the_utc_time():
     import datetime
     from dragon_bringup.recorder_node import default_bag_path

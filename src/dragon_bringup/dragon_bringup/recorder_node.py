@@ -33,21 +33,21 @@ flush_period_s and drain_limit_s apply at once when set at run time.
 Only RELIABLE publishers are recorded (all of the graph's are): a RELIABLE subscription does not
 match a BEST_EFFORT publisher.
 
-SIGINT / SIGTERM: takes what DDS already delivered, stops subscribing, closes the bag
-(metadata.yaml written, readable by ``rosbags.rosbag2.Reader``), logs messages per topic, exits 0.
+SIGINT / SIGTERM (``dragon_ros.node_runner``, which then calls ``finish``): takes what DDS
+already delivered, stops subscribing, closes the bag (metadata.yaml written, readable by
+``rosbags.rosbag2.Reader``), logs messages per topic, exits 0.
 SIGKILL: the data flushed so far is in the storage file but the bag lacks metadata.yaml; a
 recorder started again on the same ``bag_path`` repairs it (``bag_writer.repair_bag``, readable
 again) and records on into a sibling bag (``next_free_path``).
 """
 
+from dataclasses import dataclass
 import datetime
 import functools
 import importlib
 import json
 import os
-import signal
 import sys
-import threading
 import time
 
 from ament_index_python.packages import get_package_share_directory
@@ -55,17 +55,17 @@ from dragon_kinematics.dragon import Dragon
 from dragon_kinematics.inputs import DRAGON
 from dragon_ros import qos_overrides
 from dragon_ros.diagnostics import HARDWARE_ID, OK, recorder_status, Updater, WARN
+from dragon_ros.errors import ConfigError
+from dragon_ros.node_runner import run
 from dragon_ros.parameters import declare, declare_dragon, ParameterRefused
 from dragon_ros.parameters import warn_unknown_overrides
 from dragon_ros.sequence_gaps import GapTracker
 from rcl_interfaces.msg import SetParametersResult
-import rclpy
 from rclpy.event_handler import SubscriptionEventCallbacks
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSPolicyKind, QoSProfile,
                        ReliabilityPolicy)
-from rclpy.signals import SignalHandlerOptions
 
 from .bag_writer import BagExistsError, BagSink, is_unfinished_bag, make_qos, make_typestore
 from .bag_writer import next_free_path, repair_bag, STORAGES
@@ -73,16 +73,10 @@ from .recorder_topics import DEFAULT_TOPICS, parse_topics
 from .service_events import bag_msgtype, register_srv, ROS_TYPES_KEY
 
 MSG_PACKAGES = ('dragon_msgs',)
-EXIT_CONFIG_ERROR = 2
 #: custom_data key of the bag's metadata: the dragon recorded (JSON of its keys).
 DRAGON_KEY = 'dragon_description'
-SPIN_PERIOD_S = 0.1
 DRAIN_LIMIT_S = 2.0
 GAPS_KEY = 'dragon_recorder_gaps'
-
-
-class RecorderConfigError(ValueError):
-    """A parameter of the recorder is unusable; the node does not start."""
 
 
 def default_bag_path(now=None):
@@ -111,11 +105,81 @@ def offered_qos(endpoint_infos):
     return profiles
 
 
+@dataclass(frozen=True)
+class Settings:
+    """The recorder's parameters as read at start (see the module docstring)."""
+
+    bag_path: str
+    storage: str
+    overwrite: bool
+    specs: tuple
+    flush_period_s: float
+    dragon: object
+
+
+def message_types(specs):
+    """
+    Return (typestore, {topic name: message class}) for the TopicSpecs ``specs``.
+
+    The typestore holds the Jazzy types, the .msg files of MSG_PACKAGES and each recorded
+    service's event types; ConfigError names a topic whose type is unknown or not importable.
+    """
+    typestore = make_typestore(
+        (package, os.path.join(get_package_share_directory(package), 'msg'))
+        for package in MSG_PACKAGES)
+    classes = {}
+    for spec in specs:
+        if spec.service is not None and spec.msgtype not in typestore.fielddefs:
+            package, name = spec.service
+            try:
+                register_srv(typestore, package, os.path.join(
+                    get_package_share_directory(package), 'srv'), name)
+            except (ValueError, LookupError) as error:
+                raise ConfigError('topic %s: %s' % (spec.name, error)) from None
+        if spec.msgtype not in typestore.fielddefs:
+            raise ConfigError("no message definition for '%s' (topic %s)"
+                              % (spec.msgtype, spec.name))
+        module, cls = spec.python_type
+        try:
+            classes[spec.name] = functools.reduce(getattr, cls.split('.'),
+                                                  importlib.import_module(module))
+        except (ImportError, AttributeError) as error:
+            raise ConfigError('cannot import %s.%s for topic %s: %s'
+                              % (module, cls, spec.name, error)) from None
+    return typestore, classes
+
+
 class RecorderNode(Node):
-    """Raw subscriptions feeding one BagSink; ``close()`` stops them and closes the bag."""
+    """Raw subscriptions feeding one BagSink; ``finish()`` drains, stops them, closes the bag."""
 
     def __init__(self, **kwargs):
         super().__init__('recorder', **kwargs)
+        settings = self._read_parameters()
+        self._specs = settings.specs
+        typestore, classes = message_types(self._specs)
+        self._sink = self._open_bag(settings, typestore)
+        self.write_errors = 0
+        self.messages_received = 0
+        self.bytes_written = 0
+        self.gaps = GapTracker()
+        self._reported_lost = 0
+        self._flushed_at = time.monotonic()
+        self._subscriptions_by_topic = {}
+        self._subscribe(classes)
+        warn_unknown_overrides(self)   # after the subscriptions: their qos_overrides exist now
+        self._flush_timer = None
+        self._set_flush_period(settings.flush_period_s)
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+        updater = Updater(self, HARDWARE_ID)
+        updater.add('bag', lambda: recorder_status(
+            {c.topic: c.count for c in self._sink.counts()}, self.bytes_written,
+            self.write_errors, time.monotonic() - self._flushed_at, self.flush_period_s))
+        updater.add('gaps', self._gaps_status)
+        self.get_logger().info('recording %s into %s (%s)' % (
+            ', '.join(sorted(self._subscriptions_by_topic)), self._sink.path, settings.storage))
+
+    def _read_parameters(self):
+        """Declare the parameters; return the Settings, ConfigError for an unusable one."""
         # strict: a recorder with a bad setting must not start (it would record the wrong thing).
         try:
             # Read-only: each shapes the open bag and its subscriptions.
@@ -139,40 +203,27 @@ class RecorderNode(Node):
             # The graph's dragon (the same keys as every node): the bag says what it recorded.
             dragon = declare_dragon(self, DRAGON, Dragon)
         except ParameterRefused as error:
-            raise RecorderConfigError(str(error)) from None
+            raise ConfigError(str(error)) from None
         if storage not in STORAGES:
-            raise RecorderConfigError("storage must be one of %s, got '%s'"
-                                      % (', '.join(sorted(STORAGES)), storage))
+            raise ConfigError("storage must be one of %s, got '%s'"
+                              % (', '.join(sorted(STORAGES)), storage))
         try:
-            self._specs = parse_topics(topics)
+            specs = tuple(parse_topics(topics))
         except ValueError as error:
-            raise RecorderConfigError('topics: %s' % error) from None
-        typestore = make_typestore(
-            (package, os.path.join(get_package_share_directory(package), 'msg'))
-            for package in MSG_PACKAGES)
-        classes = {}
-        for spec in self._specs:
-            if spec.service is not None and spec.msgtype not in typestore.fielddefs:
-                package, name = spec.service
-                try:
-                    register_srv(typestore, package, os.path.join(
-                        get_package_share_directory(package), 'srv'), name)
-                except (ValueError, LookupError) as error:
-                    raise RecorderConfigError('topic %s: %s' % (spec.name, error)) from None
-            if spec.msgtype not in typestore.fielddefs:
-                raise RecorderConfigError("no message definition for '%s' (topic %s)"
-                                          % (spec.msgtype, spec.name))
-            module, cls = spec.python_type
-            try:
-                classes[spec.name] = functools.reduce(getattr, cls.split('.'),
-                                                      importlib.import_module(module))
-            except (ImportError, AttributeError) as error:
-                raise RecorderConfigError('cannot import %s.%s for topic %s: %s'
-                                          % (module, cls, spec.name, error)) from None
-        bag_path = bag_path or default_bag_path()
-        if not overwrite and is_unfinished_bag(bag_path):
-            # A recorder killed mid-run (kill -9, OOM): keep what it flushed, readable, and go on
-            # in a sibling bag instead of refusing (a supervisor restarts us with the same path).
+            raise ConfigError('topics: %s' % error) from None
+        return Settings(bag_path or default_bag_path(), storage, overwrite, specs,
+                        flush_period_s, dragon)
+
+    def _open_bag(self, settings, typestore):
+        """
+        Return the BagSink at ``settings.bag_path``, with the bag's custom data set.
+
+        A bag left unfinished there (a recorder killed mid-run: kill -9, OOM) is repaired,
+        readable again, and the recording goes on into a sibling bag instead of refusing (a
+        supervisor restarts us with the same path).
+        """
+        bag_path = settings.bag_path
+        if not settings.overwrite and is_unfinished_bag(bag_path):
             repair_bag(bag_path)
             resumed = next_free_path(bag_path)
             self.get_logger().warning('%s was left unfinished by a killed recorder: repaired it '
@@ -180,21 +231,18 @@ class RecorderNode(Node):
                                       % (bag_path, resumed))
             bag_path = resumed
         try:
-            self._sink = BagSink(bag_path, typestore, storage, overwrite)
+            sink = BagSink(bag_path, typestore, settings.storage, settings.overwrite)
         except (BagExistsError, OSError) as error:
-            raise RecorderConfigError(str(error)) from None
+            raise ConfigError(str(error)) from None
         ros_types = {self.resolve_topic_name(spec.name): spec.msgtype for spec in self._specs
                      if bag_msgtype(spec.msgtype) != spec.msgtype}
         if ros_types:   # service events: their ROS type, for readers of the bag (rclpy...)
-            self._sink.set_custom(ROS_TYPES_KEY, json.dumps(ros_types, sort_keys=True))
-        self._sink.set_custom(DRAGON_KEY, json.dumps(dragon.values()))
-        self.write_errors = 0
-        self.messages_received = 0
-        self.bytes_written = 0
-        self.gaps = GapTracker()
-        self._reported_lost = 0
-        self._flushed_at = time.monotonic()
-        self._subscriptions_by_topic = {}
+            sink.set_custom(ROS_TYPES_KEY, json.dumps(ros_types, sort_keys=True))
+        sink.set_custom(DRAGON_KEY, json.dumps(settings.dragon.values()))
+        return sink
+
+    def _subscribe(self, classes):
+        """Subscribe raw to every topic (``classes``: name -> message class); close if refused."""
         try:
             for spec in self._specs:
                 topic = self.resolve_topic_name(spec.name)
@@ -208,18 +256,7 @@ class RecorderNode(Node):
                         use_default_callbacks=False))
         except Exception as error:  # noqa: B902  close the empty bag before refusing
             self._sink.close()
-            raise RecorderConfigError('cannot subscribe: %s' % error) from None
-        warn_unknown_overrides(self)   # after the subscriptions: their qos_overrides exist now
-        self._flush_timer = None
-        self._set_flush_period(flush_period_s)
-        self.add_on_set_parameters_callback(self._on_set_parameters)
-        updater = Updater(self, HARDWARE_ID)
-        updater.add('bag', lambda: recorder_status(
-            {c.topic: c.count for c in self._sink.counts()}, self.bytes_written,
-            self.write_errors, time.monotonic() - self._flushed_at, self.flush_period_s))
-        updater.add('gaps', self._gaps_status)
-        self.get_logger().info('recording %s into %s (%s)' % (
-            ', '.join(sorted(self._subscriptions_by_topic)), self._sink.path, storage))
+            raise ConfigError('cannot subscribe: %s' % error) from None
 
     @property
     def bag_path(self):
@@ -301,6 +338,23 @@ class RecorderNode(Node):
                 self.get_logger().error('could not write a message of %s: %s' % (topic, error))
         return on_message
 
+    def finish(self, executor, hurry):
+        """
+        Take what DDS already delivered, then close the bag (``node_runner``: after the stop).
+
+        The signals are flags by then, not KeyboardInterrupt, so the context stays valid while
+        the drain runs (and the summary can still reach /rosout); ``hurry`` (a second SIGINT /
+        SIGTERM) cuts the drain short.
+        """
+        try:
+            drained = drain(self, executor, hurry, limit_s=self.drain_limit_s)
+            self.get_logger().info('took %d messages already received after the stop signal'
+                                   % drained)
+        except ExternalShutdownException:
+            pass
+        finally:
+            self.close()
+
     def close(self):
         """Stop subscribing, close the bag, log the summary; return the TopicCount list."""
         for subscription in self._subscriptions_by_topic.values():
@@ -321,47 +375,8 @@ class RecorderNode(Node):
 
 
 def main(args=None):
-    """
-    Run the recorder until SIGINT / SIGTERM; exit code 0, or 2 for a configuration error.
-
-    The signals are handled here, not by rclpy, so the context stays valid while the messages
-    already received are drained into the bag (and the summary can still reach /rosout).
-    """
-    stop, hurry = threading.Event(), threading.Event()
-
-    def on_signal(*_):
-        (hurry if stop.is_set() else stop).set()
-    try:
-        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    except Exception as error:  # noqa: B902  rcl refuses malformed --ros-args with RCLError
-        print('recorder: cannot initialise ROS: %s' % error, file=sys.stderr)
-        return EXIT_CONFIG_ERROR
-    previous = {sig: signal.signal(sig, on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
-    try:
-        try:
-            node = RecorderNode()
-        except RecorderConfigError as error:
-            print('recorder: %s' % error, file=sys.stderr)
-            return EXIT_CONFIG_ERROR
-        executor = SingleThreadedExecutor()
-        executor.add_node(node)
-        try:
-            while not stop.is_set() and rclpy.ok():
-                executor.spin_once(timeout_sec=SPIN_PERIOD_S)
-            drained = drain(node, executor, hurry, limit_s=node.drain_limit_s)
-            node.get_logger().info('took %d messages already received after the stop signal'
-                                   % drained)
-        except (KeyboardInterrupt, ExternalShutdownException):
-            pass
-        finally:
-            node.close()
-            executor.shutdown()
-            node.destroy_node()
-        return 0
-    finally:
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
-        rclpy.try_shutdown()
+    """Run the recorder until SIGINT / SIGTERM; exit code 0, or 2 for a configuration error."""
+    return run(RecorderNode, 'recorder', args)
 
 
 def drain(node, executor, hurry, idle_s=0.05, limit_s=DRAIN_LIMIT_S):
@@ -378,14 +393,17 @@ def drain(node, executor, hurry, idle_s=0.05, limit_s=DRAIN_LIMIT_S):
     empty = 0
     # Idle is judged by the clock and by two empty spins in a row, not by either alone: a spin may
     # run the flush timer instead, and on a loaded machine that one spin can outlast idle_s.
-    while rclpy.ok() and not hurry.is_set():
+    # The limit holds also while messages keep coming (a publisher that never pauses).
+    while executor.context.ok() and not hurry.is_set():
         executor.spin_once(timeout_sec=idle_s)
         now = time.monotonic()
+        if now >= deadline:
+            break
         if node.messages_received != count:
             count, last, empty = node.messages_received, now, 0
             continue
         empty += 1
-        if (now - last >= idle_s and empty >= 2) or now >= deadline:
+        if now - last >= idle_s and empty >= 2:
             break
     return node.messages_received - start
 

@@ -21,7 +21,7 @@ from .params_layers import dump_sections
 from .planner_calls import planner_requests, SERVICES, summarize_answer
 from .processes import child_env, ExecutableNotFound, node, node_argv, shared_params_file
 
-__all__ = ['Children', 'JobError', 'run_graph', 'say', 'write_job_params']
+__all__ = ['Children', 'GraphRun', 'JobError', 'run_graph', 'say', 'write_job_params']
 
 # Started first, then PLAYER once they listen; names of processes.NODES.
 INFRA = ('collision', 'planner', 'recorder')
@@ -147,24 +147,59 @@ def run_graph(run_dir, config, t_end, duration, time_scale, compute, final_pair=
     dragon plays; a viewer that cannot start is reported, not fatal). ``user_params``: the
     user's parameters files (``--params``), given to every node after the shared one.
     """
-    logs = Path(run_dir) / 'logs'
-    logs.mkdir(exist_ok=True)
-    bag_path = Path(run_dir) / 'bag'
     if time_scale is None:
         time_scale = t_end / duration
-    job_params = write_job_params(Path(run_dir) / 'job_params.yaml', config, t_end, bag_path,
-                                  view_ports)
-    groups, services, playback, raw = [], {}, {}, {}
-    session = ClientSession(on_viewer=lambda page, fox: say(
-        'watch it live: page %s  Foxglove WebSocket %s' % (page, fox)))
-    client = session.node
+    run = GraphRun(run_dir, config, t_end, time_scale, view_ports, user_params)
     answers = None
     try:
-        user_params = tuple(str(Path(f).resolve()) for f in user_params)
-        infra = Children(INFRA + (('viewer',) if view_ports else ()), job_params, logs,
-                         user_params)
-        groups.append(infra)
-        say('starting collision, planner, recorder (bag %s)' % bag_path)
+        planner_up = run.start_infra()
+        run.start_player()
+        calls = run.call_planner(planner_up)
+        answers = compute()
+        run.wait_playback(calls)
+        run.collect_answers(calls)
+    finally:
+        run.stop()
+    return run.read_back(final_pair), answers, run.raw
+
+
+class GraphRun:
+    """
+    The steps of ``run_graph``, in order, and what they leave for the next ones.
+
+    ``services``: {service: what summary.md shows}, ``raw``: {service: answer or None},
+    ``playback``: the playback's figures for summary.md.
+    """
+
+    def __init__(self, run_dir, config, t_end, time_scale, view_ports, user_params):
+        self.run_dir = Path(run_dir)
+        self.logs = self.run_dir / 'logs'
+        self.logs.mkdir(exist_ok=True)
+        self.bag_path = self.run_dir / 'bag'
+        self.config, self.t_end, self.time_scale = config, t_end, time_scale
+        self.view_ports = view_ports
+        self.user_params = tuple(str(Path(f).resolve()) for f in user_params)
+        self.job_params = write_job_params(self.run_dir / 'job_params.yaml', config, t_end,
+                                           self.bag_path, view_ports)
+        self.groups, self.services, self.playback, self.raw = [], {}, {}, {}
+        self.infra = None
+        self.started = None
+        self.session = ClientSession(on_viewer=lambda page, fox: say(
+            'watch it live: page %s  Foxglove WebSocket %s' % (page, fox)))
+        self.client = self.session.node
+
+    def start_infra(self):
+        """
+        Start collision, planner, recorder (and the viewer); wait until they read the poses.
+
+        Returns whether the planner runs (without it the rest still plays and records; the
+        answers say why they are missing). JobError when the others do not come up.
+        """
+        client = self.client
+        self.infra = infra = Children(INFRA + (('viewer',) if self.view_ports else ()),
+                                      self.job_params, self.logs, self.user_params)
+        self.groups.append(infra)
+        say('starting collision, planner, recorder (bag %s)' % self.bag_path)
         wait_until(lambda: {'collision', 'recorder'} <= client.node_names() and (
             'planner' in client.node_names() or not infra.running('planner')), START_TIMEOUT_S)
         if not {'collision', 'recorder'} <= client.node_names():
@@ -173,31 +208,40 @@ def run_graph(run_dir, config, t_end, duration, time_scale, compute, final_pair=
                     n + ': ' + infra.tail(n) for n in INFRA)))
         planner_up = infra.running('planner')
         if not planner_up:
-            # The rest of the graph still plays and records; the answers say why they are missing.
             say('the planner is not running: %s' % infra.tail('planner', 3))
         # Recorder and collision subscribe to the poses before kinematics publishes a frame.
         if not wait_until(lambda: client.subscribers('handle_poses') >= 2
                           and client.subscribers('dragon_state') >= 3, START_TIMEOUT_S):
             raise JobError('the recorder / collision node never subscribed to the poses')
-        play = Children(PLAYER, job_params, logs, user_params)
-        groups.insert(0, play)
+        return planner_up
+
+    def start_player(self):
+        """Start kinematics (frozen at t = 0), then its playback at ``time_scale``."""
+        play = Children(PLAYER, self.job_params, self.logs, self.user_params)
+        self.groups.insert(0, play)
         say('kinematics plays coil-in t = 0 .. %.6f s at x%.4g (about %.0f s)'
-            % (t_end, time_scale, t_end / time_scale))
-        if not wait_until(lambda: client.states_seen > 0, START_TIMEOUT_S):
+            % (self.t_end, self.time_scale, self.t_end / self.time_scale))
+        if not wait_until(lambda: self.client.states_seen > 0, START_TIMEOUT_S):
             raise JobError('kinematics never published: %s' % play.tail('kinematics'))
         # Frozen t = 0 frames flow now; discovery matches the recorder about when it matched us.
         time.sleep(MATCH_GRACE_S)
-        client.start_playback(time_scale)
-        started = time.monotonic()
+        self.client.start_playback(self.time_scale)
+        self.started = time.monotonic()
+
+    def call_planner(self, planner_up):
+        """Send the four planner requests; return {service: (future or None, sent at)}."""
         if planner_up:
-            calls = client.call_all(planner_requests(config))
+            calls = self.client.call_all(planner_requests(self.config))
         else:
             calls = {name: (None, time.monotonic()) for name in SERVICES}
-            services = {name: {'error': 'planner not running: ' + infra.tail('planner', 1)}
-                        for name in SERVICES}
+            self.services = {name: {'error': 'planner not running: '
+                                    + self.infra.tail('planner', 1)} for name in SERVICES}
         say('planner services called: %s' % ', '.join(calls))
-        answers = compute()
-        expected = t_end / time_scale
+        return calls
+
+    def wait_playback(self, calls):
+        """Wait until the playback reaches t_end (progress every 10 s); fill ``playback``."""
+        client, t_end = self.client, self.t_end
         last_report = [0.0]
 
         def finished():
@@ -209,52 +253,62 @@ def run_graph(run_dir, config, t_end, duration, time_scale, compute, final_pair=
                        sum(1 for f, _ in calls.values() if f is not None and f.done()),
                        len(calls)))
             return client.last_scenario_time >= t_end - 1e-9
+        expected = t_end / self.time_scale
         if not wait_until(finished, expected + START_TIMEOUT_S + 30.0, period=0.2):
             say('playback did not reach t_end (last t = %.3f s)' % client.last_scenario_time)
-        wall = (client.last_frame_at or time.monotonic()) - started
-        playback = {'scenario': 'coil_in', 't_end_s': '%.6f' % t_end,
-                    'time_scale': '%.4g' % time_scale, 'wall_s': '%.1f' % wall,
-                    'last_scenario_time_s': '%.6f' % client.last_scenario_time,
-                    'dragon_state_frames_seen': client.states_seen}
+        wall = (client.last_frame_at or time.monotonic()) - self.started
+        self.playback = {'scenario': 'coil_in', 't_end_s': '%.6f' % t_end,
+                         'time_scale': '%.4g' % self.time_scale, 'wall_s': '%.1f' % wall,
+                         'last_scenario_time_s': '%.6f' % client.last_scenario_time,
+                         'dragon_state_frames_seen': client.states_seen}
         say('playback done in %.1f s; waiting for the planner' % wall)
+
+    def collect_answers(self, calls):
+        """Wait for each planner answer (within SERVICE_TIMEOUT_S of its call); keep them."""
         for name, (future, sent) in calls.items():
             if future is not None:
                 left = SERVICE_TIMEOUT_S - (time.monotonic() - sent)
                 wait_until(future.done, max(left, 0.0), period=0.2)
-            if future is None and name in services:
+            if future is None and name in self.services:
                 continue
             result = future.result() if future is not None and future.done() else None
-            raw[name] = result
-            services[name] = summarize_answer(name, result)
+            self.raw[name] = result
+            self.services[name] = summarize_answer(name, result)
             if future is not None and future.done():
-                services[name]['seconds'] = '%.1f' % getattr(
+                self.services[name]['seconds'] = '%.1f' % getattr(
                     future, 'seconds', time.monotonic() - sent)
-            say('service %s: %s' % (name, services[name]))
-    finally:
+            say('service %s: %s' % (name, self.services[name]))
+
+    def stop(self):
+        """Stop every child (kinematics first, the recorder last), then this job's node."""
         say('stopping the graph')
         codes = {}
-        for group in groups:   # kinematics first; the recorder stops last within its group
+        for group in self.groups:   # kinematics first; the recorder stops last within its group
             codes.update(group.stop())
-        session.close()
-        playback['exit_codes'] = ', '.join('%s %s' % kv for kv in codes.items())
-        say('graph down: exit codes %s' % playback['exit_codes'])
-    counts, errors, contacts, frames, calls = {}, [], {}, {'times': ()}, []
-    if (bag_path / 'metadata.yaml').exists():
-        say('reading the bag back')
-        counts, errors, contacts, frames, calls = read_bag(bag_path)
-    else:
-        errors = ['no complete bag at %s' % bag_path]
-    say('drawing the animations')
-    animations = animation.run_animations(
-        Path(run_dir) / 'figures', frames['times'], frames.get('positions'),
-        frames.get('touching'), config, final_pair, progress=say)
-    if contacts.get('frames'):
-        playback['collision_last_frame'] = 't = %.6f s, min clearance %.3g m' % (
-            contacts.get('scenario_time', float('nan')), contacts.get('min_clearance', math.nan))
-        playback['collision_frames_in_contact'] = contacts['frames_in_contact']
-    record = report.GraphRecord(services=services, playback=playback,
-                                bag_path=str(bag_path.relative_to(run_dir)),
-                                bag_counts=counts, bag_errors=tuple(errors),
-                                animations=summary_animations(animations),
-                                service_calls=tuple(calls))
-    return record, answers, raw
+        self.session.close()
+        self.playback['exit_codes'] = ', '.join('%s %s' % kv for kv in codes.items())
+        say('graph down: exit codes %s' % self.playback['exit_codes'])
+
+    def read_back(self, final_pair):
+        """Read the bag back, draw the animations from it; return the GraphRecord."""
+        counts, errors, contacts, frames, calls = {}, [], {}, {'times': ()}, []
+        if (self.bag_path / 'metadata.yaml').exists():
+            say('reading the bag back')
+            counts, errors, contacts, frames, calls = read_bag(self.bag_path)
+        else:
+            errors = ['no complete bag at %s' % self.bag_path]
+        say('drawing the animations')
+        animations = animation.run_animations(
+            self.run_dir / 'figures', frames['times'], frames.get('positions'),
+            frames.get('touching'), self.config, final_pair, progress=say)
+        playback = self.playback
+        if contacts.get('frames'):
+            playback['collision_last_frame'] = 't = %.6f s, min clearance %.3g m' % (
+                contacts.get('scenario_time', float('nan')),
+                contacts.get('min_clearance', math.nan))
+            playback['collision_frames_in_contact'] = contacts['frames_in_contact']
+        return report.GraphRecord(services=self.services, playback=playback,
+                                  bag_path=str(self.bag_path.relative_to(self.run_dir)),
+                                  bag_counts=counts, bag_errors=tuple(errors),
+                                  animations=summary_animations(animations),
+                                  service_calls=tuple(calls))

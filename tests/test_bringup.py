@@ -1,10 +1,10 @@
 """
 The start script and its process supervisor.
 
-First the pure supervisor (dragon_bringup.graph_process) with dummy ``python -c`` children whose
-behaviour is known (run forever, log their signals, ignore signals, crash, exit with a
-configuration error): readiness, restart backoff, giving up with the child's last stderr lines,
-stop order and escalation, no orphans when the supervisor is SIGKILLed. Then the real
+First the pure supervisor (dragon_bringup.supervisor.Supervisor) with dummy ``python -c``
+children whose behaviour is known (run forever, log their signals, ignore signals, crash, exit
+with a configuration error): readiness, restart backoff, giving up with the child's last stderr
+lines, stop order and escalation, no orphans when the supervisor is SIGKILLed. Then the real
 ``dragon_bringup`` executable: the graph appears in this process's view of the ROS graph, a
 SIGKILLed node is restarted, SIGINT brings everything down within 5 s with exit code 0 and a bag
 that reads back, and a missing package or a crashing node makes it give up with a non-zero exit.
@@ -54,16 +54,16 @@ CRASH = ('import sys, time\n'
 
 
 def _graph(specs, **kwargs):
-    from dragon_bringup.graph_process import Graph, RestartPolicy
+    from dragon_bringup.supervisor import RestartPolicy, Supervisor
     policy = kwargs.pop('policy', RestartPolicy(ready_after_s=0.2))
     events = []
-    graph = Graph(specs, policy, on_event=lambda name, msg: events.append((name, msg)),
-                  **kwargs)
+    graph = Supervisor(specs, policy, on_event=lambda name, msg: events.append((name, msg)),
+                       **kwargs)
     return graph, events
 
 
 def _spec(name, code, *args, group=0):
-    from dragon_bringup.graph_process import ChildSpec
+    from dragon_bringup.supervisor import ChildSpec
     return ChildSpec(name, (PY, '-c', code) + tuple(args), stop_group=group)
 
 
@@ -84,7 +84,7 @@ def _alive(pid):
 # --- the supervisor with dummy children ----------------------------------------------------
 
 def test_policy_backoff_and_validation():
-    from dragon_bringup.graph_process import RestartPolicy
+    from dragon_bringup.supervisor import RestartPolicy
     policy = RestartPolicy(backoff_s=0.5, backoff_factor=2.0, max_backoff_s=3.0)
     assert [policy.delay_s(k) for k in (1, 2, 3, 4, 5)] == [0.5, 1.0, 2.0, 3.0, 3.0]
     for bad in ({'backoff_s': -1.0}, {'backoff_factor': 0.5}, {'max_failures': 0},
@@ -144,7 +144,7 @@ def test_escalates_to_sigkill_within_the_timeout(tmp_path):
 
 
 def test_crashing_child_backs_off_then_gives_up_with_its_stderr(tmp_path):
-    from dragon_bringup.graph_process import RestartPolicy
+    from dragon_bringup.supervisor import RestartPolicy
     log = tmp_path / 'starts'
     policy = RestartPolicy(backoff_s=0.2, backoff_factor=2.0, max_failures=3, window_s=30.0,
                            ready_after_s=5.0)
@@ -176,12 +176,12 @@ def test_configuration_error_is_not_restarted():
 
 
 def test_missing_executable_and_bad_specs(tmp_path):
-    from dragon_bringup.graph_process import ChildSpec, Graph, GraphError
-    graph = Graph([ChildSpec('ghost', (str(tmp_path / 'no_such_node'),))])
+    from dragon_bringup.supervisor import ChildSpec, GraphError, Supervisor
+    graph = Supervisor([ChildSpec('ghost', (str(tmp_path / 'no_such_node'),))])
     with pytest.raises(GraphError, match='ghost'):
         graph.start()
     with pytest.raises(ValueError):
-        Graph([ChildSpec('a', (PY,)), ChildSpec('a', (PY,))])
+        Supervisor([ChildSpec('a', (PY,)), ChildSpec('a', (PY,))])
     with pytest.raises(ValueError):
         ChildSpec('a', ())
 
@@ -199,8 +199,8 @@ def test_probe_decides_when_a_child_is_up(tmp_path):
 
 SUPERVISOR = textwrap.dedent("""
     import sys, time
-    from dragon_bringup.graph_process import ChildSpec, Graph
-    graph = Graph([ChildSpec('child', (sys.executable, '-c', %r))], on_event=None).start()
+    from dragon_bringup.supervisor import ChildSpec, Supervisor
+    graph = Supervisor([ChildSpec('child', (sys.executable, '-c', %r))], on_event=None).start()
     while not graph.status()[0].pid:
         time.sleep(0.01)
     print(graph.status()[0].pid, flush=True)

@@ -186,7 +186,7 @@ def test_animations_are_written_and_linked(job):
 
 def test_an_empty_discovery_range_reaches_the_job_nodes_as_localhost(tmp_path, monkeypatch):
     """The main job's children run with LOCALHOST when the variable is set but EMPTY."""
-    from dragon_bringup.job_graph import Children
+    from dragon_bringup.job_playback import Children
     monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', '')
     params = tmp_path / 'job_params.yaml'
     params.write_text('/**/collision:\n  ros__parameters:\n    link_tolerance: 0.001\n')

@@ -41,11 +41,11 @@ from dragon_ros.signal_flags import SignalFlag
 
 from .bringup_args import check_qos_matches, route
 from .dragon_params import dragon_from_params
-from .graph_process import ChildSpec, Graph, GraphError, RestartPolicy
 from .params_layers import dump_sections, layered_params, load_params_file
 from .processes import child_env, ExecutableNotFound, keep_discovery_local, NAMESPACE
 from .processes import node_argv, NODES
 from .processes import shared_params_file
+from .supervisor import ChildSpec, GraphError, RestartPolicy, Supervisor
 
 STOP_TIMEOUT_S = 5.0
 RECORDER = 'recorder'
@@ -364,8 +364,8 @@ def main(argv=None):
         def echo(name, line):
             if not args.quiet:
                 print('[%s] %s' % (name, line), file=sys.stderr, flush=True)
-        graph = Graph(specs, policy, probe=probe,
-                      on_event=lambda name, message: _say('%s %s' % (name, message)), echo=echo)
+        graph = Supervisor(specs, policy, probe=probe, echo=echo,
+                           on_event=lambda name, message: _say('%s %s' % (name, message)))
         started = time.monotonic()
         try:
             graph.start()

@@ -28,8 +28,9 @@ every step gave its answer, 1 otherwise (the folder is still written), 130 on SI
 SIGTERM (the graph is brought down first; no report then).
 Node overrides go in ``<run>/job_params.yaml``, a second ``--params-file`` with node-keyed
 sections (it wins whatever the order of the shared file's sections; the run folder keeps it).
-Child output: ``<run>/logs/<node>.log``. Modules: ``job_graph`` (the nodes as processes, playback,
-bag), ``job_client`` (this process's node), ``planner_calls`` (requests, answers), ``bag_reader``.
+Child output: ``<run>/logs/<node>.log``. Modules: ``job_playback`` (the nodes as processes,
+playback, bag), ``job_client`` (this process's node), ``planner_calls`` (requests, answers),
+``bag_reader``.
 """
 
 import argparse
@@ -39,7 +40,7 @@ import sys
 import time
 
 from . import report
-from .job_graph import JobError, run_graph, say
+from .job_playback import JobError, run_graph, say
 from .planner_calls import ga_from_plan
 
 

@@ -19,7 +19,7 @@ import subprocess
 import sys
 
 __all__ = ['child_env', 'DISCOVERY_RANGE', 'executable', 'ExecutableNotFound',
-           'keep_discovery_local', 'NAMESPACE', 'node', 'node_argv', 'NodeEntry', 'NODES',
+           'keep_discovery_local', 'NAMESPACE', 'node_argv', 'node_entry', 'NodeEntry', 'NODES',
            'shared_params_file', 'start_node']
 
 NAMESPACE = '/dragon'
@@ -50,7 +50,7 @@ class ExecutableNotFound(FileNotFoundError):
     """An executable is not installed (the package is unknown or has no such file)."""
 
 
-def node(name):
+def node_entry(name):
     """Return the NodeEntry of node ``name``; KeyError for a name not in NODES."""
     for entry in NODES:
         if entry.name == name:

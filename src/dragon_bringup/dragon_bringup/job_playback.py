@@ -1,5 +1,5 @@
 """
-The main job's graph phase: its nodes as child processes, the playback, the planner's answers.
+The main job's playback: its nodes as child processes, the coil-in played, the planner called.
 
 ``run_graph`` brings collision, planner and recorder up first, then kinematics once the recorder
 and the collision node subscribe to the poses (so the bag holds the playback from its first
@@ -15,11 +15,11 @@ from dragon_ros.graph_names import event_topics, RECORDED
 
 from . import animation, report
 from .bag_reader import read_bag
-from .graph_process import ChildSpec, Graph, RestartPolicy
 from .job_client import ClientSession, JobError, START_TIMEOUT_S, wait_until
 from .params_layers import dump_sections
 from .planner_calls import planner_requests, SERVICES, summarize_answer
-from .processes import child_env, ExecutableNotFound, node, node_argv, shared_params_file
+from .processes import child_env, ExecutableNotFound, node_argv, node_entry, shared_params_file
+from .supervisor import ChildSpec, RestartPolicy, Supervisor
 
 __all__ = ['Children', 'GraphRun', 'JobError', 'run_graph', 'say', 'write_job_params']
 
@@ -80,7 +80,7 @@ class Children:
     """
     Graph nodes (by name, see processes.NODES) as child processes, stderr into ``logs/<name>.log``.
 
-    Supervised by ``graph_process.Graph`` (own process groups, no orphans if this process dies,
+    Supervised by ``supervisor.Supervisor`` (own process groups, no orphans if this process dies,
     ordered stop) without restarts: a batch job reports a dead node instead of replaying. Each
     starts as ``processes.node_argv`` builds it, shared parameters file then ``job_params``, in
     ``processes.child_env`` (discovery on loopback unless set, empty counting as unset).
@@ -90,7 +90,7 @@ class Children:
         self._logs = {}
         specs = []
         for name in names:
-            entry = node(name)
+            entry = node_entry(name)
             try:
                 argv = node_argv(entry.package, entry.executable,
                                  params_files=(shared_params_file(),) + tuple(user_params)
@@ -100,9 +100,9 @@ class Children:
             specs.append(ChildSpec(name, tuple(argv), env=child_env(),
                                    stop_group=int(name == 'recorder')))
             self._logs[name] = open(Path(logs) / (name + '.log'), 'w', buffering=1)
-        self._graph = Graph(specs, policy=RestartPolicy(max_failures=1),
-                            on_event=lambda name, msg: self._write(name, '[main_job] ' + msg),
-                            echo=self._write)
+        self._graph = Supervisor(
+            specs, policy=RestartPolicy(max_failures=1), echo=self._write,
+            on_event=lambda name, msg: self._write(name, '[main_job] ' + msg))
         self._graph.start()
 
     def _write(self, name, line):

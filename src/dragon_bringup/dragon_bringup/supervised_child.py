@@ -1,7 +1,7 @@
 """
 One supervised child of the graph: its spec, the restart policy, its status and live record.
 
-Plain data for ``graph_process.Graph`` (which spawns, watches and stops the children); the
+Plain data for ``supervisor.Supervisor`` (which spawns, watches and stops the children); the
 states a child goes through are the constants below.
 """
 
@@ -9,13 +9,14 @@ import collections
 from dataclasses import dataclass, field
 import threading
 
+from dragon_ros.errors import EXIT_CONFIG_ERROR
+
 STARTING = 'starting'   # spawned, not yet up
 UP = 'up'               # probe says so (or alive for ready_after_s)
 RESTARTING = 'restarting'  # died; waiting out the backoff
 FAILED = 'failed'       # given up on (see reason)
 STOPPED = 'stopped'     # brought down by stop()
 
-EXIT_CONFIG_ERROR = 2
 STDERR_LINES_KEPT = 20
 
 

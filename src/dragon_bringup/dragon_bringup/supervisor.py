@@ -2,13 +2,13 @@
 Supervision of the graph's processes: start, watch, restart with backoff, give up, stop in order.
 
 Pure Python (subprocess, threading, signal), no rclpy: a test drives it with ``python -c``
-children. ``Graph(specs).start()`` spawns every child; a monitor thread then polls them, marks a
-child ``up`` (when ``probe(name)`` says so, or after ``ready_after_s`` alive without a probe),
-restarts one that exits, whatever its exit code (the graph's nodes run until stopped), after a
-backoff of 0.5 s, 1 s, 2 s ... (capped), and gives up on it after ``max_failures`` deaths within
-``window_s`` or at once on a configuration-error exit code (2), keeping its last stderr lines for
-the reason. ``stop()`` brings the children down group by group
-(lower ``stop_group`` first, so a recorder in group 1 records until the others are gone):
+children. ``Supervisor(specs).start()`` spawns every child; a monitor thread then polls them,
+marks a child ``up`` (when ``probe(name)`` says so, or after ``ready_after_s`` alive without a
+probe), restarts one that exits, whatever its exit code (the graph's nodes run until stopped),
+after a backoff of 0.5 s, 1 s, 2 s ... (capped), and gives up on it after ``max_failures``
+deaths within ``window_s`` or at once on a configuration-error exit code (2), keeping its last
+stderr lines for the reason. ``stop()`` brings the children down group by group (lower
+``stop_group`` first, so a recorder in group 1 records until the others are gone):
 SIGINT, then SIGTERM, then SIGKILL, all within ``timeout_s``.
 
 Every child runs in its own process group (a terminal's Ctrl-C reaches only the supervisor, which
@@ -25,11 +25,11 @@ import sys
 import threading
 import time
 
-from .graph_children import ChildRecord, ChildSpec, ChildStatus, EXIT_CONFIG_ERROR, FAILED
-from .graph_children import GraphError, RESTARTING, RestartPolicy, STARTING, STOPPED, UP
+from .supervised_child import ChildRecord, ChildSpec, ChildStatus, EXIT_CONFIG_ERROR, FAILED
+from .supervised_child import GraphError, RESTARTING, RestartPolicy, STARTING, STOPPED, UP
 
-__all__ = ['ChildSpec', 'ChildStatus', 'EXIT_CONFIG_ERROR', 'Graph', 'GraphError',
-           'RestartPolicy']
+__all__ = ['ChildSpec', 'ChildStatus', 'EXIT_CONFIG_ERROR', 'GraphError', 'RestartPolicy',
+           'Supervisor']
 
 # Runs in the child before exec: SIGTERM when the supervisor dies (unless it already has).
 _SHIM = ('import ctypes, os, signal, sys\n'
@@ -43,7 +43,7 @@ def _print_event(name, message):
     print('dragon_bringup: %s %s' % (name, message), file=sys.stderr, flush=True)
 
 
-class Graph:
+class Supervisor:
     """
     Supervise ``specs``; see the module docstring.
 

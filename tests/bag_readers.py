@@ -3,7 +3,7 @@ Every reader a user of our bags may take, each counting the messages it decoded 
 
 Each function reads a bag directory and returns ``collections.Counter`` {topic: messages
 decoded}; a message a reader cannot decode raises, as it would for the user. None of them uses
-the project's own reading code (``dragon_bringup.bag_reader``, ``service_events``):
+the project's own reading code (``dragon_recorder.bag_reader``, ``service_events``):
 
 - ``readme_snippet``: the "Reading it back in Python" block of README.md, executed as printed
   (only the bag path replaced);

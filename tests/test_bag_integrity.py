@@ -77,7 +77,7 @@ def test_every_checked_frame_reaches_the_bag_though_the_recorder_starts_late_and
     assert wait_for(lambda: checked and checked[-1] >= 2 * RATE_HZ, liveness_s(1.0), executor), \
         kinematics.output()
     bag = tmp_path / 'bag'
-    recorder = processes('dragon_bringup', 'recorder_node', '-p', 'bag_path:=%s' % bag,
+    recorder = processes('dragon_recorder', 'recorder_node', '-p', 'bag_path:=%s' % bag,
                          '-p', 'flush_period_s:=0.2')
     written, written_sub = watch_diagnostic(node, 'recorder: bag', 'messages.' + CONTACTS)
     assert wait_for(lambda: written and written[-1] > 0, liveness_s(1.0), executor), \
@@ -113,7 +113,7 @@ def test_messages_the_recorder_never_got_are_reported(tmp_path, ros_node, proces
     publishes 300 of 20 kB, more than the transport holds for a stopped reader, so most never
     reach it. The report must say exactly how many of those it published are not in the bag.
     """
-    from dragon_bringup.bag_reader import read_bag
+    from dragon_recorder.bag_reader import read_bag
     from rclpy.duration import Duration
     from rclpy.qos import QoSProfile
     from std_msgs.msg import String
@@ -121,7 +121,7 @@ def test_messages_the_recorder_never_got_are_reported(tmp_path, ros_node, proces
     topic = '/dragon/blob'
     publisher = node.create_publisher(String, topic, QoSProfile(depth=5))
     bag = tmp_path / 'bag'
-    recorder = processes('dragon_bringup', 'recorder_node', '-p', 'bag_path:=%s' % bag,
+    recorder = processes('dragon_recorder', 'recorder_node', '-p', 'bag_path:=%s' % bag,
                          '-p', "topics:=['blob:std_msgs/msg/String']",
                          '-p', 'flush_period_s:=0.2')
     assert wait_for(lambda: publisher.get_subscription_count() > 0, liveness_s(0.3),
@@ -204,7 +204,7 @@ def test_a_sigkilled_recorder_leaves_a_bag_every_reader_opens(storage, tmp_path,
     node, executor = ros_node
     publisher = node.create_publisher(UInt32, '/dragon/counter', QoSProfile(depth=200))
     bag = tmp_path / 'bag'
-    recorder = processes('dragon_bringup', 'recorder_node', '-p', 'bag_path:=%s' % bag,
+    recorder = processes('dragon_recorder', 'recorder_node', '-p', 'bag_path:=%s' % bag,
                          '-p', "topics:=['counter:std_msgs/msg/UInt32']", '-p',
                          'storage:=' + storage, '-p', 'flush_period_s:=0.2')
     assert wait_for(lambda: publisher.get_subscription_count() > 0, liveness_s(0.3),
@@ -252,7 +252,7 @@ def test_parameters_set_at_run_time_are_applied_or_refused(tmp_path, ros_node, p
     node, executor = ros_node
     bag = tmp_path / 'bag'
     topics = ['counter:std_msgs/msg/UInt32']
-    recorder = processes('dragon_bringup', 'recorder_node', '-p', 'bag_path:=%s' % bag,
+    recorder = processes('dragon_recorder', 'recorder_node', '-p', 'bag_path:=%s' % bag,
                          '-p', 'topics:=%s' % json.dumps(topics), '-p', 'flush_period_s:=0.0')
     assert wait_for_node(node, 'recorder', executor=executor), recorder.output()
     for name, value in (('bag_path', str(tmp_path / 'other')), ('storage', 'sqlite3'),

@@ -144,7 +144,7 @@ def test_rclpy_reads_every_message_with_the_installed_types(recorded):
 
 
 def test_the_main_jobs_reading_and_the_calls_still_work(recorded):
-    from dragon_bringup.bag_reader import read_bag
+    from dragon_recorder.bag_reader import read_bag
     _, bag = recorded
     counts, errors, contacts, _, calls = read_bag(bag)
     assert not errors, errors
@@ -167,9 +167,9 @@ def test_rosbags_refuses_an_empty_float64_sequence_as_fast_cdr_writes_it(tmp_pat
     (``speeds`` empty, ``segments`` after it): its RESPONSE_SENT event is such a message. The
     other readers decode it; the project's bag_reader falls back to rclpy for it.
     """
-    from dragon_bringup.bag_reader import read_bag
-    from dragon_bringup.bag_writer import BagSink, make_typestore
-    from dragon_bringup.service_events import bag_msgtype, register_srv, ROS_TYPES_KEY
+    from dragon_recorder.bag_reader import read_bag
+    from dragon_recorder.bag_writer import BagSink, make_typestore
+    from dragon_recorder.service_events import bag_msgtype, register_srv, ROS_TYPES_KEY
     from dragon_msgs.srv import CoilInLimit
     from rclpy.serialization import serialize_message
     from rosbags.serde import SerdeError

@@ -22,7 +22,7 @@ NODES = [
     ('planner', 'dragon_planner.planner_node', 'PlannerNode', {}),
     ('viewer', 'dragon_viewer.viewer_node', 'ViewerNode',
      {'foxglove_port': 0, 'page_port': 0}),
-    ('recorder', 'dragon_bringup.recorder_node', 'RecorderNode', {'bag_path': None}),
+    ('recorder', 'dragon_recorder.recorder_node', 'RecorderNode', {'bag_path': None}),
 ]
 
 
@@ -64,6 +64,6 @@ def test_the_shared_file_repeats_each_nodes_own_defaults(ros_context, tmp_path, 
 def test_the_recorders_default_topics_are_the_registrys():
     recorder = load_params_file(shared_params_file())['/**/recorder']
     assert tuple(recorder['topics']) == RECORDED
-    from dragon_bringup.recorder_topics import DEFAULT_TOPICS
+    from dragon_recorder.recorder_topics import DEFAULT_TOPICS
     assert DEFAULT_TOPICS == RECORDED
     assert os.path.basename(shared_params_file()) == 'dragon.yaml'

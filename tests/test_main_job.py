@@ -72,7 +72,7 @@ def _job_t_end(run):
 
 
 def test_bag_reads_back_completely_from_its_own_definitions(job):
-    from dragon_bringup.service_events import types_from_msgdef
+    from dragon_recorder.service_events import types_from_msgdef
     from rosbags.rosbag2 import Reader
     from rosbags.typesys import get_typestore, Stores
     _, _, runs = job

@@ -26,7 +26,7 @@ N_MESSAGES = 25
 # --- pure parts: topic entries, QoS conversion, bag paths --------------------------------------
 
 def test_topic_entries():
-    from dragon_bringup.recorder_topics import parse_topic, parse_topics
+    from dragon_recorder.recorder_topics import parse_topic, parse_topics
     spec = parse_topic('planner/plan')
     assert (spec.msgtype, spec.transient_local) == ('dragon_msgs/msg/TurnaroundPlan', True)
     assert parse_topic('/x/handle_poses').msgtype == 'geometry_msgs/msg/PoseArray'
@@ -46,7 +46,7 @@ def test_topic_entries():
 
 
 def test_qos_conversion_matches_rosbag2_metadata():
-    from dragon_bringup.bag_writer import duration_time, make_qos
+    from dragon_recorder.bag_writer import duration_time, make_qos
     from rosbags.rosbag2.metadata import dump_qos_v9
     assert duration_time(2**63 - 1) == (9223372036, 854775807)
     assert duration_time(1_500_000_000) == (1, 500_000_000)
@@ -61,8 +61,8 @@ def test_qos_conversion_matches_rosbag2_metadata():
 
 
 def test_bag_path_safety(tmp_path):
-    from dragon_bringup.bag_writer import BagExistsError, BagSink, make_typestore
-    from dragon_bringup.bag_writer import prepare_bag_path
+    from dragon_recorder.bag_writer import BagExistsError, BagSink, make_typestore
+    from dragon_recorder.bag_writer import prepare_bag_path
     typestore = make_typestore()
     bag = tmp_path / 'bag'
     sink = BagSink(bag, typestore, 'mcap')
@@ -171,7 +171,7 @@ def test_every_published_message_is_in_the_bag(storage, tmp_path, ros_node, proc
     publishers = _publishers(node)
     publishers['/dragon/planner/plan'].publish(_message('plan', 0))
     bag = tmp_path / 'bag'
-    recorder = processes('dragon_bringup', 'recorder_node', '-p', 'bag_path:=%s' % bag,
+    recorder = processes('dragon_recorder', 'recorder_node', '-p', 'bag_path:=%s' % bag,
                          '-p', 'storage:=%s' % storage)
     assert _wait_matched(publishers, executor), recorder.output()
     before = time.time_ns()
@@ -216,7 +216,7 @@ def test_frames_published_before_the_recorder_matched_are_recorded(tmp_path, ros
         for topic, publisher in publishers.items():
             publisher.publish(_message(topic, i))
     bag = tmp_path / 'bag'
-    recorder = processes('dragon_bringup', 'recorder_node', '-p', 'bag_path:=%s' % bag)
+    recorder = processes('dragon_recorder', 'recorder_node', '-p', 'bag_path:=%s' % bag)
     assert _wait_matched(publishers, executor), recorder.output()
     for publisher in publishers.values():
         assert publisher.wait_for_all_acked(Duration(seconds=liveness_s(0.1)))
@@ -233,14 +233,14 @@ def test_a_volatile_publisher_is_reported_and_recorded_when_asked(tmp_path, ros_
     from rclpy.duration import Duration
     node, executor = ros_node
     publisher = node.create_publisher(PoseArray, '/dragon/handle_poses', N_MESSAGES + 5)
-    default = processes('dragon_bringup', 'recorder_node', '-p',
+    default = processes('dragon_recorder', 'recorder_node', '-p',
                         'bag_path:=%s' % (tmp_path / 'a'))
     hint = "give the topic as 'handle_poses:geometry_msgs/msg/PoseArray:volatile'"
     assert wait_for(lambda: hint in default.output(), liveness_s(0.3), executor), default.output()
     assert 'NOT recorded' in default.output()
     assert default.interrupt(timeout=liveness_s(0.1))[0] == 0
     bag = tmp_path / 'b'
-    asked = processes('dragon_bringup', 'recorder_node', '-p', 'bag_path:=%s' % bag, '-p',
+    asked = processes('dragon_recorder', 'recorder_node', '-p', 'bag_path:=%s' % bag, '-p',
                       "topics:=['handle_poses:geometry_msgs/msg/PoseArray:volatile']")
     assert _wait_matched({'poses': publisher}, executor), asked.output()
     for i in range(N_MESSAGES):
@@ -255,16 +255,16 @@ def test_a_volatile_publisher_is_reported_and_recorded_when_asked(tmp_path, ros_
 def test_refuses_to_overwrite_and_replaces_on_request(tmp_path, processes):
     from rosbags.rosbag2 import Reader
     bag = tmp_path / 'bag'
-    first = processes('dragon_bringup', 'recorder_node', '-p', 'bag_path:=%s' % bag)
+    first = processes('dragon_recorder', 'recorder_node', '-p', 'bag_path:=%s' % bag)
     assert wait_for(lambda: (bag / 'metadata.yaml').exists() or (bag / 'bag.mcap').exists(),
                     liveness_s(0.3))
     assert first.interrupt()[0] == 0
     stamp = (bag / 'metadata.yaml').stat().st_mtime_ns
-    refused = processes('dragon_bringup', 'recorder_node', '-p', 'bag_path:=%s' % bag)
+    refused = processes('dragon_recorder', 'recorder_node', '-p', 'bag_path:=%s' % bag)
     assert refused.popen.wait(liveness_s(0.3)) == 2
     assert 'exists already' in refused.output()
     assert (bag / 'metadata.yaml').stat().st_mtime_ns == stamp
-    replaced = processes('dragon_bringup', 'recorder_node', '-p', 'bag_path:=%s' % bag,
+    replaced = processes('dragon_recorder', 'recorder_node', '-p', 'bag_path:=%s' % bag,
                          '-p', 'overwrite:=true', '-p', 'storage:=sqlite3')
     assert wait_for(lambda: (bag / 'bag.db3').exists(), liveness_s(0.3)), replaced.output()
     assert replaced.interrupt()[0] == 0
@@ -276,7 +276,7 @@ def test_refuses_to_overwrite_and_replaces_on_request(tmp_path, processes):
 def test_bad_parameters_exit_with_code_2(tmp_path, processes):
     for args in (['-p', 'storage:=rosbag1'], ['-p', 'topics:=[nothing_known]'],
                  ['-p', 'overwrite:=maybe'], ['-p', 'topics:=[a:b]']):
-        proc = processes('dragon_bringup', 'recorder_node',
+        proc = processes('dragon_recorder', 'recorder_node',
                          '-p', 'bag_path:=%s' % (tmp_path / 'b'), *args)
         assert proc.popen.wait(liveness_s(0.3)) == 2, proc.output()
         assert 'recorder:' in proc.output()
@@ -329,7 +329,7 @@ def test_sigkill_loses_at_most_one_flush_period(storage, tmp_path, ros_node, pro
     node, executor = ros_node
     publishers = _publishers(node)
     bag = tmp_path / 'bag'
-    recorder = processes('dragon_bringup', 'recorder_node', '-p', 'bag_path:=%s' % bag,
+    recorder = processes('dragon_recorder', 'recorder_node', '-p', 'bag_path:=%s' % bag,
                          '-p', 'flush_period_s:=0.2', '-p', 'storage:=' + storage)
     assert _wait_matched(publishers, executor), recorder.output()
     topic = '/dragon/contacts'
@@ -343,7 +343,7 @@ def test_sigkill_loses_at_most_one_flush_period(storage, tmp_path, ros_node, pro
     recorder.popen.wait(liveness_s(0.1))
     assert count() == N_MESSAGES
     # The last flush left a provisional metadata.yaml: once repaired the bag reads back whole.
-    from dragon_bringup.bag_writer import is_unfinished_bag, repair_bag
+    from dragon_recorder.bag_writer import is_unfinished_bag, repair_bag
     assert is_unfinished_bag(bag)
     repair_bag(bag)
     _, _, messages = _read_bag(bag)
@@ -360,7 +360,7 @@ def test_a_burst_received_before_sigint_is_drained_into_the_bag(tmp_path, ros_no
     bag = tmp_path / 'bag'
     # The drain's default 2 s fits the start script's stop grace, not a machine of any speed:
     # here it gets a liveness bound, so the test checks that nothing received is lost.
-    recorder = processes('dragon_bringup', 'recorder_node', '-p', 'bag_path:=%s' % bag,
+    recorder = processes('dragon_recorder', 'recorder_node', '-p', 'bag_path:=%s' % bag,
                          '-p', "topics:=['counter:std_msgs/msg/UInt32']",
                          '-p', 'drain_limit_s:=%.3f' % liveness_s(0.3))
     assert wait_for(lambda: publisher.get_subscription_count() > 0, liveness_s(0.3)), \
@@ -399,7 +399,7 @@ class _Stream:
 def test_the_drain_ends_when_hurried_or_at_its_limit_while_messages_keep_coming():
     """Messages that do not stop: the second signal (hurry) or drain_limit_s ends the drain."""
     import types
-    from dragon_bringup.recorder_node import drain
+    from dragon_recorder.recorder_node import drain
     from dragon_ros.signal_flags import SignalFlag
     hurry = SignalFlag()
     node = types.SimpleNamespace(messages_received=7)
@@ -430,6 +430,6 @@ def test_a_second_signal_raises_hurry():
 
 def test_default_bag_name_is_the_utc_time():
     import datetime
-    from dragon_bringup.recorder_node import default_bag_path
+    from dragon_recorder.recorder_node import default_bag_path
     moment = datetime.datetime(2024, 9, 6, 8, 30, 5, tzinfo=datetime.timezone.utc)
     assert default_bag_path(moment) == 'dragon_bag_20240906_083005'

@@ -67,7 +67,7 @@ def run(tmp_path_factory):
         session.node.create_subscription(
             ContactArray, NS + '/contacts',
             lambda data: contacts.append((time.time(), header_stamp(data))), qos, raw=True)
-        recorder = RosProcess('dragon_bringup', 'recorder_node', '-p', 'bag_path:=' + bag)
+        recorder = RosProcess('dragon_recorder', 'recorder_node', '-p', 'bag_path:=' + bag)
         collision = RosProcess('dragon_collision', 'collision_node')
         procs += [recorder, collision]
         for name, proc in (('recorder', recorder), ('collision', collision)):

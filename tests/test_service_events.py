@@ -36,13 +36,13 @@ def _recorded(bag):
 
 
 def test_event_definitions_match_rosidl():
-    from dragon_bringup.service_events import register_srv
+    from dragon_recorder.service_events import register_srv
     from dragon_msgs.srv import CoilInLimit
     from rclpy.serialization import serialize_message
     from rosbags.typesys import get_typestore, Stores
     from service_msgs.msg import ServiceEventInfo
     typestore = get_typestore(Stores.ROS2_JAZZY)
-    from dragon_bringup.bag_writer import register_msg_dir
+    from dragon_recorder.bag_writer import register_msg_dir
     register_msg_dir(typestore, 'dragon_msgs', os.path.join(_share('dragon_msgs'), 'msg'))
     srv_dir = os.path.join(_share('dragon_msgs'), 'srv')
     assert register_srv(typestore, 'dragon_msgs', srv_dir, 'CoilInLimit') == (
@@ -74,12 +74,12 @@ def test_event_definitions_match_rosidl():
 
 
 def test_calls_are_recorded_and_read_back(processes, ros_node, tmp_path):
-    from dragon_bringup.service_events import read_service_calls
+    from dragon_recorder.service_events import read_service_calls
     from dragon_msgs.srv import CoilInLimit
     node, executor = ros_node
     bag = tmp_path / 'bag'
     planner = processes('dragon_planner', 'planner_node', '-p', 'service_introspection:=contents')
-    recorder = processes('dragon_bringup', 'recorder_node', '-p', 'bag_path:=%s' % bag, '-p',
+    recorder = processes('dragon_recorder', 'recorder_node', '-p', 'bag_path:=%s' % bag, '-p',
                          "topics:=['planner/coil_in_limit/_service_event']", '-p',
                          'flush_period_s:=0.2')
     assert wait_for_node(node, 'planner', timeout=30.0, executor=executor), planner.output()

@@ -3,7 +3,7 @@
 <package format="3">
   <name>dragon_bringup</name>
   <version>0.1.0</version>
-  <description>Start script, rosbag2 recorder and the main job of the Bench Dragon graph.</description>
+  <description>Start script (supervised node processes, no launch) and the main job of the Bench Dragon graph.</description>
   <maintainer email="dragon@bench-dragon.dev">Bench Dragon team</maintainer>
   <license>Apache-2.0</license>
 
@@ -13,6 +13,7 @@
   <exec_depend>dragon_kinematics</exec_depend>
   <exec_depend>dragon_collision</exec_depend>
   <exec_depend>dragon_planner</exec_depend>
+  <exec_depend>dragon_recorder</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
   <test_depend>ament_flake8</test_depend>

@@ -17,13 +17,12 @@ setup(
     zip_safe=True,
     maintainer='Bench Dragon team',
     maintainer_email='dragon@bench-dragon.dev',
-    description='Bench Dragon start script, rosbag2 recorder and main job.',
+    description='Bench Dragon start script, its supervision and the main job.',
     license='Apache-2.0',
     tests_require=['pytest'],
     entry_points={
         'console_scripts': [
             'dragon_bringup = dragon_bringup.bringup:main',
-            'recorder_node = dragon_bringup.recorder_node:main',
             'dragon_main_job = dragon_bringup.main_job:main',
             'dragon_answer = dragon_bringup.dragon_answer:main',
         ],

@@ -1,1 +1,1 @@
-"""Bench Dragon bring-up: start script, recorder and the main job."""
+"""Bench Dragon bring-up: the start script, its supervision of the nodes, and the main job."""

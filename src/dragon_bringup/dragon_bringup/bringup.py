@@ -318,7 +318,7 @@ def _repair_left_bags(path):
     parent, name = os.path.split(os.path.abspath(path))
     if not os.path.isdir(parent):
         return
-    from .bag_writer import is_unfinished_bag, repair_bag   # rosbags: only when recording
+    from dragon_recorder.bag_writer import is_unfinished_bag, repair_bag  # rosbags: if recording
     candidates = [name] + sorted(d for d in os.listdir(parent) if d.startswith(name + '_'))
     for candidate in candidates:
         bag = os.path.join(parent, candidate)

@@ -11,10 +11,10 @@ import math
 from pathlib import Path
 import time
 
+from dragon_recorder.bag_reader import read_bag
 from dragon_ros.graph_names import event_topics, RECORDED
 
 from . import animation, report
-from .bag_reader import read_bag
 from .job_client import ClientSession, JobError, START_TIMEOUT_S, wait_until
 from .params_layers import dump_sections
 from .planner_calls import planner_requests, SERVICES, summarize_answer

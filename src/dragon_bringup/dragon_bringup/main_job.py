@@ -30,7 +30,7 @@ Node overrides go in ``<run>/job_params.yaml``, a second ``--params-file`` with 
 sections (it wins whatever the order of the shared file's sections; the run folder keeps it).
 Child output: ``<run>/logs/<node>.log``. Modules: ``job_playback`` (the nodes as processes,
 playback, bag), ``job_client`` (this process's node), ``planner_calls`` (requests, answers),
-``bag_reader``.
+``dragon_recorder.bag_reader``.
 """
 
 import argparse

@@ -41,7 +41,7 @@ NODES = (
     NodeEntry('kinematics', 'dragon_kinematics', 'kinematics_node'),
     NodeEntry('collision', 'dragon_collision', 'collision_node'),
     NodeEntry('planner', 'dragon_planner', 'planner_node'),
-    NodeEntry('recorder', 'dragon_bringup', 'recorder_node'),
+    NodeEntry('recorder', 'dragon_recorder', 'recorder_node'),
     NodeEntry('viewer', 'dragon_viewer', 'viewer_node'),
 )
 

@@ -232,7 +232,7 @@ def test_children_discover_on_loopback_unless_the_user_chose_a_range():
 
 
 def test_section_keys_match_as_rcl_wildcards():
-    from dragon_bringup.params_layers import node_matches
+    from dragon_ros.params_layers import node_matches
     fqn = '/dragon/kinematics'
     for key in ('/**', '/**/kinematics', '/dragon/kinematics', 'kinematics', '/*/kinematics',
                 '/dragon/*', '/**/kin*'):
@@ -242,7 +242,7 @@ def test_section_keys_match_as_rcl_wildcards():
 
 
 def test_layers_later_wins_and_values_read_as_yaml(tmp_path):
-    from dragon_bringup.params_layers import dump_sections, layered_params, load_params_file
+    from dragon_ros.params_layers import dump_sections, layered_params, load_params_file
     first = tmp_path / 'first.yaml'
     first.write_text('/**:\n  ros__parameters:\n    a: 1\n    nested: {x: 1, y: 1}\n'
                      '/**/planner:\n  ros__parameters:\n    a: 7\n')

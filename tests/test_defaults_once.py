@@ -9,9 +9,9 @@ that apply to it; the recorder's default topics are the registry's (dragon_ros.g
 
 import os
 
-from dragon_bringup.params_layers import layered_params, load_params_file
 from dragon_bringup.processes import shared_params_file
 from dragon_ros.graph_names import RECORDED
+from dragon_ros.params_layers import layered_params, load_params_file
 import pytest
 
 pytestmark = pytest.mark.graph

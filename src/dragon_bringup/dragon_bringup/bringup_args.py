@@ -24,10 +24,8 @@ before any node starts.
 """
 
 from dragon_kinematics.inputs import DRAGON_BY_NAME
-from dragon_ros.graph_names import TOPICS
-
-from .params_layers import parse_assignment
-from .processes import NAMESPACE, NODES
+from dragon_ros.graph_names import NAMESPACE, NODE_NAMES, TOPICS
+from dragon_ros.params_layers import parse_assignment
 
 __all__ = ['QOS_POLICIES', 'check_qos_matches', 'route']
 
@@ -52,7 +50,7 @@ def route(text, chosen):
     node, dot, rest = name.partition('.')
     if name in DRAGON_BY_NAME:
         return [(n, text) for n in chosen]
-    known = [n.name for n in NODES]
+    known = list(NODE_NAMES)
     if not dot or node not in known:
         raise ValueError('-p %s: expected NODE.PARAM:=VALUE (NODE one of %s), a key of the '
                          'dragon (%s) or qos_overrides.<topic>.<publisher|subscription>.'

@@ -22,13 +22,13 @@ turnaround_radius, radius_ratio, speed_limit)
 from dragon_kinematics.dragon import Dragon
 from dragon_kinematics.inputs import DRAGON, DRAGON_BY_NAME
 
-from .params_layers import layered_params, load_params_file, parse_assignment
-from .processes import NAMESPACE, NODES
+from dragon_ros.graph_names import NAMESPACE, NODE_NAMES
+from dragon_ros.params_layers import layered_params, load_params_file, parse_assignment
 
 __all__ = ['dragon_from_params', 'dragon_keys_of', 'GRAPH_NODES']
 
 #: The fully qualified names the graph's nodes run under.
-GRAPH_NODES = tuple('%s/%s' % (NAMESPACE, n.name) for n in NODES)
+GRAPH_NODES = tuple('%s/%s' % (NAMESPACE, name) for name in NODE_NAMES)
 
 
 def dragon_keys_of(values):

@@ -13,10 +13,10 @@ import time
 
 from dragon_recorder.bag_reader import read_bag
 from dragon_ros.graph_names import event_topics, RECORDED
+from dragon_ros.params_layers import dump_sections
 
 from . import animation, report
 from .job_client import ClientSession, JobError, START_TIMEOUT_S, wait_until
-from .params_layers import dump_sections
 from .planner_calls import planner_requests, SERVICES, summarize_answer
 from .processes import child_env, ExecutableNotFound, node_argv, node_entry, shared_params_file
 from .supervisor import ChildSpec, RestartPolicy, Supervisor

@@ -18,11 +18,12 @@ import os
 import subprocess
 import sys
 
+from dragon_ros.graph_names import NAMESPACE, NODE_NAMES
+
 __all__ = ['child_env', 'DISCOVERY_RANGE', 'executable', 'ExecutableNotFound',
            'keep_discovery_local', 'NAMESPACE', 'node_argv', 'node_entry', 'NodeEntry', 'NODES',
            'shared_params_file', 'start_node']
 
-NAMESPACE = '/dragon'
 DISCOVERY_RANGE = 'ROS_AUTOMATIC_DISCOVERY_RANGE'
 
 
@@ -35,15 +36,17 @@ class NodeEntry:
     executable: str
 
 
-# The graph's nodes, in the start script's start order; the recorder only with --record, the
-# viewer only with --view.
-NODES = (
-    NodeEntry('kinematics', 'dragon_kinematics', 'kinematics_node'),
-    NodeEntry('collision', 'dragon_collision', 'collision_node'),
-    NodeEntry('planner', 'dragon_planner', 'planner_node'),
-    NodeEntry('recorder', 'dragon_recorder', 'recorder_node'),
-    NodeEntry('viewer', 'dragon_viewer', 'viewer_node'),
-)
+# Package and executable of each node of the graph (dragon_ros.graph_names.NODE_NAMES).
+_EXECUTABLES = {
+    'kinematics': ('dragon_kinematics', 'kinematics_node'),
+    'collision': ('dragon_collision', 'collision_node'),
+    'planner': ('dragon_planner', 'planner_node'),
+    'recorder': ('dragon_recorder', 'recorder_node'),
+    'viewer': ('dragon_viewer', 'viewer_node'),
+}
+#: The graph's nodes, in the start script's start order; the recorder only with --record, the
+#: viewer only with --view.
+NODES = tuple(NodeEntry(name, *_EXECUTABLES[name]) for name in NODE_NAMES)
 
 
 class ExecutableNotFound(FileNotFoundError):

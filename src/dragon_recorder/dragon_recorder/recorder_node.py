@@ -64,8 +64,7 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
-from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSPolicyKind, QoSProfile,
-                       ReliabilityPolicy)
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from .bag_writer import BagExistsError, BagSink, is_unfinished_bag, make_qos, make_typestore
 from .bag_writer import next_free_path, repair_bag, STORAGES
@@ -266,10 +265,7 @@ class RecorderNode(Node):
     def _on_incompatible(self, topic, spec):
         def on_incompatible(status):
             # The graph's own publishers always match; this is someone else's publisher.
-            try:
-                policy = QoSPolicyKind(status.last_policy_kind).name
-            except ValueError:
-                policy = 'policy %s' % status.last_policy_kind
+            policy = qos_overrides.policy_name(status)
             remedy = ''
             if policy == 'DURABILITY' and spec.transient_local:
                 remedy = (' It publishes volatile: to record it instead, give the topic as '

@@ -10,6 +10,8 @@ Modules:
 - ``node_runner``     every node's ``main``: init, spin, SIGINT / SIGTERM, shutdown, exit code
 - ``signals``         SIGINT / SIGTERM: stop spinning, destroy the node, then shut rclpy down
 - ``signal_flags``    signals as flags a loop polls (the start script; a node's last work)
+- ``graph_names``     the graph's namespace, nodes, topics, services and actions (pure data)
+- ``params_layers``   parameter files read and layered as rcl does (pure: yaml, no rclpy)
 - ``parameters``      declare parameters with descriptors and ranges; bench geometry; typo warnings
 - ``publishing``      publish from work that may outlive the context
 - ``state_messages``  the kinematics core's arrays as DragonState and MarkerArray messages

@@ -6,7 +6,9 @@ Names are relative to the graph's namespace (``/dragon``): ``handle_poses`` is
 their publishers' QoS from here (``qos_overrides.publisher_profile``), the recorder its known
 topics and default list, the viewer what it relays, the main job what it records, the start
 script where a ``qos_overrides.*`` parameter goes, and the tests check the README and the shared
-dragon.yaml against it. Pure data, no rclpy.
+dragon.yaml against it. ``NAMESPACE`` and ``NODE_NAMES`` are the graph's namespace and its nodes
+(in the start script's start order; their executables are ``dragon_bringup.processes.NODES``).
+Pure data, no rclpy.
 
 >>> topic('handle_poses').msgtype, topic('handle_poses').publisher
 ('geometry_msgs/msg/PoseArray', 'kinematics')
@@ -16,8 +18,13 @@ dragon.yaml against it. Pure data, no rclpy.
 
 from dataclasses import dataclass
 
-__all__ = ['ACTIONS', 'Action', 'EVENT_SUFFIX', 'RECORDED', 'SERVICES', 'Service', 'TOPICS',
-           'Topic', 'event_topics', 'service', 'topic']
+__all__ = ['ACTIONS', 'Action', 'EVENT_SUFFIX', 'NAMESPACE', 'NODE_NAMES', 'RECORDED', 'SERVICES',
+           'Service', 'TOPICS', 'Topic', 'event_topics', 'service', 'topic']
+
+NAMESPACE = '/dragon'
+#: The graph's nodes, in the start script's start order (the recorder only with --record, the
+#: viewer only with --view).
+NODE_NAMES = ('kinematics', 'collision', 'planner', 'recorder', 'viewer')
 
 
 @dataclass(frozen=True)

@@ -31,8 +31,8 @@ from .errors import ConfigError
 from .graph_names import topic as graph_topic
 from .rclpy_private import override_value, parameter_overrides
 
-__all__ = ['QosOverrideError', 'incompatibilities', 'publisher', 'publisher_profile',
-           'subscription']
+__all__ = ['QosOverrideError', 'incompatibilities', 'policy_name', 'publisher',
+           'publisher_profile', 'subscription']
 
 
 class QosOverrideError(ConfigError):
@@ -54,12 +54,17 @@ def incompatibilities(node):
     return list(_PROBLEMS.get(node, ()))
 
 
+def policy_name(status):
+    """Name the policy of an incompatible-QoS event ('DURABILITY', or 'policy N' if unknown)."""
+    try:
+        return QoSPolicyKind(status.last_policy_kind).name
+    except ValueError:
+        return 'policy %s' % status.last_policy_kind
+
+
 def _on_incompatible(node, kind, name):
     def callback(status):
-        try:
-            policy = QoSPolicyKind(status.last_policy_kind).name
-        except ValueError:
-            policy = 'policy %s' % status.last_policy_kind
+        policy = policy_name(status)
         text = ('the %s of %s met an endpoint with incompatible QoS (%s, %d so far): no '
                 'messages flow between them' % (kind, name, policy, status.total_count))
         problems = _PROBLEMS.setdefault(node, [])

@@ -1,5 +1,5 @@
 """
-Parameter layers of the start script, merged so that a later layer always wins (no rclpy here).
+ROS 2 parameter files read as rcl reads them, and layered so that a later layer wins (no rclpy).
 
 rcl merges every ``--params-file`` and ``-p`` of a command line into one list of node sections,
 kept in the order in which each section key FIRST appears, and a node applies the matching
@@ -16,6 +16,9 @@ the same exact key before another one matching the node), so the generated value
 import re
 
 import yaml
+
+__all__ = ['PARAMS_KEY', 'deep_merge', 'dump_sections', 'layered_params', 'load_params_file',
+           'node_matches', 'parse_assignment']
 
 PARAMS_KEY = 'ros__parameters'
 

@@ -17,7 +17,7 @@ import tempfile
 import time
 
 from dragon_kinematics.scenarios import coil_in, turnaround
-from dragon_kinematics.tables import ENGINES, write_motion_tables
+from dragon_report.contest_tables import ENGINES, write_motion_tables
 import numpy as np
 
 TARGET = 5.0

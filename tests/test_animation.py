@@ -26,7 +26,7 @@ def colour_at(rgb, view, points):
 
 @pytest.fixture(scope='module')
 def coil(tmp_path_factory):
-    from dragon_bringup.animation import write_animation
+    from dragon_report.animation import write_animation
     from dragon_kinematics.scenarios import coil_in
     scenario = coil_in()
     # Five frozen t = 0 frames first, as a recorded playback starts: drawn once.
@@ -48,7 +48,7 @@ def test_frames_are_subsampled_and_the_file_is_bounded(coil):
 
 
 def test_first_frame_shows_blue_benches_along_the_spiral_and_no_red(coil):
-    from dragon_bringup.animation import COLOURS
+    from dragon_report.animation import COLOURS
     scenario, times, positions, info, _ = coil
     rgb = frame_rgb(info.path, 0)
     centres = 0.5 * (positions[0][1:-2] + positions[0][2:-1])   # body benches 1 .. 221
@@ -61,7 +61,7 @@ def test_first_frame_shows_blue_benches_along_the_spiral_and_no_red(coil):
 
 
 def test_last_frame_shows_the_touching_pair_in_red(coil):
-    from dragon_bringup.animation import COLOURS
+    from dragon_report.animation import COLOURS
     _, _, positions, info, _ = coil
     rgb = frame_rgb(info.path, info.frames - 1)
     last = positions[-1]
@@ -73,7 +73,7 @@ def test_last_frame_shows_the_touching_pair_in_red(coil):
 
 
 def test_bad_input_is_refused(tmp_path):
-    from dragon_bringup.animation import write_animation
+    from dragon_report.animation import write_animation
     from dragon_kinematics.bench import BenchGeometry
     with pytest.raises(ValueError, match='positions'):
         write_animation(tmp_path / 'x.gif', [0.0], np.zeros((1, 3, 2)), BenchGeometry(),

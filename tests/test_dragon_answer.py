@@ -26,7 +26,7 @@ MAX_HEAD_SPEED_M_S = 1.246266
 
 
 def run(*args, timeout=600.0):
-    return subprocess.run([executable('dragon_bringup', 'dragon_answer'), *args],
+    return subprocess.run([executable('dragon_report', 'dragon_answer'), *args],
                           capture_output=True, text=True, timeout=timeout)
 
 

@@ -145,7 +145,7 @@ def test_the_markers_and_the_page_draw_the_graphs_width(ros_context):
 
 
 def _answer(*args):
-    result = subprocess.run([executable('dragon_bringup', 'dragon_answer'), *args],
+    result = subprocess.run([executable('dragon_report', 'dragon_answer'), *args],
                             capture_output=True, text=True, timeout=liveness_s(10.0))
     assert result.returncode == 0, result.stdout + result.stderr
     return result.stdout

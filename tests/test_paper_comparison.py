@@ -14,11 +14,11 @@ import os
 from pathlib import Path
 import re
 
-from dragon_bringup import paper_methods, paper_tables_check, paper_values
-from dragon_bringup.paper_comparison import compute
-from dragon_bringup.paper_markdown import doc_text
 from dragon_kinematics.bench import BenchGeometry
 from dragon_kinematics.scenarios import coil_in
+from dragon_report import paper_methods, paper_tables_check, paper_values
+from dragon_report.paper_comparison import compute
+from dragon_report.paper_markdown import doc_text
 import mpmath
 import numpy as np
 import pytest
@@ -220,7 +220,7 @@ def comparison():
 
 def test_docs_page_is_current(comparison):
     assert DOC.read_text(encoding='utf-8') == doc_text(comparison), (
-        'regenerate: python -m dragon_bringup.paper_markdown docs/paper_comparison.md')
+        'regenerate: python -m dragon_report.paper_markdown docs/paper_comparison.md')
 
 
 def test_the_grid_check_prints_the_first_whole_second_after_the_contact(comparison, reference):
@@ -238,6 +238,6 @@ def test_the_grid_check_prints_the_first_whole_second_after_the_contact(comparis
 
 
 def test_figure_of_table1_is_written(tmp_path):
-    from dragon_bringup.report_figures import _paper_table1
+    from dragon_report.figure_files import _paper_table1
     path = _paper_table1(tmp_path / 'paper_table1.png', BenchGeometry())
     assert path.read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'

@@ -1,5 +1,5 @@
 """
-The pure report (dragon_bringup.report): files, contest layouts, and values checked independently.
+The pure report (dragon_report): files, contest layouts, and values checked independently.
 
 One reduced report (``ReportConfig.quick()``) is built once for the module into a temporary
 folder. Independent references: mpmath (40 digits) for spiral positions (inverse arc length by
@@ -12,11 +12,11 @@ test checks the report's search plumbing: every method brackets the known thresh
 import csv
 import math
 
-from dragon_bringup import report
-from dragon_bringup.answers import ReportConfig
 from dragon_kinematics.bench import BenchGeometry
 from dragon_kinematics.dragon import Dragon
 from dragon_kinematics.scenarios import coil_in
+from dragon_report.answers import ReportConfig
+from dragon_report.run_folder import build_report, new_run_dir
 import mpmath
 import numpy as np
 from openpyxl import load_workbook
@@ -72,8 +72,8 @@ def built(tmp_path_factory):
     def predicate(pitch):
         calls.append(pitch)
         return pitch >= THRESHOLD
-    answers = report.build_report(run_dir, ReportConfig.quick(), progress=None,
-                                  pitch_predicate=predicate)
+    answers = build_report(run_dir, ReportConfig.quick(), progress=None,
+                           pitch_predicate=predicate)
     return run_dir, answers, calls
 
 
@@ -240,7 +240,7 @@ def test_bad_configuration_is_refused(change):
 def test_new_run_dir_never_reuses_a_folder(tmp_path):
     import datetime
     now = datetime.datetime(2024, 9, 5, 18, 0, 0, tzinfo=datetime.timezone.utc)
-    first = report.new_run_dir(tmp_path, now)
-    second = report.new_run_dir(tmp_path, now)
+    first = new_run_dir(tmp_path, now)
+    second = new_run_dir(tmp_path, now)
     assert first.name == '20240905T180000Z' and second.name == '20240905T180000Z_2'
     assert first.is_dir() and second.is_dir()

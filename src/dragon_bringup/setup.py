@@ -24,7 +24,6 @@ setup(
         'console_scripts': [
             'dragon_bringup = dragon_bringup.bringup:main',
             'dragon_main_job = dragon_bringup.main_job:main',
-            'dragon_answer = dragon_bringup.dragon_answer:main',
         ],
     },
 )

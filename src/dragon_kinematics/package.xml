@@ -15,9 +15,6 @@
   <exec_depend>visualization_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
-  <exec_depend>python3-openpyxl</exec_depend>
-  <exec_depend>python3-xlsxwriter</exec_depend>
-  <!-- rustpy-xlsxwriter (the default table writer) has no rosdep key: pinned in requirements.txt -->
   <test_depend>ament_flake8</test_depend>
   <test_depend>ament_pep257</test_depend>
   <test_depend>python3-pytest</test_depend>

@@ -37,11 +37,11 @@ import threading
 import time
 
 from dragon_kinematics.inputs import DRAGON_BY_NAME
+from dragon_report.dragon_params import dragon_from_params
 from dragon_ros.params_layers import dump_sections, layered_params, load_params_file
 from dragon_ros.signal_flags import SignalFlag
 
 from .bringup_args import check_qos_matches, route
-from .dragon_params import dragon_from_params
 from .processes import child_env, ExecutableNotFound, keep_discovery_local, NAMESPACE
 from .processes import node_argv, NODES
 from .processes import shared_params_file

@@ -12,10 +12,11 @@ from pathlib import Path
 import time
 
 from dragon_recorder.bag_reader import read_bag
+from dragon_report import animation
+from dragon_report.summary import GraphRecord
 from dragon_ros.graph_names import event_topics, RECORDED
 from dragon_ros.params_layers import dump_sections
 
-from . import animation, report
 from .job_client import ClientSession, JobError, START_TIMEOUT_S, wait_until
 from .planner_calls import planner_requests, SERVICES, summarize_answer
 from .processes import child_env, ExecutableNotFound, node_argv, node_entry, shared_params_file
@@ -307,8 +308,8 @@ class GraphRun:
                 contacts.get('scenario_time', float('nan')),
                 contacts.get('min_clearance', math.nan))
             playback['collision_frames_in_contact'] = contacts['frames_in_contact']
-        return report.GraphRecord(services=self.services, playback=playback,
-                                  bag_path=str(self.bag_path.relative_to(self.run_dir)),
-                                  bag_counts=counts, bag_errors=tuple(errors),
-                                  animations=summary_animations(animations),
-                                  service_calls=tuple(calls))
+        return GraphRecord(services=self.services, playback=playback,
+                           bag_path=str(self.bag_path.relative_to(self.run_dir)),
+                           bag_counts=counts, bag_errors=tuple(errors),
+                           animations=summary_animations(animations),
+                           service_calls=tuple(calls))

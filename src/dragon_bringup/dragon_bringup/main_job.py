@@ -39,7 +39,9 @@ import signal
 import sys
 import time
 
-from . import report
+from dragon_report.answers import coil_in_limit_answer, compute_answers, ReportConfig, with_ga
+from dragon_report.run_folder import build_report, new_run_dir
+
 from .job_playback import JobError, run_graph, say
 from .planner_calls import ga_from_plan
 
@@ -69,7 +71,7 @@ def parse_args(argv):
     parser.add_argument('-p', dest='overrides', metavar='NAME:=VALUE', action='append',
                         default=[], help='one key of the dragon, e.g. -p width:=0.36')
     args = parser.parse_args(argv)
-    from .dragon_params import dragon_from_params
+    from dragon_report.dragon_params import dragon_from_params
     try:
         args.dragon = dragon_from_params(args.params, args.overrides)
     except ValueError as error:
@@ -92,9 +94,9 @@ def main(argv=None):
     # explicitly: a shell starts background jobs with it ignored, which Python would keep.
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, _interrupt)
-    config = (report.ReportConfig.quick(args.dragon) if args.quick
-              else report.ReportConfig(dragon=args.dragon))
-    run_dir = report.new_run_dir(args.out).resolve()
+    config = (ReportConfig.quick(args.dragon) if args.quick
+              else ReportConfig(dragon=args.dragon))
+    run_dir = new_run_dir(args.out).resolve()
     say('run folder %s' % run_dir)
     code = 0
     graph, answers = None, None
@@ -105,14 +107,14 @@ def main(argv=None):
             if t_end is None:
                 say('coil-in limit (pure core) for the playback window')
                 started = time.monotonic()
-                contact = report.coil_in_limit_answer(config)
+                contact = coil_in_limit_answer(config)
                 contact_s = time.monotonic() - started
                 t_end = contact.time
 
             def compute():
                 # The GA runs once, in the planner (the costliest step): its answer goes in.
-                return report.compute_answers(config, progress=_progress, contact=contact,
-                                              skip=('turnaround_ga',))
+                return compute_answers(config, progress=_progress, contact=contact,
+                                       skip=('turnaround_ga',))
             try:
                 graph, answers, raw = run_graph(
                     run_dir, config, t_end, args.duration, args.time_scale, compute,
@@ -123,14 +125,14 @@ def main(argv=None):
                     answers.seconds['coil_in_limit'] = contact_s
                 plan = raw.get('plan_turnaround')
                 if plan is not None and plan.success:
-                    report.with_ga(answers, ga_from_plan(plan))
+                    with_ga(answers, ga_from_plan(plan))
             except JobError as error:
                 say('graph failed: %s; writing the report without it' % error)
                 code = 1
         if answers is None:
-            answers = report.compute_answers(config, progress=_progress, contact=contact)
+            answers = compute_answers(config, progress=_progress, contact=contact)
         say('writing tables, figures and summary.md')
-        report.build_report(run_dir, config, progress=_progress, graph=graph, answers=answers)
+        build_report(run_dir, config, progress=_progress, graph=graph, answers=answers)
         bad = list(answers.failures)
         if graph is not None:
             bad += ['service ' + k for k, v in graph.services.items() if not v.get('success')]

@@ -58,7 +58,7 @@ def summarize_answer(name, answer):
 
 def ga_from_plan(answer):
     """
-    Return the planner's PlanTurnaround answer as the report's GA dict (see report.with_ga).
+    Return the planner's PlanTurnaround answer as the report's GA dict (``answers.with_ga``).
 
     The entry radius is |start of arc 1| (the head leaves the coil-in spiral there).
     """

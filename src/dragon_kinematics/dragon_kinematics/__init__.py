@@ -1,5 +1,5 @@
 """
-Bench Dragon kinematics: paths, the rigid chain, exact velocities, contest tables.
+Bench Dragon kinematics: paths, the rigid chain, exact velocities.
 
 Pure numpy core (no rclpy); the ROS 2 node is ``kinematics_node``; the contest's numbers are
 in ``contest``.
@@ -35,8 +35,6 @@ _EXPORTS = {
     'coil_in': 'scenarios',
     'Scenario': 'scenarios',
     'turnaround': 'scenarios',
-    'write_motion_tables': 'tables',
-    'write_snapshot_table': 'tables',
     'handle_speeds': 'velocities',
     'speeds_from_placement': 'velocities',
 }

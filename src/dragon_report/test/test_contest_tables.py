@@ -3,7 +3,7 @@
 import csv
 
 from dragon_kinematics.scenarios import coil_in, turnaround
-from dragon_kinematics.tables import time_labels, write_motion_tables, write_snapshot_table
+from dragon_report.contest_tables import time_labels, write_motion_tables, write_snapshot_table
 import numpy as np
 from openpyxl import load_workbook
 import pytest
@@ -166,7 +166,7 @@ def test_unknown_engine_is_refused(tmp_path):
 
 def test_rounding_is_pythons_correct_rounding():
     """The vectorised rounding against ``round(v, 6)``, ties and near-ties included."""
-    from dragon_kinematics.tables import _rounded
+    from dragon_report.contest_tables import _rounded
     rng = np.random.default_rng(12)
     ties = (np.arange(-2000, 2000) + 0.5) * 1e-6 * rng.integers(1, 10 ** 5, 4000)
     values = np.concatenate([rng.uniform(-20.0, 20.0, 20000), ties, np.nextafter(ties, 0.0),

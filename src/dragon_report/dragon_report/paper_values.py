@@ -11,7 +11,7 @@ nothing of its wording is copied.
 Tables 1-3 (``PaperTable``: row labels and cells as printed), held as the printed lines and read
 with ``parse_tables``, the same parser that reads the paper's text (the test suite checks both
 against the text and against ``tests/data/paper_tables.json``, which this module writes:
-``python -m dragon_bringup.paper_values PAPER.txt > tests/data/paper_tables.json``).
+``python -m dragon_report.paper_values PAPER.txt > tests/data/paper_tables.json``).
 Hand-written: a tab-separated table in plain text is all there is to read.
 """
 
@@ -209,7 +209,7 @@ def main(argv=None):
     """Print the tables parsed from the paper's text file ``argv[0]`` as JSON."""
     argv = sys.argv[1:] if argv is None else argv
     if len(argv) != 1:
-        print('usage: python -m dragon_bringup.paper_values PAPER.txt', file=sys.stderr)
+        print('usage: python -m dragon_report.paper_values PAPER.txt', file=sys.stderr)
         return 2
     with open(argv[0], encoding='utf-8') as handle:
         sys.stdout.write(tables_json(parse_tables(handle.read())))

@@ -13,7 +13,7 @@ the current folder):
   q4  turnaround S-curve and its table       result4.xlsx, result4_位置.csv, result4_速度.csv
   q5  maximum head speed                     (no contest file)
 
-The answers are ``dragon_bringup.answers``' functions, the ones the main job's report calls;
+The answers are ``dragon_report.answers``' functions, the ones the main job's report calls;
 each question imports only the cores it needs (inside its function), so ``q1`` never loads the
 collision or planner packages.  Existing contest files are not overwritten without
 ``--overwrite``: the run stops before computing anything, names them and exits with 1.  A bad

@@ -10,7 +10,7 @@ from pathlib import Path
 from dragon_kinematics.s_curve import s_curve
 import numpy as np
 
-from . import figures
+from . import plots
 from .answers import progress_printer, SAMPLE_HANDLES
 
 
@@ -54,38 +54,38 @@ def write_figures(run_dir, answers, progress=None):
 
     scenario = config.dragon.coil_in()
     snap = np.asarray(config.snapshot_times, dtype=float)
-    attempt('dragon_coil_in', lambda: figures.plot_dragon_snapshots(
+    attempt('dragon_coil_in', lambda: plots.plot_dragon_snapshots(
         out / 'dragon_coil_in.png', snap, scenario.state(snap).positions, geometry))
     labels = ['head', 'body 1', 'body 51', 'body 101', 'body 151', 'body 201', 'tail (rear)']
     if answers.coil_in_state is not None:
         st = answers.coil_in_state
-        attempt('speeds_coil_in', lambda: figures.plot_speeds(
+        attempt('speeds_coil_in', lambda: plots.plot_speeds(
             out / 'speeds_coil_in.png', st.times, st.speeds, SAMPLE_HANDLES, labels,
             'Coil-in (pitch %.2f m): handle speeds' % config.coil_in_pitch))
     if answers.turnaround_state is not None:
         st = answers.turnaround_state
-        attempt('speeds_turnaround', lambda: figures.plot_speeds(
+        attempt('speeds_turnaround', lambda: plots.plot_speeds(
             out / 'speeds_turnaround.png', st.times, st.speeds, SAMPLE_HANDLES, labels,
             'Turnaround (pitch %.2f m): handle speeds' % config.turnaround_pitch))
     if answers.contact is not None:
         c = answers.contact
-        attempt('coil_in_limit', lambda: figures.plot_contact(
+        attempt('coil_in_limit', lambda: plots.plot_contact(
             out / 'coil_in_limit.png', c.positions, geometry, c.bench_a, c.bench_b, c.time))
     if answers.pitch is not None:
         hist = {m: (r.lower_history, r.upper_history, r.evaluations)
                 for m, r in answers.pitch.results.items()}
-        attempt('pitch_search', lambda: figures.plot_search_convergence(
+        attempt('pitch_search', lambda: plots.plot_search_convergence(
             out / 'pitch_search.png', hist))
     ta = answers.turnaround
     if ta is not None and ta.ga and ta.ga.get('best_history'):
-        attempt('ga_convergence', lambda: figures.plot_ga_convergence(
+        attempt('ga_convergence', lambda: plots.plot_ga_convergence(
             out / 'ga_convergence.png', ta.ga['best_history'], ta.ga.get('mean_history')))
 
     def turn_figure():
         scen = config.dragon.turnaround()
         t_show = 10.0
         pos = scen.state(np.array([t_show])).positions[:, 0, :]
-        return figures.plot_turnaround_path(
+        return plots.plot_turnaround_path(
             out / 'turnaround_path.png',
             turnaround_pieces(config.turnaround_pitch, config.turnaround_radius,
                               config.radius_ratio),
@@ -99,7 +99,7 @@ def _paper_table1(path, geometry):
     from .paper_tables_check import compare_table1, our_rows, TABLE_TIMES_S
     t = compare_table1(geometry)
     names = our_rows()
-    return figures.plot_table_residuals(
+    return plots.plot_table_residuals(
         path, TABLE_TIMES_S, t.labels, t.paper - t.ours[list(t.literal)],
         np.abs(t.paper) - np.abs(t.mapped), [names[j] for j in t.mapping])
 

@@ -5,7 +5,7 @@ Every printed number of the source paper that our computation answers, beside ou
 S-curve, exact speeds), what the paper's coarser methods give when run on our cores
 (``paper_methods``), Tables 1 and 2 cell by cell (``paper_tables_check``) and Table 3.
 ``paper_markdown`` formats it for summary.md and docs/paper_comparison.md (written by
-``python -m dragon_bringup.paper_markdown docs/paper_comparison.md``).  Pure: no rclpy.
+``python -m dragon_report.paper_markdown docs/paper_comparison.md``).  Pure: no rclpy.
 Units: s, m, m/s, rad.
 """
 

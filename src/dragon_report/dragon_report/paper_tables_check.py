@@ -3,7 +3,7 @@ The paper's Tables 1 (positions) and 2 (speeds) cell by cell against our result1
 
 Ours: the coil-in of the contest (pitch 0.55 m, head at theta = 32 pi at t = 0, 1 m/s) at the
 six times 0, 60, ..., 300 s, for the head, body benches 1, 51, 101, 151, 201 and the tail's
-rear handle, rounded to 6 decimals as the contest tables (``dragon_kinematics.tables``) round.
+rear handle, rounded to 6 decimals as the contest tables (``contest_tables``) round.
 
 Table 1 prints 11 rows under labels that do not hold what they say ('head y' holds values
 near our head x).  ``compare_table1`` finds the assignment of the paper's rows to our 14 rows

@@ -12,11 +12,11 @@ from pathlib import Path
 import time
 from typing import Optional
 
-from dragon_kinematics.tables import handle_names
 import numpy as np
 
 from . import paper_markdown
 from .answers import SAMPLE_HANDLES
+from .contest_tables import handle_names
 from .paper_values import claim
 
 #: The source paper's printed values (``paper_values``; None = the paper prints none).

@@ -1,19 +1,19 @@
 """
-The contest report from the pure cores: answers, result tables, figures and summary.md.
+A run folder and the whole report written into it: result tables, figures and summary.md.
 
-Pure: no rclpy.  ``build_report(run_dir, config)`` computes the answers (``answers``), writes
-the contest files (``contest_files``), the figures (``report_figures``) and summary.md
-(``summary``) into ``run_dir``; ``new_run_dir`` makes a fresh timestamped folder.  The names
-of those modules that the main job uses are re-exported here.
+Pure: no rclpy.  ``new_run_dir`` makes a fresh timestamped folder; ``build_report(run_dir,
+config)`` computes the answers (``answers``) unless given, and writes the contest files
+(``contest_files``), the figures (``figure_files``) and summary.md (``summary``) into it.
 """
 
 import datetime
 from pathlib import Path
 
-from .answers import (Answers, coil_in_limit_answer, compute_answers, ReportConfig,
-                      with_ga)
+from .answers import compute_answers
 from .contest_files import write_tables
-from .summary import GraphRecord, PAPER, summary_text, write_summary
+from .summary import write_summary
+
+__all__ = ['build_report', 'new_run_dir']
 
 
 def new_run_dir(out='runs', now=None):
@@ -41,13 +41,8 @@ def build_report(run_dir, config=None, progress=print, graph=None, answers=None,
     run_dir.mkdir(parents=True, exist_ok=True)
     if answers is None:
         answers = compute_answers(config, progress, pitch_predicate=pitch_predicate, skip=skip)
-    from .report_figures import write_figures   # matplotlib only when figures are drawn
+    from .figure_files import write_figures   # matplotlib only when figures are drawn
     write_tables(run_dir, answers)
     write_figures(run_dir, answers, progress)
     write_summary(run_dir, answers, graph)
     return answers
-
-
-__all__ = ['Answers', 'GraphRecord', 'PAPER', 'ReportConfig', 'build_report',
-           'coil_in_limit_answer', 'compute_answers', 'new_run_dir', 'summary_text',
-           'with_ga', 'write_summary', 'write_tables']

@@ -1,7 +1,7 @@
 """
 The contest files of the answers: result1/result2/result4 (.xlsx and .csv, contest layout).
 
-The layouts (sheets, labels, 6-decimal rounding) are ``dragon_kinematics.tables``'; this module
+The layouts (sheets, labels, 6-decimal rounding) are ``contest_tables``'; this module
 only says which answer goes into which file.  ``write_tables`` writes all of them,
 ``contest_paths`` names the files a question writes.
 """
@@ -23,14 +23,14 @@ def contest_paths(run_dir, step):
 
 def write_coil_in_tables(run_dir, state):
     """Write result1.xlsx and its two CSVs from the coil-in ChainState; return the paths."""
-    from dragon_kinematics.tables import write_motion_tables
+    from .contest_tables import write_motion_tables
     write_motion_tables(state, Path(run_dir) / 'result1.xlsx', Path(run_dir) / 'result1')
     return contest_paths(run_dir, 'coil_in_tables')
 
 
 def write_contact_table(run_dir, contact):
     """Write result2.xlsx and result2.csv from a ContactAnswer; return the paths."""
-    from dragon_kinematics.tables import write_snapshot_table
+    from .contest_tables import write_snapshot_table
     write_snapshot_table(contact.state, Path(run_dir) / 'result2.xlsx',
                          Path(run_dir) / 'result2.csv')
     return contest_paths(run_dir, 'coil_in_limit')
@@ -38,7 +38,7 @@ def write_contact_table(run_dir, contact):
 
 def write_turnaround_tables(run_dir, state):
     """Write result4.xlsx and its two CSVs from the turnaround ChainState; return the paths."""
-    from dragon_kinematics.tables import write_motion_tables
+    from .contest_tables import write_motion_tables
     write_motion_tables(state, Path(run_dir) / 'result4.xlsx', Path(run_dir) / 'result4')
     return contest_paths(run_dir, 'turnaround_tables')
 

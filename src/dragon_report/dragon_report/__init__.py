@@ -1,0 +1,18 @@
+"""
+Bench Dragon report: the contest's answers from the pure cores and every file made of them.
+
+Pure: no rclpy (it reads the graph's parameter files and bags' results as plain data). Modules:
+
+- ``answers``           each contest question answered by the cores; ``ReportConfig``
+- ``dragon_params``     the dragon the graph's parameter files and ``-p`` describe
+- ``contest_tables``    the contest's table layouts, written as .xlsx and .csv
+- ``contest_files``     which answer goes into which contest file (result1/2/4)
+- ``plots``             the matplotlib drawings, one PNG each
+- ``figure_files``      which answer is drawn into which PNG of ``figures/``
+- ``animation``         the coil-in and turnaround GIFs
+- ``summary``           summary.md (``GraphRecord``: what the main job's graph adds)
+- ``run_folder``        a run folder, and the whole report written into it
+- ``paper_values``, ``paper_tables_check``, ``paper_methods``, ``paper_comparison``,
+  ``paper_markdown``    the source paper's numbers beside ours
+- ``dragon_answer``     the executable: one contest question per process
+"""

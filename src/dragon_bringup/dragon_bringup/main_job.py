@@ -40,6 +40,7 @@ import sys
 import time
 
 from dragon_report.answers import coil_in_limit_answer, compute_answers, ReportConfig, with_ga
+from dragon_report.dragon_params import add_dragon_options, dragon_of_args
 from dragon_report.run_folder import build_report, new_run_dir
 
 from .job_playback import JobError, run_graph, say
@@ -65,17 +66,10 @@ def parse_args(argv):
                         metavar=('FOXGLOVE', 'PAGE'),
                         help='ports of the viewer (Foxglove WebSocket, page; 0 = any free port)')
     parser.add_argument('--no-view', action='store_true', help='do not start the viewer')
-    parser.add_argument('--params', metavar='FILE', action='append', default=[],
-                        help='a ROS 2 parameters file (the dragon and node settings), given to '
-                        'every node and read for the report (repeatable)')
-    parser.add_argument('-p', dest='overrides', metavar='NAME:=VALUE', action='append',
-                        default=[], help='one key of the dragon, e.g. -p width:=0.36')
+    add_dragon_options(parser, 'a ROS 2 parameters file (the dragon and node settings), given '
+                       'to every node and read for the report (repeatable)')
     args = parser.parse_args(argv)
-    from dragon_report.dragon_params import dragon_from_params
-    try:
-        args.dragon = dragon_from_params(args.params, args.overrides)
-    except ValueError as error:
-        parser.error(str(error))
+    args.dragon = dragon_of_args(parser, args)
     for name in ('duration', 'time_scale', 't_end'):
         value = getattr(args, name)
         if value is not None and not (math.isfinite(value) and value > 0.0):

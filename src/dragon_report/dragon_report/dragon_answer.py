@@ -26,6 +26,7 @@ import sys
 import time
 
 from .contest_files import FILES as STEP_FILES
+from .dragon_params import add_dragon_options, dragon_of_args
 
 QUESTIONS = ('q1', 'q2', 'q3', 'q4', 'q5')
 
@@ -98,16 +99,10 @@ def parse(argv):
     parser.add_argument('--out', default='.', help='folder of the contest files (default .)')
     parser.add_argument('--overwrite', action='store_true',
                         help='replace existing contest files')
-    parser.add_argument('--params', metavar='FILE', action='append', default=[],
-                        help='a ROS 2 parameters file describing the dragon (repeatable)')
-    parser.add_argument('-p', dest='overrides', metavar='NAME:=VALUE', action='append',
-                        default=[], help='one key of the dragon, e.g. -p width:=0.36')
+    add_dragon_options(
+        parser, 'a ROS 2 parameters file describing the dragon (repeatable)')
     args = parser.parse_args(argv)
-    from .dragon_params import dragon_from_params
-    try:
-        args.dragon = dragon_from_params(args.params, args.overrides)
-    except ValueError as error:
-        parser.error(str(error))   # the usage and exit code 2, before anything is computed
+    args.dragon = dragon_of_args(parser, args)
     wanted = QUESTIONS if 'all' in args.questions else tuple(
         dict.fromkeys(args.questions))   # in the order given, once each
     return args, wanted

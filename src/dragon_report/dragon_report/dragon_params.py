@@ -5,9 +5,12 @@ The nodes read the dragon description (``dragon_kinematics.inputs.DRAGON``) from
 parameters: the shared dragon.yaml's ``/**`` section, then the user's ``--params`` files, then
 ``-p`` overrides. ``dragon_answer``, the main job and the start script read it here the same
 way, without ROS: every section of a file that applies to a node of the graph is merged
-(``params_layers``), the keys of the dragon are taken, and each node must see the same value of
-each (a dragon key set for one node only would give that node another dragon: refused). An
-override is ``name:=value`` (the value read as YAML, as ``-p`` does).
+(``dragon_ros.params_layers``), the keys of the dragon are taken, and each node must see the
+same value of each (a dragon key set for one node only would give that node another dragon:
+refused). An override is ``name:=value`` (the value read as YAML, as ``-p`` does).
+``add_dragon_options`` and ``dragon_of_args`` are the ``--params FILE`` / ``-p NAME:=VALUE``
+options of the executables that read the dragon this way (``dragon_answer``,
+``dragon_main_job``).
 
 >>> dragon_from_params([], ['width:=0.36']).geometry.width
 0.36
@@ -25,7 +28,8 @@ from dragon_kinematics.inputs import DRAGON, DRAGON_BY_NAME
 from dragon_ros.graph_names import NAMESPACE, NODE_NAMES
 from dragon_ros.params_layers import layered_params, load_params_file, parse_assignment
 
-__all__ = ['dragon_from_params', 'dragon_keys_of', 'GRAPH_NODES']
+__all__ = ['add_dragon_options', 'dragon_from_params', 'dragon_keys_of', 'dragon_of_args',
+           'GRAPH_NODES']
 
 #: The fully qualified names the graph's nodes run under.
 GRAPH_NODES = tuple('%s/%s' % (NAMESPACE, name) for name in NODE_NAMES)
@@ -66,3 +70,19 @@ def dragon_from_params(paths, assignments, base_files=()):
         return Dragon.from_values(first)
     except ValueError as error:
         raise ValueError('the dragon description is refused: %s' % error) from None
+
+
+def add_dragon_options(parser, params_help):
+    """Add ``--params FILE`` (repeatable, ``params_help``) and ``-p NAME:=VALUE`` to ``parser``."""
+    parser.add_argument('--params', metavar='FILE', action='append', default=[],
+                        help=params_help)
+    parser.add_argument('-p', dest='overrides', metavar='NAME:=VALUE', action='append',
+                        default=[], help='one key of the dragon, e.g. -p width:=0.36')
+
+
+def dragon_of_args(parser, args):
+    """Return the Dragon of parsed ``args``; a refusal exits by ``parser.error`` (code 2)."""
+    try:
+        return dragon_from_params(args.params, args.overrides)
+    except ValueError as error:
+        parser.error(str(error))   # the usage and exit code 2, before anything is computed

@@ -7,13 +7,19 @@ a function. The rules:
 - a core module (dragon_kinematics, dragon_collision, dragon_planner, except their node side:
   the ``*_node`` modules and the ``*_messages`` adapters that write core results into
   interface messages) imports no ROS: not rclpy, rcl*, rosidl*, ament*, no interface package
-  (``*_msgs``, ``*_interfaces``, ``*_srvs``), not dragon_ros or dragon_bringup, no node module;
+  (``*_msgs``, ``*_interfaces``, ``*_srvs``), not dragon_ros, no package above the cores
+  (dragon_recorder, dragon_report, dragon_bringup, dragon_viewer), no node module;
 - the cores depend one way: planner -> collision -> kinematics;
-- dragon_ros (the nodes' glue) imports no core, node or dragon_bringup: the node packages depend
-  on it, so it must not depend on them;
+- dragon_ros (the nodes' glue) imports no core, node or package above it: the node packages
+  depend on it, so it must not depend on them;
 - a node-side module imports its own package, the cores below it, dragon_ros and the interfaces,
-  never another package's node or dragon_bringup;
-- dragon_bringup and dragon_viewer sit on top and may import any of them.
+  never another package's node or a package above the cores;
+- dragon_recorder (the recorder node and its bags) imports dragon_ros, the cores, the interfaces,
+  rclpy and rosbags, never the report, the start script or another package's node;
+- dragon_report (answers, contest files, figures, summary) imports the cores and only those
+  modules of dragon_ros that import no ROS themselves (``graph_names``, ``params_layers``); never
+  rclpy or any ROS, the interfaces, a node, the recorder, the start script or the viewer;
+- dragon_bringup (start script, main job) and dragon_viewer sit on top and may import any of them.
 """
 
 import ast
@@ -27,7 +33,9 @@ CORE_MAY_IMPORT = {
     'dragon_collision': {'dragon_collision', 'dragon_kinematics'},
     'dragon_planner': {'dragon_planner', 'dragon_collision', 'dragon_kinematics'},
 }
-PROJECT = set(CORES) | {'dragon_ros', 'dragon_bringup', 'dragon_msgs'}
+# The packages above the cores and dragon_ros.
+ABOVE = ('dragon_recorder', 'dragon_report', 'dragon_bringup', 'dragon_viewer')
+PROJECT = set(CORES) | set(ABOVE) | {'dragon_ros', 'dragon_msgs'}
 ROS_PREFIXES = ('rcl', 'rosidl', 'ament', 'rmw', 'launch')
 INTERFACE_SUFFIXES = ('_msgs', '_interfaces', '_srvs')
 
@@ -55,10 +63,10 @@ def imports_of(path, package_dir):
 
 
 def is_ros(name):
-    """Whether an import (dotted name) is of ROS: client library, tooling or interfaces."""
+    """Whether an import (dotted name) is of ROS: client library, tooling, interfaces, our glue."""
     top = name.split('.')[0]
     return (top.startswith(ROS_PREFIXES) or top.endswith(INTERFACE_SUFFIXES)
-            or top in ('dragon_ros', 'dragon_bringup', 'dragon_msgs'))
+            or top in ('dragon_ros', 'dragon_msgs') or top in ABOVE)
 
 
 def is_node_module(name):
@@ -66,14 +74,35 @@ def is_node_module(name):
     return name.split('.')[-1].endswith('_node')
 
 
+def pure_glue(src=SRC):
+    """Return the dragon_ros modules that import no ROS (by name: 'dragon_ros.graph_names')."""
+    package_dir = Path(src) / 'dragon_ros'
+    imports = {}
+    for path in sorted((package_dir / 'dragon_ros').glob('*.py')):
+        module = 'dragon_ros.' + path.stem
+        imports[module] = imports_of(path, package_dir)
+    impure = {m for m, names in imports.items()
+              if any(is_ros(n) and not n.startswith('dragon_ros') for n in names)}
+    changed = True
+    while changed:   # a module that imports an impure one of dragon_ros is impure too
+        changed = False
+        for module, names in imports.items():
+            if module not in impure and any(n in impure or n.rsplit('.', 1)[0] in impure
+                                            for n in names if n.startswith('dragon_ros.')):
+                impure.add(module)
+                changed = True
+    return set(imports) - impure - {'dragon_ros.__init__'}
+
+
 def violations(src=SRC):
     """Return one line per import under ``src`` against the rules of the module docstring."""
     found = []
+    pure = pure_glue(src) if (Path(src) / 'dragon_ros').is_dir() else set()
     for package_dir in sorted(p for p in Path(src).iterdir() if (p / p.name).is_dir()):
         package = package_dir.name
         for path in sorted((package_dir / package).rglob('*.py')):
             for name in imports_of(path, package_dir):
-                why = _rule_broken(package, path.stem, name, name.split('.')[0])
+                why = _rule_broken(package, path.stem, name, name.split('.')[0], pure)
                 if why:
                     found.append('%s imports %s: %s' % (path.relative_to(package_dir), name, why))
     return found
@@ -82,7 +111,7 @@ def violations(src=SRC):
 NODE_SIDE_SUFFIXES = ('_node', '_messages')
 
 
-def _rule_broken(package, module, name, top):
+def _rule_broken(package, module, name, top, pure):
     if package in CORES and not module.endswith(NODE_SIDE_SUFFIXES):
         if is_ros(name):
             return 'a core imports no ROS'
@@ -91,15 +120,34 @@ def _rule_broken(package, module, name, top):
         if is_node_module(name):
             return 'a core imports no node'
     elif package in CORES:  # the node side
-        if top == 'dragon_bringup':
-            return 'a node does not import the bringup'
+        if top in ABOVE:
+            return 'a node does not import a package above the cores'
         if top in CORES and top not in CORE_MAY_IMPORT[package]:
             return 'against the direction planner -> collision -> kinematics'
         if is_node_module(name) and not name.endswith('.' + module):
             return "a node does not import another node's module"
     elif package == 'dragon_ros':
-        if top in CORES or top == 'dragon_bringup':
-            return 'the glue imports no core, node or bringup (they depend on it)'
+        if top in CORES or top in ABOVE:
+            return 'the glue imports no core, node or package above it (they depend on it)'
+    elif package == 'dragon_recorder':
+        if top in ('dragon_report', 'dragon_bringup', 'dragon_viewer'):
+            return 'the recorder imports no report, start script or viewer'
+        if top in CORES and is_node_module(name):
+            return "the recorder does not import another package's node"
+    elif package == 'dragon_report':
+        return _report_rule_broken(name, top, pure)
+    return None
+
+
+def _report_rule_broken(name, top, pure):
+    if top == 'dragon_ros':
+        if name != 'dragon_ros' and not any(name == m or name.startswith(m + '.')
+                                            for m in pure):
+            return 'the report imports only the modules of dragon_ros that import no ROS'
+    elif is_ros(name) and top != 'dragon_report':
+        return 'the report imports no ROS, interface, recorder, start script or viewer'
+    elif is_node_module(name):
+        return 'the report imports no node'
     return None
 
 
@@ -123,7 +171,28 @@ def test_the_check_catches_imports_against_the_direction(tmp_path):
     module('dragon_planner', 'planner_node',
            'from dragon_kinematics import kinematics_node\nfrom dragon_collision import sat\n')
     module('dragon_ros', 'parameters', 'from dragon_kinematics.bench import BenchGeometry\n')
-    module('dragon_bringup', 'main_job', 'from dragon_planner import planner_node\n')
+    module('dragon_bringup', 'main_job', 'from dragon_planner import planner_node\n'
+           'from dragon_report import answers\nfrom dragon_recorder import bag_reader\n')
+    module('dragon_ros', 'graph_names', 'from dataclasses import dataclass\n')
+    module('dragon_ros', 'params_layers', 'import yaml\nfrom .graph_names import NAMESPACE\n')
+    module('dragon_ros', 'diagnostics', 'import rclpy\n')
+    module('dragon_ros', 'namesakes', 'from .diagnostics import OK\n')   # impure through it
+    module('dragon_ros', 'signals', 'from dragon_recorder import bag_writer\n')
+    module('dragon_collision', 'collision_node', 'from dragon_report import answers\n')
+    module('dragon_recorder', 'recorder_node',
+           'import rclpy\nfrom rosbags.rosbag2 import Writer\n'
+           'from dragon_ros import qos_overrides\nfrom dragon_kinematics.dragon import Dragon\n'
+           'from dragon_report import summary\n')
+    module('dragon_recorder', 'bag_reader',
+           'from dragon_bringup import processes\nfrom dragon_planner import planner_node\n')
+    module('dragon_report', 'answers',
+           'from dragon_planner import pitch_search\nfrom dragon_ros.graph_names import NODE_NAMES'
+           '\nfrom dragon_ros import params_layers\nfrom . import summary\n')
+    module('dragon_report', 'summary', 'import rclpy\nfrom dragon_ros.diagnostics import OK\n')
+    module('dragon_report', 'plots',
+           'from dragon_ros import namesakes\nimport dragon_recorder\n'
+           'from dragon_msgs.msg import ContactArray\n'
+           'from dragon_collision import collision_node\n')
     found = violations(tmp_path)
     expected = [
         'dragon_collision/sat.py imports dragon_msgs.msg',
@@ -133,11 +202,31 @@ def test_the_check_catches_imports_against_the_direction(tmp_path):
         'dragon_planner/genetic.py imports dragon_ros.cdr',
         'dragon_planner/planner_node.py imports dragon_kinematics.kinematics_node',
         'dragon_ros/parameters.py imports dragon_kinematics.bench',
+        'dragon_ros/signals.py imports dragon_recorder',
+        'dragon_collision/collision_node.py imports dragon_report',
+        'dragon_recorder/recorder_node.py imports dragon_report',
+        'dragon_recorder/bag_reader.py imports dragon_bringup',
+        'dragon_recorder/bag_reader.py imports dragon_planner.planner_node',
+        'dragon_report/summary.py imports rclpy',
+        'dragon_report/summary.py imports dragon_ros.diagnostics',
+        'dragon_report/plots.py imports dragon_ros.namesakes',
+        'dragon_report/plots.py imports dragon_recorder',
+        'dragon_report/plots.py imports dragon_msgs.msg',
+        'dragon_report/plots.py imports dragon_collision.collision_node',
     ]
     for start in expected:
         assert any(line.startswith(start + ':') for line in found), (start, found)
     # Allowed: a node importing rclpy, dragon_ros and lower cores; a core importing a lower
-    # core; the bringup importing a node.
+    # core; the bringup importing a node, the report and the recorder; the recorder importing
+    # rclpy, rosbags, dragon_ros and a core; the report importing a core, the pure modules of
+    # dragon_ros and itself.
     for allowed in ('kinematics_node.py', 'frame_check.py', 'main_job.py', 'planner_messages.py',
-                    'planner_node.py imports dragon_collision'):
+                    'planner_node.py imports dragon_collision', 'answers.py',
+                    'recorder_node.py imports rclpy', 'recorder_node.py imports rosbags',
+                    'recorder_node.py imports dragon_ros', 'recorder_node.py imports dragon_kin',
+                    'params_layers.py', 'graph_names.py'):
         assert not any(allowed in line for line in found), (allowed, found)
+    # parameters imports a core (a violation of its own, above), not ROS; signals imports the
+    # recorder.
+    assert pure_glue(tmp_path) == {'dragon_ros.graph_names', 'dragon_ros.params_layers',
+                                   'dragon_ros.parameters'}

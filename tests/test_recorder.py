@@ -376,41 +376,43 @@ def test_a_burst_received_before_sigint_is_drained_into_the_bag(tmp_path, ros_no
 
 class _Stream:
     """
-    An executor whose every spin (>= 2 ms) delivers one message to ``node``, ``cap`` at most.
+    An executor whose spins (>= 2 ms each) deliver one message to ``node`` every ``every`` spins.
 
-    A publisher that does not pause; ``spun`` counts the spins; ``hurry`` is raised at spin
-    ``hurry_at``.
+    ``spun`` counts the spins; ``hurry`` is raised at spin ``hurry_at``.
     """
 
-    def __init__(self, node, hurry=None, hurry_at=None, cap=1000):
+    def __init__(self, node, every=1, hurry=None, hurry_at=None):
         import types
         self.context = types.SimpleNamespace(ok=lambda: True)
-        self.node, self.hurry, self.hurry_at, self.cap, self.spun = node, hurry, hurry_at, cap, 0
+        self.node, self.every, self.hurry, self.hurry_at = node, every, hurry, hurry_at
+        self.spun = 0
 
     def spin_once(self, timeout_sec):
         time.sleep(min(timeout_sec, 0.002))
         self.spun += 1
-        if self.spun <= self.cap:
+        if self.spun % self.every == 0:
             self.node.messages_received += 1
         if self.spun == self.hurry_at:
             self.hurry.raise_flag()
 
 
-def test_the_drain_ends_when_hurried_or_at_its_limit_while_messages_keep_coming():
-    """Messages that do not stop: the second signal (hurry) or drain_limit_s ends the drain."""
+def test_the_drain_ends_when_hurried_or_at_a_pause_after_its_limit():
+    """A stream that never pauses ends only by the second signal; one that pauses, at the limit."""
     import types
     from dragon_recorder.recorder_node import drain
     from dragon_ros.signal_flags import SignalFlag
     hurry = SignalFlag()
     node = types.SimpleNamespace(messages_received=7)
-    stream = _Stream(node, hurry, hurry_at=5)
-    assert drain(node, stream, hurry, limit_s=3600.0) == 5 and stream.spun == 5
+    stream = _Stream(node, hurry=hurry, hurry_at=5)
+    assert drain(node, stream, hurry, limit_s=0.0) == 5 and stream.spun == 5
+    # Every other spin empty: never idle (two empty spins in a row), so limit_s ends it; each
+    # spin sleeps >= 2 ms, so within 0.2 s there are at most 101 of them, on any machine.
     node = types.SimpleNamespace(messages_received=0)
-    stream = _Stream(node)
+    stream = _Stream(node, every=2)
     started = time.monotonic()
     taken = drain(node, stream, SignalFlag(), limit_s=0.2)
-    # Each spin sleeps >= 2 ms: within 0.2 s at most 101 of them, on any machine.
-    assert time.monotonic() - started >= 0.2 and 0 < taken == stream.spun <= 101
+    assert time.monotonic() - started >= 0.2 and stream.spun <= 102
+    assert taken == stream.spun // 2 > 0
 
 
 def test_a_second_signal_raises_hurry():

@@ -25,8 +25,9 @@ Parameters of the node:
   topics          see recorder_topics (default handle_poses, dragon_state, contacts, planner/plan;
                   service calls: '<service>/_service_event', e.g. planner/coil_in_limit/...)
   flush_period_s  seconds between flushes to disk (0 = only at close); bounds a kill -9's loss
-  drain_limit_s   longest wait (s) after SIGINT / SIGTERM for messages DDS already holds
-                  (default 2 s: within the start script's stop grace; a second signal cuts it)
+  drain_limit_s   longest wait (s) after SIGINT / SIGTERM for messages DDS already holds, once
+                  they pause (default 2 s: within the start script's stop grace; a second
+                  signal cuts it, also a backlog that does not pause)
 The first four are read-only (a set at run time is refused with the reason: the bag is open);
 flush_period_s and drain_limit_s apply at once when set at run time.
 
@@ -379,9 +380,11 @@ def drain(node, executor, hurry, idle_s=0.05, limit_s=DRAIN_LIMIT_S):
     """
     Spin until no message came for ``idle_s``: take what DDS holds; return how many.
 
-    Gives up after ``limit_s`` or when ``hurry`` is set (a second SIGINT / SIGTERM): the
-    supervisor escalates to SIGKILL about 3.8 s after its SIGINT, and the bag must be closed
-    before that.
+    Gives up when ``hurry`` is set (a second SIGINT / SIGTERM: the supervisor sends its SIGTERM
+    before it escalates to SIGKILL, about 3.8 s after its SIGINT, and the bag must be closed
+    before that), or at the first spin without a message after ``limit_s``: a backlog that
+    keeps coming (a restarted recorder catching up on transient-local histories) is taken
+    until the second signal.
     """
     start = count = node.messages_received
     last = time.monotonic()
@@ -389,17 +392,14 @@ def drain(node, executor, hurry, idle_s=0.05, limit_s=DRAIN_LIMIT_S):
     empty = 0
     # Idle is judged by the clock and by two empty spins in a row, not by either alone: a spin may
     # run the flush timer instead, and on a loaded machine that one spin can outlast idle_s.
-    # The limit holds also while messages keep coming (a publisher that never pauses).
     while executor.context.ok() and not hurry.is_set():
         executor.spin_once(timeout_sec=idle_s)
         now = time.monotonic()
-        if now >= deadline:
-            break
         if node.messages_received != count:
             count, last, empty = node.messages_received, now, 0
             continue
         empty += 1
-        if now - last >= idle_s and empty >= 2:
+        if (now - last >= idle_s and empty >= 2) or now >= deadline:
             break
     return node.messages_received - start
 

@@ -1,10 +1,10 @@
 """
 The start script and its process supervisor.
 
-First the pure supervisor (dragon_bringup.graph_process) with dummy ``python -c`` children whose
-behaviour is known (run forever, log their signals, ignore signals, crash, exit with a
-configuration error): readiness, restart backoff, giving up with the child's last stderr lines,
-stop order and escalation, no orphans when the supervisor is SIGKILLed. Then the real
+First the pure supervisor (dragon_bringup.supervisor.Supervisor) with dummy ``python -c``
+children whose behaviour is known (run forever, log their signals, ignore signals, crash, exit
+with a configuration error): readiness, restart backoff, giving up with the child's last stderr
+lines, stop order and escalation, no orphans when the supervisor is SIGKILLed. Then the real
 ``dragon_bringup`` executable: the graph appears in this process's view of the ROS graph, a
 SIGKILLed node is restarted, SIGINT brings everything down within 5 s with exit code 0 and a bag
 that reads back, and a missing package or a crashing node makes it give up with a non-zero exit.
@@ -54,17 +54,22 @@ CRASH = ('import sys, time\n'
 
 
 def _graph(specs, **kwargs):
-    from dragon_bringup.graph_process import Graph, RestartPolicy
+    from dragon_bringup.supervisor import RestartPolicy, Supervisor
     policy = kwargs.pop('policy', RestartPolicy(ready_after_s=0.2))
     events = []
-    graph = Graph(specs, policy, on_event=lambda name, msg: events.append((name, msg)),
-                  **kwargs)
+    graph = Supervisor(specs, policy, on_event=lambda name, msg: events.append((name, msg)),
+                       **kwargs)
     return graph, events
 
 
 def _spec(name, code, *args, group=0):
-    from dragon_bringup.graph_process import ChildSpec
+    from dragon_bringup.supervisor import ChildSpec
     return ChildSpec(name, (PY, '-c', code) + tuple(args), stop_group=group)
+
+
+def _all_up(graph):
+    """Whether every child is up, as the start script reads it from ``status()``."""
+    return all(s.state == 'up' for s in graph.status())
 
 
 def _alive(pid):
@@ -79,7 +84,7 @@ def _alive(pid):
 # --- the supervisor with dummy children ----------------------------------------------------
 
 def test_policy_backoff_and_validation():
-    from dragon_bringup.graph_process import RestartPolicy
+    from dragon_bringup.supervisor import RestartPolicy
     policy = RestartPolicy(backoff_s=0.5, backoff_factor=2.0, max_backoff_s=3.0)
     assert [policy.delay_s(k) for k in (1, 2, 3, 4, 5)] == [0.5, 1.0, 2.0, 3.0, 3.0]
     for bad in ({'backoff_s': -1.0}, {'backoff_factor': 0.5}, {'max_failures': 0},
@@ -94,7 +99,7 @@ def test_up_restart_after_sigkill_and_stop_order(tmp_path):
                             _spec('node_b', LOGGED, log, 'node_b'),
                             _spec('rec', LOGGED, log, 'rec', group=1)])
     graph.start()
-    assert graph.wait_ready(liveness_s(0.1)), graph.status()
+    assert wait_for(lambda: _all_up(graph), liveness_s(0.1)), graph.status()
 
     def started(name):
         text = log.read_text() if log.exists() else ''
@@ -129,7 +134,7 @@ def test_escalates_to_sigkill_within_the_timeout(tmp_path):
     ignoring = tmp_path / 'ignoring'
     graph, _ = _graph([_spec('stubborn', STUBBORN, str(ignoring))])
     graph.start()
-    assert graph.wait_ready(liveness_s(0.1))
+    assert wait_for(lambda: _all_up(graph), liveness_s(0.1))
     assert wait_for(ignoring.exists, liveness_s(0.1))  # both signals ignored by now
     t0 = time.monotonic()
     codes = graph.stop(2.0)
@@ -139,15 +144,15 @@ def test_escalates_to_sigkill_within_the_timeout(tmp_path):
 
 
 def test_crashing_child_backs_off_then_gives_up_with_its_stderr(tmp_path):
-    from dragon_bringup.graph_process import RestartPolicy
+    from dragon_bringup.supervisor import RestartPolicy
     log = tmp_path / 'starts'
     policy = RestartPolicy(backoff_s=0.2, backoff_factor=2.0, max_failures=3, window_s=30.0,
                            ready_after_s=5.0)
     graph, events = _graph([_spec('crasher', CRASH, log), _spec('fine', FOREVER)],
                            policy=policy)
     graph.start()
-    assert graph.wait_failure(20.0)
-    assert not graph.wait_ready(0.1)
+    assert wait_for(graph.failed, 20.0)
+    assert not _all_up(graph)
     crasher = graph.status()[0]
     assert crasher.state == 'failed' and crasher.restarts == 2 and crasher.last_exit_code == 3
     assert 'died 3 times within 30 s' in crasher.reason
@@ -164,19 +169,19 @@ def test_crashing_child_backs_off_then_gives_up_with_its_stderr(tmp_path):
 def test_configuration_error_is_not_restarted():
     graph, _ = _graph([_spec('config', 'import sys; sys.exit(2)')])
     graph.start()
-    assert graph.wait_failure(10.0)
+    assert wait_for(graph.failed, 10.0)
     status = graph.status()[0]
     assert status.restarts == 0 and 'configuration error' in status.reason
     graph.stop(1.0)
 
 
 def test_missing_executable_and_bad_specs(tmp_path):
-    from dragon_bringup.graph_process import ChildSpec, Graph, GraphError
-    graph = Graph([ChildSpec('ghost', (str(tmp_path / 'no_such_node'),))])
+    from dragon_bringup.supervisor import ChildSpec, GraphError, Supervisor
+    graph = Supervisor([ChildSpec('ghost', (str(tmp_path / 'no_such_node'),))])
     with pytest.raises(GraphError, match='ghost'):
         graph.start()
     with pytest.raises(ValueError):
-        Graph([ChildSpec('a', (PY,)), ChildSpec('a', (PY,))])
+        Supervisor([ChildSpec('a', (PY,)), ChildSpec('a', (PY,))])
     with pytest.raises(ValueError):
         ChildSpec('a', ())
 
@@ -185,16 +190,17 @@ def test_probe_decides_when_a_child_is_up(tmp_path):
     flag = tmp_path / 'flag'
     graph, _ = _graph([_spec('probed', FOREVER)], probe=lambda name: flag.exists())
     graph.start()
-    assert not graph.wait_ready(0.6)  # alive, but the probe says no
+    time.sleep(0.6)
+    assert graph.status()[0].state == 'starting'  # alive, but the probe says no
     flag.touch()
-    assert graph.wait_ready(liveness_s(0.1))
+    assert wait_for(lambda: _all_up(graph), liveness_s(0.1))
     graph.stop(2.0)
 
 
 SUPERVISOR = textwrap.dedent("""
     import sys, time
-    from dragon_bringup.graph_process import ChildSpec, Graph
-    graph = Graph([ChildSpec('child', (sys.executable, '-c', %r))], on_event=None).start()
+    from dragon_bringup.supervisor import ChildSpec, Supervisor
+    graph = Supervisor([ChildSpec('child', (sys.executable, '-c', %r))], on_event=None).start()
     while not graph.status()[0].pid:
         time.sleep(0.01)
     print(graph.status()[0].pid, flush=True)
@@ -226,7 +232,7 @@ def test_children_discover_on_loopback_unless_the_user_chose_a_range():
 
 
 def test_section_keys_match_as_rcl_wildcards():
-    from dragon_bringup.params_layers import node_matches
+    from dragon_ros.params_layers import node_matches
     fqn = '/dragon/kinematics'
     for key in ('/**', '/**/kinematics', '/dragon/kinematics', 'kinematics', '/*/kinematics',
                 '/dragon/*', '/**/kin*'):
@@ -236,7 +242,7 @@ def test_section_keys_match_as_rcl_wildcards():
 
 
 def test_layers_later_wins_and_values_read_as_yaml(tmp_path):
-    from dragon_bringup.params_layers import dump_sections, layered_params, load_params_file
+    from dragon_ros.params_layers import dump_sections, layered_params, load_params_file
     first = tmp_path / 'first.yaml'
     first.write_text('/**:\n  ros__parameters:\n    a: 1\n    nested: {x: 1, y: 1}\n'
                      '/**/planner:\n  ros__parameters:\n    a: 7\n')

@@ -2,7 +2,7 @@
 The start script ``dragon_bringup``: the Bench Dragon graph as supervised processes, no launch.
 
 Starts kinematics, collision and planner (the recorder with ``--record PATH``, the viewer with
-``--view``: its page and Foxglove addresses are printed once it listens) from their
+``--view``: its page and Foxglove addresses are printed once its /diagnostics say them) from their
 installed executables (``processes``: resolved as ``ros2 run`` does), each with
 ``--ros-args -r __ns:=/dragon --params-file <shared dragon.yaml>``,
 then ``--params-file`` of each ``--params FILE``, then a generated file that repeats the user's
@@ -37,14 +37,15 @@ import threading
 import time
 
 from dragon_kinematics.inputs import DRAGON_BY_NAME
+from dragon_report.dragon_params import dragon_from_params
+from dragon_ros.params_layers import dump_sections, layered_params, load_params_file
+from dragon_ros.signal_flags import SignalFlag
 
 from .bringup_args import check_qos_matches, route
-from .dragon_params import dragon_from_params
-from .graph_process import ChildSpec, Graph, GraphError, RestartPolicy
-from .params_layers import dump_sections, layered_params, load_params_file
 from .processes import child_env, ExecutableNotFound, keep_discovery_local, NAMESPACE
 from .processes import node_argv, NODES
-from .processes import shared_params_file, viewer_addresses
+from .processes import shared_params_file
+from .supervisor import ChildSpec, GraphError, RestartPolicy, Supervisor
 
 STOP_TIMEOUT_S = 5.0
 RECORDER = 'recorder'
@@ -211,7 +212,8 @@ class RosProbe:
 
     A hidden node of this process (its name carries this pid) lists the graph's nodes and hears
     /diagnostics, where every node of the graph says who it is (``dragon_ros.namesakes``): a
-    node under the namespace from another process than ours is a stranger (another graph).
+    node under the namespace from another process than ours is a stranger (another graph); the
+    viewer says there where to watch it (``dragon_ros.diagnostics.viewer_addresses``).
     A node killed with SIGKILL stays in the graph until DDS notices (its participant's lease), so
     right after such a restart "up" may mean the old entry; it is exact for normal starts.
     """
@@ -232,7 +234,8 @@ class RosProbe:
                                        context=self._context, enable_rosout=False,
                                        start_parameter_services=False)
         self._lock = threading.Lock()
-        self._heard = {}   # fqn -> identity dict, from /diagnostics
+        self._heard = {}   # (fqn, host, pid) -> identity dict, from /diagnostics
+        self._viewers = {}   # (host, pid) -> (page URL, Foxglove URL), from /diagnostics
         self._node.create_subscription(DiagnosticArray, '/diagnostics', self._on_diagnostics,
                                        DIAGNOSTICS_QOS)
         self._executor = SingleThreadedExecutor(context=self._context)
@@ -248,10 +251,14 @@ class RosProbe:
                 return
 
     def _on_diagnostics(self, array):
+        from dragon_ros.diagnostics import viewer_addresses
         from dragon_ros.namesakes import status_identities
         with self._lock:
             for who in status_identities(array):
                 self._heard[(who['node'], who['host'], who['pid'])] = who
+            for viewer in viewer_addresses(array):
+                self._viewers[(viewer.get('host'), viewer.get('pid'))] = (
+                    viewer['page_url'], viewer['foxglove_url'])
 
     def __call__(self, name):
         with self._lock:
@@ -263,6 +270,13 @@ class RosProbe:
         with self._lock:
             return {who['node'] for who in self._heard.values()
                     if who['host'] == host and who['pid'].isdigit() and int(who['pid']) in pids}
+
+    def viewer_addresses(self, pids):
+        """Return (page URL, Foxglove WebSocket URL) of our viewer (one of ``pids``), or None."""
+        host = socket.gethostname()
+        with self._lock:
+            return next((urls for (where, pid), urls in self._viewers.items()
+                         if where == host and str(pid).isdigit() and int(pid) in pids), None)
 
     def strangers(self, pids, before=None):
         """
@@ -294,37 +308,6 @@ def status_table(statuses):
     return '\n'.join(lines)
 
 
-class SignalFlag:
-    """
-    A flag a signal handler sets, polled by the main loop.
-
-    Not a ``threading.Event``: its ``set()`` takes the lock that its ``wait()`` holds for a
-    moment, and a Python signal handler runs in the main thread between two bytecodes, so a
-    signal landing inside ``wait()`` can deadlock the thread on itself (the class of bug of
-    CPython issue 126434). A plain attribute and ``time.sleep`` take no lock.
-    """
-
-    def __init__(self):
-        self._raised = False
-
-    def raise_flag(self, *_):
-        """Raise the flag (the signature of a signal handler)."""
-        self._raised = True
-
-    def clear(self):
-        """Lower the flag."""
-        self._raised = False
-
-    def is_set(self):
-        """Whether the flag is raised."""
-        return self._raised
-
-    def wait(self, timeout_s):
-        """Sleep ``timeout_s`` (s) unless the flag is raised already."""
-        if not self._raised:
-            time.sleep(timeout_s)
-
-
 def _repair_left_bags(path):
     """
     Repair the bags a recorder left unfinished at ``path`` and its numbered siblings.
@@ -335,7 +318,7 @@ def _repair_left_bags(path):
     parent, name = os.path.split(os.path.abspath(path))
     if not os.path.isdir(parent):
         return
-    from .bag_writer import is_unfinished_bag, repair_bag   # rosbags: only when recording
+    from dragon_recorder.bag_writer import is_unfinished_bag, repair_bag  # rosbags: if recording
     candidates = [name] + sorted(d for d in os.listdir(parent) if d.startswith(name + '_'))
     for candidate in candidates:
         bag = os.path.join(parent, candidate)
@@ -379,13 +362,10 @@ def main(argv=None):
             _say('no ROS graph probe (%s): a node counts as up once alive for 1 s' % error)
 
         def echo(name, line):
-            addresses = viewer_addresses(line) if name == VIEWER else None
-            if addresses:   # said even with --quiet: it is how to watch the graph
-                _say('viewer: page %s  Foxglove WebSocket %s' % addresses)
             if not args.quiet:
                 print('[%s] %s' % (name, line), file=sys.stderr, flush=True)
-        graph = Graph(specs, policy, probe=probe,
-                      on_event=lambda name, message: _say('%s %s' % (name, message)), echo=echo)
+        graph = Supervisor(specs, policy, probe=probe, echo=echo,
+                           on_event=lambda name, message: _say('%s %s' % (name, message)))
         started = time.monotonic()
         try:
             graph.start()
@@ -413,7 +393,7 @@ def main(argv=None):
 def _supervise(graph, args, stop, show, started, probe=None):
     end = None   # --duration counts from "graph up": the playback's wall time, not start-up
     ready_deadline = started + args.ready_timeout
-    announced = warned = False
+    announced = warned = viewer_said = False
     own = set()   # every pid our children ever had: a restarted node's old reports are ours
     since = time.time() - (time.monotonic() - started)   # our start, UNIX s
     while not stop.is_set():
@@ -438,6 +418,10 @@ def _supervise(graph, args, stop, show, started, probe=None):
             warned = True
             _say('WARNING: another graph started under %s in this ROS domain: %s; their topics '
                  'mix with ours' % (NAMESPACE, ', '.join(others)))
+        addresses = probe.viewer_addresses(own) if probe is not None else None
+        if addresses and not viewer_said:   # said even with --quiet: how to watch the graph
+            viewer_said = True
+            _say('viewer: page %s  Foxglove WebSocket %s' % addresses)
         if not announced:
             if all(s.state == 'up' for s in statuses) and _reporting(probe, own, statuses):
                 announced = True

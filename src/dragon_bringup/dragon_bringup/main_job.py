@@ -28,8 +28,9 @@ every step gave its answer, 1 otherwise (the folder is still written), 130 on SI
 SIGTERM (the graph is brought down first; no report then).
 Node overrides go in ``<run>/job_params.yaml``, a second ``--params-file`` with node-keyed
 sections (it wins whatever the order of the shared file's sections; the run folder keeps it).
-Child output: ``<run>/logs/<node>.log``. Modules: ``job_graph`` (the nodes as processes, playback,
-bag), ``job_client`` (this process's node), ``planner_calls`` (requests, answers), ``bag_reader``.
+Child output: ``<run>/logs/<node>.log``. Modules: ``job_playback`` (the nodes as processes,
+playback, bag), ``job_client`` (this process's node), ``planner_calls`` (requests, answers),
+``dragon_recorder.bag_reader``.
 """
 
 import argparse
@@ -38,8 +39,11 @@ import signal
 import sys
 import time
 
-from . import report
-from .job_graph import JobError, run_graph, say
+from dragon_report.answers import coil_in_limit_answer, compute_answers, ReportConfig, with_ga
+from dragon_report.dragon_params import add_dragon_options, dragon_of_args
+from dragon_report.run_folder import build_report, new_run_dir
+
+from .job_playback import JobError, run_graph, say
 from .planner_calls import ga_from_plan
 
 
@@ -62,17 +66,10 @@ def parse_args(argv):
                         metavar=('FOXGLOVE', 'PAGE'),
                         help='ports of the viewer (Foxglove WebSocket, page; 0 = any free port)')
     parser.add_argument('--no-view', action='store_true', help='do not start the viewer')
-    parser.add_argument('--params', metavar='FILE', action='append', default=[],
-                        help='a ROS 2 parameters file (the dragon and node settings), given to '
-                        'every node and read for the report (repeatable)')
-    parser.add_argument('-p', dest='overrides', metavar='NAME:=VALUE', action='append',
-                        default=[], help='one key of the dragon, e.g. -p width:=0.36')
+    add_dragon_options(parser, 'a ROS 2 parameters file (the dragon and node settings), given '
+                       'to every node and read for the report (repeatable)')
     args = parser.parse_args(argv)
-    from .dragon_params import dragon_from_params
-    try:
-        args.dragon = dragon_from_params(args.params, args.overrides)
-    except ValueError as error:
-        parser.error(str(error))
+    args.dragon = dragon_of_args(parser, args)
     for name in ('duration', 'time_scale', 't_end'):
         value = getattr(args, name)
         if value is not None and not (math.isfinite(value) and value > 0.0):
@@ -91,9 +88,9 @@ def main(argv=None):
     # explicitly: a shell starts background jobs with it ignored, which Python would keep.
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, _interrupt)
-    config = (report.ReportConfig.quick(args.dragon) if args.quick
-              else report.ReportConfig(dragon=args.dragon))
-    run_dir = report.new_run_dir(args.out).resolve()
+    config = (ReportConfig.quick(args.dragon) if args.quick
+              else ReportConfig(dragon=args.dragon))
+    run_dir = new_run_dir(args.out).resolve()
     say('run folder %s' % run_dir)
     code = 0
     graph, answers = None, None
@@ -104,14 +101,14 @@ def main(argv=None):
             if t_end is None:
                 say('coil-in limit (pure core) for the playback window')
                 started = time.monotonic()
-                contact = report.coil_in_limit_answer(config)
+                contact = coil_in_limit_answer(config)
                 contact_s = time.monotonic() - started
                 t_end = contact.time
 
             def compute():
                 # The GA runs once, in the planner (the costliest step): its answer goes in.
-                return report.compute_answers(config, progress=_progress, contact=contact,
-                                              skip=('turnaround_ga',))
+                return compute_answers(config, progress=_progress, contact=contact,
+                                       skip=('turnaround_ga',))
             try:
                 graph, answers, raw = run_graph(
                     run_dir, config, t_end, args.duration, args.time_scale, compute,
@@ -122,14 +119,14 @@ def main(argv=None):
                     answers.seconds['coil_in_limit'] = contact_s
                 plan = raw.get('plan_turnaround')
                 if plan is not None and plan.success:
-                    report.with_ga(answers, ga_from_plan(plan))
+                    with_ga(answers, ga_from_plan(plan))
             except JobError as error:
                 say('graph failed: %s; writing the report without it' % error)
                 code = 1
         if answers is None:
-            answers = report.compute_answers(config, progress=_progress, contact=contact)
+            answers = compute_answers(config, progress=_progress, contact=contact)
         say('writing tables, figures and summary.md')
-        report.build_report(run_dir, config, progress=_progress, graph=graph, answers=answers)
+        build_report(run_dir, config, progress=_progress, graph=graph, answers=answers)
         bad = list(answers.failures)
         if graph is not None:
             bad += ['service ' + k for k, v in graph.services.items() if not v.get('success')]

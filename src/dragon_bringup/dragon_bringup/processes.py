@@ -15,15 +15,15 @@ The start script, the main job, the tests, the benchmarks and ``scripts/ros2_run
 
 from dataclasses import dataclass
 import os
-import re
 import subprocess
 import sys
 
-__all__ = ['child_env', 'DISCOVERY_RANGE', 'executable', 'ExecutableNotFound',
-           'keep_discovery_local', 'NAMESPACE', 'node', 'node_argv', 'NodeEntry', 'NODES',
-           'shared_params_file', 'start_node', 'viewer_addresses']
+from dragon_ros.graph_names import NAMESPACE, NODE_NAMES
 
-NAMESPACE = '/dragon'
+__all__ = ['child_env', 'DISCOVERY_RANGE', 'executable', 'ExecutableNotFound',
+           'keep_discovery_local', 'NAMESPACE', 'node_argv', 'node_entry', 'NodeEntry', 'NODES',
+           'shared_params_file', 'start_node']
+
 DISCOVERY_RANGE = 'ROS_AUTOMATIC_DISCOVERY_RANGE'
 
 
@@ -36,36 +36,24 @@ class NodeEntry:
     executable: str
 
 
-# The graph's nodes, in the start script's start order; the recorder only with --record, the
-# viewer only with --view.
-NODES = (
-    NodeEntry('kinematics', 'dragon_kinematics', 'kinematics_node'),
-    NodeEntry('collision', 'dragon_collision', 'collision_node'),
-    NodeEntry('planner', 'dragon_planner', 'planner_node'),
-    NodeEntry('recorder', 'dragon_bringup', 'recorder_node'),
-    NodeEntry('viewer', 'dragon_viewer', 'viewer_node'),
-)
-# The viewer's start-up log line names its two addresses (Foxglove WebSocket, then the page).
-_VIEWER_ADDRESSES = re.compile(r'(ws://[^\s);]+).*page: (http://\S+)')
-
-
-def viewer_addresses(line):
-    """
-    Return (page URL, Foxglove WebSocket URL) if ``line`` is the viewer's address line, else None.
-
-    >>> viewer_addresses('... Foxglove WebSocket ws://127.0.0.1:8765 (...); page: '
-    ...                  'http://127.0.0.1:8766/')
-    ('http://127.0.0.1:8766/', 'ws://127.0.0.1:8765')
-    """
-    match = _VIEWER_ADDRESSES.search(line)
-    return (match.group(2), match.group(1)) if match else None
+# Package and executable of each node of the graph (dragon_ros.graph_names.NODE_NAMES).
+_EXECUTABLES = {
+    'kinematics': ('dragon_kinematics', 'kinematics_node'),
+    'collision': ('dragon_collision', 'collision_node'),
+    'planner': ('dragon_planner', 'planner_node'),
+    'recorder': ('dragon_recorder', 'recorder_node'),
+    'viewer': ('dragon_viewer', 'viewer_node'),
+}
+#: The graph's nodes, in the start script's start order; the recorder only with --record, the
+#: viewer only with --view.
+NODES = tuple(NodeEntry(name, *_EXECUTABLES[name]) for name in NODE_NAMES)
 
 
 class ExecutableNotFound(FileNotFoundError):
     """An executable is not installed (the package is unknown or has no such file)."""
 
 
-def node(name):
+def node_entry(name):
     """Return the NodeEntry of node ``name``; KeyError for a name not in NODES."""
     for entry in NODES:
         if entry.name == name:

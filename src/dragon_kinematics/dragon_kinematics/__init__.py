@@ -1,5 +1,5 @@
 """
-Bench Dragon kinematics: paths, the rigid chain, exact velocities, contest tables.
+Bench Dragon kinematics: paths, the rigid chain, exact velocities.
 
 Pure numpy core (no rclpy); the ROS 2 node is ``kinematics_node``; the contest's numbers are
 in ``contest``.

@@ -13,7 +13,7 @@ the current folder):
   q4  turnaround S-curve and its table       result4.xlsx, result4_位置.csv, result4_速度.csv
   q5  maximum head speed                     (no contest file)
 
-The answers are ``dragon_bringup.answers``' functions, the ones the main job's report calls;
+The answers are ``dragon_report.answers``' functions, the ones the main job's report calls;
 each question imports only the cores it needs (inside its function), so ``q1`` never loads the
 collision or planner packages.  Existing contest files are not overwritten without
 ``--overwrite``: the run stops before computing anything, names them and exits with 1.  A bad
@@ -26,6 +26,7 @@ import sys
 import time
 
 from .contest_files import FILES as STEP_FILES
+from .dragon_params import add_dragon_options, dragon_of_args
 
 QUESTIONS = ('q1', 'q2', 'q3', 'q4', 'q5')
 
@@ -98,16 +99,10 @@ def parse(argv):
     parser.add_argument('--out', default='.', help='folder of the contest files (default .)')
     parser.add_argument('--overwrite', action='store_true',
                         help='replace existing contest files')
-    parser.add_argument('--params', metavar='FILE', action='append', default=[],
-                        help='a ROS 2 parameters file describing the dragon (repeatable)')
-    parser.add_argument('-p', dest='overrides', metavar='NAME:=VALUE', action='append',
-                        default=[], help='one key of the dragon, e.g. -p width:=0.36')
+    add_dragon_options(
+        parser, 'a ROS 2 parameters file describing the dragon (repeatable)')
     args = parser.parse_args(argv)
-    from .dragon_params import dragon_from_params
-    try:
-        args.dragon = dragon_from_params(args.params, args.overrides)
-    except ValueError as error:
-        parser.error(str(error))   # the usage and exit code 2, before anything is computed
+    args.dragon = dragon_of_args(parser, args)
     wanted = QUESTIONS if 'all' in args.questions else tuple(
         dict.fromkeys(args.questions))   # in the order given, once each
     return args, wanted

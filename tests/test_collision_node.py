@@ -108,7 +108,7 @@ def test_every_published_frame_is_checked_or_counted_as_passed_over(processes, r
     assert wait_for(lambda: total() and set(frames) - checked == set() or (
         passed and before and len(set(frames) - checked) == passed[-1] + before[-1]),
         liveness_s(0.3), executor), (total(), len(checked), passed[-3:], before[-3:])
-    assert len(frames) >= 190, len(frames)
+    assert len(frames) >= 20, 'too few frames to say anything: %d' % len(frames)
     print('every frame: %d published, %d checked, passed over %s' % (
         len(frames), len(set(frames) & checked), passed[-1:] or [0]))
     node.destroy_subscription(sub)

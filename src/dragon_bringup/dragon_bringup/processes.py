@@ -74,7 +74,7 @@ def executable(package, name):
         prefix = get_package_prefix(package)
     except PackageNotFoundError:
         raise ExecutableNotFound("package '%s' is not installed (run make setup, then source "
-                                 'install/setup.bash)' % package) from None
+                                 'scripts/setup.bash)' % package) from None
     path = os.path.join(prefix, 'lib', package, name)
     if not (os.path.isfile(path) and os.access(path, os.X_OK)):
         raise ExecutableNotFound('%s is not an executable (run make setup)' % path)

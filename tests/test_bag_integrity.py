@@ -127,6 +127,9 @@ def test_messages_the_recorder_never_got_are_reported(tmp_path, ros_node, proces
     assert wait_for(lambda: publisher.get_subscription_count() > 0, liveness_s(0.3),
                     executor), recorder.output()
     lost_values, lost_sub = watch_diagnostic(node, 'recorder: gaps', 'lost.' + topic)
+    # The recorder's reader can match a moment after this writer has matched it: what was
+    # published before it matched is reported apart ('before_first'), also not silent.
+    early_values, early_sub = watch_diagnostic(node, 'recorder: gaps', 'before_first.' + topic)
     blob = String(data='x' * 20000)
     sent = 0
     for _ in range(10):
@@ -145,17 +148,22 @@ def test_messages_the_recorder_never_got_are_reported(tmp_path, ros_node, proces
         sent += 1
     assert publisher.wait_for_all_acked(Duration(seconds=liveness_s(0.1)))
     in_bag = lambda: int(_metadata(bag).get('message_count', 0))  # noqa: E731
-    assert wait_for(lambda: lost_values and in_bag() + lost_values[-1] == sent,
-                    liveness_s(0.5), executor), (sent, in_bag(), lost_values)
+    assert wait_for(lambda: lost_values and early_values
+                    and in_bag() + lost_values[-1] + early_values[-1] == sent,
+                    liveness_s(0.5), executor), (sent, in_bag(), lost_values, early_values)
     node.destroy_subscription(lost_sub)
+    node.destroy_subscription(early_sub)
     code, _, output = recorder.interrupt()
     assert code == 0, output
     recorded = sum(bag_readers.rosbags_counts(bag).values())
-    print('published %d, recorded %d, reported lost %d' % (sent, recorded, lost_values[-1]))
+    early = early_values[-1]
+    print('published %d, recorded %d, reported lost %d (and %d before its first)'
+          % (sent, recorded, lost_values[-1], early))
     assert recorded < sent - 100   # the test did lose messages
-    assert _gaps(bag)[topic]['lost'] == sent - recorded == lost_values[-1]
+    gaps = _gaps(bag)[topic]
+    assert gaps['lost'] + gaps['before_first'] == sent - recorded == lost_values[-1] + early
     counts, errors, *_ = read_bag(bag)
-    assert counts[topic][2] == sent - recorded, counts
+    assert counts[topic][2] == gaps['lost'] + gaps['before_first'], counts
     assert not errors, errors
 
 

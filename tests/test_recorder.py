@@ -187,7 +187,7 @@ def test_every_published_message_is_in_the_bag(storage, tmp_path, ros_node, proc
     assert seconds < liveness_s(0.1)
     metadata, connections, messages = _read_bag(bag)
     assert metadata['storage_identifier'] == storage
-    assert set(messages) == set(publishers)
+    assert set(messages) == set(publishers), output
     assert len(messages['/dragon/planner/plan']) == 1
     _check('plan', 0, messages['/dragon/planner/plan'][0][1])
     for topic in publishers:

@@ -1,5 +1,5 @@
 """
-Broad phase: candidate bench pairs from bounding circles with a k-d tree.
+Broad phase: candidate bench pairs from bounding circles.
 
 A bench's bounding circle is centred on the bench centre with the half diagonal as radius.  Two
 rectangles whose signed clearance is at most ``reach`` have centres at most
@@ -7,12 +7,28 @@ rectangles whose signed clearance is at most ``reach`` have centres at most
 circles; overlapping rectangles share a point of both circles), so the pairs kept here are a
 superset of all pairs with clearance <= reach.  Finding them costs about
 O(n log n + pairs) per frame with ``scipy.spatial.cKDTree.query_pairs``.
+
+One frame of a short dragon (``FramePairs``, up to ALL_PAIRS_MAX benches) takes instead every
+pair's centre distance in one ``scipy.spatial.distance.pdist`` call: for 223 benches its 24,753
+squared distances and one comparison with limits cached per radii and reach cost less than
+building and querying a k-d tree, and, having every distance, it knows the least centre
+distance, an upper bound of the least clearance, without a second search.
 """
+
+import functools
+import math
 
 import numpy as np
 from scipy.spatial import cKDTree
+from scipy.spatial.distance import pdist
 
-__all__ = ['candidate_pairs', 'circle_pairs']
+__all__ = ['ALL_PAIRS_MAX', 'candidate_pairs', 'circle_pairs', 'FramePairs']
+
+#: Up to this many benches ``FramePairs`` compares every pair (pdist's cost grows as n^2, the
+#: k-d tree's as n log n; they cost the same near 400 benches here).
+ALL_PAIRS_MAX = 300
+# Slack (m) of the all-pairs limits: a pair exactly at the reach is never lost to rounding.
+_SLACK = 1e-9
 
 
 def circle_pairs(points, radius, common, reach):
@@ -98,3 +114,110 @@ def candidate_pairs(center, radius, reach=0.0, skip_adjacent=True, sort=True):
         order = np.lexsort((second, first))
         first, second = first[order], second[order]
     return first, second
+
+
+class FramePairs:
+    """
+    Candidate pairs of one frame at any reach: the circles' broad phase, queried repeatedly.
+
+    center: (B, 2) m, radius: (B,) m.  ``within(reach)`` returns (first, second), the
+    non-adjacent pairs i < j with |c_i - c_j| <= r_i + r_j + reach (a superset beyond
+    ALL_PAIRS_MAX benches), sorted by (first, second) up to ALL_PAIRS_MAX benches;
+    ``farther(reach)`` a larger reach at which some pair is a candidate (when none is at
+    ``reach``).
+
+    Circles of radius 0.6 m every metre along a line: benches 0 and 2 are 2 - 1.2 = 0.8 m
+    apart, 0 and 3 1.8 m.
+
+    >>> pairs = FramePairs(np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [3.0, 0.0]]),
+    ...                    np.full(4, 0.6))
+    >>> pairs.within(0.8), pairs.farther(0.5)
+    ((array([0, 1]), array([2, 3])), 2.0)
+    """
+
+    def __init__(self, center, radius):
+        self.center, self.radius = center, radius
+        self.all_pairs = len(radius) <= ALL_PAIRS_MAX
+        if self.all_pairs:
+            self._squared = pdist(center, 'sqeuclidean')
+            self._key = radius.tobytes()
+        else:
+            self._tree = cKDTree(center)
+            # One query radius for the common benches; the larger ones (the head) on their own.
+            self._common = float(np.median(radius))
+            self._big = np.flatnonzero(radius > self._common)
+
+    def within(self, reach):
+        """Return the candidate pairs (first, second) at ``reach`` (m), class docstring."""
+        if self.all_pairs:
+            rows = np.flatnonzero(self._squared <= _squared_limit(self._key, float(reach)))
+            first, second = _all_pairs(len(self.radius))
+            return first[rows], second[rows]
+        pairs = self._tree.query_pairs(2.0 * self._common + reach + _SLACK,
+                                       output_type='ndarray')
+        first, second = pairs[:, 0], pairs[:, 1]
+        keep = second - first > 1
+        if len(self._big):
+            big = np.zeros(len(self.radius), dtype=bool)
+            big[self._big] = True
+            keep &= ~(big[first] | big[second])
+            extra = self._big_pairs(reach, big)
+            first = np.concatenate([first[keep], extra[0]])
+            second = np.concatenate([second[keep], extra[1]])
+        else:
+            first, second = first[keep], second[keep]
+        return first.astype(np.intp), second.astype(np.intp)
+
+    def _big_pairs(self, reach, big):
+        """Pairs of the larger benches ``big`` (bool mask) within their circles' reach."""
+        around = self._tree.query_ball_point(
+            self.center[self._big], self.radius[self._big] + self.radius.max() + reach + _SLACK)
+        owner = np.repeat(self._big, [len(near) for near in around])
+        other = np.concatenate([np.asarray(near, dtype=np.intp) for near in around])
+        # Each big-big pair is seen from both ends: keep it once; no adjacent pairs.
+        keep = (np.abs(other - owner) > 1) & (~big[other] | (owner < other))
+        owner, other = owner[keep], other[keep]
+        gap = (np.hypot(*(self.center[other] - self.center[owner]).T)
+               - self.radius[owner] - self.radius[other])
+        keep = gap <= reach + _SLACK
+        return np.minimum(owner, other)[keep], np.maximum(owner, other)[keep]
+
+    def farther(self, reach):
+        """
+        Return a reach (m) above ``reach`` with at least one candidate pair (three benches up).
+
+        All pairs: the least centre distance over non-adjacent pairs (that pair's circle gap
+        is below it).  Tree: twice ``reach``, at most the diagonal of the centres' box.
+        """
+        if self.all_pairs:
+            squared = np.where(np.isnan(_radius_sums(self._key)), np.inf, self._squared)
+            return math.sqrt(float(squared.min()))
+        reach_all = float(np.hypot(*np.ptp(self.center, axis=0)))
+        return min(max(2.0 * reach, 1e-3), reach_all)
+
+
+@functools.lru_cache(maxsize=4)
+def _all_pairs(n):
+    """All pairs i < j of n benches in pdist's condensed order: (first, second), read-only."""
+    first, second = np.triu_indices(n, 1)
+    first.flags.writeable = second.flags.writeable = False
+    return first, second
+
+
+@functools.lru_cache(maxsize=8)
+def _radius_sums(radius_bytes):
+    """radius_i + radius_j (m) over ``_all_pairs``, NaN for adjacent pairs (never candidates)."""
+    radius = np.frombuffer(radius_bytes)
+    first, second = _all_pairs(len(radius))
+    sums = radius[first] + radius[second]
+    sums[second == first + 1] = np.nan
+    sums.flags.writeable = False
+    return sums
+
+
+@functools.lru_cache(maxsize=8)
+def _squared_limit(radius_bytes, reach):
+    """(radius_i + radius_j + reach)^2 (m^2) over ``_all_pairs``, NaN for adjacent pairs."""
+    limit = np.square(_radius_sums(radius_bytes) + (reach + _SLACK))
+    limit.flags.writeable = False
+    return limit

@@ -12,17 +12,21 @@ condition on the contest's frames (shapely).
 """
 
 from dataclasses import dataclass
+import functools
 import math
 
 import numpy as np
 
-from .broad_phase import candidate_pairs
-from .rectangles import bench_rectangles
-from .sat import PairContact, rectangle_contact, sat_gap, signed_clearance
+from ._frame_pairs import overlap_normal_point, pair_distance
+from .broad_phase import FramePairs
+from .rectangles import _check_positions, Rectangles
+from .sat import rectangle_contact, signed_clearance
 
 # First broad-phase reach for the least clearance; ring neighbours of the base case sit about
 # 0.25 m apart, so one query nearly always settles it.
 _FIRST_REACH = 0.3
+# Pairs whose SAT gap is within this (m) of the least gap get their exact distance first.
+_FIRST_BATCH = 1e-6
 
 
 @dataclass(frozen=True)
@@ -106,7 +110,41 @@ def check_frame(positions, geometry, margin=0.0):
     positions = np.asarray(positions, dtype=float)
     if positions.ndim != 2:
         raise ValueError('positions must be one frame (H, 2), got {}'.format(positions.shape))
-    return check_rectangles(bench_rectangles(positions, geometry), margin)
+    positions = _check_positions(positions, geometry.n_handles)
+    table = _table_template(geometry).copy()
+    front, rear = positions[:-1], positions[1:]
+    center = np.multiply(0.5, front + rear, out=table[0:2].T)
+    link = rear - front
+    span = np.hypot(link[:, 0], link[:, 1])
+    if np.any(span <= 0.0):
+        raise ValueError('two handles of one bench coincide; the bench has no direction')
+    np.divide(link, span[:, None], out=table[2:4].T)
+    return _check_table(table, center, _bench_radius(geometry), _margin(margin))
+
+
+@functools.lru_cache(maxsize=16)
+def _table_template(geometry):
+    """Return a (6, B) frame table of ``geometry``, its half lengths and widths filled in."""
+    table = np.zeros((6, geometry.n_benches))
+    table[4] = 0.5 * np.asarray(geometry.bench_lengths(), dtype=float)
+    table[5] = 0.5 * geometry.width
+    table.flags.writeable = False
+    return table
+
+
+@functools.lru_cache(maxsize=16)
+def _bench_radius(geometry):
+    """Bounding-circle radii (B,) m of ``geometry``'s benches (``Rectangles.radius``)."""
+    table = _table_template(geometry)
+    radius = np.hypot(table[4], table[5])
+    radius.flags.writeable = False
+    return radius
+
+
+def _margin(margin):
+    if not (np.isfinite(margin) and margin >= 0.0):
+        raise ValueError('margin must be finite and >= 0, got {!r}'.format(margin))
+    return float(margin)
 
 
 def least_of_pairs(pair_a, pair_b, gap):
@@ -115,23 +153,32 @@ def least_of_pairs(pair_a, pair_b, gap):
 
     ``gap`` is their SAT gap (``sat.sat_gap``), a lower bound with the clearance's sign, equal
     to it when overlapping: exact distances are computed only where the gap is below the best
-    distance found.
+    distance found, the smallest gaps first.
+    """
+    return _least_exact(gap, lambda rows: signed_clearance(pair_a.take(rows), pair_b.take(rows)))
+
+
+def _least_exact(gap, exact_of):
+    """
+    ``least_of_pairs`` with ``exact_of(rows)``: the exact clearances of the pairs ``rows``.
+
+    Batches of the pairs whose gap is at most a level, from the least gap + _FIRST_BATCH up:
+    a pair's gap equals its distance whenever a corner meets an edge of the other rectangle
+    (the usual case), so the first batch nearly always settles it.  Once the best distance
+    found is within the level every pair left has a gap, hence a clearance, above it;
+    otherwise the next batch takes every pair below the best (at most once more).
     """
     k = int(gap.argmin())
     best_value = float(gap[k])
-    if best_value > 0.0:
-        # One exact call for the few smallest gaps, a second only if some other gap is still
-        # below the best distance found.
-        close = np.flatnonzero(gap <= max(2.0 * best_value, best_value + 0.02))
-        done = np.zeros(len(gap), dtype=bool)
-        best_value = math.inf
-        while len(close):
-            exact = signed_clearance(pair_a.take(close), pair_b.take(close))
-            j = int(exact.argmin())
-            if exact[j] < best_value:
-                k, best_value = int(close[j]), float(exact[j])
-            done[close] = True
-            close = np.flatnonzero(~done & (gap < best_value))
+    level = best_value + _FIRST_BATCH
+    while best_value > 0.0:
+        close = np.flatnonzero(gap <= level)
+        exact = exact_of(close)
+        j = int(exact.argmin())
+        k, best_value = int(close[j]), float(exact[j])
+        if best_value <= level:
+            break
+        level = best_value
     return k, best_value
 
 
@@ -141,7 +188,8 @@ def check_rectangles(rects, margin=0.0):
 
     The least clearance is exact over all non-adjacent pairs: the broad phase keeps every pair
     with clearance <= reach, so once the best pair found is within reach it is the global
-    least; otherwise the reach is doubled and the query repeated.
+    least; otherwise one more query at the reach of the best found (or, when none was within
+    reach, at the least centre distance, which bounds the clearance) settles it.
 
     Three benches in a line along -x: the facing ends of benches 0 and 2 are bench 1's link
     (1.65 m) less two hole offsets (0.275 m) apart, 1.10 m.
@@ -153,43 +201,98 @@ def check_rectangles(rects, margin=0.0):
     >>> round(check.min_clearance, 12), check.min_pair, check.in_contact
     (1.1, (0, 2), False)
     """
-    if not (np.isfinite(margin) and margin >= 0.0):
-        raise ValueError('margin must be finite and >= 0, got {!r}'.format(margin))
+    margin = _margin(margin)
     if rects.center.ndim != 2:
         raise ValueError('one frame of rectangles (B,) expected, got {}'.format(
             rects.center.shape[:-1]))
-    radius = rects.radius
-    reach = max(_FIRST_REACH, float(margin))
-    reach_all = float(np.hypot(*np.ptp(rects.center, axis=0)))
+    center = np.ascontiguousarray(rects.center, dtype=float)
+    table = np.empty((6, center.shape[0]))
+    table[0:2] = center.T
+    table[2:4] = rects.axis.T
+    table[4] = rects.half_length
+    table[5] = rects.half_width
+    return _check_table(table, center, np.ascontiguousarray(rects.radius, dtype=float), margin)
+
+
+def _check_table(table, center, radius, margin):
+    """
+    ``check_rectangles`` on a (6, B) table of rows cx, cy, ux, uy, half length, half width.
+
+    center: (B, 2) m, the table's first two rows; radius: (B,) m, the bounding circles.
+    """
+    n = table.shape[1]
+    if n < 3:
+        empty = np.zeros(0, dtype=np.intp)
+        return FrameCheck(empty, empty, np.zeros(0), np.zeros(0), np.zeros((0, 2)),
+                          np.zeros((0, 2)), 0, math.inf, (-1, -1))
+    broad = FramePairs(center, radius)
+    reach = max(_FIRST_REACH, margin)
     checked = 0
     while True:
-        first, second = candidate_pairs(rects.center, radius, reach, sort=False)
-        pair_a, pair_b = rects.take(first), rects.take(second)
-        gap = sat_gap(pair_a, pair_b)
+        first, second = broad.within(reach)
+        pairs = table.take(np.concatenate([first, second]), axis=1).reshape(6, 2, -1)
+        gap = _gap(pairs)
         checked += len(first)
         if len(first):
-            k, best_value = least_of_pairs(pair_a, pair_b, gap)
-            if best_value <= reach:
+            k, least = _least_exact(gap, lambda close: pair_distance(pairs.take(close, axis=2)))
+            if least <= reach:
                 break
-        if reach >= reach_all or rects.center.shape[0] < 3:
-            break
-        reach = min(2.0 * reach, reach_all)
-    # Contacts: clearance below the margin. Overlaps have gap == clearance < 0; for a positive
-    # margin the separated pairs with gap < margin need their exact distance.
+            reach = least         # every pair closer than the best found is within it
+        else:
+            reach = broad.farther(reach)
     maybe = np.flatnonzero(gap < margin)
-    maybe = maybe[np.lexsort((second[maybe], first[maybe]))]
+    if not broad.all_pairs:
+        maybe = maybe[np.lexsort((second[maybe], first[maybe]))]
     if len(maybe):
-        result = rectangle_contact(pair_a.take(maybe), pair_b.take(maybe))
+        clearance, normal, point = _contacts(pairs.take(maybe, axis=2), gap[maybe])
+        hit = clearance < margin
+        maybe, clearance, normal, point = maybe[hit], clearance[hit], normal[hit], point[hit]
     else:
-        result = PairContact(np.zeros(0, bool), np.zeros(0), np.zeros(0), np.zeros((0, 2)),
-                             np.zeros((0, 2)))
-    hit = result.clearance < margin
-    maybe = maybe[hit]
-    if len(first):
-        min_clearance, min_pair = best_value, (int(first[k]), int(second[k]))
-    else:
-        min_clearance, min_pair = float('inf'), (-1, -1)
-    return FrameCheck(bench_a=first[maybe], bench_b=second[maybe],
-                      depth=margin - result.clearance[hit], clearance=result.clearance[hit],
-                      normal=result.normal[hit], point=result.point[hit],
-                      pairs_checked=checked, min_clearance=min_clearance, min_pair=min_pair)
+        clearance, normal, point = np.zeros(0), np.zeros((0, 2)), np.zeros((0, 2))
+    return FrameCheck(bench_a=first[maybe], bench_b=second[maybe], depth=margin - clearance,
+                      clearance=clearance, normal=normal, point=point, pairs_checked=checked,
+                      min_clearance=least, min_pair=(int(first[k]), int(second[k])))
+
+
+def _gap(pairs):
+    """
+    SAT gaps (N,) m of the pairs (6, 2, N): table rows x [A, B] (``sat.sat_gap``).
+
+    ``sat.axis_gaps`` with A's and B's axes side by side: the same operations.
+    """
+    x, y, ux, uy, length, width = pairs
+    dx, dy = x[1] - x[0], y[1] - y[0]
+    cos_ab = np.abs(ux[0] * ux[1] + uy[0] * uy[1])
+    sin_ab = np.abs(ux[0] * uy[1] - uy[0] * ux[1])
+    other_length, other_width = length[::-1], width[::-1]
+    along = np.abs(dx * ux + dy * uy) - length - other_length * cos_ab - other_width * sin_ab
+    across = np.abs(dy * ux - dx * uy) - width - other_length * sin_ab - other_width * cos_ab
+    return np.maximum(along, across).max(axis=0)
+
+
+def _rectangles(columns, rows):
+    """Return the ``Rectangles`` of table columns (6, N) at ``rows``."""
+    part = columns.take(rows, axis=1)
+    return Rectangles(part[0:2].T, part[2:4].T, part[4], part[5])
+
+
+def _contacts(pairs, gap):
+    """
+    Signed clearance (M,) m, normal (M, 2) unit and point (M, 2) m of pairs (6, 2, M).
+
+    Overlapping pairs (gap < 0, then the gap is the clearance) from their SAT axes
+    (``_frame_pairs.overlap_normal_point``); separated pairs within the margin, and the rare
+    overlap too thin to leave a vertex, from ``sat.rectangle_contact`` (closest points).
+    """
+    clearance = gap.copy()
+    normal, point = np.full((len(gap), 2), np.nan), np.full((len(gap), 2), np.nan)
+    over = np.flatnonzero(gap < 0.0)
+    if len(over):
+        normal[over], point[over] = overlap_normal_point(pairs.take(over, axis=2))
+    rest = np.flatnonzero((gap >= 0.0) | np.isnan(point[:, 0]))
+    if len(rest):
+        result = rectangle_contact(_rectangles(pairs[:, 0], rest),
+                                   _rectangles(pairs[:, 1], rest))
+        clearance[rest], normal[rest], point[rest] = (result.clearance, result.normal,
+                                                      result.point)
+    return clearance, normal, point

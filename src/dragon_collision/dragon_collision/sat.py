@@ -67,17 +67,27 @@ def sat_gap(a: Rectangles, b: Rectangles):
     Written on components: with c = |u_a . u_b| and s = |u_a x u_b| the projection of B on
     u_a has half-extent l_b c + w_b s, on v_a l_b s + w_b c, and likewise for A on B's axes.
     """
-    uxa, uya = a.axis[..., 0], a.axis[..., 1]
-    uxb, uyb = b.axis[..., 0], b.axis[..., 1]
-    dx = b.center[..., 0] - a.center[..., 0]
-    dy = b.center[..., 1] - a.center[..., 1]
-    la, wa, lb, wb = a.half_length, a.half_width, b.half_length, b.half_width
+    gap_ua, gap_va, gap_ub, gap_vb = axis_gaps(
+        a.axis[..., 0], a.axis[..., 1], b.axis[..., 0], b.axis[..., 1],
+        b.center[..., 0] - a.center[..., 0], b.center[..., 1] - a.center[..., 1],
+        a.half_length, a.half_width, b.half_length, b.half_width)
+    return np.maximum(np.maximum(np.maximum(gap_ua, gap_va), gap_ub), gap_vb)
+
+
+def axis_gaps(uxa, uya, uxb, uyb, dx, dy, la, wa, lb, wb):
+    """
+    Return the gaps (m) on the axes u_a, v_a, u_b, v_b of ``sat_gap``, in that order.
+
+    Components: unit long axes (ux, uy), centre offset (dx, dy) = B - A, half lengths l and
+    half widths w; any broadcastable shapes (``frame_check`` and ``_frame_pairs`` use the same
+    operations, so their gaps equal these to the last bit).
+    """
     cos_ab = np.abs(uxa * uxb + uya * uyb)
     sin_ab = np.abs(uxa * uyb - uya * uxb)
-    gap = np.abs(dx * uxa + dy * uya) - la - lb * cos_ab - wb * sin_ab
-    gap = np.maximum(gap, np.abs(dy * uxa - dx * uya) - wa - lb * sin_ab - wb * cos_ab)
-    gap = np.maximum(gap, np.abs(dx * uxb + dy * uyb) - lb - la * cos_ab - wa * sin_ab)
-    return np.maximum(gap, np.abs(dy * uxb - dx * uyb) - wb - la * sin_ab - wa * cos_ab)
+    return (np.abs(dx * uxa + dy * uya) - la - lb * cos_ab - wb * sin_ab,
+            np.abs(dy * uxa - dx * uya) - wa - lb * sin_ab - wb * cos_ab,
+            np.abs(dx * uxb + dy * uyb) - lb - la * cos_ab - wa * sin_ab,
+            np.abs(dy * uxb - dx * uyb) - wb - la * sin_ab - wa * cos_ab)
 
 
 def _point_box_offset(points, box: Rectangles):

@@ -4,22 +4,36 @@ Collision benchmark: one frame through broad + narrow phase, and the coil-in lim
 Run: PYTHONPATH=src/dragon_kinematics:src/dragon_collision .venv/bin/python
 benchmarks/bench_collision.py
 
-Baseline, in the same process: a naive all-pairs SAT loop in pure Python (per pair, no numpy)
-on the same real 223-bench frames near the coil-in limit.  Targets: >= 50x faster and <= 1 ms
-per frame; coil-in limit end to end <= 0.2 s (also timed against the all-pairs search without
-the repeat reduction of ``contact_search``).
+Baselines, in the same process, on the same real 223-bench frames near the coil-in limit:
+a naive all-pairs SAT loop in pure Python (per pair, no numpy), and shapely's vectorised GEOS
+path (``shapely.polygons``, ``STRtree.query(predicate='intersects')`` for the contacts,
+``shapely.distance`` on the same candidate pairs as ours for the least clearance).  Targets
+(issue #23): the slowest of those frames <= 0.25 ms, >= 8x faster than shapely and >= 50x
+faster than the naive loop, with the same contacts, depths and least clearance; exit code 1
+on a miss.  Each time is the best of many repeats, so a shared machine's load spikes do not
+count.  Also printed: the slowest frame of the coil-in 0..412.5 s and the turnaround
+-100..100 s, and the coil-in limit end to end (<= 0.2 s; timed against the all-pairs search
+without the repeat reduction of ``contact_search``).
 """
 
 import math
 import sys
 import time
 
+from dragon_collision.broad_phase import candidate_pairs
 from dragon_collision.contact_search import coil_in_limit, earliest_contact, min_clearance_over
 from dragon_collision.frame_check import check_frame
+from dragon_collision.rectangles import bench_rectangles
 from dragon_kinematics.scenarios import coil_in, turnaround
 import numpy as np
+import shapely
 
 FRAME_RATIO_TARGET = 50.0
+SHAPELY_RATIO_TARGET = 8.0
+FRAME_MS_TARGET = 0.25
+# The first reach of frame_check's least-clearance search (m): shapely's distances are taken
+# over the same candidate pairs.
+REACH = 0.3
 
 
 def naive_contacts(positions, geometry):
@@ -55,6 +69,20 @@ def naive_contacts(positions, geometry):
     return found
 
 
+def shapely_frame(positions, geometry, first, second):
+    """
+    Shapely's vectorised path on one frame: (contact pairs, least distance m).
+
+    The bench polygons from the same corners, contacts by an STR-tree query (non-adjacent
+    intersecting pairs), the least distance over the candidate pairs (first, second).
+    """
+    polygons = shapely.polygons(bench_rectangles(positions, geometry).corners())
+    a, b = shapely.STRtree(polygons).query(polygons, predicate='intersects')
+    keep = b >= a + 2
+    least = float(shapely.distance(polygons[first], polygons[second]).min())
+    return sorted(zip(a[keep].tolist(), b[keep].tolist())), least
+
+
 def best_of(fn, repeat):
     times = []
     for _ in range(repeat):
@@ -64,28 +92,73 @@ def best_of(fn, repeat):
     return min(times), result
 
 
-def main():
-    scenario = coil_in()
+def bench_frames(scenario, frame_times):
+    """Time ours, shapely's and the naive loop on each frame; return (ours s, ratios, same)."""
     geometry = scenario.geometry
-    frame_times = np.array([411.0, 412.0, 412.5, 413.0, 415.0])
     frames = np.moveaxis(scenario.state(frame_times).positions, 0, -2)
-    print('Frame check, 223 benches, real coil-in frames near the limit')
-    print(f'{"t (s)":>8} {"contacts":>8} {"pairs":>6} {"broad+SAT (ms)":>15} '
-          f'{"naive (ms)":>11} {"ratio":>7}  same')
-    ratios, fast_ms = [], []
+    print(f'{"t (s)":>8} {"contacts":>8} {"pairs":>6} {"ours (ms)":>10} {"shapely (ms)":>13} '
+          f'{"ratio":>6} {"naive (ms)":>11} {"ratio":>6}  same')
+    ours, to_shapely, to_naive, same_all = [], [], [], True
     for t, positions in zip(frame_times, frames):
-        fast, check = best_of(lambda: check_frame(positions, geometry), 20)
+        rects = bench_rectangles(positions, geometry)
+        first, second = candidate_pairs(rects.center, rects.radius, REACH)
+        fast, check = best_of(lambda: check_frame(positions, geometry), 300)
+        yard, (touching, least) = best_of(
+            lambda: shapely_frame(positions, geometry, first, second), 30)
         slow, naive = best_of(lambda: naive_contacts(positions, geometry), 3)
-        same = ([(a, b) for a, b, _ in naive] == list(zip(check.bench_a.tolist(),
-                                                          check.bench_b.tolist()))
-                and np.allclose([d for _, _, d in naive], check.depth))
-        ratios.append(slow / fast)
-        fast_ms.append(fast * 1e3)
-        print(f'{t:8.1f} {len(check.bench_a):8d} {check.pairs_checked:6d} {fast * 1e3:15.3f} '
-              f'{slow * 1e3:11.1f} {slow / fast:7.0f}  {same}')
-    print(f'worst ratio {min(ratios):.0f}x (target >= 50x), slowest frame {max(fast_ms):.3f} ms '
-          '(target <= 1 ms)')
+        pairs = list(zip(check.bench_a.tolist(), check.bench_b.tolist()))
+        same = ([(a, b) for a, b, _ in naive] == pairs == touching
+                and np.allclose([d for _, _, d in naive], check.depth, rtol=0.0, atol=1e-12)
+                and abs(max(check.min_clearance, 0.0) - least) <= 1e-9)
+        ours.append(fast)
+        to_shapely.append(yard / fast)
+        to_naive.append(slow / fast)
+        same_all = same_all and same
+        print(f'{t:8.1f} {len(check.bench_a):8d} {check.pairs_checked:6d} {fast * 1e3:10.3f} '
+              f'{yard * 1e3:13.3f} {yard / fast:6.1f} {slow * 1e3:11.1f} {slow / fast:6.0f}  '
+              f'{same}')
+    return ours, to_shapely, to_naive, same_all
 
+
+def slowest_frame_ms(scenario, frame_times, repeat=30):
+    """Return (slowest best-of-``repeat`` check_frame time over the frames in ms, its time)."""
+    positions = np.moveaxis(scenario.state(frame_times).positions, 0, -2)
+    times = [best_of(lambda: check_frame(p, scenario.geometry), repeat)[0] for p in positions]
+    k = int(np.argmax(times))
+    return times[k] * 1e3, float(frame_times[k])
+
+
+def frame_targets():
+    """Print the frame-check table and the targets; return the list of targets missed."""
+    scenario = coil_in()
+    print('Frame check, 223 benches, real coil-in frames near the limit')
+    ours, to_shapely, to_naive, same = bench_frames(
+        scenario, np.array([411.0, 412.0, 412.5, 413.0, 415.0]))
+    slowest = max(ours) * 1e3
+    print(f'slowest frame {slowest:.3f} ms (target <= {FRAME_MS_TARGET:g} ms); worst ratio to '
+          f'shapely {min(to_shapely):.1f}x (target >= {SHAPELY_RATIO_TARGET:g}x), to the '
+          f'naive loop {min(to_naive):.0f}x (target >= {FRAME_RATIO_TARGET:g}x); same '
+          f'contacts, depths and least clearance: {same}')
+    for name, scene, times in (('coil-in 0..412.5 s', scenario, np.linspace(0.0, 412.5, 34)),
+                               ('turnaround -100..100 s', turnaround(),
+                                np.linspace(-100.0, 100.0, 21))):
+        ms, at = slowest_frame_ms(scene, times)
+        print(f'slowest frame of the {name}: {ms:.3f} ms at t = {at:.1f} s (printed only)')
+    missed = []
+    if slowest > FRAME_MS_TARGET:
+        missed.append(f'frame check {slowest:.3f} ms > {FRAME_MS_TARGET:g} ms')
+    if min(to_shapely) < SHAPELY_RATIO_TARGET:
+        missed.append(f'frame check {min(to_shapely):.1f}x < {SHAPELY_RATIO_TARGET:g}x shapely')
+    if min(to_naive) < FRAME_RATIO_TARGET:
+        missed.append(f'frame check {min(to_naive):.0f}x < {FRAME_RATIO_TARGET:g}x the naive loop')
+    if not same:
+        missed.append('frame check: contacts, depths or least clearance differ')
+    return missed
+
+
+def main():
+    missed = frame_targets()
+    scenario = coil_in()
     print('\nCoil-in limit (pitch 0.55 m, 1 m/s), end to end')
     cpu = time.process_time()
     elapsed, limit = best_of(coil_in_limit, 3)
@@ -116,11 +189,9 @@ def main():
     elapsed, event = best_of(lambda: earliest_contact(turn, -100.0, 100.0), 1)
     print(f'turnaround (pitch 1.7 m) earliest contact in [-100, 100] s: {event} '
           f'({elapsed:.3f} s)')
-    # Ratio targets fail the run; absolute times depend on the machine and are printed only.
-    if min(ratios) < FRAME_RATIO_TARGET:
-        print(f'MISSED: frame check {min(ratios):.0f}x < {FRAME_RATIO_TARGET:g}x the naive loop')
-        return 1
-    return 0
+    for line in missed:
+        print('MISSED: ' + line)
+    return 1 if missed else 0
 
 
 if __name__ == '__main__':

@@ -120,7 +120,7 @@ class FramePairs:
     """
     Candidate pairs of one frame at any reach: the circles' broad phase, queried repeatedly.
 
-    center: (B, 2) m, radius: (B,) m.  ``within(reach)`` returns (first, second), the
+    center: (B, 2) m, radius: (B,) m.  ``within(reach)`` returns [first, second] (2, N), the
     non-adjacent pairs i < j with |c_i - c_j| <= r_i + r_j + reach (a superset beyond
     ALL_PAIRS_MAX benches), sorted by (first, second) up to ALL_PAIRS_MAX benches;
     ``farther(reach)`` a larger reach at which some pair is a candidate (when none is at
@@ -132,7 +132,8 @@ class FramePairs:
     >>> pairs = FramePairs(np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [3.0, 0.0]]),
     ...                    np.full(4, 0.6))
     >>> pairs.within(0.8), pairs.farther(0.5)
-    ((array([0, 1]), array([2, 3])), 2.0)
+    (array([[0, 1],
+           [2, 3]]), 2.0)
     """
 
     def __init__(self, center, radius):
@@ -148,11 +149,14 @@ class FramePairs:
             self._big = np.flatnonzero(radius > self._common)
 
     def within(self, reach):
-        """Return the candidate pairs (first, second) at ``reach`` (m), class docstring."""
+        """
+        Return the candidate pairs at ``reach`` (m): (2, N) int, first and second (docstring).
+
+        One array, so a table's columns of both benches of every pair come in one ``take``.
+        """
         if self.all_pairs:
             rows = np.flatnonzero(self._squared <= _squared_limit(self._key, float(reach)))
-            first, second = _all_pairs(len(self.radius))
-            return first[rows], second[rows]
+            return _all_pairs(len(self.radius)).take(rows, axis=1)
         pairs = self._tree.query_pairs(2.0 * self._common + reach + _SLACK,
                                        output_type='ndarray')
         first, second = pairs[:, 0], pairs[:, 1]
@@ -166,7 +170,7 @@ class FramePairs:
             second = np.concatenate([second[keep], extra[1]])
         else:
             first, second = first[keep], second[keep]
-        return first.astype(np.intp), second.astype(np.intp)
+        return np.stack([first, second]).astype(np.intp)
 
     def _big_pairs(self, reach, big):
         """Pairs of the larger benches ``big`` (bool mask) within their circles' reach."""
@@ -198,10 +202,10 @@ class FramePairs:
 
 @functools.lru_cache(maxsize=4)
 def _all_pairs(n):
-    """All pairs i < j of n benches in pdist's condensed order: (first, second), read-only."""
-    first, second = np.triu_indices(n, 1)
-    first.flags.writeable = second.flags.writeable = False
-    return first, second
+    """Return all pairs i < j of n benches in pdist's condensed order, (2, P) read-only."""
+    pairs = np.array(np.triu_indices(n, 1))
+    pairs.flags.writeable = False
+    return pairs
 
 
 @functools.lru_cache(maxsize=8)

@@ -27,6 +27,10 @@ from .sat import rectangle_contact, signed_clearance
 _FIRST_REACH = 0.3
 # Pairs whose SAT gap is within this (m) of the least gap get their exact distance first.
 _FIRST_BATCH = 1e-6
+# The fields of a frame without contacts (read-only: shared by every such answer).
+_NO_PAIRS, _NO_VALUES, _NO_POINTS = np.zeros(0, dtype=np.intp), np.zeros(0), np.zeros((0, 2))
+for _empty in (_NO_PAIRS, _NO_VALUES, _NO_POINTS):
+    _empty.flags.writeable = False
 
 
 @dataclass(frozen=True)
@@ -220,38 +224,37 @@ def _check_table(table, center, radius, margin):
 
     center: (B, 2) m, the table's first two rows; radius: (B,) m, the bounding circles.
     """
-    n = table.shape[1]
-    if n < 3:
-        empty = np.zeros(0, dtype=np.intp)
-        return FrameCheck(empty, empty, np.zeros(0), np.zeros(0), np.zeros((0, 2)),
-                          np.zeros((0, 2)), 0, math.inf, (-1, -1))
+    if table.shape[1] < 3:
+        return FrameCheck(_NO_PAIRS, _NO_PAIRS, _NO_VALUES, _NO_VALUES, _NO_POINTS, _NO_POINTS,
+                          0, math.inf, (-1, -1))
     broad = FramePairs(center, radius)
     reach = max(_FIRST_REACH, margin)
     checked = 0
     while True:
-        first, second = broad.within(reach)
-        pairs = table.take(np.concatenate([first, second]), axis=1).reshape(6, 2, -1)
+        index = broad.within(reach)
+        pairs = table.take(index, axis=1)
         gap = _gap(pairs)
-        checked += len(first)
-        if len(first):
+        checked += index.shape[1]
+        if index.shape[1]:
             k, least = _least_exact(gap, lambda close: pair_distance(pairs.take(close, axis=2)))
             if least <= reach:
                 break
             reach = least         # every pair closer than the best found is within it
         else:
             reach = broad.farther(reach)
+    first, second = index
+    min_pair = (int(first[k]), int(second[k]))
+    if least >= margin:           # no gap below the margin: no contact
+        return FrameCheck(_NO_PAIRS, _NO_PAIRS, _NO_VALUES, _NO_VALUES, _NO_POINTS, _NO_POINTS,
+                          checked, least, min_pair)
     maybe = np.flatnonzero(gap < margin)
     if not broad.all_pairs:
         maybe = maybe[np.lexsort((second[maybe], first[maybe]))]
-    if len(maybe):
-        clearance, normal, point = _contacts(pairs.take(maybe, axis=2), gap[maybe])
-        hit = clearance < margin
-        maybe, clearance, normal, point = maybe[hit], clearance[hit], normal[hit], point[hit]
-    else:
-        clearance, normal, point = np.zeros(0), np.zeros((0, 2)), np.zeros((0, 2))
-    return FrameCheck(bench_a=first[maybe], bench_b=second[maybe], depth=margin - clearance,
-                      clearance=clearance, normal=normal, point=point, pairs_checked=checked,
-                      min_clearance=least, min_pair=(int(first[k]), int(second[k])))
+    clearance, normal, point = _contacts(pairs.take(maybe, axis=2), gap[maybe])
+    hit = clearance < margin
+    maybe, clearance, normal, point = maybe[hit], clearance[hit], normal[hit], point[hit]
+    return FrameCheck(first[maybe], second[maybe], margin - clearance, clearance, normal, point,
+                      checked, least, min_pair)
 
 
 def _gap(pairs):
@@ -286,10 +289,12 @@ def _contacts(pairs, gap):
     """
     clearance = gap.copy()
     normal, point = np.full((len(gap), 2), np.nan), np.full((len(gap), 2), np.nan)
-    over = np.flatnonzero(gap < 0.0)
-    if len(over):
-        normal[over], point[over] = overlap_normal_point(pairs.take(over, axis=2))
-    rest = np.flatnonzero((gap >= 0.0) | np.isnan(point[:, 0]))
+    over = gap < 0.0
+    if over.all():
+        normal, point = overlap_normal_point(pairs)
+    elif over.any():
+        normal[over], point[over] = overlap_normal_point(pairs[:, :, over])
+    rest = np.flatnonzero(~over | np.isnan(point[:, 0]))
     if len(rest):
         result = rectangle_contact(_rectangles(pairs[:, 0], rest),
                                    _rectangles(pairs[:, 1], rest))

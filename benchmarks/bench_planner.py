@@ -9,11 +9,15 @@ Run: PYTHONPATH=src/dragon_kinematics:src/dragon_collision:src/dragon_planner \
    the real feasibility predicate (each evaluation a certified coil-in): evaluations, time,
    answer.  Target: Illinois >= 3x faster than the improved golden section, same answer to
    1e-6 m (exit code 1 when missed).
-2. The turnaround GA against the deterministic optimum on a box where the optimum is known in
+2. The shortest S-curve with the entry radius free, on a box where the optimum is known in
    closed form (entry radius in [3.5, 4.5] m, ratio 1: every design is feasible there, so the
-   optimum is the bound's length): generations and time until the GA's best is within 1e-4 m.
+   optimum is the bound's length): the paper's GA (``method='ga'``, today's settings:
+   population 6, up to 40 generations), timed until its best is within 1e-4 m, is the
+   baseline of the bound method (``method='bound'``, the default: one evaluation at the lower
+   entry bound proves the optimum, turnaround_ga's docstring).  Target (issue #23): the bound
+   method within 1e-4 m of the optimum in <= 1/3 of the GA's time of the same run.
    --full adds ratio 2, entry in [4.0, 4.5] m, where chain continuity sets the optimum
-   (bisection on ``design_feasible`` vs the GA).
+   (the bound method's bisection vs the GA).
 3. Time of each default call: search_pitch(), max_head_speed(), plan_turnaround(), and the
    turnaround states (224 x 201) against the targets 2 s, 0.5 s and 50 ms.
 --quick skips the golden and bisection pitch runs.
@@ -32,6 +36,7 @@ from dragon_planner.turnaround_ga import (design_feasible, plan_turnaround, s_cu
 import numpy as np
 
 ROOT_RATIO_TARGET = 3.0
+BOUND_RATIO_TARGET = 3.0
 
 
 def timed(fn, *args, **kwargs):
@@ -98,7 +103,8 @@ def bench_line_searches(quick):
 
 
 def bench_ga_vs_optimum():
-    print('== turnaround GA vs the deterministic optimum (entry in [3.5, 4.5] m, ratio 1)')
+    """Time the paper's GA to within 1e-4 m of the known optimum, then the bound method."""
+    print('== shortest S-curve, entry in [3.5, 4.5] m, ratio 1: the GA vs the bound method')
     bound = 3.5
     optimum = s_curve_length(1.7, bound)
     assert design_feasible(1.7, bound, 1.0), 'the bound design should be feasible'
@@ -110,17 +116,29 @@ def bench_ga_vs_optimum():
             reached.update(generation=generation, seconds=time.perf_counter() - start)
 
     config = GAConfig(population=6, generations=40, elite=2, patience=40, mutation_decay=0.8)
-    plan, seconds = timed(plan_turnaround, radius_ratio=1.0, entry_bounds=(bound, 4.5),
-                          ratio_bounds=(1.0, 1.0), config=config, on_generation=on_generation,
-                          verify=False, should_stop=lambda: 'generation' in reached)
-    print(f'deterministic optimum {optimum:.6f} m at r_e = {bound} m; GA best '
+    box = dict(radius_ratio=1.0, entry_bounds=(bound, 4.5), ratio_bounds=(1.0, 1.0),
+               verify=False)
+    plan, seconds = timed(plan_turnaround, config=config, on_generation=on_generation,
+                          should_stop=lambda: 'generation' in reached, method='ga', **box)
+    print(f'closed-form optimum {optimum:.6f} m at r_e = {bound} m; GA best '
           f'{plan.total_length:.6f} m at r_e = {plan.entry_radius:.6f} m '
           f'after {plan.generations} generations, {plan.evaluations} designs, {seconds:.1f} s')
     if reached:
+        ga_seconds = reached['seconds']
         print(f'GA within 1e-4 m of the optimum at generation {reached["generation"]} '
-              f'({reached["seconds"]:.1f} s)')
+              f'({ga_seconds:.2f} s)')
     else:
-        print('GA did not come within 1e-4 m of the optimum within the generation cap')
+        ga_seconds = seconds
+        print(f'GA did not come within 1e-4 m of the optimum within the generation cap '
+              f'({seconds:.2f} s taken as its time)')
+    exact, exact_seconds = timed(plan_turnaround, config=config, method='bound', **box)
+    ratio = ga_seconds / exact_seconds
+    close = exact.total_length - optimum <= 1e-4
+    print(f'bound method: {exact.total_length:.6f} m at r_e = {exact.entry_radius:.6f} m, '
+          f'proven optimal {exact.proven_optimal}, {exact.evaluations} designs, '
+          f'{exact_seconds:.2f} s: {ratio:.1f}x faster than the GA (target >= '
+          f'{BOUND_RATIO_TARGET:g}x), within 1e-4 m: {close}')
+    return ratio >= BOUND_RATIO_TARGET and close
 
 
 def bench_boundary_limited():
@@ -130,6 +148,9 @@ def bench_boundary_limited():
     optimum = s_curve_length(1.7, det.upper)
     print(f'bisection: r_e = {det.upper:.6f} m, length {optimum:.6f} m, '
           f'{det.evaluations} designs, {seconds:.1f} s')
+    exact, seconds = timed(plan_turnaround, entry_bounds=(4.0, 4.5), ratio_bounds=(2.0, 2.0))
+    print(f'bound method: {exact.total_length:.6f} m at r_e = {exact.entry_radius:.6f} m, '
+          f'collision-free {exact.collision_free}, {exact.evaluations} designs, {seconds:.1f} s')
     reached = {}
     start = time.perf_counter()
 
@@ -140,7 +161,7 @@ def bench_boundary_limited():
 
     config = GAConfig(population=8, generations=40, elite=2, patience=40, mutation_decay=0.85)
     plan, seconds = timed(plan_turnaround, entry_bounds=(4.0, 4.5), ratio_bounds=(2.0, 2.0),
-                          config=config, on_generation=on_generation,
+                          config=config, on_generation=on_generation, method='ga',
                           should_stop=lambda: 'generation' in reached)
     print(f'GA: {plan.total_length:.6f} m at r_e = {plan.entry_radius:.6f} m, collision-free '
           f'{plan.collision_free}, {plan.evaluations} designs, {seconds:.1f} s, within 1e-4 m: '
@@ -170,7 +191,7 @@ def bench_defaults(pitch_seconds):
 def main(argv):
     quick = '--quick' in argv
     pitch_seconds, pitch_ok = bench_line_searches(quick)
-    bench_ga_vs_optimum()
+    bound_ok = bench_ga_vs_optimum()
     bench_defaults(pitch_seconds)
     if '--full' in argv:
         bench_boundary_limited()
@@ -178,8 +199,10 @@ def main(argv):
         print('MISSED: the Illinois pitch search target (>= 3x the improved golden section): '
               'certifying the feasible end, a clearance of ~8e-8 m, costs most of its time '
               '(README, "Why two targets of issue #12 are missed")')
-        return 1
-    return 0
+    if not bound_ok:
+        print(f'MISSED: the bound method within 1e-4 m in <= 1/{BOUND_RATIO_TARGET:g} of the '
+              f'GA\'s time')
+    return 0 if pitch_ok and bound_ok else 1
 
 
 if __name__ == '__main__':

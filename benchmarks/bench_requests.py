@@ -14,7 +14,10 @@ deserialized (median of ``--repeat``), next to the same core computation in this
     Their answers are a few numbers (at most one DragonState), so what must stay cheap is the
     message: serializing and deserializing the answer received, timed in this process (the
     difference end to end - core is dominated by the load of this shared machine), must stay
-    <= ``TARGET_RATIO`` calibrations.
+    <= ``TARGET_RATIO`` calibrations;
+  * the default plan_turnaround end to end, its first call (the node's start-up plan
+    evaluated the same design, the whole motion is checked for this call): <= 0.5 s
+    (issue #23), also shown in calibrations.
 Exit status 1 when a target is missed.
 Run: scripts/ros_env.sh python benchmarks/bench_requests.py [--repeat 3]
 """
@@ -36,6 +39,8 @@ from graph_helpers import RosProcess  # noqa: E402, I100
 NAMESPACE = '/bench_requests'
 # 1 s on a machine 5x slower than the README's, whose calibration takes 15 ms: 1 / 0.075.
 TARGET_RATIO = 13.0
+# The default plan_turnaround request, end to end (s): issue #23.
+PLAN_TURNAROUND_TARGET_S = 0.5
 
 
 def calibration_s():
@@ -118,16 +123,20 @@ def run(context, repeat, calib):
             if not planner:  # warm-up (first-call set-up); planner calls are seconds anyway
                 _call(node, executor, client, request, 600.0)
             ends, ok = [], True
-            for _ in range(1 if planner else repeat):
+            turnaround = path == 'planner/plan_turnaround'
+            for _ in range(repeat if turnaround or not planner else 1):
                 seconds, response = _call(node, executor, client, request, 600.0)
                 ends.append(seconds)
                 ok = ok and response is not None and response.success
             message_s = message_cost_s(response) if ok else float('inf')
             started = time.perf_counter()
             core()
-            if not judge(path, statistics.median(ends), time.perf_counter() - started, ok,
+            end_s = ends[0] if turnaround else statistics.median(ends)
+            if not judge(path, end_s, time.perf_counter() - started, ok,
                          message_s if planner else None, calib):
                 missed.append(path)
+            if turnaround and not judge_turnaround(ends, ok, calib):
+                missed.append(path + ' end to end')
             node.destroy_client(client)
     finally:
         for proc in procs:
@@ -146,6 +155,17 @@ def judge(path, end_s, core_s, ok, message_s, calib):
           '(success %s) %s' % (path, end_s, core_s,
                                'end to end' if message_s is None else 'message cost',
                                judged, ratio, ok, 'ok' if met else 'MISSED'), flush=True)
+    return met
+
+
+def judge_turnaround(ends, ok, calib):
+    """Print the default plan_turnaround's end-to-end target; return if it was met."""
+    met = ok and ends[0] <= PLAN_TURNAROUND_TARGET_S
+    print('  %-28s end to end, first call %.3f s = %.1f calibrations (target <= %g s), later '
+          'calls %s s %s' % ('planner/plan_turnaround', ends[0], ends[0] / calib,
+                             PLAN_TURNAROUND_TARGET_S,
+                             ' '.join('%.3f' % v for v in ends[1:]), 'ok' if met else 'MISSED'),
+          flush=True)
     return met
 
 

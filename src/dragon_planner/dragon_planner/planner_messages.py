@@ -11,7 +11,7 @@ from dragon_msgs.msg import ArcSegment, TurnaroundPlan
 from dragon_ros.state_messages import state_to_msg
 
 from .pitch_search import coil_in_duration
-from .turnaround_ga import evaluate_design
+from .turnaround_ga import check_design
 
 __all__ = ['arc_msgs', 'dragon_plan_message', 'fill_coil_in_limit', 'fill_max_head_speed',
            'fill_plan', 'fill_search_pitch', 'plan_message']
@@ -112,19 +112,20 @@ def plan_message(pitch, turnaround_radius, radius_ratio, entry_radius, arcs, tot
     return plan
 
 
-def dragon_plan_message(dragon, frame_id, stamp):
+def dragon_plan_message(dragon, frame_id, stamp, designs=None):
     """
     Build the TurnaroundPlan of the dragon's S-curve: tangent where it meets the circle.
 
-    ``dragon`` is the graph's ``Dragon`` (its turnaround pitch, circle and radius ratio).
-    Raises ValueError when that S-curve cannot be evaluated.
+    ``dragon`` is the graph's ``Dragon`` (its turnaround pitch, circle and radius ratio);
+    collision_free is the whole motion's verdict (``check_design``), kept in ``designs`` (a
+    ``DesignCache``: the default plan_turnaround request asks for the same design).  Raises
+    ValueError when that S-curve cannot be evaluated.
     """
     case = (dragon.turnaround_pitch, dragon.turnaround_radius, dragon.radius_ratio)
-    design = evaluate_design(*case, geometry=dragon.geometry)
+    _, collision_free, _ = check_design(*case, geometry=dragon.geometry, designs=designs)
     curve = s_curve(*case)
     return plan_message(*case, dragon.turnaround_radius, (curve.arc1, curve.arc2),
-                        curve.total_length, design.placeable and design.min_clearance > 0.0,
-                        frame_id, stamp)
+                        curve.total_length, collision_free, frame_id, stamp)
 
 
 def fill_coil_in_limit(result, response, frame_id, stamp):

@@ -33,6 +33,7 @@ import traceback
 from dragon_collision.contact_search import coil_in_limit
 from dragon_kinematics.dragon import Dragon
 from dragon_kinematics.inputs import DRAGON, GA_GENERATIONS, GA_POPULATION
+from dragon_kinematics.interrupt import Interrupted, stop_when
 from dragon_kinematics.request_budget import Budget, check, measure_throughput
 from dragon_msgs.action import OptimizeTurnaround
 from dragon_msgs.msg import TurnaroundPlan
@@ -59,7 +60,7 @@ from .planner_messages import dragon_plan_message, fill_coil_in_limit, fill_max_
 from .planner_messages import fill_plan, fill_search_pitch, plan_message
 from .planner_requests import coil_in_limit_args, max_head_speed_args, search_pitch_args
 from .planner_requests import turnaround_args
-from .turnaround_ga import plan_turnaround
+from .turnaround_ga import DesignCache, plan_turnaround
 
 NAME = 'planner'
 PLAN_QOS = qos_overrides.publisher_profile('planner/plan')
@@ -92,6 +93,8 @@ class PlannerNode(Node):
         self._frame_id = declare(self, 'frame_id', 'dragon', 'Frame of the published plan')
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self._plan_pub = qos_overrides.publisher(self, TurnaroundPlan, '~/plan', PLAN_QOS)
+        # Designs evaluated and motions checked, reused by later requests and the start-up plan.
+        self._designs = DesignCache()
         self._workers = {}
         self._dragon_services = [
             self._serve(SearchPitch, 'search_pitch', self._search_pitch),
@@ -214,7 +217,8 @@ class PlannerNode(Node):
         args = turnaround_args(request, self._dragon, self._population, self._generations)
         check('plan_turnaround', budgets.turnaround_estimate(args, self._budget()),
               self._budget())
-        result = plan_turnaround(**args, should_stop=self._ga_deadline(args))
+        result = plan_turnaround(**args, should_stop=self._ga_deadline(args),
+                                 designs=self._designs)
         self._publish_plan(result, args)
         return fill_plan(result, response, args['turnaround_radius'])
 
@@ -236,10 +240,19 @@ class PlannerNode(Node):
             self._stamp()))
 
     def _publish_contest_plan(self):
-        """Latch the dragon's S-curve (entering at the turnaround circle) for late joiners."""
+        """
+        Latch the dragon's S-curve (entering at the turnaround circle) for late joiners.
+
+        Its whole motion is checked here, at start, and kept: the default plan_turnaround
+        request asks for the same design and answers from it.  Stops with the node.
+        """
         self.destroy_timer(self._startup_timer)
         try:
-            plan = dragon_plan_message(self._dragon, self._frame_id, self._stamp())
+            with stop_when(lambda: not self._running(), 'the planner is shutting down'):
+                plan = dragon_plan_message(self._dragon, self._frame_id, self._stamp(),
+                                           self._designs)
+        except Interrupted:
+            return
         except ValueError as error:
             self.get_logger().error("could not evaluate the dragon's S-curve: %s" % error)
             return
@@ -278,7 +291,7 @@ class PlannerNode(Node):
         # even inside a design's evaluation, with its best design so far.
         result, reason = self._bounded('plan_turnaround_action', lambda: plan_turnaround(
             **args, on_generation=on_generation, should_stop=should_stop,
-            verify_stop=cancelled))
+            verify_stop=cancelled, designs=self._designs))
         if reason is not None:
             if goal_handle.is_cancel_requested:
                 goal_handle.canceled()

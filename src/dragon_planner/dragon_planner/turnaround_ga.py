@@ -45,10 +45,33 @@ Moving the tangent points inward is the other half of the answer and is opt-in
 continuously, long before any contact: at k = 2 below r_e = 4.2772 m, at k = 1 below ~2.9 m
 (length ~8.6 m instead of 13.62 m); contacts only begin near r_e ~ 1.97 m, where every ratio
 tried already jumps.
+
+The shortest curve over a box of designs without the GA (``method='bound'``; the default when
+the entry radius is free).  With u = pitch / (2 pi), r_e / cos gamma = sqrt(r_e^2 + u^2) and
+
+    L(r_e) = sqrt(r_e^2 + u^2) (pi - 2 atan(u / r_e)),
+
+a product of two positive, strictly increasing functions of r_e (atan(u / r_e) < pi / 2
+falls as r_e grows): L is strictly increasing and does not depend on the ratio.  Hence, over
+entry_bounds [a, b] x ratio_bounds:
+(1) any feasible design with r_e = a is optimal, however the other designs fare: no design
+    of the box is shorter, and one evaluation proves it (tried at the requested ratio, then
+    at RATIO_GRID ratios across ratio_bounds);
+(2) otherwise the optimum is L(r*), r* the least feasible entry radius over the ratios.  At a
+    fixed ratio feasibility is a threshold in r_e on every scan we made (infeasible below,
+    feasible above: the arcs only tighten as r_e falls), and bisection finds it to
+    ENTRY_TOLERANCE, a length within L' x 1e-5 m <= 4e-5 m (L' = (r_e (pi - 2 atan(u/r_e)) +
+    2 u) / sqrt(r_e^2 + u^2) < pi + 2 u / r_e).  This part rests on that threshold, and over
+    a range of ratios on their grid; the GA gives no guarantee at all.
+The GA (``method='ga'``) stays as the paper's method, for comparison: with the entry radius in
+[3.5, 4.5] m at ratio 1 it needs about 26 generations to come within 1e-4 m of what (1)
+proves with one evaluation (``benchmarks/bench_planner.py``).
 """
 
+import collections
 from dataclasses import dataclass
 import math
+import threading
 from typing import Callable, NamedTuple, Optional
 
 from dragon_collision.contact_search import earliest_contact, min_clearance_over
@@ -56,7 +79,7 @@ from dragon_kinematics import contest
 from dragon_kinematics.arguments import positive
 from dragon_kinematics.bench import BenchGeometry
 from dragon_kinematics.chain import ChainError, place_chain
-from dragon_kinematics.interrupt import Interrupted, stop_when
+from dragon_kinematics.interrupt import checkpoint, Interrupted, stop_when
 from dragon_kinematics.repeats import repeat_time
 from dragon_kinematics.s_curve import s_curve
 from dragon_kinematics.scenarios import turnaround
@@ -75,6 +98,11 @@ PENALTY_WEIGHT = 1000.0
 #: Penalty (m of clearance) of a design whose chain cannot be placed on the curve.
 UNPLACEABLE_PENALTY = 1.0
 DEFAULT_RATIO_BOUNDS = (1.0, 3.0)
+#: The bound method (module docstring): entry-radius tolerance of its bisection (m), and how
+#: many ratios across ``ratio_bounds`` it tries besides the requested one.
+ENTRY_TOLERANCE = 1e-5
+RATIO_GRID = 5
+METHODS = ('auto', 'bound', 'ga')
 
 
 def _bounds(name, bounds, upper_limit=math.inf):
@@ -165,7 +193,9 @@ class DesignEvaluation:
 
     entry_radius (m), radius_ratio; length (m); min_clearance (m, least clearance over the
     window; -inf when unplaceable); penalty (m); fitness (m); placeable; max_jump (m, the
-    ``chain_jump`` excess; inf when unplaceable) and continuous (max_jump <= JUMP_TOL).
+    ``chain_jump`` excess; inf when unplaceable) and continuous (max_jump <= JUMP_TOL);
+    clearance_proven: the least clearance's certified lower bound (``MinClearance``) is
+    positive, so no contact happens in the window (the whole-motion check skips it).
     """
 
     entry_radius: float
@@ -177,6 +207,7 @@ class DesignEvaluation:
     placeable: bool
     max_jump: float = 0.0
     continuous: bool = True
+    clearance_proven: bool = False
 
 
 def evaluate_design(pitch: float, entry_radius: float, radius_ratio: float,
@@ -201,7 +232,7 @@ def evaluate_design(pitch: float, entry_radius: float, radius_ratio: float,
     """
     s_curve(pitch, entry_radius, radius_ratio)           # validates; raises if no fit
     length = s_curve_length(pitch, entry_radius)          # exactly ratio-free
-    jump = math.inf
+    jump, proven = math.inf, False
     try:
         scenario = turnaround(pitch=pitch, head_speed=contest.HEAD_SPEED_M_S, geometry=geometry,
                               turnaround_radius=entry_radius, radius_ratio=radius_ratio)
@@ -209,32 +240,44 @@ def evaluate_design(pitch: float, entry_radius: float, radius_ratio: float,
         if jump > JUMP_TOL:
             c_min, penalty, placeable = math.nan, UNPLACEABLE_PENALTY + jump, True
         else:
-            c_min = float(min_clearance_over(scenario, window[0], window[1], tol=tol).value)
+            least = min_clearance_over(scenario, window[0], window[1], tol=tol)
+            c_min, proven = float(least.value), bool(least.lower_bound > 0.0)
             penalty, placeable = max(0.0, -c_min), True
     except ChainError:
         c_min, penalty, placeable = -math.inf, UNPLACEABLE_PENALTY, False
     return DesignEvaluation(float(entry_radius), float(radius_ratio), length, c_min, penalty,
                             length + penalty_weight * penalty, placeable, jump,
-                            bool(jump <= JUMP_TOL))
+                            bool(jump <= JUMP_TOL), proven)
 
 
 def design_feasible(pitch: float, entry_radius: float, radius_ratio: float,
                     window: tuple = FITNESS_WINDOW,
-                    geometry: BenchGeometry = BenchGeometry()) -> bool:
+                    geometry: BenchGeometry = BenchGeometry(),
+                    contact_free: Optional[tuple] = None) -> bool:
     """
     Feasible design over ``window``: the chain is continuous and no non-adjacent contact.
 
     The contact part is certified (``earliest_contact``); continuity is sampled
-    (``chain_jump``).
+    (``chain_jump``).  ``contact_free``: a sub-window (s) already certified free of contacts
+    (``DesignEvaluation.clearance_proven``), whose contact search is not repeated.
     """
     try:
         scenario = turnaround(pitch=pitch, head_speed=contest.HEAD_SPEED_M_S, geometry=geometry,
                               turnaround_radius=entry_radius, radius_ratio=radius_ratio)
         if chain_jump(scenario, window)[0] > JUMP_TOL:
             return False
-        return earliest_contact(scenario, window[0], window[1]) is None
+        return all(earliest_contact(scenario, t0, t1) is None
+                   for t0, t1 in _outside(window, contact_free))
     except ChainError:
         return False
+
+
+def _outside(window, inner):
+    """Return the parts of ``window`` (s) outside ``inner`` (None: nothing left out), in order."""
+    if inner is None:
+        return [tuple(window)]
+    parts = [(window[0], min(window[1], inner[0])), (max(window[0], inner[1]), window[1])]
+    return [(t0, t1) for t0, t1 in parts if t1 > t0]
 
 
 def smallest_entry_radius(pitch: float = contest.TURNAROUND_PITCH_M,
@@ -271,7 +314,9 @@ class TurnaroundDesign:
     is feasible; the GA did not run: generations 0); ratio_note: why the requested
     radius_ratio was not kept ('' when it was); verified: the whole-motion check ran to its
     end (False when ``verify_stop`` cut it short: ``checked_window`` is then the fitness
-    window).
+    window).  method: 'ga' or 'bound' (the search that ran; 'ga' too for a seed_optimal
+    answer); proven_optimal: no design in the bounds is shorter (seed_optimal, or the bound
+    method's design at the lower entry bound).
 
     The contest's curve, tangent to the 4.5 m circle, is the reference itself (every ratio
     gives that length), so it cannot be shortened; it keeps the requested R1 / R2 = 2:
@@ -303,6 +348,8 @@ class TurnaroundDesign:
     seed_optimal: bool = False
     ratio_note: str = ''
     verified: bool = True
+    method: str = 'ga'
+    proven_optimal: bool = False
 
 
 def ratio_range(radius_ratio: float, ratio_bounds: Optional[tuple] = None) -> tuple:
@@ -335,42 +382,137 @@ def infeasibility(design: DesignEvaluation) -> str:
     return ''
 
 
-class _Evaluations:
-    """Designs evaluated once each (a cache keyed by (entry radius, ratio))."""
+class DesignCache:
+    """
+    Design evaluations and whole-motion verdicts kept across ``plan_turnaround`` calls.
 
-    def __init__(self, pitch, window, penalty_weight, geometry):
+    Both are deterministic functions of their arguments (every one of them is in the key),
+    so a caller that plans again for the same dragon (the planner node, for each request and
+    for its start-up plan) reuses them.  At most ``size`` of each are kept (least recently
+    used dropped); thread-safe: a design being evaluated in another thread is waited for, not
+    evaluated twice (a request right after the node's start waits for its start-up plan).
+
+    >>> designs = DesignCache()
+    >>> first = designs.evaluate(1.7, 4.5, 2.0)
+    >>> designs.evaluate(1.7, 4.5, 2.0) is first, len(designs)
+    (True, 1)
+    """
+
+    def __init__(self, size=4096):
+        self._size = size
+        self._lock = threading.Lock()
+        self._evaluations = collections.OrderedDict()
+        self._motions = collections.OrderedDict()
+        self._pending = {}          # (table, key) -> Event set when its computation ends
+
+    def __len__(self):
+        """Return how many evaluations are kept."""
+        return len(self._evaluations)
+
+    def evaluate(self, pitch, entry_radius, radius_ratio, window=FITNESS_WINDOW,
+                 penalty_weight=PENALTY_WEIGHT, geometry=BenchGeometry(), tol=1e-4):
+        """Return ``evaluate_design`` of these arguments, evaluated once."""
+        key = (float(pitch), float(entry_radius), float(radius_ratio),
+               tuple(float(t) for t in window), float(penalty_weight), geometry, float(tol))
+        return self._once(self._evaluations, key, lambda: evaluate_design(*key))
+
+    def motion(self, key, compute):
+        """Return the whole-motion verdict of ``key`` (``_verified``), ``compute()`` once."""
+        return self._once(self._motions, key, compute)
+
+    def _once(self, table, key, compute):
+        """Return table[key], computing it here unless another thread is (then wait)."""
+        while True:
+            with self._lock:
+                if key in table:
+                    table.move_to_end(key)
+                    return table[key]
+                running = self._pending.get((id(table), key))
+                if running is None:
+                    running = self._pending[(id(table), key)] = threading.Event()
+                    break
+            running.wait()      # computed elsewhere: kept then, or failed (try it here)
+        try:
+            value = compute()
+            with self._lock:
+                table[key] = value
+                while len(table) > self._size:
+                    table.popitem(last=False)
+            return value
+        finally:
+            with self._lock:
+                del self._pending[(id(table), key)]
+            running.set()
+
+
+class _Evaluations:
+    """Designs evaluated once each (keyed by (entry radius, ratio)), through a DesignCache."""
+
+    def __init__(self, pitch, window, penalty_weight, geometry, designs=None):
         self._args = (window, penalty_weight, geometry)
         self.pitch = pitch
+        self.designs = DesignCache() if designs is None else designs
         self.cache = {}
 
     def __call__(self, x):
         key = (float(x[0]), float(x[1]))
         if key not in self.cache:
-            self.cache[key] = evaluate_design(self.pitch, key[0], key[1], *self._args)
+            self.cache[key] = self.designs.evaluate(self.pitch, key[0], key[1], *self._args)
         return self.cache[key]
 
 
-def _verified(pitch, design, window, geometry, verify, verify_stop):
+def _verified(pitch, design, window, geometry, verify, verify_stop, cache=None):
     """
     (collision_free, checked_window, verified) of a design over the whole motion.
 
     Without ``verify`` (or for a design already ruled out) the fitness window's verdict; a
-    ``verify_stop`` that fires during the check leaves that verdict, ``verified`` False.
+    ``verify_stop`` that fires during the check leaves that verdict, ``verified`` False.  The
+    fitness window is searched for contacts again only when its evaluation did not prove it
+    free of them.  ``cache``: a DesignCache that keeps the verdict.
     """
     free = design.placeable and design.continuous and design.min_clearance > 0.0
     if not (verify and free):
         return free, window, True
+    key = (float(pitch), design.entry_radius, design.radius_ratio, tuple(window), geometry,
+           design.clearance_proven)
+    cache = DesignCache() if cache is None else cache
     with stop_when(verify_stop, 'verify_stop') as scope:
         try:
-            checked = whole_motion_window(pitch, design.entry_radius, design.radius_ratio,
-                                          geometry)
-            checked = (min(checked[0], window[0]), max(checked[1], window[1]))
-            return design_feasible(pitch, design.entry_radius, design.radius_ratio, checked,
-                                   geometry), checked, True
+            return cache.motion(key, lambda: _whole_motion(pitch, design, window,
+                                                           geometry)) + (True,)
         except Interrupted as error:
             if scope is None or error.scope is not scope:
                 raise
             return free, window, False
+
+
+def _whole_motion(pitch, design, window, geometry):
+    """Return (collision_free, checked window) of ``design`` over the whole motion."""
+    checked = whole_motion_window(pitch, design.entry_radius, design.radius_ratio, geometry)
+    checked = (min(checked[0], window[0]), max(checked[1], window[1]))
+    return design_feasible(pitch, design.entry_radius, design.radius_ratio, checked, geometry,
+                           window if design.clearance_proven else None), checked
+
+
+def check_design(pitch: float, entry_radius: float, radius_ratio: float,
+                 geometry: BenchGeometry = BenchGeometry(),
+                 designs: Optional[DesignCache] = None) -> tuple:
+    """
+    Evaluate a design and check its whole motion as ``plan_turnaround`` does.
+
+    Returns (DesignEvaluation over the fitness window, collision_free over the whole motion,
+    checked window (s)); both kept in ``designs``, so a plan_turnaround request for this
+    design then answers from them (the planner node's start-up plan).
+
+    >>> design, free, checked = check_design(1.7, 4.5, 2.0)
+    >>> design.penalty, free, checked[0]
+    (0.0, True, -100.0)
+    """
+    designs = DesignCache() if designs is None else designs
+    design = designs.evaluate(pitch, entry_radius, radius_ratio, geometry=geometry)
+    free, checked, _ = _verified(float(pitch), design, _bounds_window(FITNESS_WINDOW),
+                                 geometry, True, None, designs)
+    return design, free, checked
 
 
 def plan_turnaround(pitch: float = contest.TURNAROUND_PITCH_M,
@@ -381,7 +523,8 @@ def plan_turnaround(pitch: float = contest.TURNAROUND_PITCH_M,
                     ratio_bounds: Optional[tuple] = None, penalty_weight: float = PENALTY_WEIGHT,
                     window: tuple = FITNESS_WINDOW, geometry: BenchGeometry = BenchGeometry(),
                     verify: bool = True, config: Optional[GAConfig] = None,
-                    verify_stop: StopCheck = None) -> TurnaroundDesign:
+                    verify_stop: StopCheck = None, designs: Optional[DesignCache] = None,
+                    method: str = 'auto') -> TurnaroundDesign:
     """
     Search the shortest collision-free S-curve with the GA (module docstring).
 
@@ -423,6 +566,13 @@ def plan_turnaround(pitch: float = contest.TURNAROUND_PITCH_M,
     verify_stop : callable, optional
         A stop check of the whole-motion check: True ends it, the answer keeps the fitness
         window's verdict (``verified`` False).
+    designs : DesignCache, optional
+        Evaluations and whole-motion verdicts to reuse and keep (the same answer, sooner).
+    method : {'auto', 'bound', 'ga'}
+        The search when the requested design is not the answer: 'bound' (module docstring:
+        the lower entry bound, then bisection; proven optimal at the bound), 'ga' (the
+        paper's genetic algorithm), 'auto': 'bound' when the entry radius is free, else 'ga'
+        (every design then has the same length; the GA looks for a feasible ratio).
 
     Returns
     -------
@@ -447,9 +597,16 @@ def plan_turnaround(pitch: float = contest.TURNAROUND_PITCH_M,
     """
     request = _checked_request(pitch, turnaround_radius, radius_ratio, population, generations,
                                seed, entry_bounds, ratio_bounds, penalty_weight, window, config)
-    search = _Planning(request, geometry, verify, verify_stop, on_generation)
+    if method not in METHODS:
+        raise ValueError(f'method must be one of {METHODS}, got {method!r}')
+    search = _Planning(request, geometry, verify, verify_stop, on_generation, designs)
     answer = search.requested_answer()      # outside should_stop: a stop answers at least it
-    return answer if answer is not None else search.ga_answer(should_stop)
+    if answer is not None:
+        return answer
+    free_entry = request.entry_bounds[0] < request.entry_bounds[1]
+    if method == 'bound' or (method == 'auto' and free_entry):
+        return search.bound_answer(should_stop)
+    return search.ga_answer(should_stop)
 
 
 class _Request(NamedTuple):
@@ -500,23 +657,24 @@ class _Planning:
     out ('' while it is not).
     """
 
-    def __init__(self, request, geometry, verify, verify_stop, on_generation):
+    def __init__(self, request, geometry, verify, verify_stop, on_generation, designs=None):
         self.request, self.geometry = request, geometry
         self.verify, self.verify_stop, self.on_generation = verify, verify_stop, on_generation
         self.evaluate = _Evaluations(request.pitch, request.window, request.penalty_weight,
-                                     geometry)
+                                     geometry, designs)
         self.seeded = self.evaluate(request.requested)
         self.note = infeasibility(self.seeded)
 
     def verified(self, design):
         """Return ``_verified`` of ``design``: (collision_free, checked_window, verified)."""
         return _verified(self.request.pitch, design, self.request.window, self.geometry,
-                         self.verify, self.verify_stop)
+                         self.verify, self.verify_stop, self.evaluate.designs)
 
-    def design(self, best, verdict, history, run, seed_optimal=False, ratio_note=''):
+    def design(self, best, verdict, history, run, seed_optimal=False, ratio_note='',
+               method='ga', proven=False):
         """Return the TurnaroundDesign of ``best``; history: (best fitness, lengths, means)."""
         return _design(self.request.pitch, self.request.turnaround_radius, best, verdict,
-                       self.evaluate, *history, run, seed_optimal, ratio_note)
+                       self.evaluate, *history, run, seed_optimal, ratio_note, method, proven)
 
     def requested_answer(self):
         """
@@ -568,9 +726,84 @@ class _Planning:
                            (result.generations, result.converged, result.stopped),
                            ratio_note=note)
 
+    def bound_answer(self, should_stop):
+        """
+        Return the shortest feasible design by the bound method (module docstring).
+
+        Each design evaluated reports as a 'generation' (``on_generation``) with the best
+        feasible length so far; ``should_stop`` ends the search with the best so far (the
+        requested design when none was feasible).
+        """
+        search = _BoundSearch(self, should_stop)
+        with stop_when(should_stop, 'should_stop') as scope:
+            try:
+                search.run()
+            except Interrupted as error:
+                if scope is None or error.scope is not scope:
+                    raise
+                search.stopped = True
+        best = search.best if search.best is not None else self.seeded
+        note = ''
+        if best.radius_ratio != self.request.radius_ratio:
+            note = 'radius_ratio %g was not kept: %s' % (
+                self.request.radius_ratio, self.note or 'a shorter design needs another ratio')
+        history = tuple(search.lengths) or (best.length,)
+        fitness = tuple(search.fitness) or (best.fitness,)
+        return self.design(best, self.verified(best), (fitness, history, fitness),
+                           (len(search.lengths), not search.stopped, search.stopped),
+                           ratio_note=note, method='bound', proven=search.proven)
+
+
+class _BoundSearch:
+    """
+    The bound method's steps (module docstring) on a ``_Planning``: best, proven, history.
+
+    ``best``: the shortest feasible design found (None: none yet); ``proven``: it lies at the
+    lower entry bound; ``lengths`` / ``fitness``: the best length and fitness after each
+    design evaluated.
+    """
+
+    def __init__(self, planning, should_stop):
+        self.planning, self.should_stop = planning, should_stop
+        self.best, self.proven, self.stopped = None, False, False
+        self.lengths, self.fitness = [], []
+        request = planning.request
+        low, high = request.ratio_bounds
+        grid = np.linspace(low, high, RATIO_GRID) if high > low else np.array([low])
+        self.ratios = [request.radius_ratio] + [float(k) for k in grid
+                                                if float(k) != request.radius_ratio]
+
+    def feasible(self, entry_radius, ratio):
+        """Evaluate one design; keep it when it is feasible and shorter than the best."""
+        checkpoint()
+        design = self.planning.evaluate((entry_radius, ratio))
+        ok = not infeasibility(design) and design.min_clearance > 0.0
+        if ok and (self.best is None or design.length < self.best.length):
+            self.best = design
+        shown = self.best if self.best is not None else design
+        self.lengths.append(shown.length)
+        self.fitness.append(shown.fitness)
+        if self.planning.on_generation is not None:
+            self.planning.on_generation(len(self.lengths) - 1, shown.length, shown.fitness)
+        return ok
+
+    def run(self):
+        """At the lower entry bound (proof), else by bisection of each ratio's threshold."""
+        low, high = self.planning.request.entry_bounds
+        for ratio in self.ratios:
+            if self.feasible(low, ratio):
+                self.proven = True
+                return
+        for ratio in self.ratios:
+            if (self.best is not None and self.best.entry_radius <= low + ENTRY_TOLERANCE) \
+                    or not self.feasible(high, ratio):
+                continue
+            upper = high if self.best is None else min(high, self.best.entry_radius)
+            bisection(lambda r: self.feasible(r, ratio), low, upper, ENTRY_TOLERANCE)
+
 
 def _design(pitch, turnaround_radius, best, verdict, evaluate, best_fitness, best_lengths,
-            mean_fitness, run, seed_optimal=False, ratio_note=''):
+            mean_fitness, run, seed_optimal=False, ratio_note='', method='ga', proven=False):
     """Build the TurnaroundDesign of ``best`` (verdict: ``_verified``; run: GA flags)."""
     collision_free, checked, verified = verdict
     curve = s_curve(pitch, best.entry_radius, best.radius_ratio)
@@ -585,7 +818,8 @@ def _design(pitch, turnaround_radius, best, verdict, evaluate, best_fitness, bes
         generations=generations, evaluations=len(evaluate.cache), converged=bool(converged),
         stopped=bool(stopped), reference_length=reference_length,
         can_shorten=bool(collision_free and curve.total_length < reference_length - 1e-6),
-        seed_optimal=bool(seed_optimal), ratio_note=ratio_note, verified=bool(verified))
+        seed_optimal=bool(seed_optimal), ratio_note=ratio_note, verified=bool(verified),
+        method=method, proven_optimal=bool(proven or seed_optimal))
 
 
 def _bounds_window(window):

@@ -180,6 +180,7 @@ def test_penalties_for_contact_and_unplaceable_designs(monkeypatch):
 
     class Touching:
         value = -0.004
+        lower_bound = -0.0041
 
     monkeypatch.setattr(turnaround_ga, 'min_clearance_over', lambda *a, **k: Touching())
     hit = evaluate_design(PITCH, RADIUS, 2.0)
@@ -198,7 +199,8 @@ def test_penalties_for_contact_and_unplaceable_designs(monkeypatch):
 
 def test_should_stop_ends_early_with_the_best_so_far():
     plan = plan_turnaround(population=4, generations=10, entry_bounds=(4.0, RADIUS),
-                           ratio_bounds=(2.0, 2.0), should_stop=lambda: True, verify=False)
+                           ratio_bounds=(2.0, 2.0), should_stop=lambda: True, verify=False,
+                           method='ga')
     assert plan.stopped and plan.generations == 1 and len(plan.best_fitness) == 1
     assert plan.evaluations <= 4
 

@@ -116,8 +116,8 @@ def bench_ga_vs_optimum():
             reached.update(generation=generation, seconds=time.perf_counter() - start)
 
     config = GAConfig(population=6, generations=40, elite=2, patience=40, mutation_decay=0.8)
-    box = dict(radius_ratio=1.0, entry_bounds=(bound, 4.5), ratio_bounds=(1.0, 1.0),
-               verify=False)
+    box = {'radius_ratio': 1.0, 'entry_bounds': (bound, 4.5), 'ratio_bounds': (1.0, 1.0),
+           'verify': False}
     plan, seconds = timed(plan_turnaround, config=config, on_generation=on_generation,
                           should_stop=lambda: 'generation' in reached, method='ga', **box)
     print(f'closed-form optimum {optimum:.6f} m at r_e = {bound} m; GA best '
@@ -201,7 +201,7 @@ def main(argv):
               '(README, "Why two targets of issue #12 are missed")')
     if not bound_ok:
         print(f'MISSED: the bound method within 1e-4 m in <= 1/{BOUND_RATIO_TARGET:g} of the '
-              f'GA\'s time')
+              'time of the GA')
     return 0 if pitch_ok and bound_ok else 1
 
 

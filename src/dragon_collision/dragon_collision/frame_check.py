@@ -120,7 +120,7 @@ def check_frame(positions, geometry, margin=0.0):
     center = np.multiply(0.5, front + rear, out=table[0:2].T)
     link = rear - front
     span = np.hypot(link[:, 0], link[:, 1])
-    if np.any(span <= 0.0):
+    if span.min() <= 0.0:
         raise ValueError('two handles of one bench coincide; the bench has no direction')
     np.divide(link, span[:, None], out=table[2:4].T)
     return _check_table(table, center, _bench_radius(geometry), _margin(margin))
@@ -287,12 +287,14 @@ def _contacts(pairs, gap):
     (``_frame_pairs.overlap_normal_point``); separated pairs within the margin, and the rare
     overlap too thin to leave a vertex, from ``sat.rectangle_contact`` (closest points).
     """
+    over = gap < 0.0
+    if over.all():              # margin 0: every pair overlaps
+        normal, point = overlap_normal_point(pairs)
+        if not np.isnan(point[:, 0]).any():
+            return gap.copy(), normal, point
     clearance = gap.copy()
     normal, point = np.full((len(gap), 2), np.nan), np.full((len(gap), 2), np.nan)
-    over = gap < 0.0
-    if over.all():
-        normal, point = overlap_normal_point(pairs)
-    elif over.any():
+    if over.any():
         normal[over], point[over] = overlap_normal_point(pairs[:, :, over])
     rest = np.flatnonzero(~over | np.isnan(point[:, 0]))
     if len(rest):

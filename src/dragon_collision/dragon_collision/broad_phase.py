@@ -144,8 +144,11 @@ class FramePairs:
             self._key = radius.tobytes()
         else:
             self._tree = cKDTree(center)
-            # One query radius for the common benches; the larger ones (the head) on their own.
+            # One query radius for the common benches; the few larger ones (the head) on their
+            # own (as candidate_pairs).
             self._common = float(np.median(radius))
+            if np.count_nonzero(radius > self._common) > len(radius) // 8:
+                self._common = float(radius.max())
             self._big = np.flatnonzero(radius > self._common)
 
     def within(self, reach):

@@ -9,6 +9,13 @@ directions) below 90 degrees.  Each end piece beyond a handle lies within the fi
 the two bodies between the handles meet only in the wedge x <= 0 <= x' next to the handle,
 where |x| <= (width / 2) tan(angle), hence the second.  ``test_frame_check.py`` checks the
 condition on the contest's frames (shapely).
+
+One frame costs a few dozen numpy calls, each of a few microseconds on the 223 benches, so the
+check is laid out to make few of them: the benches as one (6, B) table (centre, long axis,
+half length, half width); the candidate pairs of the circles' broad phase (``broad_phase.
+FramePairs``); one SAT gap pass over them, with ``sat``'s operations (so the least clearance
+is the same number to the last bit); exact distances only for the pairs within _FIRST_BATCH
+of the least gap; contact normals and points only for the contacts (``_frame_pairs``).
 """
 
 from dataclasses import dataclass

@@ -15,9 +15,10 @@ deserialized (median of ``--repeat``), next to the same core computation in this
     message: serializing and deserializing the answer received, timed in this process (the
     difference end to end - core is dominated by the load of this shared machine), must stay
     <= ``TARGET_RATIO`` calibrations;
-  * the default plan_turnaround end to end, its first call (the node's start-up plan
-    evaluated the same design, the whole motion is checked for this call): <= 0.5 s
-    (issue #23), also shown in calibrations.
+  * the default plan_turnaround end to end, its first call: <= 0.5 s (issue #23), also shown
+    in calibrations.  The node checks the dragon's own design (fitness window and whole
+    motion) at start for its latched plan and keeps the verdict, so this request answers from
+    it; "core here" is the same computation cold, in this process.
 Exit status 1 when a target is missed.
 Run: scripts/ros_env.sh python benchmarks/bench_requests.py [--repeat 3]
 """

@@ -7,7 +7,10 @@ shut down crashed the kinematics node with SIGSEGV (Fast DDS) in about one stop 
 the start script, and a wait set built in that window raised RCLError instead of a clean exit.
 ``init`` keeps rclpy's handlers out: both signals raise KeyboardInterrupt in the main thread,
 ``spin`` wakes every ``WAKE_PERIOD_S`` so that the signal is seen even when nothing arrives, and
-``shutdown`` destroys the node while the context is still valid, with further signals ignored.
+``shutdown`` destroys the node while the context is still valid; a further signal then ends the
+process at once (a shutdown that hangs must not leave a node that no signal stops: seen, a
+kinematics node spinning on after its start script was killed, with both signals ignored), and
+the executor's wait for running callbacks is bounded (``SHUTDOWN_WAIT_S``).
 
 A node with last work to do before shutdown (the recorder drains what DDS already delivered)
 must not have a callback cut in the middle by the KeyboardInterrupt: ``signal_flags.StopFlags``
@@ -15,7 +18,9 @@ turns the signals into flags instead, the first one stops the spin (``spin(execu
 any later one raises ``hurry``, which that last work polls to cut itself short.
 """
 
+import os
 import signal
+import sys
 
 import rclpy
 from rclpy.signals import SignalHandlerOptions
@@ -23,6 +28,8 @@ from rclpy.signals import SignalHandlerOptions
 from .signal_flags import SIGNALS
 
 WAKE_PERIOD_S = 0.1
+#: Longest wait (s) for running callbacks when the executor shuts down.
+SHUTDOWN_WAIT_S = 5.0
 
 
 def init(args=None):
@@ -38,11 +45,17 @@ def spin(executor, stop=None):
         executor.spin_once(timeout_sec=WAKE_PERIOD_S)
 
 
+def _exit_now(signum, _frame):
+    """A signal during shutdown: the process ends now (no Python code runs after it)."""
+    os.write(sys.stderr.fileno(), b'signal %d during shutdown: exiting now\n' % signum)
+    os._exit(128 + signum)
+
+
 def shutdown(executor, node):
     """Stop ``executor`` (waits for running callbacks), destroy ``node`` (or None), shut down."""
     for sig in SIGNALS:
-        signal.signal(sig, signal.SIG_IGN)
-    executor.shutdown()
+        signal.signal(sig, _exit_now)
+    executor.shutdown(timeout_sec=SHUTDOWN_WAIT_S)
     if node is not None:
         node.destroy_node()
     rclpy.try_shutdown()

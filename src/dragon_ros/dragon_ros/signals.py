@@ -46,7 +46,7 @@ def spin(executor, stop=None):
 
 
 def _exit_now(signum, _frame):
-    """A signal during shutdown: the process ends now (no Python code runs after it)."""
+    """End the process now: a signal came during shutdown (no Python code runs after it)."""
     os.write(sys.stderr.fileno(), b'signal %d during shutdown: exiting now\n' % signum)
     os._exit(128 + signum)
 

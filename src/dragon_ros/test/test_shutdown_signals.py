@@ -7,7 +7,7 @@ import time
 
 import pytest
 
-HANGING_SHUTDOWN = r'''
+HANGING_SHUTDOWN = r"""
 import sys, time
 from dragon_ros import signals
 
@@ -17,7 +17,7 @@ class Hanging:
         time.sleep(600)   # a callback that never returns
 
 signals.shutdown(Hanging(), None)
-'''
+"""
 
 
 @pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM])

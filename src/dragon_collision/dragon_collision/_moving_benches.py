@@ -40,8 +40,13 @@ def _chain(scenario, times, n_links):
     Positions and velocities (T, n_links + 1, 2) of the first handles at ``times``.
 
     The same computation as ``Scenario.state`` (placement on the path, exact handle speeds
-    along the tangents), restricted to a prefix of the chain.
+    along the tangents), restricted to a prefix of the chain. A scenario with a ``placement``
+    method (a route's, ``dragon_kinematics.route_scenario``) places its own chain.
     """
+    if hasattr(scenario, 'placement'):
+        placed, tangents, speeds = scenario.placement(times, n_links)
+        return (np.moveaxis(placed.positions, 0, -2),
+                np.moveaxis(speeds[..., None] * tangents, 0, -2))
     links = scenario.geometry.link_lengths()[:n_links]
     placed = place_chain(scenario.path, scenario.head_s(times), links)
     speeds = speeds_from_placement(placed, scenario.head_speed)

@@ -77,7 +77,7 @@ from .broad_phase import candidate_pairs
 from .sat import signed_clearance
 
 __all__ = ['coil_in_limit', 'CoilInLimitResult', 'ContactEvent', 'earliest_contact',
-           'min_clearance_over', 'MinClearance']
+           'first_contact_on_route', 'min_clearance_over', 'MinClearance']
 
 # Brackets are narrowed by halving to this width (s) before the root finder takes over.
 _BRACKET_WIDTH = 1e-3
@@ -303,3 +303,62 @@ def coil_in_limit(pitch=contest.COIL_IN_PITCH_M, head_speed=contest.HEAD_SPEED_M
     if event is None:
         raise ChainError('no contact before the head reaches the spiral centre')
     return CoilInLimitResult(event.time, event.bench_a, event.bench_b, event.clearance_rate, event)
+
+
+def first_contact_on_route(scenario, time_tol=1e-9, use_repeats=True, check=True):
+    """
+    Earliest contact of two non-adjacent benches while the head runs along a route, or None.
+
+    The window is ``scenario.t_default``: from the route's first point to its last. The same
+    certified search as the coil-in limit (module docstring; the search cannot skip a contact,
+    under the same assumption that the motion is smooth on the step scale, where a handle's
+    speed may jump as it crosses a joint of the route). The repeat reduction holds on any
+    route the chain follows continuously (``dragon_kinematics.repeats``), so it is checked
+    first (``check``: ``dragon_kinematics.route_chain.check_followable``).
+
+    Parameters
+    ----------
+    scenario : dragon_kinematics.route_scenario.RouteScenario
+        From ``dragon_kinematics.scenarios.route_scenario``.
+    time_tol : float
+        Accuracy (s) of the contact time.
+    use_repeats : bool
+        Follow only benches 0 and 1 past ``repeat_time`` (the same answer; False: every pair).
+    check : bool
+        Refuse a route with a turn the chain cannot follow first.
+
+    Returns
+    -------
+    ContactEvent or None
+        time (s from the route's start), bench_a < bench_b; None: no contact on the way.
+
+    Raises
+    ------
+    RouteError
+        A turn the chain cannot follow ('at t = X s handle k: ...').
+    ValueError
+        A bad tolerance, fewer than three benches.
+
+    Examples
+    --------
+    30 benches along +x, round a circle of 4.3 m and straight down across their own body: the
+    head bench meets bench 16 (checked against shapely polygons in test_route_contact.py):
+
+    >>> import math
+    >>> from dragon_kinematics.bench import BenchGeometry
+    >>> from dragon_kinematics.route import ArcSpec, LineSpec, Route
+    >>> from dragon_kinematics.scenarios import route_scenario
+    >>> loop = Route.from_pieces([LineSpec((0, 0), (10, 0)),
+    ...                           ArcSpec((10, 4.3), 4.3, -math.pi / 2, 1.5 * math.pi),
+    ...                           LineSpec((5.7, 4.3), (5.7, -10))])
+    >>> event = first_contact_on_route(route_scenario(loop, 1.0, BenchGeometry(n_benches=30)))
+    >>> round(event.time, 3), event.bench_a, event.bench_b
+    (34.138, 0, 16)
+
+    """
+    from dragon_kinematics.route_chain import check_followable
+    links = scenario.geometry.link_lengths()
+    if check:
+        check_followable(scenario.route, links, scenario.head_speed)
+    t_start, t_end = scenario.t_default
+    return earliest_contact(scenario, t_start, t_end, time_tol=time_tol, use_repeats=use_repeats)

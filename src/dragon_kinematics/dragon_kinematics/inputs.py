@@ -35,7 +35,8 @@ __all__ = ['Quantity', 'DRAGON', 'DRAGON_BY_NAME', 'GEOMETRY_KEYS', 'HEAD_LENGTH
            'WIDTH', 'HOLE_OFFSET', 'N_BENCHES', 'COIL_IN_PITCH', 'TURNAROUND_PITCH',
            'HEAD_SPEED', 'START_ANGLE', 'TURNAROUND_RADIUS', 'RADIUS_RATIO', 'SPEED_LIMIT',
            'PITCH', 'SCENARIO_TIME', 'WINDOW_SPAN', 'PITCH_TOLERANCE', 'GA_POPULATION',
-           'GA_GENERATIONS']
+           'GA_GENERATIONS', 'PATH_POSES', 'PATH_PIECES', 'PATH_LENGTH', 'PATH_COORDINATE',
+           'LINE_LENGTH', 'ARC_RADIUS', 'ARC_START_ANGLE', 'SPIRAL_PITCH', 'SPIRAL_THETA']
 
 
 @dataclass(frozen=True)
@@ -164,3 +165,28 @@ GA_POPULATION = Quantity('population', '', 12, 2, 1000,
                          'Designs per generation of the turnaround GA')
 GA_GENERATIONS = Quantity('generations', '', 12, 1, 100000,
                           'Generation cap of the turnaround GA')
+
+# --- a path of your own (msg/PathPiece, srv/SetPath, srv/FirstContact, srv/PathHeadSpeed) -------
+# The head speed and the speed limit of those requests are HEAD_SPEED and SPEED_LIMIT.
+PATH_POSES = Quantity('poses', '', 100000, 2, 100000,
+                      'Poses of a path of your own (at least two distinct)')
+PATH_PIECES = Quantity('pieces', '', 100000, 1, 100000, 'Pieces of a path of your own')
+# Work grows with the length (the whole motion is placed and searched), hence a cap; also the
+# longest line piece.
+PATH_LENGTH = Quantity('path_length', 'm', 100000.0, 0.0, 100000.0,
+                       'Length of a path of your own')
+# Far from the origin a float64 no longer resolves 1e-9 m (2.2e-16 x 1e6 m = 2.2e-10 m).
+PATH_COORDINATE = Quantity('coordinate', 'm', 0.0, -1e6, 1e6,
+                           'x or y of a point or centre of a path of your own')
+# Also > 0 (checked by the route: a line piece needs two distinct ends).
+LINE_LENGTH = Quantity('line_length', 'm', 1.0, 0.0, 100000.0, 'Length of a line piece')
+ARC_RADIUS = Quantity('radius', 'm', 1.0, 0.001, 100000.0, 'Radius of an arc piece')
+# cos and sin of larger angles lose digits; the sweep is 0 < |sweep_angle| <= 2 pi (checked by
+# the route).
+ARC_START_ANGLE = Quantity('start_angle', 'rad', 0.0, -10000.0, 10000.0,
+                           "Polar angle of an arc piece's start about its centre")
+# |pitch|: a negative pitch is the point reflection of the spiral through its centre (the
+# contest's coil-out), see ``route``.
+SPIRAL_PITCH = replace(PITCH, description='Pitch of a spiral piece (|pitch|)')
+SPIRAL_THETA = Quantity('theta', 'rad', 0.0, 0.0, 10000.0,
+                        'Polar angle at either end of a spiral piece')

@@ -1,5 +1,5 @@
 """
-The pieces of a path: coil-in and coil-out pieces of the spiral and circular arcs.
+The pieces of a path: coil-in and coil-out pieces of the spiral, circular arcs and lines.
 
 A coil-in piece of r = b * theta is traversed with theta decreasing (clockwise, inward), a
 coil-out piece (the point reflection of the coil-in spiral through the origin) outward with
@@ -21,8 +21,8 @@ SEGMENT_ARC1 = 1
 SEGMENT_ARC2 = 2
 SEGMENT_COIL_OUT = 3
 
-__all__ = ['ArcPiece', 'CoilInSpiral', 'CoilOutSpiral', 'SEGMENT_ARC1', 'SEGMENT_ARC2',
-           'SEGMENT_COIL_IN', 'SEGMENT_COIL_OUT']
+__all__ = ['ArcPiece', 'CoilInSpiral', 'CoilOutSpiral', 'LinePiece', 'SEGMENT_ARC1',
+           'SEGMENT_ARC2', 'SEGMENT_COIL_IN', 'SEGMENT_COIL_OUT']
 
 
 @dataclass(frozen=True)
@@ -177,7 +177,8 @@ class CoilOutSpiral(_SpiralPiece):
 
     theta_start: float = 0.0
     theta_end: float = math.inf
-    kind: int = field(default=SEGMENT_COIL_OUT, init=False)
+    # the segment code reported on it: SEGMENT_COIL_OUT behind two arcs, 1 + pieces in general
+    kind: int = SEGMENT_COIL_OUT
     mirror: float = field(default=-1.0, init=False, repr=False)
 
     def __post_init__(self):
@@ -333,3 +334,85 @@ class ArcPiece:
 
     def curvature(self, p):
         return np.full_like(np.asarray(p, dtype=float), self.sign / self.radius)
+
+
+@dataclass(frozen=True, eq=False)
+class LinePiece:
+    """
+    Straight segment of a path from ``start`` to ``end`` (m, (2,) each).
+
+    Local arc length u in [0, length]; native parameter p = u; curvature 0. ``kind`` is the
+    segment code reported for handles on it.
+
+    3 m from (1, 1) to (1, 4): half way at (1, 2.5), heading +y.
+
+    >>> line = LinePiece((1.0, 1.0), (1.0, 4.0))
+    >>> line.length, line.point(np.array(1.5)).tolist(), line.tangent(np.array(0.0)).tolist()
+    (3.0, [1.0, 2.5], [0.0, 1.0])
+    """
+
+    start: np.ndarray
+    end: np.ndarray
+    kind: int = SEGMENT_ARC1
+
+    def __post_init__(self):
+        for name in ('start', 'end'):
+            value = np.asarray(getattr(self, name), dtype=float).reshape(2)
+            if not np.all(np.isfinite(value)):
+                raise ValueError(f'line {name} must be finite')
+            object.__setattr__(self, name, value)
+        if not self.length > 0.0:
+            raise ValueError('a line needs distinct start and end')
+
+    @property
+    def length(self) -> float:
+        return float(np.hypot(*(self.end - self.start)))
+
+    @property
+    def _angle(self) -> float:
+        return math.atan2(self.end[1] - self.start[1], self.end[0] - self.start[0])
+
+    max_abs_curvature = 0.0
+    u_min = 0.0
+    p_sign = 1.0
+
+    @property
+    def u_max(self) -> float:
+        return self.length
+
+    def param(self, u, rough=False):
+        """Return the native parameter (the local arc length u itself)."""
+        return np.asarray(u, dtype=float)
+
+    def u_of(self, p):
+        return p
+
+    def du_dp(self, p):
+        return np.ones_like(p)
+
+    def point(self, p):
+        p = np.asarray(p, dtype=float)
+        return self.start + p[..., None] * ((self.end - self.start) / self.length)
+
+    def tangent(self, p):
+        direction = (self.end - self.start) / self.length
+        return np.broadcast_to(direction, np.shape(p) + (2,)).copy()
+
+    def polar_form(self):
+        """Return (cx, cy, rho0, rho1, alpha0, omega): X = start + p (cos a, sin a)."""
+        return (float(self.start[0]), float(self.start[1]), 0.0, 1.0, self._angle, 0.0)
+
+    def point_and_dpoint(self, p):
+        """Return (point (m), unit tangent), each p.shape + (2,)."""
+        return self.point(p), self.tangent(p)
+
+    @property
+    def p_range(self):
+        """Return (lowest, highest) native parameter (local arc length)."""
+        return (0.0, self.length)
+
+    def tangent_angle(self, p):
+        return np.full(np.shape(p), self._angle)
+
+    def curvature(self, p):
+        return np.zeros(np.shape(p))

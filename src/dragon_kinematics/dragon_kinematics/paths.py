@@ -25,13 +25,13 @@ import math
 import numpy as np
 
 from . import spiral
-from .path_pieces import (ArcPiece, CoilInSpiral, CoilOutSpiral, SEGMENT_ARC1, SEGMENT_ARC2,
-                          SEGMENT_COIL_IN, SEGMENT_COIL_OUT)
+from .path_pieces import (ArcPiece, CoilInSpiral, CoilOutSpiral, LinePiece, SEGMENT_ARC1,
+                          SEGMENT_ARC2, SEGMENT_COIL_IN, SEGMENT_COIL_OUT)
 
 # The pieces are part of this module's public interface (built by hand in tests and examples).
-__all__ = ['ArcPiece', 'coil_in_path', 'CoilInSpiral', 'CoilOutSpiral', 'NativeTables',
-           'PiecewisePath', 'SEGMENT_ARC1', 'SEGMENT_ARC2', 'SEGMENT_COIL_IN',
-           'SEGMENT_COIL_OUT', 'turnaround_path']
+__all__ = ['ArcPiece', 'coil_in_path', 'CoilInSpiral', 'CoilOutSpiral', 'LinePiece',
+           'NativeTables', 'PiecewisePath', 'SEGMENT_ARC1', 'SEGMENT_ARC2', 'SEGMENT_COIL_IN',
+           'SEGMENT_COIL_OUT', 'turnaround_path', 'turnaround_pieces']
 
 
 @dataclass(frozen=True, eq=False)
@@ -289,12 +289,40 @@ def coil_in_path(pitch: float, theta_origin: float = 0.0) -> PiecewisePath:
     return PiecewisePath([seg], s_origin=float(spiral.unchecked_arc_length(theta_origin, b)))
 
 
+def turnaround_pieces(pitch: float, curve) -> list:
+    """
+    Return the pieces of the turnaround: coil-in spiral, ``curve.arcs`` in order, coil-out.
+
+    Each ``s_curve.Arc`` becomes an ArcPiece and each ``s_curve.Segment`` a LinePiece, their
+    segment codes 1, 2, ... in order (SEGMENT_ARC1, SEGMENT_ARC2 for the contest's two arcs);
+    the coil-out spiral's code follows the last (SEGMENT_COIL_OUT behind two arcs). A third arc
+    or a line between the arcs is one more entry of ``curve.arcs``.
+
+    >>> from dragon_kinematics.s_curve import s_curve
+    >>> [piece.kind for piece in turnaround_pieces(1.7, s_curve(1.7))]
+    [0, 1, 2, 3]
+    """
+    from .s_curve import Arc
+    pieces = [CoilInSpiral(pitch=pitch, theta_start=math.inf, theta_end=curve.entry_theta)]
+    for i, piece in enumerate(curve.arcs):
+        kind = SEGMENT_ARC1 + i
+        if isinstance(piece, Arc):
+            pieces.append(ArcPiece(piece.center, piece.radius, piece.start_angle,
+                                   piece.sweep_angle, kind=kind))
+        else:
+            pieces.append(LinePiece(piece.start, piece.end, kind=kind))
+    pieces.append(CoilOutSpiral(pitch=pitch, theta_start=curve.exit_theta, theta_end=math.inf,
+                                kind=SEGMENT_ARC1 + len(curve.arcs)))
+    return pieces
+
+
 def turnaround_path(pitch: float, curve) -> PiecewisePath:
     """
-    Coil-in spiral -> arc1 -> arc2 -> coil-out spiral for an ``s_curve.SCurve``.
+    Coil-in spiral -> the pieces of ``curve`` (arc1 -> arc2) -> coil-out spiral.
 
-    s = 0 where the head enters arc1 (the entry point A); coil-in for s < 0, the arcs on
-    [0, total_length], coil-out beyond.
+    ``curve``: an ``s_curve.SCurve`` (``turnaround_pieces``). s = 0 where the head enters the
+    first piece (the entry point A); coil-in for s < 0, the S-curve on [0, total_length],
+    coil-out beyond.
 
     >>> from dragon_kinematics.s_curve import s_curve
     >>> curve = s_curve(1.7)
@@ -305,12 +333,4 @@ def turnaround_path(pitch: float, curve) -> PiecewisePath:
     ...                  [curve.entry_point, curve.exit_point], rtol=0, atol=1e-12))
     True
     """
-    segs = [
-        CoilInSpiral(pitch=pitch, theta_start=math.inf, theta_end=curve.entry_theta),
-        ArcPiece(curve.arc1.center, curve.arc1.radius, curve.arc1.start_angle,
-                 curve.arc1.sweep_angle, kind=SEGMENT_ARC1),
-        ArcPiece(curve.arc2.center, curve.arc2.radius, curve.arc2.start_angle,
-                 curve.arc2.sweep_angle, kind=SEGMENT_ARC2),
-        CoilOutSpiral(pitch=pitch, theta_start=curve.exit_theta, theta_end=math.inf),
-    ]
-    return PiecewisePath(segs, s_origin=0.0)
+    return PiecewisePath(turnaround_pieces(pitch, curve), s_origin=0.0)

@@ -15,6 +15,12 @@ continuously along the path (positive speeds), so handle i - 1 passed there in b
 Applying this down to bench 1, everything that happens in the window happens, no later,
 either before ``repeat_time`` (about one link of travel after t_start) or to benches 0 and 1
 (handles 0, 1 and 2).
+
+Nothing here needs the spiral: only that handle k + 1 is a function of handle k's place on
+one fixed path and that handles move continuously (so handle i - 1 passes every place between
+its positions at t_start and t). It holds as well on a route of your own
+(``route_scenario``) whose motion no handle leaps on (``route_chain.check_followable``), even
+where a handle moves backwards for a while.
 """
 
 import numpy as np
@@ -43,18 +49,27 @@ def repeat_time(scenario, t_start: float, t_end: float) -> float:
         return float(t_start)               # no handle behind bench 1's rear one
     speed_floor = 1e-3 * abs(scenario.head_speed)
     try:
-        placed = place_chain(scenario.path, scenario.head_s(np.array([t_start])), links)
-        target = placed.s[1:-1, 0]          # handle i - 1 at t_start, for i = 2 ... n
+        s, speeds = _placed(scenario, t_start, links)
+        target = s[1:-1]                    # handle i - 1 at t_start, for i = 2 ... n
         t = float(t_start)
         for _ in range(32):
-            behind = target - placed.s[2:, 0]
+            behind = target - s[2:]
             if behind.max() <= 0.0:
                 return t
-            speed = np.abs(speeds_from_placement(placed, scenario.head_speed)[2:, 0])
+            speed = np.abs(speeds[2:])
             t += 1.05 * float(np.max(behind / np.maximum(speed, speed_floor))) + 1e-9
             if t >= t_end:
                 return float(t_end)
-            placed = place_chain(scenario.path, scenario.head_s(np.array([t])), links)
+            s, speeds = _placed(scenario, t, links)
     except ChainError:
         pass
     return float(t_end)
+
+
+def _placed(scenario, t, links):
+    """Return (s (H,), signed speeds (H,)) of the chain at time t (s)."""
+    if hasattr(scenario, 'placement'):      # a route's scenario places its own chain
+        placed, _, speeds = scenario.placement(np.array([t]))
+        return placed.s[:, 0], speeds[:, 0]
+    placed = place_chain(scenario.path, scenario.head_s(np.array([t])), links)
+    return placed.s[:, 0], speeds_from_placement(placed, scenario.head_speed)[:, 0]

@@ -10,6 +10,11 @@ touch when |C1 - C2| = R1 + R2, i.e. |2 A + R N|^2 = R^2 with R = R1 + R2, which
 R = -|A|^2 / (A . N) (A . N < 0). The touching point is C1 + R1 * w with w = (C2 - C1) / R,
 which depends on R only, and both arcs sweep the same angle phi (between -N and w), so the total
 length R * phi does not depend on the radius ratio R1 / R2.
+
+An ``SCurve`` holds its pieces as a sequence (``arcs``: ``Arc`` and ``Segment`` pieces joined
+tangentially from A to B); the contest's is two arcs (``arc1``, ``arc2``), and a third arc or a
+line between them is one more entry of that sequence (``paths.turnaround_path`` builds the path
+from it).
 """
 
 from dataclasses import dataclass
@@ -56,13 +61,36 @@ class Arc:
 
 
 @dataclass(frozen=True, eq=False)
+class Segment:
+    """
+    Straight piece from ``start`` to ``end`` (m, (2,) each), ``length`` = |end - start|.
+
+    >>> seg = Segment(start=np.zeros(2), end=np.array([3.0, 4.0]), length=5.0)
+    >>> seg.point([0.0, 5.0]).tolist()
+    [[0.0, 0.0], [3.0, 4.0]]
+    """
+
+    start: np.ndarray
+    end: np.ndarray
+    length: float
+
+    def point(self, u) -> np.ndarray:
+        """Point (m) at arc length u (m) from the start, shape u.shape + (2,)."""
+        u = np.asarray(u, dtype=float)
+        direction = (np.asarray(self.end) - np.asarray(self.start)) / self.length
+        return np.asarray(self.start) + u[..., None] * direction
+
+
+@dataclass(frozen=True, eq=False)
 class SCurve:
     """
-    The two-arc turnaround (m, rad).
+    The turnaround between the spirals (m, rad): a sequence of pieces from A to B.
 
-    arc1 (radius R1, clockwise) then arc2 (radius R2, counter-clockwise); entry_theta /
-    exit_theta: theta on the coil-in / coil-out spiral at A / B (equal, = entry_radius / b);
-    entry_point A (2,), exit_point B = -A (2,); total_length = arc1.length + arc2.length.
+    arcs: the pieces in the order the head meets them (``Arc`` or ``Segment``, tangent at
+    every joint; ``s_curve`` gives arc1 of radius R1, clockwise, then arc2 of radius R2,
+    counter-clockwise, also ``arc1`` and ``arc2``); entry_theta / exit_theta: theta on the
+    coil-in / coil-out spiral at A / B (equal, = entry_radius / b); entry_point A (2,),
+    exit_point B = -A (2,); total_length: the pieces' lengths summed.
 
     The contest's turnaround (pitch 1.7 m, circle 4.5 m, R1 = 2 R2): the spiral crosses the
     circle at the pitch angle gamma = atan(pitch / (2 pi r)), the radii sum to r / cos gamma
@@ -79,13 +107,22 @@ class SCurve:
     (2.0, 4.5)
     """
 
-    arc1: Arc
-    arc2: Arc
+    arcs: tuple
     entry_theta: float
     exit_theta: float
     entry_point: np.ndarray
     exit_point: np.ndarray
     total_length: float
+
+    @property
+    def arc1(self):
+        """Return the first piece (the contest's first arc)."""
+        return self.arcs[0]
+
+    @property
+    def arc2(self):
+        """Return the second piece (the contest's second arc)."""
+        return self.arcs[1]
 
 
 def s_curve(pitch: float, entry_radius: float = contest.TURNAROUND_RADIUS_M,
@@ -123,5 +160,5 @@ def s_curve(pitch: float, entry_radius: float = contest.TURNAROUND_RADIUS_M,
         raise ValueError('the arcs do not fit: zero sweep')
     arc1 = Arc(center=c1, radius=r1, start_angle=start1, sweep_angle=-phi1, length=r1 * phi1)
     arc2 = Arc(center=c2, radius=r2, start_angle=start2, sweep_angle=phi2, length=r2 * phi2)
-    return SCurve(arc1=arc1, arc2=arc2, entry_theta=theta, exit_theta=theta, entry_point=a,
+    return SCurve(arcs=(arc1, arc2), entry_theta=theta, exit_theta=theta, entry_point=a,
                   exit_point=-a, total_length=arc1.length + arc2.length)

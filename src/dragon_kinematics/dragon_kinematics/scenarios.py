@@ -147,3 +147,25 @@ def turnaround(pitch: float = contest.TURNAROUND_PITCH_M,
     return Scenario(name='turnaround', path=turnaround_path(pitch, curve),
                     head_speed=head_speed, geometry=geometry, pitch=pitch, s_head0=0.0,
                     t_default=contest.TURNAROUND_WINDOW_S, turnaround=curve)
+
+
+def route_scenario(route, head_speed: float = contest.HEAD_SPEED_M_S,
+                   geometry: BenchGeometry = BenchGeometry()):
+    """
+    Return the head moving along a ``route.Route`` at ``head_speed`` (m/s) from t = 0.
+
+    Returns a ``route_scenario.RouteScenario``: the same ``state(times)`` as the contest's
+    scenarios (``segments``: the route piece of each handle, saturated at 255), ``head_speed``,
+    ``geometry``, ``t_default`` = (0, length / head_speed) s. Raises ValueError for a head
+    speed out of its range or a bad geometry.
+
+    The contest's chain along a 500 m line: at t = 0 it lies straight behind the first point,
+    the tail's rear handle 2.86 + 222 x 1.65 = 369.16 m back:
+
+    >>> from dragon_kinematics.route import Route
+    >>> scenario = route_scenario(Route.from_points([(0.0, 0.0), (500.0, 0.0)]))
+    >>> scenario.t_default, round(float(scenario.state(0.0).positions[-1, 0, 0]), 9)
+    ((0.0, 500.0), -369.16)
+    """
+    from .route_scenario import make_route_scenario
+    return make_route_scenario(route, head_speed, geometry)

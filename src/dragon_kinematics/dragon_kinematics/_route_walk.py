@@ -1,0 +1,168 @@
+"""
+The certified walk back along a route: the first point behind a handle at a given chord.
+
+With A the front handle at s_f and c(sigma) = |P(s_f - sigma) - A|, the rear handle is at the
+first sigma > 0 with c = d (c < d before it). c(sigma) <= sigma, so the walk starts at
+sigma = d, and it moves back one piece portion at a time, each step proving c < d on what it
+passes:
+
+* on a line the squared distance to A is a convex quadratic in s, so over the portion from the
+  current point back to the line's start vertex V it stays below d^2 when |V - A| < d (jump to
+  V), and otherwise crosses d^2 exactly once: the smaller root of the quadratic (exact,
+  circle-segment intersection). The extension before s = 0 always holds a root.
+* on an arc, circle-circle intersection gives every point at distance d; the largest one in the
+  portion is the first met (the current point is inside), and with none the portion is inside.
+* on a spiral, sphere tracing: c is 1-Lipschitz in s, so the step sigma <- sigma + (d - c)
+  never passes a root; near it (d - c < 1e-9 d) Newton on |P - A|^2 = d^2 finishes, accepted
+  when it moves less than the Taylor margin c'(sigma*) / (2 / d + kappa_max) of that piece.
+
+After a jump to a vertex the walk also sphere-steps past it (by d - c there, safe), so runs of
+pieces well inside the circle are skipped several at a time. Lengths m; all arrays 1-D, one
+entry per query, vectorised over the queries that are still walking.
+"""
+
+import math
+
+import numpy as np
+
+from .errors import ChainError
+from .interrupt import checkpoint
+from .route import ARC, LINE, SPIRAL
+
+__all__ = ['RouteError', 'walk_back']
+
+#: Relative gap d - c below which the current point is taken as the root (round-off level).
+_AT_ROOT = 1e-13
+#: Walk steps before giving up on a query (a path winding inside the circle for that long).
+MAX_STEPS = 20000
+
+
+class RouteError(ChainError):
+    """The chain cannot follow the route (no point at the spacing, a leap, a degenerate link)."""
+
+
+def _line_step(route, row, s, a, d):
+    """Lines: (root s or NaN, next s to walk from or NaN) for queries on line rows."""
+    origin, direction = route._origin[row], route._direction[row]
+    w = origin - a
+    b = np.einsum('ij,ij->i', w, direction)
+    w2 = np.einsum('ij,ij->i', w, w)
+    c = w2 - d * d
+    ext = row == 0
+    crosses = ext | (c >= 0.0)
+    h = np.sqrt(np.maximum(b * b - c, 0.0))
+    with np.errstate(divide='ignore', invalid='ignore'):
+        t_minus = np.where(b >= 0.0, -b - h, c / (h - b))
+    t_here = s - route._origin_s[row]
+    root = np.where(crosses, route._origin_s[row] + np.minimum(t_minus, t_here), np.nan)
+    # not crossing: the start vertex V is inside; step past it by d - |V - A| (safe)
+    nxt = np.where(crosses, np.nan, route._s_start[row] - (d - np.sqrt(w2)))
+    return root, nxt
+
+
+def _arc_step(route, row, s, a, d):
+    """Arcs: (root s or NaN, next s or NaN) by circle-circle intersection on the portion."""
+    centre, radius = route._origin[row], route._radius[row]
+    rate, a0, s0 = route._rate[row], route._angle0[row], route._s_start[row]
+    w = a - centre
+    dist = np.hypot(w[:, 0], w[:, 1])
+    psi = np.arctan2(w[:, 1], w[:, 0])
+    with np.errstate(divide='ignore', invalid='ignore'):
+        cos_gap = (radius * radius + dist * dist - d * d) / (2.0 * radius * dist)
+    ok = (dist > 0.0) & (np.abs(cos_gap) <= 1.0)
+    spread = np.arccos(np.clip(cos_gap, -1.0, 1.0))
+    u_here = s - s0
+    period = 2.0 * math.pi * radius
+    best = np.full(s.shape, -np.inf)
+    for phi in (psi + spread, psi - spread):
+        u = np.mod(np.sign(rate) * (phi - a0), 2.0 * math.pi) * radius
+        for cand in (u, u + period):
+            fits = ok & (cand <= u_here) & (cand >= 0.0)
+            best = np.where(fits, np.maximum(best, cand), best)
+    found = np.isfinite(best)
+    root = np.where(found, s0 + best, np.nan)
+    if found.any():
+        root[found] = _polish(route, row[found], root[found], a[found], d, s0[found],
+                              s[found])
+    start = centre + radius[:, None] * np.stack((np.cos(a0), np.sin(a0)), axis=-1)
+    gap = d - np.hypot(*(start - a).T)
+    # no root on the portion: it is inside, start vertex included (a root there by round-off
+    # when the gap is not positive)
+    root = np.where(~found & (gap <= _AT_ROOT * (1.0 + d)), s0, root)
+    nxt = np.where(np.isnan(root), s0 - gap, np.nan)
+    return root, nxt
+
+
+def _polish(route, row, s, a, d, lo, hi, steps=2):
+    """Newton on |P(s) - a|^2 = d^2 within [lo, hi] (s on the given rows), a few steps."""
+    for _ in range(steps):
+        _, p, t = route.evaluate(s, row)
+        rel = p - a
+        f = np.einsum('ij,ij->i', rel, rel) - d * d
+        slope = 2.0 * np.einsum('ij,ij->i', rel, t)
+        with np.errstate(divide='ignore', invalid='ignore'):
+            new = s - f / slope
+        good = np.isfinite(new) & (slope > 0.0)
+        s = np.where(good, np.clip(new, lo, hi), s)
+    return s
+
+
+def _spiral_finish(route, row, s, a, d):
+    """Spirals near the root: Newton's root if the Taylor margin certifies it, else NaN."""
+    s_n = _polish(route, row, s, a, d, -np.inf, s, steps=4)
+    _, p, t = route.evaluate(s_n, row)
+    rel = p - a
+    slope = np.einsum('ij,ij->i', rel, t) / d          # c'(sigma) at the Newton root
+    chord = np.hypot(rel[:, 0], rel[:, 1])
+    margin = np.minimum(np.maximum(slope, 0.0) / (2.0 / d + route._kappa_max[row]), 0.5 * d)
+    good = ((np.abs(chord - d) <= 1e-12 * (1.0 + d)) & (slope > 0.0)
+            & (s - s_n <= margin) & (route.locate(s_n) == row))
+    return np.where(good, s_n, np.nan)
+
+
+def _step(route, s, a, d):
+    """One walk step for every query: (root s or NaN, next s or NaN)."""
+    row, p, _ = route.evaluate(s)
+    gap = d - np.hypot(p[:, 0] - a[:, 0], p[:, 1] - a[:, 1])
+    root = np.where(gap <= _AT_ROOT * (1.0 + d), s, np.nan)
+    nxt = np.full(s.shape, np.nan)
+    todo = np.isnan(root)
+    kind = route._kind[row]
+    for code, solver in ((LINE, _line_step), (ARC, _arc_step)):
+        mask = todo & (kind == code)
+        if mask.any():
+            root[mask], nxt[mask] = solver(route, row[mask], s[mask], a[mask], d)
+    mask = todo & (kind == SPIRAL)
+    if mask.any():
+        near = mask & (gap <= 1e-9 * d)
+        if near.any():
+            root[near] = _spiral_finish(route, row[near], s[near], a[near], d)
+        tracing = mask & np.isnan(root)
+        nxt[tracing] = s[tracing] - gap[tracing]
+    return root, nxt
+
+
+def walk_back(route, s_front, front, d, k=0, cols=None):
+    """
+    Return s (M,) of the first point behind each s_front (M,) at chord d (m).
+
+    front (M, 2): the front handles' points. ``k``: the front handle's number and ``cols``
+    (M,): the time indices of the queries, both for the errors. Raises RouteError when a
+    query finds no point within ``MAX_STEPS`` steps.
+    """
+    d = float(d)
+    out = np.full(s_front.shape, np.nan)
+    live = np.arange(s_front.size)
+    s = s_front - d
+    for step in range(MAX_STEPS):
+        if step % 64 == 63:
+            checkpoint()
+        root, nxt = _step(route, s, front[live], d)
+        done = ~np.isnan(root)
+        out[live[done]] = root[done]
+        live, s = live[~done], nxt[~done]
+        if not live.size:
+            return out
+    j = int(live[0]) if cols is None else int(cols[live[0]])
+    raise RouteError(f'at time index {j} handle {k + 1}: no point {d:g} m from handle {k} found '
+                     f'behind it within {MAX_STEPS} steps (the path winds inside that circle)')

@@ -17,6 +17,7 @@ _EXPORTS = {
     'CoilInLimitResult': 'contact_search',
     'ContactEvent': 'contact_search',
     'earliest_contact': 'contact_search',
+    'first_contact_on_route': 'contact_search',
     'min_clearance_over': 'contact_search',
     'MinClearance': 'contact_search',
     'check_frame': 'frame_check',

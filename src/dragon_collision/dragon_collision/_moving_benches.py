@@ -41,7 +41,7 @@ def _chain(scenario, times, n_links):
 
     The same computation as ``Scenario.state`` (placement on the path, exact handle speeds
     along the tangents), restricted to a prefix of the chain. A scenario with a ``placement``
-    method (a route's, ``dragon_kinematics.route_scenario``) places its own chain.
+    method (a route's, ``dragon_kinematics.route_motion``) places its own chain.
     """
     if hasattr(scenario, 'placement'):
         placed, tangents, speeds = scenario.placement(times, n_links)

@@ -318,7 +318,7 @@ def first_contact_on_route(scenario, time_tol=1e-9, use_repeats=True, check=True
 
     Parameters
     ----------
-    scenario : dragon_kinematics.route_scenario.RouteScenario
+    scenario : dragon_kinematics.route_motion.RouteScenario
         From ``dragon_kinematics.scenarios.route_scenario``.
     time_tol : float
         Accuracy (s) of the contact time.

@@ -38,7 +38,15 @@ MAX_STEPS = 20000
 
 
 class RouteError(ChainError):
-    """The chain cannot follow the route (no point at the spacing, a leap, a degenerate link)."""
+    """
+    The chain cannot follow the route (no point at the spacing, a leap, a degenerate link).
+
+    A ChainError, so a ValueError: the nodes answer it as a refusal with its message, which
+    names the time (or time index) and the handle.
+
+    >>> issubclass(RouteError, ValueError)
+    True
+    """
 
 
 def _line_step(route, row, s, a, d):

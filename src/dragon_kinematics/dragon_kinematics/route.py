@@ -45,7 +45,12 @@ JOINT_TOL = 1e-6
 
 @dataclass(frozen=True)
 class LineSpec:
-    """A line piece from ``start`` to ``end`` (m, (x, y))."""
+    """
+    A line piece from ``start`` to ``end`` (m, (x, y)).
+
+    >>> Route.from_pieces([LineSpec((0.0, 0.0), (3.0, 4.0))]).length
+    5.0
+    """
 
     start: tuple
     end: tuple
@@ -54,7 +59,16 @@ class LineSpec:
 
 @dataclass(frozen=True)
 class ArcSpec:
-    """An arc piece: ``center`` (m), ``radius`` (m), ``start_angle``, ``sweep_angle`` (rad)."""
+    """
+    An arc piece: ``center`` (m), ``radius`` (m), ``start_angle``, ``sweep_angle`` (rad).
+
+    Half a circle of radius 2 m, clockwise from (2, 0) to (-2, 0) through (0, -2): 2 pi m.
+
+    >>> import math
+    >>> half = Route.from_pieces([ArcSpec((0.0, 0.0), 2.0, 0.0, -math.pi)])
+    >>> half.length == 2.0 * math.pi, half.position(math.pi).round(12).tolist()
+    (True, [0.0, -2.0])
+    """
 
     center: tuple
     radius: float
@@ -65,7 +79,17 @@ class ArcSpec:
 
 @dataclass(frozen=True)
 class SpiralSpec:
-    """A spiral piece r = pitch / (2 pi) theta about ``center``, theta_start -> theta_end."""
+    """
+    A spiral piece r = pitch / (2 pi) theta about ``center``, theta_start -> theta_end (rad).
+
+    pitch m (negative: the spiral's point reflection through its centre). Inward from ring 2
+    of a 1 m spiral (theta = 4 pi, r = 2 m) to ring 1 (r = 1 m): on the +x axis both times.
+
+    >>> import math
+    >>> coil = Route.from_pieces([SpiralSpec((0.0, 0.0), 1.0, 4.0 * math.pi, 2.0 * math.pi)])
+    >>> (coil.start.round(12) + 0.0).tolist(), (coil.end.round(12) + 0.0).tolist()
+    ([2.0, 0.0], [1.0, 0.0])
+    """
 
     center: tuple
     pitch: float

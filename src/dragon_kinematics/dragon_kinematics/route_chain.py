@@ -50,6 +50,14 @@ class RoutePlacement(NamedTuple):
     positions (H, T, 2) m; s (H, T) arc length along the route (m, < 0 on the extension);
     piece (H, T) uint32: the index of the piece each handle is on (0 on the extension; a
     joint belongs to the later piece). The tangents are ``route.tangent(s)``.
+
+    Two handles 1 m apart on a 3 m line with the head 0.5 m along: the second is on the
+    extension, half a metre behind the start (and unpacks as a tuple):
+
+    >>> from dragon_kinematics.route import Route
+    >>> positions, s, piece = place_on_route(Route.from_points([(0, 0), (3, 0)]), 0.5, [1.0])
+    >>> s[:, 0].tolist(), piece[:, 0].tolist()
+    ([0.5, -0.5], [0, 0])
     """
 
     positions: np.ndarray

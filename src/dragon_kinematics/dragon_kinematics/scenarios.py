@@ -154,7 +154,7 @@ def route_scenario(route, head_speed: float = contest.HEAD_SPEED_M_S,
     """
     Return the head moving along a ``route.Route`` at ``head_speed`` (m/s) from t = 0.
 
-    Returns a ``route_scenario.RouteScenario``: the same ``state(times)`` as the contest's
+    Returns a ``route_motion.RouteScenario``: the same ``state(times)`` as the contest's
     scenarios (``segments``: the route piece of each handle, saturated at 255), ``head_speed``,
     ``geometry``, ``t_default`` = (0, length / head_speed) s. Raises ValueError for a head
     speed out of its range or a bad geometry.
@@ -167,5 +167,5 @@ def route_scenario(route, head_speed: float = contest.HEAD_SPEED_M_S,
     >>> scenario.t_default, round(float(scenario.state(0.0).positions[-1, 0, 0]), 9)
     ((0.0, 500.0), -369.16)
     """
-    from .route_scenario import make_route_scenario
+    from .route_motion import make_route_scenario
     return make_route_scenario(route, head_speed, geometry)

@@ -1,5 +1,5 @@
 """
-Bench Dragon planner: minimal pitch, turnaround S-curve by GA, maximum head speed.
+Bench Dragon planner: minimal pitch, turnaround S-curve by GA, maximum head speed (any path).
 
 Pure core (no rclpy); the ROS 2 node is ``planner_node`` (with ``planner_requests``,
 ``planner_messages`` and ``bounded_worker``).
@@ -16,6 +16,8 @@ _EXPORTS = {
     'GAConfig': 'genetic',
     'HeadSpeedResult': 'head_speed',
     'max_head_speed': 'head_speed',
+    'max_head_speed_on_route': 'path_speed',
+    'RouteSpeedResult': 'path_speed',
     'pitch_feasibility': 'pitch_search',
     'PitchSearchResult': 'pitch_search',
     'search_pitch': 'pitch_search',

@@ -19,8 +19,8 @@ either before ``repeat_time`` (about one link of travel after t_start) or to ben
 Nothing here needs the spiral: only that handle k + 1 is a function of handle k's place on
 one fixed path and that handles move continuously (so handle i - 1 passes every place between
 its positions at t_start and t). It holds as well on a route of your own
-(``scenarios.route_scenario``) whose motion no handle leaps on (``route_chain.check_followable``), even
-where a handle moves backwards for a while.
+(``scenarios.route_scenario``) whose motion no handle leaps on
+(``route_chain.check_followable``), even where a handle moves backwards for a while.
 """
 
 import numpy as np

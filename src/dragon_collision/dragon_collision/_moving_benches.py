@@ -5,9 +5,16 @@ Handle k depends only on the handles in front of it, so a prefix of the chain (t
 benches) is exact and costs only its own placement. Velocities come from the kinematics (handle
 speeds along the tangents; bench omega = cross(link, dlink) / |link|^2). Times s, lengths m,
 speeds m/s, omega rad/s.
+
+On a route of your own the frames also carry the handles' arc lengths (``handle_s``) and each
+bench's travel gain g = 1 + (hole_offset + width / 2) / link: over any interval, no point of a
+bench moves further than g times the arc length its two handles travel (a point of the bench
+is (1 - l) F + l R + b n with |l|, |1 - l| <= 1 + hole_offset / link and n = J (F - R) / link),
+which is what the searches bound clearances with there (``_step_bound``).
 """
 
 from dataclasses import dataclass
+from typing import Optional
 
 from dragon_kinematics.bench import BenchGeometry
 from dragon_kinematics.chain import place_chain
@@ -27,6 +34,9 @@ class Frames:
     rects: Rectangles
     v_center: np.ndarray
     omega: np.ndarray
+    #: on a route: arc lengths of the handles (T, B + 1) m and the benches' travel gains (B,)
+    handle_s: Optional[np.ndarray] = None
+    travel_gain: Optional[np.ndarray] = None
 
     @property
     def point_speed(self):
@@ -46,12 +56,12 @@ def _chain(scenario, times, n_links):
     if hasattr(scenario, 'placement'):
         placed, tangents, speeds = scenario.placement(times, n_links)
         return (np.moveaxis(placed.positions, 0, -2),
-                np.moveaxis(speeds[..., None] * tangents, 0, -2))
+                np.moveaxis(speeds[..., None] * tangents, 0, -2), placed.s.T)
     links = scenario.geometry.link_lengths()[:n_links]
     placed = place_chain(scenario.path, scenario.head_s(times), links)
     speeds = speeds_from_placement(placed, scenario.head_speed)
     return (np.moveaxis(placed.positions, 0, -2),
-            np.moveaxis(speeds[..., None] * placed.tangents, 0, -2))
+            np.moveaxis(speeds[..., None] * placed.tangents, 0, -2), None)
 
 
 def sample_frames(scenario, times, n_benches=None):
@@ -63,11 +73,14 @@ def sample_frames(scenario, times, n_benches=None):
     n_all = scenario.geometry.n_benches
     n = n_all if n_benches is None else int(min(max(n_benches, 1), n_all))
     times = np.asarray(times, dtype=float)
-    positions, velocities = _chain(scenario, times, n)
+    positions, velocities, handle_s = _chain(scenario, times, n)
     geometry = BenchGeometry(scenario.geometry.head_length, scenario.geometry.body_length,
                              scenario.geometry.width, scenario.geometry.hole_offset, n)
     v_center, omega = bench_kinematics(positions, velocities)
-    return Frames(times, bench_rectangles(positions, geometry), v_center, omega)
+    gain = None
+    if handle_s is not None:
+        gain = 1.0 + (geometry.hole_offset + 0.5 * geometry.width) / geometry.link_lengths()
+    return Frames(times, bench_rectangles(positions, geometry), v_center, omega, handle_s, gain)
 
 
 def flat(frames):
@@ -75,7 +88,8 @@ def flat(frames):
     Per (frame, bench) components as 1-D arrays, indexed by frame * B + bench (cached).
 
     Keys: cx, cy centre; ux, uy axis; hl, hw half length and width; vx, vy centre velocity;
-    om omega; sp point-speed bound; n = B.
+    om omega; sp point-speed bound; n = B; on a route also sf, sr the arc lengths of the front
+    and rear handle and g the travel gain.
     """
     r = frames.rects
     cached = getattr(frames, '_flat_cache', None)
@@ -87,5 +101,9 @@ def flat(frames):
             'vx': frames.v_center[..., 0].ravel(), 'vy': frames.v_center[..., 1].ravel(),
             'om': frames.omega.ravel(), 'sp': frames.point_speed.ravel(),
             'n': r.center.shape[-2]}
+        if frames.handle_s is not None:
+            cached['sf'] = frames.handle_s[:, :-1].ravel()
+            cached['sr'] = frames.handle_s[:, 1:].ravel()
+            cached['g'] = np.tile(frames.travel_gain, frames.handle_s.shape[0])
         object.__setattr__(frames, '_flat_cache', cached)
     return cached

@@ -19,16 +19,26 @@ modelling assumption is made on g_k' (its sup over a step from its values at bot
 the signed difference), and only on steps along which no point of the pair travels more than
 AXIS_TRAVEL: there the rates are smooth on the step scale (the tests measure it on the contest
 motions, 100 times finer).
+
+On a route of your own that assumption fails: a bench whose handles cross a corner between two
+samples turns by the corner's angle while its rates at both samples are those of straight
+motion. There the bound makes no assumption on rates (``route_lower_bound``): every handle moves
+forward, continuously (``dragon_kinematics.route_chain.check_followable`` proves it, once for
+the route), so over a sub-interval it travels the difference of its arc lengths, and no point
+of a bench moves further than its travel gain g times its handles' travel
+(``_moving_benches``). With G the bound over the whole step for both benches, G(t0, t) and
+G(t, t1) sum to G, so c(t) >= max(c0 - G(t0, t), c1 - G(t, t1)) >= (c0 + c1 - G) / 2.
 """
 
 from dataclasses import dataclass
+from typing import Optional
 
 import numpy as np
 
 from ._moving_benches import flat
 
 __all__ = ['AXIS_TRAVEL', 'axis_lower_bound', 'KAPPA', 'pair_values', 'PairValues',
-           'RATE_FLOOR', 'step_lower_bound', 'Steps', 'sup_over_step']
+           'RATE_FLOOR', 'route_lower_bound', 'step_lower_bound', 'Steps', 'sup_over_step']
 
 KAPPA = 2.0
 # Added to every rate bound over a step (m/s): benches turning rigidly together on one arc
@@ -41,7 +51,13 @@ AXIS_TRAVEL = 0.01
 
 @dataclass(frozen=True)
 class PairValues:
-    """Clearance and rate terms of pairs at one time each, (N,); axis gaps and rates (N, 4)."""
+    """
+    Clearance and rate terms of pairs at one time each, (N,); axis gaps and rates (N, 4).
+
+    travel (N, 4), on a route only: g s of the handles of both benches (front, rear of A,
+    then of B; g the bench's travel gain), whose differences between two times bound how far
+    the benches' points moved.
+    """
 
     clearance: np.ndarray
     delta_a: np.ndarray
@@ -51,9 +67,11 @@ class PairValues:
     speed: np.ndarray
     axis_gap: np.ndarray
     axis_rate: np.ndarray
+    travel: Optional[np.ndarray] = None
 
     def take(self, index):
-        return PairValues(*(getattr(self, f)[index] for f in self.__dataclass_fields__))
+        return PairValues(*(None if getattr(self, f) is None else getattr(self, f)[index]
+                            for f in self.__dataclass_fields__))
 
 
 def pair_values(frames, frame, first, second):
@@ -96,9 +114,13 @@ def pair_values(frames, frame, first, second):
     # w(c_A) = dv + omega_B J (c_B - c_A) and w(c_B) = dv + omega_A J (c_B - c_A).
     delta_a = corner_max(dvx - omb * dy, dvy + omb * dx, uxa, uya, la, wa)
     delta_b = corner_max(dvx - oma * dy, dvy + oma * dx, uxb, uyb, lb, wb)
+    travel = None
+    if 'sf' in f:
+        travel = np.stack([f['g'][ia] * f['sf'][ia], f['g'][ia] * f['sr'][ia],
+                           f['g'][ib] * f['sf'][ib], f['g'][ib] * f['sr'][ib]], axis=-1)
     return PairValues(clearance=gap, delta_a=delta_a, delta_b=delta_b, omega_a=np.abs(oma),
                       omega_b=np.abs(omb), speed=f['sp'][ia] + f['sp'][ib],
-                      axis_gap=axis_gap, axis_rate=axis_rate)
+                      axis_gap=axis_gap, axis_rate=axis_rate, travel=travel)
 
 
 def _axis_rates(s, dv, u_a, u_b, om_a, om_b, cos_sin, halves):
@@ -137,8 +159,10 @@ def step_lower_bound(v0: PairValues, v1: PairValues, h):
 
     |dc/dt| <= alpha = min(sup delta_A, sup delta_B, sup point speeds) on the step (module
     docstring), so c >= max(c0 - alpha (t - t0), c1 - alpha (t1 - t)) >= (c0 + c1 - alpha h) / 2.
-    Lower bounds of c0 and c1 give a lower bound as well.
+    Lower bounds of c0 and c1 give a lower bound as well. On a route: ``route_lower_bound``.
     """
+    if v0.travel is not None:
+        return route_lower_bound(v0, v1)
     alpha = np.minimum(np.minimum(sup_over_step(v0.delta_a, v1.delta_a),
                                   sup_over_step(v0.delta_b, v1.delta_b)),
                        sup_over_step(v0.speed, v1.speed))
@@ -152,6 +176,18 @@ def step_lower_bound(v0: PairValues, v1: PairValues, h):
         low[short] = np.maximum(low[short], axis_lower_bound(v0.take(short), v1.take(short),
                                                              h[short]))
     return low
+
+
+def route_lower_bound(v0: PairValues, v1: PairValues):
+    """
+    Lower bound (N,) m of each pair's clearance over a step of a route, from the handles' travel.
+
+    (c0 + c1 - G) / 2, at most min(c0, c1), with G = sum |travel1 - travel0| (module
+    docstring): no assumption on rates, only forward handles.
+    """
+    reach = np.abs(v1.travel - v0.travel).sum(axis=-1)
+    c0, c1 = v0.clearance, v1.clearance
+    return np.minimum(0.5 * (c0 + c1 - reach), np.minimum(c0, c1))
 
 
 def axis_lower_bound(v0: PairValues, v1: PairValues, h):
@@ -194,7 +230,9 @@ class Steps:
             return np.concatenate([getattr(p, name) for p in parts])
 
         def cat_values(which):
-            return PairValues(*(np.concatenate([getattr(getattr(p, which), f) for p in parts])
+            values = [getattr(p, which) for p in parts]
+            return PairValues(*(None if getattr(values[0], f) is None
+                                else np.concatenate([getattr(v, f) for v in values])
                                 for f in fields))
         return Steps(cat('t0'), cat('t1'), cat('a'), cat('b'), cat_values('v0'),
                      cat_values('v1'))

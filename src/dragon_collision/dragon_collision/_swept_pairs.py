@@ -6,7 +6,11 @@ stays inside a circle about the chord's midpoint (``swept_circles``); pairs whos
 apart cannot meet in that step and are cleared without being looked at, for a whole batch of
 steps at once (one k-d tree, ``step_pairs``; a few rows against all benches, ``row_pairs``).
 ``coarse_steps`` then clears what bounding circles and the step bound of ``_step_bound``
-can, and returns the rest. Lengths m, times s.
+can, and returns the rest. On a route of your own (frames with ``handle_s``) the circles and
+the circle test use the handles' travel instead of rates (``_step_bound.route_lower_bound``):
+a bench's centre, the mean of its handles, moves at most D = (travel front + travel rear) / 2
+over a step, so it stays in the ellipse |x - c0| + |x - c1| <= D, inside the circle of
+radius D / 2 about the chord's midpoint. Lengths m, times s.
 """
 
 import numpy as np
@@ -18,10 +22,18 @@ from .broad_phase import circle_pairs
 __all__ = ['coarse_steps', 'row_pairs', 'step_pairs', 'swept_circles']
 
 
+def centre_travel(frames):
+    """On a route: how far (m) each bench's centre can move over each step, (T-1, B)."""
+    travel = np.abs(np.diff(frames.handle_s, axis=0))
+    return 0.5 * (travel[:, :-1] + travel[:, 1:])
+
+
 def swept_circles(frames):
     """Circles (centre (T-1, B, 2), radius (T-1, B)) that hold each bench over each step."""
     h = np.diff(frames.times)[:, None]
     c0, c1 = frames.rects.center[:-1], frames.rects.center[1:]
+    if frames.handle_s is not None:
+        return 0.5 * (c0 + c1), frames.rects.radius[:-1] + 0.5 * centre_travel(frames)
     chord = (c1 - c0) / h[..., None]
     dev0 = np.hypot(*np.moveaxis(frames.v_center[:-1] - chord, -1, 0))
     dev1 = np.hypot(*np.moveaxis(frames.v_center[1:] - chord, -1, 0))
@@ -106,7 +118,12 @@ def coarse_steps(frames, level=0.0, rows=None):
                 np.sqrt(dvx * dvx + dvy * dvy))
     gap0, rel0 = circle(frame)
     gap1, rel1 = circle(frame + 1)
-    low = np.minimum(0.5 * (gap0 + gap1 - sup_over_step(rel0, rel1) * h), np.minimum(gap0, gap1))
+    if frames.handle_s is None:
+        reach = sup_over_step(rel0, rel1) * h
+    else:
+        moved = centre_travel(frames)
+        reach = moved[frame, first] + moved[frame, second]
+    low = np.minimum(0.5 * (gap0 + gap1 - reach), np.minimum(gap0, gap1))
     keep = low <= level
     frame, first, second = frame[keep], first[keep], second[keep]
     h = times[frame + 1] - times[frame]

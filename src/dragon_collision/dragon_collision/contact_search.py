@@ -310,11 +310,13 @@ def first_contact_on_route(scenario, time_tol=1e-9, use_repeats=True, check=True
     Earliest contact of two non-adjacent benches while the head runs along a route, or None.
 
     The window is ``scenario.t_default``: from the route's first point to its last. The same
-    certified search as the coil-in limit (module docstring; the search cannot skip a contact,
-    under the same assumption that the motion is smooth on the step scale, where a handle's
-    speed may jump as it crosses a joint of the route). The repeat reduction holds on any
-    route the chain follows continuously (``dragon_kinematics.repeats``), so it is checked
-    first (``check``: ``dragon_kinematics.route_chain.check_followable``).
+    search as the coil-in limit (module docstring), but its steps are cleared by how far the
+    handles travel along the route, not by rates (``_step_bound.route_lower_bound``: a bench
+    crossing a corner between two samples turns while its sampled rates are those of straight
+    motion): no assumption on the motion but that every handle moves forward, continuously,
+    which ``dragon_kinematics.route_chain.check_followable`` proves first (``check``; it holds
+    while no link's stretch of path turns by more than a right angle). The repeat reduction
+    holds on any route the chain follows continuously (``dragon_kinematics.repeats``).
 
     Parameters
     ----------
@@ -325,7 +327,7 @@ def first_contact_on_route(scenario, time_tol=1e-9, use_repeats=True, check=True
     use_repeats : bool
         Follow only benches 0 and 1 past ``repeat_time`` (the same answer; False: every pair).
     check : bool
-        Refuse a route with a turn the chain cannot follow first.
+        Prove the handles' forward motion first (False: the caller has).
 
     Returns
     -------
@@ -335,7 +337,8 @@ def first_contact_on_route(scenario, time_tol=1e-9, use_repeats=True, check=True
     Raises
     ------
     RouteError
-        A turn the chain cannot follow ('at t = X s handle k: ...').
+        A turn the chain cannot follow, or a link spanning more than a right angle of turning
+        (its handles may move backwards): 'at t = X s handle k: ...'.
     ValueError
         A bad tolerance, fewer than three benches.
 
@@ -359,6 +362,6 @@ def first_contact_on_route(scenario, time_tol=1e-9, use_repeats=True, check=True
     from dragon_kinematics.route_chain import check_followable
     links = scenario.geometry.link_lengths()
     if check:
-        check_followable(scenario.route, links, scenario.head_speed)
+        check_followable(scenario.route, links, scenario.head_speed).require_monotone()
     t_start, t_end = scenario.t_default
     return earliest_contact(scenario, t_start, t_end, time_tol=time_tol, use_repeats=use_repeats)

@@ -20,12 +20,22 @@ corners, a chord at a non-converged Newton) are placed by the certified walk of
 O(H log N), whatever the number of vertices on a smooth route; only the links across a corner
 sharper than the certificate's pi / 2 pay for the walk, piece by piece.
 
-Leaps. The first point behind moves continuously with the head while it is a simple root and
-no nearer point reaches the spacing; past a corner turning more than a right angle a nearer
-point appears and the handle jumps. Between neighbouring samples a handle then moves further
-than its speed allows, which ``check_followable`` finds and bisects to the moment.
+Following the route. The first point behind moves continuously with the head while it is a
+simple root and no nearer point reaches the spacing; past a corner turning more than a right
+angle a nearer point appears and the handle leaps. ``check_followable`` proves the motion
+continuous and forward between samples t0 < t1 when, for every link j, the stretch
+R_j = [s_j+1(t0), s_j(t1)] turns by at most a right angle (tv(s_j(t1)) - tv(s_j+1(t0)) <= pi / 2):
+by induction from the head (which moves forward), if handle j moves forward on [t0, t1] its
+point stays in R_j, where any two tangents make an angle of at most pi / 2, so walking back
+from it the chord grows strictly all over R_j, reaching d within it (the far end of R_j is at
+least d away, and moves away as handle j advances): one simple root, continuous in time (no
+leap), and the link points forward at both ends (T_j . u >= 0, T_j+1 . u > 0), so handle j + 1
+moves forward too. Where that fails at the finest bisection (a link spanning more than a right
+angle of turning) the sampled test takes over: between neighbouring samples a leaping handle
+moves further than its speed allows, and bisection tells a leap from a fast motion.
 """
 
+from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
@@ -35,12 +45,14 @@ from .arguments import positive
 from .interrupt import checkpoint
 from .velocities import speeds_and_links
 
-__all__ = ['check_followable', 'handle_ratios', 'place_on_route', 'RouteError',
-           'RoutePlacement']
+__all__ = ['check_followable', 'Followability', 'handle_ratios', 'place_on_route',
+           'RouteError', 'RoutePlacement', 'TURN_LIMIT']
 
 _MAX_COLUMNS = 1024          # frames solved together by one Newton
 _MAX_DEPTH = 8               # nested re-solves behind failing links, then link by link
-_HALF_PI = 0.5 * np.pi
+#: Largest turning (rad) of a link's stretch of path the certificates accept: a right angle
+#: (with the round-off of a right-angle corner).
+TURN_LIMIT = 0.5 * np.pi + 1e-12
 
 
 class RoutePlacement(NamedTuple):
@@ -137,7 +149,7 @@ def _verified(route, s, d, converged):
     ok &= np.einsum('...i,...i->...', u, t[1:]) > 0.0
     ok &= s[1:] <= s[:-1] - d_col * (1.0 - 1e-12)
     tv = route.turning(s)
-    ok &= (tv[:-1] - tv[1:]) < _HALF_PI - 1e-9
+    ok &= (tv[:-1] - tv[1:]) <= TURN_LIMIT
     ok &= converged[None, :]
     return ok
 
@@ -296,56 +308,86 @@ def _bisect_leap(route, links, lo, hi, k):
     return lo, abs(s_hi - s_lo)
 
 
-def check_followable(route, links, head_speed, step=None) -> None:
+@dataclass(frozen=True)
+class Followability:
     """
-    Scan the whole motion (head from s = 0 to the end) for a turn the chain cannot follow.
+    What ``check_followable`` found on a route the chain can follow.
 
-    Every handle is placed on a grid of head positions ``step`` m apart (default: the shortest
-    link / 16); between neighbouring samples a handle must not move more than twice its
-    exact speed allows, otherwise the interval is bisected to 1e-9 m of head travel to tell a
-    leap of its point along the path from a fast but continuous motion. Leaps shorter than
-    about 4 x step x its speed ratio can pass unseen (a corner within a degree or so of a right
-    angle, where the leap vanishes).
-
-    Parameters
-    ----------
-    route : dragon_kinematics.route.Route
-        The path.
-    links : array_like, shape (H - 1,)
-        Link lengths (m).
-    head_speed : float
-        Head speed (m/s), only to report the time.
-    step : float, optional
-        Grid spacing (m of head travel).
-
-    Raises
-    ------
-    RouteError
-        'at t = X s handle k: ...' at the earliest failure (the smallest handle then).
-    ValueError
-        Bad links, head speed or step.
-
-    Examples
-    --------
-    A hairpin: 10 m along +x, then back at 20 degrees to the first leg. Once the head is a
-    link past the corner the second handle's nearest point at the spacing jumps from the first
-    leg onto the second (at t = 2 s for a 2 m link at 1 m/s):
+    monotone: every link's stretch of path turned by at most a right angle throughout, which
+    proves that every handle moves forward and continuously all along (no leap anywhere, not
+    only at the samples) and is what the contact search's travel bound needs
+    (``dragon_collision.contact_search.first_contact_on_route``). Otherwise time (s), handle
+    (the rear handle of that link) and turning (rad) say where it first did not.
 
     >>> from dragon_kinematics.route import Route
-    >>> import math
-    >>> a = math.radians(160.0)
-    >>> hairpin = Route.from_points([(0, 0), (10, 0), (10 + 5 * math.cos(a), 5 * math.sin(a))])
-    >>> try:
-    ...     check_followable(hairpin, [2.0], 1.0)
-    ... except RouteError as error:
-    ...     print(str(error)[:33])
-    at t = 12 s handle 1: its point a
     >>> check_followable(Route.from_points([(0, 0), (10, 0), (10, 5)]), [2.0], 1.0)
-
+    Followability(monotone=True, time=None, handle=None, turning=None)
     """
-    d = _check_links(links)
-    head_speed = positive('head_speed', head_speed)
-    step = float(d.min()) / 16.0 if step is None else positive('step', step)
+
+    monotone: bool
+    time: float = None
+    handle: int = None
+    turning: float = None
+
+    def require_monotone(self):
+        """Raise RouteError saying where the contact search's certificate does not hold."""
+        if not self.monotone:
+            raise RouteError(
+                f'at t = {self.time:.6g} s handle {self.handle}: the path between it and '
+                f'handle {self.handle - 1} turns by {self.turning:.3g} rad, more than a right '
+                'angle, so handles may move backwards and the first contact cannot be '
+                'certified')
+
+
+def _swept_turning(route, s):
+    """Return tv(s_j(t_i+1)) - tv(s_j+1(t_i)) (H - 1, T - 1): link j over step i (rad)."""
+    tv = route.turning(s)
+    return tv[:-1, 1:] - tv[1:, :-1]
+
+
+def _uncertified_in(route, d, lo, hi, budget):
+    """
+    Return (head s, link j, turning) of the earliest uncertified moment in [lo, hi], or None.
+
+    A step is certified when every link's swept turning is at most ``TURN_LIMIT`` (module
+    docstring); a failing step is halved, left half first, down to 1e-9 m of head travel,
+    where the turning of the link's own stretch is reported. ``budget``: a one-element list
+    of placements left (a failing search gives up at 0: uncertified at lo).
+    """
+    s = place_on_route(route, [lo, hi], d).s
+    swept = _swept_turning(route, s)[:, 0]
+    bad = np.flatnonzero(swept > TURN_LIMIT)
+    if not bad.size:
+        return None
+    budget[0] -= 2
+    if hi - lo <= 1e-9 * (1.0 + abs(hi)) or budget[0] <= 0:
+        tv = route.turning(s[:, 1])
+        j = int(bad[0])
+        return lo, j, float(tv[j] - tv[j + 1])
+    checkpoint()
+    mid = 0.5 * (lo + hi)
+    return (_uncertified_in(route, d, lo, mid, budget)
+            or _uncertified_in(route, d, mid, hi, budget))
+
+
+def _first_uncertified(route, d, step):
+    """Return (head s, link j, turning) of the first uncertified moment of the motion, or None."""
+    n = max(int(np.ceil(route.length / step)), 1)
+    grid = np.linspace(0.0, route.length, n + 1)
+    budget = [4000]
+    for i in range(0, n, 256):
+        checkpoint()
+        heads = grid[i:min(i + 256, n) + 1]
+        swept = _swept_turning(route, place_on_route(route, heads, d).s)
+        for k in np.flatnonzero((swept > TURN_LIMIT).any(axis=0)):
+            found = _uncertified_in(route, d, heads[k], heads[k + 1], budget)
+            if found is not None:
+                return found
+    return None
+
+
+def _first_leap(route, d, step, head_speed):
+    """Return (head s, handle k, leap size m) of the earliest leap seen on the grid, or None."""
     n = max(int(np.ceil(route.length / step)), 1)
     grid = np.linspace(0.0, route.length, n + 1)
     h = route.length / n
@@ -359,16 +401,87 @@ def check_followable(route, links, head_speed, step=None) -> None:
         except RouteError as error:
             raise RouteError(_at_time(str(error), heads, head_speed)) from None
         for j, k in zip(*_leap_candidates(placement.s, ratios, h)):
-            if found is not None and j + i > found[0] / h + 1:
+            if found is not None and heads[j] > found[0]:
                 break
             leap = _bisect_leap(route, d, heads[j], heads[j + 1], k)
             if leap is not None and (found is None or leap[0] < found[0]):
                 found = (leap[0], k, leap[1])
         if found is not None:
-            where, k, size = found
-            raise RouteError(f'at t = {where / head_speed:.6g} s handle {k}: its point at the '
-                             f'spacing leaps {size:.3g} m along the path (a turn the chain '
-                             'cannot follow)')
+            return found
+    return None
+
+
+def check_followable(route, links, head_speed, step=None) -> Followability:
+    """
+    Scan the whole motion (head from s = 0 to the end) for a turn the chain cannot follow.
+
+    First the certificate: on a grid of head positions (``step``, default the shortest link
+    / 4) every link's path stretch, swept over each grid step, must turn by at most a right
+    angle; failing steps are halved. Where it holds throughout, every handle moves forward
+    and continuously: no leap can hide between samples (module docstring). Where it does
+    not, every handle is also placed on a grid of a quarter of that step and, between
+    neighbouring samples, must not move more than twice its exact speed allows; otherwise
+    the interval is bisected to 1e-9 m of head travel to tell a leap of its point along the
+    path from a fast but continuous motion. Leaps shorter than about step x its speed ratio
+    can pass unseen there (a corner within a degree or so of a right angle, where the leap
+    vanishes).
+
+    Parameters
+    ----------
+    route : dragon_kinematics.route.Route
+        The path.
+    links : array_like, shape (H - 1,)
+        Link lengths (m).
+    head_speed : float
+        Head speed (m/s), only to report the time.
+    step : float, optional
+        Grid spacing (m of head travel).
+
+    Returns
+    -------
+    Followability
+        ``monotone`` True when the certificate holds throughout, else where it first failed.
+
+    Raises
+    ------
+    RouteError
+        'at t = X s handle k: ...' at the earliest leap (the smallest handle then).
+    ValueError
+        Bad links, head speed or step.
+
+    Examples
+    --------
+    A hairpin: 10 m along +x, then back at 20 degrees to the first leg. Once the head is a
+    link (2 m) past the corner, the second handle's first point at the spacing jumps from the
+    first leg to the corner, 2 x 2 m x cos 20 deg = 3.76 m forward (at t = 12 s at 1 m/s):
+
+    >>> from dragon_kinematics.route import Route
+    >>> import math
+    >>> a = math.radians(160.0)
+    >>> hairpin = Route.from_points([(0, 0), (10, 0), (10 + 5 * math.cos(a), 5 * math.sin(a))])
+    >>> try:
+    ...     check_followable(hairpin, [2.0], 1.0)
+    ... except RouteError as error:
+    ...     print(error)  # doctest: +ELLIPSIS
+    at t = 12 s handle 1: its point at the spacing leaps 3.76 m along the path (...)
+    >>> check_followable(Route.from_points([(0, 0), (10, 0), (10, 5)]), [2.0], 1.0).monotone
+    True
+
+    """
+    d = _check_links(links)
+    head_speed = positive('head_speed', head_speed)
+    step = float(d.min()) / 4.0 if step is None else positive('step', step)
+    where = _first_uncertified(route, d, step)
+    if where is None:
+        return Followability(True)
+    leap = _first_leap(route, d, step / 4.0, head_speed)
+    if leap is not None:
+        s_head, k, size = leap
+        raise RouteError(f'at t = {s_head / head_speed:.6g} s handle {k}: its point at the '
+                         f'spacing leaps {size:.3g} m along the path (a turn the chain cannot '
+                         'follow)')
+    s_head, j, turning = where
+    return Followability(False, float(s_head) / head_speed, j + 1, float(turning))
 
 
 def _at_time(message, heads, head_speed):

@@ -296,6 +296,26 @@ def test_turns_up_to_a_right_angle_are_followed(interior_deg):
     check_followable(_hairpin(interior_deg), [2.0, 1.0, 1.0], 1.0)
 
 
+def test_a_link_spanning_more_than_a_right_angle_is_followed_but_not_certified():
+    """
+    A U-turn of radius 1 m with 1.65 m links: followed, not certified from a quarter turn on.
+
+    The stretch of the first link turns by the head's angle round the arc while the second
+    handle is still on the straight (its chord to the arc start is r sqrt 2 < 1.65 m at a
+    quarter turn), so the certificate fails at s = 10 + pi / 2.
+    """
+    r, v = 1.0, 0.5
+    u_turn = Route.from_pieces([LineSpec((-10, 0), (0, 0)),
+                                ArcSpec((0, r), r, -math.pi / 2, math.pi),
+                                LineSpec((0, 2 * r), (-10, 2 * r))])
+    found = check_followable(u_turn, np.full(8, 1.65), v)
+    assert not found.monotone and found.handle == 1
+    assert found.time == pytest.approx((10.0 + r * math.pi / 2) / v, abs=1e-6)
+    assert found.turning == pytest.approx(math.pi / 2, abs=1e-6)
+    with pytest.raises(RouteError, match='turns by 1.57 rad, more than a right angle'):
+        found.require_monotone()
+
+
 def test_a_walk_that_finds_no_point_names_the_time_index_and_handle(monkeypatch):
     """Near the centre of a tight spiral the link's stretch turns by more than pi / 2."""
     coil = Route.from_pieces([SpiralSpec((0.0, 0.0), 0.5, 30.0, 0.0)])

@@ -6,10 +6,14 @@ arc length s moving at v, handle k moves at v rho_k(s), the speed ratio rho_k ex
 rigid links at unit head speed (``route_chain.handle_ratios``). The window is the whole route
 in arc length, s in [0, length], whatever v, so the answer is limit / M with
 M = max over handles and s of |rho_k(s)|: no fixed point is needed (the contest's window is in
-time, ``head_speed``). M is found as there (``head_speed._window_max``): a grid in head travel
-for candidate maxima, each refined by bounded Brent maximisation over its two grid cells. On a
-route rho also jumps where a handle crosses a corner; a maximum there is a one-sided limit,
-which the refinement approaches to 1e-11 m of head travel. Lengths m, speeds m/s.
+time, ``head_speed``). M is found much as there: a grid in head travel for candidate maxima
+(the grid maxima within a Lipschitz band of the best, by decreasing bound), each refined over
+its two grid cells. On a route rho also jumps wherever a handle crosses a corner, and the
+supremum is often a one-sided limit at such a jump (a handle speeding up until the handle in
+front turns the corner), which Brent's method does not find: each candidate's cells are
+sampled 16 times more finely, the best sample refined by Brent over its neighbours and by
+bisection towards a jump on either side (keeping the half whose end is not lower), to 1e-11 m
+of head travel. Lengths m, speeds m/s.
 """
 
 from dataclasses import dataclass
@@ -18,10 +22,11 @@ import math
 from dragon_kinematics.arguments import positive
 from dragon_kinematics.bench import BenchGeometry
 from dragon_kinematics.interrupt import checkpoint
+from dragon_kinematics.roots import bounded_minimum
 from dragon_kinematics.route_chain import handle_ratios, place_on_route
 import numpy as np
 
-from .head_speed import _window_max, GRID_CHUNK, GRID_STEP_M, TIE_RTOL
+from .head_speed import GRID_CHUNK, GRID_STEP_M, TIE_RTOL
 
 __all__ = ['max_head_speed_on_route', 'RouteSpeedResult']
 
@@ -77,6 +82,77 @@ class _RouteRatios:
         """Return |rho| (n_handles,) of the first n_handles handles with the head at tau."""
         placement = place_on_route(self.route, [float(tau)], self.links[:n_handles - 1])
         return np.abs(handle_ratios(self.route, placement)[:, 0])
+
+
+class _Best:
+    """The largest ratio seen so far: (value, head s, ratios of all handles there)."""
+
+    def __init__(self, field):
+        self.field, self.value, self.tau, self.ratios = field, -math.inf, None, None
+        self.n_all = field.links.size + 1
+
+    def consider(self, tau, n_handles=None):
+        """Evaluate the first n_handles (all) at tau; keep it if best; return its max."""
+        r = self.field.frame(tau, n_handles or self.n_all)
+        if r.max() > self.value:
+            r_all = r if r.size == self.n_all else self.field.frame(tau, self.n_all)
+            self.value, self.tau, self.ratios = float(r.max()), float(tau), r_all
+        return float(r.max())
+
+
+def _towards_jump(best, lo, hi, keep_lo, n_handles, iterations=48):
+    """Bisect [lo, hi] towards a jump, keeping the end ``keep_lo`` (True: lo) not lower."""
+    v_keep = best.consider(lo if keep_lo else hi, n_handles)
+    for _ in range(iterations):
+        if hi - lo <= 1e-11:
+            break
+        mid = 0.5 * (lo + hi)
+        v = best.consider(mid, n_handles)
+        if v >= v_keep:
+            v_keep = v
+            lo, hi = (mid, hi) if keep_lo else (lo, mid)
+        else:
+            lo, hi = (lo, mid) if keep_lo else (mid, hi)
+
+
+def _refine(best, a, b, n_handles):
+    """Refine the largest ratio on [a, b] (module docstring)."""
+    xs = np.linspace(a, b, 17)
+    values = best.field.grid(xs)[:n_handles].max(axis=0)
+    j = int(np.argmax(values))
+    left, right = xs[max(j - 1, 0)], xs[min(j + 1, xs.size - 1)]
+    best.consider(xs[j])
+    if right > left:
+        x, _ = bounded_minimum(lambda x: -best.field.frame(x, n_handles).max(), left, right,
+                               xatol=1e-11, max_iter=200)
+        best.consider(x, n_handles)
+    if right > xs[j]:
+        _towards_jump(best, xs[j], right, True, n_handles)
+    if xs[j] > left:
+        _towards_jump(best, left, xs[j], False, n_handles)
+
+
+def _route_max(field, taus, envelope, step):
+    """Return (value, head s, ratios there) of the largest |rho| over the grid's span."""
+    best = _Best(field)
+    best.consider(taus[0])
+    best.consider(taus[-1])
+    m = envelope
+    cell = np.abs(np.diff(m, prepend=m[0], append=m[-1])) / step
+    local = np.max(np.stack([np.roll(cell, j) for j in (-2, -1, 0, 1, 2)]), axis=0)
+    bound = 2.0 * local * step
+    left = np.concatenate(([-math.inf], m[:-1]))
+    right = np.concatenate((m[1:], [-math.inf]))
+    peaks = np.flatnonzero((m >= left) & (m >= right))
+    for p in peaks[np.argsort(-(m[peaks] + bound[peaks]), kind='stable')]:
+        if m[p] + bound[p] <= best.value * (1.0 + 1e-12):
+            break
+        checkpoint()
+        cells = slice(max(p - 1, 0), min(p + 2, taus.size))
+        near = np.flatnonzero(field.grid(taus[cells]).max(axis=1) >= m[p] - bound[p])
+        n_handles = max(int(near.max()) + 1, 2)
+        _refine(best, taus[max(p - 1, 0)], taus[min(p + 1, taus.size - 1)], n_handles)
+    return best.value, best.tau, best.ratios
 
 
 def max_head_speed_on_route(route, speed_limit, geometry=BenchGeometry(),
@@ -139,8 +215,7 @@ def max_head_speed_on_route(route, speed_limit, geometry=BenchGeometry(),
     n = max(int(math.ceil(route.length / grid_step)), 1)
     taus = np.linspace(0.0, route.length, n + 1)
     field = _RouteRatios(route, links)
-    value, tau, ratios = _window_max(field, taus, field.envelope(taus), 0.0, route.length,
-                                     route.length / n)
+    value, tau, ratios = _route_max(field, taus, field.envelope(taus), route.length / n)
     tied = np.flatnonzero(ratios >= value * (1.0 - TIE_RTOL))
     return RouteSpeedResult(head_speed=speed_limit / value, handle_index=int(tied[0]),
                             head_s=tau, max_speed_ratio=value,

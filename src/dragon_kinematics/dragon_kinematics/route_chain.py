@@ -50,6 +50,9 @@ __all__ = ['check_followable', 'Followability', 'handle_ratios', 'place_on_route
 
 _MAX_COLUMNS = 1024          # frames solved together by one Newton
 _MAX_DEPTH = 8               # nested re-solves behind failing links, then link by link
+#: Placements one failing grid step of the certificate scan may spend halving (a true failure
+#: needs ~60: 30 levels, left half first)
+_BISECTION_BUDGET = 400
 #: Largest turning (rad) of a link's stretch of path the certificates accept: a right angle
 #: (with the round-off of a right-angle corner).
 TURN_LIMIT = 0.5 * np.pi + 1e-12
@@ -283,29 +286,25 @@ def _bisect_leap(route, links, lo, hi, k):
     """
     Narrow a suspected leap of handle k on head positions [lo, hi] (m); (where, size) or None.
 
-    Keeps the half on which handle k still moves more than twice its speed allows; a leap
-    survives to a width of 1e-9 m of head travel, a fast but continuous motion does not.
+    Splits the interval in 8 and keeps the first part on which handle k still moves more than
+    twice its speed allows; a leap survives to a width of 1e-9 m of head travel, a fast but
+    continuous motion does not.
     """
     d = links[:k]
-
-    def handle(s_heads):
-        placement = place_on_route(route, np.asarray(s_heads, dtype=float), d)
-        return placement.s[k], np.abs(handle_ratios(route, placement)[k])
-
-    (s_lo, s_hi), (r_lo, r_hi) = handle([lo, hi])
-    while hi - lo > 1e-9 * (1.0 + abs(hi)):
+    while True:
         checkpoint()
-        mid = 0.5 * (lo + hi)
-        (s_mid,), (r_mid,) = handle([mid])
-        left = abs(s_mid - s_lo) > 2.0 * max(r_lo, r_mid) * (mid - lo) + 1e-9 * (1 + abs(s_mid))
-        right = abs(s_hi - s_mid) > 2.0 * max(r_mid, r_hi) * (hi - mid) + 1e-9 * (1 + abs(s_hi))
-        if left:
-            hi, s_hi, r_hi = mid, s_mid, r_mid
-        elif right:
-            lo, s_lo, r_lo = mid, s_mid, r_mid
-        else:
+        heads = np.linspace(lo, hi, 9)
+        placement = place_on_route(route, heads, d)
+        s, ratios = placement.s[k], np.abs(handle_ratios(route, placement)[k])
+        width = heads[1] - heads[0]
+        jumps = np.abs(np.diff(s)) > (2.0 * np.maximum(ratios[:-1], ratios[1:]) * width
+                                      + 1e-9 * (1.0 + np.abs(s[1:])))
+        if not jumps.any():
             return None
-    return lo, abs(s_hi - s_lo)
+        i = int(np.argmax(jumps))
+        lo, hi = heads[i], heads[i + 1]
+        if hi - lo <= 1e-9 * (1.0 + abs(hi)):
+            return lo, abs(s[i + 1] - s[i])
 
 
 @dataclass(frozen=True)
@@ -352,7 +351,7 @@ def _uncertified_in(route, d, lo, hi, budget):
     A step is certified when every link's swept turning is at most ``TURN_LIMIT`` (module
     docstring); a failing step is halved, left half first, down to 1e-9 m of head travel,
     where the turning of the link's own stretch is reported. ``budget``: a one-element list
-    of placements left (a failing search gives up at 0: uncertified at lo).
+    of placements left (a search that runs out gives up: uncertified at lo).
     """
     s = place_on_route(route, [lo, hi], d).s
     swept = _swept_turning(route, s)[:, 0]
@@ -374,13 +373,12 @@ def _first_uncertified(route, d, step):
     """Return (head s, link j, turning) of the first uncertified moment of the motion, or None."""
     n = max(int(np.ceil(route.length / step)), 1)
     grid = np.linspace(0.0, route.length, n + 1)
-    budget = [4000]
     for i in range(0, n, 256):
         checkpoint()
         heads = grid[i:min(i + 256, n) + 1]
         swept = _swept_turning(route, place_on_route(route, heads, d).s)
         for k in np.flatnonzero((swept > TURN_LIMIT).any(axis=0)):
-            found = _uncertified_in(route, d, heads[k], heads[k + 1], budget)
+            found = _uncertified_in(route, d, heads[k], heads[k + 1], [_BISECTION_BUDGET])
             if found is not None:
                 return found
     return None
@@ -401,9 +399,10 @@ def _first_leap(route, d, step, head_speed):
         except RouteError as error:
             raise RouteError(_at_time(str(error), heads, head_speed)) from None
         for j, k in zip(*_leap_candidates(placement.s, ratios, h)):
-            if found is not None and heads[j] > found[0]:
+            if found is not None and heads[j] >= found[0]:
                 break
-            leap = _bisect_leap(route, d, heads[j], heads[j + 1], k)
+            hi = heads[j + 1] if found is None else min(heads[j + 1], found[0])
+            leap = _bisect_leap(route, d, heads[j], hi, k)
             if leap is not None and (found is None or leap[0] < found[0]):
                 found = (leap[0], k, leap[1])
         if found is not None:

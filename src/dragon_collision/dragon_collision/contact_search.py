@@ -48,6 +48,13 @@ within a circle about the midpoint of its centre's chord (``_swept_pairs``), so 
 circles are apart cannot meet in that step and are cleared without being looked at (one k-d
 tree for a whole batch of steps).
 
+On a route of your own (``first_contact_on_route``) rates are no guide between samples: a bench
+whose handles cross a corner turns by the corner's angle between two samples at which it moves
+straight.  There every bound of a step (pair clearance, swept circles, circle gaps) comes from
+how far the handles travel along the route instead (``_step_bound.route_lower_bound``), which
+needs nothing but handles moving forward, continuously; the route's followability certificate
+proves that first.
+
 Later configurations repeat earlier ones (``dragon_kinematics.repeats``): past
 ``repeat_time`` (about one link of travel into the window) every configuration of a pair
 behind bench 1 already occurred, no later, either before that moment or in a pair of bench 0

@@ -18,6 +18,7 @@ from dragon_collision.sat import signed_clearance
 from dragon_kinematics.bench import BenchGeometry
 from dragon_kinematics.route import ArcSpec, LineSpec, Route
 from dragon_kinematics.route_chain import RouteError
+from dragon_kinematics.route_contest import coil_in_route
 from dragon_kinematics.scenarios import route_scenario
 import numpy as np
 import pytest
@@ -180,3 +181,10 @@ def test_earliest_contact_takes_a_route_window_of_its_own():
     event = first_contact_on_route(scenario)
     later = earliest_contact(scenario, event.time - 10.0, scenario.t_default[1])
     assert later.time == pytest.approx(event.time, abs=1e-9)
+
+
+def test_the_contest_coil_in_limit_on_its_route():
+    """The coil-in as a spiral route: 412.473838 s after the contest's start, benches 0 and 8."""
+    route, s0 = coil_in_route()
+    event = earliest_contact(route_scenario(route, 1.0), s0 + 400.0, s0 + 420.0)
+    assert (round(event.time - s0, 6), event.bench_a, event.bench_b) == (412.473838, 0, 8)

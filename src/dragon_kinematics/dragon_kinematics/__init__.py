@@ -36,6 +36,8 @@ _EXPORTS = {
     'place_on_route': 'route_chain',
     'RouteError': 'route_chain',
     'RoutePlacement': 'route_chain',
+    'coil_in_route': 'route_contest',
+    'turnaround_route': 'route_contest',
     'RouteScenario': 'route_motion',
     'bounded_minimum': 'roots',
     'bracketed_root': 'roots',

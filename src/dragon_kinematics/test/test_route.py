@@ -17,6 +17,7 @@ from dragon_kinematics.bench import BenchGeometry
 from dragon_kinematics.paths import turnaround_path
 from dragon_kinematics.route import ArcSpec, LineSpec, Route, SpiralSpec
 from dragon_kinematics.route_chain import check_followable, place_on_route, RouteError
+from dragon_kinematics.route_contest import coil_in_route, turnaround_route
 from dragon_kinematics.s_curve import s_curve
 from dragon_kinematics.scenarios import coil_in, route_scenario, turnaround
 import numpy as np
@@ -177,6 +178,20 @@ def test_a_spiral_piece_path_is_the_coil_in():
     placed = place_on_route(route, shift + times, scenario.geometry.link_lengths())
     assert np.abs(placed.positions - scenario.state(times).positions).max() < TOL_POS
     assert (placed.piece == 0).all()
+
+
+def test_the_contest_routes_are_the_contest_scenarios():
+    """``route_contest``: both contest paths as routes, the contest's t = 0 at s0."""
+    times = np.linspace(0.0, 300.0, 31)
+    route, s0 = coil_in_route()
+    scenario = coil_in()
+    placed = place_on_route(route, s0 + times, scenario.geometry.link_lengths())
+    assert np.abs(placed.positions - scenario.state(times).positions).max() < TOL_POS
+    route, s0 = turnaround_route(behind=500.0)        # the chain at t = -100 s on the spiral
+    scenario = turnaround()
+    times = np.linspace(-100.0, 100.0, 41)
+    placed = place_on_route(route, s0 + times, scenario.geometry.link_lengths())
+    assert np.abs(placed.positions - scenario.state(times).positions).max() < TOL_POS
 
 
 def test_the_turnaround_as_pieces_is_the_turnaround():

@@ -117,6 +117,7 @@ def _towards_jump(best, lo, hi, keep_lo, n_handles, iterations=48):
 
 def _refine(best, a, b, n_handles):
     """Refine the largest ratio on [a, b] (module docstring)."""
+    checkpoint()
     xs = np.linspace(a, b, 17)
     values = best.field.grid(xs)[:n_handles].max(axis=0)
     j = int(np.argmax(values))

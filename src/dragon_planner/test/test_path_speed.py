@@ -10,10 +10,11 @@ grid's resolution of the best of them.
 
 import math
 
-from dragon_kinematics import contest, spiral
+from dragon_kinematics import contest
 from dragon_kinematics.bench import BenchGeometry
-from dragon_kinematics.route import ArcSpec, LineSpec, Route, SpiralSpec
+from dragon_kinematics.route import ArcSpec, LineSpec, Route
 from dragon_kinematics.route_chain import place_on_route
+from dragon_kinematics.route_contest import turnaround_route
 from dragon_kinematics.s_curve import s_curve
 from dragon_planner.path_speed import max_head_speed_on_route
 import numpy as np
@@ -76,18 +77,8 @@ def test_the_contest_turnaround_as_a_route_gives_problem_5():
     At 1.246266 m/s the window t in [-100, 100] s is s in [-124.63, 124.63] m about the arc
     entry; the maximum lies inside, so the route's answer is the contest's.
     """
-    pitch = contest.TURNAROUND_PITCH_M
-    curve = s_curve(pitch)
-    b = pitch / (2.0 * math.pi)
     reach = 100.0 * 1.246266
-    lead = float(spiral.arc_length(curve.entry_theta, b)) + reach
-    theta0 = float(spiral.unchecked_theta_from_arc_length(np.array([lead]), b)[0])
-    tail = float(spiral.arc_length(curve.exit_theta, b)) + reach - curve.total_length
-    theta1 = float(spiral.unchecked_theta_from_arc_length(np.array([tail]), b)[0])
-    arcs = [ArcSpec(tuple(a.center), a.radius, a.start_angle, a.sweep_angle)
-            for a in curve.arcs]
-    route = Route.from_pieces([SpiralSpec((0, 0), pitch, theta0, curve.entry_theta), *arcs,
-                               SpiralSpec((0, 0), -pitch, curve.exit_theta, theta1)])
+    route, _ = turnaround_route(behind=reach, after=reach - s_curve(1.7).total_length)
     result = max_head_speed_on_route(route, contest.SPEED_LIMIT_M_S, BenchGeometry())
     assert round(result.head_speed, 6) == 1.246266
     assert result.handle_index == 3

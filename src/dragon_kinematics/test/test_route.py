@@ -168,6 +168,57 @@ def test_handles_on_random_line_and_arc_paths(seed):
         assert np.abs(placed.positions[:, j] - expected).max() < TOL_POS
 
 
+def spiral_eval(center, pitch, theta0, theta1):
+    """X(u) of a spiral piece by its own closed forms: theta from the arc length by bisection."""
+    b = pitch / (2.0 * math.pi)
+
+    def arc(theta):
+        return 0.5 * abs(b) * (theta * np.sqrt(1.0 + theta * theta) + np.arcsinh(theta))
+
+    sign = 1.0 if theta1 > theta0 else -1.0
+
+    def point(u):
+        target = arc(theta0) + sign * np.asarray(u, dtype=float)
+        lo, hi = np.zeros(target.shape), np.full(target.shape, max(theta0, theta1) + 1.0)
+        for _ in range(64):           # 2^-64 of the bracket: round-off
+            mid = 0.5 * (lo + hi)
+            low = arc(mid) < target
+            lo, hi = np.where(low, mid, lo), np.where(low, hi, mid)
+        theta = 0.5 * (lo + hi)
+        return np.asarray(center) + (b * theta)[..., None] * np.stack(
+            [np.cos(theta), np.sin(theta)], axis=-1)
+    return point, abs(arc(theta1) - arc(theta0))
+
+
+@pytest.mark.parametrize('pitch', [1.2, -0.8])
+def test_handles_on_a_path_with_a_spiral_piece_and_corners(pitch):
+    """A line, an outward spiral piece (a corner at each end), a line: against the brute force."""
+    spiral_at, length = spiral_eval((1.0, 2.0), pitch, 3.0, 14.0)
+    p0, p1 = spiral_at(np.array([0.0, length]))
+    a, e = p0 + np.array([-4.0, -3.0]), p1 + np.array([2.0, -6.0])
+    route = Route.from_pieces([LineSpec(tuple(a), tuple(p0)),
+                               SpiralSpec((1.0, 2.0), pitch, 3.0, 14.0),
+                               LineSpec(tuple(p1), tuple(e))])
+    first = np.hypot(*(p0 - a))
+    segs_end = first + length
+
+    def position(s):
+        s = np.asarray(s, dtype=float)
+        out = np.empty(s.shape + (2,))
+        on_first, on_last = s < first, s >= segs_end
+        out[on_first] = a + s[on_first][:, None] * (p0 - a) / first
+        out[on_last] = p1 + (s[on_last] - segs_end)[:, None] * (e - p1) / np.hypot(*(e - p1))
+        middle = ~on_first & ~on_last
+        out[middle] = spiral_at(s[middle] - first)
+        return out
+
+    heads = np.linspace(first + 1.0, route.length, 5)
+    placed = place_on_route(route, heads, LINKS)
+    for j, s_head in enumerate(heads):
+        expected = position(reference_chain(position, s_head, LINKS))
+        assert np.abs(placed.positions[:, j] - expected).max() < TOL_POS
+
+
 def test_a_spiral_piece_path_is_the_coil_in():
     """A spiral piece from theta = 200 to the centre: the contest's coil-in, shifted in s."""
     scenario = coil_in()

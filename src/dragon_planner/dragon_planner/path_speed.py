@@ -23,7 +23,7 @@ from dragon_kinematics.arguments import positive
 from dragon_kinematics.bench import BenchGeometry
 from dragon_kinematics.interrupt import checkpoint
 from dragon_kinematics.roots import bounded_minimum
-from dragon_kinematics.route_chain import handle_ratios, place_on_route
+from dragon_kinematics.route_chain import check_followable, handle_ratios, place_on_route
 import numpy as np
 
 from .head_speed import GRID_CHUNK, GRID_STEP_M, TIE_RTOL
@@ -156,8 +156,8 @@ def _route_max(field, taus, envelope, step):
     return best.value, best.tau, best.ratios
 
 
-def max_head_speed_on_route(route, speed_limit, geometry=BenchGeometry(),
-                            grid_step=None) -> RouteSpeedResult:
+def max_head_speed_on_route(route, speed_limit, geometry=BenchGeometry(), grid_step=None,
+                            check=True) -> RouteSpeedResult:
     """
     Return the largest constant head speed along ``route`` with every handle at most the limit.
 
@@ -177,6 +177,9 @@ def max_head_speed_on_route(route, speed_limit, geometry=BenchGeometry(),
         Spacing (m of head travel) of the candidate grid: by default the smallest of 0.5 m, a
         quarter of the shortest link and half the shortest piece, but no finer than
         length / ``MAX_GRID``.
+    check : bool
+        Refuse a route the chain cannot follow first (a leaping handle has no finite speed;
+        ``route_chain.check_followable``).
 
     Returns
     -------
@@ -188,7 +191,7 @@ def max_head_speed_on_route(route, speed_limit, geometry=BenchGeometry(),
     ValueError
         A bad limit, geometry or grid step.
     RouteError
-        A link that does not point forward at its rear handle (the chain cannot follow).
+        A turn the chain cannot follow ('at t = X s handle k: ...', X at unit head speed).
 
     Examples
     --------
@@ -208,6 +211,8 @@ def max_head_speed_on_route(route, speed_limit, geometry=BenchGeometry(),
     """
     speed_limit = positive('speed_limit', speed_limit)
     links = geometry.validate().link_lengths()
+    if check:
+        check_followable(route, links, 1.0)
     if grid_step is None:
         grid_step = min(GRID_STEP_M, float(links.min()) / 4.0,
                         0.5 * float(route.piece_lengths.min()))

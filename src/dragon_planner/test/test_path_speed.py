@@ -13,7 +13,7 @@ import math
 from dragon_kinematics import contest
 from dragon_kinematics.bench import BenchGeometry
 from dragon_kinematics.route import ArcSpec, LineSpec, Route
-from dragon_kinematics.route_chain import place_on_route
+from dragon_kinematics.route_chain import place_on_route, RouteError
 from dragon_kinematics.route_contest import turnaround_route
 from dragon_kinematics.s_curve import s_curve
 from dragon_planner.path_speed import max_head_speed_on_route
@@ -82,3 +82,10 @@ def test_the_contest_turnaround_as_a_route_gives_problem_5():
     result = max_head_speed_on_route(route, contest.SPEED_LIMIT_M_S, BenchGeometry())
     assert round(result.head_speed, 6) == 1.246266
     assert result.handle_index == 3
+
+
+def test_a_route_the_chain_cannot_follow_has_no_head_speed():
+    a = math.radians(150.0)
+    hairpin = Route.from_points([(0, 0), (10, 0), (10 + 8 * math.cos(a), 8 * math.sin(a))])
+    with pytest.raises(RouteError, match='at t = 12.86 s handle 1: its point at the spacing'):
+        max_head_speed_on_route(hairpin, 2.0, BenchGeometry(n_benches=5))

@@ -36,7 +36,7 @@ LINKS = BenchGeometry().link_lengths()
 
 
 def meander(n_vertices, length=500.0):
-    """A smooth 500 m meander (curvature up to ~0.2 / m) sampled at n_vertices points."""
+    """Return a smooth 500 m winding polyline, curvature up to ~0.2 / m, of n_vertices points."""
     t = np.linspace(0.0, 1.0, n_vertices)
     x = length * t
     y = 8.0 * np.sin(2.0 * math.pi * 12.0 * t) + 3.0 * np.sin(2.0 * math.pi * 31.0 * t)

@@ -73,12 +73,23 @@ def pieces_eval(segs):
     return position
 
 
-def first_behind(position, s_front, d, step=2e-3):
-    """Brute force: the first s behind s_front with |X(s) - X(s_front)| = d."""
+def first_behind(position, s_front, d, special=None, step=2e-3):
+    """
+    Brute force: the first s behind s_front with |X(s) - X(s_front)| = d.
+
+    ``special(a)``: arc lengths that must be among the samples (the vertices of a polyline,
+    the points of an arc farthest from a): where the distance exceeds d on a segment it does
+    at an end (it is convex), on an arc at an end or its farthest point, so no brief
+    excursion beyond d hides between samples.
+    """
     a = position(np.array([s_front]))[0]
     top = s_front - d
     while True:
         ss = top - step * np.arange(4000)
+        if special is not None:
+            extra = special(a)
+            extra = extra[(extra < top) & (extra > ss[-1])]
+            ss = np.sort(np.concatenate([ss, extra]))[::-1]
         c = np.hypot(*(position(ss) - a).T) - d
         hit = np.flatnonzero(c >= 0.0)
         if hit.size:
@@ -97,11 +108,35 @@ def first_behind(position, s_front, d, step=2e-3):
         top = ss[-1] - step
 
 
-def reference_chain(position, s_head, links):
+def reference_chain(position, s_head, links, special=None):
     s = [s_head]
     for d in links:
-        s.append(first_behind(position, s[-1], d))
+        s.append(first_behind(position, s[-1], d, special))
     return np.array(s)
+
+
+def polyline_special(xy):
+    """Return the vertices' arc lengths (the ``special`` of ``first_behind``)."""
+    cum = np.concatenate(([0.0], np.cumsum(np.hypot(*np.diff(xy, axis=0).T))))
+    return lambda a: cum
+
+
+def pieces_special(segs):
+    """Return the piece ends and every arc's point farthest from a (``first_behind``)."""
+    starts = np.array([seg[1] for seg in segs])
+    arcs = [(s0, par) for kind, s0, par in segs if kind == 'A']
+    ends = np.append(starts[1:], np.inf)
+    lengths = {s0: end - s0 for s0, end in zip(starts, ends)}
+
+    def special(a):
+        out = [starts]
+        for s0, (c, r, a0, sign) in arcs:
+            far = math.atan2(c[1] - a[1], c[0] - a[0])
+            u = ((sign * (far - a0)) % (2.0 * math.pi)) * r
+            out.append(np.array([s0 + u for u in (u, u + 2.0 * math.pi * r)
+                                 if u <= lengths[s0]]))
+        return np.concatenate(out)
+    return special
 
 
 def random_polyline(rng, n=40, max_turn=2.9):
@@ -148,10 +183,28 @@ def test_handles_on_random_polylines_with_sharp_corners(seed):
     placed = place_on_route(route, heads, LINKS)
     position = polyline_eval(xy)
     for j, s_head in enumerate(heads):
-        expected = position(reference_chain(position, s_head, LINKS))
+        expected = position(reference_chain(position, s_head, LINKS, polyline_special(xy)))
         assert np.abs(placed.positions[:, j] - expected).max() < TOL_POS
     chords = np.hypot(*np.moveaxis(np.diff(placed.positions, axis=0), -1, 0))
     assert np.allclose(chords, LINKS[:, None], rtol=0, atol=1e-12)
+
+
+def test_a_brief_excursion_beyond_the_spacing_is_the_first_point():
+    """
+    A corner pokes out of the spacing circle by 0.7 mm, 3.6 m before a 2 mm scan's first root.
+
+    With the head at 61.892 m the chord to the path behind first reaches 2.86 m near the
+    corner at s = 57.59 and is back below it a few millimetres on; a scan of the path in 2 mm
+    steps that skips the vertices misses that and finds s = 53.99.
+    """
+    xy = random_polyline(np.random.default_rng(1008))
+    route, position = Route.from_points(xy), polyline_eval(xy)
+    s_head = 61.89224481631025
+    s = place_on_route(route, [s_head], LINKS[:1]).s[:, 0]
+    assert s[1] == pytest.approx(first_behind(position, s_head, 2.86, polyline_special(xy)),
+                                 abs=1e-9)
+    assert s[1] == pytest.approx(57.592, abs=1e-3)
+    assert first_behind(position, s_head, 2.86) == pytest.approx(53.992, abs=1e-3)
 
 
 @pytest.mark.parametrize('seed', range(6))
@@ -164,7 +217,7 @@ def test_handles_on_random_line_and_arc_paths(seed):
     placed = place_on_route(route, heads, LINKS)
     position = pieces_eval(segs)
     for j, s_head in enumerate(heads):
-        expected = position(reference_chain(position, s_head, LINKS))
+        expected = position(reference_chain(position, s_head, LINKS, pieces_special(segs)))
         assert np.abs(placed.positions[:, j] - expected).max() < TOL_POS
 
 

@@ -152,7 +152,7 @@ def _verified(route, s, d, converged):
     ok &= np.einsum('...i,...i->...', u, t[1:]) > 0.0
     ok &= s[1:] <= s[:-1] - d_col * (1.0 - 1e-12)
     tv = route.turning(s)
-    ok &= (tv[:-1] - tv[1:]) <= TURN_LIMIT
+    ok &= ~_beyond_limit(tv[:-1], tv[1:])
     ok &= converged[None, :]
     return ok
 
@@ -338,10 +338,15 @@ class Followability:
                 'certified')
 
 
-def _swept_turning(route, s):
-    """Return tv(s_j(t_i+1)) - tv(s_j+1(t_i)) (H - 1, T - 1): link j over step i (rad)."""
+def _beyond_limit(tv_front, tv_rear):
+    """Whether tv_front - tv_rear > TURN_LIMIT, allowing the round-off of long prefix sums."""
+    return tv_front - tv_rear > TURN_LIMIT + 1e-15 * np.abs(tv_front)
+
+
+def _swept_beyond(route, s):
+    """Return (beyond (H - 1, T - 1) bool, tv (H, T)): link j's swept turning over step i."""
     tv = route.turning(s)
-    return tv[:-1, 1:] - tv[1:, :-1]
+    return _beyond_limit(tv[:-1, 1:], tv[1:, :-1]), tv
 
 
 def _uncertified_in(route, d, lo, hi, budget):
@@ -353,16 +358,14 @@ def _uncertified_in(route, d, lo, hi, budget):
     where the turning of the link's own stretch is reported. ``budget``: a one-element list
     of placements left (a search that runs out gives up: uncertified at lo).
     """
-    s = place_on_route(route, [lo, hi], d).s
-    swept = _swept_turning(route, s)[:, 0]
-    bad = np.flatnonzero(swept > TURN_LIMIT)
+    beyond, tv = _swept_beyond(route, place_on_route(route, [lo, hi], d).s)
+    bad = np.flatnonzero(beyond[:, 0])
     if not bad.size:
         return None
     budget[0] -= 2
     if hi - lo <= 1e-9 * (1.0 + abs(hi)) or budget[0] <= 0:
-        tv = route.turning(s[:, 1])
         j = int(bad[0])
-        return lo, j, float(tv[j] - tv[j + 1])
+        return lo, j, float(tv[j, 1] - tv[j + 1, 1])
     checkpoint()
     mid = 0.5 * (lo + hi)
     return (_uncertified_in(route, d, lo, mid, budget)
@@ -376,8 +379,8 @@ def _first_uncertified(route, d, step):
     for i in range(0, n, 256):
         checkpoint()
         heads = grid[i:min(i + 256, n) + 1]
-        swept = _swept_turning(route, place_on_route(route, heads, d).s)
-        for k in np.flatnonzero((swept > TURN_LIMIT).any(axis=0)):
+        beyond, _ = _swept_beyond(route, place_on_route(route, heads, d).s)
+        for k in np.flatnonzero(beyond.any(axis=0)):
             found = _uncertified_in(route, d, heads[k], heads[k + 1], [_BISECTION_BUDGET])
             if found is not None:
                 return found

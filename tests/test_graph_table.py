@@ -10,7 +10,7 @@ from pathlib import Path
 import re
 
 from dragon_bringup.processes import NODES
-from dragon_ros.graph_names import ACTIONS, SERVICES, TOPICS
+from dragon_ros.graph_names import ACTIONS, CLIENT, SERVICES, TOPICS
 
 README = Path(__file__).resolve().parents[1] / 'README.md'
 
@@ -43,7 +43,8 @@ def test_every_node_has_its_row_with_its_package_and_executable():
 def test_topics_services_and_actions_are_where_the_registry_puts_them():
     rows = _rows()
     for topic in TOPICS:
-        assert topic.name in _names(rows[topic.publisher]['publishes']), topic
+        if topic.publisher != CLIENT:   # a topic your stack publishes has no row of its own
+            assert topic.name in _names(rows[topic.publisher]['publishes']), topic
         for reader in topic.subscribers:
             assert topic.name in _names(rows[reader]['subscribes']), (topic, reader)
     for entry in SERVICES + ACTIONS:

@@ -41,6 +41,13 @@ FIELDS = [
     ('srv/SearchPitch.srv', 'pitch_min', inputs.PITCH),
     ('srv/SearchPitch.srv', 'tolerance', inputs.PITCH_TOLERANCE),
     ('srv/SearchPitch.srv', 'turnaround_radius', inputs.TURNAROUND_RADIUS),
+    ('srv/SetPath.srv', 'path', inputs.PATH_LENGTH),
+    ('srv/SetPath.srv', 'head_speed', inputs.HEAD_SPEED),
+    ('srv/FirstContact.srv', 'head_speed', inputs.HEAD_SPEED),
+    ('srv/PathHeadSpeed.srv', 'speed_limit', inputs.SPEED_LIMIT),
+    ('msg/PathPiece.msg', 'radius', inputs.ARC_RADIUS),
+    ('msg/PathPiece.msg', 'pitch', inputs.SPIRAL_PITCH),
+    ('msg/PathPiece.msg', 'pitch', inputs.SPIRAL_THETA),
 ]
 
 

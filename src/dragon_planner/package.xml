@@ -9,6 +9,7 @@
 
   <exec_depend>rclpy</exec_depend>
   <exec_depend>dragon_msgs</exec_depend>
+  <exec_depend>nav_msgs</exec_depend>
   <exec_depend>dragon_ros</exec_depend>
   <exec_depend>dragon_kinematics</exec_depend>
   <exec_depend>dragon_collision</exec_depend>

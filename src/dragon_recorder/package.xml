@@ -11,6 +11,7 @@
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>dragon_msgs</exec_depend>
+  <exec_depend>nav_msgs</exec_depend>
   <exec_depend>dragon_ros</exec_depend>
   <exec_depend>dragon_kinematics</exec_depend>
   <exec_depend>python3-numpy</exec_depend>

@@ -20,12 +20,13 @@ from diagnostic_msgs.msg import DiagnosticArray
 from dragon_msgs.msg import DragonState
 from dragon_ros.cdr import CdrError, decode_state_time
 from dragon_ros.diagnostics import DIAGNOSTICS_QOS, viewer_addresses
+from nav_msgs.msg import Path
 from rcl_interfaces.srv import SetParameters
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 
 from .processes import NAMESPACE
@@ -34,6 +35,9 @@ START_TIMEOUT_S = 30.0
 RESEND_S = 2.0
 # The job counts states and reads their scenario time only: volatile, a few in flight.
 STATE_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+# A path as a robot stack publishes it: latched for late joiners (graph_names: 'path').
+PATH_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 class JobError(RuntimeError):
@@ -64,6 +68,14 @@ class JobClient(Node):
                                  raw=True)
         self.create_subscription(DiagnosticArray, '/diagnostics', self._on_diagnostics,
                                  DIAGNOSTICS_QOS)
+        self._path_pub = self.create_publisher(Path, 'path', PATH_QOS)
+        self.path_status = None   # the kinematics node's last 'path' diagnostic message
+
+    def publish_path(self, path):
+        """Publish ``path`` (nav_msgs/Path) on ``path``; the scenario time counts anew."""
+        self.path_status = None
+        self.last_scenario_time = -math.inf
+        self._path_pub.publish(path)
 
     def _on_state(self, data):
         try:
@@ -74,6 +86,9 @@ class JobClient(Node):
         self.last_frame_at = time.monotonic()
 
     def _on_diagnostics(self, array):
+        for status in array.status:
+            if status.name == 'kinematics: path' and status.message != 'no path received yet':
+                self.path_status = status.message
         if self.viewer is not None:
             return
         ours = NAMESPACE + '/viewer'

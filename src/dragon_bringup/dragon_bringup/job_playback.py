@@ -3,8 +3,9 @@ The main job's playback: its nodes as child processes, the coil-in played, the p
 
 ``run_graph`` brings collision, planner and recorder up first, then kinematics once the recorder
 and the collision node subscribe to the poses (so the bag holds the playback from its first
-frame), plays coil-in, calls the planner meanwhile, brings everything down (recorder last) and
-reads the bag back.
+frame), plays coil-in, calls the planner meanwhile, then publishes a path of its own (the
+parade loop, ``parade``) on ``path`` as a robot stack would and plays it, brings everything down
+(recorder last) and reads the bag back.
 """
 
 import math
@@ -18,6 +19,7 @@ from dragon_ros.graph_names import event_topics, RECORDED
 from dragon_ros.params_layers import dump_sections
 
 from .job_client import ClientSession, JobError, START_TIMEOUT_S, wait_until
+from .parade import parade_path, parade_points, PARADE_TEXT
 from .planner_calls import planner_requests, SERVICES, summarize_answer
 from .processes import child_env, ExecutableNotFound, node_argv, node_entry, shared_params_file
 from .supervisor import ChildSpec, RestartPolicy, Supervisor
@@ -158,6 +160,7 @@ def run_graph(run_dir, config, t_end, duration, time_scale, compute, final_pair=
         calls = run.call_planner(planner_up)
         answers = compute()
         run.wait_playback(calls)
+        run.play_path()
         run.collect_answers(calls)
     finally:
         run.stop()
@@ -183,6 +186,7 @@ class GraphRun:
         self.job_params = write_job_params(self.run_dir / 'job_params.yaml', config, t_end,
                                            self.bag_path, view_ports)
         self.groups, self.services, self.playback, self.raw = [], {}, {}, {}
+        self.route = {}
         self.infra = None
         self.started = None
         self.session = ClientSession(on_viewer=lambda page, fox: say(
@@ -232,7 +236,7 @@ class GraphRun:
     def call_planner(self, planner_up):
         """Send the four planner requests; return {service: (future or None, sent at)}."""
         if planner_up:
-            calls = self.client.call_all(planner_requests(self.config))
+            calls = self.client.call_all(planner_requests(self.config, parade_path()))
         else:
             calls = {name: (None, time.monotonic()) for name in SERVICES}
             self.services = {name: {'error': 'planner not running: '
@@ -263,6 +267,26 @@ class GraphRun:
                          'last_scenario_time_s': '%.6f' % client.last_scenario_time,
                          'dragon_state_frames_seen': client.states_seen}
         say('playback done in %.1f s; waiting for the planner' % wall)
+
+    def play_path(self):
+        """Publish the parade loop on ``path``; wait until kinematics has played it to its end."""
+        points = parade_points()
+        length = float(math.fsum(math.dist(a, b) for a, b in zip(points, points[1:])))
+        duration = length / self.config.head_speed
+        client = self.client
+        say('publishing a path of its own on %s/path: %s, %.2f m' % (
+            client.get_namespace(), PARADE_TEXT, length))
+        started = time.monotonic()
+        client.publish_path(parade_path())
+        played = wait_until(lambda: client.last_scenario_time >= duration - 1e-6,
+                            duration / self.time_scale + START_TIMEOUT_S, period=0.2)
+        self.route = {'path': PARADE_TEXT, 'length_m': '%.6f' % length,
+                      'duration_s': '%.6f' % duration,
+                      'kinematics': client.path_status or '(no status heard)',
+                      'played_to_s': '%.6f' % max(client.last_scenario_time, 0.0),
+                      'wall_s': '%.1f' % (time.monotonic() - started)}
+        say('path played to t = %.2f s of %.2f s (%s)' % (
+            max(client.last_scenario_time, 0.0), duration, 'done' if played else 'incomplete'))
 
     def collect_answers(self, calls):
         """Wait for each planner answer (within SERVICE_TIMEOUT_S of its call); keep them."""
@@ -301,14 +325,18 @@ class GraphRun:
         say('drawing the animations')
         animations = animation.run_animations(
             self.run_dir / 'figures', frames['times'], frames.get('positions'),
-            frames.get('touching'), self.config, final_pair, progress=say)
+            frames.get('touching'), self.config, final_pair, progress=say,
+            route=(frames['path'], parade_points()) if 'path' in frames else None)
+        if 'path' in frames:
+            self.route['frames_recorded'] = len(frames['path']['times'])
+            self.route['frames_in_contact'] = frames['path']['frames_in_contact']
         playback = self.playback
         if contacts.get('frames'):
             playback['collision_last_frame'] = 't = %.6f s, min clearance %.3g m' % (
                 contacts.get('scenario_time', float('nan')),
                 contacts.get('min_clearance', math.nan))
             playback['collision_frames_in_contact'] = contacts['frames_in_contact']
-        return GraphRecord(services=self.services, playback=playback,
+        return GraphRecord(services=self.services, playback=playback, route=self.route,
                            bag_path=str(self.bag_path.relative_to(self.run_dir)),
                            bag_counts=counts, bag_errors=tuple(errors),
                            animations=summary_animations(animations),

@@ -9,12 +9,19 @@ import math
 
 from dragon_kinematics import contest
 
-SERVICES = ('coil_in_limit', 'search_pitch', 'plan_turnaround', 'max_head_speed')
+SERVICES = ('coil_in_limit', 'search_pitch', 'plan_turnaround', 'max_head_speed',
+            'first_contact', 'path_head_speed')
 
 
-def planner_requests(config):
-    """Return the four planner requests for ``config`` (the pure cores' settings)."""
-    from dragon_msgs.srv import CoilInLimit, MaxHeadSpeed, PlanTurnaround, SearchPitch
+def planner_requests(config, path):
+    """
+    Return the planner requests for ``config`` (the pure cores' settings) and ``path``.
+
+    ``path``: the job's path of its own (``parade.parade_path``) for first_contact and
+    path_head_speed.
+    """
+    from dragon_msgs.srv import CoilInLimit, FirstContact, MaxHeadSpeed, PathHeadSpeed
+    from dragon_msgs.srv import PlanTurnaround, SearchPitch
     coil = CoilInLimit.Request(pitch=config.coil_in_pitch, head_speed=config.head_speed)
     pitch = SearchPitch.Request(pitch_min=config.pitch_bracket[0],
                                 pitch_max=config.pitch_bracket[1],
@@ -31,7 +38,11 @@ def planner_requests(config):
                                  turnaround_radius=config.turnaround_radius,
                                  speed_limit=config.speed_limit, t_start=t_start, t_end=t_end)
     return [('coil_in_limit', CoilInLimit, coil), ('search_pitch', SearchPitch, pitch),
-            ('plan_turnaround', PlanTurnaround, plan), ('max_head_speed', MaxHeadSpeed, speed)]
+            ('plan_turnaround', PlanTurnaround, plan), ('max_head_speed', MaxHeadSpeed, speed),
+            ('first_contact', FirstContact, FirstContact.Request(
+                path=path, head_speed=config.head_speed)),
+            ('path_head_speed', PathHeadSpeed, PathHeadSpeed.Request(
+                path=path, speed_limit=config.speed_limit))]
 
 
 def summarize_answer(name, answer):
@@ -53,6 +64,12 @@ def summarize_answer(name, answer):
     elif name == 'max_head_speed':
         out.update(head_speed=answer.head_speed, handle_index=answer.handle_index,
                    time=answer.time)
+    elif name == 'first_contact':
+        out.update(contact=answer.contact, time=answer.time, bench_a=answer.bench_a,
+                   bench_b=answer.bench_b)
+    elif name == 'path_head_speed':
+        out.update(head_speed=answer.head_speed, handle_index=answer.handle_index,
+                   head_s=answer.head_s)
     return out
 
 

@@ -11,14 +11,18 @@ Publishes (relative names, so ``-r __ns:=/dragon`` moves them):
                                           (dragon_ros.sim_clock; frames are stamped with it)
   /diagnostics  diagnostic_msgs/DiagnosticArray  1 Hz: rate achieved vs requested (WARN below
                                           90 %), frames published, pose subscribers matched
+Subscribes:
+  path          nav_msgs/Path             a path of the client's own to play (``path_input``)
 Serves:
-  ~/get_state        dragon_msgs/GetState       full states of either scenario at up to 20 times
+  ~/get_state        dragon_msgs/GetState       full states of a scenario at up to 20 times
   ~/get_state_table  dragon_msgs/GetStateTable  flat handle-major tables at up to 301 times
+  ~/set_path         dragon_msgs/SetPath        the same as ``path``, with a head speed
 
 Scenario time runs at ``time_scale`` scenario seconds per second of the node clock (which follows
 /clock when use_sim_time is set; with publish_clock a steady clock of the node's own), from
 t_start to t_end, then stops or loops. A new time_scale (0 = pause) continues from where the
-playback is; any other change of the playback parameters restarts it from t_start.
+playback is; any other change of the playback parameters restarts it from t_start. An accepted
+path sets scenario 'path' and the window 0..0 (the path from its first point to its last).
 """
 
 import threading
@@ -48,8 +52,10 @@ from visualization_msgs.msg import MarkerArray
 from .chain import ChainError
 from .dragon import Dragon
 from .inputs import DRAGON, SCENARIO_TIME
+from .path_input import PathInput
 from .playback import Playback
-from .scenario_settings import build_scenario, DEFAULT_WINDOW, request_scenario, scenario_window
+from .scenario_settings import build_scenario, DEFAULT_WINDOW, PATH, request_scenario
+from .scenario_settings import scenario_window
 
 NAME = 'kinematics'
 # A DragonState is 224 Pose objects: ~4 ms to build, ~2 ms to serialize and ~5 ms for a Python
@@ -76,8 +82,10 @@ class KinematicsNode(Node):
         self._playback_lock = threading.Lock()
         # The dragon (benches, pitches, head speed...) is the graph's: read-only, one for all.
         self._dragon = declare_dragon(self, DRAGON, Dragon)
+        self._route = None  # the RouteScenario of the last accepted path
         self._scenario_name = declare(
-            self, 'scenario', 'coil_in', "Scenario to play: 'coil_in' or 'turnaround'")
+            self, 'scenario', 'coil_in', "Scenario to play: 'coil_in', 'turnaround' or 'path' "
+            '(the last path received on path or ~/set_path)')
         self._rate_hz = declare(self, 'publish_rate_hz', 10.0, 'Publishing rate (Hz)', 0.1, 2000.0)
         self._time_scale = declare(self, 'time_scale', 1.0,
                                    'Scenario seconds per second of the node clock', 0.0, 1000.0)
@@ -127,7 +135,8 @@ class KinematicsNode(Node):
         self._table_srv = self.create_service(
             GetStateTable, '~/get_state_table', self._on_get_state_table,
             callback_group=self._service_group)
-        introspect(self, [self._get_state_srv, self._table_srv])
+        self._path_input = PathInput(self, self._dragon, self._play_route, self._service_group)
+        introspect(self, [self._get_state_srv, self._table_srv, self._path_input.service])
         warn_unknown_overrides(self)
         # Frames on a group of their own: at a high rate the timer is always ready, and in the
         # default group it would keep the parameter services waiting behind it.
@@ -141,6 +150,7 @@ class KinematicsNode(Node):
             self._rate_hz, self._frames.rate_hz(), self._frames.count,
             self._pose_pub.get_subscription_count(),
             'holding' if self._hold else self._stop_state if self._stopped else 'playing'))
+        self._diagnostics.add('path', self._path_input.status)
         # Subscribers that are already running (recorder, collision) need a moment to discover a
         # new (or restarted) publisher; frames published before they match are lost to them.
         self._restart_playback(hold=self._discovery_hold_s > 0.0)
@@ -248,8 +258,9 @@ class KinematicsNode(Node):
             't_start': values.get('t_start', self._t_start),
             't_end': values.get('t_end', self._t_end),
         }
-        window = scenario_window(settings['scenario'], settings['t_start'], settings['t_end'])
-        scenario = build_scenario(settings['scenario'], self._dragon)
+        window = scenario_window(settings['scenario'], settings['t_start'], settings['t_end'],
+                                 self._route)
+        scenario = build_scenario(settings['scenario'], self._dragon, self._route)
         scenario.state(np.array([window[0]]))  # the chain must be placeable at the start
         settings.update(window=window, scenario_object=scenario)
         return settings
@@ -261,6 +272,18 @@ class KinematicsNode(Node):
             self._t_start, self._t_end = settings['t_start'], settings['t_end']
             self._window = settings['window']
             self._scenario = settings['scenario_object']
+
+    def _play_route(self, route):
+        """Play ``route`` (a RouteScenario) from its first point; ValueError if refused."""
+        with self._lock:
+            previous, self._route = self._route, route
+        result = self.set_parameters([Parameter('scenario', value=PATH),
+                                      Parameter('t_start', value=0.0),
+                                      Parameter('t_end', value=0.0)])[0]
+        if not result.successful:
+            with self._lock:
+                self._route = previous
+            raise ValueError(result.reason)
 
     @staticmethod
     def _key(parameters):
@@ -330,7 +353,8 @@ class KinematicsNode(Node):
                    and request.head_speed in (0.0, self._scenario.head_speed))
             scenario = self._scenario if own else None
         if scenario is None:
-            scenario = request_scenario(name, request.pitch, request.head_speed, self._dragon)
+            scenario = request_scenario(name, request.pitch, request.head_speed, self._dragon,
+                                        self._route)
         times = np.asarray(request.times, dtype=float)
         if times.size == 0:
             times = np.array([self.scenario_time()[0]]) if own else np.array([0.0])

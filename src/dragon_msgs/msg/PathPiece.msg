@@ -10,13 +10,14 @@ geometry_msgs/Point start
 geometry_msgs/Point end
 # ARC and SPIRAL: the centre (m).
 geometry_msgs/Point center
-# ARC: radius (m, in [0.001, 100000]), polar angle of the start about the centre (rad), and the
+# ARC: radius, in [0.001, 100000] m; polar angle of the start about the centre (rad), and the
 # signed angle swept (rad, counter-clockwise positive, 0 < |sweep_angle| <= 2 pi).
 float64 radius
 float64 start_angle
 float64 sweep_angle
-# SPIRAL: r = pitch / (2 pi) * theta about the centre (pitch in [0.05, 10] m), from polar angle
-# theta_start to theta_end (rad, each in [0, 10000]; theta_end < theta_start: inward).
+# SPIRAL: r = pitch / (2 pi) * theta about the centre (|pitch| in [0.05, 10] m; a negative pitch
+# is the point reflection through the centre), from polar angle theta_start to theta_end, each
+# in [0, 10000] rad (theta_end < theta_start: inward).
 float64 pitch
 float64 theta_start
 float64 theta_end

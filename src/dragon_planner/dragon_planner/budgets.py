@@ -20,6 +20,11 @@ What is counted (cost ratios measured on this code, in placements, and bytes):
   and the golden sections: their exact counts; the Illinois root finder: its typical count),
   each at least the coarse pass of the coil-in at ``pitch_min`` (the shortest in the bracket;
   the threshold searches look at its last ``TAIL_WINDOW`` s first); memory ``SEARCH_BYTES``.
+* ``first_contact`` and ``path_head_speed`` on a path of the client's own: the followability
+  proof (``dragon_kinematics.route_request.followability_estimate``: a placement of every handle
+  per quarter of the shortest link of head travel, twice) and, for the contact search,
+  ``CONTACT_PLACEMENTS`` per handle and coarse frame over the path; for the head speed, its
+  grid (at most ``path_speed.MAX_GRID`` positions); memory ``SEARCH_BYTES``.
 * ``plan_turnaround`` (service and action): the GA answers its best design so far when its
   share of the time bound is up, so what must fit is the least answer: the requested design's
   evaluation (``DESIGN_PLACEMENTS``) and its check over the whole motion
@@ -36,14 +41,16 @@ from dragon_collision._search_grid import COARSE_TRAVEL
 from dragon_kinematics import contest, spiral
 from dragon_kinematics.bench import BenchGeometry
 from dragon_kinematics.request_budget import Estimate, PLACEMENT_BYTES
+from dragon_kinematics.route_request import followability_estimate
 
 from .head_speed import GRID_CHUNK, GRID_STEP_M
 from .line_search import RESPHI
+from .path_speed import MAX_GRID
 from .pitch_search import coil_in_duration, TAIL_WINDOW, THETA0
 from .turnaround_ga import FITNESS_WINDOW, s_curve_length
 
 __all__ = ['coil_in_limit_estimate', 'ga_reserve_s', 'max_head_speed_estimate',
-           'search_pitch_estimate', 'turnaround_estimate']
+           'route_estimate', 'search_pitch_estimate', 'turnaround_estimate']
 
 #: Frames of the whole chain the fixed point's refinement places (ends, candidate peaks and
 #: their Brent steps: ~100 seen, 200 allowed).
@@ -100,6 +107,28 @@ def coil_in_limit_estimate(args, geometry=BenchGeometry()):
                     'a contact search over %.4g m of coil-in (%d coarse frames x %d handles)'
                     % (travel, frames, h),
                     'lower pitch (the coil-in from ring 16 is 804 m per metre of pitch)')
+
+
+def route_estimate(route, geometry, service):
+    """
+    Estimate of ``first_contact`` or ``path_head_speed`` (``service``) on ``route`` (see above).
+
+    >>> from dragon_kinematics.route import Route
+    >>> line = Route.from_points([(0.0, 0.0), (1000.0, 0.0)])
+    >>> route_estimate(line, BenchGeometry(), 'first_contact').what
+    'a 1000 m path: its followability and a contact search (5033 coarse frames x 224 handles)'
+    """
+    proof = followability_estimate(route, geometry)
+    h = _handles(geometry)
+    if service == 'first_contact':
+        frames = route.length / COARSE_TRAVEL + 1.0
+        work, what = frames * h * CONTACT_PLACEMENTS, 'a contact search (%d coarse frames' % frames
+    else:
+        frames = float(MAX_GRID + REFINE_FRAMES)
+        work, what = frames * h, 'a grid of at most %d head positions' % MAX_GRID
+    return Estimate(proof.placements + work, SEARCH_BYTES,
+                    'a %.6g m path: its followability and %s x %d handles)'
+                    % (route.length, what, h), proof.hint)
 
 
 def _evaluations(method, width, tolerance):

@@ -13,8 +13,9 @@ from dragon_ros.state_messages import state_to_msg
 from .pitch_search import coil_in_duration
 from .turnaround_ga import check_design
 
-__all__ = ['arc_msgs', 'dragon_plan_message', 'fill_coil_in_limit', 'fill_max_head_speed',
-           'fill_plan', 'fill_search_pitch', 'plan_message']
+__all__ = ['arc_msgs', 'dragon_plan_message', 'fill_coil_in_limit', 'fill_first_contact',
+           'fill_max_head_speed', 'fill_path_head_speed', 'fill_plan', 'fill_search_pitch',
+           'plan_message']
 
 
 def arc_msgs(arcs):
@@ -145,4 +146,30 @@ def fill_max_head_speed(result, response):
     response.time = float(result.time)
     response.message = ('max head speed %.6f m/s (handle %d reaches the limit at t = %.6f s)'
                         % (result.head_speed, result.handle_index, result.time))
+    return response
+
+
+def fill_first_contact(event, response, duration):
+    """Write a ``first_contact_on_route`` answer (ContactEvent or None) into FirstContact."""
+    response.contact = event is not None
+    if event is None:
+        response.time, response.bench_a, response.bench_b = 0.0, 0, 0
+        response.message = ('no contact while the head goes from the start to the end of the '
+                            'path (%.6f s)' % duration)
+        return response
+    response.time = float(event.time)
+    response.bench_a, response.bench_b = int(event.bench_a), int(event.bench_b)
+    response.message = 'first contact at t = %.6f s between benches %d and %d' % (
+        event.time, event.bench_a, event.bench_b)
+    return response
+
+
+def fill_path_head_speed(result, response, speed_limit):
+    """Write a ``max_head_speed_on_route`` result into a PathHeadSpeed response."""
+    response.head_speed = float(result.head_speed)
+    response.handle_index = int(result.handle_index)
+    response.head_s = float(result.head_s)
+    response.message = ('max head speed %.6f m/s: handle %d reaches %g m/s when the head is '
+                        '%.6f m along the path' % (result.head_speed, result.handle_index,
+                                                   speed_limit, result.head_s))
     return response

@@ -6,6 +6,8 @@ Serves (node-owned names; with an all-default request each answers the contest's
   ~/plan_turnaround          PlanTurnaround    turnaround S-curve by the genetic algorithm
   ~/coil_in_limit            CoilInLimit       first contact while coiling in
   ~/max_head_speed           MaxHeadSpeed      largest head speed under the handle limit
+  ~/first_contact            FirstContact      first contact on a path of the client's own
+  ~/path_head_speed          PathHeadSpeed     largest head speed on such a path
   ~/plan_turnaround_action   OptimizeTurnaround (action)  the GA with feedback and cancel
 Publishes:
   ~/plan                     TurnaroundPlan    latest plan, transient local depth 1
@@ -30,14 +32,18 @@ import threading
 import time
 import traceback
 
-from dragon_collision.contact_search import coil_in_limit
+from dragon_collision.contact_search import coil_in_limit, first_contact_on_route
 from dragon_kinematics.dragon import Dragon
-from dragon_kinematics.inputs import DRAGON, GA_GENERATIONS, GA_POPULATION
+from dragon_kinematics.inputs import DRAGON, GA_GENERATIONS, GA_POPULATION, HEAD_SPEED
+from dragon_kinematics.inputs import SPEED_LIMIT
 from dragon_kinematics.interrupt import Interrupted, stop_when
 from dragon_kinematics.request_budget import Budget, check, measure_throughput
+from dragon_kinematics.route_request import route_from_request
+from dragon_kinematics.scenarios import route_scenario
 from dragon_msgs.action import OptimizeTurnaround
 from dragon_msgs.msg import TurnaroundPlan
-from dragon_msgs.srv import CoilInLimit, MaxHeadSpeed, PlanTurnaround, SearchPitch
+from dragon_msgs.srv import CoilInLimit, FirstContact, MaxHeadSpeed, PathHeadSpeed
+from dragon_msgs.srv import PlanTurnaround, SearchPitch
 from dragon_ros import qos_overrides
 from dragon_ros.diagnostics import CallStats, HARDWARE_ID, services_status, Updater
 from dragon_ros.introspection import introspect
@@ -55,9 +61,11 @@ from . import budgets
 from .bounded_worker import BoundedWorker, deadline_after, describe_failure, STOP_GRACE_S
 from .bounded_worker import WorkerTimeout
 from .head_speed import max_head_speed
+from .path_speed import max_head_speed_on_route
 from .pitch_search import search_pitch
-from .planner_messages import dragon_plan_message, fill_coil_in_limit, fill_max_head_speed
-from .planner_messages import fill_plan, fill_search_pitch, plan_message
+from .planner_messages import dragon_plan_message, fill_coil_in_limit, fill_first_contact
+from .planner_messages import fill_max_head_speed, fill_path_head_speed, fill_plan
+from .planner_messages import fill_search_pitch, plan_message
 from .planner_requests import coil_in_limit_args, max_head_speed_args, search_pitch_args
 from .planner_requests import turnaround_args
 from .turnaround_ga import DesignCache, plan_turnaround
@@ -100,7 +108,9 @@ class PlannerNode(Node):
             self._serve(SearchPitch, 'search_pitch', self._search_pitch),
             self._serve(PlanTurnaround, 'plan_turnaround', self._plan_turnaround),
             self._serve(CoilInLimit, 'coil_in_limit', self._coil_in_limit),
-            self._serve(MaxHeadSpeed, 'max_head_speed', self._max_head_speed)]
+            self._serve(MaxHeadSpeed, 'max_head_speed', self._max_head_speed),
+            self._serve(FirstContact, 'first_contact', self._first_contact),
+            self._serve(PathHeadSpeed, 'path_head_speed', self._path_head_speed)]
         self._workers['plan_turnaround_action'] = BoundedWorker('plan_turnaround_action',
                                                                 'request_timeout_s')
         introspect(self, self._dragon_services)
@@ -232,6 +242,27 @@ class PlannerNode(Node):
         args = max_head_speed_args(request, self._dragon)
         check('max_head_speed', budgets.max_head_speed_estimate(args), self._budget())
         return fill_max_head_speed(max_head_speed(**args), response)
+
+    def _route(self, request, name):
+        """Return the request's path as a Route, its work checked against the budget."""
+        route = route_from_request(request.path, request.pieces)
+        check(name, budgets.route_estimate(route, self._dragon.geometry, name), self._budget())
+        return route
+
+    def _first_contact(self, request, response):
+        head_speed = HEAD_SPEED.or_default(request.head_speed, self._dragon.head_speed,
+                                           label='head_speed')
+        route = self._route(request, 'first_contact')
+        scenario = route_scenario(route, head_speed, self._dragon.geometry)
+        return fill_first_contact(first_contact_on_route(scenario), response,
+                                  scenario.t_default[1])
+
+    def _path_head_speed(self, request, response):
+        limit = SPEED_LIMIT.or_default(request.speed_limit, self._dragon.speed_limit,
+                                       label='speed_limit')
+        route = self._route(request, 'path_head_speed')
+        return fill_path_head_speed(max_head_speed_on_route(route, limit, self._dragon.geometry),
+                                    response, limit)
 
     def _publish_plan(self, result, args):
         publish(self, self._plan_pub, plan_message(

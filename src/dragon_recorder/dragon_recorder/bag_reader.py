@@ -30,6 +30,33 @@ def read_gaps(path):
         return None
 
 
+class _Phase:
+    """The states and contacts of one playback (between two paths in the bag)."""
+
+    def __init__(self):
+        self.contacts = {'frames': 0, 'frames_in_contact': 0}
+        self.states, self.pairs = [], {}
+
+    def add(self, msgtype, msg):
+        if msgtype == 'dragon_msgs/msg/ContactArray':
+            self.contacts['frames'] += 1
+            self.contacts['frames_in_contact'] += int(len(msg.contacts) > 0)
+            self.contacts['scenario_time'] = float(msg.scenario_time)
+            self.contacts['min_clearance'] = float(msg.min_clearance)
+            self.pairs[float(msg.scenario_time)] = {k for c in msg.contacts
+                                                    for k in (c.bench_a, c.bench_b)}
+        elif msgtype == 'dragon_msgs/msg/DragonState':
+            self.states.append((float(msg.scenario_time), [(p.position.x, p.position.y)
+                                                           for p in msg.handles]))
+
+    def frames(self):
+        states = self.states
+        return {'times': np.array([t for t, _ in states]),
+                'positions': (np.array([p for _, p in states]).reshape(len(states), -1, 2)
+                              if states else np.zeros((0, 0, 2))),
+                'touching': [self.pairs.get(t, set()) for t, _ in states]}
+
+
 def read_bag(path):
     """
     Read a bag back with rosbags, deserializing every message with the bag's own definitions.
@@ -41,14 +68,18 @@ def read_bag(path):
     of the animation's arrays: times (T,) s, positions (T, H, 2) m of the DragonState messages,
     touching: per state the benches of the ContactArray of the same scenario time; calls: the
     service calls the graph answered, as dicts for the report, in the order of their answers).
+
+    A ``nav_msgs/Path`` in the bag (a path of the client's own, ``path``) starts a new playback:
+    ``frames`` and ``contacts`` describe what was played before the first one, and
+    ``frames['path']`` (when there is one) the same arrays, plus ``frames_in_contact``, for what
+    was played after the last one.
     """
     from rosbags.rosbag2 import Reader
     from rosbags.typesys import get_typestore, Stores
     from .service_events import deserialize, read_service_calls, types_from_msgdef
     typestore = get_typestore(Stores.ROS2_JAZZY)
     counts, errors = {}, []
-    contacts = {'frames': 0, 'frames_in_contact': 0}
-    states, pairs = [], {}
+    phases = [_Phase()]
     with Reader(path) as reader:
         types = {}
         for conn in reader.connections:
@@ -65,23 +96,17 @@ def read_bag(path):
             except Exception as error:  # noqa: B902 - every failure is reported, not raised
                 errors.append('%s: %s: %s' % (conn.topic, type(error).__name__, error))
                 continue
-            if conn.msgtype == 'dragon_msgs/msg/ContactArray':
-                contacts['frames'] += 1
-                contacts['frames_in_contact'] += int(len(msg.contacts) > 0)
-                contacts['scenario_time'] = float(msg.scenario_time)
-                contacts['min_clearance'] = float(msg.min_clearance)
-                pairs[float(msg.scenario_time)] = {k for c in msg.contacts
-                                                   for k in (c.bench_a, c.bench_b)}
-            elif conn.msgtype == 'dragon_msgs/msg/DragonState':
-                states.append((float(msg.scenario_time), [(p.position.x, p.position.y)
-                                                          for p in msg.handles]))
+            if conn.msgtype == 'nav_msgs/msg/Path':
+                phases.append(_Phase())
+            else:
+                phases[-1].add(conn.msgtype, msg)
         total = sum(c[1] for c in counts.values())
         if total != reader.message_count:
             errors.append('read %d messages, metadata says %d' % (total, reader.message_count))
-    frames = {'times': np.array([t for t, _ in states]),
-              'positions': (np.array([p for _, p in states]).reshape(len(states), -1, 2)
-                            if states else np.zeros((0, 0, 2))),
-              'touching': [pairs.get(t, set()) for t, _ in states]}
+    contacts, frames = phases[0].contacts, phases[0].frames()
+    if len(phases) > 1:
+        frames['path'] = dict(phases[-1].frames(),
+                              frames_in_contact=phases[-1].contacts['frames_in_contact'])
     try:
         calls = [call_row(call) for call in read_service_calls(path)]
     except Exception as error:  # noqa: B902 - reported, not raised

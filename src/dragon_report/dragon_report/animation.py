@@ -168,15 +168,17 @@ def write_animation(path, times, positions, geometry, touching=None, max_frames=
 
 
 def run_animations(figures_dir, times, positions, touching, config, final_pair=(),
-                   progress=print):
+                   progress=print, route=None):
     """
-    Write the run folder's two animations; return {name: AnimationInfo or error text}.
+    Write the run folder's animations; return {name: AnimationInfo or error text}.
 
     ``coil_in.gif``: the recorded playback (times (T,) s, positions (T, H, 2) m, touching: T
     collections of benches in contact, from the bag), with ``final_pair`` (the coil-in limit's
     pair) red on the last frame. ``turnaround.gif``: the S-curve turnaround of ``config`` (a
     report.ReportConfig), t = -100 .. 100 s from the kinematics core, framed on the turnaround
-    circle. One failing animation does not stop the other.
+    circle. ``route``: (frames, points) of a path of the graph's own played after the coil-in
+    (frames: times, positions, touching from the bag; points (N, 2) m, the path, drawn framed on
+    it with a 12 m margin) gives ``your_path.gif``. One failing animation does not stop another.
     """
     figures_dir = Path(figures_dir)
     out = {}
@@ -199,4 +201,21 @@ def run_animations(figures_dir, times, positions, touching, config, final_pair=(
             circle_m=config.turnaround_radius, title='turnaround', progress=progress)
     except (ValueError, OSError) as error:
         out['turnaround.gif'] = '%s: %s' % (type(error).__name__, error)
+    if route is not None:
+        out['your_path.gif'] = _route_animation(figures_dir / 'your_path.gif', route, config,
+                                                progress)
     return out
+
+
+def _route_animation(path, route, config, progress):
+    """Write the animation of a played path (``run_animations``); return its info or error."""
+    frames, points = route
+    points = np.asarray(points, dtype=float)
+    low, high = points.min(axis=0) - 12.0, points.max(axis=0) + 12.0
+    try:
+        return write_animation(path, frames['times'], frames['positions'], config.geometry,
+                               [set(t) for t in frames['touching']],
+                               bounds=(low[0], low[1], high[0], high[1]),
+                               title='your path', progress=progress)
+    except (ValueError, OSError) as error:
+        return '%s: %s' % (type(error).__name__, error)

@@ -44,7 +44,8 @@ class GraphRecord:
     bag_errors: deserialisation problems found reading the bag back; animations: file name under
     figures/ -> what was written (frames, size, encoding time) or why not.
     service_calls: the calls the graph answered, read from the bag's service events (dicts:
-    service, request_ns, duration_s, success, message).
+    service, request_ns, duration_s, success, message). route: what the path of the job's own
+    (the parade loop) did: its description, length, playback and frames recorded.
     """
 
     services: dict
@@ -54,6 +55,7 @@ class GraphRecord:
     bag_errors: tuple = ()
     animations: dict = field(default_factory=dict)
     service_calls: tuple = ()
+    route: dict = field(default_factory=dict)
 
 
 def _fmt(value, digits=6, unit=''):
@@ -325,6 +327,7 @@ def _graph_section(answers, graph):
         shown = ', '.join('%s = %s' % (k, _fmt(v) if isinstance(v, float) else v)
                           for k, v in fields.items())
         lines.append(_row(name, shown or '(empty)', core.get(name, '')))
+    lines += _route_section(graph)
     lines += ['', '### Bag `%s`' % graph.bag_path, '',
               _row('topic', 'type', 'messages'), _row('---', '---', '---')]
     for topic, (msgtype, count, *_) in sorted(graph.bag_counts.items()):
@@ -344,6 +347,28 @@ def _graph_section(answers, graph):
         lines += ['', '### Animations', '']
         lines += ['- [figures/%s](figures/%s): %s' % (name, name, text)
                   for name, text in graph.animations.items()]
+    return lines
+
+
+def _route_section(graph):
+    """Describe the path of the job's own: what was played, what the planner judged of it."""
+    if not graph.route:
+        return []
+    lines = ['', '### Your path: %s' % graph.route.get('path', ''), '',
+             'Published on `path` as a `nav_msgs/Path` and played by kinematics: %s.' % ', '.join(
+                 '%s = %s' % kv for kv in graph.route.items() if kv[0] != 'path')]
+    contact = graph.services.get('first_contact', {})
+    if contact.get('success') and contact.get('contact'):
+        lines += ['', '**First contact on this path: t = %.6f s, benches %d and %d** (planner '
+                  '`first_contact`; the animation `figures/your_path.gif`).'
+                  % (contact['time'], contact['bench_a'], contact['bench_b'])]
+    elif contact:
+        lines += ['', 'First contact on this path: %s.' % (contact.get('message')
+                                                           or contact.get('error'))]
+    speed = graph.services.get('path_head_speed', {})
+    if speed.get('success'):
+        lines += ['', 'Largest head speed on this path with every handle within the limit: '
+                  '%.6f m/s (handle %d).' % (speed['head_speed'], speed['handle_index'])]
     return lines
 
 

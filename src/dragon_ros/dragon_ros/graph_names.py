@@ -13,18 +13,20 @@ Pure data, no rclpy.
 >>> topic('handle_poses').msgtype, topic('handle_poses').publisher
 ('geometry_msgs/msg/PoseArray', 'kinematics')
 >>> [t.name for t in TOPICS if t.name in RECORDED]
-['handle_poses', 'dragon_state', 'contacts', 'planner/plan']
+['handle_poses', 'dragon_state', 'contacts', 'planner/plan', 'path']
 """
 
 from dataclasses import dataclass
 
-__all__ = ['ACTIONS', 'Action', 'EVENT_SUFFIX', 'NAMESPACE', 'NODE_NAMES', 'RECORDED', 'SERVICES',
-           'Service', 'TOPICS', 'Topic', 'event_topics', 'service', 'topic']
+__all__ = ['ACTIONS', 'Action', 'CLIENT', 'EVENT_SUFFIX', 'NAMESPACE', 'NODE_NAMES', 'RECORDED',
+           'SERVICES', 'Service', 'TOPICS', 'Topic', 'event_topics', 'service', 'topic']
 
 NAMESPACE = '/dragon'
 #: The graph's nodes, in the start script's start order (the recorder only with --record, the
 #: viewer only with --view).
 NODE_NAMES = ('kinematics', 'collision', 'planner', 'recorder', 'viewer')
+#: The publisher of a topic that comes from outside the graph (a client's stack).
+CLIENT = '(your stack)'
 
 
 @dataclass(frozen=True)
@@ -78,7 +80,8 @@ EVENT_SUFFIX = '/_service_event'
 # Poses and states: every frame matters (the collision node, the recorder), and a restarted
 # node's first frames must still reach a recorder that matches late: transient local, 500 frames
 # (2.5 s at 200 Hz). Contacts the same, for the same recorder. The plan: the latest, for late
-# joiners. Markers: the newest only, for a viewer.
+# joiners. Markers: the newest only, for a viewer. A path: the latest, also to a kinematics node
+# that starts after the client published it.
 TOPICS = (
     Topic('handle_poses', 'geometry_msgs/msg/PoseArray', 'kinematics',
           ('collision', 'recorder', 'viewer'), 500, True,
@@ -92,15 +95,20 @@ TOPICS = (
           1, True, 'the latest turnaround plan'),
     Topic('kinematics/markers', 'visualization_msgs/msg/MarkerArray', 'kinematics', ('viewer',),
           1, False, 'one box per bench at its true size, <= 10 Hz, only while subscribed'),
+    Topic('path', 'nav_msgs/msg/Path', CLIENT, ('kinematics', 'recorder'), 1, True,
+          "a path of your own for the dragon to follow (poses' x, y; kinematics plays it)"),
 )
 
 SERVICES = (
     Service('kinematics/get_state', 'dragon_msgs/srv/GetState', 'kinematics'),
     Service('kinematics/get_state_table', 'dragon_msgs/srv/GetStateTable', 'kinematics'),
+    Service('kinematics/set_path', 'dragon_msgs/srv/SetPath', 'kinematics'),
     Service('planner/search_pitch', 'dragon_msgs/srv/SearchPitch', 'planner'),
     Service('planner/plan_turnaround', 'dragon_msgs/srv/PlanTurnaround', 'planner'),
     Service('planner/coil_in_limit', 'dragon_msgs/srv/CoilInLimit', 'planner'),
     Service('planner/max_head_speed', 'dragon_msgs/srv/MaxHeadSpeed', 'planner'),
+    Service('planner/first_contact', 'dragon_msgs/srv/FirstContact', 'planner'),
+    Service('planner/path_head_speed', 'dragon_msgs/srv/PathHeadSpeed', 'planner'),
 )
 
 ACTIONS = (
@@ -108,7 +116,7 @@ ACTIONS = (
 )
 
 #: What the recorder records by default (its ``topics`` parameter).
-RECORDED = ('handle_poses', 'dragon_state', 'contacts', 'planner/plan')
+RECORDED = ('handle_poses', 'dragon_state', 'contacts', 'planner/plan', 'path')
 
 
 def topic(name):

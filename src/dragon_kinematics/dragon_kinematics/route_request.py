@@ -1,0 +1,129 @@
+"""
+A path a client sends (SetPath, FirstContact, PathHeadSpeed, nav_msgs/Path), as a checked route.
+
+A request carries a ``nav_msgs/Path`` (its poses' x, y are a polyline in the dragon's frame; the
+orientations are not used) and ``dragon_msgs/PathPiece[]`` (lines, arcs, spirals), the pieces
+being used when the path has no poses. ``route_from_request`` turns those fields into a
+``Route`` or raises ValueError with the reason; ``followed_route`` also proves that the graph's
+chain can follow it at a head speed (``route_chain.check_followable``) within a placement
+budget, so a refusal names the time and handle where the chain fails. Duck-typed over the
+message fields: no rclpy here.
+
+>>> from types import SimpleNamespace as Msg
+>>> def pose(x, y):
+...     return Msg(pose=Msg(position=Msg(x=x, y=y, z=0.0)))
+>>> path = Msg(poses=[pose(0.0, 0.0), pose(3.0, 0.0), pose(3.0, 4.0)])
+>>> route_from_request(path, []).length
+7.0
+>>> route_from_request(Msg(poses=[pose(1.0, 1.0)]), [])
+Traceback (most recent call last):
+    ...
+ValueError: path: a path needs at least two distinct points
+"""
+
+import numpy as np
+
+from .inputs import HEAD_SPEED, PATH_POSES
+from .request_budget import check, Estimate
+from .route import Route
+from .route_chain import check_followable
+
+__all__ = ['followed_route', 'followability_estimate', 'route_from_request', 'route_points']
+
+
+def route_points(path):
+    """
+    Return the (N, 2) positions (m) of a ``nav_msgs/Path``-like object's poses.
+
+    Raises ValueError for more than ``PATH_POSES.high`` poses or a pose without a position.
+    """
+    poses = path.poses
+    if len(poses) > PATH_POSES.high:
+        raise ValueError('at most %d poses, got %d' % (PATH_POSES.high, len(poses)))
+    try:
+        return np.array([(p.pose.position.x, p.pose.position.y) for p in poses], dtype=float)
+    except (AttributeError, TypeError, ValueError):
+        raise ValueError('every pose needs a position (x, y)') from None
+
+
+def route_from_request(path, pieces):
+    """
+    Return the Route of a request's ``path`` (nav_msgs/Path) or, when it has no poses, ``pieces``.
+
+    Parameters
+    ----------
+    path : nav_msgs/Path or alike
+        ``path.poses[i].pose.position.x, .y`` in m.
+    pieces : sequence of dragon_msgs/PathPiece or alike
+        Used when ``path`` has no poses.
+
+    Returns
+    -------
+    dragon_kinematics.route.Route
+
+    Raises
+    ------
+    ValueError
+        'path: ...' or 'pieces: ...' with the reason (too few distinct points, NaN or
+        infinite coordinates, a bad piece, too long), or neither given.
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace as Msg
+    >>> line = Msg(kind=0, start=Msg(x=0.0, y=0.0), end=Msg(x=0.0, y=5.0))
+    >>> route_from_request(Msg(poses=[]), [line]).end.tolist()
+    [0.0, 5.0]
+
+    """
+    if len(path.poses):
+        try:
+            return Route.from_points(route_points(path))
+        except ValueError as error:
+            raise ValueError('path: %s' % error) from None
+    if not len(pieces):
+        raise ValueError('give the path as poses (path) or as pieces (pieces): both are empty')
+    try:
+        return Route.from_pieces(pieces)
+    except ValueError as error:
+        raise ValueError('pieces: %s' % error) from None
+
+
+def followability_estimate(route, geometry):
+    """
+    Estimate the work of ``check_followable`` on ``route``: the certificate's placements.
+
+    One placement of every handle per head step of a quarter of the shortest link, twice
+    (the certificate and its spare), in chunks of 256 head positions.
+    """
+    links = geometry.link_lengths()
+    steps = route.length / (float(links.min()) / 4.0) + 1.0
+    handles = links.size + 1.0
+    return Estimate(2.0 * steps * handles, 257.0 * handles * 240.0 * 4.0,
+                    'a %.6g m path, %d head positions x %d handles'
+                    % (route.length, steps, handles),
+                    'send a shorter path or a shorter chain (n_benches)')
+
+
+def followed_route(path, pieces, head_speed, dragon, budget, name):
+    """
+    Return (route, head speed m/s) of a request, proved followable by ``dragon``'s chain.
+
+    ``head_speed`` 0 means the dragon's. Raises ValueError (a refusal): a bad path or head
+    speed, more work than ``budget`` (``request_budget.OverBudget``), or a turn the chain
+    cannot follow ('at t = X s handle k: ...', a RouteError).
+
+    >>> from types import SimpleNamespace as Msg
+    >>> from dragon_kinematics.dragon import Dragon
+    >>> from dragon_kinematics.request_budget import Budget
+    >>> def pose(x, y):
+    ...     return Msg(pose=Msg(position=Msg(x=x, y=y, z=0.0)))
+    >>> line = Msg(poses=[pose(0.0, 0.0), pose(50.0, 0.0)])
+    >>> route, v = followed_route(line, [], 0.0, Dragon(), Budget(10.0, 2 ** 30, 1e6), 'demo')
+    >>> route.length, v
+    (50.0, 1.0)
+    """
+    head_speed = HEAD_SPEED.or_default(head_speed, dragon.head_speed, label='head_speed')
+    route = route_from_request(path, pieces)
+    check(name, followability_estimate(route, dragon.geometry), budget)
+    check_followable(route, dragon.geometry.link_lengths(), head_speed)
+    return route, head_speed

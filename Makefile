@@ -33,7 +33,10 @@ BUILD_ENV := VIRTUAL_ENV=$(VENV) PATH=$(VENV)/bin:$$PATH AMENT_PREFIX_PATH=$(VEN
 .PHONY: setup browser run test test-loaded soak bench lint freeze clean distclean
 .DELETE_ON_ERROR:
 
-setup: $(PKG_STAMPS)
+ENV_CACHE := $(ROOT)/build/dragon_env.bash
+LAUNCHER := $(VENV)/bin/dragon_answer
+
+setup: $(PKG_STAMPS) $(ENV_CACHE) $(LAUNCHER)
 
 $(REQ_STAMP): requirements.txt
 	@$(PYTHON) -c 'import sys; assert sys.version_info[:2] == (3, 11), "Python 3.11 is required, found " + sys.version' \
@@ -51,7 +54,22 @@ $(STAMP_DIR)/%: $(REQ_STAMP) colcon.meta $$(shell find src/$$* -not -path '*/__p
 	$(BUILD_ENV) $(VPY) -m colcon --log-base log build --base-paths src --packages-select $* \
 	  --event-handlers console_cohesion- status- summary+ 2>&1 | grep -v "doesn't contain any 'local_setup" ; \
 	  test $${PIPESTATUS[0]} -eq 0
+	@# Byte-compiled now: the environment may forbid writing bytecode (PYTHONDONTWRITEBYTECODE),
+	@# and then every run would compile the package's modules again (docs/performance.md).
+	@if [ -d install/$*/lib/python3.11/site-packages ]; then \
+	  $(VPY) -m compileall -q install/$*/lib/python3.11/site-packages >/dev/null; fi
 	@touch $@
+
+# What install/setup.bash and the venv's wheel bootstrapper would set, for scripts/setup.bash to
+# apply without running them (scripts/write_env_cache.sh); after every build.
+$(ENV_CACHE): $(PKG_STAMPS) $(REQ_STAMP) scripts/write_env_cache.sh
+	@scripts/write_env_cache.sh
+
+# `dragon_answer qN` on the venv's PATH: scripts/ros2_run dragon_report dragon_answer.
+$(LAUNCHER): $(REQ_STAMP) Makefile
+	@printf '#!/usr/bin/env bash\n# Written by make setup: %s\nexec %q dragon_report dragon_answer "$$@"\n' \
+	  'dragon_answer in the workspace environment (scripts/ros2_run).' '$(ROS2_RUN)' > $@
+	@chmod +x $@
 
 # The browser test drives Debian's Chromium headless (selenium): installed here when missing; if
 # apt-get cannot get it, the test skips and says why.

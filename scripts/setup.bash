@@ -14,6 +14,28 @@ case ":$PATH:" in *":$_dragon_root/.venv/bin:"*) ;; *) export PATH="$_dragon_roo
 if [[ -z "${ROS_AUTOMATIC_DISCOVERY_RANGE// /}" ]]; then
   export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 fi
-# shellcheck disable=SC1091
-source "$_dragon_root/install/setup.bash"
+# Prepend the ':'-separated list $2 to the variable $1, each entry once (entries already there
+# move to the front), as colcon's setup scripts do.
+_dragon_prepend() {
+  local name="$1" list="$2" current entry kept=""
+  current="${!name-}"
+  local IFS=':'
+  for entry in $current; do
+    [[ -n "$entry" && ":$list:" != *":$entry:"* ]] && kept="${kept:+$kept:}$entry"
+  done
+  export "$name=$list${kept:+:$kept}"
+}
+# build/dragon_env.bash (scripts/write_env_cache.sh, written by make setup) holds what colcon's
+# scripts and the venv's wheel bootstrapper would set; it is used while newer than the install
+# tree's local_setup.bash (rewritten by every colcon build), else colcon's scripts are sourced.
+# DRAGON_ENV_CACHE=0 forces the latter.
+if [[ "${DRAGON_ENV_CACHE:-1}" != 0 \
+      && "$_dragon_root/build/dragon_env.bash" -nt "$_dragon_root/install/local_setup.bash" ]]; then
+  # shellcheck disable=SC1091
+  source "$_dragon_root/build/dragon_env.bash"
+else
+  # shellcheck disable=SC1091
+  source "$_dragon_root/install/setup.bash"
+fi
+unset -f _dragon_prepend
 unset _dragon_root

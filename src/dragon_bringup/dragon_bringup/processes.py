@@ -9,8 +9,10 @@ value on purpose; EMPTY counts as unset, because rmw reads an empty value as its
 multicasts off the machine. ``node_argv`` is a node's command line (namespace, parameter files,
 further ROS arguments) and ``start_node`` runs it. ``NODES`` is the graph's node table.
 
-The start script, the main job, the tests, the benchmarks and ``scripts/ros2_run``
-(``python -m dragon_bringup.processes PACKAGE EXECUTABLE [ARGS...]``) all go through here.
+The start script, the main job, the tests and the benchmarks go through here;
+``python -m dragon_bringup.processes PACKAGE EXECUTABLE [ARGS...]`` runs one as ``ros2 run``
+would. ``scripts/ros2_run`` does the same in bash, without starting a Python only to find the
+file (tests/test_ros2_run.py holds the two to the same paths and errors).
 """
 
 from dataclasses import dataclass
@@ -66,16 +68,20 @@ def executable(package, name):
     """
     Return the path of an installed executable, as ``ros2 run package name`` finds it.
 
-    Raises ExecutableNotFound when the package is not in the ament index or the file is missing
-    or not executable (both say to run ``make setup``).
+    Raises ExecutableNotFound when the package is not in the ament index (a name with '/' never
+    is) or the file is missing or not executable (both say to run ``make setup``).
+    ``scripts/ros2_run`` resolves the same way in bash (tests/test_ros2_run.py): ``name`` is
+    appended to ``<prefix>/lib/<package>/`` as given.
     """
     from ament_index_python.packages import get_package_prefix, PackageNotFoundError
     try:
+        if '/' in package or not package:
+            raise PackageNotFoundError(package)
         prefix = get_package_prefix(package)
     except PackageNotFoundError:
         raise ExecutableNotFound("package '%s' is not installed (run make setup, then source "
                                  'scripts/setup.bash)' % package) from None
-    path = os.path.join(prefix, 'lib', package, name)
+    path = '%s/lib/%s/%s' % (prefix, package, name)
     if not (os.path.isfile(path) and os.access(path, os.X_OK)):
         raise ExecutableNotFound('%s is not an executable (run make setup)' % path)
     return path

@@ -17,9 +17,6 @@ setup(
     description='Bench Dragon report: answers, contest files, figures, animations, summary.',
     license='Apache-2.0',
     tests_require=['pytest'],
-    entry_points={
-        'console_scripts': [
-            'dragon_answer = dragon_report.dragon_answer:main',
-        ],
-    },
+    # A plain script, not a console_scripts entry point (scripts/dragon_answer says why).
+    scripts=['scripts/dragon_answer'],
 )

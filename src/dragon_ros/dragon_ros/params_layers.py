@@ -11,11 +11,11 @@ file whose ``/<ns>/<node>`` sections repeat, per node, everything the user's fil
 command-line options set for that node, in order. That section key
 first appears after every key of the shared file (and after the user's, unless the user wrote
 the same exact key before another one matching the node), so the generated values win.
+PyYAML is imported by the functions that read or write YAML: ``dragon_answer`` without
+``--params`` / ``-p`` never needs it (docs/performance.md, start-up).
 """
 
 import re
-
-import yaml
 
 __all__ = ['PARAMS_KEY', 'deep_merge', 'dump_sections', 'layered_params', 'load_params_file',
            'node_matches', 'parse_assignment']
@@ -39,6 +39,7 @@ def node_matches(pattern, fqn):
 
 def load_params_file(path):
     """Read a ROS 2 parameters file: {section key: {name: value}}; ValueError if malformed."""
+    import yaml
     try:
         with open(path) as stream:
             data = yaml.safe_load(stream)
@@ -75,6 +76,7 @@ def parse_assignment(assignment):
     name, sep, text = assignment.partition(':=')
     if not (sep and name):
         raise ValueError("expected name:=value, got '%s'" % assignment)
+    import yaml
     try:
         return name, yaml.safe_load(text) if text.strip() else ''
     except yaml.YAMLError as error:
@@ -101,5 +103,6 @@ def layered_params(fqn, user_files, assignments):
 
 def dump_sections(per_node):
     """Return the YAML text of {node fqn: params} (nodes without params left out)."""
+    import yaml
     data = {fqn: {PARAMS_KEY: params} for fqn, params in per_node.items() if params}
     return yaml.safe_dump(data, default_flow_style=False, sort_keys=False)

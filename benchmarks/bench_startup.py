@@ -96,8 +96,8 @@ def main():
     missed = []
     for q in QUESTIONS:
         ratio = best[q] / base
-        print('dragon_answer %s: %.0f ms = %.2fx (target <= %gx)' % (q, best[q] * 1e3, ratio,
-                                                                   TARGET))
+        print('dragon_answer %s: %.0f ms = %.2fx (target <= %gx)'
+              % (q, best[q] * 1e3, ratio, TARGET))
         if ratio > TARGET:
             missed.append(q)
     if wrong:

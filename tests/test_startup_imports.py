@@ -27,9 +27,9 @@ PROBE = ('import atexit, json, runpy, sys\n'
 
 
 def modules_of(question, out):
-    done = subprocess.run([sys.executable, '-c', PROBE, executable('dragon_report', 'dragon_answer'),
-                           question, '--out', str(out)], capture_output=True, text=True,
-                          timeout=600)
+    script = executable('dragon_report', 'dragon_answer')
+    done = subprocess.run([sys.executable, '-c', PROBE, script, question, '--out', str(out)],
+                          capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr
     line = [x for x in done.stdout.splitlines() if x.startswith('MODULES ')][-1]
     assert line and question + ':' in done.stdout

@@ -85,12 +85,16 @@ def test_bag_reads_back_completely_from_its_own_definitions(job):
             # get_types_from_msg, with the generated service types kept under pkg/srv/.
             types.update(types_from_msgdef(conn.msgdef.data, conn.msgtype))
         typestore.register(types)
+        path_times = []   # the frames played on the job's own path, after its nav_msgs/Path
         for conn, _, raw in reader.messages():
             msg = typestore.deserialize_cdr(raw, conn.msgtype)
             counts[conn.topic] = counts.get(conn.topic, 0) + 1
-            if conn.msgtype == 'dragon_msgs/msg/DragonState':
+            if conn.msgtype == 'nav_msgs/msg/Path':
+                assert not path_times and len(msg.poses) > 100
+                played_on, path = path_times, msg
+            elif conn.msgtype == 'dragon_msgs/msg/DragonState':
                 assert len(msg.handles) == len(msg.speeds) == 224
-                times.append(msg.scenario_time)
+                (path_times if counts.get('/dragon/path') else times).append(msg.scenario_time)
             elif conn.msgtype == 'geometry_msgs/msg/PoseArray':
                 assert len(msg.poses) == 224
             elif conn.topic.endswith('/_service_event'):
@@ -102,6 +106,12 @@ def test_bag_reads_back_completely_from_its_own_definitions(job):
     assert times[0] == 0.0
     assert all(b >= a for a, b in zip(times, times[1:]))
     assert math.isclose(times[-1], _job_t_end(run), abs_tol=1e-9)
+    # Then the path, from its first point (t = 0) to its last (its length at 1 m/s), in order.
+    xy = [(p.pose.position.x, p.pose.position.y) for p in path.poses]
+    length = math.fsum(math.dist(a, b) for a, b in zip(xy, xy[1:]))
+    assert played_on is path_times and path_times[0] < 0.1 * length
+    assert all(b >= a for a, b in zip(path_times, path_times[1:]))
+    assert math.isclose(path_times[-1], length, abs_tol=1e-9)
     # The summary's counts are the bag's.
     text = (run / 'summary.md').read_text(encoding='utf-8')
     for topic, n in counts.items():

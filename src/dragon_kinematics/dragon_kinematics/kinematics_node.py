@@ -12,7 +12,7 @@ Publishes (relative names, so ``-r __ns:=/dragon`` moves them):
   /diagnostics  diagnostic_msgs/DiagnosticArray  1 Hz: rate achieved vs requested (WARN below
                                           90 %), frames published, pose subscribers matched
 Subscribes:
-  path          nav_msgs/Path             a path of the client's own to play (``path_input``)
+  path          nav_msgs/Path             a path of the client's own to play (``path_messages``)
 Serves:
   ~/get_state        dragon_msgs/GetState       full states of a scenario at up to 20 times
   ~/get_state_table  dragon_msgs/GetStateTable  flat handle-major tables at up to 301 times
@@ -52,7 +52,7 @@ from visualization_msgs.msg import MarkerArray
 from .chain import ChainError
 from .dragon import Dragon
 from .inputs import DRAGON, SCENARIO_TIME
-from .path_input import PathInput
+from .path_messages import PathInput
 from .playback import Playback
 from .scenario_settings import build_scenario, DEFAULT_WINDOW, PATH, request_scenario
 from .scenario_settings import scenario_window

@@ -116,7 +116,7 @@ def route_estimate(route, geometry, service):
     >>> from dragon_kinematics.route import Route
     >>> line = Route.from_points([(0.0, 0.0), (1000.0, 0.0)])
     >>> route_estimate(line, BenchGeometry(), 'first_contact').what
-    'a 1000 m path: its followability and a contact search (5033 coarse frames x 224 handles)'
+    'a 1000 m path: its followability and a contact search (501 coarse frames x 224 handles)'
     """
     proof = followability_estimate(route, geometry)
     h = _handles(geometry)

@@ -5,7 +5,8 @@ Each function reads a bag directory and returns ``collections.Counter`` {topic: 
 decoded}; a message a reader cannot decode raises, as it would for the user. None of them uses
 the project's own reading code (``dragon_recorder.bag_reader``, ``service_events``):
 
-- ``readme_snippet``: the "Reading it back in Python" block of README.md, executed as printed
+- ``docs_snippet``: the rosbags block of docs/bags.md (where the README sends a reader),
+  executed as printed
   (only the bag path replaced);
 - ``rosbags_counts``: rosbags' Reader (its MCAP and sqlite3 storages) and a typestore holding
   nothing but what the bag's own definitions give ``get_types_from_msg``;
@@ -20,27 +21,27 @@ import json
 from pathlib import Path
 import re
 
-README = Path(__file__).resolve().parent.parent / 'README.md'
-README_BAG = 'runs/my_bag'
+BAGS_DOC = Path(__file__).resolve().parent.parent / 'docs' / 'bags.md'
+DOCS_BAG = 'runs/docs_bag'
 
-__all__ = ['README_BAG', 'mcap_ros2_counts', 'rclpy_counts', 'readme_code', 'readme_snippet',
+__all__ = ['DOCS_BAG', 'mcap_ros2_counts', 'rclpy_counts', 'docs_code', 'docs_snippet',
            'rosbags_counts']
 
 
-def readme_code():
-    """Return the Python block after the README's 'Reading it back in Python'."""
-    text = README.read_text(encoding='utf-8')
-    start = text.index('Reading it back in Python')
+def docs_code():
+    """Return the Python block after docs/bags.md's '**rosbags**'."""
+    text = BAGS_DOC.read_text(encoding='utf-8')
+    start = text.index('**rosbags**')
     match = re.compile(r'```python\n(.*?)```', re.S).search(text, start)
     return match.group(1)
 
 
-def readme_snippet(path):
-    """Run the README's snippet on ``path``; its ``read`` Counter."""
-    code = readme_code()
-    assert README_BAG in code, 'the README snippet no longer reads %s' % README_BAG
+def docs_snippet(path):
+    """Run the docs' rosbags snippet on ``path``; its ``read`` Counter."""
+    code = docs_code()
+    assert DOCS_BAG in code, 'the docs snippet no longer reads %s' % DOCS_BAG
     namespace = {}
-    exec(compile(code.replace(repr(README_BAG), repr(str(path))), 'README.md', 'exec'),
+    exec(compile(code.replace(repr(DOCS_BAG), repr(str(path))), 'docs/bags.md', 'exec'),
          namespace)
     return namespace['read']
 

@@ -224,7 +224,7 @@ def test_a_sigkilled_recorder_leaves_a_bag_every_reader_opens(storage, tmp_path,
         _metadata(bag)
     os.kill(recorder.pid, signal.SIGKILL)
     recorder.popen.wait(liveness_s(0.1))
-    readers = [bag_readers.rosbags_counts, bag_readers.rclpy_counts, bag_readers.readme_snippet]
+    readers = [bag_readers.rosbags_counts, bag_readers.rclpy_counts, bag_readers.docs_snippet]
     if storage == 'mcap':
         readers.append(bag_readers.mcap_ros2_counts)
     for reader in readers:   # as the kill left it: no repair, no recorder started again

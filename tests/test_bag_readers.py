@@ -3,7 +3,7 @@ Bags every reader reads (issue #20): a real recorded bag, message by message, wi
 
 The graph runs as ``dragon_bringup --record`` with the planner's service events listed (as the
 main job records them); this process calls every planner service. Each reader of
-``bag_readers`` (the README snippet as printed, rosbags' MCAP and sqlite3 readers, mcap +
+``bag_readers`` (the docs' rosbags snippet as printed, rosbags' MCAP and sqlite3 readers, mcap +
 mcap-ros2-support, rclpy's deserialize_message) must decode exactly the messages the storage
 file holds, counted here by hand from the file itself (MCAP records parsed byte by byte, or
 SQL on the sqlite3 file), per topic.
@@ -102,6 +102,9 @@ def recorded(request, tmp_path_factory):
                                   timeout=120.0)
             assert answer is not None and answer.success, (service, answer)
         assert wait_recorded(node, executor, EVENTS[-1], liveness_s(0.5))
+        for topic in FRAME_TOPICS:   # what the readers are held to: frames in the bag
+            assert wait_recorded(node, executor, topic, liveness_s(0.5)), (
+                topic, graph.output()[-6000:])
         code, _ = graph.interrupt()
         assert code == 0, graph.output()[-3000:]
     finally:
@@ -121,9 +124,9 @@ def _check(counts, bag):
         assert expected.get(topic, 0) >= 2, (topic, expected)
 
 
-def test_the_readme_snippet_reads_every_message(recorded):
+def test_the_docs_snippet_reads_every_message(recorded):
     _, bag = recorded
-    _check(bag_readers.readme_snippet(bag), bag)
+    _check(bag_readers.docs_snippet(bag), bag)
 
 
 def test_rosbags_reads_every_message_from_the_bags_own_definitions(recorded):
@@ -192,6 +195,6 @@ def test_rosbags_refuses_an_empty_float64_sequence_as_fast_cdr_writes_it(tmp_pat
     with pytest.raises(SerdeError, match='size mismatch'):
         bag_readers.rosbags_counts(bag)
     with pytest.raises(SerdeError, match='size mismatch'):
-        bag_readers.readme_snippet(bag)
+        bag_readers.docs_snippet(bag)
     counts, errors, *_ = read_bag(bag)
     assert counts[topic][1] == 1 and not errors, errors

@@ -168,3 +168,11 @@ def test_every_recipe_runs_as_printed(tmp_path, path):
     for block in blocks(path):
         outcome = _run_block(block, folder)
         print('%s (%s): %s' % (block.where(), block.lang or 'text', outcome))
+
+
+def test_the_readme_stays_a_readme():
+    """At most 200 lines (issue 21): the figures and reasoning live in docs/, linked from it."""
+    lines = (ROOT / 'README.md').read_text(encoding='utf-8').splitlines()
+    assert len(lines) <= 200, len(lines)
+    for linked in ('docs/your_path.md', 'docs/bags.md', 'docs/performance.md'):
+        assert '](%s' % linked in '\n'.join(lines), linked

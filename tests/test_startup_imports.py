@@ -15,9 +15,9 @@ from graph_helpers import executable
 import pytest
 
 NEVER = ('rclpy', 'dragon_msgs', 'yaml', 'matplotlib', 'openpyxl', 'xlsxwriter', 'shapely')
-# Beyond NEVER, per question.  q2 keeps scipy: its broad phase is scipy.spatial's k-d tree.
+# Beyond NEVER, per question (q2's broad phase is numpy's: scipy only for the frame check).
 NOT_NEEDED = {'q1': ('scipy', 'dragon_collision', 'dragon_planner'),
-              'q2': ('dragon_planner',),
+              'q2': ('scipy', 'dragon_planner'),
               'q4': ('scipy',),
               'q5': ('scipy', 'importlib.metadata', 'rustpy_xlsxwriter')}
 PROBE = ('import atexit, json, runpy, sys\n'

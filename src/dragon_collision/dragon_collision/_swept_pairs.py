@@ -4,7 +4,7 @@ Which bench pairs can meet during a step, and which pair-steps the step bound ca
 Over a step a bench's centre runs along (near) the chord between its samples, so the bench
 stays inside a circle about the chord's midpoint (``swept_circles``); pairs whose circles stay
 apart cannot meet in that step and are cleared without being looked at, for a whole batch of
-steps at once (one k-d tree, ``step_pairs``; a few rows against all benches, ``row_pairs``).
+steps at once (one ``circle_pairs`` call, ``step_pairs``; a few rows against all benches, ``row_pairs``).
 ``coarse_steps`` then clears what bounding circles and the step bound of ``_step_bound``
 can, and returns the rest. On a route of your own (frames with ``handle_s``) the circles and
 the circle test use the handles' travel instead of rates (``_step_bound.route_lower_bound``):
@@ -72,10 +72,10 @@ def step_pairs(frames, reach):
     most (h / 2) sup |v_c - (c_{i+1} - c_i) / h|, so the bench stays inside the circle about
     the chord midpoint of radius R + |c_{i+1} - c_i| / 2 + that deviation (its bounding circle
     turns with it).  Step i keeps the non-adjacent pairs whose such circles come within
-    ``reach``.  All steps share one k-d tree: step i's midpoints are lifted to height
-    i * spacing, far above any query radius, so pairs never mix steps.  The common radius
-    (90th percentile) serves query_pairs; the few benches above it (the head bench) are
-    queried on their own with query_ball_point.
+    ``reach``.  All steps share one ``circle_pairs`` call: step i's midpoints are lifted to
+    height i * spacing, far above any query radius, so pairs never mix steps.  The common
+    radius (90th percentile) sizes its grid's cells; the few benches above it (the head
+    bench) are queried on their own.
     """
     n_steps = len(frames.times) - 1
     centre, grown = swept_circles(frames)

@@ -5,28 +5,34 @@ A bench's bounding circle is centred on the bench centre with the half diagonal 
 rectangles whose signed clearance is at most ``reach`` have centres at most
 ``radius_a + radius_b + reach`` apart (a pair of points realising the clearance lies in both
 circles; overlapping rectangles share a point of both circles), so the pairs kept here are a
-superset of all pairs with clearance <= reach.  Finding them costs about
-O(n log n + pairs) per frame with ``scipy.spatial.cKDTree.query_pairs``.
+superset of all pairs with clearance <= reach.  ``circle_pairs`` finds them with a uniform grid
+in numpy (cells as wide as the common query distance, each point against its own and the
+neighbouring cells: O(n log n + pairs)), written here because scipy's k-d tree, which did this
+before, costs 0.3 s to import, more than the whole coil-in search of ``dragon_answer q2``.
 
 One frame of a short dragon (``FramePairs``, up to ALL_PAIRS_MAX benches) takes instead every
 pair's centre distance in one ``scipy.spatial.distance.pdist`` call: for 223 benches its 24,753
 squared distances and one comparison with limits cached per radii and reach cost less than
 building and querying a k-d tree, and, having every distance, it knows the least centre
-distance, an upper bound of the least clearance, without a second search.
+distance, an upper bound of the least clearance, without a second search.  scipy is imported
+on the first ``FramePairs`` (the frame check), never by the contact search.
 """
 
 import functools
+import itertools
 import math
 
 import numpy as np
-from scipy.spatial import cKDTree
-from scipy.spatial.distance import pdist
 
 __all__ = ['ALL_PAIRS_MAX', 'candidate_pairs', 'circle_pairs', 'FramePairs']
 
 #: Up to this many benches ``FramePairs`` compares every pair (pdist's cost grows as n^2, the
 #: k-d tree's as n log n; they cost the same near 400 benches here).
 ALL_PAIRS_MAX = 300
+#: Up to this many circles ``circle_pairs`` tests every pair (fewer numpy calls than the grid).
+ALL_CIRCLES_MAX = 500
+# Big circles against every point up to this many pairs, else through the grid.
+_BRUTE_MAX = 200_000
 # Slack (m) of the all-pairs limits: a pair exactly at the reach is never lost to rounding.
 _SLACK = 1e-9
 
@@ -36,10 +42,11 @@ def circle_pairs(points, radius, common, reach):
     Index pairs (i < j) of circles whose gap |p_j - p_i| - r_i - r_j is at most ``reach``.
 
     points: (N, D) centres (m; D = 3 where the frames of several steps are lifted apart, as in
-    ``_swept_pairs``); radius: (N,) m; common: m, the radius one k-d tree ``query_pairs`` at
-    2 common + reach serves, so it need not be the largest: each larger circle (the head
-    bench) is queried on its own with ``query_ball_point``.  Returns (first, second), int
-    arrays of equal length with first < second, in the tree's order.
+    ``_swept_pairs``); radius: (N,) m; common: m, the radius the grid's cells (2 common +
+    reach wide) serve, so it need not be the largest: each larger circle (the head bench)
+    looks as many cells further as its radius needs.  Up to ALL_CIRCLES_MAX circles every
+    pair is tested instead.  Returns (first, second), int arrays of equal length with
+    first < second, sorted by (first, second).
 
     >>> import numpy as np
     >>> centres = np.array([[0.0, 0.0], [1.0, 0.0], [3.0, 0.0]])
@@ -47,28 +54,119 @@ def circle_pairs(points, radius, common, reach):
     >>> circle_pairs(centres, np.array([0.4, 0.4, 1.5]), common=0.4, reach=0.2)
     (array([0, 1]), array([1, 2]))
     """
-    tree = cKDTree(points)
-    pairs = tree.query_pairs(2.0 * common + reach, output_type='ndarray').reshape(-1, 2)
-    is_big = radius > common
-    big = np.flatnonzero(is_big)
-    if len(big):
-        pairs = pairs[~(is_big[pairs[:, 0]] | is_big[pairs[:, 1]])]
-        around = tree.query_ball_point(points[big], radius[big] + radius.max() + reach)
-        count = np.array([len(near) for near in around])
-        owner = np.repeat(big, count)
-        other = np.concatenate([np.asarray(near, dtype=np.intp) for near in around])
-        # Each big-big pair is seen from both ends: keep it once.
-        keep = (other != owner) & (~is_big[other] | (owner < other))
-        owner, other = owner[keep], other[keep]
-        extra = np.stack([np.minimum(owner, other), np.maximum(owner, other)], axis=1)
-        pairs = np.concatenate([pairs, extra.astype(pairs.dtype)])
-    first, second = pairs[:, 0], pairs[:, 1]    # first < second (query_pairs, and above)
+    points = np.asarray(points, dtype=float)
+    radius = np.asarray(radius, dtype=float)
+    if len(radius) <= ALL_CIRCLES_MAX:
+        first, second = _all_pairs(len(radius))
+    else:
+        first, second = _grid_pairs(points, radius, common, reach)
     d = points[second] - points[first]
     squared = d[:, 0] * d[:, 0]
     for k in range(1, d.shape[1]):
         squared += d[:, k] * d[:, k]
     keep = np.sqrt(squared) - radius[first] - radius[second] <= reach
-    return first[keep], second[keep]
+    first, second = first[keep], second[keep]
+    if len(radius) <= ALL_CIRCLES_MAX:
+        return first, second     # all pairs come in (first, second) order
+    order = np.argsort(first * np.int64(len(radius)) + second, kind='stable')
+    return first[order], second[order]
+
+
+def _grid_pairs(points, radius, common, reach):
+    """Candidate (first, second) of ``circle_pairs`` from the grid, a superset, unsorted."""
+    # Widened a little: a pair exactly at the query distance is never lost to rounding.
+    cell = (2.0 * common + reach) * (1.0 + 1e-9) + _SLACK
+    grid = _Grid(points, cell)
+    is_big = radius > common
+    small, big = np.flatnonzero(~is_big), np.flatnonzero(is_big)
+    first, second = grid.pairs(small, 1, half=True, among=~is_big)
+    if not len(big):
+        return first, second
+    if len(big) * len(radius) <= _BRUTE_MAX:
+        owner = np.repeat(big, len(radius))
+        other = np.tile(np.arange(len(radius)), len(big))
+    else:
+        # Big circles look as far as the largest partner needs.
+        cells = math.ceil((radius[big].max() + radius.max() + reach) * (1.0 + 1e-9) / cell)
+        owner, other = grid.pairs(big, max(cells, 1), half=False)
+    # Each big-big pair is seen from both ends: keep it once.
+    keep = (other != owner) & (~is_big[other] | (owner < other))
+    owner, other = owner[keep], other[keep]
+    return (np.concatenate([first, np.minimum(owner, other)]),
+            np.concatenate([second, np.maximum(owner, other)]))
+
+
+class _Grid:
+    """
+    Points binned into cubic cells of width ``cell`` (m), sorted by cell.
+
+    Each axis' occupied cell numbers are ranked, so the cell key (the ranks' mixed-radix
+    number) stays small whatever the points' extent; a neighbouring cell's rank is looked up
+    (absent: no points there).
+    """
+
+    def __init__(self, points, cell):
+        index = np.floor(points / cell).astype(np.int64)
+        self.index = index
+        self.levels = [np.unique(index[:, d]) for d in range(index.shape[1])]
+        self.stride = np.cumprod([1] + [len(u) for u in self.levels[:0:-1]])[::-1]
+        key = np.zeros(len(points), dtype=np.int64)
+        for d, levels in enumerate(self.levels):
+            key += np.searchsorted(levels, index[:, d]) * int(self.stride[d])
+        self.order = np.argsort(key, kind='stable')
+        self.sorted_key = key[self.order]
+
+    def _neighbour_keys(self, rows, cells):
+        """{offset tuple: cell key of rows' cell + offset, -1 where that cell is empty}."""
+        per_axis = []
+        for d, levels in enumerate(self.levels):
+            column = {}
+            for o in range(-cells, cells + 1):
+                wanted = self.index[rows, d] + o
+                rank = np.searchsorted(levels, wanted)
+                found = (rank < len(levels)) & (levels[np.minimum(rank, len(levels) - 1)]
+                                                == wanted)
+                column[o] = np.where(found, rank * int(self.stride[d]), -1)
+            per_axis.append(column)
+        return per_axis
+
+    def pairs(self, rows, cells, half, among=None):
+        """
+        (owner, other) of points ``rows`` and the points in cells up to ``cells`` away.
+
+        ``half``: each cell pair once (offsets lexicographically > 0, and owner < other in the
+        same cell), for rows that are their own partners; ``among``: bool mask of the partners
+        kept.
+        """
+        if len(rows) == 0:
+            empty = np.zeros(0, dtype=np.intp)
+            return empty, empty
+        per_axis = self._neighbour_keys(rows, cells)
+        owners, others = [], []
+        for offset in itertools.product(range(-cells, cells + 1), repeat=len(per_axis)):
+            if half and offset < (0,) * len(offset):
+                continue
+            key = np.zeros(len(rows), dtype=np.int64)
+            valid = np.ones(len(rows), dtype=bool)
+            for d, o in enumerate(offset):
+                part = per_axis[d][o]
+                valid &= part >= 0
+                key += part
+            lo = np.searchsorted(self.sorted_key, key[valid], 'left')
+            hi = np.searchsorted(self.sorted_key, key[valid], 'right')
+            count = hi - lo
+            owner = np.repeat(rows[valid], count)
+            start = np.repeat(lo - np.cumsum(count) + count, count)
+            other = self.order[start + np.arange(len(owner))]
+            keep = np.ones(len(owner), dtype=bool) if among is None else among[other]
+            if half and not any(offset):
+                keep &= owner < other
+            owners.append(owner[keep])
+            others.append(other[keep])
+        owner, other = np.concatenate(owners), np.concatenate(others)
+        if half:
+            return np.minimum(owner, other), np.maximum(owner, other)
+        return owner, other
 
 
 def candidate_pairs(center, radius, reach=0.0, skip_adjacent=True, sort=True):
@@ -140,9 +238,10 @@ class FramePairs:
         self.center, self.radius = center, radius
         self.all_pairs = len(radius) <= ALL_PAIRS_MAX
         if self.all_pairs:
-            self._squared = pdist(center, 'sqeuclidean')
+            self._squared = _pdist()(center, 'sqeuclidean')
             self._key = radius.tobytes()
         else:
+            from scipy.spatial import cKDTree
             self._tree = cKDTree(center)
             # One query radius for the common benches; the few larger ones (the head) on their
             # own (as candidate_pairs).
@@ -201,6 +300,13 @@ class FramePairs:
             return math.sqrt(float(squared.min()))
         reach_all = float(np.hypot(*np.ptp(self.center, axis=0)))
         return min(max(2.0 * reach, 1e-3), reach_all)
+
+
+@functools.lru_cache(maxsize=1)
+def _pdist():
+    """scipy.spatial.distance.pdist, imported on first use (its import costs 0.3 s)."""
+    from scipy.spatial.distance import pdist
+    return pdist
 
 
 @functools.lru_cache(maxsize=4)

@@ -12,9 +12,11 @@ covers s in [v * t_start, v * t_end] (s = 0 at the arc entry) and the condition 
 M is continuous and non-decreasing in v (the window only grows), so f(v) = v M(v) is strictly
 increasing and the answer is its unique solution of f(v) = limit, i.e. the fixed point
 v = limit / M(v).  Since rho_0 = 1, v <= limit, so one grid over the widest window
-[limit * t_start, limit * t_end] serves every candidate v.  We iterate the fixed point from
-v = limit, safeguarded by bisection on f; when the argmax lies inside the window (the contest
-case) M is locally constant and the iteration stops after two steps.
+[limit * t_start, limit * t_end] serves every candidate v; its times are placed when a
+window first needs them.  We try the fixed point from a guess (v = limit / 2), then, if that
+does not settle, from v = limit, safeguarded by bisection on f; when the argmax lies inside
+the window (the contest case) M is locally constant and the guess settles after two windows,
+placing the grid only over the final window (500 of the 801 contest grid times).
 
 rho is only piecewise smooth: it kinks whenever a handle crosses a joint of the path (spiral ->
 arc -> arc -> spiral).  The grid (``grid_step`` in metres of head travel) finds the candidate
@@ -30,7 +32,8 @@ Memory.  The grid is placed ``GRID_CHUNK`` times at a time and only its envelope
 candidate maxima, and it re-places the two cells around a candidate to see which handles come
 near it.  The working memory is then that of one chunk (~240 B per handle and time at its
 peak, ~28 MB) plus 16 B per grid time, whatever the window; a window of 400,000 grid times once
-held 13 GB.
+held 13 GB.  The refinement's placements (a few handles at a few dozen times) are kept for the
+next window of the fixed point, which refines the same peaks.
 The chunks and the refinement steps are checkpoints (``dragon_kinematics.interrupt``).
 """
 
@@ -54,6 +57,9 @@ TIE_RTOL = 1e-9
 GRID_CHUNK = 512
 #: Default spacing (m of head travel) of the candidate grid.
 GRID_STEP_M = 0.5
+#: The fixed point's first guess is speed_limit / GUESS_RATIO (``_fixed_point``); on the
+#: contest's turnaround the fastest handle runs 1.6 times as fast as the head.
+GUESS_RATIO = 2.0
 
 
 @dataclass(frozen=True)
@@ -89,6 +95,9 @@ class _RatioField:
     def __init__(self, scenario):
         self.scenario = scenario
         self.links = scenario.geometry.link_lengths()
+        # The fixed point searches overlapping windows: a peak refined for one window is
+        # refined the same way for the next, so its placements are remembered.
+        self._frames, self._cells = {}, {}
 
     def grid(self, taus):
         """Return rho (H, T) on the unit-speed times taus (T,)."""
@@ -103,10 +112,19 @@ class _RatioField:
         return m
 
     def frame(self, tau, n_handles):
-        """Return rho (n_handles,) of the first n_handles handles at one tau."""
-        s_head = np.atleast_1d(self.scenario.head_s(float(tau)))
-        s = solve_chain(self.scenario.path, s_head, self.links[:n_handles - 1])
-        return np.abs(handle_speeds(self.scenario.path, s, 1.0)[:, 0])
+        """Return rho (n_handles,) of the first n_handles handles at one tau (remembered)."""
+        key = (float(tau), int(n_handles))
+        if key not in self._frames:
+            s_head = np.atleast_1d(self.scenario.head_s(key[0]))
+            s = solve_chain(self.scenario.path, s_head, self.links[:n_handles - 1])
+            self._frames[key] = np.abs(handle_speeds(self.scenario.path, s, 1.0)[:, 0])
+        return self._frames[key]
+
+    def cell_max(self, taus, start, stop):
+        """Return max over taus[start:stop] of each rho_k (H,), remembered per (start, stop)."""
+        if (start, stop) not in self._cells:
+            self._cells[start, stop] = self.grid(taus[start:stop]).max(axis=1)
+        return self._cells[start, stop]
 
 
 def _window_max(field, taus, envelope, lo, hi, step):
@@ -145,8 +163,8 @@ def _window_max(field, taus, envelope, lo, hi, step):
             break
         checkpoint()
         i = inside[p]
-        cells = slice(max(i - 1, 0), min(i + 2, taus.size))
-        near = np.flatnonzero(field.grid(taus[cells]).max(axis=1) >= m[p] - bound[p])
+        near = np.flatnonzero(field.cell_max(taus, max(i - 1, 0), min(i + 2, taus.size))
+                              >= m[p] - bound[p])
         n_handles = max(int(near.max()) + 1, 2)
         a = max(taus[i] - step, lo)
         b = min(taus[i] + step, hi)
@@ -231,9 +249,10 @@ class _WindowMax:
     The largest speed ratio M(v) over the window at head speed v, from one candidate grid.
 
     v <= speed_limit because the head itself has rho_0 = 1, so the grid (``grid_step`` m of
-    head travel, and the envelope max_k rho_k on it) spans the widest window needed,
-    [speed_limit t_start, speed_limit t_end]; ``__call__(v)`` returns ``_window_max`` over
-    [v t_start, v t_end]: (value, tau, ratios at tau).
+    head travel) spans the widest window needed, [speed_limit t_start, speed_limit t_end];
+    the envelope max_k rho_k is placed on the grid times a window needs when it first needs
+    them (NaN elsewhere).  ``__call__(v)`` returns ``_window_max`` over [v t_start, v t_end]:
+    (value, tau, ratios at tau).
     """
 
     def __init__(self, field, speed_limit, t_start, t_end, grid_step):
@@ -242,21 +261,33 @@ class _WindowMax:
         self.field, self.t_start, self.t_end = field, t_start, t_end
         self.taus = np.linspace(lo_all, hi_all, n + 1)
         self.step = (hi_all - lo_all) / n
-        self.envelope = field.envelope(self.taus)
+        self.envelope = np.full(self.taus.size, np.nan)
 
     def __call__(self, v):
-        return _window_max(self.field, self.taus, self.envelope, v * self.t_start,
-                           v * self.t_end, self.step)
+        lo, hi = v * self.t_start, v * self.t_end
+        missing = np.flatnonzero((self.taus >= lo) & (self.taus <= hi)
+                                 & np.isnan(self.envelope))
+        if missing.size:
+            self.envelope[missing] = self.field.envelope(self.taus[missing])
+        return _window_max(self.field, self.taus, self.envelope, lo, hi, self.step)
 
 
 def _fixed_point(window_max, speed_limit):
     """
     Solve v M(v) = speed_limit: (v, window_max(v), iterations) (module docstring).
 
-    From the widest window: v1 = limit / M(limit) <= v*, and if the maximum of the narrower
-    window at v1 is the same, v1 is the answer; otherwise f(v) = v M(v) - limit changes sign
-    on [v1, limit] and is increasing and continuous, so a root finder finishes.
+    First from a guess, the window at v0 = limit / GUESS_RATIO: if v1 = limit / M(v0) has
+    M(v1) = M(v0), v1 M(v1) = limit and v1 is the answer (the unique root of the increasing
+    v M(v) - limit), found without placing the grid beyond v1's window.  Otherwise from the
+    widest window: v1 = limit / M(limit) <= v*, and if the maximum of the narrower window at
+    v1 is the same, v1 is the answer; otherwise f(v) = v M(v) - limit changes sign on
+    [v1, limit] and is increasing and continuous, so a root finder finishes.
     """
+    guess, _, _ = window_max(speed_limit / GUESS_RATIO)
+    head_speed = speed_limit / guess
+    best = window_max(head_speed)
+    if abs(best[0] - guess) <= 1e-12 * guess:
+        return head_speed, best, 1
     value, _, _ = window_max(speed_limit)
     head_speed = speed_limit / value
     best = window_max(head_speed)

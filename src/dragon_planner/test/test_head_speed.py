@@ -10,6 +10,7 @@ the whole window (no exact speeds involved).
 """
 
 from dragon_kinematics.scenarios import turnaround
+from dragon_planner import head_speed
 from dragon_planner.head_speed import max_head_speed
 import mpmath as mp
 import numpy as np
@@ -197,3 +198,18 @@ def test_speed_limit_scales_the_answer(result):
 def test_bad_input_raises(kwargs, match):
     with pytest.raises(ValueError, match=match):
         max_head_speed(**kwargs)
+
+
+@pytest.mark.parametrize('guess', [1.0, 50.0])
+def test_the_first_guess_does_not_change_the_answer(result, guess, monkeypatch):
+    """
+    A guess whose window misses the peak (v0 = limit / 50) or is the widest (v0 = limit).
+
+    The fixed point then settles by the bracketing path, or from the widest window, and must
+    reach the same speed, moment and handles as the default guess (mpmath-checked above).
+    """
+    monkeypatch.setattr(head_speed, 'GUESS_RATIO', guess)
+    other = max_head_speed()
+    assert other.head_speed == pytest.approx(result.head_speed, abs=1e-12)
+    assert other.time == pytest.approx(result.time, abs=1e-9)
+    assert other.tied_handles == result.tied_handles

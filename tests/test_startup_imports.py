@@ -16,9 +16,11 @@ import pytest
 
 NEVER = ('rclpy', 'dragon_msgs', 'yaml', 'matplotlib', 'openpyxl', 'xlsxwriter', 'shapely')
 # Beyond NEVER, per question (q2's broad phase is numpy's: scipy only for the frame check).
-NOT_NEEDED = {'q1': ('scipy', 'dragon_collision', 'dragon_planner'),
-              'q2': ('scipy', 'dragon_planner'),
-              'q4': ('scipy',),
+# importlib.metadata: rustpy-xlsxwriter's package reads its metadata (contest_tables loads its
+# extension alone).
+NOT_NEEDED = {'q1': ('scipy', 'dragon_collision', 'dragon_planner', 'importlib.metadata'),
+              'q2': ('scipy', 'dragon_planner', 'importlib.metadata'),
+              'q4': ('scipy', 'importlib.metadata'),
               'q5': ('scipy', 'importlib.metadata', 'rustpy_xlsxwriter')}
 PROBE = ('import atexit, json, runpy, sys\n'
          'atexit.register(lambda: print("MODULES " + json.dumps(sorted(sys.modules))))\n'

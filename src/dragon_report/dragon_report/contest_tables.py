@@ -18,13 +18,20 @@ fallback and ``engine='openpyxl'`` (the former writer) as the reference the test
 row keyed by the header, so column A's header is '' (read back empty, as in the template).
 Every number is a numeric cell as with the other writers; only its text differs for integral
 values ('1.0' where they write '1', so openpyxl reads a float 1.0 instead of an int 1).  Each
-CSV is formatted in memory and written at once.  The libraries are imported only when a table is
-written.
+CSV is formatted in memory and written at once, its numbers laid out by numpy (``_number_bytes``:
+the bytes ``csv.writer`` writes, 10x faster), while the workbook is written in a second thread
+(the Rust writer compresses without the GIL).  The libraries are imported only when a table is
+written; rustpy-xlsxwriter's extension without its package (``_import_rust``).
 """
 
 import csv
+import functools
+import importlib.machinery
+import importlib.util
 import io
+import os
 from pathlib import Path
+import sys
 
 import numpy as np
 
@@ -70,8 +77,13 @@ ENGINES = ('rustpy_xlsxwriter', 'xlsxwriter', 'openpyxl')
 
 
 def _rounded(matrix):
+    """Rows of Python floats rounded to 6 decimals (``_rounded_array``'s values)."""
+    return _rounded_array(matrix).tolist()
+
+
+def _rounded_array(matrix):
     """
-    Rows of Python floats rounded to 6 decimals (correctly rounded, as ``round``), no '-0.0'.
+    Float array rounded to 6 decimals (correctly rounded, as ``round``), no -0.0.
 
     rint(x 1e6) / 1e6 is the double nearest to q 1e-6 (an exact integer over an exact power
     of ten, one correctly rounded division), so it equals ``round(x, 6)`` whenever q is the
@@ -84,22 +96,85 @@ def _rounded(matrix):
     doubtful = (np.abs(scaled - np.floor(scaled) - 0.5) < 1e-6) | (np.abs(scaled) >= 2.0 ** 50)
     if doubtful.any():
         out[doubtful] = [round(v, 6) for v in values[doubtful].tolist()]
-    return (out + 0.0).tolist()
+    return out + 0.0
 
 
-def _sheet_rows(header, labels, matrix):
+def _sheet_rows(header, labels, values):
+    """Rows of the sheet: [None, *header], then [label, *floats] (values already rounded)."""
     rows = [[None] + list(header)]
-    for label, row in zip(labels, _rounded(matrix)):
+    for label, row in zip(labels, values.tolist()):
         rows.append([label] + row)
     return rows
 
 
-def _write_csv(path, rows):
+def _csv_text(cells):
+    """Cells (list of str) as one CSV line, as ``csv.writer`` writes it (quoting, CRLF)."""
     text = io.StringIO()
-    writer = csv.writer(text)
-    writer.writerows([['' if cell is None else cell for cell in row] for row in rows])
-    with open(path, 'w', newline='', encoding='utf-8') as handle:
-        handle.write(text.getvalue())
+    csv.writer(text).writerow(cells)
+    return text.getvalue()
+
+
+def _number_bytes(values):
+    """
+    The cells' numbers as ``csv.writer`` writes them (``repr``), joined row by row: [bytes].
+
+    Each row's numbers are joined by ',' and end with CRLF.  Values must be 6-decimal
+    roundings (``_rounded_array``) within 1e-4 <= |v| < 1e9 or 0; returns None otherwise.  Such
+    a v is the double nearest q 1e-6 (q = rint(v 1e6)), and its shortest round-trip decimal,
+    ``repr``, is q 1e-6 itself without trailing zeros: any other decimal as short is another
+    multiple of 1e-6, at least 1e-6 away, while doubles below 1e9 are 1.2e-7 apart at most.
+    The digits are laid out in a byte matrix by numpy and the unused places masked out.
+    """
+    q = np.rint(values * 1e6)
+    size = np.abs(values)
+    if not (np.all(q / 1e6 == values) and np.all((size == 0.0) | ((size >= 1e-4)
+                                                                   & (size < 1e9)))):
+        return None
+    whole, frac = np.divmod(np.abs(q).astype(np.int64), 10 ** 6)
+    rows, cols = values.shape
+    chars = np.zeros((rows, cols, 19), dtype=np.uint8)   # sign, 9 + '.' + 6 digits, end
+    keep = np.zeros(chars.shape, dtype=bool)
+    chars[..., 0], keep[..., 0] = ord('-'), q < 0
+    for j in range(9):
+        power = 10 ** (8 - j)
+        chars[..., 1 + j] = ord('0') + (whole // power) % 10
+        keep[..., 1 + j] = (whole >= power) | (j == 8)
+    chars[..., 10], keep[..., 10] = ord('.'), True
+    digits = np.ones(frac.shape, dtype=np.int64)    # fraction digits kept: 1..6
+    for j in range(5, 0, -1):
+        digits = np.where(frac % 10 ** (6 - j) == 0, digits, np.maximum(digits, j + 1))
+    for j in range(6):
+        chars[..., 11 + j] = ord('0') + (frac // 10 ** (5 - j)) % 10
+        keep[..., 11 + j] = j < digits
+    chars[..., 17], keep[..., 17] = ord(','), True
+    chars[:, -1, 17], chars[:, -1, 18], keep[:, -1, 18] = ord('\r'), ord('\n'), True
+    flat = chars[keep]
+    ends = np.cumsum(keep.reshape(rows, -1).sum(axis=1))
+    return [flat[a:b].tobytes() for a, b in zip(np.concatenate(([0], ends[:-1])), ends)]
+
+
+def _write_csv(path, header, labels, values):
+    """
+    Write the sheet (header row, then label and numbers per row) as UTF-8 CSV in one write.
+
+    The bytes are those of ``csv.writer`` over ``_sheet_rows`` (floats by ``repr``, CRLF);
+    the numbers are formatted by ``_number_bytes`` (0.15 s of ``csv.writer`` for result1)
+    unless a value is outside its range.
+    """
+    numbers = _number_bytes(values) if values.size else None
+    if numbers is None:
+        text = io.StringIO()
+        csv.writer(text).writerows(
+            [['' if c is None else c for c in row] for row in _sheet_rows(header, labels,
+                                                                           values)])
+        data = text.getvalue().encode('utf-8')
+    else:
+        lines = [_csv_text([''] + list(header)).encode('utf-8')]
+        lines += [_csv_text([label, '']).encode('utf-8')[:-2] + row
+                  for label, row in zip(labels, numbers)]
+        data = b''.join(lines)
+    with open(path, 'wb') as handle:
+        handle.write(data)
 
 
 def _write_xlsx(path, sheets, engine='rustpy_xlsxwriter'):
@@ -134,15 +209,44 @@ def _write_xlsx(path, sheets, engine='rustpy_xlsxwriter'):
         book.close()
 
 
+@functools.lru_cache(maxsize=1)
+def _import_rust():
+    """
+    Return rustpy-xlsxwriter's compiled module, whose ``write_worksheets`` is the package's.
+
+    The package's ``__init__`` re-exports the extension's functions unchanged and reads its
+    own distribution metadata when imported (importlib.metadata: 40 ms, a tenth of a
+    ``dragon_answer q1``), so the extension is loaded on its own, under its own name in
+    ``sys.modules`` (a later import of the package then finds it there; a PyO3 module cannot
+    be initialised twice).  Anything unexpected: the package is imported as usual.
+    """
+    name = 'rustpy_xlsxwriter.rustpy_xlsxwriter'
+    if name not in sys.modules:
+        try:
+            spec = importlib.util.find_spec('rustpy_xlsxwriter')
+            paths = [os.path.join(folder, 'rustpy_xlsxwriter' + suffix)
+                     for folder in spec.submodule_search_locations
+                     for suffix in importlib.machinery.EXTENSION_SUFFIXES]
+            found = importlib.util.spec_from_file_location(
+                name, next(p for p in paths if os.path.exists(p)))
+            module = importlib.util.module_from_spec(found)
+            found.loader.exec_module(module)
+            module.write_worksheets
+            sys.modules[name] = module
+        except (AttributeError, ImportError, OSError, StopIteration, TypeError):
+            import rustpy_xlsxwriter
+            return rustpy_xlsxwriter
+    return sys.modules[name]
+
+
 def _write_rust(path, sheets):
     """Write [(title, rows)] with rustpy-xlsxwriter: row 0 is the header (A1 empty)."""
-    import rustpy_xlsxwriter
     entries = []
     for title, rows in sheets:
         keys = [''] + list(rows[0][1:])
         records = [dict(zip(keys, row)) for row in rows[1:]]
         entries.append((title, records))
-    rustpy_xlsxwriter.write_worksheets(entries, str(path))
+    _import_rust().write_worksheets(entries, str(path))
 
 
 def _check_state(state):
@@ -167,13 +271,46 @@ def write_motion_tables(state, xlsx_path, csv_stem, engine='rustpy_xlsxwriter') 
     if len(header) != positions.shape[1]:
         raise ValueError('state.times does not match the state arrays')
     n_handles = positions.shape[0]
-    pos_matrix = positions.transpose(0, 2, 1).reshape(2 * n_handles, -1)
-    pos_rows = _sheet_rows(header, position_labels(n_handles), pos_matrix)
-    speed_rows = _sheet_rows(header, speed_labels(n_handles), speeds)
-    _write_xlsx(xlsx_path, [(POSITION_SHEET, pos_rows), (SPEED_SHEET, speed_rows)], engine)
-    stem = str(csv_stem)
-    _write_csv(Path(f'{stem}_{POSITION_SHEET}.csv'), pos_rows)
-    _write_csv(Path(f'{stem}_{SPEED_SHEET}.csv'), speed_rows)
+    pos_values = _rounded_array(positions.transpose(0, 2, 1).reshape(2 * n_handles, -1))
+    speed_values = _rounded_array(speeds)
+    sheets = [(POSITION_SHEET, position_labels(n_handles), pos_values),
+              (SPEED_SHEET, speed_labels(n_handles), speed_values)]
+    _write_files(xlsx_path, [(title, _sheet_rows(header, labels, values))
+                             for title, labels, values in sheets], engine,
+                 [(Path(f'{csv_stem}_{title}.csv'), header, labels, values)
+                  for title, labels, values in sheets])
+
+
+def _write_files(xlsx_path, sheets, engine, csvs):
+    """
+    Write the workbook and the CSVs [(path, header, labels, values)].
+
+    rustpy-xlsxwriter compresses without the GIL, so its workbook is written in a second
+    thread while this one formats and writes the CSVs (the two took 0.15 s each for result1).
+    """
+    if engine != 'rustpy_xlsxwriter':
+        _write_xlsx(xlsx_path, sheets, engine)
+        for args in csvs:
+            _write_csv(*args)
+        return
+    import threading
+    _import_rust()    # the import holds the GIL: before the thread
+    failure = []
+
+    def write():
+        try:
+            _write_xlsx(xlsx_path, sheets, engine)
+        except BaseException as error:  # noqa: B902 - raised again in the calling thread
+            failure.append(error)
+    worker = threading.Thread(target=write, name='xlsx')
+    worker.start()
+    try:
+        for args in csvs:
+            _write_csv(*args)
+    finally:
+        worker.join()
+    if failure:
+        raise failure[0]
 
 
 def write_snapshot_table(state_one_time, xlsx_path, csv_path,
@@ -187,10 +324,10 @@ def write_snapshot_table(state_one_time, xlsx_path, csv_path,
     if positions.shape[1] != 1:
         raise ValueError(f'snapshot needs a state at one time, got T = {positions.shape[1]}')
     names = handle_names(positions.shape[0])
-    matrix = np.column_stack((positions[:, 0, 0], positions[:, 0, 1], speeds[:, 0]))
-    rows = _sheet_rows(SNAPSHOT_COLUMNS, names, matrix)
-    _write_xlsx(xlsx_path, [('Sheet1', rows)], engine)
-    _write_csv(Path(csv_path), rows)
+    values = _rounded_array(np.column_stack((positions[:, 0, 0], positions[:, 0, 1],
+                                             speeds[:, 0])))
+    _write_files(xlsx_path, [('Sheet1', _sheet_rows(SNAPSHOT_COLUMNS, names, values))], engine,
+                 [(Path(csv_path), SNAPSHOT_COLUMNS, names, values)])
 
 
 __all__ = ['ENGINES', 'handle_names', 'position_labels', 'speed_labels', 'time_labels',

@@ -175,3 +175,47 @@ def test_rounding_is_pythons_correct_rounding():
     got = _rounded(values[None, :])[0]
     assert got == expected
     assert all(str(v) != '-0.0' for v in got)
+
+
+def _csv_writer_bytes(header, labels, matrix):
+    """The CSV as the csv module writes it: floats by repr, '' for A1, CRLF."""
+    import io
+    text = io.StringIO()
+    writer = csv.writer(text)
+    writer.writerow([''] + list(header))
+    for label, row in zip(labels, matrix):
+        writer.writerow([label] + [round(float(v), 6) + 0.0 for v in row])
+    return text.getvalue().encode('utf-8')
+
+
+@pytest.mark.parametrize('case', ['random', 'edges', 'outside'])
+def test_csv_bytes_are_the_csv_modules(tmp_path, case):
+    """The numpy-formatted CSV against csv.writer over round(v, 6), byte for byte."""
+    from dragon_report.contest_tables import _number_bytes, _rounded_array, _write_csv
+    rng = np.random.default_rng(7)
+    if case == 'random':
+        matrix = rng.uniform(-30.0, 30.0, (40, 25)) * 10.0 ** rng.integers(-3, 3, (40, 25))
+        matrix[np.abs(matrix) < 1e-4] = 0.0
+    elif case == 'edges':    # zero, integral, 1e-4, one-digit and six-digit fractions, 1e9-
+        matrix = np.array([[0.0, -0.0, 1.0, -2.0, 1e-4, -1e-4, 0.5, 0.000105, 123456.789012],
+                           [999999999.999999, -0.1, 10.0, 100.25, 7.000001, -1e-7, 3.0000004,
+                            1e8, 0.00012]])
+    else:                    # below 1e-4 (repr writes 5e-05) and beyond 1e9: csv.writer's path
+        matrix = np.array([[5e-05, 1.0], [2.5e9, -3e-05]])
+    labels = ['龙头x (m)', 'a,b "quoted"'] + [f'r{k}' for k in range(len(matrix) - 2)]
+    header = [f'{k} s' for k in range(matrix.shape[1])]
+    # numpy's layout for the first two, csv.writer's fallback for the third
+    assert (_number_bytes(_rounded_array(matrix)) is None) == (case == 'outside')
+    _write_csv(tmp_path / 'x.csv', header, labels[:len(matrix)], _rounded_array(matrix))
+    assert (tmp_path / 'x.csv').read_bytes() == _csv_writer_bytes(header, labels, matrix)
+
+
+def test_result_csvs_are_the_csv_modules(result1):
+    state, folder, _ = result1
+    header = time_labels(state.times)
+    from dragon_report.contest_tables import position_labels, speed_labels
+    positions = state.positions.transpose(0, 2, 1).reshape(-1, len(header))
+    assert (folder / 'result1_位置.csv').read_bytes() == _csv_writer_bytes(
+        header, position_labels(224), positions)
+    assert (folder / 'result1_速度.csv').read_bytes() == _csv_writer_bytes(
+        header, speed_labels(224), state.speeds)

@@ -130,26 +130,35 @@ def _number_bytes(values):
     if not (np.all(q / 1e6 == values) and np.all((size == 0.0) | ((size >= 1e-4)
                                                                    & (size < 1e9)))):
         return None
-    whole, frac = np.divmod(np.abs(q).astype(np.int64), 10 ** 6)
+    micro = np.abs(q).ravel()
+    micro = micro.astype(np.int32 if micro.max() < 2.0 ** 31 else np.int64)
+    whole, frac = np.divmod(micro, micro.dtype.type(10 ** 6))
+    places = len(str(int(whole.max())))        # digits of the largest integral part
     rows, cols = values.shape
-    chars = np.zeros((rows, cols, 19), dtype=np.uint8)   # sign, 9 + '.' + 6 digits, end
-    keep = np.zeros(chars.shape, dtype=bool)
-    chars[..., 0], keep[..., 0] = ord('-'), q < 0
-    for j in range(9):
-        power = 10 ** (8 - j)
-        chars[..., 1 + j] = ord('0') + (whole // power) % 10
-        keep[..., 1 + j] = (whole >= power) | (j == 8)
-    chars[..., 10], keep[..., 10] = ord('.'), True
-    digits = np.ones(frac.shape, dtype=np.int64)    # fraction digits kept: 1..6
-    for j in range(5, 0, -1):
-        digits = np.where(frac % 10 ** (6 - j) == 0, digits, np.maximum(digits, j + 1))
-    for j in range(6):
-        chars[..., 11 + j] = ord('0') + (frac // 10 ** (5 - j)) % 10
-        keep[..., 11 + j] = j < digits
-    chars[..., 17], keep[..., 17] = ord(','), True
-    chars[:, -1, 17], chars[:, -1, 18], keep[:, -1, 18] = ord('\r'), ord('\n'), True
-    flat = chars[keep]
-    ends = np.cumsum(keep.reshape(rows, -1).sum(axis=1))
+    # Per cell (one row of the transposed layout each): sign, integral digits, '.', 6 fraction
+    # digits, ',' (or CRLF ending a row).
+    chars = np.empty((places + 10, rows * cols), dtype=np.uint8)
+    keep = np.ones(chars.shape, dtype=bool)
+    chars[0], keep[0] = ord('-'), q.ravel() < 0
+    ten = micro.dtype.type(10)
+    for j in range(places, 0, -1):
+        whole, digit = np.divmod(whole, ten)
+        chars[j] = digit + ord('0')
+        keep[j] = (whole > 0) | (digit > 0) | (j == places)
+    chars[places + 1] = ord('.')
+    shown = np.full(frac.shape, 6, dtype=np.int8)     # fraction digits written: 1..6
+    for k in range(6):
+        frac, digit = np.divmod(frac, ten)
+        chars[places + 7 - k] = digit + ord('0')
+        if k < 5:
+            shown -= (shown == 6 - k) & (digit == 0)
+    keep[places + 2:places + 8] = np.arange(6)[:, None] < shown
+    chars[places + 8], keep[places + 9] = ord(','), False
+    last = np.arange(cols - 1, rows * cols, cols)
+    chars[places + 8, last], chars[places + 9, last] = ord('\r'), ord('\n')
+    keep[places + 9, last] = True
+    flat = chars.T[keep.T]
+    ends = np.cumsum(keep.sum(axis=0).reshape(rows, cols).sum(axis=1))
     return [flat[a:b].tobytes() for a, b in zip(np.concatenate(([0], ends[:-1])), ends)]
 
 

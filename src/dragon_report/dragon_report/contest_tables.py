@@ -118,18 +118,18 @@ def _number_bytes(values):
     """
     The cells' numbers as ``csv.writer`` writes them (``repr``), joined row by row: [bytes].
 
-    Each row's numbers are joined by ',' and end with CRLF.  Values must be 6-decimal
-    roundings (``_rounded_array``) within 1e-4 <= |v| < 1e9 or 0; returns None otherwise.  Such
-    a v is the double nearest q 1e-6 (q = rint(v 1e6)), and its shortest round-trip decimal,
+    Each row's numbers are joined by ',' and end with CRLF.  Laid out here: values that are
+    6-decimal roundings (``_rounded_array``) within 1e-4 <= |v| < 1e9, or 0; a row holding
+    another value (repr writes 5e-05 in exponent form) is None in the list.  Such a v is the double nearest q 1e-6 (q = rint(v 1e6)), and its shortest round-trip decimal,
     ``repr``, is q 1e-6 itself without trailing zeros: any other decimal as short is another
     multiple of 1e-6, at least 1e-6 away, while doubles below 1e9 are 1.2e-7 apart at most.
     The digits are laid out in a byte matrix by numpy and the unused places masked out.
     """
     q = np.rint(values * 1e6)
     size = np.abs(values)
-    if not (np.all(q / 1e6 == values) and np.all((size == 0.0) | ((size >= 1e-4)
-                                                                   & (size < 1e9)))):
-        return None
+    with np.errstate(invalid='ignore'):
+        laid = (q / 1e6 == values) & ((size == 0.0) | ((size >= 1e-4) & (size < 1e9)))
+    q = np.where(laid, q, 0.0)
     micro = np.abs(q).ravel()
     micro = micro.astype(np.int32 if micro.max() < 2.0 ** 31 else np.int64)
     whole, frac = np.divmod(micro, micro.dtype.type(10 ** 6))
@@ -159,7 +159,9 @@ def _number_bytes(values):
     keep[places + 9, last] = True
     flat = chars.T[keep.T]
     ends = np.cumsum(keep.sum(axis=0).reshape(rows, cols).sum(axis=1))
-    return [flat[a:b].tobytes() for a, b in zip(np.concatenate(([0], ends[:-1])), ends)]
+    whole_rows = laid.all(axis=1).tolist()
+    return [flat[a:b].tobytes() if ok else None
+            for a, b, ok in zip(np.concatenate(([0], ends[:-1])), ends, whole_rows)]
 
 
 def _write_csv(path, header, labels, values):
@@ -167,21 +169,17 @@ def _write_csv(path, header, labels, values):
     Write the sheet (header row, then label and numbers per row) as UTF-8 CSV in one write.
 
     The bytes are those of ``csv.writer`` over ``_sheet_rows`` (floats by ``repr``, CRLF);
-    the numbers are formatted by ``_number_bytes`` (0.15 s of ``csv.writer`` for result1)
-    unless a value is outside its range.
+    the numbers are formatted by ``_number_bytes`` (0.15 s of ``csv.writer`` for result1),
+    a row it does not lay out by ``csv.writer``.
     """
-    numbers = _number_bytes(values) if values.size else None
-    if numbers is None:
-        text = io.StringIO()
-        csv.writer(text).writerows(
-            [['' if c is None else c for c in row] for row in _sheet_rows(header, labels,
-                                                                           values)])
-        data = text.getvalue().encode('utf-8')
-    else:
-        lines = [_csv_text([''] + list(header)).encode('utf-8')]
-        lines += [_csv_text([label, '']).encode('utf-8')[:-2] + row
-                  for label, row in zip(labels, numbers)]
-        data = b''.join(lines)
+    numbers = _number_bytes(values) if values.size else [None] * len(values)
+    lines = [_csv_text([''] + list(header)).encode('utf-8')]
+    for label, row, text in zip(labels, values, numbers):
+        if text is None:
+            lines.append(_csv_text([label] + row.tolist()).encode('utf-8'))
+        else:
+            lines.append(_csv_text([label, '']).encode('utf-8')[:-2] + text)
+    data = b''.join(lines)
     with open(path, 'wb') as handle:
         handle.write(data)
 

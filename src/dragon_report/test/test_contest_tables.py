@@ -200,12 +200,13 @@ def test_csv_bytes_are_the_csv_modules(tmp_path, case):
         matrix = np.array([[0.0, -0.0, 1.0, -2.0, 1e-4, -1e-4, 0.5, 0.000105, 123456.789012],
                            [999999999.999999, -0.1, 10.0, 100.25, 7.000001, -1e-7, 3.0000004,
                             1e8, 0.00012]])
-    else:                    # below 1e-4 (repr writes 5e-05) and beyond 1e9: csv.writer's path
-        matrix = np.array([[5e-05, 1.0], [2.5e9, -3e-05]])
+    else:   # below 1e-4 (repr writes 5e-05) and beyond 1e9: csv.writer's rows, not row 1
+        matrix = np.array([[5e-05, 1.0], [0.25, 2.0], [2.5e9, -3e-05], [1e300, -7.5]])
     labels = ['龙头x (m)', 'a,b "quoted"'] + [f'r{k}' for k in range(len(matrix) - 2)]
     header = [f'{k} s' for k in range(matrix.shape[1])]
-    # numpy's layout for the first two, csv.writer's fallback for the third
-    assert (_number_bytes(_rounded_array(matrix)) is None) == (case == 'outside')
+    # numpy's layout but for the rows csv.writer writes (values outside its range)
+    laid = [row is not None for row in _number_bytes(_rounded_array(matrix))]
+    assert laid == ([False, True, False, False] if case == 'outside' else [True] * len(matrix))
     _write_csv(tmp_path / 'x.csv', header, labels[:len(matrix)], _rounded_array(matrix))
     assert (tmp_path / 'x.csv').read_bytes() == _csv_writer_bytes(header, labels, matrix)
 

@@ -2,7 +2,7 @@
 Each ``dragon_answer qN`` imports only what its question needs (docs/performance.md, start-up).
 
 The installed script runs in a child Python that prints ``sys.modules`` at exit; a module a
-question does not need (rclpy, scipy: 0.3 s; PyYAML without --params / -p; importlib.metadata,
+question does not need (rclpy, scipy: 0.3 s; numpy.ma: 25 ms; PyYAML without --params / -p; importlib.metadata,
 which setuptools' entry-point wrapper loaded; the other table writers; another question's core)
 fails here, so an import added at the top of a module on the question's path is caught.
 """
@@ -14,7 +14,9 @@ import sys
 from graph_helpers import executable
 import pytest
 
-NEVER = ('rclpy', 'dragon_msgs', 'yaml', 'matplotlib', 'openpyxl', 'xlsxwriter', 'shapely')
+# numpy.ma: numpy's median and quantile import it (25 ms).
+NEVER = ('rclpy', 'dragon_msgs', 'yaml', 'matplotlib', 'openpyxl', 'xlsxwriter', 'shapely',
+         'numpy.ma')
 # Beyond NEVER, per question (q2's broad phase is numpy's: scipy only for the frame check).
 # importlib.metadata: rustpy-xlsxwriter's package reads its metadata (contest_tables loads its
 # extension alone).

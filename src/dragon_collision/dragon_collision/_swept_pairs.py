@@ -17,7 +17,7 @@ import numpy as np
 
 from ._moving_benches import flat
 from ._step_bound import pair_values, step_lower_bound, Steps, sup_over_step
-from .broad_phase import circle_pairs
+from .broad_phase import circle_pairs, order_statistic
 
 __all__ = ['coarse_steps', 'row_pairs', 'step_pairs', 'swept_circles']
 
@@ -85,7 +85,7 @@ def step_pairs(frames, reach):
     spacing = 4.0 * (float(grown.max()) + reach) + 1.0
     lift = np.repeat(np.arange(n_steps) * spacing, n)[:, None]
     points = np.hstack([centre.reshape(-1, 2), lift])
-    a, b = circle_pairs(points, grown.ravel(), float(np.quantile(grown, 0.9)), reach)
+    a, b = circle_pairs(points, grown.ravel(), order_statistic(grown, 0.9), reach)
     frame, first, second = a // n, a % n, b % n
     keep = second - first > 1
     return frame[keep].astype(np.intp), first[keep].astype(np.intp), second[keep].astype(np.intp)

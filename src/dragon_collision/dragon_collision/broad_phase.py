@@ -24,7 +24,7 @@ import math
 
 import numpy as np
 
-__all__ = ['ALL_PAIRS_MAX', 'candidate_pairs', 'circle_pairs', 'FramePairs']
+__all__ = ['ALL_PAIRS_MAX', 'candidate_pairs', 'circle_pairs', 'FramePairs', 'order_statistic']
 
 #: Up to this many benches ``FramePairs`` compares every pair (pdist's cost grows as n^2, the
 #: k-d tree's as n log n; they cost the same near 400 benches here).
@@ -35,6 +35,18 @@ ALL_CIRCLES_MAX = 500
 _BRUTE_MAX = 200_000
 # Slack (m) of the all-pairs limits: a pair exactly at the reach is never lost to rounding.
 _SLACK = 1e-9
+
+
+def order_statistic(values, fraction):
+    """
+    Return the value of rank floor(fraction (n - 1)) of ``values`` (n >= 1), a plain quantile.
+
+    For the common radius of ``circle_pairs``, which only splits the work (the pairs do not
+    depend on it): numpy's median and quantile import numpy.ma on first use (25 ms).
+    """
+    flat = np.ravel(values)
+    k = int(fraction * (flat.size - 1))
+    return float(np.partition(flat, k)[k])
 
 
 def circle_pairs(points, radius, common, reach):
@@ -200,7 +212,7 @@ def candidate_pairs(center, radius, reach=0.0, skip_adjacent=True, sort=True):
         return empty, empty
     # One query radius fits the common benches (the median); the few larger ones (the head
     # bench) are queried on their own, unless there are many of them.
-    common = float(np.median(radius))
+    common = order_statistic(radius, 0.5)
     if np.count_nonzero(radius > common) > len(radius) // 8:
         common = float(radius.max())
     first, second = circle_pairs(center, radius, common, reach)
@@ -245,7 +257,7 @@ class FramePairs:
             self._tree = cKDTree(center)
             # One query radius for the common benches; the few larger ones (the head) on their
             # own (as candidate_pairs).
-            self._common = float(np.median(radius))
+            self._common = order_statistic(radius, 0.5)
             if np.count_nonzero(radius > self._common) > len(radius) // 8:
                 self._common = float(radius.max())
             self._big = np.flatnonzero(radius > self._common)

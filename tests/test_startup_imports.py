@@ -2,9 +2,10 @@
 Each ``dragon_answer qN`` imports only what its question needs (docs/performance.md, start-up).
 
 The installed script runs in a child Python that prints ``sys.modules`` at exit; a module a
-question does not need (rclpy, scipy: 0.3 s; numpy.ma: 25 ms; PyYAML without --params / -p; importlib.metadata,
-which setuptools' entry-point wrapper loaded; the other table writers; another question's core)
-fails here, so an import added at the top of a module on the question's path is caught.
+question does not need (rclpy, scipy: 0.3 s; numpy.ma: 25 ms; PyYAML without --params / -p;
+importlib.metadata, which setuptools' entry-point wrapper and rustpy-xlsxwriter's package load;
+the other table writers; another question's core) fails here, so an import added at the top of
+a module on the question's path is caught.
 """
 
 import json

@@ -4,7 +4,8 @@ Which bench pairs can meet during a step, and which pair-steps the step bound ca
 Over a step a bench's centre runs along (near) the chord between its samples, so the bench
 stays inside a circle about the chord's midpoint (``swept_circles``); pairs whose circles stay
 apart cannot meet in that step and are cleared without being looked at, for a whole batch of
-steps at once (one ``circle_pairs`` call, ``step_pairs``; a few rows against all benches, ``row_pairs``).
+steps at once (one ``circle_pairs`` call, ``step_pairs``; a few rows against all benches,
+``row_pairs``).
 ``coarse_steps`` then clears what bounding circles and the step bound of ``_step_bound``
 can, and returns the rest. On a route of your own (frames with ``handle_s``) the circles and
 the circle test use the handles' travel instead of rates (``_step_bound.route_lower_bound``):

@@ -116,11 +116,12 @@ def _csv_text(cells):
 
 def _number_bytes(values):
     """
-    The cells' numbers as ``csv.writer`` writes them (``repr``), joined row by row: [bytes].
+    Return the cells' numbers as ``csv.writer`` writes them (``repr``), row by row: [bytes].
 
     Each row's numbers are joined by ',' and end with CRLF.  Laid out here: values that are
     6-decimal roundings (``_rounded_array``) within 1e-4 <= |v| < 1e9, or 0; a row holding
-    another value (repr writes 5e-05 in exponent form) is None in the list.  Such a v is the double nearest q 1e-6 (q = rint(v 1e6)), and its shortest round-trip decimal,
+    another value (repr writes 5e-05 in exponent form) is None in the list.  Such a v is the
+    double nearest q 1e-6 (q = rint(v 1e6)), and its shortest round-trip decimal,
     ``repr``, is q 1e-6 itself without trailing zeros: any other decimal as short is another
     multiple of 1e-6, at least 1e-6 away, while doubles below 1e9 are 1.2e-7 apart at most.
     The digits are laid out in a byte matrix by numpy and the unused places masked out.

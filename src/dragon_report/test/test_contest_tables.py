@@ -178,7 +178,7 @@ def test_rounding_is_pythons_correct_rounding():
 
 
 def _csv_writer_bytes(header, labels, matrix):
-    """The CSV as the csv module writes it: floats by repr, '' for A1, CRLF."""
+    """Return the CSV as the csv module writes it: floats by repr, '' for A1, CRLF."""
     import io
     text = io.StringIO()
     writer = csv.writer(text)

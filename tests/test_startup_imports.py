@@ -2,9 +2,10 @@
 Each ``dragon_answer qN`` imports only what its question needs (docs/performance.md, start-up).
 
 The installed script runs in a child Python that prints ``sys.modules`` at exit; a module a
-question does not need (rclpy, scipy: 0.3 s; PyYAML without --params / -p; importlib.metadata,
-which setuptools' entry-point wrapper loaded; the other table writers; another question's core)
-fails here, so an import added at the top of a module on the question's path is caught.
+question does not need (rclpy, scipy: 0.3 s; numpy.ma: 25 ms; PyYAML without --params / -p;
+importlib.metadata, which setuptools' entry-point wrapper and rustpy-xlsxwriter's package load;
+the other table writers; another question's core) fails here, so an import added at the top of
+a module on the question's path is caught.
 """
 
 import json
@@ -14,11 +15,15 @@ import sys
 from graph_helpers import executable
 import pytest
 
-NEVER = ('rclpy', 'dragon_msgs', 'yaml', 'matplotlib', 'openpyxl', 'xlsxwriter', 'shapely')
-# Beyond NEVER, per question.  q2 keeps scipy: its broad phase is scipy.spatial's k-d tree.
-NOT_NEEDED = {'q1': ('scipy', 'dragon_collision', 'dragon_planner'),
-              'q2': ('dragon_planner',),
-              'q4': ('scipy',),
+# numpy.ma: numpy's median and quantile import it (25 ms).
+NEVER = ('rclpy', 'dragon_msgs', 'yaml', 'matplotlib', 'openpyxl', 'xlsxwriter', 'shapely',
+         'numpy.ma')
+# Beyond NEVER, per question (q2's broad phase is numpy's: scipy only for the frame check).
+# importlib.metadata: rustpy-xlsxwriter's package reads its metadata (contest_tables loads its
+# extension alone).
+NOT_NEEDED = {'q1': ('scipy', 'dragon_collision', 'dragon_planner', 'importlib.metadata'),
+              'q2': ('scipy', 'dragon_planner', 'importlib.metadata'),
+              'q4': ('scipy', 'importlib.metadata'),
               'q5': ('scipy', 'importlib.metadata', 'rustpy_xlsxwriter')}
 PROBE = ('import atexit, json, runpy, sys\n'
          'atexit.register(lambda: print("MODULES " + json.dumps(sorted(sys.modules))))\n'

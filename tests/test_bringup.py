@@ -486,7 +486,7 @@ def test_bad_arguments_exit_with_code_2(bringup):
     (['-p', 'qos_overrides./dragon/handle_posez.publisher.depth:=5'],
      'no topic /dragon/handle_posez in the graph (its topics: /dragon/contacts'),
     (['-p', 'qos_overrides./dragon/handle_poses.publisher.durability:=volatile'],
-     'the overridable policies are history, depth, reliability, got durability'),
+     'durability is overridable only on /dragon/path'),
     (['-p', 'qos_overrides./dragon/handle_poses.publisher.depth:=0'],
      'depth must be an integer >= 1'),
     (['-p', 'qos_overrides./dragon/handle_poses.publisher.reliability:=best_effort'],

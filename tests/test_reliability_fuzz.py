@@ -610,7 +610,8 @@ class Planner:
         self.restarts = 0
 
     def start(self, timeout_s=PLANNER_TIMEOUT_S):
-        from dragon_msgs.srv import CoilInLimit, MaxHeadSpeed, PlanTurnaround, SearchPitch
+        from dragon_msgs.srv import CoilInLimit, FirstContact, MaxHeadSpeed, PathHeadSpeed
+        from dragon_msgs.srv import PlanTurnaround, SearchPitch
         # A fresh namespace per process: a killed planner's services linger in discovery for
         # a while, and a request sent to them is lost.
         self.namespace = '/fuzz_planner%d' % self.restarts
@@ -622,7 +623,8 @@ class Planner:
             self.session.node.destroy_client(client)
         self.clients = {}
         for name, srv in (('search_pitch', SearchPitch), ('plan_turnaround', PlanTurnaround),
-                          ('coil_in_limit', CoilInLimit), ('max_head_speed', MaxHeadSpeed)):
+                          ('coil_in_limit', CoilInLimit), ('max_head_speed', MaxHeadSpeed),
+                          ('first_contact', FirstContact), ('path_head_speed', PathHeadSpeed)):
             self.clients[name] = self.session.node.create_client(
                 srv, '%s/planner/%s' % (self.namespace, name))
         deadline = time.monotonic() + liveness_s(1.0)
@@ -985,3 +987,130 @@ def test_kinematics_after_the_parameter_fuzz_plays_the_base_coil_in(session, kin
     assert results is not None and all(r.successful for r in results), results
     _assert_base_coil_in_served(session, client)
     assert is_alive(proc), proc.output()
+
+
+# --- a path of your own: kinematics' set_path, the planner's first_contact and path_head_speed --
+
+COORDS = st.one_of(st.sampled_from(SPECIAL_FLOATS), st.floats(min_value=-50.0, max_value=50.0),
+                   st.floats(min_value=-2e6, max_value=2e6))
+POINTS = st.lists(st.tuples(COORDS, COORDS), max_size=6)
+PIECES = st.lists(st.fixed_dictionaries({
+    'kind': st.integers(min_value=0, max_value=255), 'start': st.tuples(COORDS, COORDS),
+    'end': st.tuples(COORDS, COORDS), 'center': st.tuples(COORDS, COORDS),
+    'radius': WILD_FLOATS, 'start_angle': WILD_FLOATS, 'sweep_angle': WILD_FLOATS,
+    'pitch': WILD_FLOATS, 'theta_start': WILD_FLOATS, 'theta_end': WILD_FLOATS}), max_size=3)
+
+
+def _path_fields(points, pieces):
+    """Return (nav_msgs/Path, PathPiece list) of the drawn points and piece dicts."""
+    from dragon_msgs.msg import PathPiece
+    from geometry_msgs.msg import Point, PoseStamped
+    from nav_msgs.msg import Path
+    path = Path()
+    for x, y in points:
+        pose = PoseStamped()
+        pose.pose.position.x, pose.pose.position.y = x, y
+        path.poses.append(pose)
+    msgs = []
+    for piece in pieces:
+        fields = dict(piece)
+        for key in ('start', 'end', 'center'):
+            fields[key] = Point(x=fields[key][0], y=fields[key][1])
+        msgs.append(PathPiece(**fields))
+    return path, msgs
+
+
+def _surely_bad(points, pieces):
+    """Whether the path cannot be valid: a non-finite point, too few points, a bad piece kind."""
+    if points:
+        finite = all(math.isfinite(v) for p in points for v in p)
+        return not finite or len(set(points)) < 2
+    return not pieces or any(p['kind'] > 2 for p in pieces)
+
+
+@pytest.fixture(scope='module')
+def path_player(session):
+    from dragon_msgs.srv import SetPath
+    proc = RosProcess('dragon_kinematics', 'kinematics_node', '-p', 'publish_rate_hz:=5.0',
+                      namespace='/fuzz_path')
+    client = session.node.create_client(SetPath, '/fuzz_path/kinematics/set_path')
+    assert client.wait_for_service(timeout_sec=liveness_s(0.3)), proc.output()
+    yield proc, client
+    session.node.destroy_client(client)
+    proc.stop()
+
+
+@settings(FUZZ, max_examples=40 * SCALE)
+@example(points=[(0.0, 0.0), (math.nan, 1.0)], pieces=[], head_speed=0.0)
+@example(points=[(1.0, 1.0)] * 3, pieces=[], head_speed=0.0)
+@example(points=[(0.0, 0.0), (2e6, 0.0)], pieces=[], head_speed=5e-324)
+@given(points=POINTS, pieces=PIECES, head_speed=WILD_FLOATS)
+def test_set_path_answers_every_request(session, path_player, points, pieces, head_speed):
+    from dragon_msgs.srv import SetPath
+    proc, client = path_player
+    _count('set_path')
+    path, msgs = _path_fields(points, pieces)
+    request = SetPath.Request(path=path, pieces=msgs, head_speed=head_speed)
+    response, elapsed = session.call(client, request, GET_STATE_BOUND_S)
+    assert response is not None, 'set_path unanswered after %.1f s: %r' % (elapsed, request)
+    assert is_alive(proc), proc.output()
+    if _surely_bad(points, pieces) or _outside(head_speed, SPEED_RANGE):
+        assert not response.success, 'accepted an invalid path %r' % request
+    if response.success:
+        assert response.message == '' and response.length > 0.0 and response.duration > 0.0
+    else:
+        assert response.message
+
+
+def test_set_path_after_fuzz_plays_the_next_good_path(session, path_player):
+    """A 3-4-5 right angle of 7 m at 0.5 m/s: length 7 m, 14 s (closed form)."""
+    from dragon_msgs.srv import SetPath
+    _, client = path_player
+    path, _ = _path_fields([(0.0, 0.0), (3.0, 0.0), (3.0, 4.0)], [])
+    response, _ = session.call(client, SetPath.Request(path=path, head_speed=0.5),
+                               GET_STATE_BOUND_S, resend_s=1.0)
+    assert response is not None and response.success, response
+    assert (response.length, response.duration) == (7.0, 14.0)
+
+
+@settings(PLANNER_FUZZ, max_examples=25 * SCALE)
+@example(points=[(0.0, 0.0), (math.inf, 0.0)], pieces=[], value=0.0)
+@example(points=[], pieces=[], value=0.0)
+@given(points=POINTS, pieces=PIECES, value=WILD_FLOATS)
+def test_path_services_answer_every_request(session, planner, points, pieces, value):
+    from dragon_msgs.srv import FirstContact, PathHeadSpeed
+    planner.healthy()
+    path, msgs = _path_fields(points, pieces)
+    for name, request, bounds in (
+            ('first_contact', FirstContact.Request(path=path, pieces=msgs, head_speed=value),
+             SPEED_RANGE),
+            ('path_head_speed', PathHeadSpeed.Request(path=path, pieces=msgs, speed_limit=value),
+             (1e-3, 1000.0))):
+        _count(name)
+        response, elapsed = planner.call(name, request)
+        _answered(planner, name, request, response, elapsed)
+        if _surely_bad(points, pieces) or _outside(value, bounds):
+            assert not response.success, 'accepted an invalid path %r' % request
+
+
+def test_kinematics_survives_garbage_on_the_path_topic(session, path_player):
+    """Random bytes and truncated paths on ``path``: the node stays up and takes the next path."""
+    import random
+    from nav_msgs.msg import Path
+    from rclpy.serialization import serialize_message
+    proc, _ = path_player
+    from rclpy.qos import DurabilityPolicy, QoSProfile
+    publisher = session.node.create_publisher(Path, '/fuzz_path/path', QoSProfile(
+        depth=10, durability=DurabilityPolicy.TRANSIENT_LOCAL))   # the topic's (graph_names)
+    assert wait_for(lambda: publisher.get_subscription_count() > 0, liveness_s(0.3),
+                    session.executor)
+    good = serialize_message(_path_fields([(0.0, 0.0), (3.0, 0.0), (3.0, 4.0)], [])[0])
+    rng = random.Random(22)
+    for i in range(60):
+        data = bytes(rng.randrange(256) for _ in range(rng.randrange(1, 400)))
+        publisher.publish(good[:4] + data if i % 2 else good[:rng.randrange(0, len(good))])
+        _count('path_topic')
+    session.spin_for(1.0)
+    assert is_alive(proc), proc.output()
+    session.node.destroy_publisher(publisher)
+    test_set_path_after_fuzz_plays_the_next_good_path(session, path_player)

@@ -211,3 +211,27 @@ def test_bad_paths_are_refused_with_reasons_and_the_nodes_stay_up(kinematics, pl
     assert _on_path(state.states[0], _zigzag(), _geometry().link_lengths()) is not None
     assert call_service(node, executor, contact, FirstContact.Request(
         path=_path(_zigzag())), timeout=liveness_s(3.0)).success
+
+
+def test_a_volatile_publisher_is_met_when_the_durability_is_overridden(ros_node):
+    """A stack's default (volatile) publisher, with the path subscription made volatile."""
+    from dragon_msgs.msg import DragonState
+    from nav_msgs.msg import Path
+    node, executor = ros_node
+    ns = '/path_volatile'
+    proc = RosProcess('dragon_kinematics', 'kinematics_node', '-p', 'publish_rate_hz:=50.0',
+                      '-p', 'time_scale:=20.0', '-p', 'discovery_hold_s:=0.0', '-p',
+                      'qos_overrides.%s/path.subscription.durability:=volatile' % ns,
+                      namespace=ns)
+    try:
+        xy, links = _zigzag(), _geometry().link_lengths()
+        matched = []
+        node.create_subscription(DragonState, ns + '/dragon_state', lambda m: matched.append(m)
+                                 if _on_path(m, xy, links) is not None else None, 100)
+        publisher = node.create_publisher(Path, ns + '/path', 1)   # volatile, reliable
+        assert wait_for(lambda: publisher.get_subscription_count() > 0, liveness_s(0.3),
+                        executor), proc.output()
+        publisher.publish(_path(xy))
+        assert wait_for(lambda: len(matched) >= 5, liveness_s(2.0), executor), proc.output()
+    finally:
+        proc.stop()

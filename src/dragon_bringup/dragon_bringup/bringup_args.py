@@ -32,7 +32,9 @@ __all__ = ['QOS_POLICIES', 'check_qos_matches', 'route']
 #: The policies ``QoSOverridingOptions.with_default_policies`` makes overridable, and values.
 QOS_POLICIES = {'history': ('keep_last', 'keep_all', 'system_default'),
                 'depth': None,   # an integer >= 1
-                'reliability': ('reliable', 'best_effort', 'system_default')}
+                'reliability': ('reliable', 'best_effort', 'system_default'),
+                # only where the registry says (graph_names.Topic.durability_overridable)
+                'durability': ('volatile', 'transient_local', 'system_default')}
 #: The nodes whose endpoints take qos_overrides (the viewer reads best effort on purpose).
 OVERRIDABLE = ('kinematics', 'collision', 'planner', 'recorder')
 QOS_PREFIX = 'qos_overrides.'
@@ -78,6 +80,11 @@ def _qos_nodes(name, value):
     if policy not in QOS_POLICIES:
         raise ValueError('-p %s: the overridable policies are %s, got %s'
                          % (name, ', '.join(QOS_POLICIES), policy))
+    entry = entries[topic]
+    if policy == 'durability' and not entry.durability_overridable:
+        raise ValueError('-p %s: durability is overridable only on %s'
+                         % (name, ', '.join(NAMESPACE + '/' + t.name for t in TOPICS
+                                            if t.durability_overridable)))
     allowed = QOS_POLICIES[policy]
     if allowed is None:
         if isinstance(value, bool) or not isinstance(value, int) or value < 1:
@@ -85,7 +92,6 @@ def _qos_nodes(name, value):
     elif value not in allowed:
         raise ValueError('-p %s: %s must be one of %s, got %r'
                          % (name, policy, ', '.join(allowed), value))
-    entry = entries[topic]
     nodes = [entry.publisher] if side == 'publisher' else list(entry.subscribers)
     return [n for n in nodes if n in OVERRIDABLE]
 

@@ -45,6 +45,9 @@ class Topic:
     depth: int
     transient_local: bool
     description: str
+    #: Whether ``qos_overrides.<topic>.<side>.durability`` is taken (besides history, depth
+    #: and reliability): the path, so that a stack's volatile publisher can be met.
+    durability_overridable: bool = False
 
 
 @dataclass(frozen=True)
@@ -96,7 +99,8 @@ TOPICS = (
     Topic('kinematics/markers', 'visualization_msgs/msg/MarkerArray', 'kinematics', ('viewer',),
           1, False, 'one box per bench at its true size, <= 10 Hz, only while subscribed'),
     Topic('path', 'nav_msgs/msg/Path', CLIENT, ('kinematics', 'recorder'), 1, True,
-          "a path of your own for the dragon to follow (poses' x, y; kinematics plays it)"),
+          "a path of your own for the dragon to follow (poses' x, y; kinematics plays it)",
+          durability_overridable=True),
 )
 
 SERVICES = (

@@ -74,6 +74,19 @@ def _on_incompatible(node, kind, name):
     return callback
 
 
+def _overriding_options(topic):
+    """Return the QoSOverridingOptions of ``topic``: durability too where the registry says."""
+    try:
+        durability = graph_topic(topic.lstrip('~/')).durability_overridable
+    except KeyError:   # not a topic of the graph's registry: the default policies
+        durability = False
+    if not durability:
+        return QoSOverridingOptions.with_default_policies(callback=_check)
+    return QoSOverridingOptions([QoSPolicyKind.HISTORY, QoSPolicyKind.DEPTH,
+                                 QoSPolicyKind.RELIABILITY, QoSPolicyKind.DURABILITY],
+                                callback=_check)
+
+
 def _create(node, factory, kind, topic, qos, *args, **kwargs):
     name = node.resolve_topic_name(topic)
     given = sorted('%s:=%r' % (key, override_value(node, key))
@@ -89,8 +102,7 @@ def _create(node, factory, kind, topic, qos, *args, **kwargs):
             warnings.simplefilter('ignore', UserWarning)
             # rclpy writes the overrides into the profile it is given: never the module's own.
             return factory(*args, qos.__class__(**_profile_fields(qos)),
-                           qos_overriding_options=QoSOverridingOptions.with_default_policies(
-                               callback=_check), **kwargs)
+                           qos_overriding_options=_overriding_options(topic), **kwargs)
     except (RuntimeError, InvalidQosOverridesError, ParameterException, ValueError) as error:
         raise QosOverrideError('invalid QoS override for the %s of %s (%s): %s' % (
             kind, name, ', '.join(given) or 'no override given', error)) from None

@@ -68,7 +68,9 @@ def bench_line_searches(quick):
     print('== minimal pitch, tolerance 1e-6 m, bracket [0.30, 0.55] m')
     methods = (('illinois', 'improved_golden') if quick
                else ('illinois', 'improved_golden', 'golden', 'bisection'))
-    pitch_search.pitch_feasibility(0.5)             # warm-up: imports, caches
+    # Warm-up: one whole search, so that every lazily imported module (scipy's k-d tree, loaded
+    # on first use since the start-up work of issue 23) and cache is in before the timing.
+    pitch_search.search_pitch(method='illinois')
     log = _CostLog()
     pitch_search.pitch_feasibility = log            # search_pitch looks it up at call time
     runs = {}
@@ -198,7 +200,7 @@ def main(argv):
     if not pitch_ok:
         print('MISSED: the Illinois pitch search target (>= 3x the improved golden section): '
               'certifying the feasible end, a clearance of ~8e-8 m, costs most of its time '
-              '(README, "Why two targets of issue #12 are missed")')
+              '(docs/performance.md)')
     if not bound_ok:
         print(f'MISSED: the bound method within 1e-4 m in <= 1/{BOUND_RATIO_TARGET:g} of the '
               'time of the GA')

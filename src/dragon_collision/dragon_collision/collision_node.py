@@ -30,7 +30,7 @@ from dragon_ros.cdr import CdrError, decode_pose_array, decode_state_time
 from dragon_ros.diagnostics import collision_status, HARDWARE_ID, Updater
 from dragon_ros.node_runner import run
 from dragon_ros.parameters import declare, declare_dragon, warn_unknown_overrides
-from dragon_ros.publishing import publish
+from dragon_ros.publishing import publish, wait_acked
 from dragon_ros.sequence_gaps import TopicGaps
 from geometry_msgs.msg import PoseArray
 import numpy as np
@@ -167,6 +167,11 @@ class CollisionNode(Node):
             contact.point.x, contact.point.y = point
             msg.contacts.append(contact)
         return msg
+
+    def finish(self, executor, hurry):
+        """After the stop: readers acknowledge the last contacts (``publishing.wait_acked``)."""
+        if not wait_acked((self._contacts_pub,), hurry):
+            self.get_logger().warning('stopped before every reader acknowledged the last contacts')
 
 
 def main(args=None):

@@ -37,7 +37,7 @@ from dragon_ros.introspection import introspect
 from dragon_ros.node_runner import run
 from dragon_ros.parameters import declare, declare_dragon
 from dragon_ros.parameters import warn_unknown_overrides
-from dragon_ros.publishing import publish
+from dragon_ros.publishing import publish, wait_acked
 from dragon_ros.sim_clock import PlaybackClock
 from dragon_ros.state_messages import bench_markers, handle_yaw, state_table, state_to_msg
 from geometry_msgs.msg import PoseArray
@@ -371,6 +371,13 @@ class KinematicsNode(Node):
             times.size, scenario.geometry.n_benches + 1, limit == MAX_TABLE_TIMES),
             state_budget())
         return scenario.state(times)
+
+    # --- stop -----------------------------------------------------------------------------
+
+    def finish(self, executor, hurry):
+        """After the stop: the readers acknowledge the last frames (``publishing.wait_acked``)."""
+        if not wait_acked((self._state_pub, self._pose_pub), hurry):
+            self.get_logger().warning('stopped before every reader acknowledged the last frames')
 
 
 def main(args=None):

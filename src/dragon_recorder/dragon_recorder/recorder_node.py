@@ -60,6 +60,7 @@ from dragon_ros.errors import ConfigError
 from dragon_ros.node_runner import run
 from dragon_ros.parameters import declare, declare_dragon, ParameterRefused
 from dragon_ros.parameters import warn_unknown_overrides
+from dragon_ros.rclpy_private import take_pending
 from dragon_ros.sequence_gaps import GapTracker
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.event_handler import SubscriptionEventCallbacks
@@ -259,6 +260,11 @@ class RecorderNode(Node):
             raise ConfigError('cannot subscribe: %s' % error) from None
 
     @property
+    def drained_subscriptions(self):
+        """Return the subscriptions a drain at the stop empties (``drain``)."""
+        return tuple(self._subscriptions_by_topic.values())
+
+    @property
     def bag_path(self):
         """Return the bag directory being written."""
         return self._sink.path
@@ -401,6 +407,11 @@ def drain(node, executor, hurry, idle_s=0.05, limit_s=DRAIN_LIMIT_S):
         empty += 1
         if (now - last >= idle_s and empty >= 2) or now >= deadline:
             break
+    # An idle-looking executor may only have run timers: take what the readers still hold.
+    for subscription in list(getattr(node, 'drained_subscriptions', ())):
+        if not executor.context.ok():
+            break
+        take_pending(subscription, hurry)
     return node.messages_received - start
 
 

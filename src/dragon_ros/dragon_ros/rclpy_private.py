@@ -9,13 +9,18 @@ The only place the nodes touch rclpy's private API, and why each use has no publ
   to warn about a misspelt key, which rclpy otherwise ignores silently, to check an override
   before declaring it (``override_value``: a bad value can then be refused with the reason
   while the parameter gets its default) and to quote a refused QoS override.
+- ``take_pending(subscription, hurry)``: take every message a subscription's reader already
+  holds, now, without the executor (``Subscription.handle.take_message``, what the executor
+  itself calls). The recorder's drain at a stop needs it: an executor's spin runs one ready
+  entity of its choosing (a timer may win twice in a row on a loaded machine), so "no message
+  for a while" cannot tell an empty reader from a busy executor; rclpy has no public take.
 
 Checked against rclpy 7.1.6 (Jazzy); if a release renames them, only this module changes.
 """
 
 from rclpy._rclpy_pybind11 import RCLError
 
-__all__ = ['RCLError', 'override_value', 'parameter_overrides']
+__all__ = ['RCLError', 'override_value', 'parameter_overrides', 'take_pending']
 
 
 def parameter_overrides(node):
@@ -27,3 +32,20 @@ def override_value(node, name, missing=None):
     """Return the value ``node`` was started with for parameter ``name`` (``missing`` if none)."""
     parameter = node._parameter_overrides.get(name)
     return missing if parameter is None else parameter.value
+
+
+def take_pending(subscription, hurry):
+    """
+    Call ``subscription``'s callback on each message its reader holds; return how many.
+
+    Stops when the reader is empty or ``hurry`` (Event-like) is set. Message-only callbacks.
+    """
+    taken = 0
+    while not hurry.is_set():
+        with subscription.handle:
+            taken_info = subscription.handle.take_message(subscription.msg_type, subscription.raw)
+        if taken_info is None:
+            return taken
+        subscription.callback(taken_info[0])
+        taken += 1
+    return taken

@@ -220,8 +220,35 @@ class CoilOutSpiral(_SpiralPiece):
         return (self.theta_start, self.theta_end)
 
 
+class _ByArcLength:
+    """What the pieces whose native parameter is their local arc length share (p = u)."""
+
+    u_min = 0.0
+    #: The native parameter grows with the local arc length.
+    p_sign = 1.0
+
+    @property
+    def u_max(self) -> float:
+        return self.length
+
+    @property
+    def p_range(self):
+        """Return (lowest, highest) native parameter (local arc length)."""
+        return (0.0, self.length)
+
+    def param(self, u, rough=False):
+        """Return the native parameter (the local arc length u itself)."""
+        return np.asarray(u, dtype=float)
+
+    def u_of(self, p):
+        return p
+
+    def du_dp(self, p):
+        return np.ones_like(p)
+
+
 @dataclass(frozen=True, eq=False)
-class ArcPiece:
+class ArcPiece(_ByArcLength):
     """
     Circular arc segment of a path.
 
@@ -275,24 +302,6 @@ class ArcPiece:
     def length(self) -> float:
         return self.radius * abs(self.sweep_angle)
 
-    @property
-    def u_min(self) -> float:
-        return 0.0
-
-    @property
-    def u_max(self) -> float:
-        return self.length
-
-    def param(self, u, rough=False):
-        """Return the native parameter (the local arc length u itself)."""
-        return np.asarray(u, dtype=float)
-
-    def u_of(self, p):
-        return p
-
-    def du_dp(self, p):
-        return np.ones_like(p)
-
     def _angle(self, p):
         return self.start_angle + self.sign * p / self.radius
 
@@ -319,16 +328,6 @@ class ArcPiece:
                          axis=-1)
         return point, np.stack((-self.sign * s, self.sign * c), axis=-1)
 
-    @property
-    def p_sign(self) -> float:
-        """Return +1: the native parameter is the local arc length."""
-        return 1.0
-
-    @property
-    def p_range(self):
-        """Return (lowest, highest) native parameter (local arc length)."""
-        return (0.0, self.length)
-
     def tangent_angle(self, p):
         return self._angle(p) + self.sign * 0.5 * math.pi
 
@@ -337,7 +336,7 @@ class ArcPiece:
 
 
 @dataclass(frozen=True, eq=False)
-class LinePiece:
+class LinePiece(_ByArcLength):
     """
     Straight segment of a path from ``start`` to ``end`` (m, (2,) each).
 
@@ -373,22 +372,6 @@ class LinePiece:
         return math.atan2(self.end[1] - self.start[1], self.end[0] - self.start[0])
 
     max_abs_curvature = 0.0
-    u_min = 0.0
-    p_sign = 1.0
-
-    @property
-    def u_max(self) -> float:
-        return self.length
-
-    def param(self, u, rough=False):
-        """Return the native parameter (the local arc length u itself)."""
-        return np.asarray(u, dtype=float)
-
-    def u_of(self, p):
-        return p
-
-    def du_dp(self, p):
-        return np.ones_like(p)
 
     def point(self, p):
         p = np.asarray(p, dtype=float)
@@ -405,11 +388,6 @@ class LinePiece:
     def point_and_dpoint(self, p):
         """Return (point (m), unit tangent), each p.shape + (2,)."""
         return self.point(p), self.tangent(p)
-
-    @property
-    def p_range(self):
-        """Return (lowest, highest) native parameter (local arc length)."""
-        return (0.0, self.length)
 
     def tangent_angle(self, p):
         return np.full(np.shape(p), self._angle)

@@ -1003,14 +1003,10 @@ PIECES = st.lists(st.fixed_dictionaries({
 
 def _path_fields(points, pieces):
     """Return (nav_msgs/Path, PathPiece list) of the drawn points and piece dicts."""
+    from dragon_bringup.parade import path_message
     from dragon_msgs.msg import PathPiece
-    from geometry_msgs.msg import Point, PoseStamped
-    from nav_msgs.msg import Path
-    path = Path()
-    for x, y in points:
-        pose = PoseStamped()
-        pose.pose.position.x, pose.pose.position.y = x, y
-        path.poses.append(pose)
+    from geometry_msgs.msg import Point
+    path = path_message(np.array(points, dtype=float).reshape(-1, 2))
     msgs = []
     for piece in pieces:
         fields = dict(piece)

@@ -45,17 +45,9 @@ def _loop():
     return np.column_stack((10.0 * np.sin(theta), 10.0 - 10.0 * np.cos(theta)))
 
 
-def _path(points, frame_id='dragon'):
-    from geometry_msgs.msg import PoseStamped
-    from nav_msgs.msg import Path
-    msg = Path()
-    msg.header.frame_id = frame_id
-    for x, y in np.asarray(points, dtype=float).tolist():
-        pose = PoseStamped()
-        pose.pose.position.x, pose.pose.position.y = x, y
-        pose.pose.orientation.w = 1.0
-        msg.poses.append(pose)
-    return msg
+def _path(points):
+    from dragon_bringup.parade import path_message
+    return path_message(points)
 
 
 @pytest.fixture

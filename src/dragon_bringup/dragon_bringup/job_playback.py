@@ -12,6 +12,7 @@ import math
 from pathlib import Path
 import time
 
+from dragon_kinematics.route import Route
 from dragon_recorder.bag_reader import read_bag
 from dragon_report import animation
 from dragon_report.summary import GraphRecord
@@ -187,6 +188,7 @@ class GraphRun:
                                            self.bag_path, view_ports)
         self.groups, self.services, self.playback, self.raw = [], {}, {}, {}
         self.route = {}
+        self.path = parade_path()   # the path of the job's own, for the planner and kinematics
         self.infra = None
         self.started = None
         self.session = ClientSession(on_viewer=lambda page, fox: say(
@@ -236,7 +238,7 @@ class GraphRun:
     def call_planner(self, planner_up):
         """Send the four planner requests; return {service: (future or None, sent at)}."""
         if planner_up:
-            calls = self.client.call_all(planner_requests(self.config, parade_path()))
+            calls = self.client.call_all(planner_requests(self.config, self.path))
         else:
             calls = {name: (None, time.monotonic()) for name in SERVICES}
             self.services = {name: {'error': 'planner not running: '
@@ -270,14 +272,13 @@ class GraphRun:
 
     def play_path(self):
         """Publish the parade loop on ``path``; wait until kinematics has played it to its end."""
-        points = parade_points()
-        length = float(math.fsum(math.dist(a, b) for a, b in zip(points, points[1:])))
+        length = Route.from_points(parade_points()).length   # what kinematics will play
         duration = length / self.config.head_speed
         client = self.client
         say('publishing a path of its own on %s/path: %s, %.2f m' % (
             client.get_namespace(), PARADE_TEXT, length))
         started = time.monotonic()
-        client.publish_path(parade_path())
+        client.publish_path(self.path)
         played = wait_until(lambda: client.last_scenario_time >= duration - 1e-6,
                             duration / self.time_scale + START_TIMEOUT_S, period=0.2)
         self.route = {'path': PARADE_TEXT, 'length_m': '%.6f' % length,

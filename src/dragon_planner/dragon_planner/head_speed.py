@@ -89,6 +89,15 @@ class HeadSpeedResult:
     iterations: int
 
 
+def chunked_envelope(grid, taus):
+    """Return max_k of ``grid(taus)`` (H, T) over the handles, GRID_CHUNK of taus at a time."""
+    m = np.empty(taus.size)
+    for i in range(0, taus.size, GRID_CHUNK):
+        checkpoint()
+        m[i:i + GRID_CHUNK] = grid(taus[i:i + GRID_CHUNK]).max(axis=0)
+    return m
+
+
 class _RatioField:
     """Speed ratios rho_k(tau) at unit head speed, tau = head travel (m) from the arc entry."""
 
@@ -105,11 +114,7 @@ class _RatioField:
 
     def envelope(self, taus):
         """Return max_k rho_k (T,) on taus (T,), placed GRID_CHUNK times at a time."""
-        m = np.empty(taus.size)
-        for i in range(0, taus.size, GRID_CHUNK):
-            checkpoint()
-            m[i:i + GRID_CHUNK] = self.grid(taus[i:i + GRID_CHUNK]).max(axis=0)
-        return m
+        return chunked_envelope(self.grid, taus)
 
     def frame(self, tau, n_handles):
         """Return rho (n_handles,) of the first n_handles handles at one tau (remembered)."""

@@ -26,7 +26,7 @@ from dragon_kinematics.roots import bounded_minimum
 from dragon_kinematics.route_chain import check_followable, handle_ratios, place_on_route
 import numpy as np
 
-from .head_speed import GRID_CHUNK, GRID_STEP_M, TIE_RTOL
+from .head_speed import chunked_envelope, GRID_STEP_M, TIE_RTOL
 
 __all__ = ['max_head_speed_on_route', 'RouteSpeedResult']
 
@@ -72,11 +72,7 @@ class _RouteRatios:
 
     def envelope(self, taus):
         """Return max_k |rho_k| (T,) on taus (T,), placed GRID_CHUNK heads at a time."""
-        m = np.empty(taus.size)
-        for i in range(0, taus.size, GRID_CHUNK):
-            checkpoint()
-            m[i:i + GRID_CHUNK] = self.grid(taus[i:i + GRID_CHUNK]).max(axis=0)
-        return m
+        return chunked_envelope(self.grid, taus)
 
     def frame(self, tau, n_handles):
         """Return |rho| (n_handles,) of the first n_handles handles with the head at tau."""

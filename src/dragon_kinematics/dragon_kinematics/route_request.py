@@ -24,7 +24,7 @@ ValueError: path: a path needs at least two distinct points
 import numpy as np
 
 from .inputs import HEAD_SPEED, PATH_POSES
-from .request_budget import check, Estimate
+from .request_budget import check, Estimate, PLACEMENT_BYTES
 from .route import Route
 from .route_chain import check_followable
 
@@ -98,7 +98,9 @@ def followability_estimate(route, geometry):
     links = geometry.link_lengths()
     steps = route.length / (float(links.min()) / 4.0) + 1.0
     handles = links.size + 1.0
-    return Estimate(2.0 * steps * handles, 257.0 * handles * 240.0 * 4.0,
+    # Memory: one chunk of 257 head positions of every handle, with four arrays' worth of
+    # working copies.
+    return Estimate(2.0 * steps * handles, 257.0 * handles * PLACEMENT_BYTES * 4.0,
                     'a %.6g m path, %d head positions x %d handles'
                     % (route.length, steps, handles),
                     'send a shorter path or a shorter chain (n_benches)')

@@ -227,3 +227,23 @@ def test_first_frame_waits_for_the_named_readers_not_for_any_subscriber(ros_cont
         executor.shutdown()
         for n in nodes:
             n.destroy_node()
+
+
+def test_loop_set_after_the_end_repeats_the_playback(kinematics):
+    """The stop message says 'set loop:=true to repeat': doing so after t_end plays again."""
+    from dragon_msgs.msg import DragonState
+    node, client, executor = kinematics   # 50 Hz, x10
+    times = []
+    client.create_subscription(DragonState, '/dragon_state',
+                               lambda m: times.append(m.scenario_time), 100)
+    from rclpy.parameter import Parameter
+    assert node.set_parameters_atomically([Parameter('t_start', value=1.0),
+                                           Parameter('t_end', value=2.0)]).successful
+    assert wait_for(lambda: node._stopped, liveness_s(0.3), executor)   # reached t_end = 2 s
+    executor.spin_once(timeout_sec=0.2)
+    seen = len(times)
+    assert all(r.successful for r in _set(node, loop=True))
+    # Frames again, from the window's start: t in [1, 2) once more, and more than one pass.
+    assert wait_for(lambda: sum(1 for t in times[seen:] if t < 1.5) >= 3, liveness_s(0.3),
+                    executor), times[seen:]
+    assert all(1.0 <= t <= 2.0 for t in times[seen:])

@@ -314,7 +314,9 @@ class KinematicsNode(Node):
         self._loop = self._playback.loop = values.get('loop', self._loop)
         self._frame_id = values.get('frame_id', self._frame_id)
         self._rate_hz = values.get('publish_rate_hz', self._rate_hz)
-        if set(values) - {'loop', 'frame_id', 'use_sim_time', 'time_scale'}:
+        # loop:=true after the playback reached t_end repeats it, as the stop message says.
+        repeat = values.get('loop') is True and self._stopped and self._stop_state == 'finished'
+        if repeat or set(values) - {'loop', 'frame_id', 'use_sim_time', 'time_scale'}:
             self._restart_playback()
             self.get_logger().info("parameters changed: playing '%s' from t = %g s"
                                    % (self._scenario_name, self._window[0]))

@@ -11,9 +11,10 @@ The only place the nodes touch rclpy's private API, and why each use has no publ
   while the parameter gets its default) and to quote a refused QoS override.
 - ``take_pending(subscription, hurry)``: take every message a subscription's reader already
   holds, now, without the executor (``Subscription.handle.take_message``, what the executor
-  itself calls). The recorder's drain at a stop needs it: an executor's spin runs one ready
-  entity of its choosing (a timer may win twice in a row on a loaded machine), so "no message
-  for a while" cannot tell an empty reader from a busy executor; rclpy has no public take.
+  itself calls, and ``_callback_type``, how it calls the callback). The recorder's drain at a
+  stop needs it: an executor's spin runs one ready entity of its choosing (a timer may win
+  twice in a row on a loaded machine), so "no message for a while" cannot tell an empty
+  reader from a busy executor; rclpy has no public take.
 
 Checked against rclpy 7.1.6 (Jazzy); if a release renames them, only this module changes.
 """
@@ -38,14 +39,18 @@ def take_pending(subscription, hurry):
     """
     Call ``subscription``'s callback on each message its reader holds; return how many.
 
-    Stops when the reader is empty or ``hurry`` (Event-like) is set. Message-only callbacks.
+    Stops when the reader is empty or ``hurry`` (Event-like) is set. The callback gets what the
+    executor would give it: the message, and its MessageInfo if it takes two arguments
+    (``Subscription._callback_type``, private too).
     """
+    from rclpy.subscription import Subscription
+    message_only = subscription._callback_type is Subscription.CallbackType.MessageOnly
     taken = 0
     while not hurry.is_set():
         with subscription.handle:
             taken_info = subscription.handle.take_message(subscription.msg_type, subscription.raw)
         if taken_info is None:
             return taken
-        subscription.callback(taken_info[0])
+        subscription.callback(*(taken_info[:1] if message_only else taken_info))
         taken += 1
     return taken

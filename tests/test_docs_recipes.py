@@ -13,13 +13,17 @@ not run. An HTML comment on the line before a block says how to run it:
 - ``<!-- run: N times with the graph -->`` — the same, the block run N times, each must pass;
 - ``<!-- run: saved as NAME -->`` — the block is a file the next blocks use, written as NAME;
 - ``<!-- run: interrupted after N s -->`` — a command that runs until Ctrl-C: SIGINT after N
-  s, and it must exit 0.
+  s, and it must exit 0. Such a command is a server that binds the ports it prints (the
+  viewer's 8765 and 8766), so it runs in a network namespace of its own (``unshare --net``,
+  loopback up) where those ports are free whatever else this machine runs (a ``make run``
+  beside the suite holds them for minutes); where no namespace can be made it runs as is.
 
 Recipes use real names (``answers``, ``my_dragon.yaml``, ``runs/my_bag``), no placeholders: a
 README edit that breaks a recipe turns this red.
 """
 
 from dataclasses import dataclass
+import functools
 import os
 from pathlib import Path
 import re
@@ -93,9 +97,23 @@ def _command(block, folder):
     return ['bash', '-e', '-o', 'pipefail', script.name]
 
 
+@functools.lru_cache(maxsize=1)
+def _own_network():
+    """Return the prefix that runs a command in a fresh network namespace, or () if none can."""
+    prefix = ('unshare', '--net', 'sh', '-c', 'ip link set lo up && exec "$@"', 'recipe')
+    try:
+        probe = subprocess.run(prefix + ('true',), capture_output=True, timeout=30)
+    except (OSError, subprocess.TimeoutExpired):
+        return ()
+    return prefix if probe.returncode == 0 else ()
+
+
 def _run(block, folder, interrupt_after=None):
-    """Run one block; return (exit code, output)."""
-    proc = subprocess.Popen(_command(block, folder), cwd=folder, stdout=subprocess.PIPE,
+    """Run one block (a server in a network of its own); return (exit code, output)."""
+    command = _command(block, folder)
+    if interrupt_after is not None:
+        command = list(_own_network()) + command
+    proc = subprocess.Popen(command, cwd=folder, stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True, start_new_session=True)
     try:
         if interrupt_after is not None:

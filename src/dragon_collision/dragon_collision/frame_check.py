@@ -124,7 +124,9 @@ def check_frame(positions, geometry, margin=0.0):
     positions = _check_positions(positions, geometry.n_handles)
     table = _table_template(geometry).copy()
     front, rear = positions[:-1], positions[1:]
-    center = np.multiply(0.5, front + rear, out=table[0:2].T)
+    # The centres contiguous (B, 2): the broad phase's pdist copies a strided view first.
+    center = 0.5 * (front + rear)
+    table[0:2] = center.T
     link = rear - front
     span = np.hypot(link[:, 0], link[:, 1])
     if span.min() <= 0.0:
@@ -259,7 +261,8 @@ def _check_table(table, center, radius, margin):
         maybe = maybe[np.lexsort((second[maybe], first[maybe]))]
     clearance, normal, point = _contacts(pairs.take(maybe, axis=2), gap[maybe])
     hit = clearance < margin
-    maybe, clearance, normal, point = maybe[hit], clearance[hit], normal[hit], point[hit]
+    if not hit.all():
+        maybe, clearance, normal, point = maybe[hit], clearance[hit], normal[hit], point[hit]
     return FrameCheck(first[maybe], second[maybe], margin - clearance, clearance, normal, point,
                       checked, least, min_pair)
 
@@ -268,16 +271,34 @@ def _gap(pairs):
     """
     SAT gaps (N,) m of the pairs (6, 2, N): table rows x [A, B] (``sat.sat_gap``).
 
-    ``sat.axis_gaps`` with A's and B's axes side by side: the same operations.
+    ``sat.axis_gaps`` with A's and B's axes side by side: the same operations in the same
+    order (so the same bits), done in place to spare the temporaries.
     """
     x, y, ux, uy, length, width = pairs
     dx, dy = x[1] - x[0], y[1] - y[0]
-    cos_ab = np.abs(ux[0] * ux[1] + uy[0] * uy[1])
-    sin_ab = np.abs(ux[0] * uy[1] - uy[0] * ux[1])
+    cos_ab = ux[0] * ux[1]
+    term = uy[0] * uy[1]
+    cos_ab += term
+    np.abs(cos_ab, out=cos_ab)
+    sin_ab = ux[0] * uy[1]
+    np.multiply(uy[0], ux[1], out=term)
+    sin_ab -= term
+    np.abs(sin_ab, out=sin_ab)
     other_length, other_width = length[::-1], width[::-1]
-    along = np.abs(dx * ux + dy * uy) - length - other_length * cos_ab - other_width * sin_ab
-    across = np.abs(dy * ux - dx * uy) - width - other_length * sin_ab - other_width * cos_ab
-    return np.maximum(along, across).max(axis=0)
+    # along = |dx ux + dy uy| - l - l' cos - w' sin; across = |dy ux - dx uy| - w - l' sin - w' cos
+    along, term = dx * ux, dy * uy
+    along += term
+    np.abs(along, out=along)
+    along -= length
+    along -= np.multiply(other_length, cos_ab, out=term)
+    along -= np.multiply(other_width, sin_ab, out=term)
+    across = dy * ux
+    across -= np.multiply(dx, uy, out=term)
+    np.abs(across, out=across)
+    across -= width
+    across -= np.multiply(other_length, sin_ab, out=term)
+    across -= np.multiply(other_width, cos_ab, out=term)
+    return np.maximum(along, across, out=along).max(axis=0)
 
 
 def _rectangles(columns, rows):

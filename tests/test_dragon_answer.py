@@ -146,6 +146,23 @@ def test_existing_files_are_kept_without_overwrite(tmp_path):
     assert not (tmp_path / 'result2.xlsx').exists()
 
 
+@pytest.mark.parametrize('where', ['a_file', 'a_file/below'])
+def test_an_unusable_out_folder_is_refused_before_computing(tmp_path, where):
+    (tmp_path / 'a_file').write_text('mine', encoding='utf-8')
+    done = run('q2', '--out', str(tmp_path / where), timeout=60.0)
+    assert done.returncode == 1
+    assert 'cannot write the contest files into' in done.stderr, done.stderr
+    assert 'Traceback' not in done.stderr and done.stdout == ''
+    assert (tmp_path / 'a_file').read_text(encoding='utf-8') == 'mine'
+
+
+def test_a_question_without_files_needs_no_out_folder(tmp_path):
+    (tmp_path / 'a_file').write_text('mine', encoding='utf-8')
+    done = run('q5', '--out', str(tmp_path / 'a_file'), timeout=60.0)
+    assert done.returncode == 0, done.stderr
+    assert number(r'q5: maximum head speed ([0-9.]+) m/s', done.stdout) == [MAX_HEAD_SPEED_M_S]
+
+
 def test_overwrite_replaces_and_one_question_writes_only_its_files(tmp_path):
     (tmp_path / 'result2.csv').write_text('mine', encoding='utf-8')
     done = run('q2', '--out', str(tmp_path), '--overwrite')

@@ -16,8 +16,9 @@ the current folder):
 The answers are ``dragon_report.answers``' functions, the ones the main job's report calls;
 each question imports only the cores it needs (inside its function), so ``q1`` never loads the
 collision or planner packages.  Existing contest files are not overwritten without
-``--overwrite``: the run stops before computing anything, names them and exits with 1.  A bad
-argument prints the usage and exits with 2.  Units: m, s, m/s.
+``--overwrite``: the run stops before computing anything, names them and exits with 1, as it
+does when DIR cannot be made (a file, a read-only place).  A bad argument prints the usage and
+exits with 2.  Units: m, s, m/s.
 """
 
 import argparse
@@ -117,7 +118,13 @@ def main(argv=None):
         print('dragon_answer: not overwriting %s (pass --overwrite to replace them)'
               % ', '.join(str(p) for p in existing), file=sys.stderr)
         return 1
-    out.mkdir(parents=True, exist_ok=True)
+    if any(FILES[q] for q in wanted):
+        try:
+            out.mkdir(parents=True, exist_ok=True)
+        except OSError as error:
+            print('dragon_answer: cannot write the contest files into %s: %s'
+                  % (out, error.strerror or error), file=sys.stderr)
+            return 1
     from .answers import ReportConfig
     config = ReportConfig(dragon=args.dragon).validate()
     if not args.dragon.is_contest():

@@ -10,6 +10,7 @@ bag is read here again with a typestore built ONLY from the bag's own message de
 import math
 import os
 import signal
+import socket
 import subprocess
 import time
 
@@ -126,11 +127,23 @@ def test_bag_reads_back_completely_from_its_own_definitions(job):
         assert float(rows[0].split(' | ')[2]) > 0.0
 
 
-def test_bad_arguments_exit_2():
-    proc = subprocess.run([executable('dragon_bringup', 'dragon_main_job'), '--duration', '-1'],
+@pytest.mark.parametrize('args, named', [(('--duration', '-1'), 'duration'),
+                                         (('--view-ports', '99999', '1'), 'view-ports')])
+def test_bad_arguments_exit_2(args, named):
+    proc = subprocess.run([executable('dragon_bringup', 'dragon_main_job'), *args],
                           capture_output=True, text=True, timeout=liveness_s(0.3))
     assert proc.returncode == 2
-    assert 'duration' in proc.stderr
+    assert named in proc.stderr and 'usage: dragon_main_job' in proc.stderr
+
+
+def test_an_out_folder_that_cannot_be_made_is_refused(tmp_path):
+    (tmp_path / 'a_file').write_text('mine')
+    proc = subprocess.run([executable('dragon_bringup', 'dragon_main_job'), '--no-graph',
+                           '--quick', '--out', str(tmp_path / 'a_file')],
+                          capture_output=True, text=True, timeout=liveness_s(0.3))
+    assert proc.returncode == 1, proc.stdout + proc.stderr
+    assert 'cannot make a run folder in' in proc.stderr and 'Traceback' not in proc.stderr
+    assert (tmp_path / 'a_file').read_text() == 'mine'
 
 
 def _children_of_run(run_dir):
@@ -151,18 +164,26 @@ def _children_of_run(run_dir):
     return pids
 
 
-def test_sigint_brings_the_graph_down(tmp_path):
-    """SIGINT during playback: exit 130 within the stop budget, no node left, folder named."""
+def test_sigint_brings_the_graph_down(tmp_path, taken):
+    """
+    SIGINT during playback: exit 130 within the stop budget, no node left, folder named.
+
+    The viewer is given a port held by this test: a viewer that cannot start is said before
+    the playback, and the job plays on.
+    """
     proc = subprocess.Popen(
         [executable('dragon_bringup', 'dragon_main_job'), '--quick', '--duration', '60',
-         '--out', str(tmp_path)], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-        env=os.environ.copy())
+         '--view-ports', str(taken.getsockname()[1]), '0', '--out', str(tmp_path)],
+        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=os.environ.copy())
     lines = []
     try:
         for line in proc.stdout:
             lines.append(line.rstrip('\n'))
             if 'kinematics plays' in line:
                 break
+        # The viewer's port is held here: the job says so and goes on without it.
+        said = [ln for ln in lines if 'the viewer is not running' in ln]
+        assert said and 'Address already in use' in said[0], '\n'.join(lines)
         run = next(p for p in tmp_path.iterdir() if p.is_dir())
         assert _children_of_run(run), 'no node of the run is running:\n' + '\n'.join(lines)
         started = time.monotonic()
@@ -178,6 +199,15 @@ def test_sigint_brings_the_graph_down(tmp_path):
     assert seconds < liveness_s(0.25)
     assert lines[-1] == 'run folder: %s' % run.resolve()
     assert _children_of_run(run) == []
+
+
+@pytest.fixture
+def taken():
+    """A loopback TCP port held (listening) for the test: no server can bind it."""
+    with socket.socket() as held:
+        held.bind(('127.0.0.1', 0))
+        held.listen()
+        yield held
 
 
 def test_animations_are_written_and_linked(job):

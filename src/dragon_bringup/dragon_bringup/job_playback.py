@@ -216,6 +216,13 @@ class GraphRun:
         planner_up = infra.running('planner')
         if not planner_up:
             say('the planner is not running: %s' % infra.tail('planner', 3))
+        if self.view_ports:
+            # Heard on /diagnostics once it listens, or gone (a port taken): said either way.
+            wait_until(lambda: client.viewer is not None or not infra.running('viewer'),
+                       START_TIMEOUT_S)
+            if not infra.running('viewer'):
+                say('the viewer is not running (the job goes on without it): %s'
+                    % infra.tail('viewer', 2))
         # Recorder and collision subscribe to the poses before kinematics publishes a frame.
         if not wait_until(lambda: client.subscribers('handle_poses') >= 2
                           and client.subscribers('dragon_state') >= 3, START_TIMEOUT_S):

@@ -23,9 +23,11 @@ Options: --params FILE and -p NAME:=VALUE (the dragon: every answer, table, figu
 summary are for it, and every node gets it), --out DIR (default runs/), --duration S (wall
 seconds of playback) or --time-scale X,
 --t-end S (scenario end; default the coil-in limit), --quick (reduced report), --no-graph
-(report only), --view-ports FOXGLOVE PAGE (default 8765 8766), --no-view. Exit code 0 when
-every step gave its answer, 1 otherwise (the folder is still written), 130 on SIGINT /
-SIGTERM (the graph is brought down first; no report then).
+(report only), --view-ports FOXGLOVE PAGE (default 8765 8766; a viewer that cannot bind them
+is said before the playback, and the job goes on without it), --no-view. Exit code 0 when
+every step gave its answer, 1 otherwise (the folder is still written; 1 before anything runs
+when no run folder can be made in --out), 2 on a bad argument, 130 on SIGINT / SIGTERM (the
+graph is brought down first; no report then).
 Node overrides go in ``<run>/job_params.yaml``, a second ``--params-file`` with node-keyed
 sections (it wins whatever the order of the shared file's sections; the run folder keeps it).
 Child output: ``<run>/logs/<node>.log``. Modules: ``job_playback`` (the nodes as processes,
@@ -74,6 +76,9 @@ def parse_args(argv):
         value = getattr(args, name)
         if value is not None and not (math.isfinite(value) and value > 0.0):
             parser.error('--%s must be finite and positive' % name.replace('_', '-'))
+    if not all(0 <= port <= 65535 for port in args.view_ports):
+        parser.error('--view-ports must be two TCP ports in 0 .. 65535 (0 = any free port), '
+                     'got %d %d' % tuple(args.view_ports))
     return args
 
 
@@ -90,7 +95,12 @@ def main(argv=None):
         signal.signal(sig, _interrupt)
     config = (ReportConfig.quick(args.dragon) if args.quick
               else ReportConfig(dragon=args.dragon))
-    run_dir = new_run_dir(args.out).resolve()
+    try:
+        run_dir = new_run_dir(args.out).resolve()
+    except OSError as error:
+        print('dragon_main_job: cannot make a run folder in %s: %s'
+              % (args.out, error.strerror or error), file=sys.stderr)
+        return 1
     say('run folder %s' % run_dir)
     code = 0
     graph, answers = None, None

@@ -45,6 +45,9 @@ def test_node_stops_cleanly_on_a_signal(package, executable, name, sig, ros_node
     assert proc.popen.returncode == 0, output
     assert seconds < bound, output
     assert 'Traceback' not in output and 'Fatal' not in output, output
+    # rclpy prints this for a callback task that failed unseen (a queued one meeting the
+    # executor's destroyed guard condition): a stop a user sees must not say it.
+    assert 'never retrieved' not in output, output
 
 
 # A node whose last work waits for the second signal: it prints where it is, so the test sends

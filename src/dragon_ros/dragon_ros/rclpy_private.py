@@ -15,13 +15,23 @@ The only place the nodes touch rclpy's private API, and why each use has no publ
   stop needs it: an executor's spin runs one ready entity of its choosing (a timer may win
   twice in a row on a loaded machine), so "no message for a while" cannot tell an empty
   reader from a busy executor; rclpy has no public take.
+- ``wait_handed_out(executor, timeout_s)``: wait until the callback tasks an executor has
+  handed to its threads are done (``Executor._tasks``). ``Executor.shutdown`` in this rclpy does
+  not wait for them (its ``if not self._is_shutdown`` comes right after the line that sets it)
+  and then destroys the guard condition a queued task still triggers when its callback group
+  is busy: the task fails with InvalidHandle and rclpy prints "The following exception was
+  never retrieved" at the kinematics node's every other stop. No public call tells when a
+  MultiThreadedExecutor's threads are idle.
 
 Checked against rclpy 7.1.6 (Jazzy); if a release renames them, only this module changes.
 """
 
+import time
+
 from rclpy._rclpy_pybind11 import RCLError
 
-__all__ = ['RCLError', 'override_value', 'parameter_overrides', 'take_pending']
+__all__ = ['RCLError', 'override_value', 'parameter_overrides', 'take_pending',
+           'wait_handed_out']
 
 
 def parameter_overrides(node):
@@ -54,3 +64,24 @@ def take_pending(subscription, hurry):
         subscription.callback(*(taken_info[:1] if message_only else taken_info))
         taken += 1
     return taken
+
+
+def wait_handed_out(executor, timeout_s):
+    """
+    Wait at most ``timeout_s`` s until every task ``executor`` handed out is done; return whether.
+
+    Called after the last spin and before ``executor.shutdown()`` (module docstring). An
+    executor without the task list (another rclpy) returns True at once.
+    """
+    tasks, lock = getattr(executor, '_tasks', None), getattr(executor, '_tasks_lock', None)
+    if tasks is None or lock is None:
+        return True
+    deadline = time.monotonic() + timeout_s
+    while True:
+        with lock:
+            pending = [entry[0] for entry in tasks if not entry[0].done()]
+        if not pending:
+            return True
+        if time.monotonic() >= deadline:
+            return False
+        time.sleep(0.002)

@@ -10,7 +10,8 @@ the start script, and a wait set built in that window raised RCLError instead of
 ``shutdown`` destroys the node while the context is still valid; a further signal then ends the
 process at once (a shutdown that hangs must not leave a node that no signal stops: seen, a
 kinematics node spinning on after its start script was killed, with both signals ignored), and
-the executor's wait for running callbacks is bounded (``SHUTDOWN_WAIT_S``).
+the executor's wait for running callbacks is bounded (``SHUTDOWN_WAIT_S``) and made before
+rclpy's ``Executor.shutdown``, which does not wait for them (``rclpy_private.wait_handed_out``).
 
 A node with last work to do before shutdown (the recorder drains what DDS already delivered)
 must not have a callback cut in the middle by the KeyboardInterrupt: ``signal_flags.StopFlags``
@@ -25,6 +26,7 @@ import sys
 import rclpy
 from rclpy.signals import SignalHandlerOptions
 
+from .rclpy_private import wait_handed_out
 from .signal_flags import SIGNALS
 
 WAKE_PERIOD_S = 0.1
@@ -55,6 +57,7 @@ def shutdown(executor, node):
     """Stop ``executor`` (waits for running callbacks), destroy ``node`` (or None), shut down."""
     for sig in SIGNALS:
         signal.signal(sig, _exit_now)
+    wait_handed_out(executor, SHUTDOWN_WAIT_S)   # rclpy's shutdown does not wait for them
     executor.shutdown(timeout_sec=SHUTDOWN_WAIT_S)
     if node is not None:
         node.destroy_node()

@@ -203,7 +203,7 @@ def test_sigint_brings_the_graph_down(tmp_path, taken):
 
 @pytest.fixture
 def taken():
-    """A loopback TCP port held (listening) for the test: no server can bind it."""
+    """Hold a loopback TCP port (listening) for the test: no server can bind it."""
     with socket.socket() as held:
         held.bind(('127.0.0.1', 0))
         held.listen()

@@ -1,18 +1,8 @@
 """take_pending empties a reader without the executor, calling each callback as rclpy would."""
 
-import os
 import threading
 
 import pytest
-
-
-@pytest.fixture
-def context():
-    import rclpy
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=int(os.environ.get('ROS_DOMAIN_ID', '0')))
-    yield context
-    rclpy.try_shutdown(context=context)
 
 
 @pytest.mark.parametrize('with_info', [False, True])

@@ -1,19 +1,7 @@
 """wait_handed_out: a MultiThreadedExecutor's queued callbacks are done before its shutdown."""
 
-import os
 import threading
 import time
-
-import pytest
-
-
-@pytest.fixture
-def context():
-    import rclpy
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=int(os.environ.get('ROS_DOMAIN_ID', '0')))
-    yield context
-    rclpy.try_shutdown(context=context)
 
 
 def test_the_tasks_handed_to_the_threads_finish_before_it_returns(context):

@@ -15,18 +15,18 @@ The only place the nodes touch rclpy's private API, and why each use has no publ
   stop needs it: an executor's spin runs one ready entity of its choosing (a timer may win
   twice in a row on a loaded machine), so "no message for a while" cannot tell an empty
   reader from a busy executor; rclpy has no public take.
-- ``wait_handed_out(executor, timeout_s)``: wait until the callback tasks an executor has
-  handed to its threads are done (``Executor._tasks``). ``Executor.shutdown`` in this rclpy does
-  not wait for them (its ``if not self._is_shutdown`` comes right after the line that sets it)
-  and then destroys the guard condition a queued task still triggers when its callback group
-  is busy: the task fails with InvalidHandle and rclpy prints "The following exception was
-  never retrieved" at the kinematics node's every other stop. No public call tells when a
-  MultiThreadedExecutor's threads are idle.
+- ``wait_handed_out(executor, timeout_s)``: wait until the work a MultiThreadedExecutor has
+  handed to its thread pool is done (``MultiThreadedExecutor._executor``, the pool, and its
+  ``_max_workers``). ``Executor.shutdown`` in this rclpy does not wait for it (its ``if not
+  self._is_shutdown`` comes right after the line that sets it) and then destroys the guard
+  condition a queued handler still triggers when its callback group is busy: the handler
+  fails with InvalidHandle and rclpy prints "The following exception was never retrieved" at
+  the kinematics node's every other stop. No public call tells when the pool is idle.
 
 Checked against rclpy 7.1.6 (Jazzy); if a release renames them, only this module changes.
 """
 
-import time
+import threading
 
 from rclpy._rclpy_pybind11 import RCLError
 
@@ -68,20 +68,32 @@ def take_pending(subscription, hurry):
 
 def wait_handed_out(executor, timeout_s):
     """
-    Wait at most ``timeout_s`` s until every task ``executor`` handed out is done; return whether.
+    Wait at most ``timeout_s`` s until ``executor``'s thread pool ran its work; return whether.
 
-    Called after the last spin and before ``executor.shutdown()`` (module docstring). An
-    executor without the task list (another rclpy) returns True at once.
+    Called after the last spin and before ``executor.shutdown()`` (module docstring). One
+    holding task per pool thread is queued behind the work: once every thread holds one, no
+    thread runs anything else, so everything queued before is done. Tasks suspended on a future
+    (a coroutine waiting for a reply) are not waited for: they are not in the pool. An executor
+    without a pool (SingleThreadedExecutor runs its callbacks itself) returns True at once.
     """
-    tasks, lock = getattr(executor, '_tasks', None), getattr(executor, '_tasks_lock', None)
-    if tasks is None or lock is None:
+    pool = getattr(executor, '_executor', None)
+    workers = getattr(pool, '_max_workers', None)
+    if pool is None or not workers:
         return True
-    deadline = time.monotonic() + timeout_s
-    while True:
-        with lock:
-            pending = [entry[0] for entry in tasks if not entry[0].done()]
-        if not pending:
-            return True
-        if time.monotonic() >= deadline:
-            return False
-        time.sleep(0.002)
+    barrier = threading.Barrier(workers + 1, timeout=timeout_s)
+
+    def hold():
+        try:
+            barrier.wait()
+        except threading.BrokenBarrierError:
+            pass
+    try:
+        for _ in range(workers):
+            pool.submit(hold)
+    except RuntimeError:            # the pool is shut down already: nothing runs in it
+        return True
+    try:
+        barrier.wait()
+    except threading.BrokenBarrierError:
+        return False
+    return True

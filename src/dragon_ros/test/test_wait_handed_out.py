@@ -1,11 +1,12 @@
 """wait_handed_out: a MultiThreadedExecutor's queued callbacks are done before its shutdown."""
 
+from concurrent.futures import ThreadPoolExecutor
 import threading
 import time
 
 
-def test_the_tasks_handed_to_the_threads_finish_before_it_returns(context):
-    """Slow timer callbacks in one exclusive group: every task is done once it returns True."""
+def test_the_work_handed_to_the_threads_is_done_when_it_returns(context):
+    """Slow timer callbacks in one exclusive group: every handed-out task is done after it."""
     import rclpy
     from rclpy.executors import MultiThreadedExecutor
     from dragon_ros.rclpy_private import wait_handed_out
@@ -22,9 +23,11 @@ def test_the_tasks_handed_to_the_threads_finish_before_it_returns(context):
         while not running.is_set():
             executor.spin_once(timeout_sec=0.1)
         executor.spin_once(timeout_sec=0.0)       # more tasks queued behind the running one
-        assert wait_handed_out(executor, 5.0)
         with executor._tasks_lock:
-            assert all(task.done() for task, *_ in executor._tasks)
+            handed = [task for task, *_ in executor._tasks]
+        assert handed and not all(task.done() for task in handed)
+        assert wait_handed_out(executor, 5.0)
+        assert all(task.done() for task in handed)
     finally:
         for timer in timers:
             node.destroy_timer(timer)
@@ -32,13 +35,19 @@ def test_the_tasks_handed_to_the_threads_finish_before_it_returns(context):
         node.destroy_node()
 
 
-def test_a_task_that_never_ends_is_waited_for_only_until_the_bound():
-    from rclpy.task import Future
+def test_a_thread_that_never_ends_is_waited_for_only_until_the_bound():
     from dragon_ros.rclpy_private import wait_handed_out
 
-    class Stuck:
-        _tasks, _tasks_lock = [(Future(), None, None)], threading.Lock()
-    started = time.monotonic()
-    assert not wait_handed_out(Stuck(), 0.05)
-    assert 0.05 <= time.monotonic() - started < 5.0
-    assert wait_handed_out(object(), 0.05)      # no task list: nothing to wait for
+    class Pooled:
+        _executor = ThreadPoolExecutor(max_workers=2)
+    release = threading.Event()
+    Pooled._executor.submit(release.wait)
+    try:
+        started = time.monotonic()
+        assert not wait_handed_out(Pooled(), 0.1)
+        assert 0.1 <= time.monotonic() - started < 5.0
+    finally:
+        release.set()
+        Pooled._executor.shutdown(wait=True)
+    assert wait_handed_out(Pooled(), 0.1)        # a pool shut down runs nothing
+    assert wait_handed_out(object(), 0.1)        # no pool: nothing to wait for

@@ -264,6 +264,13 @@ class RosProbe:
         with self._lock:
             return (name, self._namespace) in self._node.get_node_names_and_namespaces()
 
+    def twice_in_graph(self, names):
+        """Return the fully qualified names of ``names`` the ROS graph lists more than once."""
+        with self._lock:
+            listed = self._node.get_node_names_and_namespaces()
+        return sorted('%s/%s' % (self._namespace, name) for name in set(names)
+                      if listed.count((name, self._namespace)) > 1)
+
     def heard_from(self, pids):
         """Return the fully qualified names of our nodes (``pids``) heard on /diagnostics."""
         host = socket.gethostname()
@@ -428,8 +435,11 @@ def _supervise(graph, args, stop, show, started, probe=None):
                 _say('graph up in %.1f s\n%s' % (now - started, status_table(statuses)))
             elif now > ready_deadline:
                 announced = True
-                _say('not every node appeared within %g s; still running\n%s'
-                     % (args.ready_timeout, status_table(statuses)))
+                twice = probe.twice_in_graph([s.name for s in statuses]) if probe else []
+                _say('not every node appeared within %g s%s; still running\n%s'
+                     % (args.ready_timeout, '; in the ROS graph twice (another node of the '
+                        'name, not ours): ' + ', '.join(twice) if twice else '',
+                        status_table(statuses)))
             if announced and args.duration is not None:
                 end = now + args.duration
         if show.is_set():
@@ -445,13 +455,17 @@ def _supervise(graph, args, stop, show, started, probe=None):
 
 def _reporting(probe, own, statuses):
     """
-    Whether every node has been heard on /diagnostics (at 1 Hz, after the first second).
+    Whether every node was heard on /diagnostics and no name of theirs is in the graph twice.
 
-    By then the probe has also had the time to hear another graph's nodes, so "up" is never
-    said beside someone else's graph.
+    A node of another graph under our namespace is usually heard on /diagnostics before ours
+    are; on a loaded machine it can be heard later (seen: ours after 2.2 s, the other graph's
+    not yet), but the graph already lists its name a second time. "Up" waits until the
+    stranger is heard and refused, so it is never said beside someone else's graph.
     """
     if probe is None:
         return True
+    if probe.twice_in_graph([s.name for s in statuses]):
+        return False
     return {NAMESPACE + '/' + s.name for s in statuses} <= probe.heard_from(own)
 
 

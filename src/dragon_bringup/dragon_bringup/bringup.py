@@ -215,7 +215,9 @@ class RosProbe:
     node under the namespace from another process than ours is a stranger (another graph); the
     viewer says there where to watch it (``dragon_ros.diagnostics.viewer_addresses``).
     A node killed with SIGKILL stays in the graph until DDS notices (its participant's lease), so
-    right after such a restart "up" may mean the old entry; it is exact for normal starts.
+    right after such a restart "up" may mean the old entry, and a restart before "graph up" is
+    announced holds the announcement until the old entry is gone (a name listed twice is taken
+    for another graph's node until then); it is exact for normal starts.
     """
 
     def __init__(self, namespace=NAMESPACE):

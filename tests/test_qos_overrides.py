@@ -144,13 +144,16 @@ def test_an_override_that_matches_no_endpoint_is_named_with_the_valid_ones(ros_n
                       'qos_overrides./dragon/handle_posez.subscription.depth:=5', '-p',
                       'qos_overrides./dragon/contacts.publisher.durability:=volatile',
                       namespace='/dragon')
+    warned = ["parameter override '%s' is not a parameter" % name
+              for name in ('qos_overrides./dragon/handle_posez.subscription.depth',
+                           'qos_overrides./dragon/contacts.publisher.durability')]
     try:
-        assert wait_for(lambda: 'the qos_overrides of this node' in proc.output()
-                        and 'durability' in proc.output(), liveness_s(0.3)), proc.output()
+        # One warning line each, printed one after the other: wait for both (a loaded machine
+        # let the test read the output between the two).
+        assert wait_for(lambda: all(line in proc.output() for line in warned),
+                        liveness_s(0.3)), proc.output()
         output = proc.output()
-        for name in ('qos_overrides./dragon/handle_posez.subscription.depth',
-                     'qos_overrides./dragon/contacts.publisher.durability'):
-            assert "parameter override '%s' is not a parameter" % name in output, output
+        assert output.count('the qos_overrides of this node') >= 2, output
         assert 'qos_overrides./dragon/handle_poses.subscription.depth' in output, output
     finally:
         proc.stop()

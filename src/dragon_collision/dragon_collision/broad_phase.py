@@ -49,6 +49,19 @@ def order_statistic(values, fraction):
     return float(np.partition(flat, k)[k])
 
 
+def _common_radius(radius):
+    """
+    Return the common query radius (m) of a frame's benches for ``circle_pairs``.
+
+    Their median, or the largest when more than an eighth are above the median; the few larger
+    ones (the head bench) are queried on their own.
+    """
+    common = order_statistic(radius, 0.5)
+    if np.count_nonzero(radius > common) > len(radius) // 8:
+        common = float(radius.max())
+    return common
+
+
 def circle_pairs(points, radius, common, reach):
     """
     Index pairs (i < j) of circles whose gap |p_j - p_i| - r_i - r_j is at most ``reach``.
@@ -210,12 +223,7 @@ def candidate_pairs(center, radius, reach=0.0, skip_adjacent=True, sort=True):
     if len(radius) < 2:
         empty = np.zeros(0, dtype=np.intp)
         return empty, empty
-    # One query radius fits the common benches (the median); the few larger ones (the head
-    # bench) are queried on their own, unless there are many of them.
-    common = order_statistic(radius, 0.5)
-    if np.count_nonzero(radius > common) > len(radius) // 8:
-        common = float(radius.max())
-    first, second = circle_pairs(center, radius, common, reach)
+    first, second = circle_pairs(center, radius, _common_radius(radius), reach)
     if skip_adjacent:
         keep = second - first > 1
         first, second = first[keep], second[keep]
@@ -255,11 +263,7 @@ class FramePairs:
         else:
             from scipy.spatial import cKDTree
             self._tree = cKDTree(center)
-            # One query radius for the common benches; the few larger ones (the head) on their
-            # own (as candidate_pairs).
-            self._common = order_statistic(radius, 0.5)
-            if np.count_nonzero(radius > self._common) > len(radius) // 8:
-                self._common = float(radius.max())
+            self._common = _common_radius(radius)
             self._big = np.flatnonzero(radius > self._common)
 
     def within(self, reach):

@@ -76,11 +76,6 @@ def time_labels(times) -> list:
 ENGINES = ('rustpy_xlsxwriter', 'xlsxwriter', 'openpyxl')
 
 
-def _rounded(matrix):
-    """Rows of Python floats rounded to 6 decimals (``_rounded_array``'s values)."""
-    return _rounded_array(matrix).tolist()
-
-
 def _rounded_array(matrix):
     """
     Float array rounded to 6 decimals (correctly rounded, as ``round``), no -0.0.

@@ -166,13 +166,13 @@ def test_unknown_engine_is_refused(tmp_path):
 
 def test_rounding_is_pythons_correct_rounding():
     """The vectorised rounding against ``round(v, 6)``, ties and near-ties included."""
-    from dragon_report.contest_tables import _rounded
+    from dragon_report.contest_tables import _rounded_array
     rng = np.random.default_rng(12)
     ties = (np.arange(-2000, 2000) + 0.5) * 1e-6 * rng.integers(1, 10 ** 5, 4000)
     values = np.concatenate([rng.uniform(-20.0, 20.0, 20000), ties, np.nextafter(ties, 0.0),
                              np.nextafter(ties, 1.0), [-0.0, -1e-9, 1e17, -3.5e-7]])
     expected = [round(v, 6) + 0.0 for v in values.tolist()]
-    got = _rounded(values[None, :])[0]
+    got = _rounded_array(values[None, :]).tolist()[0]
     assert got == expected
     assert all(str(v) != '-0.0' for v in got)
 

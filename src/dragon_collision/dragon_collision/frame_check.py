@@ -271,34 +271,16 @@ def _gap(pairs):
     """
     SAT gaps (N,) m of the pairs (6, 2, N): table rows x [A, B] (``sat.sat_gap``).
 
-    ``sat.axis_gaps`` with A's and B's axes side by side: the same operations in the same
-    order (so the same bits), done in place to spare the temporaries.
+    ``sat.axis_gaps`` with A's and B's axes side by side: the same operations.
     """
     x, y, ux, uy, length, width = pairs
     dx, dy = x[1] - x[0], y[1] - y[0]
-    cos_ab = ux[0] * ux[1]
-    term = uy[0] * uy[1]
-    cos_ab += term
-    np.abs(cos_ab, out=cos_ab)
-    sin_ab = ux[0] * uy[1]
-    np.multiply(uy[0], ux[1], out=term)
-    sin_ab -= term
-    np.abs(sin_ab, out=sin_ab)
+    cos_ab = np.abs(ux[0] * ux[1] + uy[0] * uy[1])
+    sin_ab = np.abs(ux[0] * uy[1] - uy[0] * ux[1])
     other_length, other_width = length[::-1], width[::-1]
-    # along = |dx ux + dy uy| - l - l' cos - w' sin; across = |dy ux - dx uy| - w - l' sin - w' cos
-    along, term = dx * ux, dy * uy
-    along += term
-    np.abs(along, out=along)
-    along -= length
-    along -= np.multiply(other_length, cos_ab, out=term)
-    along -= np.multiply(other_width, sin_ab, out=term)
-    across = dy * ux
-    across -= np.multiply(dx, uy, out=term)
-    np.abs(across, out=across)
-    across -= width
-    across -= np.multiply(other_length, sin_ab, out=term)
-    across -= np.multiply(other_width, cos_ab, out=term)
-    return np.maximum(along, across, out=along).max(axis=0)
+    along = np.abs(dx * ux + dy * uy) - length - other_length * cos_ab - other_width * sin_ab
+    across = np.abs(dy * ux - dx * uy) - width - other_length * sin_ab - other_width * cos_ab
+    return np.maximum(along, across).max(axis=0)
 
 
 def _rectangles(columns, rows):

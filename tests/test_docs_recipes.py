@@ -15,8 +15,8 @@ not run. An HTML comment on the line before a block says how to run it:
 - ``<!-- run: interrupted after N s -->`` — a command that runs until Ctrl-C: SIGINT after N
   s, and it must exit 0. Such a command is a server that binds the ports it prints (the
   viewer's 8765 and 8766), so it runs in a network namespace of its own (``unshare --net``,
-  loopback up) where those ports are free whatever else this machine runs (a ``make run``
-  beside the suite holds them for minutes); where no namespace can be made it runs as is.
+  loopback up) where those ports are free whatever else this machine runs (another test's
+  viewer, a ``make run``); where no namespace can be made it runs as is.
 
 Recipes use real names (``answers``, ``my_dragon.yaml``, ``runs/my_bag``), no placeholders: a
 README edit that breaks a recipe turns this red.

@@ -48,6 +48,10 @@ from .processes import shared_params_file
 from .supervisor import ChildSpec, GraphError, RestartPolicy, Supervisor
 
 STOP_TIMEOUT_S = 5.0
+#: How long (s) the probe listens before it may say "graph up": a DDS participant that misses
+#: another's first announcements finds it at the next periodic one (Fast DDS: every 3 s; seen
+#: here: a fresh participant listed a running graph's nodes after 0.03-3.08 s, idle or loaded).
+DISCOVERY_SETTLE_S = 4.0
 RECORDER = 'recorder'
 VIEWER = 'viewer'
 GRAPH_NODES = tuple(n.name for n in NODES if n.name not in (RECORDER, VIEWER))
@@ -232,6 +236,7 @@ class RosProbe:
         self._context = rclpy.Context()
         rclpy.init(args=[], context=self._context,
                    signal_handler_options=SignalHandlerOptions.NO)
+        self.created = time.monotonic()   # discovery counts from here (DISCOVERY_SETTLE_S)
         self._node = rclpy.create_node('_dragon_bringup_%d' % os.getpid(),
                                        context=self._context, enable_rosout=False,
                                        start_parameter_services=False)
@@ -461,11 +466,16 @@ def _reporting(probe, own, statuses):
 
     A node of another graph under our namespace is usually heard on /diagnostics before ours
     are; on a loaded machine it can be heard later (seen: ours after 2.2 s, the other graph's
-    not yet), but the graph already lists its name a second time. "Up" waits until the
-    stranger is heard and refused, so it is never said beside someone else's graph.
+    not yet), but the graph already lists its name a second time. Both need the other graph's
+    participants discovered, which can take one DDS announcement period (seen: "graph up" 1.8
+    s after start, the running graph heard 0.3 s later), so "up" also waits until the probe has
+    listened for ``DISCOVERY_SETTLE_S``: a stranger is heard and refused first, and "up" is
+    never said beside someone else's graph.
     """
     if probe is None:
         return True
+    if time.monotonic() - probe.created < DISCOVERY_SETTLE_S:
+        return False
     if probe.twice_in_graph([s.name for s in statuses]):
         return False
     return {NAMESPACE + '/' + s.name for s in statuses} <= probe.heard_from(own)

@@ -19,7 +19,8 @@ pytestmark = pytest.mark.graph
 
 N_BENCHES = 5000
 # The node's peak with 5000 benches is ~90 MiB here; answering the two requests refused below
-# took it to 400 MiB.
+# took it to 400 MiB before the budget (20 DragonStates alone, where a fast machine answers
+# them: ~150 MiB, 135 MiB measured at 4000 benches).
 PEAK_RSS_MIB = 250
 
 
@@ -51,16 +52,44 @@ def _call(client, srv_type, name, request):
     return response
 
 
-@pytest.mark.parametrize('name,count', [('get_state_table', 301), ('get_state', 20)])
-def test_a_request_over_the_budget_is_refused_with_the_reason(client, kinematics, name, count):
-    from dragon_msgs import srv
-    srv_type = {'get_state_table': srv.GetStateTable, 'get_state': srv.GetState}[name]
-    response = _call(client, srv_type, name, srv_type.Request(
-        times=[float(t) for t in range(count)]))
+def _assert_chain_at_start(x, y):
+    """Assert the chain at t = 0 (closed form): head at (8.8, 0), handles one link apart."""
+    assert abs(x[0] - 8.8) < 1e-12 and abs(y[0]) < 1e-12
+    links = np.hypot(np.diff(x), np.diff(y))
+    assert abs(links[0] - 2.86) < 1e-9 and np.all(np.abs(links[1:] - 1.65) < 1e-9)
+
+
+def test_a_table_over_the_memory_budget_is_refused_with_the_reason(client, kinematics):
+    """301 x 5001 x (240 + 170) B = 617 MB > 256 MiB: refused on every machine."""
+    from dragon_msgs.srv import GetStateTable
+    response = _call(client, GetStateTable, 'get_state_table',
+                     GetStateTable.Request(times=[float(t) for t in range(301)]))
     assert not response.success
     assert 'would need about' in response.message, response.message
-    assert '%d times x %d handles' % (count, N_BENCHES + 1) in response.message
+    assert '301 times x %d handles' % (N_BENCHES + 1) in response.message
     assert 'n_benches' in response.message
+    assert peak_rss_mib(kinematics.pid) < PEAK_RSS_MIB
+
+
+def test_states_over_the_time_budget_are_refused_or_answered_within_it(client, kinematics):
+    """
+    20 x 5001 DragonStates count 3.0e6 placements: 2 s at the README machine's 1.5e6/s.
+
+    The time budget (1 s) scales with the throughput the node measured, so a machine more than
+    three times faster answers; then the states must be right and the memory within bounds.
+    """
+    from dragon_msgs.srv import GetState
+    response = _call(client, GetState, 'get_state',
+                     GetState.Request(times=[float(t) for t in range(20)]))
+    if response.success:
+        assert len(response.states) == 20
+        handles = response.states[0].handles
+        _assert_chain_at_start(np.array([p.position.x for p in handles]),
+                               np.array([p.position.y for p in handles]))
+    else:
+        assert 'would need about' in response.message, response.message
+        assert '20 times x %d handles' % (N_BENCHES + 1) in response.message
+        assert "the state services' 1 s" in response.message and 'n_benches' in response.message
     assert peak_rss_mib(kinematics.pid) < PEAK_RSS_MIB
 
 
@@ -72,9 +101,6 @@ def test_a_request_within_the_budget_is_answered(client, kinematics):
     assert response.handle_count == N_BENCHES + 1
     record_figure('kinematics: peak RSS with %d benches' % N_BENCHES,
                   '%.0f MiB' % peak_rss_mib(kinematics.pid))
-    x = np.asarray(response.x).reshape(N_BENCHES + 1, 3)[:, 0]
-    y = np.asarray(response.y).reshape(N_BENCHES + 1, 3)[:, 0]
-    assert abs(x[0] - 8.8) < 1e-12 and abs(y[0]) < 1e-12
-    links = np.hypot(np.diff(x), np.diff(y))
-    assert abs(links[0] - 2.86) < 1e-9 and np.all(np.abs(links[1:] - 1.65) < 1e-9)
+    _assert_chain_at_start(np.asarray(response.x).reshape(N_BENCHES + 1, 3)[:, 0],
+                           np.asarray(response.y).reshape(N_BENCHES + 1, 3)[:, 0])
     assert peak_rss_mib(kinematics.pid) < PEAK_RSS_MIB

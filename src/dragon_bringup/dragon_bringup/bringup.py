@@ -38,6 +38,7 @@ import time
 
 from dragon_kinematics.inputs import DRAGON_BY_NAME
 from dragon_report.dragon_params import dragon_from_params
+from dragon_ros import domain_id
 from dragon_ros.params_layers import dump_sections, layered_params, load_params_file
 from dragon_ros.signal_flags import SignalFlag
 
@@ -356,6 +357,10 @@ def main(argv=None):
         check_args(args)
     except ValueError as error:   # before any node starts: the usage and exit code 2
         parser.error(str(error))
+    unusable = domain_id.problem()
+    if unusable:   # every node would refuse it; Fast DDS would end this process in the probe
+        _say('cannot start the graph: %s' % unusable)
+        return 1
     stop, show = SignalFlag(), SignalFlag()
     previous = {sig: signal.signal(sig, stop.raise_flag)
                 for sig in (signal.SIGINT, signal.SIGTERM)}

@@ -44,6 +44,7 @@ import time
 from dragon_report.answers import coil_in_limit_answer, compute_answers, ReportConfig, with_ga
 from dragon_report.dragon_params import add_dragon_options, dragon_of_args
 from dragon_report.run_folder import build_report, new_run_dir
+from dragon_ros import domain_id
 
 from .job_playback import JobError, run_graph, say
 from .planner_calls import ga_from_plan
@@ -76,6 +77,9 @@ def parse_args(argv):
         value = getattr(args, name)
         if value is not None and not (math.isfinite(value) and value > 0.0):
             parser.error('--%s must be finite and positive' % name.replace('_', '-'))
+    unusable = None if args.no_graph else domain_id.problem()
+    if unusable:
+        parser.error('cannot start the graph: %s' % unusable)
     if not all(0 <= port <= 65535 for port in args.view_ports):
         parser.error('--view-ports must be two TCP ports in 0 .. 65535 (0 = any free port), '
                      'got %d %d' % tuple(args.view_ports))

@@ -21,4 +21,5 @@ Modules:
 - ``diagnostics``     /diagnostics at 1 Hz: a small updater and each node's status functions
 - ``introspection``   parameter ``service_introspection``: service calls on ``_service_event``
 - ``rclpy_private``   the only uses of rclpy's private API, and why
+- ``domain_id``       ROS_DOMAIN_ID checked before rclpy starts (pure)
 """

@@ -14,7 +14,7 @@ second SIGINT / SIGTERM raises ``hurry`` (``is_set()``), which it polls to cut i
 Exit codes: 0
 after a signal, ``EXIT_CONFIG_ERROR`` (2) when the node refuses its configuration
 (``ConfigError``: one line on stderr, no traceback), 2 as well when rcl refuses the command line
-itself.
+itself or ROS_DOMAIN_ID names a domain DDS cannot use (``domain_id``).
 
 >>> EXIT_CONFIG_ERROR
 2
@@ -24,7 +24,7 @@ import sys
 
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 
-from . import signals
+from . import domain_id, signals
 from .errors import ConfigError, EXIT_CONFIG_ERROR
 from .rclpy_private import RCLError
 from .signal_flags import StopFlags
@@ -54,6 +54,10 @@ def run(factory, name, args=None, executor_factory=SingleThreadedExecutor):
         0 after SIGINT / SIGTERM, 2 for a configuration error.
 
     """
+    unusable = domain_id.problem()
+    if unusable:   # else Fast DDS ends the process inside node creation, without a reason
+        print('%s: cannot initialise ROS: %s' % (name, unusable), file=sys.stderr)
+        return EXIT_CONFIG_ERROR
     try:
         signals.init(args=args)
     except RCLError as error:   # rcl refuses a malformed --ros-args

@@ -1,0 +1,60 @@
+"""
+ROS_DOMAIN_ID read before rclpy starts: a domain DDS cannot use is refused with the reason.
+
+rcl refuses a ROS_DOMAIN_ID that is not an integer, but takes any integer: a negative one as
+its "default domain" (0, silently), and one above 232 although DDS has no ports for it (the
+DDSI-RTPS port mapping gives domain d the ports 7400 + 250 d + offsets, above 65535 beyond
+d = 232). Fast DDS then ends the process from inside node creation, exit code 1, with one log
+line and no word from the program. Every process of the project that joins the graph (each
+node, the start script, the main job) asks ``problem`` first. Pure: no rclpy.
+
+>>> problem({'ROS_DOMAIN_ID': '7'}) is None, problem({}) is None, problem({'ROS_DOMAIN_ID': ' '})
+(True, True, None)
+>>> print(problem({'ROS_DOMAIN_ID': '300'})[:57])
+ROS_DOMAIN_ID=300: DDS has no ports for a domain above 232
+"""
+
+import os
+
+__all__ = ['problem', 'MAX_DOMAIN_ID']
+
+VARIABLE = 'ROS_DOMAIN_ID'
+#: The largest domain whose DDS ports fit in 16 bits (7400 + 250 x 232 + 10 + 2 x 62 = 65534).
+MAX_DOMAIN_ID = 232
+_HINT = "use 0..%d (0..101 keeps clear of Linux's ephemeral ports)" % MAX_DOMAIN_ID
+
+
+def problem(environ=None):
+    """
+    Return why ``environ``'s ROS_DOMAIN_ID cannot be used, or None when it can (or is unset).
+
+    Parameters
+    ----------
+    environ : mapping, optional
+        The environment (default ``os.environ``); empty or blank counts as unset, as in rcl.
+
+    Returns
+    -------
+    str or None
+        One line naming the value, the rule and the values to use.
+
+    Examples
+    --------
+    >>> print(problem({'ROS_DOMAIN_ID': '-1'})[:45])
+    ROS_DOMAIN_ID=-1 is negative (rcl would take
+
+    """
+    value = (os.environ if environ is None else environ).get(VARIABLE, '')
+    if not value.strip():
+        return None
+    try:
+        domain = int(value.strip(), 10)
+    except ValueError:
+        return '%s=%r is not an integer: %s' % (VARIABLE, value, _HINT)
+    if domain < 0:
+        return ('%s=%s is negative (rcl would take it for the default domain, 0): %s'
+                % (VARIABLE, value.strip(), _HINT))
+    if domain > MAX_DOMAIN_ID:
+        return ('%s=%d: DDS has no ports for a domain above %d (7400 + 250 x domain + offsets '
+                'must stay below 65536); %s' % (VARIABLE, domain, MAX_DOMAIN_ID, _HINT))
+    return None

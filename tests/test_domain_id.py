@@ -1,0 +1,56 @@
+"""
+A ROS_DOMAIN_ID that DDS cannot use, tried as a stranger would: every executable refuses it.
+
+Before, ``ROS_DOMAIN_ID=300`` ended each node, the start script and the main job inside node
+creation with exit code 1 and only Fast DDS's log line ("Calculated port number is too high"),
+and ``ROS_DOMAIN_ID=-1`` ran silently in domain 0. Now each says which value, why and what to
+use, before joining any graph. The reference for the limit is the DDSI-RTPS port mapping
+(``test_domain_id_limit`` in src/dragon_ros/test), not the code's constant.
+"""
+
+import os
+import subprocess
+
+from graph_helpers import Bringup, executable, RosProcess
+from liveness import liveness_s
+import pytest
+
+pytestmark = pytest.mark.graph
+
+BAD = {'300': 'DDS has no ports for a domain above 232', '-1': 'is negative',
+       '7x': 'is not an integer'}
+
+
+def _env(value):
+    env = os.environ.copy()
+    env['ROS_DOMAIN_ID'] = value
+    return env
+
+
+@pytest.mark.parametrize('value', sorted(BAD))
+def test_a_node_refuses_the_domain_with_the_reason(value):
+    proc = RosProcess('dragon_kinematics', 'kinematics_node', env=_env(value))
+    code = proc.popen.wait(liveness_s(0.3))
+    out = proc.output()
+    assert code == 2, out
+    assert 'kinematics: cannot initialise ROS: ROS_DOMAIN_ID=' in out, out
+    assert BAD[value] in out and 'use 0..232' in out and 'RTPS' not in out, out
+
+
+def test_the_start_script_refuses_it_before_any_node_starts():
+    proc = Bringup('--no-planner', env=_env('300'))
+    code = proc.popen.wait(liveness_s(0.3))
+    out = proc.output()
+    proc.close()
+    assert code == 1, out
+    assert 'dragon_bringup: cannot start the graph: ROS_DOMAIN_ID=300' in out, out
+    assert 'started (pid' not in out and 'RTPS' not in out, out
+
+
+def test_the_main_job_refuses_it_as_a_usage_error():
+    done = subprocess.run([executable('dragon_bringup', 'dragon_main_job'), '--quick'],
+                          env=_env('300'), capture_output=True, text=True,
+                          timeout=liveness_s(0.3))
+    assert done.returncode == 2, done.stderr
+    assert 'cannot start the graph: ROS_DOMAIN_ID=300' in done.stderr, done.stderr
+    assert 'usage: dragon_main_job' in done.stderr

@@ -277,9 +277,10 @@ class KinematicsNode(Node):
         """Play ``route`` (a RouteScenario) from its first point; ValueError if refused."""
         with self._lock:
             previous, self._route = self._route, route
-        result = self.set_parameters([Parameter('scenario', value=PATH),
-                                      Parameter('t_start', value=0.0),
-                                      Parameter('t_end', value=0.0)])[0]
+        # Atomically: one check, one restart and one log line for the three (they were three).
+        result = self.set_parameters_atomically([Parameter('scenario', value=PATH),
+                                                 Parameter('t_start', value=0.0),
+                                                 Parameter('t_end', value=0.0)])
         if not result.successful:
             with self._lock:
                 self._route = previous

@@ -1,8 +1,7 @@
 """
 Benchmark of routes of your own: one frame on long polylines, its scaling, and first contact.
 
-Run: PYTHONPATH=src/dragon_kinematics:src/dragon_collision .venv/bin/python
-benchmarks/bench_route.py
+Run: scripts/ros_env.sh python benchmarks/bench_route.py
 
 1. One frame of the contest's 224 handles on a 10,000-vertex polyline (a 500 m meander, the
    whole chain on it): ``place_on_route`` against a naive placement written here, each handle
@@ -14,6 +13,11 @@ benchmarks/bench_route.py
 3. ``first_contact_on_route`` on a 100 m polyline loop that brings the head back across its own
    body, against the all-pairs search (every pair all along, ``use_repeats=False``): the same
    contact, >= CONTACT_RATIO_TARGET x faster.
+4. A 100,000-pose ``nav_msgs/Path`` (the most a path may have) from its serialized bytes to its
+   (x, y) positions, as the kinematics node takes the ``path`` topic: ``dragon_ros.cdr.
+   decode_path_points`` against rclpy's ``deserialize_message`` and a list of the positions
+   (what the node did before, holding the GIL). The same positions, >= DECODE_RATIO_TARGET x
+   faster.
 
 Ratios are taken in one process, best of several runs; exit status 1 on a missed target.
 """
@@ -32,6 +36,7 @@ import numpy as np
 FRAME_RATIO_TARGET = 10.0
 SLOPE_TARGET = 0.2
 CONTACT_RATIO_TARGET = 1.5
+DECODE_RATIO_TARGET = 100.0
 LINKS = BenchGeometry().link_lengths()
 
 
@@ -137,8 +142,35 @@ def contact_ratio():
     return same and t_all / t_ours >= CONTACT_RATIO_TARGET
 
 
+def decode_ratio(n=100000):
+    from dragon_ros.cdr import decode_path_points
+    from geometry_msgs.msg import PoseStamped
+    from nav_msgs.msg import Path
+    from rclpy.serialization import deserialize_message, serialize_message
+    xy = meander(n)
+    path = Path()
+    path.header.frame_id = 'map'
+    for x, y in xy.tolist():
+        pose = PoseStamped()
+        pose.header.frame_id = 'map'
+        pose.pose.position.x, pose.pose.position.y = x, y
+        path.poses.append(pose)
+    data = serialize_message(path)
+
+    def rclpy_points():
+        return np.array([(p.pose.position.x, p.pose.position.y)
+                         for p in deserialize_message(data, Path).poses])
+    same = np.array_equal(decode_path_points(data), rclpy_points())
+    t_ours = best_of(lambda: decode_path_points(data), 5)
+    t_rclpy = best_of(rclpy_points, 2)
+    print(f'a {n:,}-pose nav_msgs/Path to positions: from its bytes {t_ours * 1e3:.1f} ms, '
+          f'rclpy {t_rclpy * 1e3:.0f} ms: {t_rclpy / t_ours:.0f}x (target >= '
+          f'{DECODE_RATIO_TARGET:g}x), same positions: {same}')
+    return same and t_rclpy / t_ours >= DECODE_RATIO_TARGET
+
+
 def main():
-    results = [frame_ratio(), frame_slope(), contact_ratio()]
+    results = [frame_ratio(), frame_slope(), contact_ratio(), decode_ratio()]
     if not all(results):
         print('MISSED a target')
         return 1

@@ -7,15 +7,20 @@ Both take a path of a client's own (``route_request``: the poses of a ``nav_msgs
 refused with the reason: the service answers ``success: false``, a message on the topic is
 logged (throttled) and shown on /diagnostics as '<node>: path'; the node keeps playing what it
 played before. ``path`` is RELIABLE + TRANSIENT_LOCAL, depth 1 (a path published before the
-node started still arrives; ``graph_names``), overridable (``qos_overrides``).
+node started still arrives; ``graph_names``), overridable (``qos_overrides``). It is taken as
+bytes and its positions read from them (``dragon_ros.cdr.decode_path_points``): rclpy's own
+deserialisation of a 100,000-pose path held the GIL for 1.6 s, and the node's frames with it;
+bytes that are not little-endian CDR go to rclpy's.
 """
 
 import threading
 
 from dragon_msgs.srv import SetPath
 from dragon_ros import qos_overrides
+from dragon_ros.cdr import CdrError, decode_path_points
 from dragon_ros.diagnostics import OK, WARN
 from nav_msgs.msg import Path
+from rclpy.serialization import deserialize_message
 
 from .request_budget import state_budget
 from .route_request import followed_route
@@ -40,7 +45,7 @@ class PathInput:
         self._lock = threading.Lock()
         self._last = (OK, 'no path received yet')
         self.subscription = qos_overrides.subscription(
-            node, Path, 'path', self._on_path, PATH_QOS, callback_group=callback_group)
+            node, Path, 'path', self._on_path, PATH_QOS, callback_group=callback_group, raw=True)
         self.service = node.create_service(SetPath, '~/set_path', self._on_set_path,
                                            callback_group=callback_group)
 
@@ -59,9 +64,9 @@ class PathInput:
         with self._lock:
             self._last = (WARN, 'refused the last path (%s): %s' % (source, reason))
 
-    def _on_path(self, msg):
+    def _on_path(self, data):
         try:
-            length, duration = self._accept(msg, [], 0.0, 'path')
+            length, duration = self._accept(_path_points(data), [], 0.0, 'path')
         except ValueError as error:  # includes RouteError, OverBudget
             self._refused('topic path', error)
             self._node.get_logger().error(
@@ -86,3 +91,14 @@ class PathInput:
         """Return (level, message, {}) of the last path: what plays, or why it was refused."""
         with self._lock:
             return self._last + ({},)
+
+
+def _path_points(data):
+    """Return the (N, 2) positions of serialized nav_msgs/Path bytes; ValueError if unreadable."""
+    try:
+        return decode_path_points(data)
+    except CdrError as error:
+        try:   # big-endian or another encapsulation: rclpy reads what it can
+            return deserialize_message(data, Path)
+        except Exception:  # noqa: B902 - rclpy raises several types for bad bytes
+            raise ValueError('not a readable nav_msgs/Path: %s' % error) from None

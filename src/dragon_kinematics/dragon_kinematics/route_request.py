@@ -35,13 +35,20 @@ def route_points(path):
     """
     Return the (N, 2) positions (m) of a ``nav_msgs/Path``-like object's poses.
 
-    Raises ValueError for more than ``PATH_POSES.high`` poses or a pose without a position.
+    ``path`` may also be those positions already, an (N, 2) array (read from the message's
+    bytes: ``dragon_ros.cdr.decode_path_points``). Raises ValueError for more than
+    ``PATH_POSES.high`` poses or a pose without a position.
     """
-    poses = path.poses
-    if len(poses) > PATH_POSES.high:
-        raise ValueError('at most %d poses, got %d' % (PATH_POSES.high, len(poses)))
+    if isinstance(path, np.ndarray):
+        points = path.reshape(-1, 2).astype(float)
+    else:
+        points = path.poses
+    if len(points) > PATH_POSES.high:
+        raise ValueError('at most %d poses, got %d' % (PATH_POSES.high, len(points)))
+    if isinstance(points, np.ndarray):
+        return points
     try:
-        return np.array([(p.pose.position.x, p.pose.position.y) for p in poses], dtype=float)
+        return np.array([(p.pose.position.x, p.pose.position.y) for p in points], dtype=float)
     except (AttributeError, TypeError, ValueError):
         raise ValueError('every pose needs a position (x, y)') from None
 
@@ -52,8 +59,8 @@ def route_from_request(path, pieces):
 
     Parameters
     ----------
-    path : nav_msgs/Path or alike
-        ``path.poses[i].pose.position.x, .y`` in m.
+    path : nav_msgs/Path or alike, or ndarray
+        ``path.poses[i].pose.position.x, .y`` in m, or those positions as an (N, 2) array.
     pieces : sequence of dragon_msgs/PathPiece or alike
         Used when ``path`` has no poses.
 
@@ -75,7 +82,7 @@ def route_from_request(path, pieces):
     [0.0, 5.0]
 
     """
-    if len(path.poses):
+    if len(path if isinstance(path, np.ndarray) else path.poses):
         try:
             return Route.from_points(route_points(path))
         except ValueError as error:

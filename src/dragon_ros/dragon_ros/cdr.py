@@ -1,6 +1,11 @@
 """
 Direct CDR encoding of the hot-path messages: PoseArray, DragonState and the bench MarkerArray.
 
+Decoding too, where rclpy's objects cost more than the message is worth: the collision node's
+PoseArray frames, and a ``nav_msgs/Path``'s positions (``decode_path_points``: rclpy took 1.6 s
+to build the 100,000 PoseStamped objects of a long path, holding the GIL, which stalled the
+kinematics node's stream; the bytes are read in milliseconds).
+
 Building 224 rosidl Pose objects field by field costs milliseconds per frame in Python; writing the
 serialized form straight from numpy arrays costs microseconds, and rclpy publishes serialized
 bytes as they are (``Publisher.publish(bytes)``). The layout is classic little-endian CDR as ROS 2
@@ -230,3 +235,84 @@ def decode_state_time(data):
         raise CdrError('truncated before the scenario time')
     (scenario_time,) = struct.unpack_from('<d', body, offset)
     return sec, nanosec, scenario_time
+
+
+def _string_end(body, offset, what):
+    """Return the offset after the CDR string at ``offset`` (length, bytes, NUL); CdrError."""
+    if offset + 4 > len(body):
+        raise CdrError('truncated before the %s' % what)
+    (length,) = struct.unpack_from('<I', body, offset)
+    end = offset + 4 + length
+    if length < 1 or end > len(body) or body[end - 1] != 0:
+        raise CdrError('%s of length %d does not fit in %d bytes' % (what, length, len(body)))
+    return end
+
+
+def _pose_offsets(body, count, first):
+    """Return the offsets of the ``count`` poses (each after its PoseStamped header)."""
+    offsets = np.empty(count, dtype=np.int64)
+    offset = first
+    for k in range(count):
+        offset += _pad(offset, 4)
+        offset = _string_end(body, offset + 8, 'frame_id of pose %d' % k)
+        offset += _pad(offset, 8)
+        offsets[k] = offset
+        offset += 56
+    if offset > len(body):
+        raise CdrError('%d poses do not fit in %d bytes' % (count, len(body)))
+    return offsets
+
+
+def decode_path_points(data):
+    """
+    Return the (N, 2) x, y (m) of the poses of serialized nav_msgs/Path bytes.
+
+    Poses whose headers all carry frame_ids of one length (the usual case: one frame, or none)
+    are read as one strided array; others pose by pose. Raises CdrError on truncated or
+    malformed bytes, or bytes that are not little-endian CDR (decode those with rclpy).
+
+    Examples
+    --------
+    >>> from rclpy.serialization import serialize_message
+    >>> from nav_msgs.msg import Path
+    >>> from geometry_msgs.msg import PoseStamped
+    >>> path = Path(poses=[PoseStamped(), PoseStamped()])
+    >>> path.poses[1].pose.position.x = 3.0
+    >>> decode_path_points(serialize_message(path)).tolist()
+    [[0.0, 0.0], [3.0, 0.0]]
+
+    """
+    data = bytes(data)
+    if len(data) < 4 + 12 or data[:4] != _ENCAPSULATION:
+        raise CdrError('not a little-endian CDR message (%d bytes)' % len(data))
+    body = memoryview(data)[4:]
+    offset = _string_end(body, 8, 'frame_id')
+    offset += _pad(offset, 4)
+    if offset + 4 > len(body):
+        raise CdrError('truncated before the pose count')
+    (count,) = struct.unpack_from('<I', body, offset)
+    offset += 4
+    if count > (len(body) - offset) // 64:   # each PoseStamped takes at least 64 bytes
+        raise CdrError('%d poses cannot fit in %d bytes' % (count, len(body)))
+    if count == 0:
+        return np.empty((0, 2))
+    first = _pose_offsets(body, 1, offset)[0]
+    if count == 1:
+        return np.frombuffer(body, dtype='<f8', count=2, offset=int(first)).reshape(1, 2).copy()
+    # Poses 1.. start 8-aligned; with equal frame_id lengths they are a fixed stride apart.
+    start = int(first) + 56
+    (length,) = struct.unpack_from('<I', body, start + 8) if start + 12 <= len(body) else (0,)
+    head = 12 + length + _pad(12 + length, 8)
+    stride = head + 56
+    if length >= 1 and start + (count - 1) * stride <= len(body):
+        lengths = np.ndarray((count - 1,), dtype='<u4', buffer=body, offset=start + 8,
+                             strides=(stride,))
+        nuls = np.ndarray((count - 1,), dtype=np.uint8, buffer=body,
+                          offset=start + 12 + length - 1, strides=(stride,))
+        if np.all(lengths == length) and not nuls.any():
+            rest = np.ndarray((count - 1, 2), dtype='<f8', buffer=body, offset=start + head,
+                              strides=(stride, 8))
+            first_xy = np.frombuffer(body, dtype='<f8', count=2, offset=int(first))
+            return np.vstack((first_xy, rest))
+    return np.array([struct.unpack_from('<2d', body, int(o))
+                     for o in _pose_offsets(body, count, offset)], dtype=float)

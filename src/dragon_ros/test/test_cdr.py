@@ -104,3 +104,49 @@ def test_marker_array_round_trips_through_rclpy(count, frame_id, ns):
     got = rclpy_serialization.deserialize_message(encoded, visualization_msgs.MarkerArray)
     assert got == expected
     assert len(encoded) == len(rclpy_serialization.serialize_message(expected))
+
+
+def _path(top_frame, frames, points):
+    """Build a nav_msgs/Path with rclpy's types: pose k in frame ``frames[k]`` at points[k]."""
+    from nav_msgs.msg import Path
+    msg = Path()
+    msg.header.frame_id = top_frame
+    for frame, (x, y) in zip(frames, points.tolist()):
+        pose = geometry_msgs.PoseStamped()
+        pose.header.frame_id, pose.header.stamp.sec = frame, 7
+        pose.pose.position.x, pose.pose.position.y, pose.pose.position.z = x, y, 1.5
+        pose.pose.orientation.w = 1.0
+        msg.poses.append(pose)
+    return msg
+
+
+@pytest.mark.parametrize('top_frame', ['', 'm', 'map', 'odom_frame'])
+@pytest.mark.parametrize('frames', [[], [''], ['map'], [''] * 5, ['map'] * 300, ['odom'] * 7,
+                                    ['a', 'bb', 'ccc', '', 'map', 'a' * 13],
+                                    ['map'] * 4 + ['odom'] + ['map'] * 3])
+def test_path_points_equal_rclpy_deserialisation(top_frame, frames):
+    """Fixed-stride and pose-by-pose layouts; every frame_id length modulo 8 on both sides."""
+    from nav_msgs.msg import Path
+    from dragon_ros.cdr import decode_path_points
+    points = np.random.default_rng(len(frames)).normal(size=(len(frames), 2)) * 1e3
+    data = rclpy_serialization.serialize_message(_path(top_frame, frames, points))
+    expected = [(p.pose.position.x, p.pose.position.y)
+                for p in rclpy_serialization.deserialize_message(data, Path).poses]
+    got = decode_path_points(data)
+    assert got.shape == (len(frames), 2)
+    np.testing.assert_array_equal(got, np.array(expected, dtype=float).reshape(-1, 2))
+
+
+def test_malformed_path_bytes_are_refused():
+    from dragon_ros.cdr import decode_path_points
+    points = np.arange(20.0).reshape(10, 2)
+    data = rclpy_serialization.serialize_message(_path('map', ['map'] * 10, points))
+    for cut in (3, 10, 20, 40, len(data) - 1):
+        with pytest.raises(CdrError):
+            decode_path_points(data[:cut])
+    with pytest.raises(CdrError, match='little-endian'):
+        decode_path_points(b'\x00\x00' + data[2:])    # big-endian CDR: left to rclpy
+    huge = bytearray(data)
+    huge[4 + 12 + 4:4 + 12 + 8] = (2 ** 31).to_bytes(4, 'little')   # the pose count
+    with pytest.raises(CdrError, match='cannot fit'):
+        decode_path_points(bytes(huge))

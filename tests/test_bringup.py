@@ -395,6 +395,27 @@ def test_parameter_layers_and_duration(tmp_path, ros_node, bringup):
 
 
 @pytest.mark.graph
+def test_graph_up_waits_for_discovery_even_with_a_short_ready_timeout(bringup):
+    """
+    Say "graph up" DISCOVERY_SETTLE_S (4 s) after the start at the earliest.
+
+    A 1 s --ready-timeout does not make the script say that nodes which are up did not appear.
+    """
+    from dragon_bringup.bringup import DISCOVERY_SETTLE_S
+    proc = bringup('--no-collision', '--no-planner', '--ready-timeout', '1', '--duration', '1')
+    assert proc.popen.wait(liveness_s(3.0)) == 0, proc.output()
+    out = proc.output()
+    late = out.split('not every node appeared', 1)
+    if len(late) == 2:   # only true if a node really was not up yet (a very slow start)
+        table = late[1].split('\n\n')[0]
+        assert any(word in table for word in ('starting', 'restarting', 'failed')), out
+    else:
+        up_after = float(out.split('graph up in ', 1)[1].split(' s', 1)[0])
+        # Counted from the children's start, a moment after the probe joined.
+        assert up_after >= DISCOVERY_SETTLE_S - 0.5, out
+
+
+@pytest.mark.graph
 def test_sigkilled_bringup_takes_its_nodes_down_and_the_bag_is_closed(tmp_path, bringup):
     from rosbags.rosbag2 import Reader
     bag = tmp_path / 'bag'

@@ -112,7 +112,8 @@ def build_parser():
         parser.add_argument('--no-' + name, action='store_true',
                             help='do not start the %s node' % name)
     parser.add_argument('--ready-timeout', type=_seconds, default=60.0, metavar='SECONDS',
-                        help='how long to wait for every node to appear in the graph')
+                        help='how long to wait for every node to appear in the graph '
+                        '(at least the 4 s discovery settle before "graph up")')
     parser.add_argument('--max-failures', type=_positive_int, default=4, metavar='N',
                         help='deaths of one node within 30 s after which it is given up on')
     parser.add_argument('--view', action='store_true',
@@ -411,7 +412,8 @@ def main(argv=None):
 
 def _supervise(graph, args, stop, show, started, probe=None):
     end = None   # --duration counts from "graph up": the playback's wall time, not start-up
-    ready_deadline = started + args.ready_timeout
+    # Never before "up" may be said (DISCOVERY_SETTLE_S): a node late is late after that.
+    ready_deadline = started + max(args.ready_timeout, DISCOVERY_SETTLE_S)
     announced = warned = viewer_said = False
     own = set()   # every pid our children ever had: a restarted node's old reports are ours
     since = time.time() - (time.monotonic() - started)   # our start, UNIX s

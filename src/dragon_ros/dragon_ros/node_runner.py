@@ -11,6 +11,9 @@ already delivered, then closes its bag) is stopped by flags instead of a Keyboar
 from before it is built, so that neither its set-up nor a callback is cut in the middle
 (``signal_flags.StopFlags``); after the first signal ``finish`` runs with the executor, and a
 second SIGINT / SIGTERM raises ``hurry`` (``is_set()``), which it polls to cut its work short.
+``finish`` starts once the callbacks already handed to the executor's threads have returned
+(``rclpy_private.wait_handed_out``): a frame a timer was publishing at the signal is then among
+those it waits for.
 Exit codes: 0
 after a signal, ``EXIT_CONFIG_ERROR`` (2) when the node refuses its configuration
 (``ConfigError``: one line on stderr, no traceback), 2 as well when rcl refuses the command line
@@ -26,7 +29,7 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 
 from . import domain_id, signals
 from .errors import ConfigError, EXIT_CONFIG_ERROR
-from .rclpy_private import RCLError
+from .rclpy_private import RCLError, wait_handed_out
 from .signal_flags import StopFlags
 
 __all__ = ['run', 'EXIT_CONFIG_ERROR']
@@ -81,6 +84,9 @@ def run(factory, name, args=None, executor_factory=SingleThreadedExecutor):
             node.stop_work()   # long work ends before its node is destroyed under it
         if flags is not None and node is not None:
             flags.stop.raise_flag()   # from here on a signal only hurries the last work
+            # A callback a worker thread still runs (a frame being published) comes first:
+            # finish waits for what was published, so it must not start before the last one.
+            wait_handed_out(executor, signals.SHUTDOWN_WAIT_S)
             node.finish(executor, flags.hurry)
         signals.shutdown(executor, node)  # destroy the node, then rclpy.try_shutdown()
     return 0

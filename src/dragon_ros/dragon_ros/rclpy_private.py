@@ -70,7 +70,8 @@ def wait_handed_out(executor, timeout_s):
     """
     Wait at most ``timeout_s`` s until ``executor``'s thread pool ran its work; return whether.
 
-    Called after the last spin and before ``executor.shutdown()`` (module docstring). One
+    Called after the last spin, before a node's ``finish`` and before ``executor.shutdown()``
+    (module docstring; ``node_runner``). One
     holding task per pool thread is queued behind the work: once every thread holds one, no
     thread runs anything else, so everything queued before is done. Tasks suspended on a future
     (a coroutine waiting for a reply) are not waited for: they are not in the pool. An executor

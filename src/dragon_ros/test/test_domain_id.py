@@ -30,3 +30,10 @@ def test_usable_or_unset(value):
 def test_refused_with_the_reason(value, why):
     assert why in problem({'ROS_DOMAIN_ID': value}) and 'use 0..232' in problem(
         {'ROS_DOMAIN_ID': value})
+
+
+def test_the_port_limit_is_the_dds_rmws_only():
+    assert 'above 232' in problem({'ROS_DOMAIN_ID': '300',
+                                   'RMW_IMPLEMENTATION': 'rmw_cyclonedds_cpp'})
+    assert problem({'ROS_DOMAIN_ID': '300', 'RMW_IMPLEMENTATION': 'rmw_zenoh_cpp'}) is None
+    assert 'negative' in problem({'ROS_DOMAIN_ID': '-1', 'RMW_IMPLEMENTATION': 'rmw_zenoh_cpp'})

@@ -17,6 +17,7 @@ import pytest
 
 pytestmark = pytest.mark.graph
 
+# '7x' and '-1' ran silently before (rcl read them as domain 7 and as its default, 0).
 BAD = {'300': 'DDS has no ports for a domain above 232', '-1': 'is negative',
        '7x': 'is not an integer'}
 
@@ -30,7 +31,10 @@ def _env(value):
 @pytest.mark.parametrize('value', sorted(BAD))
 def test_a_node_refuses_the_domain_with_the_reason(value):
     proc = RosProcess('dragon_kinematics', 'kinematics_node', env=_env(value))
-    code = proc.popen.wait(liveness_s(0.3))
+    try:
+        code = proc.popen.wait(liveness_s(0.3))
+    finally:   # a node that takes the domain runs on: never leave it behind
+        proc.stop()
     out = proc.output()
     assert code == 2, out
     assert 'kinematics: cannot initialise ROS: ROS_DOMAIN_ID=' in out, out
@@ -39,9 +43,11 @@ def test_a_node_refuses_the_domain_with_the_reason(value):
 
 def test_the_start_script_refuses_it_before_any_node_starts():
     proc = Bringup('--no-planner', env=_env('300'))
-    code = proc.popen.wait(liveness_s(0.3))
-    out = proc.output()
-    proc.close()
+    try:
+        code = proc.popen.wait(liveness_s(0.3))
+        out = proc.output()
+    finally:
+        proc.close()
     assert code == 1, out
     assert 'dragon_bringup: cannot start the graph: ROS_DOMAIN_ID=300' in out, out
     assert 'started (pid' not in out and 'RTPS' not in out, out

@@ -1,12 +1,13 @@
 """
 ROS_DOMAIN_ID read before rclpy starts: a domain DDS cannot use is refused with the reason.
 
-rcl refuses a ROS_DOMAIN_ID that is not an integer, but takes any integer: a negative one as
-its "default domain" (0, silently), and one above 232 although DDS has no ports for it (the
-DDSI-RTPS port mapping gives domain d the ports 7400 + 250 d + offsets, above 65535 beyond
-d = 232). Fast DDS then ends the process from inside node creation, exit code 1, with one log
-line and no word from the program. Every process of the project that joins the graph (each
-node, the start script, the main job) asks ``problem`` first. The limit of 232 is the DDS
+rcl refuses a ROS_DOMAIN_ID that does not start with a digit, but reads '7x' as domain 7, a
+negative one as its "default domain" (0), both silently, and takes one above 232 although DDS
+has no ports for it (the DDSI-RTPS port mapping gives domain d the ports 7400 + 250 d +
+offsets, above 65535 beyond d = 232). Fast DDS then ends the process from inside node
+creation, exit code 1, with one log line and no word from the program. Every process of the
+project that joins the graph (each node, the start script, the main job) asks ``problem``
+first. The limit of 232 is the DDS
 one: it holds for the default rmw (Fast DDS) and the other DDS rmws, not for an rmw named in
 RMW_IMPLEMENTATION that is not DDS (rmw_zenoh_cpp maps domains otherwise). Pure: no rclpy.
 

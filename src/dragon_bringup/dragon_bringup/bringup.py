@@ -113,7 +113,8 @@ def build_parser():
                             help='do not start the %s node' % name)
     parser.add_argument('--ready-timeout', type=_seconds, default=60.0, metavar='SECONDS',
                         help='how long to wait for every node to appear in the graph '
-                        '(at least the 4 s discovery settle before "graph up")')
+                        '(at least the %g s discovery settle before "graph up")'
+                        % DISCOVERY_SETTLE_S)
     parser.add_argument('--max-failures', type=_positive_int, default=4, metavar='N',
                         help='deaths of one node within 30 s after which it is given up on')
     parser.add_argument('--view', action='store_true',

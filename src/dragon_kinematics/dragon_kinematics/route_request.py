@@ -39,18 +39,20 @@ def route_points(path):
     bytes: ``dragon_ros.cdr.decode_path_points``). Raises ValueError for more than
     ``PATH_POSES.high`` poses or a pose without a position.
     """
-    if isinstance(path, np.ndarray):
-        points = path.reshape(-1, 2).astype(float)
-    else:
-        points = path.poses
-    if len(points) > PATH_POSES.high:
-        raise ValueError('at most %d poses, got %d' % (PATH_POSES.high, len(points)))
-    if isinstance(points, np.ndarray):
-        return points
+    poses = _poses(path)
+    if len(poses) > PATH_POSES.high:
+        raise ValueError('at most %d poses, got %d' % (PATH_POSES.high, len(poses)))
+    if isinstance(poses, np.ndarray):
+        return poses.reshape(-1, 2).astype(float)
     try:
-        return np.array([(p.pose.position.x, p.pose.position.y) for p in points], dtype=float)
+        return np.array([(p.pose.position.x, p.pose.position.y) for p in poses], dtype=float)
     except (AttributeError, TypeError, ValueError):
         raise ValueError('every pose needs a position (x, y)') from None
+
+
+def _poses(path):
+    """Return the poses of a ``nav_msgs/Path``-like object, or ``path`` if it is an array."""
+    return path if isinstance(path, np.ndarray) else path.poses
 
 
 def route_from_request(path, pieces):
@@ -82,7 +84,7 @@ def route_from_request(path, pieces):
     [0.0, 5.0]
 
     """
-    if len(path if isinstance(path, np.ndarray) else path.poses):
+    if len(_poses(path)):
         try:
             return Route.from_points(route_points(path))
         except ValueError as error:

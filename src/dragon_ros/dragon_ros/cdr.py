@@ -297,8 +297,6 @@ def decode_path_points(data):
     if count == 0:
         return np.empty((0, 2))
     first = _pose_offsets(body, 1, offset)[0]
-    if count == 1:
-        return np.frombuffer(body, dtype='<f8', count=2, offset=int(first)).reshape(1, 2).copy()
     # Poses 1.. start 8-aligned; with equal frame_id lengths they are a fixed stride apart.
     start = int(first) + 56
     (length,) = struct.unpack_from('<I', body, start + 8) if start + 12 <= len(body) else (0,)

@@ -7,12 +7,12 @@ has no ports for it (the DDSI-RTPS port mapping gives domain d the ports 7400 + 
 offsets, above 65535 beyond d = 232). Fast DDS then ends the process from inside node
 creation, exit code 1, with one log line and no word from the program. Every process of the
 project that joins the graph (each node, the start script, the main job) asks ``problem``
-first. The limit of 232 is the DDS
-one: it holds for the default rmw (Fast DDS) and the other DDS rmws, not for an rmw named in
-RMW_IMPLEMENTATION that is not DDS (rmw_zenoh_cpp maps domains otherwise). Pure: no rclpy.
+first. The limit of 232 is the DDS one: it holds for the default rmw (Fast DDS) and the other
+DDS rmws, not for an rmw named in RMW_IMPLEMENTATION that is not DDS (rmw_zenoh_cpp maps
+domains otherwise). Pure: no rclpy.
 
->>> problem({'ROS_DOMAIN_ID': '7'}) is None, problem({}) is None, problem({'ROS_DOMAIN_ID': ' '})
-(True, True, None)
+>>> [problem(env) is None for env in ({'ROS_DOMAIN_ID': '7'}, {}, {'ROS_DOMAIN_ID': ' '})]
+[True, True, True]
 >>> print(problem({'ROS_DOMAIN_ID': '300'})[:57])
 ROS_DOMAIN_ID=300: DDS has no ports for a domain above 232
 """

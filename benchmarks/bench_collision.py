@@ -1,19 +1,26 @@
 """
 Collision benchmark: one frame through broad + narrow phase, and the coil-in limit end to end.
 
-Run: PYTHONPATH=src/dragon_kinematics:src/dragon_collision .venv/bin/python
-benchmarks/bench_collision.py
+Run: make bench, or scripts/ros_env.sh python benchmarks/bench_collision.py
 
-Baselines, in the same process, on the same real 223-bench frames near the coil-in limit:
-a naive all-pairs SAT loop in pure Python (per pair, no numpy), and shapely's vectorised GEOS
-path (``shapely.polygons``, ``STRtree.query(predicate='intersects')`` for the contacts,
-``shapely.distance`` on the same candidate pairs as ours for the least clearance).  Targets
-(issue #23): the slowest of those frames <= 0.25 ms, >= 8x faster than shapely and >= 50x
-faster than the naive loop, with the same contacts, depths and least clearance; exit code 1
-on a miss.  Each time is the best of many repeats, so a shared machine's load spikes do not
-count.  Also printed: the slowest frame of the coil-in 0..412.5 s and the turnaround
--100..100 s, and the coil-in limit end to end (<= 0.2 s; timed against the all-pairs search
-without the repeat reduction of ``contact_search``).
+Yardsticks, in the same process, on the same real 223-bench frames near the coil-in limit: a
+naive all-pairs SAT loop in pure Python (per pair, no numpy), and shapely's vectorised GEOS path
+(``shapely.polygons``, ``STRtree.query(predicate='intersects')`` for the contacts,
+``shapely.distance`` on the same candidate pairs as ours for the least clearance).  Each time is
+the best of many repeats in CPU time, ours and the yardstick's interleaved (``yardsticks``), so
+a shared machine's load does not count.  Targets (exit code 1 on a miss):
+
+* every frame >= ``SHAPELY_RATIO_TARGET`` (10) x faster than shapely, >= ``FRAME_RATIO_TARGET``
+  (50) x faster than the naive loop, with the same contacts, depths and least clearance.  The
+  ratio to shapely was 12.5x on the slowest machine seen (2x slower than the issue's), 11.8-13.5x
+  on the issue's, 15-19x here (docs/performance.md); 10x catches a frame check 25 % slower
+  there, 45 % slower here (the issue's old absolute 0.25 ms is printed only);
+* the coil-in limit end to end >= ``LIMIT_RATIO_TARGET`` (3) x faster than the same certified
+  search over every pair (no repeat reduction; 4.8x at the issue, 7-8x here): catches the
+  repeat reduction lost or made half as effective; and <= ``LIMIT_CALIBRATIONS`` (65) numpy
+  calibrations (``yardsticks.numpy_small``, as long as the search, in turn with it): 44-50
+  here idle and with one core loaded, so it catches the search 30-50 % slower.
+Also printed: the slowest frame of the coil-in 0..412.5 s and of the turnaround -100..100 s.
 """
 
 import math
@@ -27,10 +34,14 @@ from dragon_collision.rectangles import bench_rectangles
 from dragon_kinematics.scenarios import coil_in, turnaround
 import numpy as np
 import shapely
+from yardsticks import best_of, interleaved_best, numpy_small
 
 FRAME_RATIO_TARGET = 50.0
-SHAPELY_RATIO_TARGET = 8.0
-FRAME_MS_TARGET = 0.25
+SHAPELY_RATIO_TARGET = 10.0
+LIMIT_RATIO_TARGET = 3.0
+LIMIT_CALIBRATIONS = 65.0
+# The issue's absolute goal for the slowest frame (ms): printed, not judged.
+FRAME_MS_GOAL = 0.25
 # The first reach of frame_check's least-clearance search (m): shapely's distances are taken
 # over the same candidate pairs.
 REACH = 0.3
@@ -83,15 +94,6 @@ def shapely_frame(positions, geometry, first, second):
     return sorted(zip(a[keep].tolist(), b[keep].tolist())), least
 
 
-def best_of(fn, repeat):
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        result = fn()
-        times.append(time.perf_counter() - start)
-    return min(times), result
-
-
 def bench_frames(scenario, frame_times):
     """Time ours, shapely's and the naive loop on each frame; return (ours s, ratios, same)."""
     geometry = scenario.geometry
@@ -102,9 +104,13 @@ def bench_frames(scenario, frame_times):
     for t, positions in zip(frame_times, frames):
         rects = bench_rectangles(positions, geometry)
         first, second = candidate_pairs(rects.center, rects.radius, REACH)
-        fast, check = best_of(lambda: check_frame(positions, geometry), 300)
-        yard, (touching, least) = best_of(
-            lambda: shapely_frame(positions, geometry, first, second), 30)
+        check = check_frame(positions, geometry)
+        touching, least = shapely_frame(positions, geometry, first, second)
+        timed = interleaved_best({
+            'ours': lambda: check_frame(positions, geometry),
+            'shapely': lambda: shapely_frame(positions, geometry, first, second)},
+            10, {'ours': 30, 'shapely': 3})
+        fast, yard = timed['ours'], timed['shapely']
         slow, naive = best_of(lambda: naive_contacts(positions, geometry), 3)
         pairs = list(zip(check.bench_a.tolist(), check.bench_b.tolist()))
         same = ([(a, b) for a, b, _ in naive] == pairs == touching
@@ -135,18 +141,16 @@ def frame_targets():
     ours, to_shapely, to_naive, same = bench_frames(
         scenario, np.array([411.0, 412.0, 412.5, 413.0, 415.0]))
     slowest = max(ours) * 1e3
-    print(f'slowest frame {slowest:.3f} ms (target <= {FRAME_MS_TARGET:g} ms); worst ratio to '
-          f'shapely {min(to_shapely):.1f}x (target >= {SHAPELY_RATIO_TARGET:g}x), to the '
-          f'naive loop {min(to_naive):.0f}x (target >= {FRAME_RATIO_TARGET:g}x); same '
-          f'contacts, depths and least clearance: {same}')
+    print(f"slowest frame {slowest:.3f} ms (printed only; the issue's goal {FRAME_MS_GOAL:g} "
+          f'ms); worst ratio to shapely {min(to_shapely):.1f}x (target >= '
+          f'{SHAPELY_RATIO_TARGET:g}x), to the naive loop {min(to_naive):.0f}x (target >= '
+          f'{FRAME_RATIO_TARGET:g}x); same contacts, depths and least clearance: {same}')
     for name, scene, times in (('coil-in 0..412.5 s', scenario, np.linspace(0.0, 412.5, 34)),
                                ('turnaround -100..100 s', turnaround(),
                                 np.linspace(-100.0, 100.0, 21))):
         ms, at = slowest_frame_ms(scene, times)
         print(f'slowest frame of the {name}: {ms:.3f} ms at t = {at:.1f} s (printed only)')
     missed = []
-    if slowest > FRAME_MS_TARGET:
-        missed.append(f'frame check {slowest:.3f} ms > {FRAME_MS_TARGET:g} ms')
     if min(to_shapely) < SHAPELY_RATIO_TARGET:
         missed.append(f'frame check {min(to_shapely):.1f}x < {SHAPELY_RATIO_TARGET:g}x shapely')
     if min(to_naive) < FRAME_RATIO_TARGET:
@@ -156,30 +160,47 @@ def frame_targets():
     return missed
 
 
-def main():
-    missed = frame_targets()
-    scenario = coil_in()
+def limit_targets(scenario):
+    """Print the coil-in limit against its yardsticks; return the list of targets missed."""
     print('\nCoil-in limit (pitch 0.55 m, 1 m/s), end to end')
-    cpu = time.process_time()
-    elapsed, limit = best_of(coil_in_limit, 3)
-    cpu = (time.process_time() - cpu) / 3
+    limit = coil_in_limit()
     print(f'time {limit.time:.9f} s, benches {limit.bench_a} and {limit.bench_b}, '
-          f'd clearance/dt {limit.clearance_rate:.6f} m/s')
-    print(f'search {elapsed:.3f} s wall best of 3, {cpu:.3f} s CPU mean (target <= 0.2 s), '
-          f'frames evaluated {limit.event.frames_evaluated}')
+          f'd clearance/dt {limit.clearance_rate:.6f} m/s, frames evaluated '
+          f'{limit.event.frames_evaluated}')
     # The same certified search over every pair for the whole window (no repeat reduction).
     t_end = scenario.path.s_max / scenario.head_speed
-    cpu = time.process_time()
-    all_elapsed, full = best_of(lambda: earliest_contact(scenario, 0.0, t_end,
-                                                         use_repeats=False), 3)
-    all_cpu = (time.process_time() - cpu) / 3
-    print(f'all pairs over the whole window: {all_elapsed:.3f} s wall, {all_cpu:.3f} s CPU, '
-          f'same contact: {(full.bench_a, full.bench_b) == (limit.bench_a, limit.bench_b)} '
-          f'(|dt| {abs(full.time - limit.time):.1e} s); reduction {all_elapsed / elapsed:.1f}x')
+
+    def all_pairs():
+        return earliest_contact(scenario, 0.0, t_end, use_repeats=False)
+    full = all_pairs()
+    same = (full.bench_a, full.bench_b) == (limit.bench_a, limit.bench_b)
+    units = 50      # about as long as the search: a load burst as likely to hit either
+    timed = interleaved_best({'ours': coil_in_limit, 'all pairs': all_pairs,
+                              'calibration': lambda: numpy_small(units)}, 4)
+    reduction = timed['all pairs'] / timed['ours']
+    calibrations = timed['ours'] * units / timed['calibration']
+    print(f'search {timed["ours"]:.3f} s (best of 4; printed only), all pairs over the whole '
+          f'window {timed["all pairs"]:.3f} s, same contact: {same} (|dt| '
+          f'{abs(full.time - limit.time):.1e} s): {reduction:.1f}x (target >= '
+          f'{LIMIT_RATIO_TARGET:g}x); {calibrations:.1f} numpy calibrations of '
+          f'{timed["calibration"] / units * 1e3:.2f} ms (target <= {LIMIT_CALIBRATIONS:g})')
     start = time.perf_counter()
     state = limit.state
     print(f'ChainState at the limit: {time.perf_counter() - start:.3f} s more '
           f'(head at {state.positions[0, 0, 0]:.6f}, {state.positions[0, 0, 1]:.6f} m)')
+    missed = []
+    if reduction < LIMIT_RATIO_TARGET or not same:
+        missed.append(f'coil-in limit {reduction:.1f}x < {LIMIT_RATIO_TARGET:g}x the all-pairs '
+                      f'search, or another contact')
+    if calibrations > LIMIT_CALIBRATIONS:
+        missed.append(f'coil-in limit {calibrations:.1f} > {LIMIT_CALIBRATIONS:g} calibrations')
+    return missed
+
+
+def main():
+    missed = frame_targets()
+    scenario = coil_in()
+    missed += limit_targets(scenario)
 
     print('\nOther searches')
     elapsed, least = best_of(lambda: min_clearance_over(scenario, 400.0, 412.0), 1)

@@ -1,8 +1,7 @@
 """
 Planner benchmark: line searches, the turnaround GA, head speed and the default calls.
 
-Run: PYTHONPATH=src/dragon_kinematics:src/dragon_collision:src/dragon_planner \
-     .venv/bin/python benchmarks/bench_planner.py [--quick] [--full]
+Run: make bench, or scripts/ros_env.sh python benchmarks/bench_planner.py [--quick] [--full]
 
 1. Minimal pitch to 1e-6 m with the Illinois root finder on the signed least clearance (the
    default), the paper's improved golden section, the plain golden section and bisection on
@@ -18,9 +17,14 @@ Run: PYTHONPATH=src/dragon_kinematics:src/dragon_collision:src/dragon_planner \
    method within 1e-4 m of the optimum in <= 1/3 of the GA's time of the same run.
    --full adds ratio 2, entry in [4.0, 4.5] m, where chain continuity sets the optimum
    (the bound method's bisection vs the GA).
-3. Time of each default call: search_pitch(), max_head_speed(), plan_turnaround(), and the
-   turnaround states (224 x 201) against the targets 2 s, 0.5 s and 50 ms.
---quick skips the golden and bisection pitch runs.
+3. The default calls against the numpy calibration of ``yardsticks`` (``numpy_small``, in
+   units as long as the call, timed in turn with it, best of each in CPU time):
+   search_pitch() <= ``PITCH_CALIBRATIONS`` (270; measured 126-210 here, idle and with one core
+   loaded) and max_head_speed() <= ``SPEED_CALIBRATIONS`` (75; measured 45-53): each catches
+   its search some 30-40 % slower.  The issue's absolute goals (2 s, 0.5 s, 50 ms for the
+   turnaround states, judged in bench_kinematics.py) and plan_turnaround() are printed only.
+Times are CPU times of this process (``yardsticks``: another process's time slices of a shared
+core do not count).  --quick skips the golden and bisection pitch runs.
 """
 
 import statistics
@@ -34,9 +38,15 @@ from dragon_planner.head_speed import max_head_speed
 from dragon_planner.turnaround_ga import (design_feasible, plan_turnaround, s_curve_length,
                                           smallest_entry_radius)
 import numpy as np
+from yardsticks import interleaved_best, numpy_small
 
 ROOT_RATIO_TARGET = 3.0
 BOUND_RATIO_TARGET = 3.0
+# Numpy calibrations (yardsticks.numpy_small) timed beside the searches, in units as long as a
+# pitch search, so that a load burst is as likely to hit either.
+CALIBRATION_UNITS = 150
+PITCH_CALIBRATIONS = 270.0
+SPEED_CALIBRATIONS = 75.0
 
 
 def timed(fn, *args, **kwargs):
@@ -95,13 +105,20 @@ def bench_line_searches(quick):
     whole = runs['illinois'][0].pitch
     print(f'{"end-only check":>16}: pitch {end_only.pitch:.9f} m ({seconds:.2f} s), '
           f'{whole - end_only.pitch:.6f} m below the whole-path answer')
-    (root, root_s), (golden, golden_s) = runs['illinois'], runs['improved_golden']
-    ratio = golden_s / root_s
+    root, golden = runs['illinois'][0], runs['improved_golden'][0]
+    # The ratio and the calibrations from interleaved rounds (best of each): one run of each
+    # above is at the mercy of a load burst.
+    best = interleaved_best({
+        'illinois': pitch_search.search_pitch,
+        'improved_golden': lambda: pitch_search.search_pitch(method='improved_golden'),
+        'calibration': lambda: numpy_small(CALIBRATION_UNITS)}, 3)
+    calibration = best['calibration'] / CALIBRATION_UNITS
+    ratio = best['improved_golden'] / best['illinois']
     same = abs(root.pitch - golden.pitch) <= 1e-6
-    print(f'illinois vs improved golden: {ratio:.2f}x faster (target >= {ROOT_RATIO_TARGET:g}x), '
-          f'{root.evaluations} vs {golden.evaluations} evaluations, same answer to 1e-6 m: '
-          f'{same}')
-    return root_s, ratio >= ROOT_RATIO_TARGET and same
+    print(f'illinois vs improved golden (best of 3 interleaved): {ratio:.2f}x faster (target >= '
+          f'{ROOT_RATIO_TARGET:g}x), {root.evaluations} vs {golden.evaluations} evaluations, '
+          f'same answer to 1e-6 m: {same}')
+    return best['illinois'], calibration, ratio >= ROOT_RATIO_TARGET and same
 
 
 def bench_ga_vs_optimum():
@@ -170,41 +187,60 @@ def bench_boundary_limited():
           f'{reached or "no"}')
 
 
-def bench_defaults(pitch_seconds):
-    print('== default calls (targets: pitch 2 s, head speed 0.5 s, states 50 ms)')
-    result, seconds = timed(max_head_speed)
-    times = [timed(max_head_speed)[1] for _ in range(3)] + [seconds]
+def bench_defaults(pitch_seconds, calibration):
+    """Time the default calls; return the names of the targets missed."""
+    print(f"== default calls, in numpy calibrations of {calibration * 1e3:.2f} ms (the issue's "
+          f'absolute goals pitch 2 s, head speed 0.5 s, states 50 ms: printed only)')
+    result = max_head_speed()
+    units = CALIBRATION_UNITS // 2          # about as long as a head-speed search
+    best = interleaved_best({'speed': max_head_speed,
+                             'calibration': lambda: numpy_small(units)}, 5)
+    speed_calibrations = best['speed'] * units / best['calibration']
+    pitch_calibrations = pitch_seconds / calibration
     print(f'max_head_speed(): {result.head_speed:.9f} m/s, handle {result.handle_index} '
-          f'(tied {result.tied_handles}) at t = {result.time:.6f} s, median '
-          f'{statistics.median(times):.3f} s')
+          f'(tied {result.tied_handles}) at t = {result.time:.6f} s, best of 5 '
+          f'{best["speed"]:.3f} s = {speed_calibrations:.1f} calibrations (target <= '
+          f'{SPEED_CALIBRATIONS:g})')
+    print(f'search_pitch(): {pitch_seconds:.3f} s = {pitch_calibrations:.1f} calibrations '
+          f'(target <= {PITCH_CALIBRATIONS:g}; from the runs above)')
     scenario = turnaround()
     window = np.arange(-100.0, 100.0 + 1e-9, 1.0)
     scenario.state(window)
     states = [timed(scenario.state, window)[1] for _ in range(7)]
     median_ms = statistics.median(states) * 1e3
-    print(f'turnaround states 224 x {window.size}: median {median_ms:.1f} ms')
-    print(f'search_pitch(): {pitch_seconds:.2f} s (from the run above)')
+    print(f'turnaround states 224 x {window.size}: median {median_ms:.1f} ms (judged in '
+          f'bench_kinematics.py)')
     plan, seconds = timed(plan_turnaround)
     print(f'plan_turnaround(): {plan.total_length:.9f} m, ratio {plan.radius_ratio}, entry '
           f'{plan.entry_radius} m, collision-free {plan.collision_free}, can shorten '
           f'{plan.can_shorten}, {plan.evaluations} designs, {seconds:.1f} s')
+    missed = []
+    if speed_calibrations > SPEED_CALIBRATIONS:
+        missed.append(f'max_head_speed {speed_calibrations:.1f} > {SPEED_CALIBRATIONS:g} '
+                      'calibrations')
+    if pitch_calibrations > PITCH_CALIBRATIONS:
+        missed.append(f'search_pitch {pitch_calibrations:.1f} > {PITCH_CALIBRATIONS:g} '
+                      'calibrations')
+    return missed
 
 
 def main(argv):
     quick = '--quick' in argv
-    pitch_seconds, pitch_ok = bench_line_searches(quick)
+    pitch_seconds, calibration, pitch_ok = bench_line_searches(quick)
     bound_ok = bench_ga_vs_optimum()
-    bench_defaults(pitch_seconds)
+    missed = bench_defaults(pitch_seconds, calibration)
     if '--full' in argv:
         bench_boundary_limited()
     if not pitch_ok:
-        print('MISSED: the Illinois pitch search target (>= 3x the improved golden section): '
-              'certifying the feasible end, a clearance of ~8e-8 m, costs most of its time '
-              '(docs/performance.md)')
+        missed.append('the Illinois pitch search target (>= 3x the improved golden section): '
+                      'certifying the feasible end, a clearance of ~8e-8 m, costs most of its '
+                      'time (docs/performance.md)')
     if not bound_ok:
-        print(f'MISSED: the bound method within 1e-4 m in <= 1/{BOUND_RATIO_TARGET:g} of the '
-              'time of the GA')
-    return 0 if pitch_ok and bound_ok else 1
+        missed.append(f'the bound method within 1e-4 m in <= 1/{BOUND_RATIO_TARGET:g} of the '
+                      'time of the GA')
+    for line in missed:
+        print('MISSED: ' + line)
+    return 1 if missed else 0
 
 
 if __name__ == '__main__':

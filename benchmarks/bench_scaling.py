@@ -6,33 +6,25 @@ Same bench sizes, the same 0.55 m spiral and the same start (head front handle a
 length: one frame's placement (``Scenario.state`` at t = 300 s: positions and speeds of every
 handle), one frame's collision check (``check_frame`` on that frame), and the coil-in limit end
 to end (``coil_in_limit``).  Times are the best of several runs (the machine is shared); the
-log-log slope of time against the number of benches is fitted over the four lengths.
+log-log slope of time against the number of benches is fitted over the four lengths (CPU
+times of this process, ``yardsticks.best_of``: a shared core's time slices do not count).
 Targets: placement and frame check slope <= 1.2 (linear to n log n).  The coil-in limit's
 slope is printed, not bounded (README: its growth).  Exit code 1 when a target is missed.  Run:
 scripts/ros_env.sh python benchmarks/bench_scaling.py
 """
 
 import sys
-import time
 
 from dragon_collision.contact_search import coil_in_limit
 from dragon_collision.frame_check import check_frame
 from dragon_kinematics.bench import BenchGeometry
 from dragon_kinematics.scenarios import coil_in
 import numpy as np
+from yardsticks import best_of
 
 SIZES = (223, 446, 892, 1784)
 SLOPE_TARGET = 1.2
 FRAME_TIME_S = 300.0
-
-
-def best_of(fn, repeat):
-    best, value = float('inf'), None
-    for _ in range(repeat):
-        start = time.perf_counter()
-        value = fn()
-        best = min(best, time.perf_counter() - start)
-    return best, value
 
 
 def slope(sizes, seconds):

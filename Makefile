@@ -102,8 +102,11 @@ test-loaded: setup
 soak: setup
 	@DRAGON_SOAK=1 $(RUN) python -m pytest -m 'soak or load' $(PYTEST_ARGS)
 
+# Every benchmark, each judged by ratios to yardsticks timed in the same run (docs/performance.md);
+# tests/ on PYTHONPATH for the helpers and references some of them share with the tests.
 bench: setup
-	@failed=""; for b in benchmarks/bench_*.py; do echo "== $$b"; $(RUN) python $$b || failed="$$failed $$b"; done; \
+	@failed=""; for b in benchmarks/bench_*.py; do echo "== $$b"; \
+	  PYTHONPATH=$(ROOT)/tests$${PYTHONPATH:+:$$PYTHONPATH} $(RUN) python $$b || failed="$$failed $$b"; done; \
 	  if [ -n "$$failed" ]; then echo "make bench: targets missed in:$$failed"; exit 1; fi
 
 lint: setup

@@ -15,12 +15,15 @@ deserialized (median of ``--repeat``), next to the same core computation in this
     message: serializing and deserializing the answer received, timed in this process (the
     difference end to end - core is dominated by the load of this shared machine), must stay
     <= ``TARGET_RATIO`` calibrations;
-  * the default plan_turnaround end to end, its first call: <= 0.5 s (issue #23), also shown
-    in calibrations.  The node checks the dragon's own design (fitness window and whole
-    motion) at start for its latched plan and keeps the verdict, so this request answers from
-    it; "core here" is the same computation cold, in this process.
+  * the default plan_turnaround end to end, its first call: <= ``TARGET_RATIO`` calibrations
+    too (issue #23 asked for 0.5 s, printed only).  The node checks the dragon's own design
+    (fitness window and whole motion) at start for its latched plan and keeps the verdict, so
+    this request answers from it (3.8 calibrations here); "core here" is the same computation
+    cold, in this process (22 calibrations here): the target catches the node computing the
+    plan again for the request.
 Exit status 1 when a target is missed.
-Run: scripts/ros_env.sh python benchmarks/bench_requests.py [--repeat 3]
+Run: make bench (the tests' helpers on PYTHONPATH), or
+PYTHONPATH=tests scripts/ros_env.sh python benchmarks/bench_requests.py [--repeat 3]
 """
 
 import argparse
@@ -30,18 +33,16 @@ import sys
 import time
 
 from dragon_bringup.processes import keep_discovery_local
+from graph_helpers import RosProcess    # tests/: on PYTHONPATH (the Makefile's bench target)
 import numpy as np
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', 'tests'))
 keep_discovery_local()  # this process observes the nodes with their discovery range
-
-from graph_helpers import RosProcess  # noqa: E402, I100
 
 NAMESPACE = '/bench_requests'
 # 1 s on a machine 5x slower than the README's, whose calibration takes 15 ms: 1 / 0.075.
 TARGET_RATIO = 13.0
-# The default plan_turnaround request, end to end (s): issue #23.
-PLAN_TURNAROUND_TARGET_S = 0.5
+# Issue #23's goal for the default plan_turnaround request, end to end (s): printed only.
+PLAN_TURNAROUND_GOAL_S = 0.5
 
 
 def calibration_s():
@@ -161,12 +162,12 @@ def judge(path, end_s, core_s, ok, message_s, calib):
 
 def judge_turnaround(ends, ok, calib):
     """Print the default plan_turnaround's end-to-end target; return if it was met."""
-    met = ok and ends[0] <= PLAN_TURNAROUND_TARGET_S
-    print('  %-28s end to end, first call %.3f s = %.1f calibrations (target <= %g s), later '
-          'calls %s s %s' % ('planner/plan_turnaround', ends[0], ends[0] / calib,
-                             PLAN_TURNAROUND_TARGET_S,
-                             ' '.join('%.3f' % v for v in ends[1:]), 'ok' if met else 'MISSED'),
-          flush=True)
+    met = ok and ends[0] / calib <= TARGET_RATIO
+    print('  %-28s end to end, first call %.3f s = %.1f calibrations (target <= %g; the '
+          "issue's goal %g s), later calls %s s %s"
+          % ('planner/plan_turnaround', ends[0], ends[0] / calib, TARGET_RATIO,
+             PLAN_TURNAROUND_GOAL_S, ' '.join('%.3f' % v for v in ends[1:]),
+             'ok' if met else 'MISSED'), flush=True)
     return met
 
 

@@ -1,0 +1,407 @@
+"""
+No slower than the baseline: each workload of this tree against commit BASELINE, same run.
+
+The requirement (the cores' refactor, two path models folded into one): for each workload the
+new code is at least as fast as the old, within 5 %.  The old code is commit ``BASELINE``
+(5aba929, the commit before the change; ``DRAGON_BASELINE`` names another), built once beside
+the workspace and cached by its commit (``baseline_tree``: a temporary git worktree, the
+Makefile's colcon build with this venv, ``build/baseline-<sha>/``).  The new code is this
+working tree's install (``make bench`` runs ``make setup`` first).
+
+Timed in rounds, each round one sample of each tree next to each other in time (ABBA order
+over the rounds):
+  * whole processes ``dragon_answer q1 ... q5 --out TMP --overwrite``: the tree's own installed
+    executable in the tree's environment (``baseline_tree.tree_env``: the same variables, each
+    pointing into its own install), bash and ros2_run left out of both;
+  * the core workloads (``core_workloads.WORKLOADS``: the contest table 224 x 301, the
+    turnaround table 224 x 201, the coil-in limit, the pitch search, the head-speed search, a
+    10,000-vertex route, one frame of 224 handles on it, the path head speed on the README's
+    circle), each tree in its own long-lived worker process, each sample the best of enough
+    calls to last ``SAMPLE_S``.
+Checked: the printed lines of every question equal (the timing line left out), each core
+result equal within ``TOLERANCE`` (1e-9, in the results' SI units), and every module imported
+from the tree under test.  Verdict: the median over the rounds of new / old in CPU time <=
+``LIMIT`` (1.05) for each (``Item``: why; the ratio of each tree's best and of the best wall
+times are printed beside it); a workload over it is timed again for as many rounds and judged
+on all of them (a burst of load does not come back in the same place, a slower code
+does).  Exit status 1 on a miss, a difference or a failure.  Both trees being the same code
+today, the ratios are 1.00 within the noise: docs/performance.md has their spread over
+repeated runs, idle and with one core loaded, against the 5 % this must resolve.  What it
+catches: any workload more than 5 % slower than at the baseline, e.g. the merged path model
+costing a frame 6 % more.
+Run: make bench, or scripts/ros_env.sh python benchmarks/bench_baseline.py [--rounds N]
+"""
+
+import argparse
+import json
+import math
+import os
+import resource
+import signal
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+import baseline_tree
+from core_workloads import WORKLOADS
+import numpy as np
+
+BASELINE = os.environ.get('DRAGON_BASELINE', '5aba929')
+LIMIT = 1.05
+TOLERANCE = 1e-9
+QUESTIONS = ('q1', 'q2', 'q3', 'q4', 'q5')
+#: Rounds of every question; of each core workload as many as fit in CORE_BUDGET_S of its
+#: calls per tree, at least 2 and at most CORE_ROUNDS.
+ROUNDS = 7
+CORE_ROUNDS = 9
+CORE_BUDGET_S = 4.0
+#: Fresh worker processes per tree over which the core rounds are spread (``Workers``).
+GENERATIONS = 3
+#: Workloads of seconds a call, timed in both trees at once (``Workers.time_together``).
+TOGETHER = ('path head speed, README circle',)
+#: Each core sample repeats its call until it lasts at least this long (s).
+SAMPLE_S = 0.1
+WORKER = str(baseline_tree.ROOT / 'benchmarks' / 'core_workloads.py')
+
+
+def answer_lines(text):
+    """Return the printed answer lines, without the timing line ('    0.27 s; wrote ...')."""
+    return [line for line in text.splitlines() if not line.startswith('    ')]
+
+
+def idlest_cpu(interval_s=1.0):
+    """
+    Return the CPU (of those this process may use) that was idlest over ``interval_s``.
+
+    Every timed process of both trees runs on it: a process kept on the core that another
+    process shares spends CPU time refilling the caches the other evicted, so two trees left to
+    the scheduler could each stay on another core for a whole run and differ by that alone.
+    """
+    def idle():
+        with open('/proc/stat') as f:
+            rows = [line.split() for line in f if line.startswith('cpu') and line[3] != ' ']
+        return {int(row[0][3:]): int(row[4]) + int(row[5]) for row in rows}
+    before = idle()
+    time.sleep(interval_s)
+    after = idle()
+    allowed = os.sched_getaffinity(0)
+    return max(allowed, key=lambda cpu: after.get(cpu, 0) - before.get(cpu, 0))
+
+
+def on_cpu(cpu):
+    """Return a Popen preexec_fn putting the child on ``cpu`` alone."""
+    return lambda: os.sched_setaffinity(0, {cpu})
+
+
+def run_question(exe, question, out, env, cpu):
+    """Run one question to its exit; return ((CPU s, wall s), answer lines); a failure raises."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    started = time.perf_counter()
+    done = subprocess.run([str(exe), question, '--out', out, '--overwrite'], env=env,
+                          capture_output=True, text=True, stdin=subprocess.DEVNULL,
+                          preexec_fn=on_cpu(cpu))
+    wall = time.perf_counter() - started
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    if done.returncode != 0:
+        raise RuntimeError('%s %s exited with %d: %s' % (exe, question, done.returncode,
+                                                         done.stderr.strip()[-2000:]))
+    cpu = after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime
+    return (cpu, wall), answer_lines(done.stdout)
+
+
+class Item:
+    """
+    One timed workload: ``sample(tree)`` gives (CPU s, wall s); each round one of each tree.
+
+    The verdict is the median over the rounds of new / old, both CPU times of one round.  CPU
+    time, because the time slices other processes take of a shared core would count in a wall
+    time; a round's pair, because the two are next to each other in time, so a slower stretch
+    of the machine (another session's tests, a busier host) that covers both cancels out; the
+    median, because a stretch that hits only one of the pair is an outlier of it.  The best
+    times of each tree (whose ratio one lucky sample moves: up to 9 % here) and the ratio of the
+    best wall times are printed beside it.  The cores are single-threaded numpy and the
+    questions start, compute and write: their CPU time is their cost.
+    """
+
+    def __init__(self, kind, name, sample, rounds, first=None, note='', together=None):
+        self.kind, self.name, self.sample, self.rounds = kind, name, sample, rounds
+        self.note, self.together = note, together
+        self.pairs = [first] if first else []
+
+    @property
+    def count(self):
+        return len(self.pairs)
+
+    def best(self, tree, clock=0):
+        return min(pair[tree][clock] for pair in self.pairs)
+
+    def best_ratio(self, clock=0):
+        return self.best('new', clock) / self.best('old', clock)
+
+    def ratio(self):
+        """Return the verdict: the median of the rounds' new / old CPU times."""
+        return statistics.median(p['new'][0] / p['old'][0] for p in self.pairs)
+
+    def take(self, trees):
+        if self.together:            # both at once, the first of ``trees`` on the first CPU
+            self.pairs.append(self.together(trees))
+        else:
+            self.pairs.append({tree: self.sample(tree) for tree in trees})
+
+
+def run_rounds(items, trees, share=1.0):
+    """Give every item ``share`` of its rounds, all items in turn each round, trees in ABBA."""
+    def due(item):
+        return item.count < math.ceil(item.rounds * share - 1e-9)
+    while any(due(item) for item in items):
+        for item in items:
+            if due(item):
+                item.take(trees if item.count % 2 == 0 else trees[::-1])
+
+
+def question_items(trees, rounds, folder, cpu):
+    """Return (an Item per question, [questions whose answers differ between the trees])."""
+    items, differ = [], []
+    for q in QUESTIONS:
+
+        def sample(tree, q=q):
+            exe, env = trees[tree]
+            return run_question(exe, q, os.path.join(folder, tree), env, cpu)[0]
+
+        # the first run of each: the answers compared; files cached and folders written
+        lines = {tree: run_question(exe, q, os.path.join(folder, tree), env, cpu)[1]
+                 for tree, (exe, env) in trees.items()}
+        if len({tuple(v) for v in lines.values()}) != 1:
+            print('%s: the trees print different answers: %r' % (q, lines))
+            differ.append(q)
+        items.append(Item('whole process', 'dragon_answer ' + q, sample, rounds))
+    return items, differ
+
+
+class Worker:
+    """One tree's core_workloads.py process, asked one request at a time."""
+
+    def __init__(self, env, cpu):
+        self.proc = subprocess.Popen([sys.executable, WORKER], env=env, text=True,
+                                     stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                                     preexec_fn=on_cpu(cpu))
+
+    def ask(self, **request):
+        self.send(**request)
+        return self.receive()
+
+    def send(self, **request):
+        self.request = request
+        self.proc.stdin.write(json.dumps(request) + '\n')
+        self.proc.stdin.flush()
+
+    def receive(self):
+        line = self.proc.stdout.readline()
+        if not line:
+            raise RuntimeError('a core worker ended (its error is above) at %r' % self.request)
+        return json.loads(line)
+
+    def close(self):
+        if self.proc.poll() is None:
+            self.proc.stdin.close()
+            try:
+                self.proc.wait(10)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait()
+
+
+class Workers:
+    """
+    A worker process per tree, renewed between generations (each set up for every workload).
+
+    A process's timings carry its own luck (where its arrays land in memory, its hash seed):
+    the same tree measured 2-5 % apart in two long-lived processes, steadily.  Several
+    generations of fresh processes, each timing its share of the rounds, let each tree's best
+    come from its luckiest process, as the old tree's does.
+    """
+
+    def __init__(self, envs, cpu):
+        self.envs, self.cpu, self.names, self.by_tree = envs, cpu, [], {}
+        self.renew()
+
+    def renew(self):
+        self.close()
+        self.by_tree = {tree: Worker(env, self.cpu) for tree, env in self.envs.items()}
+        for name in self.names:
+            self.setup(name, remember=False)
+
+    def setup(self, name, remember=True):
+        """Set workload ``name`` up in every worker; return the APIs used ('new / old')."""
+        if remember:
+            self.names.append(name)
+        return ' / '.join(sorted({w.ask(op='setup', name=name)['api']
+                                  for w in self.by_tree.values()}))
+
+    def time(self, tree, name, repeat, save=None):
+        """Return the best (CPU s, wall s) of ``repeat`` calls of ``name`` in ``tree``."""
+        answer = self.by_tree[tree].ask(op='time', name=name, repeat=repeat, save=save)
+        return min(answer['cpu']), min(answer['wall'])
+
+    def time_together(self, trees, cpus, name, repeat, saves=None):
+        """
+        Time ``name`` in both trees at once, trees[k] on cpus[k]: {tree: (CPU s, wall s)}.
+
+        For a call of seconds: two in turn are far apart in time, and the machine's speed
+        drifts in between (another session's tests, a busier host); at once, on two CPUs
+        swapped from round to round, both see the same stretch.
+        """
+        saves = saves or {}
+        for tree, cpu in zip(trees, cpus):
+            os.sched_setaffinity(self.by_tree[tree].proc.pid, {cpu})
+            self.by_tree[tree].send(op='time', name=name, repeat=repeat, save=saves.get(tree))
+        answers = {tree: self.by_tree[tree].receive() for tree in trees}
+        for tree in trees:
+            os.sched_setaffinity(self.by_tree[tree].proc.pid, {self.cpu})
+        return {tree: (min(a['cpu']), min(a['wall'])) for tree, a in answers.items()}
+
+    def close(self):
+        for worker in self.by_tree.values():
+            worker.close()
+
+
+def check_modules(workers, installs):
+    """Return the (tree, package, file) imported from outside the tree's install."""
+    wrong = []
+    for name, worker in workers.items():
+        for package, path in worker.ask(op='modules')['modules'].items():
+            if not os.path.realpath(path).startswith(os.path.realpath(installs[name]) + os.sep):
+                wrong.append((name, package, path))
+    return wrong
+
+
+def same_results(paths):
+    """Whether the saved results of the trees agree: same keys and shapes, within TOLERANCE."""
+    first, *others = [np.load(p) for p in paths]
+    for other in others:
+        if sorted(first.files) != sorted(other.files):
+            return False
+        for key in first.files:
+            a, b = first[key], other[key]
+            if a.shape != b.shape or not np.all(np.abs(a - b) <= TOLERANCE):
+                return False
+    return True
+
+
+def core_items(workers, folder):
+    """Return (an Item per core workload, [workloads whose results differ between the trees])."""
+    items, differ = [], []
+    cpus = sorted(os.sched_getaffinity(0))[:2]
+    for workload in WORKLOADS:
+        api = workers.setup(workload)
+        # Round 0: one call each, whose results are compared (and which counts as a sample).
+        saved = {tree: os.path.join(folder, '%s-%d.npz' % (tree, len(items)))
+                 for tree in workers.envs}
+        together = None
+        if workload in TOGETHER and len(cpus) > 1:
+            def pair(trees, workload=workload):
+                return workers.time_together(trees, cpus, workload, 1)
+            together = pair
+            first = workers.time_together(list(saved), cpus, workload, 1, saved)
+        else:
+            first = {tree: workers.time(tree, workload, 1, path) for tree, path in saved.items()}
+        if not same_results(list(saved.values())):
+            differ.append(workload)
+        call_s = min(cpu for cpu, _ in first.values())
+        repeat = max(1, math.ceil(SAMPLE_S / call_s))
+        rounds = min(CORE_ROUNDS, max(2, int(CORE_BUDGET_S / (repeat * call_s))))
+
+        def sample(tree, workload=workload, repeat=repeat):
+            return workers.time(tree, workload, repeat)
+
+        items.append(Item('core workload', workload, sample, rounds, first,
+                          api + ('; both trees at once' if together else ''), together))
+    return items, differ
+
+
+def time_cores(workers, items, trees):
+    """Give the core items their rounds over GENERATIONS of fresh workers."""
+    for generation in range(GENERATIONS):
+        if generation:
+            workers.renew()
+        run_rounds(items, trees, (generation + 1) / GENERATIONS)
+
+
+def report(items):
+    """Print the table of new / old; return the items above LIMIT."""
+    missed, kind = [], None
+    for item in items:
+        if item.kind != kind:
+            kind = item.kind
+            print('%-31s %9s %9s %7s %7s %7s' % (kind, 'new (ms)', 'old (ms)', 'best',
+                                                 'wall', 'new/old'))
+        ratio = item.ratio()
+        if ratio > LIMIT:
+            missed.append(item.name)
+        print('%-31s %9.2f %9.2f %7.3f %7.3f %7.3f %s  (%d rounds%s)'
+              % (item.name, 1e3 * item.best('new'), 1e3 * item.best('old'), item.best_ratio(),
+                 item.best_ratio(clock=1), ratio, 'ok' if ratio <= LIMIT else 'SLOWER',
+                 item.count, '; ' + item.note if item.note else ''))
+    return missed
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split('\n')[1])
+    parser.add_argument('--rounds', type=int, default=ROUNDS)
+    args = parser.parse_args()
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))   # clean-up runs on SIGTERM too
+    sha = baseline_tree.resolve(BASELINE)
+    started = time.perf_counter()
+    old_install, old_packages = baseline_tree.baseline_install(sha)
+    print('old: %s (%s), built or cached in %.1f s; new: this working tree (HEAD %s)'
+          % (sha[:7], old_install, time.perf_counter() - started,
+             baseline_tree.resolve('HEAD')[:7]), flush=True)
+    installs = {'new': baseline_tree.INSTALL, 'old': old_install}
+    envs = {'new': baseline_tree.tree_env(installs['new'],
+                                          baseline_tree.packages_up_to(baseline_tree.ROOT)),
+            'old': baseline_tree.tree_env(old_install, old_packages)}
+    workers = None
+    with tempfile.TemporaryDirectory(prefix='bench-baseline-') as folder:
+        try:
+            trees = {name: (baseline_tree.executable(installs[name]), envs[name])
+                     for name in installs}
+            cpu = idlest_cpu()
+            print('every timed process on CPU %d (the idlest of the last second)' % cpu,
+                  flush=True)
+            questions, wrong_answers = question_items(trees, args.rounds, folder, cpu)
+            run_rounds(questions, list(trees))
+            workers = Workers(envs, cpu)
+            wrong_modules = check_modules(workers.by_tree, installs)
+            cores, wrong_results = core_items(workers, folder)
+            time_cores(workers, cores, list(trees))
+            # A workload over the limit is measured again as long: a load burst does not
+            # repeat itself in the same place, a slower code does.
+            for group in (questions, cores):
+                for item in group:
+                    if item.ratio() > LIMIT:
+                        item.rounds *= 2
+            run_rounds(questions, list(trees))
+            if any(item.count < item.rounds for item in cores):
+                time_cores(workers, cores, list(trees))     # in fresh workers again
+        finally:
+            if workers is not None:
+                workers.close()
+    items = questions + cores
+    print('load average %.1f, %d cores; new, old: the best CPU time of each tree, best their '
+          'ratio, wall that of the best wall times; new/old: the median of the round ratios '
+          '(the verdict)' % (os.getloadavg()[0], os.cpu_count()))
+    missed = report(items)
+    for tree, package, path in wrong_modules:
+        print('WRONG TREE: the %s worker imported %s from %s' % (tree, package, path))
+    if wrong_answers or wrong_results:
+        print('DIFFERENT RESULTS: ' + ', '.join(wrong_answers + wrong_results))
+    if missed:
+        print('SLOWER than %s by more than %.0f %%: %s'
+              % (sha[:7], 100 * (LIMIT - 1), ', '.join(missed)))
+    return 1 if missed or wrong_answers or wrong_results or wrong_modules else 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

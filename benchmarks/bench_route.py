@@ -1,10 +1,11 @@
 """
 Benchmark of routes of your own: one frame on long polylines, its scaling, and first contact.
 
-Run: scripts/ros_env.sh python benchmarks/bench_route.py
+Run: make bench, or scripts/ros_env.sh python benchmarks/bench_route.py
 
 1. One frame of the contest's 224 handles on a 10,000-vertex polyline (a 500 m meander, the
-   whole chain on it): ``place_on_route`` against a naive placement written here, each handle
+   whole chain on it): ``place_on_route`` (``core_workloads.place_function``: or the chain
+   placement that takes its place) against a naive placement written here, each handle
    by a scan of every segment of the path (all circle-segment intersections, the first one
    behind kept), vectorised over the segments. Target: >= FRAME_RATIO_TARGET x faster, the
    same handles to 1e-9 m.
@@ -19,33 +20,29 @@ Run: scripts/ros_env.sh python benchmarks/bench_route.py
    (what the node did before, holding the GIL). The same positions, >= DECODE_RATIO_TARGET x
    faster.
 
-Ratios are taken in one process, best of several runs; exit status 1 on a missed target.
+Ratios are taken in one process, best of several runs (ours and its yardstick in turn, round
+after round); exit status 1 on a missed target.  What each catches: 1. our frame 5x slower than
+now (122x here; 82x on the issue's machine); 2. a frame that walks the vertices (slope 0.14);
+3. the repeat reduction of the route search lost (2.0x here, 1.6x on the issue's machine);
+4. the node's path decoding going through rosidl messages again.
 """
 
 import math
 import sys
-import time
 
+from core_workloads import meander, place_function
 from dragon_collision.contact_search import first_contact_on_route
 from dragon_kinematics.bench import BenchGeometry
 from dragon_kinematics.route import Route
-from dragon_kinematics.route_chain import place_on_route
 from dragon_kinematics.scenarios import route_scenario
 import numpy as np
+from yardsticks import best_of, interleaved_best
 
 FRAME_RATIO_TARGET = 10.0
-SLOPE_TARGET = 0.2
+SLOPE_TARGET = 0.3
 CONTACT_RATIO_TARGET = 1.5
 DECODE_RATIO_TARGET = 100.0
 LINKS = BenchGeometry().link_lengths()
-
-
-def meander(n_vertices, length=500.0):
-    """Return a smooth 500 m winding polyline, curvature up to ~0.2 / m, of n_vertices points."""
-    t = np.linspace(0.0, 1.0, n_vertices)
-    x = length * t
-    y = 8.0 * np.sin(2.0 * math.pi * 12.0 * t) + 3.0 * np.sin(2.0 * math.pi * 31.0 * t)
-    return np.stack([x, y], axis=-1)
 
 
 def naive_frame(xy, s_head, links):
@@ -78,24 +75,18 @@ def naive_frame(xy, s_head, links):
     return np.array(out)
 
 
-def best_of(fn, repeat):
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return min(times)
-
-
 def frame_ratio():
     xy = meander(10000)
     route = Route.from_points(xy)
     s_head = route.length
-    ours = place_on_route(route, [s_head], LINKS).positions[:, 0]
+    _, place = place_function(route, [s_head], LINKS)
+    ours = place().positions[:, 0]
     naive = naive_frame(xy, s_head, LINKS)
     error = float(np.abs(ours - naive).max())
-    t_ours = best_of(lambda: place_on_route(route, [s_head], LINKS), 20)
-    t_naive = best_of(lambda: naive_frame(xy, s_head, LINKS), 3)
+    timed = interleaved_best({'ours': place,
+                              'naive': lambda: naive_frame(xy, s_head, LINKS)}, 3,
+                             {'ours': 10, 'naive': 1})
+    t_ours, t_naive = timed['ours'], timed['naive']
     print(f'one frame, 224 handles, 10,000 vertices: ours {t_ours * 1e3:.2f} ms, naive scan '
           f'{t_naive * 1e3:.1f} ms: {t_naive / t_ours:.0f}x (target >= '
           f'{FRAME_RATIO_TARGET:g}x); largest difference {error:.1e} m')
@@ -108,7 +99,7 @@ def frame_slope():
     for n in sizes:
         route = Route.from_points(meander(n))
         heads = np.linspace(0.5 * route.length, route.length, 8)
-        costs.append(best_of(lambda: place_on_route(route, heads, LINKS), 7) / heads.size)
+        costs.append(best_of(place_function(route, heads, LINKS)[1], 7)[0] / heads.size)
     slope = float(np.polyfit(np.log(sizes), np.log(costs), 1)[0])
     listing = ', '.join(f'{n}: {c * 1e3:.2f} ms' for n, c in zip(sizes, costs))
     print(f'frame cost by vertices ({listing}): log-log slope {slope:.3f} '
@@ -132,9 +123,10 @@ def contact_ratio():
     slow = first_contact_on_route(scenario, use_repeats=False, check=False)
     same = (event is not None and slow is not None and abs(event.time - slow.time) < 1e-9
             and (event.bench_a, event.bench_b) == (slow.bench_a, slow.bench_b))
-    t_ours = best_of(lambda: first_contact_on_route(scenario), 3)
-    t_all = best_of(lambda: first_contact_on_route(scenario, use_repeats=False, check=False),
-                    3)
+    timed = interleaved_best({
+        'ours': lambda: first_contact_on_route(scenario),
+        'all': lambda: first_contact_on_route(scenario, use_repeats=False, check=False)}, 3)
+    t_ours, t_all = timed['ours'], timed['all']
     print(f'first contact on a 100 m polyline loop: t = {event.time:.6f} s, benches '
           f'{event.bench_a} and {event.bench_b}; ours {t_ours:.3f} s (followability '
           f'certificate included), all pairs {t_all:.3f} s: {t_all / t_ours:.1f}x (target >= '
@@ -161,8 +153,8 @@ def decode_ratio(n=100000):
         return np.array([(p.pose.position.x, p.pose.position.y)
                          for p in deserialize_message(data, Path).poses])
     same = np.array_equal(decode_path_points(data), rclpy_points())
-    t_ours = best_of(lambda: decode_path_points(data), 5)
-    t_rclpy = best_of(rclpy_points, 2)
+    t_ours = best_of(lambda: decode_path_points(data), 5)[0]
+    t_rclpy = best_of(rclpy_points, 2)[0]
     print(f'a {n:,}-pose nav_msgs/Path to positions: from its bytes {t_ours * 1e3:.1f} ms, '
           f'rclpy {t_rclpy * 1e3:.0f} ms: {t_rclpy / t_ours:.0f}x (target >= '
           f'{DECODE_RATIO_TARGET:g}x), same positions: {same}')

@@ -59,8 +59,10 @@ CORE_ROUNDS = 9
 CORE_BUDGET_S = 4.0
 #: Fresh worker processes per tree over which the core rounds are spread (``Workers``).
 GENERATIONS = 3
-#: Workloads of seconds a call, timed in both trees at once (``Workers.time_together``).
+#: Workloads of seconds a call, timed in both trees at once (``Workers.time_together``) when
+#: two CPUs were at least TOGETHER_IDLE idle at the start, else in turn like the others.
 TOGETHER = ('path head speed, README circle',)
+TOGETHER_IDLE = 0.8
 #: Each core sample repeats its call until it lasts at least this long (s).
 SAMPLE_S = 0.1
 WORKER = str(baseline_tree.ROOT / 'benchmarks' / 'core_workloads.py')
@@ -71,23 +73,26 @@ def answer_lines(text):
     return [line for line in text.splitlines() if not line.startswith('    ')]
 
 
-def idlest_cpu(interval_s=1.0):
+def idle_cpus(interval_s=1.0):
     """
-    Return the CPU (of those this process may use) that was idlest over ``interval_s``.
+    Return {CPU: idle share over ``interval_s``} of the CPUs this process may use, idlest first.
 
-    Every timed process of both trees runs on it: a process kept on the core that another
-    process shares spends CPU time refilling the caches the other evicted, so two trees left to
+    Every timed process of both trees runs on the idlest: a process kept on a core that another
+    process shares spends CPU time refilling the caches the other evicted (a busy loop on the
+    other half of a pair inflated a 12 s call's CPU time by 17 % here), so two trees left to
     the scheduler could each stay on another core for a whole run and differ by that alone.
     """
     def idle():
         with open('/proc/stat') as f:
             rows = [line.split() for line in f if line.startswith('cpu') and line[3] != ' ']
-        return {int(row[0][3:]): int(row[4]) + int(row[5]) for row in rows}
+        return {int(row[0][3:]): (int(row[4]) + int(row[5]), sum(map(int, row[1:9])))
+                for row in rows}
     before = idle()
     time.sleep(interval_s)
     after = idle()
-    allowed = os.sched_getaffinity(0)
-    return max(allowed, key=lambda cpu: after.get(cpu, 0) - before.get(cpu, 0))
+    share = {cpu: (after[cpu][0] - before[cpu][0]) / max(after[cpu][1] - before[cpu][1], 1)
+             for cpu in os.sched_getaffinity(0) if cpu in after}
+    return dict(sorted(share.items(), key=lambda item: -item[1]))
 
 
 def on_cpu(cpu):
@@ -290,10 +295,13 @@ def same_results(paths):
     return True
 
 
-def core_items(workers, folder):
-    """Return (an Item per core workload, [workloads whose results differ between the trees])."""
+def core_items(workers, folder, cpus):
+    """
+    Return (an Item per core workload, [workloads whose results differ between the trees]).
+
+    ``cpus``: the CPUs idle enough to time both trees at once on (``TOGETHER``), if two.
+    """
     items, differ = [], []
-    cpus = sorted(os.sched_getaffinity(0))[:2]
     for workload in WORKLOADS:
         api = workers.setup(workload)
         # Round 0: one call each, whose results are compared (and which counts as a sample).
@@ -367,14 +375,19 @@ def main():
         try:
             trees = {name: (baseline_tree.executable(installs[name]), envs[name])
                      for name in installs}
-            cpu = idlest_cpu()
-            print('every timed process on CPU %d (the idlest of the last second)' % cpu,
-                  flush=True)
+            idle = idle_cpus()
+            cpu = next(iter(idle))
+            together = [c for c, share in idle.items() if share >= TOGETHER_IDLE][:2]
+            print('every timed process on CPU %d, the idlest of the last second (idle: %s); '
+                  'long workloads %s' % (cpu, ', '.join('CPU %d %.0f %%' % (c, 100 * v)
+                                                        for c, v in idle.items()),
+                                         'in both trees at once' if len(together) > 1
+                                         else 'in turn (a CPU is busy)'), flush=True)
             questions, wrong_answers = question_items(trees, args.rounds, folder, cpu)
             run_rounds(questions, list(trees))
             workers = Workers(envs, cpu)
             wrong_modules = check_modules(workers.by_tree, installs)
-            cores, wrong_results = core_items(workers, folder)
+            cores, wrong_results = core_items(workers, folder, together)
             time_cores(workers, cores, list(trees))
             # A workload over the limit is measured again as long: a load burst does not
             # repeat itself in the same place, a slower code does.

@@ -59,10 +59,8 @@ CORE_ROUNDS = 9
 CORE_BUDGET_S = 4.0
 #: Fresh worker processes per tree over which the core rounds are spread (``Workers``).
 GENERATIONS = 3
-#: Workloads of seconds a call, timed in both trees at once (``Workers.time_together``) when
-#: two CPUs were at least TOGETHER_IDLE idle at the start, else in turn like the others.
+#: Workloads of seconds a call, timed in both trees at once on one CPU (``Workers.time_together``).
 TOGETHER = ('path head speed, README circle',)
-TOGETHER_IDLE = 0.8
 #: Each core sample repeats its call until it lasts at least this long (s).
 SAMPLE_S = 0.1
 WORKER = str(baseline_tree.ROOT / 'benchmarks' / 'core_workloads.py')
@@ -78,9 +76,9 @@ def idle_cpus(interval_s=1.0):
     Return {CPU: idle share over ``interval_s``} of the CPUs this process may use, idlest first.
 
     Every timed process of both trees runs on the idlest: a process kept on a core that another
-    process shares spends CPU time refilling the caches the other evicted (a busy loop on the
-    other half of a pair inflated a 12 s call's CPU time by 17 % here), so two trees left to
-    the scheduler could each stay on another core for a whole run and differ by that alone.
+    process shares spends CPU time refilling the caches the other evicted (a busy loop beside
+    it inflated a 12 s call's CPU time by 17 % here), so two trees left to the scheduler could
+    each stay on another core for a whole run and differ by that alone.
     """
     def idle():
         with open('/proc/stat') as f:
@@ -150,7 +148,7 @@ class Item:
         return statistics.median(p['new'][0] / p['old'][0] for p in self.pairs)
 
     def take(self, trees):
-        if self.together:            # both at once, the first of ``trees`` on the first CPU
+        if self.together:            # both at once (Workers.time_together)
             self.pairs.append(self.together(trees))
         else:
             self.pairs.append({tree: self.sample(tree) for tree in trees})
@@ -250,21 +248,20 @@ class Workers:
         answer = self.by_tree[tree].ask(op='time', name=name, repeat=repeat, save=save)
         return min(answer['cpu']), min(answer['wall'])
 
-    def time_together(self, trees, cpus, name, repeat, saves=None):
+    def time_together(self, trees, name, repeat, saves=None):
         """
-        Time ``name`` in both trees at once, trees[k] on cpus[k]: {tree: (CPU s, wall s)}.
+        Time ``name`` in both trees at once on the one CPU: {tree: (CPU s, wall s)}.
 
         For a call of seconds: two in turn are far apart in time, and the machine's speed
-        drifts in between (another session's tests, a busier host); at once, on two CPUs
-        swapped from round to round, both see the same stretch.
+        drifts in between (another session's tests, a busier host: 10-20 % between two 11 s
+        calls here); at once on one CPU, the scheduler hands it to each in turn every few
+        milliseconds, so every slower stretch is shared, and so is the cost of the caches each
+        evicts for the other.
         """
         saves = saves or {}
-        for tree, cpu in zip(trees, cpus):
-            os.sched_setaffinity(self.by_tree[tree].proc.pid, {cpu})
+        for tree in trees:
             self.by_tree[tree].send(op='time', name=name, repeat=repeat, save=saves.get(tree))
         answers = {tree: self.by_tree[tree].receive() for tree in trees}
-        for tree in trees:
-            os.sched_setaffinity(self.by_tree[tree].proc.pid, {self.cpu})
         return {tree: (min(a['cpu']), min(a['wall'])) for tree, a in answers.items()}
 
     def close(self):
@@ -295,12 +292,8 @@ def same_results(paths):
     return True
 
 
-def core_items(workers, folder, cpus):
-    """
-    Return (an Item per core workload, [workloads whose results differ between the trees]).
-
-    ``cpus``: the CPUs idle enough to time both trees at once on (``TOGETHER``), if two.
-    """
+def core_items(workers, folder):
+    """Return (an Item per core workload, [workloads whose results differ between the trees])."""
     items, differ = [], []
     for workload in WORKLOADS:
         api = workers.setup(workload)
@@ -308,11 +301,11 @@ def core_items(workers, folder, cpus):
         saved = {tree: os.path.join(folder, '%s-%d.npz' % (tree, len(items)))
                  for tree in workers.envs}
         together = None
-        if workload in TOGETHER and len(cpus) > 1:
+        if workload in TOGETHER:
             def pair(trees, workload=workload):
-                return workers.time_together(trees, cpus, workload, 1)
+                return workers.time_together(trees, workload, 1)
             together = pair
-            first = workers.time_together(list(saved), cpus, workload, 1, saved)
+            first = workers.time_together(list(saved), workload, 1, saved)
         else:
             first = {tree: workers.time(tree, workload, 1, path) for tree, path in saved.items()}
         if not same_results(list(saved.values())):
@@ -377,17 +370,14 @@ def main():
                      for name in installs}
             idle = idle_cpus()
             cpu = next(iter(idle))
-            together = [c for c, share in idle.items() if share >= TOGETHER_IDLE][:2]
-            print('every timed process on CPU %d, the idlest of the last second (idle: %s); '
-                  'long workloads %s' % (cpu, ', '.join('CPU %d %.0f %%' % (c, 100 * v)
-                                                        for c, v in idle.items()),
-                                         'in both trees at once' if len(together) > 1
-                                         else 'in turn (a CPU is busy)'), flush=True)
+            print('every timed process on CPU %d, the idlest of the last second (idle: %s)'
+                  % (cpu, ', '.join('CPU %d %.0f %%' % (c, 100 * v) for c, v in idle.items())),
+                  flush=True)
             questions, wrong_answers = question_items(trees, args.rounds, folder, cpu)
             run_rounds(questions, list(trees))
             workers = Workers(envs, cpu)
             wrong_modules = check_modules(workers.by_tree, installs)
-            cores, wrong_results = core_items(workers, folder, together)
+            cores, wrong_results = core_items(workers, folder)
             time_cores(workers, cores, list(trees))
             # A workload over the limit is measured again as long: a load burst does not
             # repeat itself in the same place, a slower code does.

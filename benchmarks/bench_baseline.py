@@ -8,16 +8,18 @@ the workspace and cached by its commit (``baseline_tree``: a temporary git workt
 Makefile's colcon build with this venv, ``build/baseline-<sha>/``).  The new code is this
 working tree's install (``make bench`` runs ``make setup`` first).
 
-Timed in rounds, each round one sample of each tree next to each other in time (ABBA order
-over the rounds):
-  * whole processes ``dragon_answer q1 ... q5 --out TMP --overwrite``: the tree's own installed
-    executable in the tree's environment (``baseline_tree.tree_env``: the same variables, each
-    pointing into its own install), bash and ros2_run left out of both;
+Timed in rounds, each round one sample of each tree (ABBA order over the rounds), every timed
+process on the CPU that was idlest at the start (``idle_cpus``):
+  * whole processes ``dragon_answer q1 ... q5 --out TMP --overwrite``, the two trees' runs of a
+    round at once on that CPU (``run_together``): the tree's own installed executable in the
+    tree's environment (``baseline_tree.tree_env``: the same variables, each pointing into its
+    own install), bash and ros2_run left out of both;
   * the core workloads (``core_workloads.WORKLOADS``: the contest table 224 x 301, the
     turnaround table 224 x 201, the coil-in limit, the pitch search, the head-speed search, a
     10,000-vertex route, one frame of 224 handles on it, the path head speed on the README's
-    circle), each tree in its own long-lived worker process, each sample the best of enough
-    calls to last ``SAMPLE_S``.
+    circle), each tree in its own worker process (three generations of them, ``Workers``),
+    each sample the best of enough calls to last ``SAMPLE_S``, the two trees' samples of a
+    round at once on that CPU (``Workers.time_together``).
 Checked: the printed lines of every question equal (the timing line left out), each core
 result equal within ``TOLERANCE`` (1e-9, in the results' SI units), and every module imported
 from the tree under test.  Verdict: the median over the rounds of new / old in CPU time <=
@@ -36,7 +38,6 @@ import argparse
 import json
 import math
 import os
-import resource
 import signal
 import statistics
 import subprocess
@@ -59,8 +60,6 @@ CORE_ROUNDS = 9
 CORE_BUDGET_S = 4.0
 #: Fresh worker processes per tree over which the core rounds are spread (``Workers``).
 GENERATIONS = 3
-#: Workloads of seconds a call, timed in both trees at once on one CPU (``Workers.time_together``).
-TOGETHER = ('path head speed, README circle',)
 #: Each core sample repeats its call until it lasts at least this long (s).
 SAMPLE_S = 0.1
 WORKER = str(baseline_tree.ROOT / 'benchmarks' / 'core_workloads.py')
@@ -99,38 +98,32 @@ def on_cpu(cpu):
 
 
 def run_question(exe, question, out, env, cpu):
-    """Run one question to its exit; return ((CPU s, wall s), answer lines); a failure raises."""
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    started = time.perf_counter()
+    """Run one question to its exit; return its answer lines; a failure raises."""
     done = subprocess.run([str(exe), question, '--out', out, '--overwrite'], env=env,
                           capture_output=True, text=True, stdin=subprocess.DEVNULL,
                           preexec_fn=on_cpu(cpu))
-    wall = time.perf_counter() - started
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
     if done.returncode != 0:
         raise RuntimeError('%s %s exited with %d: %s' % (exe, question, done.returncode,
                                                          done.stderr.strip()[-2000:]))
-    cpu = after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime
-    return (cpu, wall), answer_lines(done.stdout)
+    return answer_lines(done.stdout)
 
 
 class Item:
     """
-    One timed workload: ``sample(tree)`` gives (CPU s, wall s); each round one of each tree.
+    One timed workload: ``pair(trees)`` times both at once, {tree: (CPU s, wall s)}, a round.
 
     The verdict is the median over the rounds of new / old, both CPU times of one round.  CPU
     time, because the time slices other processes take of a shared core would count in a wall
-    time; a round's pair, because the two are next to each other in time, so a slower stretch
-    of the machine (another session's tests, a busier host) that covers both cancels out; the
-    median, because a stretch that hits only one of the pair is an outlier of it.  The best
-    times of each tree (whose ratio one lucky sample moves: up to 9 % here) and the ratio of the
-    best wall times are printed beside it.  The cores are single-threaded numpy and the
-    questions start, compute and write: their CPU time is their cost.
+    time; a round's pair, because the two run at once on one CPU, so a slower stretch of the
+    machine (another session's tests, a busier host) hits both alike; the median, because
+    whatever still hits one of a pair only is an outlier of it.
+    The best times of each tree (whose ratio one lucky sample moves: up to 9 % here) and the
+    ratio of the best wall times are printed beside it.  The cores are single-threaded numpy
+    and the questions start, compute and write: their CPU time is their cost.
     """
 
-    def __init__(self, kind, name, sample, rounds, first=None, note='', together=None):
-        self.kind, self.name, self.sample, self.rounds = kind, name, sample, rounds
-        self.note, self.together = note, together
+    def __init__(self, kind, name, pair, rounds, first=None, note=''):
+        self.kind, self.name, self.pair, self.rounds, self.note = kind, name, pair, rounds, note
         self.pairs = [first] if first else []
 
     @property
@@ -148,10 +141,7 @@ class Item:
         return statistics.median(p['new'][0] / p['old'][0] for p in self.pairs)
 
     def take(self, trees):
-        if self.together:            # both at once (Workers.time_together)
-            self.pairs.append(self.together(trees))
-        else:
-            self.pairs.append({tree: self.sample(tree) for tree in trees})
+        self.pairs.append(self.pair(trees))
 
 
 def run_rounds(items, trees, share=1.0):
@@ -169,18 +159,48 @@ def question_items(trees, rounds, folder, cpu):
     items, differ = [], []
     for q in QUESTIONS:
 
-        def sample(tree, q=q):
-            exe, env = trees[tree]
-            return run_question(exe, q, os.path.join(folder, tree), env, cpu)[0]
+        def pair(order, q=q):
+            return run_together(trees, order, q, folder, cpu)
 
         # the first run of each: the answers compared; files cached and folders written
-        lines = {tree: run_question(exe, q, os.path.join(folder, tree), env, cpu)[1]
+        lines = {tree: run_question(exe, q, os.path.join(folder, tree), env, cpu)
                  for tree, (exe, env) in trees.items()}
         if len({tuple(v) for v in lines.values()}) != 1:
             print('%s: the trees print different answers: %r' % (q, lines))
             differ.append(q)
-        items.append(Item('whole process', 'dragon_answer ' + q, sample, rounds))
+        items.append(Item('whole process', 'dragon_answer ' + q, pair, rounds))
     return items, differ
+
+
+def run_together(trees, order, question, folder, cpu):
+    """
+    Run one question in both trees at once on ``cpu``: {tree: (CPU s, wall s)}.
+
+    As ``Workers.time_together``: the scheduler hands the CPU to each every few milliseconds,
+    so a slower stretch of the machine hits both alike (in turn, two runs of the same question
+    were up to 10 % apart here).  Each one's CPU time is its own (``os.wait4``); its wall time,
+    shared with the other, is printed only.
+    """
+    procs, logs = {}, {}
+    for tree in order:
+        exe, env = trees[tree]
+        logs[tree] = tempfile.TemporaryFile()
+        procs[tree] = (time.perf_counter(), subprocess.Popen(
+            [str(exe), question, '--out', os.path.join(folder, tree), '--overwrite'], env=env,
+            stdin=subprocess.DEVNULL, stdout=logs[tree], stderr=subprocess.STDOUT,
+            preexec_fn=on_cpu(cpu)))
+    times = {}
+    for tree, (started, proc) in procs.items():
+        _, status, usage = os.wait4(proc.pid, 0)
+        proc.returncode = os.waitstatus_to_exitcode(status)
+        times[tree] = usage.ru_utime + usage.ru_stime, time.perf_counter() - started
+        logs[tree].seek(0)
+        output = logs[tree].read().decode(errors='replace')
+        logs[tree].close()
+        if proc.returncode != 0:
+            raise RuntimeError('%s %s exited with %d: %s' % (trees[tree][0], question,
+                                                             proc.returncode, output[-2000:]))
+    return times
 
 
 class Worker:
@@ -243,20 +263,14 @@ class Workers:
         return ' / '.join(sorted({w.ask(op='setup', name=name)['api']
                                   for w in self.by_tree.values()}))
 
-    def time(self, tree, name, repeat, save=None):
-        """Return the best (CPU s, wall s) of ``repeat`` calls of ``name`` in ``tree``."""
-        answer = self.by_tree[tree].ask(op='time', name=name, repeat=repeat, save=save)
-        return min(answer['cpu']), min(answer['wall'])
-
     def time_together(self, trees, name, repeat, saves=None):
         """
-        Time ``name`` in both trees at once on the one CPU: {tree: (CPU s, wall s)}.
+        Time ``name`` in both trees at once on one CPU: {tree: best (CPU s, wall s) of repeat}.
 
-        For a call of seconds: two in turn are far apart in time, and the machine's speed
-        drifts in between (another session's tests, a busier host: 10-20 % between two 11 s
-        calls here); at once on one CPU, the scheduler hands it to each in turn every few
-        milliseconds, so every slower stretch is shared, and so is the cost of the caches each
-        evicts for the other.
+        In turn, the machine's speed drifts between the two (another session's tests, a busier
+        host: 10-20 % between two 11 s calls here); at once on one CPU, the scheduler hands it
+        to each in turn every few milliseconds, so every slower stretch is shared, and so is
+        the cost of the caches each evicts for the other.
         """
         saves = saves or {}
         for tree in trees:
@@ -300,25 +314,17 @@ def core_items(workers, folder):
         # Round 0: one call each, whose results are compared (and which counts as a sample).
         saved = {tree: os.path.join(folder, '%s-%d.npz' % (tree, len(items)))
                  for tree in workers.envs}
-        together = None
-        if workload in TOGETHER:
-            def pair(trees, workload=workload):
-                return workers.time_together(trees, workload, 1)
-            together = pair
-            first = workers.time_together(list(saved), workload, 1, saved)
-        else:
-            first = {tree: workers.time(tree, workload, 1, path) for tree, path in saved.items()}
+        first = workers.time_together(list(saved), workload, 1, saved)
         if not same_results(list(saved.values())):
             differ.append(workload)
         call_s = min(cpu for cpu, _ in first.values())
         repeat = max(1, math.ceil(SAMPLE_S / call_s))
         rounds = min(CORE_ROUNDS, max(2, int(CORE_BUDGET_S / (repeat * call_s))))
 
-        def sample(tree, workload=workload, repeat=repeat):
-            return workers.time(tree, workload, repeat)
+        def pair(trees, workload=workload, repeat=repeat):
+            return workers.time_together(trees, workload, repeat)
 
-        items.append(Item('core workload', workload, sample, rounds, first,
-                          api + ('; both trees at once' if together else ''), together))
+        items.append(Item('core workload', workload, pair, rounds, first, api))
     return items, differ
 
 

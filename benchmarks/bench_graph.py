@@ -77,8 +77,9 @@ def measure(rate_hz, seconds, context):
     def on_contacts(msg):
         stamp = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
         latencies.append(time.time() - stamp)
-    node.create_subscription(PoseArray, '/bench/handle_poses', on_poses, 10, raw=True)
-    node.create_subscription(ContactArray, '/bench/contacts', on_contacts, 10)
+    # 100 deep: a reader held up by the load loses none of the frames the node did send
+    node.create_subscription(PoseArray, '/bench/handle_poses', on_poses, 100, raw=True)
+    node.create_subscription(ContactArray, '/bench/contacts', on_contacts, 100)
     procs = [start('dragon_kinematics', 'kinematics_node', ('publish_rate_hz', rate_hz),
                    ('time_scale', 1.0), ('t_start', 0.0), ('t_end', 400.0)),
              start('dragon_collision', 'collision_node')]

@@ -51,6 +51,9 @@ $(REQ_STAMP): requirements.txt
 $(STAMP_DIR)/%: $(REQ_STAMP) colcon.meta $$(shell find src/$$* -not -path '*/__pycache__*' -not -name '*.pyc')
 	@echo "setup: building $*"
 	@mkdir -p $(STAMP_DIR)
+	@# From scratch: colcon's install copies files, so a module deleted from the source would
+	@# stay importable from install/ (and hide a missing import from every test here).
+	@rm -rf install/$* build/$*
 	$(BUILD_ENV) $(VPY) -m colcon --log-base log build --base-paths src --packages-select $* \
 	  --event-handlers console_cohesion- status- summary+ 2>&1 | grep -v "doesn't contain any 'local_setup" ; \
 	  test $${PIPESTATUS[0]} -eq 0

@@ -168,7 +168,7 @@ def main():
     print(f'search {elapsed:.3f} s wall best of 3, {cpu:.3f} s CPU mean (target <= 0.2 s), '
           f'frames evaluated {limit.event.frames_evaluated}')
     # The same certified search over every pair for the whole window (no repeat reduction).
-    t_end = scenario.path.s_max / scenario.head_speed
+    t_end = (scenario.route.s_max - scenario.s_head0) / scenario.head_speed
     cpu = time.process_time()
     all_elapsed, full = best_of(lambda: earliest_contact(scenario, 0.0, t_end,
                                                          use_repeats=False), 3)

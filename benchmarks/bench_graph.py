@@ -92,7 +92,7 @@ def _core_calls():
     from dragon_collision.contact_search import coil_in_limit
     from dragon_planner.head_speed import max_head_speed
     from dragon_planner.pitch_search import search_pitch
-    from dragon_planner.turnaround_ga import plan_turnaround
+    from dragon_planner.turnaround_search import plan_turnaround
     return {
         'search_pitch': search_pitch,
         'coil_in_limit': coil_in_limit,

@@ -14,7 +14,7 @@ Run: PYTHONPATH=src/dragon_kinematics:src/dragon_collision:src/dragon_planner \
    optimum is the bound's length): the paper's GA (``method='ga'``, today's settings:
    population 6, up to 40 generations), timed until its best is within 1e-4 m, is the
    baseline of the bound method (``method='bound'``, the default: one evaluation at the lower
-   entry bound proves the optimum, turnaround_ga's docstring).  Target (issue #23): the bound
+   entry bound proves the optimum, turnaround_search's docstring).  Target (issue #23): the bound
    method within 1e-4 m of the optimum in <= 1/3 of the GA's time of the same run.
    --full adds ratio 2, entry in [4.0, 4.5] m, where chain continuity sets the optimum
    (the bound method's bisection vs the GA).
@@ -28,11 +28,14 @@ import sys
 import time
 
 from dragon_kinematics.scenarios import turnaround
+from dragon_kinematics.turnaround_shape import TurnaroundShape
 from dragon_planner import pitch_search
 from dragon_planner.genetic import GAConfig
 from dragon_planner.head_speed import max_head_speed
-from dragon_planner.turnaround_ga import (design_feasible, plan_turnaround, s_curve_length,
-                                          smallest_entry_radius)
+from dragon_planner.turnaround_bound import smallest_entry_radius
+from dragon_planner.turnaround_design import s_curve_length
+from dragon_planner.turnaround_search import plan_turnaround
+from dragon_planner.turnaround_verdict import design_feasible
 import numpy as np
 
 ROOT_RATIO_TARGET = 3.0
@@ -109,7 +112,8 @@ def bench_ga_vs_optimum():
     print('== shortest S-curve, entry in [3.5, 4.5] m, ratio 1: the GA vs the bound method')
     bound = 3.5
     optimum = s_curve_length(1.7, bound)
-    assert design_feasible(1.7, bound, 1.0), 'the bound design should be feasible'
+    assert design_feasible(1.7, TurnaroundShape(bound, (1.0,))), \
+        'the bound design should be feasible'
     reached = {}
     start = time.perf_counter()
 

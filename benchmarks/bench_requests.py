@@ -65,7 +65,7 @@ def _cases():
     from dragon_msgs.srv import PlanTurnaround, SearchPitch
     from dragon_planner.head_speed import max_head_speed
     from dragon_planner.pitch_search import search_pitch
-    from dragon_planner.turnaround_ga import plan_turnaround
+    from dragon_planner.turnaround_search import plan_turnaround
     few = np.linspace(0.0, 300.0, MAX_TIMES_PER_REQUEST)
     table = np.linspace(0.0, 300.0, MAX_TABLE_TIMES)
     return [

@@ -4,7 +4,7 @@ Benchmark of routes of your own: one frame on long polylines, its scaling, and f
 Run: scripts/ros_env.sh python benchmarks/bench_route.py
 
 1. One frame of the contest's 224 handles on a 10,000-vertex polyline (a 500 m meander, the
-   whole chain on it): ``place_on_route`` against a naive placement written here, each handle
+   whole chain on it): ``place_chain`` against a naive placement written here, each handle
    by a scan of every segment of the path (all circle-segment intersections, the first one
    behind kept), vectorised over the segments. Target: >= FRAME_RATIO_TARGET x faster, the
    same handles to 1e-9 m.
@@ -28,8 +28,8 @@ import time
 
 from dragon_collision.contact_search import first_contact_on_route
 from dragon_kinematics.bench import BenchGeometry
+from dragon_kinematics.chain import place_chain
 from dragon_kinematics.route import Route
-from dragon_kinematics.route_chain import place_on_route
 from dragon_kinematics.scenarios import route_scenario
 import numpy as np
 
@@ -91,10 +91,10 @@ def frame_ratio():
     xy = meander(10000)
     route = Route.from_points(xy)
     s_head = route.length
-    ours = place_on_route(route, [s_head], LINKS).positions[:, 0]
+    ours = place_chain(route, [s_head], LINKS).positions[:, 0]
     naive = naive_frame(xy, s_head, LINKS)
     error = float(np.abs(ours - naive).max())
-    t_ours = best_of(lambda: place_on_route(route, [s_head], LINKS), 20)
+    t_ours = best_of(lambda: place_chain(route, [s_head], LINKS), 20)
     t_naive = best_of(lambda: naive_frame(xy, s_head, LINKS), 3)
     print(f'one frame, 224 handles, 10,000 vertices: ours {t_ours * 1e3:.2f} ms, naive scan '
           f'{t_naive * 1e3:.1f} ms: {t_naive / t_ours:.0f}x (target >= '
@@ -108,7 +108,7 @@ def frame_slope():
     for n in sizes:
         route = Route.from_points(meander(n))
         heads = np.linspace(0.5 * route.length, route.length, 8)
-        costs.append(best_of(lambda: place_on_route(route, heads, LINKS), 7) / heads.size)
+        costs.append(best_of(lambda: place_chain(route, heads, LINKS), 7) / heads.size)
     slope = float(np.polyfit(np.log(sizes), np.log(costs), 1)[0])
     listing = ', '.join(f'{n}: {c * 1e3:.2f} ms' for n, c in zip(sizes, costs))
     print(f'frame cost by vertices ({listing}): log-log slope {slope:.3f} '

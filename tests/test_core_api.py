@@ -23,7 +23,7 @@ ENTRY_POINTS = (('dragon_kinematics.chain', 'place_chain'),
                 ('dragon_collision.frame_check', 'check_frame'),
                 ('dragon_collision.contact_search', 'earliest_contact'),
                 ('dragon_planner.pitch_search', 'search_pitch'),
-                ('dragon_planner.turnaround_ga', 'plan_turnaround'),
+                ('dragon_planner.turnaround_search', 'plan_turnaround'),
                 ('dragon_planner.head_speed', 'max_head_speed'))
 
 
@@ -43,12 +43,14 @@ def examples_of(value, name):
 
 
 def _entry_points():
+    """Every function and class a core module lists in its ``__all__`` (the public API)."""
     points = []
-    for core in CORES:
-        package = importlib.import_module(core)
-        points += [(core, name) for name in package.__all__
-                   if inspect.isfunction(getattr(package, name))
-                   or inspect.isclass(getattr(package, name))]
+    for name in _core_modules():
+        module = importlib.import_module(name)
+        points += [(name, attr) for attr in getattr(module, '__all__', ())
+                   if (inspect.isfunction(getattr(module, attr))
+                       or inspect.isclass(getattr(module, attr)))
+                   and getattr(module, attr).__module__ == name]
     return points
 
 
@@ -108,12 +110,7 @@ def test_entry_points_have_examples_and_numpydoc_sections(module_name, function)
 
 
 @pytest.mark.parametrize('core', CORES)
-def test_all_names_resolve_to_their_modules(core):
+def test_a_package_root_exports_nothing(core):
+    """The API is each module's ``__all__``: the package root imports none of its modules."""
     package = importlib.import_module(core)
-    assert package.__all__
-    for name in package.__all__:
-        value = getattr(package, name)
-        assert value.__module__.startswith(core + '.'), (name, value.__module__)
-        assert getattr(importlib.import_module(value.__module__), name) is value
-    with pytest.raises(AttributeError):
-        getattr(package, 'no_such_name')
+    assert not hasattr(package, '__all__') and not hasattr(package, '__getattr__')

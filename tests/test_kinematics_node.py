@@ -104,11 +104,16 @@ def test_get_state_refuses_bad_requests(kinematics):
                            '[0.05, 10] m, got 5e-324'),
                           (GetState.Request(pitch=1e-323, scenario='turnaround'), 'pitch'),
                           (GetState.Request(head_speed=5e-324), 'head_speed'),
-                          (GetState.Request(times=[1e6]), '')):
+                          (GetState.Request(times=[2e6]), 'times must be in')):
         response = call_service(client, executor, cli, request)
         assert response is not None and not response.success
         assert word in response.message and response.message
     assert call_service(client, executor, cli, GetState.Request(times=[1.0])).success
+    # long past the spiral's centre the head has stopped there, the chain behind it
+    late = call_service(client, executor, cli, GetState.Request(times=[1e6]))
+    assert late.success and late.states[0].speeds[0] == 0.0
+    head = late.states[0].handles[0].position
+    assert abs(head.x) < 1e-12 and abs(head.y) < 1e-12
 
 
 def test_publishes_poses_states_and_markers(kinematics):
@@ -124,7 +129,7 @@ def test_publishes_poses_states_and_markers(kinematics):
                     liveness_s(0.3), executor)
     poses, state, markers = got['poses'][-1], got['states'][-1], got['markers'][-1]
     assert len(poses.poses) == 224 and poses.header.frame_id == 'dragon'
-    assert len(state.speeds) == 224 and set(state.segments) == {DragonState.SEGMENT_COIL_IN}
+    assert len(state.speeds) == 224 and set(state.segments) == {0}   # the coil-in spiral, piece 0
     assert len(markers.markers) == 223
     assert markers.markers[0].scale.x == pytest.approx(3.41)
     assert markers.markers[5].scale.x == pytest.approx(2.20)

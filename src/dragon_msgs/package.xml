@@ -2,7 +2,7 @@
 <?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
 <package format="3">
   <name>dragon_msgs</name>
-  <version>0.1.0</version>
+  <version>0.2.0</version>
   <description>Interfaces of the Bench Dragon graph: dragon state, bench contacts, turnaround arcs, paths of pieces and the planner's services.</description>
   <maintainer email="dragon@bench-dragon.dev">Bench Dragon team</maintainer>
   <license>Apache-2.0</license>

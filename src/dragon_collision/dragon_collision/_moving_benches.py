@@ -6,8 +6,9 @@ benches) is exact and costs only its own placement. Velocities come from the kin
 speeds along the tangents; bench omega = cross(link, dlink) / |link|^2). Times s, lengths m,
 speeds m/s, omega rad/s.
 
-On a route of your own the frames also carry the handles' arc lengths (``handle_s``) and each
-bench's travel gain g = 1 + (hole_offset + width / 2) / link: over any interval, no point of a
+On a motion that is not ``rate_bounded`` (a route of your own: its rates are no guide between
+samples) the frames also carry the handles' arc lengths (``handle_s``) and each bench's travel
+gain g = 1 + (hole_offset + width / 2) / link: over any interval, no point of a
 bench moves further than g times the arc length its two handles travel (a point of the bench
 is (1 - l) F + l R + b n with |l|, |1 - l| <= 1 + hole_offset / link and n = J (F - R) / link),
 which is what the searches bound clearances with there (``_step_bound``).
@@ -17,8 +18,6 @@ from dataclasses import dataclass
 from typing import Optional
 
 from dragon_kinematics.bench import BenchGeometry
-from dragon_kinematics.chain import place_chain
-from dragon_kinematics.velocities import speeds_from_placement
 import numpy as np
 
 from .rectangles import bench_kinematics, bench_rectangles, Rectangles
@@ -47,21 +46,16 @@ class Frames:
 
 def _chain(scenario, times, n_links):
     """
-    Positions and velocities (T, n_links + 1, 2) of the first handles at ``times``.
+    Positions and velocities (T, n_links + 1, 2) of the first handles at ``times``, and s.
 
-    The same computation as ``Scenario.state`` (placement on the path, exact handle speeds
-    along the tangents), restricted to a prefix of the chain. A scenario with a ``placement``
-    method (a route's, ``dragon_kinematics.route_motion``) places its own chain.
+    The same computation as ``Scenario.state`` (placement on the route, exact handle speeds
+    along the tangents), restricted to a prefix of the chain; the handles' arc lengths
+    (T, n_links + 1) only where the searches bound by travel (not ``rate_bounded``).
     """
-    if hasattr(scenario, 'placement'):
-        placed, tangents, speeds = scenario.placement(times, n_links)
-        return (np.moveaxis(placed.positions, 0, -2),
-                np.moveaxis(speeds[..., None] * tangents, 0, -2), placed.s.T)
-    links = scenario.geometry.link_lengths()[:n_links]
-    placed = place_chain(scenario.path, scenario.head_s(times), links)
-    speeds = speeds_from_placement(placed, scenario.head_speed)
+    placed, speeds = scenario.placement(times, n_links)
+    handle_s = None if scenario.rate_bounded else placed.s.T
     return (np.moveaxis(placed.positions, 0, -2),
-            np.moveaxis(speeds[..., None] * placed.tangents, 0, -2), None)
+            np.moveaxis(speeds[..., None] * placed.tangents, 0, -2), handle_s)
 
 
 def sample_frames(scenario, times, n_benches=None):

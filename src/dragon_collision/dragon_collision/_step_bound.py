@@ -23,7 +23,7 @@ motions, 100 times finer).
 On a route of your own that assumption fails: a bench whose handles cross a corner between two
 samples turns by the corner's angle while its rates at both samples are those of straight
 motion. There the bound makes no assumption on rates (``route_lower_bound``): every handle moves
-forward, continuously (``dragon_kinematics.route_chain.check_followable`` proves it, once for
+forward, continuously (``dragon_kinematics.followability.check_followable`` proves it, once for
 the route), so over a sub-interval it travels the difference of its arc lengths, and no point
 of a bench moves further than its travel gain g times its handles' travel
 (``_moving_benches``). With G the bound over the whole step for both benches, G(t0, t) and

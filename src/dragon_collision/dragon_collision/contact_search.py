@@ -71,6 +71,7 @@ from dragon_kinematics import contest
 from dragon_kinematics.arguments import positive
 from dragon_kinematics.bench import BenchGeometry
 from dragon_kinematics.chain import ChainError
+from dragon_kinematics.followability import check_followable
 from dragon_kinematics.interrupt import checkpoint
 from dragon_kinematics.roots import bracketed_root
 from dragon_kinematics.scenarios import coil_in
@@ -302,7 +303,7 @@ def coil_in_limit(pitch=contest.COIL_IN_PITCH_M, head_speed=contest.HEAD_SPEED_M
     (412.473838, 0, 8)
     """
     scenario = coil_in(pitch=pitch, head_speed=head_speed, geometry=geometry, theta0=theta0)
-    t_end = scenario.path.s_max / scenario.head_speed
+    t_end = (scenario.route.s_max - scenario.s_head0) / scenario.head_speed
     try:
         event = earliest_contact(scenario, 0.0, t_end, time_tol=1e-9)
     except ChainError as error:
@@ -321,13 +322,13 @@ def first_contact_on_route(scenario, time_tol=1e-9, use_repeats=True, check=True
     handles travel along the route, not by rates (``_step_bound.route_lower_bound``: a bench
     crossing a corner between two samples turns while its sampled rates are those of straight
     motion): no assumption on the motion but that every handle moves forward, continuously,
-    which ``dragon_kinematics.route_chain.check_followable`` proves first (``check``; it holds
+    which ``dragon_kinematics.followability.check_followable`` proves first (``check``; it holds
     while no link's stretch of path turns by more than a right angle). The repeat reduction
     holds on any route the chain follows continuously (``dragon_kinematics.repeats``).
 
     Parameters
     ----------
-    scenario : dragon_kinematics.route_motion.RouteScenario
+    scenario : dragon_kinematics.scenarios.Scenario
         From ``dragon_kinematics.scenarios.route_scenario``.
     time_tol : float
         Accuracy (s) of the contact time.
@@ -343,7 +344,7 @@ def first_contact_on_route(scenario, time_tol=1e-9, use_repeats=True, check=True
 
     Raises
     ------
-    RouteError
+    ChainError
         A turn the chain cannot follow, or a link spanning more than a right angle of turning
         (its handles may move backwards): 'at t = X s handle k: ...'.
     ValueError
@@ -366,7 +367,6 @@ def first_contact_on_route(scenario, time_tol=1e-9, use_repeats=True, check=True
     (34.138, 0, 16)
 
     """
-    from dragon_kinematics.route_chain import check_followable
     links = scenario.geometry.link_lengths()
     if check:
         check_followable(scenario.route, links, scenario.head_speed).require_monotone()

@@ -171,8 +171,12 @@ def test_bad_arguments():
         earliest_contact(scenario, 10.0, 5.0)
     with pytest.raises(ValueError, match='finite'):
         earliest_contact(scenario, 0.0, math.inf)
-    with pytest.raises(ChainError):
-        earliest_contact(scenario, 450.0, 460.0)     # the head is past the spiral centre
+    # past the spiral centre the head stops there and the chain with it (every handle the
+    # first point walking back, the head bench across the empty inner rings): no contact
+    assert earliest_contact(scenario, 450.0, 460.0) is None
+    held = scenario.state(np.array([450.0, 460.0]))
+    assert np.allclose(held.positions[0], 0.0, atol=1e-12) and (held.speeds == 0.0).all()
+    assert np.allclose(np.hypot(*held.positions[1, 0]), 2.86, rtol=0, atol=1e-12)
 
 
 @pytest.mark.parametrize('pitch', [0.45, 0.6])

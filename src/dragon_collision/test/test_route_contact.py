@@ -15,10 +15,10 @@ from dragon_collision._search_grid import COARSE_TRAVEL
 from dragon_collision._step_bound import pair_values, route_lower_bound
 from dragon_collision.contact_search import earliest_contact, first_contact_on_route
 from dragon_collision.sat import signed_clearance
+from dragon_kinematics import spiral
 from dragon_kinematics.bench import BenchGeometry
-from dragon_kinematics.route import ArcSpec, LineSpec, Route
-from dragon_kinematics.route_chain import RouteError
-from dragon_kinematics.route_contest import coil_in_route
+from dragon_kinematics.chain import ChainError
+from dragon_kinematics.route import ArcSpec, LineSpec, Route, SpiralSpec
 from dragon_kinematics.scenarios import route_scenario
 import numpy as np
 import pytest
@@ -115,8 +115,11 @@ def test_the_repeat_reduction_gives_the_all_pairs_answer():
     scenario = route_scenario(polyline_loop(), 1.0, GEOMETRY)
     fast = first_contact_on_route(scenario)
     slow = first_contact_on_route(scenario, use_repeats=False, check=False)
-    assert (fast.time, fast.bench_a, fast.bench_b) == pytest.approx(
-        (slow.time, slow.bench_a, slow.bench_b), abs=1e-9)
+    assert fast.time == pytest.approx(slow.time, abs=1e-9)
+    # the head meets two benches at their shared handle at once (shapely: both touch just
+    # after): either may be named, by either search
+    tied = touching(scenario, fast.time + 1e-7)
+    assert (fast.bench_a, fast.bench_b) in tied and (slow.bench_a, slow.bench_b) in tied
 
 
 def test_no_contact_on_an_open_route():
@@ -130,7 +133,7 @@ def test_no_contact_on_an_open_route():
 def test_a_route_the_chain_cannot_follow_is_refused():
     a = math.radians(160.0)
     hairpin = Route.from_points([(0, 0), (30, 0), (30 + 20 * math.cos(a), 20 * math.sin(a))])
-    with pytest.raises(RouteError, match=r'at t = 32.86 s handle 1: its point at the spacing'):
+    with pytest.raises(ChainError, match=r'at t = 32.86 s handle 1: its point at the spacing'):
         first_contact_on_route(route_scenario(hairpin, 1.0, GEOMETRY))
 
 
@@ -140,7 +143,7 @@ def test_a_route_whose_handles_may_move_backwards_is_not_searched():
                                 ArcSpec((0, r), r, -math.pi / 2, math.pi),
                                 LineSpec((0, 2 * r), (-10, 2 * r))])
     scenario = route_scenario(u_turn, 1.0, BenchGeometry(head_length=2.2, n_benches=8))
-    with pytest.raises(RouteError, match=r'at t = 11.5708 s handle 1: .* more than a right'):
+    with pytest.raises(ChainError, match=r'at t = 11.5708 s handle 1: .* more than a right'):
         first_contact_on_route(scenario)
 
 
@@ -184,7 +187,16 @@ def test_earliest_contact_takes_a_route_window_of_its_own():
 
 
 def test_the_contest_coil_in_limit_on_its_route():
-    """The coil-in as a spiral route: 412.473838 s after the contest's start, benches 0 and 8."""
-    route, s0 = coil_in_route()
-    event = earliest_contact(route_scenario(route, 1.0), s0 + 400.0, s0 + 420.0)
+    """
+    The coil-in as a path of your own: 412.473838 s after the contest's start, benches 0, 8.
+
+    A route a client sends is searched with the bound by the handles' travel (it is not
+    ``rate_bounded``), the contest's coil-in with the rates' bound: the same contact.
+    """
+    route = Route.from_pieces([SpiralSpec((0.0, 0.0), 0.55, 200.0, 0.0)])
+    b = 0.55 / (2.0 * math.pi)
+    s0 = float(spiral.arc_length(200.0, b) - spiral.arc_length(32.0 * math.pi, b))
+    scenario = route_scenario(route, 1.0)
+    assert not scenario.rate_bounded
+    event = earliest_contact(scenario, s0 + 400.0, s0 + 420.0)
     assert (round(event.time - s0, 6), event.bench_a, event.bench_b) == (412.473838, 0, 8)

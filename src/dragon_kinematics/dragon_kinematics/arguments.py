@@ -1,10 +1,12 @@
 """
-The one home of the cores' scalar argument checks: a finite number, a finite positive number.
+How the cores refuse: scalar argument checks, a value quoted in a refusal, the chain's error.
 
 Every core function that takes a length, a time, a tolerance or a ratio outside the table of
 sound ranges (``inputs``: the numbers a user gives the graph) checks it here, so the refusals
-read alike everywhere: ValueError naming the argument and quoting its value.  A number is any
-``numbers.Real`` (Python and numpy ints and floats) except a bool.
+read alike everywhere: ValueError naming the argument and quoting its value (``shown``: cut,
+never echoing a huge input back). A number is any ``numbers.Real`` (Python and numpy ints and
+floats) except a bool. ``ChainError``, a ValueError too, is the kinematics' one error: a chain
+that cannot be placed on its path.
 
 >>> positive('pitch', 0.55)
 0.55
@@ -21,7 +23,7 @@ ValueError: t_start must be finite, got nan
 import math
 import numbers
 
-__all__ = ['positive', 'real']
+__all__ = ['ChainError', 'positive', 'real', 'shown']
 
 
 def _number(name, value):
@@ -68,3 +70,26 @@ def positive(name, value):
     if not math.isfinite(value) or value <= 0.0:
         raise ValueError(f'{name} must be finite and positive, got {value!r}')
     return value
+
+
+def shown(text, limit=60):
+    """Quote ``text`` for an error message, cut to ``limit`` characters (no echo of huge input)."""
+    text = str(text)
+    return repr(text if len(text) <= limit else text[:limit] + '...') + (
+        '' if len(text) <= limit else ' (%d characters)' % len(text))
+
+
+class ChainError(ValueError):
+    """
+    The chain cannot be placed (head beyond the path, no point behind at the chord...).
+
+    The coil-in route ends at the spiral centre, s = 0: no head 10 m beyond it.
+
+    >>> from dragon_kinematics.chain import place_chain
+    >>> from dragon_kinematics.scenarios import coil_in_route
+    >>> try:
+    ...     place_chain(coil_in_route(0.55), 10.0, [1.0])
+    ... except ChainError as error:
+    ...     print(error)
+    head s = 10 m is beyond the end of the path (s_max = 0 m)
+    """

@@ -1,48 +1,62 @@
 """
-Placing the chain of handles on a path: handle k+1 sits behind handle k at a fixed chord.
+The chain on a route: every handle the first point met walking back from the one in front.
 
-Handles are points on a ``PiecewisePath`` given by their arc length s (m). Handle 0 (the head's
-front handle) is given; handle k+1 is the point of the path behind handle k (smaller s) whose
-straight-line distance to handle k equals link_lengths[k] = d, and among those the NEAREST one.
+Handle 0 (the head's front handle) is at s_head on a ``route.Route``; handle k + 1 is the first
+point of the path behind handle k whose distance to it is the link length d_k (behind the
+route's start it goes on straight, or the contest's spiral goes on without end, so such a point
+always exists). ``place_chain`` answers every handle of T frames at once.
 
-Why the nearest root, and when it is unique. Let c(sigma) = |P(s_k - sigma) - P(s_k)| for the
-arc offset sigma >= 0. Farther roots exist (the chord can come back to d after half a ring) but
-they are not where a rigid bench whose two handles ride on the path can be: the dragon starts
-with every link spanning a short, nearly straight piece of path and moves continuously, and the
-first crossing moves continuously with the head as long as it is a simple root, c'(sigma*) > 0.
-So we take the first crossing and certify it: if c increases on (0, sigma*], no nearer root
-exists and the root is simple. That holds when the path tangent turns by less than pi/2 over
-the link's stretch (every pair of tangents there has a positive dot product), which covers
-spiral rings of radius beyond ~2 link lengths (the contest spirals), and on a single circle
-for central angles below pi. Otherwise the certificate is sphere tracing: c is 1-Lipschitz
-(|dP/ds| = 1) and c(sigma) <= sigma, so stepping sigma <- sigma + (d - c(sigma)) from sigma = d
-never jumps over a root, and reaching sigma* proves it is the first.
+Why the first point, and how it is certified. Let c(sigma) = |P(s_k - sigma) - P(s_k)| for
+the arc offset sigma >= 0: the rear handle is at the first sigma* with c = d. Farther roots
+exist (the chord comes back to d after half a ring) but are not where a rigid bench riding on
+the path can be: the chain starts with every link on a short, nearly straight stretch and the
+first crossing moves continuously with the head while it is a simple root. If the tangent's
+direction spreads by less than pi / 2 over a link's stretch [s_k+1, s_k] (on a single arc by
+less than pi, a circle's chord growing up to the diameter), any two tangents there make an
+acute angle, so c grows strictly along the stretch: the root is simple and the first one. The
+route's total absolute turning (corners included: a prefix sum, O(1) per link, ``turning``)
+bounds the spread; only a stretch that turns further, S-shaped, has its spread computed. That
+covers the contest's spiral rings beyond ~2 link lengths and its arcs.
 
-Algorithm (``place_chain``): a global Newton on all handles of all T frames at once, in the
-segments' native parameters (``_chain_newton``); each link then checked (chord, c' > 0 at the
-rear handle, the certificate of ``_nearest_root``). A frame with a failing link keeps its
-verified links, places the failing one by the certified link-by-link solver (``_link_solver``:
-sphere tracing, then Newton) and solves the chain behind it again. ChainError
-(``errors``) when a chain cannot be placed. Speeds of placed handles: ``velocities``.
+Algorithm. A global Newton on all handles of all frames at once, in the rows' native
+parameters (``chain_newton``: O(H log N) per step with N pieces, whatever the vertices), then
+every link checked (the chord, the rear handle a link behind in arc length, the chord growing
+at the rear handle, the turning certificate). A frame with a failing link keeps its verified
+links, places the failing one by the certified walk (``walk``: exact on lines and arcs, sphere
+tracing on spirals) and solves the chain behind it again. ChainError (``arguments``) where a
+handle cannot be placed.
+
+Exact speeds (``speeds_and_links``): d/dt |P_k - P_{k+1}|^2 = 0 gives
+v_k (T_k . u) = v_{k+1} (T_{k+1} . u) with u = P_k - P_{k+1} and T the unit tangents, so
+v_{k+1} = v_k (T_k . u) / (T_{k+1} . u) from v_0 = the head speed: a cumulative product, no
+finite differences; signed along the tangent (m/s).
 """
+
 from dataclasses import dataclass
+import math
 
 import numpy as np
 
-from ._chain_newton import chain_newton
-from ._link_solver import link_behind, place_sequential
-from ._nearest_root import nearest_by_tracing, tangent_spread
-from .errors import ChainError
+from .arguments import ChainError
+from .chain_newton import chain_newton
 from .interrupt import checkpoint
+from .pieces import ARC
+from .route import piece_of_row
+from .walk import walk_back
 
-__all__ = ['ChainError', 'ChainPlacement', 'place_chain', 'solve_chain']
+__all__ = ['ChainError', 'ChainPlacement', 'place_chain', 'speeds_and_links', 'TURN_LIMIT']
 
 _MAX_COLUMNS = 1024          # frames solved together by one Newton (memory ~ 25 x H x this)
 _MAX_DEPTH = 12              # nested re-solves behind failing links, then link by link
+#: Largest turning (rad) of a link's stretch of path the certificate accepts: a right angle
+#: (with the round-off of a right-angle corner); on one arc, half a turn.
+TURN_LIMIT = 0.5 * math.pi + 1e-12
+_ARC_LIMIT = math.pi - 1e-12
 
 
-def _check_links(link_lengths):
-    d = np.asarray(link_lengths, dtype=float)
+def check_links(links):
+    """Return the link lengths (m) as a 1-D float array; ValueError unless finite, > 0."""
+    d = np.asarray(links, dtype=float)
     if d.ndim != 1 or d.size < 1:
         raise ValueError('link_lengths must be a non-empty 1-D array')
     if not np.isfinite(d).all() or (d <= 0.0).any():
@@ -50,37 +64,35 @@ def _check_links(link_lengths):
     return d
 
 
-def _check_head(path, s_head):
+def _check_head(route, s_head):
     s_head = np.asarray(s_head, dtype=float)
     if s_head.ndim > 1:
         raise ValueError('s_head must be a scalar or a 1-D array (T,)')
     if not np.isfinite(s_head).all():
         raise ValueError('s_head must be finite')
-    if (s_head > path.s_max).any():
-        raise ChainError(f'head s = {float(np.max(s_head)):.6g} m is beyond the end of the path '
-                         f'(s_max = {path.s_max:.6g} m, e.g. past the spiral centre)')
-    if (s_head < path.s_min).any():
-        raise ChainError(f'head s = {float(np.min(s_head)):.6g} m is before the start of the '
-                         f'path (s_min = {path.s_min:.6g} m)')
-    return s_head
+    if s_head.size and float(s_head.max()) > route.s_max:
+        raise ChainError(f'head s = {float(s_head.max()):.6g} m is beyond the end of the path '
+                         f'(s_max = {route.s_max:.6g} m)')
+    return np.atleast_1d(s_head).astype(float)
 
 
 @dataclass(frozen=True, eq=False)
 class ChainPlacement:
     """
-    All handles placed on a path at T head positions; H = n_handles.
+    All handles placed on a route at T head positions; H = n_handles.
 
-    s (H, T) path arc length (m); index (H, T) segment index into ``path.segments``; param
-    (H, T) native parameter on that segment (theta in rad on spirals, local arc length in m on
-    arcs); positions (H, T, 2) m; tangents (H, T, 2) unit, in the direction of motion.
+    s (H, T) arc length along the route (m); row (H, T) the route's internal row (0: the
+    extension before its start) and param (H, T) the native parameter there (theta in rad on
+    spirals, the local arc length in m on lines and arcs); positions (H, T, 2) m; tangents
+    (H, T, 2) unit, in the direction of motion; ``piece`` (H, T) uint32: the piece each handle
+    is on (0 on the extension; a joint belongs to the later piece).
 
     On a circle of radius 5 m a 3 m chord spans the arc 2 R asin(d / 2R) = 10 asin 0.3, so
     with the head at the end of a half circle, (-5, 0), handle 1 is at
     (-5 cos 2a, 5 sin 2a) = (-4.1, 3 sqrt 0.91), sin a = 0.3:
 
-    >>> import math
-    >>> from dragon_kinematics.paths import ArcPiece, PiecewisePath
-    >>> half_circle = PiecewisePath([ArcPiece((0.0, 0.0), 5.0, 0.0, math.pi)])
+    >>> from dragon_kinematics.route import ArcSpec, Route
+    >>> half_circle = Route.from_pieces([ArcSpec((0.0, 0.0), 5.0, 0.0, math.pi)])
     >>> placed = place_chain(half_circle, 5.0 * math.pi, [3.0])
     >>> placed.s.shape, bool(abs(placed.s[0, 0] - placed.s[1, 0] - 10.0 * math.asin(0.3)) < 1e-12)
     ((2, 1), True)
@@ -91,196 +103,223 @@ class ChainPlacement:
     """
 
     s: np.ndarray
-    index: np.ndarray
+    row: np.ndarray
     param: np.ndarray
     positions: np.ndarray
     tangents: np.ndarray
 
+    @property
+    def piece(self) -> np.ndarray:
+        """Return the piece index (H, T) uint32 of every handle."""
+        return piece_of_row(self.row)
 
-def _verified_links(path, placed, d, converged):
-    """
-    Return which links (L, T) are certified: chord, orientation and the nearest root.
 
-    ``placed`` = (s, idx, p, px, py, dpx, dpy) of the Newton's answer.
+def _verified(route, placed, d, converged, cols):
     """
-    s, idx, p, px, py, dpx, dpy = placed
-    if not converged.any():
-        return np.zeros((d.size, s.shape[1]), dtype=bool)
-    signs = path.native_tables.sign
+    Return which links (H - 1, T) are certified (module docstring).
+
+    ``placed`` = (s, row, p, x, y, dx, dy) of the Newton's answer: the chord within
+    1e-11 (1 + d) m, the rear handle at least d behind, the chord growing at the rear handle,
+    and the stretch's spread below the limit; a link that passes all but the last is certified
+    when the certified walk from its front handle meets the same point.
+    """
+    s, row, p, px, py, dpx, dpy = placed
     d_col = d[:, None]
     ux = px[:-1] - px[1:]
     uy = py[:-1] - py[1:]
-    # |chord - d| = |chord^2 - d^2| / (chord + d) <= 1e-10 (1 + d)
     f = ux * ux
     f += uy * uy
     f -= d_col * d_col
-    ok = np.abs(f) <= (2e-10 * d_col) * (1.0 + d_col)
-    # the chord grows with the arc offset at the rear handle: u . T_{k+1} > 0
+    ok = np.abs(f) <= (2e-11 * d_col) * (1.0 + d_col)
     back = ux * dpx[1:]
     back += uy * dpy[1:]
-    if path.n_segments == 1:
-        ok &= (back > 0.0) if signs[0] > 0 else (back < 0.0)
-    else:
-        ok &= signs[idx[1:]] * back > 0.0
-    ok &= s[1:] < s[:-1]
-    ok &= converged
+    rear = route.rows(row[1:])
+    ok &= route.sign[rear] * back > 0.0
+    ok &= s[1:] <= s[:-1] - d_col * (1.0 - 1e-12)
+    ok &= converged[None, :]
     with np.errstate(invalid='ignore'):
-        turn, limit = tangent_spread(path, idx, p)
-    unsure = ok & ~(turn < limit - 1e-12)
+        tv = route.turning_at(row, p)
+    if isinstance(rear, int):
+        limit = _ARC_LIMIT if route._kind[rear] == ARC else TURN_LIMIT
+    else:
+        limit = np.where((row[1:] == row[:-1]) & (route._kind[rear] == ARC), _ARC_LIMIT,
+                         TURN_LIMIT)
+    turned = tv[:-1] - tv[1:] > limit + 1e-15 * np.abs(tv[:-1])
+    unsure = ok & turned
     if unsure.any():
+        # turned too far, but maybe S-shaped: what the certificate needs is the spread
         k, j = np.nonzero(unsure)
-        ok[k, j] = nearest_by_tracing(path, s[k, j], s[k + 1, j], d[k])
-    return ok
+        spread = route.turns.spread(row[k + 1, j], p[k + 1, j], row[k, j], p[k, j])
+        turned[k, j] = ~(spread <= np.broadcast_to(limit, turned.shape)[k, j])
+        walk = turned[k, j]
+        if walk.any():
+            k, j = k[walk], j[walk]
+            front = np.stack((px[k, j], py[k, j]), axis=-1)
+            found = walk_back(route, s[k, j], front, d[k], k, cols[j])
+            turned[k, j] = ~(np.abs(found - s[k + 1, j]) <= 1e-9 * (1.0 + np.abs(found)))
+    return ok & ~turned
 
 
-def _repair(path, placed, d, ok, converged, k_offset, depth):
+def _refresh(route, placed, cols):
+    """Recompute rows, parameters, points and dX/dp of the columns ``cols`` from their s."""
+    s, row, p, px, py, dpx, dpy = placed
+    row[:, cols], p[:, cols] = route.native(s[:, cols])
+    points, deriv = route.points_at(row[:, cols], p[:, cols])
+    px[:, cols], py[:, cols] = points[..., 0], points[..., 1]
+    dpx[:, cols], dpy[:, cols] = deriv[..., 0], deriv[..., 1]
+
+
+def _repair(route, placed, d, ok, k_offset, cols, depth):
     """
-    Re-place, in ``placed``, the columns whose link ``ok`` failed (in place).
+    Re-place, in ``placed``, the columns whose links failed (in place).
 
-    Each bad column keeps its verified links before the first failing one k (all links are
-    unverified where Newton diverged: k = 0), gets link k from the link-by-link solver and the
-    chain behind it solved again by ``_place`` (``_MAX_DEPTH`` levels, then link by link).
+    Each bad column keeps its verified links before the first failing one k0, gets link k0
+    from the certified walk and the chain behind it solved again by ``_place`` (``_MAX_DEPTH``
+    levels, then link by link).
     """
-    s, idx, p, px, py, dpx, dpy = placed
-    good = ok.all(axis=0)
-    first = np.where(converged, np.argmin(ok, axis=0), 0)
-    for k0 in np.unique(first[~good]):
+    s = placed[0]
+    px, py = placed[3], placed[4]
+    bad = ~ok.all(axis=0)
+    first = np.argmin(ok, axis=0)
+    for k0 in np.unique(first[bad]):
         checkpoint()
-        cols = np.flatnonzero(~good & (first == k0))
-        s_front = s[k0, cols]
-        s_next = s_front - link_behind(path, s_front, float(d[k0]), k_offset + k0)
-        s[k0 + 1, cols] = s_next
+        which = np.flatnonzero(bad & (first == k0))
+        front = np.stack((px[k0, which], py[k0, which]), axis=-1)
+        s[k0 + 1, which] = walk_back(route, s[k0, which], front, d[k0], k_offset + k0,
+                                     cols[which])
         if k0 + 1 < d.size:
             if depth < _MAX_DEPTH:
-                rest = _place(path, s_next, d[k0 + 1:], k_offset + k0 + 1, depth + 1)[0]
+                s[k0 + 1:, which] = _place(route, s[k0 + 1, which], d[k0 + 1:],
+                                           k_offset + k0 + 1, cols[which], depth + 1)[0]
             else:
-                rest = place_sequential(path, s_next, d[k0 + 1:], k_offset + k0 + 1)
-            s[k0 + 1:, cols] = rest
-        idx[:, cols], p[:, cols] = path.locate(s[:, cols])
-        pts, der = path.points_at(idx[:, cols], p[:, cols])
-        px[:, cols], py[:, cols] = pts[..., 0], pts[..., 1]
-        dpx[:, cols], dpy[:, cols] = der[..., 0], der[..., 1]
+                s[k0 + 1:, which] = _sequential(route, s[k0 + 1, which], d[k0 + 1:],
+                                                k_offset + k0 + 1, cols[which])
+        _refresh(route, placed, which)
 
 
-def _place(path, s0, d, k_offset=0, depth=0):
-    """
-    Return (s, idx, p, x, y, dx, dy) for handles k_offset ... placed behind s0 (T,).
-
-    Global Newton for all columns, then every link of the converged columns is checked and the
-    columns with a failing link are repaired (``_repair``).
-    """
-    idx, p, px, py, dpx, dpy, converged = chain_newton(path, s0, d)
+def _place(route, s0, d, k_offset, cols, depth=0):
+    """Return (s, row, p, x, y, dx, dy), each (H, T), of the handles placed behind s0 (T,)."""
+    row, p, px, py, dpx, dpy, converged = chain_newton(route, s0, d)
     with np.errstate(invalid='ignore'):
-        s = path.s_of(idx, p)
+        s = route.s_of(row, p)
     s[0] = s0
-    placed = (s, idx, p, px, py, dpx, dpy)
-    ok = _verified_links(path, placed, d, converged)
+    placed = (s, row, p, px, py, dpx, dpy)
+    ok = _verified(route, placed, d, converged, cols)
     if not ok.all():
-        _repair(path, placed, d, ok, converged, k_offset, depth)
+        _repair(route, placed, d, ok, k_offset, cols, depth)
     return placed
 
 
-def _empty_placement(n_handles):
-    empty = np.empty((n_handles, 0))
-    return ChainPlacement(s=empty, index=np.zeros(empty.shape, dtype=np.intp),
-                          param=empty.copy(), positions=np.empty(empty.shape + (2,)),
-                          tangents=np.empty(empty.shape + (2,)))
+def _sequential(route, s0, d, k_offset, cols):
+    """Place the handles behind s0 (T,) link by link with the certified walk: s (H, T)."""
+    out = np.empty((d.size + 1, s0.size))
+    out[0] = s0
+    for k in range(d.size):
+        front = route.evaluate(out[k])[1]
+        out[k + 1] = walk_back(route, out[k], front, d[k], k_offset + k, cols)
+    return out
 
 
-def place_chain(path, s_head, link_lengths) -> ChainPlacement:
+def place_chain(route, s_head, link_lengths) -> ChainPlacement:
     """
-    Place all handles behind the head on ``path``.
+    Place every handle behind the head on ``route``: each the first point met walking back.
 
-    Fast path: global Newton (``_chain_newton``), then every link is checked: chord equal to
-    the link length, chord increasing at the rear handle, and the nearest-root certificate
-    (``_nearest_root``: tangent spread below its limit, otherwise sphere tracing). A failing
-    link is placed by the link-by-link solver (``_link_solver``) and the chain behind it solved
-    again.
+    Global Newton in native parameters, each link certified by the route's turning over its
+    stretch, the others placed by the certified walk (module docstring): exact to round-off.
 
     Parameters
     ----------
-    path : dragon_kinematics.paths.PiecewisePath
-        The path, arc length s (m) increasing in the direction of motion.
+    route : dragon_kinematics.route.Route
+        The path, arc length s (m); straight (or the contest's spiral) before its start.
     s_head : float or array_like, shape (T,)
-        Arc length (m) of the head's front handle (handle 0) in each of T frames.
-    link_lengths : array_like, shape (L,)
+        Arc length (m) of the head's front handle (handle 0) in each of T frames, at most
+        ``route.s_max``.
+    link_lengths : array_like, shape (H - 1,)
         Distance (m) from handle k to handle k + 1 (``BenchGeometry.link_lengths()``).
 
     Returns
     -------
     ChainPlacement
-        The L + 1 handles in T columns (one column for a scalar ``s_head``).
+        The H handles in T columns (one column for a scalar ``s_head``).
 
     Raises
     ------
     ValueError
         Link lengths not finite and positive, ``s_head`` not finite or not 0-D / 1-D.
     ChainError
-        The head lies outside the path, or a handle has no certified place behind the one in
-        front of it (no room left on the path, a chord that never reaches its length).
+        The head beyond the end of the route, or a handle that finds no point behind within
+        the walk's step budget (naming the time index and the handle).
 
     Examples
     --------
-    The contest's head bench and two body benches at the start of the coil-in: the head on
-    ring 16 at r = 16 * 0.55 m = 8.8 m, each handle exactly one link behind the one in front.
+    A right-angle corner at (3, 0): with the head 1 m up the second leg and a 2 m link, the
+    rear handle is where the circle of radius 2 about (3, 1) meets the first leg, at
+    x = 3 - sqrt(3):
 
-    >>> import numpy as np
-    >>> from dragon_kinematics import contest
-    >>> from dragon_kinematics.paths import coil_in_path
-    >>> path = coil_in_path(contest.COIL_IN_PITCH_M, contest.COIL_IN_THETA0_RAD)
-    >>> placement = place_chain(path, 0.0, [2.86, 1.65, 1.65])
-    >>> placement.positions.shape
-    (4, 1, 2)
-    >>> np.round(placement.positions[0, 0], 9) + 0.0
-    array([8.8, 0. ])
-    >>> np.round(np.linalg.norm(np.diff(placement.positions[:, 0], axis=0), axis=-1), 12)
-    array([2.86, 1.65, 1.65])
+    >>> from dragon_kinematics.route import Route
+    >>> corner = Route.from_points([(0.0, 0.0), (3.0, 0.0), (3.0, 4.0)])
+    >>> placed = place_chain(corner, [4.0], [2.0])
+    >>> placed.positions[:, 0].round(12).tolist(), placed.piece[:, 0].tolist()
+    ([[3.0, 1.0], [1.267949192431, 0.0]], [1, 0])
+    >>> round(3.0 - 3.0 ** 0.5, 12)
+    1.267949192431
 
     """
-    d = _check_links(link_lengths)
-    s0 = np.atleast_1d(_check_head(path, s_head)).astype(float)
+    d = check_links(link_lengths)
+    s0 = _check_head(route, s_head)
     if s0.size == 0:
-        return _empty_placement(d.size + 1)
-    if s0.size <= _MAX_COLUMNS:
-        s, idx, p, px, py, dpx, dpy = _place(path, s0, d)
+        empty = np.empty((d.size + 1, 0))
+        return ChainPlacement(empty, np.zeros(empty.shape, dtype=np.intp), empty.copy(),
+                              np.empty(empty.shape + (2,)), np.empty(empty.shape + (2,)))
+    parts = []
+    for i in range(0, s0.size, _MAX_COLUMNS):
+        checkpoint()
+        cols = np.arange(i, min(i + _MAX_COLUMNS, s0.size))
+        parts.append(_place(route, s0[cols], d, 0, cols))
+    if len(parts) == 1:
+        s, row, p, px, py, dpx, dpy = parts[0]
     else:
-        # bounded working memory (~25 arrays of H x columns) for long time windows; a stop
-        # requested meanwhile (dragon_kinematics.interrupt) is honoured between the chunks
-        parts = []
-        for i in range(0, s0.size, _MAX_COLUMNS):
-            checkpoint()
-            parts.append(_place(path, s0[i:i + _MAX_COLUMNS], d))
-        s, idx, p, px, py, dpx, dpy = (np.concatenate(arrays, axis=1) for arrays in zip(*parts))
-    signs = path.native_tables.sign
-    inv = 1.0 / np.sqrt(dpx * dpx + dpy * dpy)
-    if path.n_segments == 1:
-        if signs[0] < 0:
-            inv = -inv
-    else:
-        inv *= signs[idx]
+        s, row, p, px, py, dpx, dpy = (np.concatenate(a, axis=1) for a in zip(*parts))
+    inv = route.sign[route.rows(row)] / np.sqrt(dpx * dpx + dpy * dpy)
     tangents = np.stack((dpx * inv, dpy * inv), axis=-1)
-    return ChainPlacement(s=s, index=idx, param=p, positions=np.stack((px, py), axis=-1),
+    return ChainPlacement(s=s, row=row, param=p, positions=np.stack((px, py), axis=-1),
                           tangents=tangents)
 
 
-def solve_chain(path, s_head, link_lengths) -> np.ndarray:
+def speeds_and_links(positions, tangents, head_speed):
     """
-    Arc lengths s (m) of all handles, shape (n_handles, T) for s_head of shape (T,).
+    Return (signed speeds (H, ...) m/s, link vectors u = P_k - P_{k+1} (H-1, ..., 2) m).
 
-    n_handles = len(link_lengths) + 1; row 0 is s_head. A scalar s_head gives shape
-    (n_handles,). Raises ChainError when the head is outside the path or a handle cannot be
-    placed behind its predecessor, ValueError for bad arguments. See ``place_chain``.
+    positions, tangents (H, ..., 2): handles and their unit tangents; head_speed (m/s) scalar
+    or of the shape ``...``. Raises ValueError for a non-finite head speed and ChainError when
+    a link does not point forward at its rear handle (the speed is undefined there).
 
-    Links of 3 m on a circle of radius 5 m: each handle 10 asin 0.3 m of arc behind the one in
-    front (2 R asin(d / 2R)).
+    A chord of a circle makes equal angles with the tangents at its ends, so on a circle
+    every handle moves at the head speed:
 
-    >>> import math
-    >>> from dragon_kinematics.paths import ArcPiece, PiecewisePath
-    >>> circle = PiecewisePath([ArcPiece((1.0, 2.0), 5.0, 0.0, 2.0 * math.pi)])
-    >>> s = solve_chain(circle, 30.0, [3.0, 3.0, 3.0])
-    >>> s.shape, bool(np.allclose(np.diff(s), -10.0 * math.asin(0.3), rtol=0, atol=1e-12))
-    ((4,), True)
+    >>> from dragon_kinematics.route import ArcSpec, Route
+    >>> arc = Route.from_pieces([ArcSpec((0.0, 0.0), 4.0, 0.0, math.pi)])
+    >>> placed = place_chain(arc, [10.0, 12.0], [2.0, 3.0])
+    >>> speeds_and_links(placed.positions, placed.tangents, 1.5)[0].round(12)
+    array([[1.5, 1.5],
+           [1.5, 1.5],
+           [1.5, 1.5]])
     """
-    scalar = np.ndim(s_head) == 0
-    s = place_chain(path, s_head, link_lengths).s
-    return s[:, 0] if scalar else s
+    v0 = np.asarray(head_speed, dtype=float)
+    if not np.isfinite(v0).all():
+        raise ValueError('head_speed must be finite')
+    u = positions[:-1] - positions[1:]
+    ux, uy = u[..., 0], u[..., 1]
+    front = tangents[:-1, ..., 0] * ux
+    front += tangents[:-1, ..., 1] * uy
+    back = tangents[1:, ..., 0] * ux
+    back += tangents[1:, ..., 1] * uy
+    if not (back > 0.0).all():
+        raise ChainError('a link does not point forward along the path at its rear handle '
+                         '(u . T <= 0): speed undefined')
+    v = np.empty(positions.shape[:-1])
+    v[0] = 1.0
+    np.divide(front, back, out=front)
+    np.cumprod(front, axis=0, out=v[1:])
+    v *= v0
+    return v, u

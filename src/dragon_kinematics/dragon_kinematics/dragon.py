@@ -90,9 +90,15 @@ class Dragon:
         for name, value in self.values().items():
             DRAGON_BY_NAME[name].check(value)
         self.geometry.validate()
-        from .s_curve import s_curve   # the S-curve must exist for this pitch and circle
-        s_curve(self.turnaround_pitch, self.turnaround_radius, self.radius_ratio)
+        from .turnaround_shape import turnaround_curve
+        # the S-curve must exist for this pitch and circle
+        turnaround_curve(self.turnaround_pitch, self.shape())
         return self
+
+    def shape(self):
+        """Return the dragon's ``TurnaroundShape``: two arcs entering at its circle."""
+        from .turnaround_shape import TurnaroundShape
+        return TurnaroundShape(self.turnaround_radius, (self.radius_ratio,))
 
     def coil_in(self, pitch=None, head_speed=None):
         """Return the coil-in ``Scenario`` (``pitch`` m, ``head_speed`` m/s: None = own)."""
@@ -101,10 +107,13 @@ class Dragon:
                        head_speed=head_speed or self.head_speed, geometry=self.geometry,
                        theta0=self.start_angle)
 
-    def turnaround(self, pitch=None, head_speed=None):
-        """Return the turnaround ``Scenario`` (``pitch`` m, ``head_speed`` m/s: None = own)."""
+    def turnaround(self, pitch=None, head_speed=None, shape=None):
+        """
+        Return the turnaround ``Scenario`` (``pitch`` m, ``head_speed`` m/s: None = own).
+
+        ``shape``: a ``TurnaroundShape`` of its arcs (None: the dragon's, ``shape()``).
+        """
         from .scenarios import turnaround
         return turnaround(pitch=pitch or self.turnaround_pitch,
                           head_speed=head_speed or self.head_speed, geometry=self.geometry,
-                          turnaround_radius=self.turnaround_radius,
-                          radius_ratio=self.radius_ratio)
+                          shape=shape or self.shape())

@@ -53,9 +53,8 @@ from .chain import ChainError
 from .dragon import Dragon
 from .inputs import DRAGON, SCENARIO_TIME
 from .path_messages import PathInput
-from .playback import Playback
-from .scenario_settings import build_scenario, DEFAULT_WINDOW, PATH, request_scenario
-from .scenario_settings import scenario_window
+from .playback import build_scenario, DEFAULT_WINDOW, PATH, Playback, request_scenario
+from .playback import scenario_window
 
 NAME = 'kinematics'
 # A DragonState is 224 Pose objects: ~4 ms to build, ~2 ms to serialize and ~5 ms for a Python

@@ -67,7 +67,7 @@ class PathInput:
     def _on_path(self, data):
         try:
             length, duration = self._accept(_path_points(data), [], 0.0, 'path')
-        except ValueError as error:  # includes RouteError, OverBudget
+        except ValueError as error:  # includes ChainError, OverBudget
             self._refused('topic path', error)
             self._node.get_logger().error(
                 'refused a path on %s: %s; still playing what played before'

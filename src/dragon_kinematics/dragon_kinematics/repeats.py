@@ -20,13 +20,12 @@ Nothing here needs the spiral: only that handle k + 1 is a function of handle k'
 one fixed path and that handles move continuously (so handle i - 1 passes every place between
 its positions at t_start and t). It holds as well on a route of your own
 (``scenarios.route_scenario``) whose motion no handle leaps on
-(``route_chain.check_followable``), even where a handle moves backwards for a while.
+(``followability.check_followable``), even where a handle moves backwards for a while.
 """
 
 import numpy as np
 
-from .chain import ChainError, place_chain
-from .velocities import speeds_from_placement
+from .arguments import ChainError
 
 
 def repeat_time(scenario, t_start: float, t_end: float) -> float:
@@ -68,8 +67,5 @@ def repeat_time(scenario, t_start: float, t_end: float) -> float:
 
 def _placed(scenario, t, links):
     """Return (s (H,), signed speeds (H,)) of the chain at time t (s)."""
-    if hasattr(scenario, 'placement'):      # a route's scenario places its own chain
-        placed, _, speeds = scenario.placement(np.array([t]))
-        return placed.s[:, 0], speeds[:, 0]
-    placed = place_chain(scenario.path, scenario.head_s(np.array([t])), links)
-    return placed.s[:, 0], speeds_from_placement(placed, scenario.head_speed)[:, 0]
+    placed, speeds = scenario.placement(np.array([t]))
+    return placed.s[:, 0], speeds[:, 0]

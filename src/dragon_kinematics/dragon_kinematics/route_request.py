@@ -5,7 +5,7 @@ A request carries a ``nav_msgs/Path`` (its poses' x, y are a polyline in the dra
 orientations are not used) and ``dragon_msgs/PathPiece[]`` (lines, arcs, spirals), the pieces
 being used when the path has no poses. ``route_from_request`` turns those fields into a
 ``Route`` or raises ValueError with the reason; ``followed_route`` also proves that the graph's
-chain can follow it at a head speed (``route_chain.check_followable``) within a placement
+chain can follow it at a head speed (``followability.check_followable``) within a placement
 budget, so a refusal names the time and handle where the chain fails. Duck-typed over the
 message fields: no rclpy here.
 
@@ -23,10 +23,10 @@ ValueError: path: a path needs at least two distinct points
 
 import numpy as np
 
+from .followability import check_followable
 from .inputs import HEAD_SPEED, PATH_POSES
 from .request_budget import check, Estimate, PLACEMENT_BYTES
 from .route import Route
-from .route_chain import check_followable
 
 __all__ = ['followed_route', 'followability_estimate', 'route_from_request', 'route_points']
 
@@ -121,7 +121,7 @@ def followed_route(path, pieces, head_speed, dragon, budget, name):
 
     ``head_speed`` 0 means the dragon's. Raises ValueError (a refusal): a bad path or head
     speed, more work than ``budget`` (``request_budget.OverBudget``), or a turn the chain
-    cannot follow ('at t = X s handle k: ...', a RouteError).
+    cannot follow ('at t = X s handle k: ...', a ChainError).
 
     >>> from types import SimpleNamespace as Msg
     >>> from dragon_kinematics.dragon import Dragon

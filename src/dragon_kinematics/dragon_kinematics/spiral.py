@@ -111,13 +111,16 @@ def unchecked_theta_from_arc_length(s, b, rough=False):
     """
     Inverse of ``arc_length``: theta (rad) with L(theta) = s, for an array s (m) >= 0.
 
-    Unchecked: the callers (the spiral pieces of ``path_pieces``) pass s >= 0 and b > 0.  Few
-    values are inverted one by one with the math module, many by a vectorised Newton from a
-    start never below the root (so the iteration is monotone), both to machine precision.
-    ``rough``: two fixed-point steps only (relative error < 2e-4, for starting guesses).
+    ``b`` (m/rad, > 0): a scalar or an array of s's shape (the spirals of several pieces at
+    once). Unchecked: the callers (``route.Route``) pass s >= 0 and b > 0.  Few values are
+    inverted one by one with the math module, many by a vectorised Newton from a start never
+    below the root (so the iteration is monotone), both to machine precision. ``rough``: two
+    fixed-point steps only (relative error < 2e-4, for starting guesses).
     """
     if not rough and s.size <= 4:
-        return np.array([_theta_scalar(float(v), b) for v in s.ravel()]).reshape(s.shape)
+        b_each = np.broadcast_to(b, s.shape).ravel()
+        return np.array([_theta_scalar(float(v), float(w))
+                         for v, w in zip(s.ravel(), b_each)]).reshape(s.shape)
     x = (2.0 / b) * s
     if x.size and float(x.min()) > _X_ASYMPTOTIC:
         if rough:

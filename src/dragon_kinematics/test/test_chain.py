@@ -15,13 +15,12 @@ second-order one-sided differences from each side instead (both must agree with 
 
 import math
 
-from dragon_kinematics._link_solver import place_sequential
-from dragon_kinematics._nearest_root import nearest_by_tracing
+from dragon_kinematics import chain
 from dragon_kinematics.bench import BenchGeometry
-from dragon_kinematics.chain import ChainError, place_chain, solve_chain
-from dragon_kinematics.paths import ArcPiece, CoilInSpiral, PiecewisePath
+from dragon_kinematics.chain import ChainError, place_chain
+from dragon_kinematics.route import Route, SpiralSpec
 from dragon_kinematics.scenarios import coil_in, turnaround
-from dragon_kinematics.velocities import handle_speeds
+from dragon_kinematics.walk import walk_back
 from hypothesis import given, settings, strategies as st
 import mpmath as mp
 import numpy as np
@@ -249,9 +248,16 @@ def test_turnaround_at_joint_one_sided(turn_ref):
         assert np.max(np.abs(state.velocities[:, 0] - vel)) <= TOL_SPEED
 
 
-def link_by_link(path, s_head, links):
-    """Arc lengths (H, T) of the certified link-by-link solver, the global Newton's fallback."""
-    return place_sequential(path, np.asarray(s_head, dtype=float), np.asarray(links, dtype=float))
+def solve_chain(route, s_head, links):
+    """Arc lengths (H, T) of the handles placed by the global Newton and its certificates."""
+    return place_chain(route, s_head, links).s
+
+
+def link_by_link(route, s_head, links):
+    """Arc lengths (H, T) of the certified walk, link by link: the global Newton's fallback."""
+    s_head = np.asarray(s_head, dtype=float)
+    return chain._sequential(route, s_head, np.asarray(links, dtype=float), 0,
+                             np.arange(s_head.size))
 
 
 @pytest.mark.parametrize('pitch,times', [(0.55, [0.0, 200.0, 412.0]), (0.45, [10.0, 250.0]),
@@ -260,8 +266,8 @@ def test_global_newton_matches_link_by_link(pitch, times):
     """The fast solver against the certified link-by-link one (sphere tracing + Newton)."""
     scenario = coil_in(pitch=pitch)
     s_head = scenario.head_s(np.array(times))
-    fast = solve_chain(scenario.path, s_head, LINKS)
-    slow = link_by_link(scenario.path, s_head, LINKS)
+    fast = solve_chain(scenario.route, s_head, LINKS)
+    slow = link_by_link(scenario.route, s_head, LINKS)
     assert fast.shape == slow.shape == (224, len(times))
     assert np.max(np.abs(fast - slow)) < 1e-10
 
@@ -269,8 +275,8 @@ def test_global_newton_matches_link_by_link(pitch, times):
 def test_turnaround_window_matches_link_by_link():
     scenario = turnaround(pitch=1.7)
     s_head = scenario.head_s(np.linspace(-100.0, 100.0, 41))
-    fast = solve_chain(scenario.path, s_head, LINKS)
-    slow = link_by_link(scenario.path, s_head, LINKS)
+    fast = solve_chain(scenario.route, s_head, LINKS)
+    slow = link_by_link(scenario.route, s_head, LINKS)
     assert np.max(np.abs(fast - slow)) < 1e-10
 
 
@@ -284,20 +290,20 @@ def test_turnaround_window_matches_link_by_link():
 def test_hard_frames_fall_back_correctly(make, times):
     scenario = make()
     s_head = scenario.head_s(np.array(times))
-    fast = solve_chain(scenario.path, s_head, LINKS)
-    slow = link_by_link(scenario.path, s_head, LINKS)
+    fast = solve_chain(scenario.route, s_head, LINKS)
+    slow = link_by_link(scenario.route, s_head, LINKS)
     assert np.max(np.abs(fast - slow)) < 1e-10
 
 
 def test_nearest_root_brute_force():
     """Densely sample the path between neighbours: the chord stays below the link before it."""
     scenario = turnaround()
-    s = solve_chain(scenario.path, scenario.head_s(np.array([-40.0, 8.0, 14.0])), LINKS)
+    s = solve_chain(scenario.route, scenario.head_s(np.array([-40.0, 8.0, 14.0])), LINKS)
     for j in range(s.shape[1]):
-        front = scenario.path.position(s[:-1, j])
+        front = scenario.route.position(s[:-1, j])
         frac = np.linspace(0.0, 1.0, 400, endpoint=False)[:, None]
         between = s[:-1, j] - frac * (s[:-1, j] - s[1:, j])      # (400, 223) arc offsets
-        chord = np.linalg.norm(scenario.path.position(between) - front, axis=-1)
+        chord = np.linalg.norm(scenario.route.position(between) - front, axis=-1)
         assert np.all(chord < LINKS + 1e-12)
         # and strictly increasing along the offset up to the rear handle
         assert np.all(np.diff(chord, axis=0) > 0.0)
@@ -305,13 +311,14 @@ def test_nearest_root_brute_force():
 
 def test_scalar_head_and_shapes():
     scenario = coil_in()
-    s = solve_chain(scenario.path, 5.0, LINKS)
-    assert s.shape == (224,)
-    assert s[0] == 5.0 and np.all(np.diff(s) < 0)
-    table = solve_chain(scenario.path, np.array([5.0, 6.0]), LINKS)
+    head = float(scenario.head_s(5.0))
+    s = solve_chain(scenario.route, head, LINKS)
+    assert s.shape == (224, 1)
+    assert s[0, 0] == head and np.all(np.diff(s[:, 0]) < 0)
+    table = solve_chain(scenario.route, np.array([head, head + 1.0]), LINKS)
     assert table.shape == (224, 2)
-    assert np.allclose(table[:, 0], s, atol=1e-12)
-    placement = place_chain(scenario.path, np.array([5.0]), LINKS)
+    assert np.allclose(table[:, 0], s[:, 0], atol=1e-12)
+    placement = place_chain(scenario.route, np.array([head]), LINKS)
     assert placement.positions.shape == (224, 1, 2)
     assert np.allclose(np.linalg.norm(placement.tangents, axis=-1), 1.0)
 
@@ -319,9 +326,8 @@ def test_scalar_head_and_shapes():
 def test_handle_speeds_signed_and_consistent():
     scenario = turnaround(head_speed=1.5)
     times = np.array([-50.0, 3.0, 12.5])
-    s = solve_chain(scenario.path, scenario.head_s(times), LINKS)
-    v = handle_speeds(scenario.path, s, 1.5)
-    assert v.shape == s.shape
+    placement, v = scenario.placement(times)
+    assert v.shape == placement.s.shape
     assert np.allclose(v[0], 1.5)
     state = scenario.state(times)
     assert np.allclose(np.abs(v), state.speeds, rtol=0, atol=1e-12)
@@ -330,28 +336,28 @@ def test_handle_speeds_signed_and_consistent():
     along_front = np.einsum('ktj,ktj->kt', state.velocities[:-1], u)
     along_back = np.einsum('ktj,ktj->kt', state.velocities[1:], u)
     assert np.allclose(along_front, along_back, atol=1e-12)
-    assert np.allclose(handle_speeds(scenario.path, s[:, 0], 1.0), v[:, 0] / 1.5)
+    # the same places at 1 m/s, 1.5 times later: every speed a third less
+    slow = turnaround(head_speed=1.0).placement(1.5 * times)[1]
+    assert np.allclose(slow, v / 1.5, rtol=0, atol=1e-12)
 
 
-def test_head_past_centre_raises():
+def test_head_past_the_end_raises_and_the_scenario_holds_it_there():
     scenario = coil_in()
     with pytest.raises(ChainError, match='beyond the end'):
-        scenario.state(np.array([100.0, 445.0]))
-    scenario.state(np.array([420.0]))       # still on the spiral: fine
+        place_chain(scenario.route, np.array([-100.0, 1.0]), LINKS)
+    t_centre = -scenario.s_head0 / scenario.head_speed           # the head at the centre
+    assert scenario.head_s(t_centre + 5.0) == scenario.route.s_max == 0.0
+    speeds = scenario.placement(np.array([t_centre + 5.0]), 3)[1]
+    assert np.all(speeds == 0.0)                                 # stopped there
 
 
-def test_no_room_behind_raises():
-    short = PiecewisePath([CoilInSpiral(pitch=0.55, theta_start=40.0, theta_end=30.0)])
-    with pytest.raises(ChainError, match='no room'):
-        solve_chain(short, np.array([short.s_max]), LINKS)
-
-
-def test_chord_never_reached_raises():
-    """On a single circle of radius 1 no point is 2.5 m away: the link cannot be placed."""
-    arc = ArcPiece(np.zeros(2), 1.0, 0.0, 6.0)
-    path = PiecewisePath([arc])
-    with pytest.raises(ChainError):
-        solve_chain(path, np.array([5.9]), np.array([2.5]))
+def test_a_chain_longer_than_a_finite_spiral_lies_on_the_straight_behind_it():
+    """Behind the first point the route goes on straight: every link there is a straight chord."""
+    route = Route.from_pieces([SpiralSpec((0.0, 0.0), 0.55, 40.0, 30.0)])
+    s = solve_chain(route, np.array([route.s_max]), LINKS)[:, 0]
+    both = (s[1:] < 0.0) & (s[:-1] < 0.0)
+    assert both.sum() > 200
+    assert np.allclose(-np.diff(s)[both], LINKS[both], rtol=0, atol=1e-12)
 
 
 @pytest.mark.parametrize('links', [np.array([1.0, -1.0]), np.array([math.nan]), np.array([]),
@@ -359,14 +365,14 @@ def test_chord_never_reached_raises():
 def test_bad_links_raise(links):
     scenario = coil_in()
     with pytest.raises(ValueError):
-        solve_chain(scenario.path, np.array([0.0]), links)
+        solve_chain(scenario.route, scenario.head_s(np.array([0.0])), links)
 
 
 @pytest.mark.parametrize('s_head', [np.array([math.nan]), np.array([math.inf]), np.ones((2, 2))])
 def test_bad_head_raises(s_head):
     scenario = coil_in()
     with pytest.raises(ValueError):
-        solve_chain(scenario.path, s_head, LINKS)
+        solve_chain(scenario.route, s_head, LINKS)
 
 
 @settings(max_examples=15, deadline=None, derandomize=True)
@@ -381,19 +387,20 @@ def test_random_turnarounds_match_link_by_link(pitch, radius, ratio, head, body,
     s_head = scenario.head_s(np.array(times))
     links = geo.link_lengths()
     try:
-        slow = link_by_link(scenario.path, s_head, links)
+        slow = link_by_link(scenario.route, s_head, links)
     except ChainError:
         with pytest.raises(ChainError):
-            solve_chain(scenario.path, s_head, links)
+            solve_chain(scenario.route, s_head, links)
         return
-    fast = solve_chain(scenario.path, s_head, links)
+    fast = solve_chain(scenario.route, s_head, links)
     assert np.max(np.abs(fast - slow)) < 1e-10
 
 
 def test_tracing_certificate_rejects_a_farther_root():
     """One ring further out the chord crosses d again (growing): that root is not the nearest."""
-    path = coil_in().path
-    s_front = np.array([300.0])
+    scenario = coil_in()
+    path = scenario.route
+    s_front = np.array([float(scenario.head_s(300.0))])
     front = path.position(s_front)
     sigma = np.linspace(0.01, 45.0, 200001)
     chord = np.linalg.norm(path.position(s_front - sigma) - front, axis=-1) - 1.65
@@ -412,8 +419,9 @@ def test_tracing_certificate_rejects_a_farther_root():
             lo, hi = (mid, hi) if c < 1.65 else (lo, mid)
         return 0.5 * (lo + hi)
 
-    assert nearest_by_tracing(path, s_front, s_front - exact(near), d)[0]
-    assert not nearest_by_tracing(path, s_front, s_front - exact(far), d)[0]
+    found = walk_back(path, s_front, front, d[0])
+    assert found[0] == pytest.approx(s_front[0] - exact(near), abs=1e-9)
+    assert abs(found[0] - (s_front[0] - exact(far))) > 20.0
 
 
 @pytest.mark.parametrize('make,times', [(coil_in, [0.0, 150.0, 300.0]),
@@ -421,27 +429,26 @@ def test_tracing_certificate_rejects_a_farther_root():
 def test_placement_agrees_with_the_path(make, times):
     """Positions / tangents from the Newton's polar forms equal the path's own at the same s."""
     scenario = make()
-    placement = place_chain(scenario.path, scenario.head_s(np.array(times)), LINKS)
-    assert np.allclose(placement.positions, scenario.path.position(placement.s),
+    placement = place_chain(scenario.route, scenario.head_s(np.array(times)), LINKS)
+    assert np.allclose(placement.positions, scenario.route.position(placement.s),
                        rtol=0, atol=1e-12)
-    assert np.allclose(placement.tangents, scenario.path.tangent(placement.s),
+    assert np.allclose(placement.tangents, scenario.route.tangent(placement.s),
                        rtol=0, atol=1e-12)
-    idx, param = scenario.path.locate(placement.s)
-    assert np.array_equal(idx, placement.index)
+    idx, param = scenario.route.native(placement.s)
+    assert np.array_equal(idx, placement.row)
     assert np.allclose(param, placement.param, rtol=1e-13, atol=1e-12)
 
 
 def test_no_frames_gives_empty_arrays():
     scenario = coil_in()
-    s = solve_chain(scenario.path, np.array([]), LINKS)
+    s = solve_chain(scenario.route, np.array([]), LINKS)
     assert s.shape == (224, 0)
-    assert handle_speeds(scenario.path, s, 1.0).shape == (224, 0)
 
 
 def test_long_windows_are_solved_in_chunks_alike():
     scenario = coil_in()
     times = np.linspace(0.0, 300.0, 2500)               # more frames than one Newton batch
-    s = solve_chain(scenario.path, scenario.head_s(times), LINKS)
+    s = solve_chain(scenario.route, scenario.head_s(times), LINKS)
     pick = [0, 1023, 1024, 2047, 2048, 2499]
-    again = solve_chain(scenario.path, scenario.head_s(times[pick]), LINKS)
+    again = solve_chain(scenario.route, scenario.head_s(times[pick]), LINKS)
     assert np.allclose(s[:, pick], again, rtol=0, atol=1e-12)

@@ -119,7 +119,7 @@ def test_a_long_placement_stops_between_its_chunks():
     scenario = turnaround(head_speed=1.0)
     links = scenario.geometry.link_lengths()
     head = scenario.head_s(np.linspace(-50.0, 50.0, 5000))
-    assert_stoppable(lambda: place_chain(scenario.path, head, links), 5)
+    assert_stoppable(lambda: place_chain(scenario.route, head, links), 5)
 
 
 def test_the_scalar_searches_stop_at_their_steps():

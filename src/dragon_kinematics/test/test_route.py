@@ -12,14 +12,13 @@ walk, Newton or certificates is used.
 import math
 from types import SimpleNamespace
 
-from dragon_kinematics import _route_walk, spiral
+from dragon_kinematics import spiral, walk
 from dragon_kinematics.bench import BenchGeometry
-from dragon_kinematics.paths import turnaround_path
+from dragon_kinematics.chain import ChainError, place_chain
+from dragon_kinematics.followability import check_followable
 from dragon_kinematics.route import ArcSpec, LineSpec, Route, SpiralSpec
-from dragon_kinematics.route_chain import check_followable, place_on_route, RouteError
-from dragon_kinematics.route_contest import coil_in_route, turnaround_route
-from dragon_kinematics.s_curve import s_curve
-from dragon_kinematics.scenarios import coil_in, route_scenario, turnaround
+from dragon_kinematics.scenarios import coil_in, route_scenario, turnaround, turnaround_route
+from dragon_kinematics.turnaround_shape import turnaround_curve, TurnaroundShape
 import numpy as np
 import pytest
 
@@ -180,7 +179,7 @@ def test_handles_on_random_polylines_with_sharp_corners(seed):
     xy = random_polyline(rng)
     route = Route.from_points(xy)
     heads = np.concatenate(([0.0, route.length], rng.uniform(0.0, route.length, 4)))
-    placed = place_on_route(route, heads, LINKS)
+    placed = place_chain(route, heads, LINKS)
     position = polyline_eval(xy)
     for j, s_head in enumerate(heads):
         expected = position(reference_chain(position, s_head, LINKS, polyline_special(xy)))
@@ -200,7 +199,7 @@ def test_a_brief_excursion_beyond_the_spacing_is_the_first_point():
     xy = random_polyline(np.random.default_rng(1008))
     route, position = Route.from_points(xy), polyline_eval(xy)
     s_head = 61.89224481631025
-    s = place_on_route(route, [s_head], LINKS[:1]).s[:, 0]
+    s = place_chain(route, [s_head], LINKS[:1]).s[:, 0]
     assert s[1] == pytest.approx(first_behind(position, s_head, 2.86, polyline_special(xy)),
                                  abs=1e-9)
     assert s[1] == pytest.approx(57.592, abs=1e-3)
@@ -214,7 +213,7 @@ def test_handles_on_random_line_and_arc_paths(seed):
     route = Route.from_pieces(specs)
     assert route.length == pytest.approx(total, abs=1e-9)
     heads = np.concatenate(([route.length], rng.uniform(0.0, route.length, 5)))
-    placed = place_on_route(route, heads, LINKS)
+    placed = place_chain(route, heads, LINKS)
     position = pieces_eval(segs)
     for j, s_head in enumerate(heads):
         expected = position(reference_chain(position, s_head, LINKS, pieces_special(segs)))
@@ -266,7 +265,7 @@ def test_handles_on_a_path_with_a_spiral_piece_and_corners(pitch):
         return out
 
     heads = np.linspace(first + 1.0, route.length, 5)
-    placed = place_on_route(route, heads, LINKS)
+    placed = place_chain(route, heads, LINKS)
     for j, s_head in enumerate(heads):
         expected = position(reference_chain(position, s_head, LINKS))
         assert np.abs(placed.positions[:, j] - expected).max() < TOL_POS
@@ -279,23 +278,9 @@ def test_a_spiral_piece_path_is_the_coil_in():
     b = 0.55 / (2.0 * math.pi)
     shift = float(spiral.arc_length(200.0, b) - spiral.arc_length(32.0 * math.pi, b))
     times = np.linspace(0.0, 412.0, 60)
-    placed = place_on_route(route, shift + times, scenario.geometry.link_lengths())
+    placed = place_chain(route, shift + times, scenario.geometry.link_lengths())
     assert np.abs(placed.positions - scenario.state(times).positions).max() < TOL_POS
     assert (placed.piece == 0).all()
-
-
-def test_the_contest_routes_are_the_contest_scenarios():
-    """``route_contest``: both contest paths as routes, the contest's t = 0 at s0."""
-    times = np.linspace(0.0, 300.0, 31)
-    route, s0 = coil_in_route()
-    scenario = coil_in()
-    placed = place_on_route(route, s0 + times, scenario.geometry.link_lengths())
-    assert np.abs(placed.positions - scenario.state(times).positions).max() < TOL_POS
-    route, s0 = turnaround_route(behind=500.0)        # the chain at t = -100 s on the spiral
-    scenario = turnaround()
-    times = np.linspace(-100.0, 100.0, 41)
-    placed = place_on_route(route, s0 + times, scenario.geometry.link_lengths())
-    assert np.abs(placed.positions - scenario.state(times).positions).max() < TOL_POS
 
 
 def test_the_turnaround_as_pieces_is_the_turnaround():
@@ -309,10 +294,10 @@ def test_the_turnaround_as_pieces_is_the_turnaround():
                                SpiralSpec((0.0, 0.0), -1.7, curve.exit_theta, 150.0)])
     shift = float(spiral.arc_length(150.0, b) - spiral.arc_length(curve.entry_theta, b))
     times = np.linspace(-100.0, 100.0, 41)
-    placed = place_on_route(route, shift + times, scenario.geometry.link_lengths())
+    placed = place_chain(route, shift + times, scenario.geometry.link_lengths())
     assert np.abs(placed.positions - scenario.state(times).positions).max() < TOL_POS
     assert np.array_equal(placed.piece, scenario.state(times).segments)
-    assert turnaround_path(1.7, curve).n_segments == route.pieces
+    assert scenario.route.pieces == route.pieces
 
 
 def test_evaluation_against_closed_forms():
@@ -402,7 +387,7 @@ def test_a_turn_the_chain_cannot_follow_is_refused_with_time_and_handle(interior
     at the spacing: the handle jumps 2 d cos(alpha) forward, at t = (10 m + d) / v.
     """
     d, v = 2.0, 0.5
-    with pytest.raises(RouteError) as error:
+    with pytest.raises(ChainError) as error:
         check_followable(_hairpin(interior_deg), [d, 1.0, 1.0], v)
     text = str(error.value)
     assert text.startswith(f'at t = {(10.0 + d) / v:.6g} s handle 1:'), text
@@ -431,17 +416,17 @@ def test_a_link_spanning_more_than_a_right_angle_is_followed_but_not_certified()
     assert not found.monotone and found.handle == 1
     assert found.time == pytest.approx((10.0 + r * math.pi / 2) / v, abs=1e-6)
     assert found.turning == pytest.approx(math.pi / 2, abs=1e-6)
-    with pytest.raises(RouteError, match='turns by 1.57 rad, more than a right angle'):
+    with pytest.raises(ChainError, match='turns by 1.57 rad, more than a right angle'):
         found.require_monotone()
 
 
 def test_a_walk_that_finds_no_point_names_the_time_index_and_handle(monkeypatch):
     """Near the centre of a tight spiral the link's stretch turns by more than pi / 2."""
     coil = Route.from_pieces([SpiralSpec((0.0, 0.0), 0.5, 30.0, 0.0)])
-    place_on_route(coil, [1.0, coil.length], [1.0])
-    monkeypatch.setattr(_route_walk, 'MAX_STEPS', 1)
-    with pytest.raises(RouteError, match='at time index 1 handle 1: no point 1 m'):
-        place_on_route(coil, [1.0, coil.length], [1.0])
+    place_chain(coil, [1.0, coil.length], [1.0])
+    monkeypatch.setattr(walk, 'MAX_STEPS', 1)
+    with pytest.raises(ChainError, match='at time index 1 handle 1: no point 1 m'):
+        place_chain(coil, [1.0, coil.length], [1.0])
 
 
 def test_route_scenario_speeds_are_the_finite_differences():
@@ -469,68 +454,15 @@ def test_segments_saturate_at_255():
     state = route_scenario(Route.from_points(xy), 1.0, BenchGeometry(n_benches=3)).state(
         [350.0])
     assert state.segments[:, 0].tolist() == [255, 255, 255, 255]
-    assert place_on_route(Route.from_points(xy), [350.0], [1.5]).piece[:, 0].tolist() == [
+    assert place_chain(Route.from_points(xy), [350.0], [1.5]).piece[:, 0].tolist() == [
         350, 348]
 
 
 def test_a_third_arc_is_data():
-    """Arc 1 split in two (same centre and radius): the turnaround path is the same."""
-    curve = s_curve(1.7)
-    a1 = curve.arc1
-    half = [type(a1)(center=a1.center, radius=a1.radius, start_angle=a1.start_angle + f0,
-                     sweep_angle=f1 - f0, length=a1.radius * abs(f1 - f0))
-            for f0, f1 in ((0.0, a1.sweep_angle / 3), (a1.sweep_angle / 3, a1.sweep_angle))]
-    three = type(curve)(arcs=(*half, curve.arc2), entry_theta=curve.entry_theta,
-                        exit_theta=curve.exit_theta, entry_point=curve.entry_point,
-                        exit_point=curve.exit_point, total_length=curve.total_length)
-    two_path, three_path = turnaround_path(1.7, curve), turnaround_path(1.7, three)
-    assert three_path.kinds.tolist() == [0, 1, 2, 3, 4]
+    """Arc 1 split in two equal halves (radii 2 : 2 : 1): the turnaround route is the same."""
+    two = turnaround_route(1.7, turnaround_curve(1.7, TurnaroundShape(4.5, (2.0,))))
+    three = turnaround_route(1.7, turnaround_curve(1.7, TurnaroundShape(4.5, (2.0, 2.0))))
+    assert three.kinds.tolist() == [2, 1, 1, 1, 2]
     s = np.linspace(-20.0, 30.0, 101)
-    assert np.allclose(two_path.position(s), three_path.position(s), rtol=0, atol=1e-12)
-
-
-def _s_curve_with_a_line(pitch=1.7, r=1.2):
-    """Two arcs of radius r joined by their inner tangent through the origin (own geometry)."""
-    from dragon_kinematics.s_curve import Arc, Segment
-    curve = s_curve(pitch)
-    a = curve.entry_point
-    t = -spiral.tangent(curve.entry_theta)
-    n = np.array([t[1], -t[0]])
-    c1 = a + r * n
-    psi, spread = math.atan2(c1[1], c1[0]), math.acos(-r / math.hypot(*c1))
-    for phi in (psi + spread, psi - spread):
-        e = np.array([math.cos(phi), math.sin(phi)])
-        p1 = c1 + r * e
-        if np.dot([e[1], -e[0]], -p1) > 0.0:
-            break
-    start = math.atan2(*(a - c1)[::-1])
-    sweep1 = -((start - phi) % (2.0 * math.pi))
-    arc1 = Arc(center=c1, radius=r, start_angle=start, sweep_angle=sweep1, length=-r * sweep1)
-    line = Segment(start=p1, end=-p1, length=2.0 * math.hypot(*p1))
-    sweep2 = (start - phi) % (2.0 * math.pi)
-    arc2 = Arc(center=-c1, radius=r, start_angle=phi + math.pi, sweep_angle=sweep2,
-               length=r * sweep2)
-    return type(curve)(arcs=(arc1, line, arc2), entry_theta=curve.entry_theta,
-                       exit_theta=curve.exit_theta, entry_point=a, exit_point=-a,
-                       total_length=arc1.length + line.length + arc2.length)
-
-
-def test_a_line_between_the_arcs_is_data():
-    """The G1 check of the path passes, and the chain equals the route placement of it."""
-    from dragon_kinematics.chain import place_chain
-    curve = _s_curve_with_a_line()
-    path = turnaround_path(1.7, curve)
-    assert path.kinds.tolist() == [0, 1, 2, 3, 4]
-    links = BenchGeometry().link_lengths()[:40]
-    s_head = np.array([2.0, 5.0, curve.total_length + 3.0])
-    placed = place_chain(path, s_head, links)
-    b = 1.7 / (2.0 * math.pi)
-    route = Route.from_pieces(
-        [SpiralSpec((0, 0), 1.7, 120.0, curve.entry_theta)]
-        + [ArcSpec(tuple(p.center), p.radius, p.start_angle, p.sweep_angle)
-           if hasattr(p, 'radius') else LineSpec(tuple(p.start), tuple(p.end))
-           for p in curve.arcs]
-        + [SpiralSpec((0, 0), -1.7, curve.exit_theta, 120.0)])
-    shift = float(spiral.arc_length(120.0, b) - spiral.arc_length(curve.entry_theta, b))
-    on_route = place_on_route(route, shift + s_head, links)
-    assert np.abs(on_route.positions - placed.positions).max() < TOL_POS
+    assert np.allclose(two.position(s), three.position(s), rtol=0, atol=1e-12)
+    assert not three.has_corners

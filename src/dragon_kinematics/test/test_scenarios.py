@@ -4,9 +4,8 @@ import math
 
 from dragon_kinematics.bench import BenchGeometry
 from dragon_kinematics.chain import ChainError
-from dragon_kinematics.paths import (SEGMENT_ARC1, SEGMENT_ARC2, SEGMENT_COIL_IN,
-                                     SEGMENT_COIL_OUT)
 from dragon_kinematics.scenarios import coil_in, turnaround
+from dragon_kinematics.turnaround_shape import TurnaroundShape
 import numpy as np
 import pytest
 
@@ -22,7 +21,7 @@ def test_coil_in_defaults_and_start():
     theta = 32 * math.pi
     expected = -np.array([1.0, theta]) / math.hypot(1.0, theta)
     assert np.allclose(st.velocities[0, 0], expected, atol=1e-14)
-    assert np.all(st.segments == SEGMENT_COIL_IN)
+    assert np.all(st.segments == 0)            # one piece: the spiral
 
 
 def test_state_contract():
@@ -38,6 +37,7 @@ def test_state_contract():
     assert np.all(st.speeds >= 0.0)
     assert np.allclose(np.linalg.norm(st.velocities, axis=-1), st.speeds, atol=1e-14)
     assert np.allclose(st.s[0], sc.head_s(times))
+    assert np.allclose(st.s[0] - st.s[0, 0], times, rtol=0, atol=1e-12)
     chord = np.linalg.norm(st.positions[:-1] - st.positions[1:], axis=-1)
     assert np.allclose(chord, sc.geometry.link_lengths()[:, None], rtol=0, atol=1e-12)
     # yaw of bench k points from its rear handle k+1 to its front handle k
@@ -60,24 +60,29 @@ def test_turnaround_defaults_and_segments():
     assert sc.name == 'turnaround' and sc.t_default == (-100.0, 100.0) and sc.pitch == 1.7
     curve = sc.turnaround
     assert curve is not None
-    st = sc.state(np.array([-1.0, 0.0, 1.0, curve.arc1.length + 0.5, curve.total_length + 0.5]))
+    st = sc.state(np.array([-1.0, 0.0, 1.0, curve.arcs[0].length + 0.5,
+                            curve.total_length + 0.5]))
     assert np.allclose(st.positions[0, 1], curve.entry_point, atol=1e-12)
-    assert list(st.segments[0]) == [SEGMENT_COIL_IN, SEGMENT_ARC1, SEGMENT_ARC1, SEGMENT_ARC2,
-                                    SEGMENT_COIL_OUT]
+    # the pieces in order: coil-in 0, the arcs 1 and 2, coil-out 3
+    assert list(st.segments[0]) == [0, 1, 1, 2, 3]
 
 
 def test_turnaround_ratio_changes_arcs_not_length():
     a, b = turnaround(radius_ratio=2.0), turnaround(radius_ratio=1.0)
     assert a.turnaround.total_length == pytest.approx(b.turnaround.total_length, abs=1e-12)
-    assert a.turnaround.arc1.radius != pytest.approx(b.turnaround.arc1.radius)
+    assert a.turnaround.arcs[0].radius != pytest.approx(b.turnaround.arcs[0].radius)
     st = b.state(np.array([-100.0, 0.0, 100.0]))
     assert np.all(np.isfinite(st.positions))
 
 
-def test_time_past_centre_raises_chain_error():
-    sc = coil_in()
-    with pytest.raises(ChainError):
-        sc.state(np.array([443.0]))
+def test_a_three_arc_turnaround_has_five_pieces_and_keeps_its_length():
+    shape = TurnaroundShape(4.5, (2.0, 3.0))
+    sc = turnaround(shape=shape)
+    assert len(sc.turnaround.arcs) == 3
+    ends = np.cumsum([0.0] + [arc.length for arc in sc.turnaround.arcs])
+    st = sc.state(ends[:-1] + 0.1)
+    assert st.segments[0].tolist() == [1, 2, 3]
+    assert st.segments[0, 0] == 1 and sc.route.pieces == 5
     assert isinstance(ChainError('x'), ValueError)
 
 

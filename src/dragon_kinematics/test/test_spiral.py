@@ -3,7 +3,7 @@
 import math
 
 from dragon_kinematics import spiral
-from dragon_kinematics.path_pieces import CoilInSpiral
+from dragon_kinematics.scenarios import coil_in_route
 import mpmath as mp
 import numpy as np
 import pytest
@@ -55,9 +55,8 @@ def test_tangent_and_curvature_closed_forms(theta):
     assert np.allclose(tangent, [float(d1[0] / speed), float(d1[1] / speed)], atol=1e-15)
     kappa = (d1[0] * d2[1] - d1[1] * d2[0]) / speed ** 3
     assert spiral.curvature(theta, B) == pytest.approx(float(kappa), rel=1e-14)
-    # dX/dtheta of the coil-in piece (what ``points_at`` hands the chain solver)
-    piece = CoilInSpiral(pitch=0.55, theta_start=math.inf, theta_end=0.0)
-    deriv = piece.point_and_dpoint(np.asarray(theta, dtype=float))[1]
+    # dX/dtheta on the coil-in route's spiral (what ``points_at`` hands the chain's Newton)
+    deriv = coil_in_route(0.55).points_at(1, np.asarray(float(theta)))[1]
     assert np.allclose(deriv, [float(d1[0]), float(d1[1])], atol=1e-15)
     angle = spiral.tangent_angle(theta)
     assert math.cos(angle) == pytest.approx(tangent[0], abs=1e-14)

@@ -1,4 +1,4 @@
-# A circular arc of the turnaround S-curve, in the dragon's frame.
+# A circular arc of the turnaround, in the dragon's frame.
 # Centre of the circle (m, z = 0).
 geometry_msgs/Point center
 # Radius (m, > 0).

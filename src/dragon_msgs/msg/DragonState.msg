@@ -2,13 +2,12 @@
 # Handles are numbered k = 0 (head front handle) ... 223 (tail rear handle); handle k is the front handle of
 # bench k. All arrays have one entry per handle.
 
-# Which path segment a handle is on (values of `segments` on the contest's paths; on a path of
-# your own, srv/SetPath, the index of the piece: 0 for the first and the line behind it, 255 for
-# 255 and beyond).
-uint8 SEGMENT_COIL_IN=0
-uint8 SEGMENT_ARC1=1
-uint8 SEGMENT_ARC2=2
-uint8 SEGMENT_COIL_OUT=3
+# `segments` is the index of the path piece each handle is on, whatever the path: on the
+# contest's turnaround 0 = the coil-in spiral, 1 .. n = its n arcs in order (two for the
+# S-curve), n + 1 = the coil-out spiral; on the coil-in 0; on a path of your own (srv/SetPath)
+# 0 for the first piece and the line behind it. 255 stands for 255 and beyond. (Until version
+# 0.2 the codes were the constants SEGMENT_COIL_IN = 0, SEGMENT_ARC1 = 1, SEGMENT_ARC2 = 2 and
+# SEGMENT_COIL_OUT = 3, the same values on the contest's two-arc S-curve.)
 
 std_msgs/Header header
 # Scenario time (s; on a path of your own, from the path's start).
@@ -19,5 +18,5 @@ geometry_msgs/Pose[] handles
 geometry_msgs/Vector3[] velocities
 # Handle speed (m/s, >= 0).
 float64[] speeds
-# Path segment of each handle (SEGMENT_* above, or the piece index on a path of your own).
+# Path piece of each handle (its index, see above).
 uint8[] segments

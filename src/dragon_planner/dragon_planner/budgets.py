@@ -24,7 +24,7 @@ What is counted (cost ratios measured on this code, in placements, and bytes):
   proof (``dragon_kinematics.route_request.followability_estimate``: a placement of every handle
   per quarter of the shortest link of head travel, twice) and, for the contact search,
   ``CONTACT_PLACEMENTS`` per handle and coarse frame over the path; for the head speed, its
-  grid (at most ``path_speed.MAX_GRID`` positions); memory ``SEARCH_BYTES``.
+  grid (at most ``head_speed.MAX_GRID`` positions); memory ``SEARCH_BYTES``.
 * ``plan_turnaround`` (service and action): the GA answers its best design so far when its
   share of the time bound is up, so what must fit is the least answer: the requested design's
   evaluation (``DESIGN_PLACEMENTS``) and its check over the whole motion
@@ -42,12 +42,12 @@ from dragon_kinematics import contest, spiral
 from dragon_kinematics.bench import BenchGeometry
 from dragon_kinematics.request_budget import Estimate, PLACEMENT_BYTES
 from dragon_kinematics.route_request import followability_estimate
+from dragon_kinematics.turnaround_shape import TurnaroundShape
 
-from .head_speed import GRID_CHUNK, GRID_STEP_M
+from .head_speed import GRID_CHUNK, GRID_STEP_M, MAX_GRID
 from .line_search import RESPHI
-from .path_speed import MAX_GRID
 from .pitch_search import coil_in_duration, TAIL_WINDOW, THETA0
-from .turnaround_ga import FITNESS_WINDOW, s_curve_length
+from .turnaround_design import design_length, FITNESS_WINDOW
 
 __all__ = ['coil_in_limit_estimate', 'ga_reserve_s', 'max_head_speed_estimate',
            'route_estimate', 'search_pitch_estimate', 'turnaround_estimate']
@@ -160,26 +160,27 @@ def search_pitch_estimate(args, geometry=BenchGeometry()):
                     'raise tolerance or narrow [pitch_min, pitch_max]')
 
 
-def _verify_placements(args, geometry):
-    """Placements of the whole-motion check of a design entering at the turnaround circle."""
-    window = (VERIFY_MARGIN_S + float(geometry.link_lengths().sum())
-              + s_curve_length(args['pitch'], args['turnaround_radius']))
+def _verify_placements(request):
+    """Placements of the whole-motion check of the requested design (a TurnaroundRequest)."""
+    shape = TurnaroundShape(request.turnaround_radius, request.radius_ratios,
+                            request.sweep_weights)
+    window = (VERIFY_MARGIN_S + float(request.geometry.link_lengths().sum())
+              + design_length(request.pitch, shape))
     return max(window, FITNESS_WINDOW[1] - FITNESS_WINDOW[0]) * VERIFY_PLACEMENTS_PER_S
 
 
-def turnaround_estimate(args, budget, geometry=BenchGeometry()):
+def turnaround_estimate(request, budget):
     """
-    Estimate of ``plan_turnaround(**args)``: its least answer (see above) and its memory.
+    Estimate of ``plan_turnaround(request)``: its least answer (see above) and its memory.
 
     ``budget`` (``request_budget.Budget``) bounds how many designs the GA can evaluate, and so
     the memory its cache of results takes.
     """
-    geometry = _geometry(args, geometry)
-    population, generations = args['population'], args['generations']
+    population, generations = request.config.population, request.config.generations
     designs = population + (generations - 1) * max(population - 2, 1)
     admitted = budget.seconds * budget.placements_per_s / DESIGN_PLACEMENTS_MIN
     kept = min(designs, admitted)
-    return Estimate(DESIGN_PLACEMENTS + _verify_placements(args, geometry),
+    return Estimate(DESIGN_PLACEMENTS + _verify_placements(request),
                     DESIGN_BYTES + CACHE_ENTRY_BYTES * kept,
                     'the requested design and its check over the whole motion (the GA answers '
                     'its best so far when its share of the time bound is up), up to %d designs '
@@ -187,7 +188,6 @@ def turnaround_estimate(args, budget, geometry=BenchGeometry()):
                     'raise request_timeout_s, or lower population and generations')
 
 
-def ga_reserve_s(args, budget, geometry=BenchGeometry()):
+def ga_reserve_s(request, budget):
     """Seconds (s) to keep for the whole-motion check after the GA: twice its estimate."""
-    geometry = _geometry(args, geometry)
-    return 2.0 * budget.seconds_for(_verify_placements(args, geometry))
+    return 2.0 * budget.seconds_for(_verify_placements(request))

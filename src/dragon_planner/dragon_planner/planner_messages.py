@@ -6,12 +6,12 @@ action result) and returns it; ``plan_message`` builds the ``~/plan`` Turnaround
 Lengths m, speeds m/s, times s, angles rad.
 """
 
-from dragon_kinematics.s_curve import s_curve
+from dragon_kinematics.turnaround_shape import turnaround_curve
 from dragon_msgs.msg import ArcSegment, TurnaroundPlan
 from dragon_ros.state_messages import state_to_msg
 
 from .pitch_search import coil_in_duration
-from .turnaround_ga import check_design
+from .turnaround_search import check_design
 
 __all__ = ['arc_msgs', 'dragon_plan_message', 'fill_coil_in_limit', 'fill_first_contact',
            'fill_max_head_speed', 'fill_path_head_speed', 'fill_plan', 'fill_search_pitch',
@@ -66,9 +66,10 @@ def fill_plan(result, target, turnaround_radius):
     target.collision_free = bool(result.collision_free)
     target.best_fitness = [float(v) for v in result.best_fitness]
     target.message = (
-        'S-curve %.6f m (entry radius %.6f m, ratio %.6f), %s; the tangent S-curve entering '
-        'at the %.3g m circle is %.6f m: %s%s%s' % (
-            result.total_length, result.entry_radius, result.radius_ratio,
+        '%s %.6f m (entry radius %.6f m, %s), %s; the tangent S-curve entering at the %.3g m '
+        'circle is %.6f m: %s%s%s' % (
+            'S-curve' if len(result.arcs) == 2 else '%d arcs' % len(result.arcs),
+            result.total_length, result.entry_radius, _ratios(result.shape),
             'collision free' if result.collision_free else 'COLLIDES',
             turnaround_radius, result.reference_length,
             'a later entry shortens it' if result.can_shorten else 'not shortened',
@@ -77,13 +78,20 @@ def fill_plan(result, target, turnaround_radius):
     return target
 
 
+def _ratios(shape):
+    """Describe a shape's radii: 'ratio 2' for two arcs, 'radii 2 : 3 : 1' for more."""
+    if shape.n_arcs == 2:
+        return 'ratio %.6f' % shape.radius_ratios[0]
+    return 'radii %s' % ' : '.join('%g' % k for k in shape.radii)
+
+
 def _plan_notes(result):
     """Describe the design's provenance: the requested ratio kept (optimal) or why not."""
     notes = []
     if result.seed_optimal:
         notes.append('the requested radius_ratio is kept: with the entry radius fixed every '
-                     'S-curve has this length (closed form, ratio-free), so this feasible '
-                     'design is optimal (no GA needed)')
+                     'two-arc S-curve has this length (closed form, ratio-free), so this '
+                     'feasible design is optimal (no GA needed)')
     if result.ratio_note:
         notes.append(result.ratio_note)
     if not result.verified:
@@ -92,21 +100,23 @@ def _plan_notes(result):
     return ''.join('; ' + note for note in notes)
 
 
-def plan_message(pitch, turnaround_radius, radius_ratio, entry_radius, arcs, total_length,
-                 collision_free, frame_id, stamp):
+def plan_message(pitch, turnaround_radius, shape, arcs, total_length, collision_free,
+                 frame_id, stamp):
     """
-    Build the TurnaroundPlan message of an S-curve.
+    Build the TurnaroundPlan message of a turnaround.
 
-    pitch, turnaround_radius, entry_radius, total_length (m); arcs: the two core ``Arc``
-    objects; stamp: builtin_interfaces/Time.
+    pitch, turnaround_radius, total_length (m); shape: its ``TurnaroundShape``; arcs: the core
+    ``Arc`` objects; stamp: builtin_interfaces/Time.
     """
     plan = TurnaroundPlan()
     plan.header.stamp = stamp
     plan.header.frame_id = frame_id
     plan.pitch = float(pitch)
     plan.turnaround_radius = float(turnaround_radius)
-    plan.radius_ratio = float(radius_ratio)
-    plan.entry_radius = float(entry_radius)
+    plan.radius_ratio = float(shape.radii[0] / shape.radii[1])
+    plan.entry_radius = float(shape.entry_radius)
+    plan.radius_ratios = [float(k) for k in shape.radius_ratios]
+    plan.sweep_weights = [float(w) for w in shape.sweep_weights]
     plan.arcs = arc_msgs(arcs)
     plan.total_length = float(total_length)
     plan.collision_free = bool(collision_free)
@@ -117,15 +127,16 @@ def dragon_plan_message(dragon, frame_id, stamp, designs=None):
     """
     Build the TurnaroundPlan of the dragon's S-curve: tangent where it meets the circle.
 
-    ``dragon`` is the graph's ``Dragon`` (its turnaround pitch, circle and radius ratio);
-    collision_free is the whole motion's verdict (``check_design``), kept in ``designs`` (a
-    ``DesignCache``: the default plan_turnaround request asks for the same design).  Raises
-    ValueError when that S-curve cannot be evaluated.
+    ``dragon`` is the graph's ``Dragon`` (its turnaround pitch and shape); collision_free is
+    the whole motion's verdict (``check_design``), kept in ``designs`` (a ``DesignCache``: the
+    default plan_turnaround request asks for the same design). Raises ValueError when that
+    turnaround cannot be evaluated.
     """
-    case = (dragon.turnaround_pitch, dragon.turnaround_radius, dragon.radius_ratio)
-    _, collision_free, _ = check_design(*case, geometry=dragon.geometry, designs=designs)
-    curve = s_curve(*case)
-    return plan_message(*case, dragon.turnaround_radius, (curve.arc1, curve.arc2),
+    shape = dragon.shape()
+    _, collision_free, _ = check_design(dragon.turnaround_pitch, shape, dragon.geometry,
+                                        designs)
+    curve = turnaround_curve(dragon.turnaround_pitch, shape)
+    return plan_message(dragon.turnaround_pitch, dragon.turnaround_radius, shape, curve.arcs,
                         curve.total_length, collision_free, frame_id, stamp)
 
 

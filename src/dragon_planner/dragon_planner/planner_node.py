@@ -60,15 +60,15 @@ from rclpy.node import Node
 from . import budgets
 from .bounded_worker import BoundedWorker, deadline_after, describe_failure, STOP_GRACE_S
 from .bounded_worker import WorkerTimeout
-from .head_speed import max_head_speed
-from .path_speed import max_head_speed_on_route
+from .design_cache import DesignCache
+from .head_speed import max_head_speed, max_head_speed_on_route
 from .pitch_search import search_pitch
 from .planner_messages import dragon_plan_message, fill_coil_in_limit, fill_first_contact
 from .planner_messages import fill_max_head_speed, fill_path_head_speed, fill_plan
 from .planner_messages import fill_search_pitch, plan_message
 from .planner_requests import coil_in_limit_args, max_head_speed_args, search_pitch_args
 from .planner_requests import turnaround_args
-from .turnaround_ga import DesignCache, plan_turnaround
+from .turnaround_search import plan_turnaround
 
 NAME = 'planner'
 PLAN_QOS = qos_overrides.publisher_profile('planner/plan')
@@ -227,10 +227,10 @@ class PlannerNode(Node):
         args = turnaround_args(request, self._dragon, self._population, self._generations)
         check('plan_turnaround', budgets.turnaround_estimate(args, self._budget()),
               self._budget())
-        result = plan_turnaround(**args, should_stop=self._ga_deadline(args),
+        result = plan_turnaround(args, should_stop=self._ga_deadline(args),
                                  designs=self._designs)
         self._publish_plan(result, args)
-        return fill_plan(result, response, args['turnaround_radius'])
+        return fill_plan(result, response, args.turnaround_radius)
 
     def _coil_in_limit(self, request, response):
         args = coil_in_limit_args(request, self._dragon)
@@ -266,9 +266,8 @@ class PlannerNode(Node):
 
     def _publish_plan(self, result, args):
         publish(self, self._plan_pub, plan_message(
-            args['pitch'], args['turnaround_radius'], result.radius_ratio, result.entry_radius,
-            result.arcs, result.total_length, result.collision_free, self._frame_id,
-            self._stamp()))
+            args.pitch, args.turnaround_radius, result.shape, result.arcs, result.total_length,
+            result.collision_free, self._frame_id, self._stamp()))
 
     def _publish_contest_plan(self):
         """
@@ -321,7 +320,7 @@ class PlannerNode(Node):
         # should_stop is a stop check of the cores: a cancel ends the GA inside a generation,
         # even inside a design's evaluation, with its best design so far.
         result, reason = self._bounded('plan_turnaround_action', lambda: plan_turnaround(
-            **args, on_generation=on_generation, should_stop=should_stop,
+            args, on_generation=on_generation, should_stop=should_stop,
             verify_stop=cancelled, designs=self._designs))
         if reason is not None:
             if goal_handle.is_cancel_requested:
@@ -330,7 +329,7 @@ class PlannerNode(Node):
             goal_handle.abort()
             return OptimizeTurnaround.Result(success=False, message=reason)
         self._publish_plan(result, args)
-        result_msg = fill_plan(result, OptimizeTurnaround.Result(), args['turnaround_radius'])
+        result_msg = fill_plan(result, OptimizeTurnaround.Result(), args.turnaround_radius)
         result_msg.success = not goal_handle.is_cancel_requested and self._running()
         if result_msg.success:
             goal_handle.succeed()

@@ -19,8 +19,8 @@ def _search(**fields):
 
 
 def _turnaround(**fields):
-    base = {'pitch': 0.0, 'turnaround_radius': 0.0, 'radius_ratio': 0.0, 'population': 0,
-            'generations': 0, 'seed': 0}
+    base = {'pitch': 0.0, 'turnaround_radius': 0.0, 'radius_ratio': 0.0, 'radius_ratios': [],
+            'sweep_weights': [], 'population': 0, 'generations': 0, 'seed': 0}
     return SimpleNamespace(**{**base, **fields})
 
 
@@ -40,9 +40,10 @@ def test_defaults_are_the_problem_statement():
     assert _without_geometry(search_pitch_args(_search(), CONTEST)) == {
         'pitch_min': 0.30, 'pitch_max': 0.55, 'tolerance': 1e-6, 'turnaround_radius': 4.5,
         'method': 'illinois'}
-    assert _without_geometry(turnaround_args(_turnaround(), CONTEST, 12, 7)) == {
-        'pitch': 1.7, 'turnaround_radius': 4.5, 'radius_ratio': 2.0, 'population': 12,
-        'generations': 7, 'seed': 0}
+    request = turnaround_args(_turnaround(), CONTEST, 12, 7)
+    assert (request.pitch, request.turnaround_radius, request.radius_ratios,
+            request.sweep_weights, request.seed) == (1.7, 4.5, (2.0,), (-1.0, 1.0), 0)
+    assert (request.config.population, request.config.generations) == (12, 7)
     assert _without_geometry(coil_in_limit_args(SimpleNamespace(pitch=0.0, head_speed=0.0),
                                                 CONTEST)) == {'pitch': 0.55, 'head_speed': 1.0}
     assert _without_geometry(max_head_speed_args(_head_speed(), CONTEST)) == {
@@ -57,9 +58,11 @@ def test_defaults_follow_the_graphs_dragon():
     args = coil_in_limit_args(SimpleNamespace(pitch=0.0, head_speed=0.0), dragon)
     assert (args['pitch'], args['head_speed'], args['geometry']) == (0.6, 1.5, dragon.geometry)
     assert args['theta0'] == dragon.start_angle == 32 * math.pi
-    args = turnaround_args(_turnaround(), dragon, 12, 7)
-    assert (args['pitch'], args['turnaround_radius'], args['radius_ratio']) == (1.8, 4.0, 1.5)
-    assert args['geometry'].n_benches == 120
+    request = turnaround_args(_turnaround(), dragon, 12, 7)
+    assert (request.pitch, request.turnaround_radius, request.radius_ratios) == (1.8, 4.0, (1.5,))
+    assert request.geometry.n_benches == 120
+    three = turnaround_args(_turnaround(radius_ratios=[2.0, 3.0]), dragon, 12, 7)
+    assert three.radius_ratios == (2.0, 3.0) and three.sweep_weights == (-0.5, -0.5, 1.0)
     args = max_head_speed_args(_head_speed(), dragon)
     assert (args['pitch'], args['speed_limit'], args['radius_ratio']) == (1.8, 2.5, 1.5)
     assert search_pitch_args(_search(), dragon)['turnaround_radius'] == 4.0
@@ -102,6 +105,8 @@ def test_bad_fields_are_refused_by_name(make, check, word):
     ({'population': 5000}, 'population must be'),
     ({'generations': 10 ** 6}, r'generations must be 0 \(= 12\) or in \[1, 100000\]'),
     ({'radius_ratio': 50.0}, r'radius_ratio must be 0 \(= 2\) or in \[0.05, 20\]'),
+    ({'radius_ratios': [2.0, 0.0]}, r'radius_ratios\[1\] must be in \[0.05, 20\]'),
+    ({'sweep_weights': [1.0, 1.0]}, 'sweep_weights must sum to 0'),
     ({'pitch': -1.0}, r'pitch must be 0 \(= 1.7 m\) or in'),
 ])
 def test_bad_turnaround_fields_are_refused_by_name(fields, word):

@@ -13,7 +13,7 @@ import threading
 from dragon_kinematics.interrupt import Interrupted, stop_when, StopToken
 from dragon_planner.head_speed import max_head_speed
 from dragon_planner.pitch_search import search_pitch
-from dragon_planner.turnaround_ga import plan_turnaround
+from dragon_planner.turnaround_search import plan_turnaround
 import pytest
 
 # Liveness bound of the waits below: they end on an event long before it.
@@ -116,4 +116,4 @@ def test_the_ga_own_stop_answers_the_best_design_so_far_inside_a_generation():
     assert value.evaluations < full.evaluations
     # The best so far is the best of what was evaluated: never better than the full run's.
     assert value.best_fitness[-1] >= full.best_fitness[-1]
-    assert value.ratio_note.startswith('radius_ratio 20 was not kept')
+    assert value.ratio_note.startswith('radius_ratios 20 were not kept')

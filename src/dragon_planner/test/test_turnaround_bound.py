@@ -2,7 +2,7 @@
 The bound method of ``plan_turnaround`` and the planner's reuse of evaluated designs.
 
 The length law it rests on (strictly increasing in the entry radius, ratio-free) is checked on
-the S-curve built from its tangency conditions (``dragon_kinematics.s_curve``), not on the
+the S-curve built from its tangency conditions (``dragon_kinematics.turnaround_shape``), not on the
 closed form; its answers against the closed form and against an independent certified
 feasibility check (``design_feasible``: chain continuity and ``earliest_contact``, where the
 evaluations use ``min_clearance_over``).
@@ -11,15 +11,35 @@ evaluations use ``min_clearance_over``).
 import threading
 import time
 
-from dragon_kinematics.s_curve import s_curve
-from dragon_planner import turnaround_ga
-from dragon_planner.turnaround_ga import (check_design, design_feasible, DesignCache,
-                                          ENTRY_TOLERANCE, plan_turnaround, s_curve_length,
-                                          smallest_entry_radius)
+from dragon_kinematics.bench import BenchGeometry
+from dragon_kinematics.turnaround_shape import turnaround_curve, TurnaroundShape
+from dragon_planner import design_cache, turnaround_verdict
+from dragon_planner.design_cache import DesignCache
+from dragon_planner.turnaround_bound import ENTRY_TOLERANCE, smallest_entry_radius
+from dragon_planner.turnaround_design import s_curve_length
+from dragon_planner.turnaround_search import plan_turnaround
+from dragon_planner.turnaround_verdict import check_design
 import numpy as np
 import pytest
 
 PITCH, RADIUS = 1.7, 4.5
+
+
+def shape(entry_radius, ratio):
+    """Return the two-arc shape entering at ``entry_radius`` with R1 / R2 = ``ratio``."""
+    return TurnaroundShape(entry_radius, (ratio,))
+
+
+def s_curve(pitch, entry_radius, ratio):
+    """Return the fitted two-arc turnaround."""
+    return turnaround_curve(pitch, shape(entry_radius, ratio))
+
+
+def design_feasible(pitch, entry_radius, ratio, window=None):
+    """Return the certified feasibility of a two-arc design (``turnaround_verdict``)."""
+    if window is None:
+        return turnaround_verdict.design_feasible(pitch, shape(entry_radius, ratio))
+    return turnaround_verdict.design_feasible(pitch, shape(entry_radius, ratio), window)
 
 
 @pytest.mark.parametrize('pitch', [0.55, 1.7, 4.0])
@@ -69,21 +89,21 @@ def test_the_ga_stays_available_and_a_bad_method_is_refused():
 
 
 def test_the_whole_motion_check_skips_only_a_window_proven_free():
-    design, free, checked = check_design(PITCH, RADIUS, 2.0)
+    design, free, checked = check_design(PITCH, shape(RADIUS, 2.0), BenchGeometry())
     assert design.clearance_proven and free
     assert design_feasible(PITCH, RADIUS, 2.0, checked)               # nothing skipped
-    assert turnaround_ga._outside((-100.0, 393.0), (-10.0, 60.0)) == [(-100.0, -10.0),
-                                                                      (60.0, 393.0)]
-    assert turnaround_ga._outside((0.0, 5.0), (-10.0, 60.0)) == []
-    assert turnaround_ga._outside((-100.0, 393.0), None) == [(-100.0, 393.0)]
+    outside = turnaround_verdict._outside
+    assert outside((-100.0, 393.0), (-10.0, 60.0)) == [(-100.0, -10.0), (60.0, 393.0)]
+    assert outside((0.0, 5.0), (-10.0, 60.0)) == []
+    assert outside((-100.0, 393.0), None) == [(-100.0, 393.0)]
 
 
 def test_a_planner_reuses_what_its_cache_holds(monkeypatch):
     designs = DesignCache()
     cold = plan_turnaround(designs=designs)
     calls = []
-    monkeypatch.setattr(turnaround_ga, 'evaluate_design', lambda *a, **k: calls.append(a))
-    monkeypatch.setattr(turnaround_ga, 'design_feasible', lambda *a, **k: calls.append(a))
+    monkeypatch.setattr(design_cache, 'evaluate_design', lambda *a, **k: calls.append(a))
+    monkeypatch.setattr(turnaround_verdict, 'design_feasible', lambda *a, **k: calls.append(a))
     warm = plan_turnaround(designs=designs)
     assert calls == [] and warm.collision_free and warm.seed_optimal
     same = ('entry_radius', 'radius_ratio', 'total_length', 'min_clearance', 'collision_free',
@@ -100,11 +120,11 @@ def test_one_evaluation_however_many_threads_ask(monkeypatch):
         time.sleep(0.2)
         return args
 
-    monkeypatch.setattr(turnaround_ga, 'evaluate_design', slow_evaluation)
+    monkeypatch.setattr(design_cache, 'evaluate_design', slow_evaluation)
     designs = DesignCache()
     answers = []
-    threads = [threading.Thread(target=lambda: answers.append(designs.evaluate(PITCH, 4.0, 1.0)))
-               for _ in range(4)]
+    threads = [threading.Thread(target=lambda: answers.append(designs.evaluate(
+        PITCH, shape(4.0, 1.0)))) for _ in range(4)]
     for thread in threads:
         thread.start()
     for thread in threads:

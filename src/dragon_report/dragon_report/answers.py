@@ -33,7 +33,8 @@ class ReportConfig:
     figures; sample_times: summary's sample rows; pitch_*: minimal-pitch search (bracket,
     tolerance, methods compared); radius_ratios: the S-curve lengths compared; ga_*: the
     turnaround GA; paper_variants: also run the source paper's coarser checks as pitch
-    searches (~30 s). The dragon's keys (pitches, head speed, circle, ratio, speed limit,
+    searches (~30 s); turnaround_shape: a ``TurnaroundShape`` of the turnaround's arcs (None:
+    the dragon's two arcs). The dragon's keys (pitches, head speed, circle, ratio, speed limit,
     benches) are read through the properties below, so they exist once.
     """
 
@@ -51,6 +52,7 @@ class ReportConfig:
     ga_seed: int = 0
     dragon: Dragon = field(default_factory=Dragon)
     paper_variants: bool = True
+    turnaround_shape: object = None
 
     coil_in_pitch = property(lambda self: self.dragon.coil_in_pitch)
     turnaround_pitch = property(lambda self: self.dragon.turnaround_pitch)
@@ -59,6 +61,11 @@ class ReportConfig:
     radius_ratio = property(lambda self: self.dragon.radius_ratio)
     speed_limit = property(lambda self: self.dragon.speed_limit)
     geometry = property(lambda self: self.dragon.geometry)
+
+    @property
+    def shape(self):
+        """Return the turnaround's ``TurnaroundShape``: the one given, else the dragon's."""
+        return self.turnaround_shape or self.dragon.shape()
 
     def validate(self):
         """Raise ValueError for settings the report cannot run with; return self."""
@@ -185,7 +192,8 @@ def coil_in_tables_answer(config):
 
 def turnaround_tables_answer(config):
     """Turnaround ChainState at ``config.turnaround_times`` (problem 4's table)."""
-    return config.dragon.turnaround().state(np.asarray(config.turnaround_times, dtype=float))
+    return config.dragon.turnaround(shape=config.shape).state(
+        np.asarray(config.turnaround_times, dtype=float))
 
 
 def coil_in_limit_answer(config):
@@ -268,14 +276,14 @@ def pitch_answer(config, predicate=None, end_only=None):
 
 
 def _ga_plan(config):
-    """Run the planner's GA (dragon_planner.turnaround_ga); return its answer as plain data."""
-    from dragon_planner import turnaround_ga
-    plan = turnaround_ga.plan_turnaround(pitch=config.turnaround_pitch,
-                                         turnaround_radius=config.turnaround_radius,
-                                         radius_ratio=config.radius_ratio,
-                                         population=config.ga_population,
-                                         generations=config.ga_generations,
-                                         seed=config.ga_seed, geometry=config.geometry)
+    """Run the planner's search (dragon_planner.turnaround_search); its answer as plain data."""
+    from dragon_planner.turnaround_search import plan_turnaround
+    plan = plan_turnaround(pitch=config.turnaround_pitch,
+                           turnaround_radius=config.turnaround_radius,
+                           radius_ratios=config.shape.radius_ratios,
+                           sweep_weights=config.shape.sweep_weights,
+                           population=config.ga_population, generations=config.ga_generations,
+                           seed=config.ga_seed, geometry=config.geometry)
     out = {'source': 'pure core', 'total_length': float(plan.total_length),
            'collision_free': bool(plan.collision_free)}
     for name in ('entry_radius', 'radius_ratio'):
@@ -293,13 +301,14 @@ def _ga_plan(config):
 
 
 def turnaround_answer(config, say=None, run_ga=True):
-    """S-curve lengths for several radius ratios (problem 4) and (``run_ga``) the GA's plan."""
-    from dragon_kinematics.s_curve import s_curve
+    """Return the turnaround's arcs (problem 4), two-arc lengths by ratio, (``run_ga``) a plan."""
+    from dragon_kinematics.turnaround_shape import turnaround_curve, TurnaroundShape
     lengths = {}
     for ratio in config.radius_ratios:
-        curve = s_curve(config.turnaround_pitch, config.turnaround_radius, ratio)
+        curve = turnaround_curve(config.turnaround_pitch,
+                                 TurnaroundShape(config.turnaround_radius, (ratio,)))
         lengths[float(ratio)] = curve.total_length
-    curve = s_curve(config.turnaround_pitch, config.turnaround_radius, config.radius_ratio)
+    curve = turnaround_curve(config.turnaround_pitch, config.shape)
     ga, ga_error = None, None
     try:
         ga = _ga_plan(config) if run_ga else None
@@ -321,8 +330,7 @@ def head_speed_answer(config):
                           speed_limit=config.speed_limit,
                           t_start=min(t0, contest.TURNAROUND_WINDOW_S[0]),
                           t_end=max(t1, contest.TURNAROUND_WINDOW_S[1]),
-                          radius_ratio=config.radius_ratio,
-                          geometry=config.geometry)
+                          shape=config.shape, geometry=config.geometry)
 
 
 def compute_answers(config=None, progress: Optional[Callable[[str], None]] = print,

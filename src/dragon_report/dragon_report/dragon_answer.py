@@ -75,8 +75,12 @@ def answer_q4(config, out):
     turn, _ = turnaround_answer(config, run_ga=False)
     write_turnaround_tables(out, turnaround_tables_answer(config))
     curve = turn.curve
-    return ['q4: S-curve length %.6f m (R1 = %.6f m, R2 = %.6f m); changing R1 / R2 does not '
-            'shorten it' % (curve.total_length, curve.arc1.radius, curve.arc2.radius)]
+    radii = ', '.join('R%d = %.6f m' % (i + 1, arc.radius) for i, arc in enumerate(curve.arcs))
+    if len(curve.arcs) == 2:
+        return ['q4: S-curve length %.6f m (%s); changing R1 / R2 does not shorten it'
+                % (curve.total_length, radii)]
+    return ['q4: turnaround of %d arcs, length %.6f m (%s)' % (len(curve.arcs),
+                                                               curve.total_length, radii)]
 
 
 def answer_q5(config, out):

@@ -7,32 +7,30 @@ The plots themselves (matplotlib, Agg) are in ``figures``; this module only pick
 import math
 from pathlib import Path
 
-from dragon_kinematics.s_curve import s_curve
+from dragon_kinematics.turnaround_shape import turnaround_curve
 import numpy as np
 
 from . import plots
 from .answers import progress_printer, SAMPLE_HANDLES
 
 
-def turnaround_pieces(pitch, radius, radius_ratio=2.0, turns_shown=2.0, n=400):
+def turnaround_pieces(pitch, shape, turns_shown=2.0, n=400):
     """
-    Polylines (m) of the turnaround path: coil-in spiral, arc 1, arc 2, coil-out spiral.
+    Polylines (m) of the turnaround path: coil-in spiral, its arcs, coil-out spiral.
 
-    Each spiral is drawn over ``turns_shown`` turns outward from the circle; returns a dict
-    label -> (N, 2).
+    ``shape``: the ``TurnaroundShape``. Each spiral is drawn over ``turns_shown`` turns
+    outward from the circle; returns a dict label -> (N, 2).
     """
-    curve = s_curve(pitch, radius, radius_ratio)
+    curve = turnaround_curve(pitch, shape)
     b = pitch / (2.0 * math.pi)
     theta = np.linspace(curve.entry_theta, curve.entry_theta + 2.0 * math.pi * turns_shown, n)
     spiral_in = np.column_stack((b * theta * np.cos(theta), b * theta * np.sin(theta)))
-    return {
-        'coil-in spiral': spiral_in,
-        'arc 1 (R1 = %.3f m)' % curve.arc1.radius:
-            curve.arc1.point(np.linspace(0.0, curve.arc1.length, n)),
-        'arc 2 (R2 = %.3f m)' % curve.arc2.radius:
-            curve.arc2.point(np.linspace(0.0, curve.arc2.length, n)),
-        'coil-out spiral': -spiral_in,
-    }
+    pieces = {'coil-in spiral': spiral_in}
+    for i, arc in enumerate(curve.arcs):
+        pieces['arc %d (R%d = %.3f m)' % (i + 1, i + 1, arc.radius)] = arc.point(
+            np.linspace(0.0, arc.length, n))
+    pieces['coil-out spiral'] = -spiral_in
+    return pieces
 
 
 def write_figures(run_dir, answers, progress=None):
@@ -87,8 +85,7 @@ def write_figures(run_dir, answers, progress=None):
         pos = scen.state(np.array([t_show])).positions[:, 0, :]
         return plots.plot_turnaround_path(
             out / 'turnaround_path.png',
-            turnaround_pieces(config.turnaround_pitch, config.turnaround_radius,
-                              config.radius_ratio),
+            turnaround_pieces(config.turnaround_pitch, config.shape),
             config.turnaround_radius, positions=pos, geometry=geometry, time=t_show)
     attempt('turnaround_path', turn_figure)
     attempt('paper_table1', lambda: _paper_table1(out / 'paper_table1.png', geometry))

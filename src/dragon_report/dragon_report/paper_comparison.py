@@ -15,8 +15,8 @@ import time
 
 from dragon_kinematics import contest
 from dragon_kinematics.bench import BenchGeometry
-from dragon_kinematics.s_curve import s_curve
 from dragon_kinematics.scenarios import coil_in
+from dragon_kinematics.turnaround_shape import turnaround_curve, TurnaroundShape
 import numpy as np
 from scipy.optimize import brentq
 
@@ -160,17 +160,20 @@ def compute(contact=None, pitch=None, end_only=None, full=True, geometry=BenchGe
                                 check='end_only').pitch
     pitch_grid, grid_pitch, golden, margin, radius_hit = _pitch_side(pitch, radius, geometry,
                                                                      full)
-    curve = s_curve(contest.TURNAROUND_PITCH_M, radius, contest.RADIUS_RATIO)
+
+    def curve_entering(r):
+        return turnaround_curve(contest.TURNAROUND_PITCH_M,
+                                TurnaroundShape(r, (contest.RADIUS_RATIO,)))
+
+    curve = curve_entering(radius)
     shortest = None
     if full:
-        from dragon_planner.turnaround_ga import smallest_entry_radius
+        from dragon_planner.turnaround_bound import smallest_entry_radius
         found = smallest_entry_radius(tolerance=PITCH_TOLERANCE, geometry=geometry)
-        shortest = (found.upper, s_curve(contest.TURNAROUND_PITCH_M, found.upper,
-                                         contest.RADIUS_RATIO).total_length)
+        shortest = (found.upper, curve_entering(found.upper).total_length)
     ga_total = paper_values.claim('ga_total_m').value
-    entry = brentq(lambda r: s_curve(contest.TURNAROUND_PITCH_M, r,
-                                     contest.RADIUS_RATIO).total_length - ga_total,
-                   3.0, radius, xtol=1e-12)
+    entry = brentq(lambda r: curve_entering(r).total_length - ga_total, 3.0, radius,
+                   xtol=1e-12)
     return PaperComparison(
         contact=tuple(contact),
         grid_all=paper_methods.first_grid_contact(1.0, 'all_pairs', geometry=geometry),

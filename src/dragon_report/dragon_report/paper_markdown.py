@@ -100,7 +100,7 @@ def contest_b():
 
 
 def _table3_lines(c):
-    a1, a2 = c.curve.arc1, c.curve.arc2
+    a1, a2 = c.curve.arcs
     t3 = paper_values.tables()[3]
     ours = {
         t3.rows[0][0]: ['(%.6f, %.6f)' % tuple(a.center) for a in (a1, a2)],
@@ -284,7 +284,7 @@ _HOW = [
     '- S-curve: closed form. R1 + R2 is fixed by the entry point and both arcs sweep the same '
     'angle, so the length does not depend on R1 / R2; only an entry point inside the circle is '
     'shorter, down to the radius where the chain can no longer follow the arcs continuously '
-    '(`dragon_planner.turnaround_ga.smallest_entry_radius`).',
+    '(`dragon_planner.turnaround_bound.smallest_entry_radius`).',
     '- Speeds: exact rigid-link ratios from handle to handle (no finite differences).',
 ]
 

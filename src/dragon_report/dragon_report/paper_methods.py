@@ -98,7 +98,8 @@ def first_grid_contact(step=1.0, check='all_pairs', pitch=contest.COIL_IN_PITCH_
     if not (math.isfinite(step) and step > 0.0):
         raise ValueError(f'step must be finite and positive, got {step!r}')
     scenario = coil_in(pitch=pitch, geometry=geometry, theta0=contest.COIL_IN_THETA0_RAD)
-    t_max = scenario.path.s_max / scenario.head_speed if t_end is None else float(t_end)
+    t_max = ((scenario.route.s_max - scenario.s_head0) / scenario.head_speed
+             if t_end is None else float(t_end))
     times = np.arange(0.0, t_max, step)
     last = None
     for start in range(0, len(times), _CHUNK):

@@ -200,7 +200,7 @@ def _answer_rows(answers, contest):
                          _fmt(PAPER['s_curve_length_m'], 4, 'm'),
                          compare(ta.curve.total_length, PAPER['s_curve_length_m'], 4, 'm')))
         lines.append(row('arc radii R1, R2 (R1 = %g R2)' % config.radius_ratio,
-                         '%.6f m, %.6f m' % (ta.curve.arc1.radius, ta.curve.arc2.radius),
+                         ', '.join('%.6f m' % arc.radius for arc in ta.curve.arcs),
                          PAPER['s_curve_radii_m'], ''))
         spread = max(ta.lengths_by_ratio.values()) - min(ta.lengths_by_ratio.values())
         lines.append(row('does changing the arc radii (R1 / R2) shorten it?',

@@ -5,29 +5,140 @@ Residuals F_k = |X_k - X_{k+1}|^2 - d_k^2 depend on handles k and k+1 only, so t
 lower bidiagonal; with the head fixed the Newton step is the recurrence
 delta_{k+1} = a_k + c_k delta_k, solved at once by cumulative products and sums (c_k is the
 rigid-link speed ratio, so its products stay of order one for a physical chain). Points use the
-polar form of the segments (``_polar_form``) with cos / sin carried along and rotated by each
-step, so only the starting guess pays for trigonometry. Columns (frames) that have converged
-are dropped from the iteration once they are many, so the hard frames do not drag the whole
-table along. The answer is not trusted here: ``chain`` checks every link.
+polar form of the route's rows (``pieces``: X = C + rho (cos a, sin a), rho = rho0 + rho1 p,
+a = alpha0 + omega p) with cos / sin carried along and rotated by each step (``rotate``), so
+only the starting guess pays for trigonometry; when every handle starts on one row (the
+contest's coil-in) its coefficients are scalars. Columns (frames) that have converged are
+dropped from the iteration once they are many, so the hard frames do not drag the whole table
+along. Arrays are reused through ``out`` / ``work`` arguments: fresh half-megabyte temporaries
+cost more than the arithmetic (page faults after heap trimming). The answer is not trusted
+here: ``chain`` checks every link.
 """
 
 import math
 
 import numpy as np
 
-from ._polar_form import gather, polar_flags, polar_xy, rotate
-
-__all__ = ['chain_newton']
+__all__ = ['chain_newton', 'polar_xy', 'rotate']
 
 
-def _sag(path, idx, p, d_col):
+def gather(tables, idx, single):
+    """Per-handle polar coefficients: scalars when every handle is on one row, else (H, T)."""
+    if single:
+        row0 = idx.flat[0]
+        return [float(row[row0]) for row in tables]
+    return [row[idx] for row in tables]
+
+
+def _is(value, constant):
+    return np.isscalar(value) and value == constant
+
+
+def polar_flags(coef):
+    """Return which terms of ``polar_xy`` vanish: (rho0 == 0, centre == 0, omega == 1)."""
+    cx, cy, rho0, _, _, omega = coef
+    return _is(rho0, 0.0), _is(cx, 0.0) and _is(cy, 0.0), _is(omega, 1.0)
+
+
+def polar_xy(coef, p, c, s, out=None, work=None, flags=None):
+    """
+    Return x, y, dx/dp, dy/dp of X = C + rho (c, s), rho = rho0 + rho1 p.
+
+    ``coef``: from ``gather``; c, s: cos and sin of the angle a; ``out`` (4 arrays) and
+    ``work`` (2 arrays) of p's shape may be given to reuse memory; ``flags``: ``polar_flags``
+    of coef, if known.
+    """
+    cx, cy, rho0, rho1, _, omega = coef
+    if out is None:
+        out = tuple(np.empty(p.shape) for _ in range(4))
+        work = (np.empty(p.shape), np.empty(p.shape))
+    no_rho0, no_centre, unit_omega = polar_flags(coef) if flags is None else flags
+    x, y, dx, dy = out
+    rho, tmp = work
+    np.multiply(p, rho1, out=rho)
+    if not no_rho0:
+        rho += rho0
+    np.multiply(rho, c, out=x)
+    np.multiply(rho, s, out=y)
+    if not no_centre:
+        x += cx
+        y += cy
+    if not unit_omega:
+        rho *= omega                       # now omega * rho
+    np.multiply(c, rho1, out=dx)
+    np.multiply(rho, s, out=tmp)
+    dx -= tmp
+    np.multiply(s, rho1, out=dy)
+    np.multiply(rho, c, out=tmp)
+    dy += tmp
+    return x, y, dx, dy
+
+
+def abs_max(a):
+    """Return max |a| of a non-empty array (as a float)."""
+    return max(float(a.max()), -float(a.min()))
+
+
+def _small_angle_terms(da, size, w1, w2, w3):
+    """Write cos(da) into w1 and sin(da) into w2 by Taylor series, for |da| <= size < 1e-3."""
+    np.multiply(da, da, out=w1)                          # da^2
+    if size < 1.4e-4:
+        np.multiply(w1, da, out=w2)
+        w2 *= -1.0 / 6.0
+        w2 += da                                         # sin = da - da^3 / 6
+        w1 *= -0.5
+        w1 += 1.0                                        # cos = 1 - da^2 / 2
+    else:
+        np.multiply(w1, -1.0 / 120.0, out=w2)
+        w2 += 1.0 / 6.0
+        w2 *= w1
+        np.subtract(1.0, w2, out=w2)
+        w2 *= da                                         # sin to da^5
+        np.multiply(w1, 1.0 / 24.0, out=w3)
+        w3 -= 0.5
+        w1 *= w3
+        w1 += 1.0                                        # cos to da^4
+
+
+def rotate(c, s, da, work=None):
+    """
+    Rotate (cos a, sin a) in place to (cos, sin) of a + da; no trig for the small Newton steps.
+
+    Taylor terms are dropped once below 1e-17 relative: da^2 / 2 < 5e-17 for |da| < 1e-8,
+    da^4 / 24 < 2e-17 for |da| < 1.4e-4, da^6 / 720 < 1.5e-21 for |da| < 1e-3. ``work``: three
+    arrays of da's shape to reuse.
+    """
+    if work is None:
+        work = tuple(np.empty(da.shape) for _ in range(3))
+    w1, w2, w3 = work
+    size = abs_max(da)
+    if size < 1e-8:
+        np.multiply(s, da, out=w1)
+        np.multiply(c, da, out=w2)
+        c -= w1
+        s += w2
+        return
+    if size < 1e-3:
+        _small_angle_terms(da, size, w1, w2, w3)
+    else:
+        np.cos(da, out=w1)
+        np.sin(da, out=w2)
+    np.multiply(c, w2, out=w3)                               # c sin
+    c *= w1
+    np.multiply(s, w2, out=w2)                               # s sin
+    c -= w2
+    s *= w1
+    s += w3
+
+
+def _sag(route, idx, p, d_col):
     """
     Arc length (m) each chord falls short of its arc, summed from the head, (H - 1, T).
 
     A chord d on a circle of curvature k spans the arc (2 / k) asin(k d / 2); k is taken as the
     mean of both ends, which leaves errors of order d^3 k dk/ds.
     """
-    kappa = path.curvature_at(idx, p)
+    kappa = route.curvature_at(idx, p)
     k_mid = 0.5 * np.abs(kappa[:-1] + kappa[1:])
     kd2 = (k_mid * d_col) ** 2
     if float(np.max(kd2)) < 0.25:
@@ -39,26 +150,18 @@ def _sag(path, idx, p, d_col):
     return np.cumsum(arc - d_col, axis=0)
 
 
-def _starting_guess(path, s0, d, single):
-    """Return (idx, p, coef): handles at the arc-length guess, corrected for each chord's sag."""
-    tables = path.native_tables
-    d_col = d[:, None]
+def _starting_guess(route, s0, d):
+    """Return (idx, p): handles at the arc-length guess, corrected for each chord's sag."""
     s_guess = s0[None, :] - np.concatenate(([0.0], np.cumsum(d)))[:, None]
-    if math.isfinite(path.s_min):
-        s_guess = np.maximum(s_guess, path.s_min)
-    idx, p = path.locate(s_guess, rough=True)
-    p[0] = path.locate(s0)[1]
-    coef = gather(tables.polar, idx, single)
-    extra = _sag(path, idx, p, d_col)
-    if single:
-        rho, omega, rho1 = coef[2] + coef[3] * p[1:], coef[5], coef[3]
-        p_sign = float(tables.sign[0])
-    else:
-        rho, omega, rho1 = coef[2][1:] + coef[3][1:] * p[1:], coef[5][1:], coef[3][1:]
-        p_sign = tables.sign[idx[1:]]
-    du_dp = np.sqrt(rho1 * rho1 + (omega * rho) ** 2) * p_sign
+    idx, p = route.native(s_guess, rough=True)
+    p[0] = route.native(s0)[1]
+    extra = _sag(route, idx, p, d[:, None])
+    polar = route.polar
+    rows = idx[1:]
+    rho = polar[2][rows] + polar[3][rows] * p[1:]
+    du_dp = np.sqrt(polar[3][rows] ** 2 + (polar[5][rows] * rho) ** 2) * route.sign[rows]
     p[1:] -= extra / du_dp
-    return idx, p, coef
+    return idx, p
 
 
 class _Workspace:
@@ -78,7 +181,7 @@ class _Columns:
     The handles of the columns still iterating: idx, p, c, s (H, T'), coef, and ``active``.
 
     ``active`` (T',) are the column numbers in the full table; ``coef`` are the polar
-    coefficients per handle (scalars on a one-segment path).
+    coefficients per handle (scalars when every handle is on one row).
     """
 
     def __init__(self, idx, p, c, s, coef, active):
@@ -142,55 +245,68 @@ def _limit_step(delta, d_col, dx, dy):
     np.clip(delta, -limit, limit, out=delta)
 
 
-def _outside(cols, tables, single):
-    """Return the handles (bool, (H, T')) that left their segment, or None when none did."""
+class _LeftTheRow(Exception):
+    """A handle of a one-row Newton moved onto another row: solve again with per-handle rows."""
+
+
+def _outside(route, cols, single):
+    """Return the handles (bool, (H, T')) that left their row, or None when none did."""
     p, idx = cols.p, cols.idx
     if single:
-        lo, hi = tables.lower[0], tables.upper[0]
+        lo, hi = route.p_lo[idx[0, 0]], route.p_hi[idx[0, 0]]
         if float(p.min()) < lo or float(p.max()) > hi:
-            return (p < lo) | (p > hi)
+            raise _LeftTheRow
         return None
-    out = (p < tables.lower[idx]) | (p > tables.upper[idx])
+    out = (p < route.p_lo[idx]) | (p > route.p_hi[idx])
     return out if out.any() else None
 
 
-def _relocate(path, cols, out, single):
-    """Place the handles ``out`` afresh on the segment they moved onto (rare)."""
-    polar = path.native_tables.polar
-    s_out = np.clip(path.s_of(cols.idx[out], cols.p[out]), path.s_min, path.s_max)
-    new_idx, new_p = path.locate(s_out)
+def _relocate(route, cols, out):
+    """Place the handles ``out`` afresh on the row they moved onto (rare)."""
+    polar = route.polar
+    s_out = np.minimum(route.s_of(cols.idx[out], cols.p[out]), route.s_max)
+    new_idx, new_p = route.native(s_out)
     cols.idx[out] = new_idx
     cols.p[out] = new_p
-    if not single:
-        for row, tab in zip(cols.coef, polar):
-            row[out] = tab[new_idx]
+    for row, tab in zip(cols.coef, polar):
+        row[out] = tab[new_idx]
     a_out = polar[4][new_idx] + polar[5][new_idx] * new_p
     cols.c[out] = np.cos(a_out)
     cols.s[out] = np.sin(a_out)
 
 
-def _advance(path, cols, delta, single, unit_omega, ws):
-    """Apply the step to p and rotate cos / sin with it; move handles that left a segment."""
+def _advance(route, cols, delta, single, unit_omega, ws):
+    """Apply the step to p and rotate cos / sin with it; move handles that left a row."""
     cols.p[1:] += delta
     if not unit_omega:
         delta *= cols.coef[5] if single else cols.coef[5][1:]
     rotate(cols.c[1:], cols.s[1:], delta, ws.rotation)
-    out = _outside(cols, path.native_tables, single)
+    out = _outside(route, cols, single)
     if out is not None:
-        _relocate(path, cols, out, single)
+        _relocate(route, cols, out)
 
 
-def chain_newton(path, s0, d, max_iter=16):
+def chain_newton(route, s0, d, max_iter=16):
     """
     Solve the chain behind heads s0 (T,) m with links d (H - 1,) m by the global Newton.
 
-    Returns (idx, p, x, y, dx, dy, converged): segment indices and native parameters (H, T),
+    Returns (idx, p, x, y, dx, dy, converged): the route's rows and native parameters (H, T),
     points (m) and dX/dp at them, and per column (T,) whether its last step was below 1e-8 m
     (columns that diverge or need more than ``max_iter`` steps are left to the caller's
     fallback).
     """
-    single = path.n_segments == 1
-    idx, p, coef = _starting_guess(path, s0, d, single)
+    idx, p = _starting_guess(route, s0, d)
+    if int(idx.min()) == int(idx.max()):
+        try:
+            return _newton(route, idx, p.copy(), d, max_iter, True)
+        except _LeftTheRow:
+            pass
+    return _newton(route, idx, p, d, max_iter, False)
+
+
+def _newton(route, idx, p, d, max_iter, single):
+    """Iterate ``chain_newton`` from (idx, p); ``single``: every handle on one row."""
+    coef = gather(route.polar, idx, single)
     a = coef[4] + coef[5] * p
     n_cols = p.shape[1]
     full = cols = _Columns(idx, p, np.cos(a), np.sin(a), coef, np.arange(n_cols))
@@ -217,7 +333,7 @@ def chain_newton(path, s0, d, max_iter=16):
             failed[cols.active[~finite]] = True
             delta[:, ~finite] = 0.0         # freeze diverged columns, the fallback redoes them
             col_step[~finite] = 0.0
-        _advance(path, cols, delta, single, unit_omega, ws)
+        _advance(route, cols, delta, single, unit_omega, ws)
         # Newton is quadratic here (error after a step ~ step^2 * curvature scale), so after a
         # step below 1e-8 m the remaining error is ~1e-16 m: machine precision
         done = (col_step < 1e-8) | failed[cols.active]

@@ -25,11 +25,11 @@ import math
 
 import numpy as np
 
-from .errors import ChainError
+from .arguments import ChainError
 from .interrupt import checkpoint
-from .route import ARC, LINE, SPIRAL
+from .pieces import ARC, LINE, SPIRAL
 
-__all__ = ['RouteError', 'walk_back']
+__all__ = ['MAX_STEPS', 'walk_back']
 
 #: Relative gap d - c below which the current point is taken as the root (round-off level).
 _AT_ROOT = 1e-13
@@ -37,21 +37,10 @@ _AT_ROOT = 1e-13
 MAX_STEPS = 20000
 
 
-class RouteError(ChainError):
-    """
-    The chain cannot follow the route (no point at the spacing, a leap, a degenerate link).
-
-    A ChainError, so a ValueError: the nodes answer it as a refusal with its message, which
-    names the time (or time index) and the handle.
-
-    >>> issubclass(RouteError, ValueError)
-    True
-    """
-
-
 def _line_step(route, row, s, a, d):
     """Lines: (root s or NaN, next s to walk from or NaN) for queries on line rows."""
-    origin, direction = route._origin[row], route._direction[row]
+    origin = np.stack((route.polar[0][row], route.polar[1][row]), axis=-1)
+    direction = np.stack((route._cos0[row], route._sin0[row]), axis=-1)
     w = origin - a
     b = np.einsum('ij,ij->i', w, direction)
     w2 = np.einsum('ij,ij->i', w, w)
@@ -61,8 +50,8 @@ def _line_step(route, row, s, a, d):
     h = np.sqrt(np.maximum(b * b - c, 0.0))
     with np.errstate(divide='ignore', invalid='ignore'):
         t_minus = np.where(b >= 0.0, -b - h, c / (h - b))
-    t_here = s - route._origin_s[row]
-    root = np.where(crosses, route._origin_s[row] + np.minimum(t_minus, t_here), np.nan)
+    t_here = s - route._s_ref[row]
+    root = np.where(crosses, route._s_ref[row] + np.minimum(t_minus, t_here), np.nan)
     # not crossing: the start vertex V is inside; step past it by d - |V - A| (safe)
     nxt = np.where(crosses, np.nan, route._s_start[row] - (d - np.sqrt(w2)))
     return root, nxt
@@ -70,8 +59,9 @@ def _line_step(route, row, s, a, d):
 
 def _arc_step(route, row, s, a, d):
     """Arcs: (root s or NaN, next s or NaN) by circle-circle intersection on the portion."""
-    centre, radius = route._origin[row], route._radius[row]
-    rate, a0, s0 = route._rate[row], route._angle0[row], route._s_start[row]
+    centre = np.stack((route.polar[0][row], route.polar[1][row]), axis=-1)
+    radius, a0, rate = route.polar[2][row], route.polar[4][row], route.polar[5][row]
+    s0 = route._s_start[row]
     w = a - centre
     dist = np.hypot(w[:, 0], w[:, 1])
     psi = np.arctan2(w[:, 1], w[:, 0])
@@ -90,7 +80,7 @@ def _arc_step(route, row, s, a, d):
     found = np.isfinite(best)
     root = np.where(found, s0 + best, np.nan)
     if found.any():
-        root[found] = _polish(route, row[found], root[found], a[found], d, s0[found],
+        root[found] = _polish(route, row[found], root[found], a[found], d[found], s0[found],
                               s[found])
     start = centre + radius[:, None] * np.stack((np.cos(a0), np.sin(a0)), axis=-1)
     gap = d - np.hypot(*(start - a).T)
@@ -139,12 +129,12 @@ def _step(route, s, a, d):
     for code, solver in ((LINE, _line_step), (ARC, _arc_step)):
         mask = todo & (kind == code)
         if mask.any():
-            root[mask], nxt[mask] = solver(route, row[mask], s[mask], a[mask], d)
+            root[mask], nxt[mask] = solver(route, row[mask], s[mask], a[mask], d[mask])
     mask = todo & (kind == SPIRAL)
     if mask.any():
         near = mask & (gap <= 1e-9 * d)
         if near.any():
-            root[near] = _spiral_finish(route, row[near], s[near], a[near], d)
+            root[near] = _spiral_finish(route, row[near], s[near], a[near], d[near])
         tracing = mask & np.isnan(root)
         nxt[tracing] = s[tracing] - gap[tracing]
     return root, nxt
@@ -152,25 +142,28 @@ def _step(route, s, a, d):
 
 def walk_back(route, s_front, front, d, k=0, cols=None):
     """
-    Return s (M,) of the first point behind each s_front (M,) at chord d (m).
+    Return s (M,) of the first point behind each s_front (M,) at chord d (m, scalar or (M,)).
 
-    front (M, 2): the front handles' points. ``k``: the front handle's number and ``cols``
-    (M,): the time indices of the queries, both for the errors. Raises RouteError when a
-    query finds no point within ``MAX_STEPS`` steps.
+    front (M, 2): the front handles' points. ``k``: the front handle's number (scalar or
+    (M,)) and ``cols`` (M,): the time indices of the queries, both for the errors. Raises
+    ChainError when a query finds no point within ``MAX_STEPS`` steps.
     """
-    d = float(d)
+    d = np.broadcast_to(np.asarray(d, dtype=float), s_front.shape)
     out = np.full(s_front.shape, np.nan)
     live = np.arange(s_front.size)
     s = s_front - d
     for step in range(MAX_STEPS):
         if step % 64 == 63:
             checkpoint()
-        root, nxt = _step(route, s, front[live], d)
+        root, nxt = _step(route, s, front[live], d[live])
         done = ~np.isnan(root)
         out[live[done]] = root[done]
         live, s = live[~done], nxt[~done]
         if not live.size:
             return out
-    j = int(live[0]) if cols is None else int(cols[live[0]])
-    raise RouteError(f'at time index {j} handle {k + 1}: no point {d:g} m from handle {k} found '
-                     f'behind it within {MAX_STEPS} steps (the path winds inside that circle)')
+    i = int(live[0])
+    j = i if cols is None else int(cols[i])
+    k = int(np.broadcast_to(k, s_front.shape)[i])
+    raise ChainError(f'at time index {j} handle {k + 1}: no point {d[i]:g} m from handle {k} '
+                     f'found behind it within {MAX_STEPS} steps (the path winds inside that '
+                     'circle)')

@@ -1,5 +1,5 @@
 """
-Turnaround S-curve: the length law checked independently, and the GA on real designs.
+The turnaround's arcs: the length law checked independently, and the searches on real designs.
 
 The S-curve is rebuilt here in mpmath (30 digits) from its tangency conditions alone, and
 measured a third way as a shapely polyline.  Contest question: with both tangent points on the
@@ -11,11 +11,13 @@ entry radius), as long as the benches do not collide (the GA tests).
 
 import math
 
-from dragon_kinematics.s_curve import s_curve
 from dragon_kinematics.scenarios import turnaround
+from dragon_kinematics.turnaround_shape import turnaround_curve, TurnaroundShape
+from dragon_planner import turnaround_design
 from dragon_planner.genetic import GAConfig
-from dragon_planner.turnaround_ga import (chain_jump, evaluate_design, plan_turnaround,
-                                          s_curve_length, whole_motion_window)
+from dragon_planner.turnaround_design import chain_jump, evaluate_design, s_curve_length
+from dragon_planner.turnaround_search import plan_turnaround
+from dragon_planner.turnaround_verdict import whole_motion_window
 import mpmath as mp
 import numpy as np
 import pytest
@@ -23,6 +25,16 @@ from shapely.geometry import LineString
 
 PITCH, RADIUS = 1.7, 4.5
 RATIOS = [0.3, 0.5, 1.0, 2.0, 3.0, 7.0]
+
+
+def shape(entry_radius, ratio):
+    """Return the two-arc shape entering at ``entry_radius`` with R1 / R2 = ``ratio``."""
+    return TurnaroundShape(entry_radius, (ratio,))
+
+
+def s_curve(pitch, entry_radius, ratio):
+    """Return the fitted two-arc turnaround."""
+    return turnaround_curve(pitch, shape(entry_radius, ratio))
 
 
 def mp_s_curve(pitch, entry_radius, ratio):
@@ -60,15 +72,15 @@ def test_closed_form_length_is_ratio_free_and_matches_mpmath():
             assert abs(mp.norm(c1 - c2) - (r1 + r2)) < mp.mpf('1e-25')
             curve = s_curve(PITCH, RADIUS, ratio)
             assert curve.total_length == pytest.approx(closed, abs=1e-11)
-            assert curve.arc1.radius == pytest.approx(float(r1), abs=1e-11)
-            assert np.allclose(curve.arc2.center, [float(c2[0]), float(c2[1])], atol=1e-11)
+            assert curve.arcs[0].radius == pytest.approx(float(r1), abs=1e-11)
+            assert np.allclose(curve.arcs[1].center, [float(c2[0]), float(c2[1])], atol=1e-11)
     assert closed == pytest.approx(13.621244906821, abs=1e-9)
 
 
 @pytest.mark.parametrize('ratio', [0.5, 2.0, 5.0])
 def test_shapely_polyline_length(ratio):
     curve = s_curve(PITCH, RADIUS, ratio)
-    pts = [arc.point(np.linspace(0.0, arc.length, 20001)) for arc in (curve.arc1, curve.arc2)]
+    pts = [arc.point(np.linspace(0.0, arc.length, 20001)) for arc in curve.arcs]
     line = LineString(np.vstack(pts))
     assert line.length == pytest.approx(s_curve_length(PITCH, RADIUS), abs=1e-6)
 
@@ -107,7 +119,7 @@ def test_default_request_answers_the_contest_question():
     assert plan.checked_window[1] > 300.0           # verified until the tail is through
     assert plan.arcs[0].radius == pytest.approx(2.0 * plan.arcs[1].radius, rel=1e-12)
     assert plan.min_clearance > 0.1
-    contest = evaluate_design(PITCH, RADIUS, 2.0)
+    contest = evaluate_design(PITCH, shape(RADIUS, 2.0))
     assert contest.placeable and contest.continuous and contest.penalty == 0.0
     assert contest.min_clearance == pytest.approx(plan.min_clearance, abs=1e-12)
 
@@ -154,7 +166,7 @@ def test_chain_jump_detects_a_handle_leaping_along_the_path():
     times = np.arange(-100.0, 100.0, 0.05)
     moves = np.linalg.norm(np.diff(contest.state(times).positions, axis=1), axis=-1)
     assert moves.max() < 2.0 * 0.05
-    bad = evaluate_design(PITCH, 3.0, 2.0, window=(5.0, 15.0))
+    bad = evaluate_design(PITCH, shape(3.0, 2.0), window=(5.0, 15.0))
     assert not bad.continuous and bad.penalty == pytest.approx(1.0 + bad.max_jump, abs=1e-12)
     assert bad.fitness > 1000.0
 
@@ -166,7 +178,7 @@ def test_chain_jump_of_three_handles_equals_the_whole_chain_sampled(entry_radius
     window = (-10.0, 60.0)
     times = np.arange(window[0], window[1] + 0.025, 0.05)
     state = scenario.state(times)
-    signed = np.einsum('htj,htj->ht', state.velocities, scenario.path.tangent(state.s))
+    signed = np.einsum('htj,htj->ht', state.velocities, scenario.route.tangent(state.s))
     excess = np.abs(np.diff(state.s, axis=1) - 0.025 * (signed[:, 1:] + signed[:, :-1]))
     jump, _, t = chain_jump(scenario, window)
     assert jump == pytest.approx(excess.max(), rel=1e-9, abs=1e-12)
@@ -176,14 +188,13 @@ def test_chain_jump_of_three_handles_equals_the_whole_chain_sampled(entry_radius
 def test_penalties_for_contact_and_unplaceable_designs(monkeypatch):
     """The penalty logic, with the clearance search replaced by stubs."""
     from dragon_kinematics.chain import ChainError
-    from dragon_planner import turnaround_ga
 
     class Touching:
         value = -0.004
         lower_bound = -0.0041
 
-    monkeypatch.setattr(turnaround_ga, 'min_clearance_over', lambda *a, **k: Touching())
-    hit = evaluate_design(PITCH, RADIUS, 2.0)
+    monkeypatch.setattr(turnaround_design, 'min_clearance_over', lambda *a, **k: Touching())
+    hit = evaluate_design(PITCH, shape(RADIUS, 2.0))
     assert hit.placeable and hit.continuous and hit.min_clearance == -0.004
     assert hit.penalty == pytest.approx(0.004, abs=0.0)
     assert hit.fitness == pytest.approx(hit.length + 4.0, abs=1e-9)
@@ -191,8 +202,8 @@ def test_penalties_for_contact_and_unplaceable_designs(monkeypatch):
     def cannot_place(*args, **kwargs):
         raise ChainError('no point behind at the chord')
 
-    monkeypatch.setattr(turnaround_ga, 'min_clearance_over', cannot_place)
-    stuck = evaluate_design(PITCH, RADIUS, 2.0)
+    monkeypatch.setattr(turnaround_design, 'min_clearance_over', cannot_place)
+    stuck = evaluate_design(PITCH, shape(RADIUS, 2.0))
     assert not stuck.placeable and stuck.penalty == 1.0
     assert stuck.fitness == pytest.approx(s_curve_length(PITCH, RADIUS) + 1000.0, abs=1e-9)
 
@@ -233,7 +244,7 @@ def test_a_requested_ratio_outside_one_to_three_is_never_silently_replaced(ratio
     assert jump > 0.02
     plan = plan_turnaround(population=6, generations=3, radius_ratio=ratio, verify=False)
     assert plan.radius_ratio != ratio and not plan.seed_optimal
-    assert plan.ratio_note.startswith('radius_ratio %g was not kept' % ratio), plan.ratio_note
+    assert plan.ratio_note.startswith('radius_ratios %g were not kept' % ratio), plan.ratio_note
     assert 'leaps' in plan.ratio_note
     assert min(1.0, ratio) <= plan.radius_ratio <= max(3.0, ratio)
 
@@ -247,7 +258,7 @@ def test_a_feasible_requested_ratio_is_the_answer(ratio):
 
 
 def test_given_ratio_bounds_must_hold_the_requested_ratio():
-    with pytest.raises(ValueError, match='radius_ratio 5.0 lies outside ratio_bounds'):
+    with pytest.raises(ValueError, match=r'radius_ratios \(5.0,\) lie outside ratio_bounds'):
         plan_turnaround(radius_ratio=5.0, ratio_bounds=(1.0, 3.0))
 
 
@@ -258,7 +269,7 @@ def test_verify_stop_leaves_the_fitness_window_verdict():
 
 
 def test_whole_motion_window_reaches_the_tail_exit():
-    t0, t1 = whole_motion_window(PITCH, RADIUS, 2.0)
+    t0, t1 = whole_motion_window(PITCH, shape(RADIUS, 2.0))
     assert t0 == -100.0
     links = 2.86 + 222 * 1.65
     assert links + s_curve_length(PITCH, RADIUS) < t1 < links + 60.0
@@ -268,6 +279,8 @@ def test_whole_motion_window_reaches_the_tail_exit():
     ({'pitch': 0.0}, 'pitch'),
     ({'turnaround_radius': float('nan')}, 'turnaround_radius'),
     ({'radius_ratio': -2.0}, 'radius_ratio'),
+    ({'radius_ratios': (2.0, 0.0)}, 'radius_ratios'),
+    ({'sweep_weights': (-1.0, 2.0)}, 'sum to 0'),
     ({'entry_bounds': (2.0, 5.0)}, 'exceeds'),
     ({'entry_bounds': (3.0, 2.0)}, 'low <= high'),
     ({'entry_bounds': (0.0, 2.0)}, 'low <= high'),
@@ -288,3 +301,70 @@ def test_closed_form_rejects_bad_input():
     for args in ((0.0, 4.5), (1.7, -1.0), (math.nan, 4.5), (1.7, math.inf)):
         with pytest.raises(ValueError):
             s_curve_length(*args)
+
+
+def _bench_polygons(positions, geometry):
+    """Shapely rectangles of the benches from their handles (this file only)."""
+    from shapely.geometry import Polygon
+    out = []
+    for front, rear in zip(positions[:-1], positions[1:]):
+        axis = (front - rear) / np.linalg.norm(front - rear)
+        normal = np.array([-axis[1], axis[0]]) * geometry.width / 2.0
+        a, b = rear - geometry.hole_offset * axis, front + geometry.hole_offset * axis
+        out.append(Polygon([a - normal, b - normal, b + normal, a + normal]))
+    return out
+
+
+def test_a_three_arc_turnaround_is_planned_and_checked_by_shapely():
+    """
+    Three arcs (radii free, the first two sharing the clockwise turn): planned, then checked.
+
+    Independently of the planner and of the project's collision code: the arcs join the two
+    spirals and each other tangentially (their own geometry), a shapely polyline of them has
+    the plan's length and stays in the 4.5 m circle, every handle of the chain lies on the
+    polyline of spiral, arcs and spiral, and no two non-adjacent benches, as shapely
+    rectangles, intersect over the fitness window.
+    """
+    from shapely import STRtree
+    from shapely.geometry import Point
+    plan = plan_turnaround(radius_ratios=(2.0, 3.0), population=6, generations=3)
+    assert len(plan.arcs) == 3 and plan.collision_free and plan.verified
+    assert plan.total_length < plan.reference_length - 0.5 and plan.can_shorten
+    b = PITCH / (2 * math.pi)
+    theta = RADIUS / b
+    a = RADIUS * np.array([math.cos(theta), math.sin(theta)])
+    heading = -np.array([math.cos(theta) - theta * math.sin(theta),
+                         math.sin(theta) + theta * math.cos(theta)])
+    heading /= np.linalg.norm(heading)
+
+    def ends(arc):
+        out = []
+        turn = math.copysign(1.0, arc.sweep_angle)
+        for u, angle in ((0.0, arc.start_angle), (arc.length, arc.start_angle + arc.sweep_angle)):
+            out.append((arc.point(u), turn * np.array([-math.sin(angle), math.cos(angle)])))
+        return out
+    joints = [ends(arc) for arc in plan.arcs]
+    assert np.allclose(joints[0][0][0], a, atol=1e-9) and np.allclose(joints[0][0][1], heading)
+    assert np.allclose(joints[-1][1][0], -a, atol=1e-9)
+    assert np.allclose(joints[-1][1][1], heading, atol=1e-9)
+    for (_, (p_end, t_end)), ((p_start, t_start), _) in zip(joints[:-1], joints[1:]):
+        assert np.allclose(p_end, p_start, atol=1e-9) and np.allclose(t_end, t_start, atol=1e-9)
+    arcs = np.vstack([arc.point(np.linspace(0.0, arc.length, 4001)) for arc in plan.arcs])
+    assert LineString(arcs).length == pytest.approx(plan.total_length, abs=1e-5)
+    assert np.hypot(*arcs.T).max() <= RADIUS + 1e-9
+    # the whole path as a polyline: 200 m of each spiral around the arcs
+    th = np.linspace(theta, theta + 60.0, 60001)
+    spiral_in = b * th[::-1, None] * np.stack([np.cos(th[::-1]), np.sin(th[::-1])], axis=-1)
+    path = LineString(np.vstack([spiral_in, arcs, -spiral_in[::-1]]))
+    scenario = turnaround(PITCH, shape=plan.shape)
+    geometry = scenario.geometry
+    times = np.arange(-10.0, 60.0 + 1e-9, 0.5)
+    states = scenario.state(times).positions
+    for j in range(0, times.size, 7):        # within the polyline's sagitta, r dtheta^2 / 8
+        assert max(path.distance(Point(p)) for p in states[:, j]) < 3e-6
+    chords = np.linalg.norm(np.diff(states, axis=0), axis=-1)
+    assert np.allclose(chords, geometry.link_lengths()[:, None], rtol=0, atol=1e-9)
+    for j in range(times.size):
+        polys = _bench_polygons(states[:, j], geometry)
+        first, second = STRtree(polys).query(polys, predicate='intersects')
+        assert not np.any(second >= first + 2), times[j]

@@ -1,0 +1,137 @@
+"""
+How far a route's tangent turns: the prefix sums the chain's certificates read in O(1).
+
+``Turning`` is built with a ``route.Route`` from its row tables. Along the motion the tangent's
+direction angle changes within a row by omega p on an arc (p its arc length from the start),
+by tau(theta) - tau(theta_ref) on a spiral (tau = theta + atan theta, theta_ref where the
+motion enters it), not at all on a line, and jumps by the signed corner at a joint. Two
+prefix sums follow: the *total absolute turning* TV (every change counted positive, corners
+included: what ``chain`` and ``followability`` certify with; a link whose stretch of path has
+TV below pi / 2 has pairwise acute tangents) and the *signed* angle SV, whose max - min over a
+stretch (its *spread*) is what the certificate needs at the least: an S-shaped stretch spreads
+less than it turns. Both are measured from s = 0; a joint belongs to the later row. Angles
+rad; rows and native parameters as ``route.Route``'s.
+"""
+
+import math
+
+import numpy as np
+
+from . import spiral
+from .pieces import ARC, LINE, SPIRAL
+
+__all__ = ['CORNER_TOL', 'MAX_SPREAD_ROWS', 'Turning']
+
+#: A joint whose tangent turns by more than this (rad) is a corner.
+CORNER_TOL = 1e-9
+#: Most rows a link's stretch may cross for ``Turning.spread`` (beyond: not certified by it).
+MAX_SPREAD_ROWS = 256
+
+
+def _signed_corners(end_angle, start_angle):
+    """Return the signed turn (rad, in (-pi, pi]) from each end angle to the next start."""
+    turn = np.remainder(start_angle - end_angle + math.pi, 2.0 * math.pi) - math.pi
+    return np.where(turn == -math.pi, math.pi, turn)
+
+
+class Turning:
+    """
+    The turning prefix sums of a route's rows (row 0 the extension, as ``route.Route``).
+
+    ``kind``, ``sign``, ``omega`` (n + 1,): the rows' kinds, directions of p and angular rates;
+    ``table``: the pieces' row tables (``pieces.COLUMNS``); ``first_infinite``: the first
+    piece comes from infinity (measured from its end). ``has_corners``: a joint turns by more
+    than ``CORNER_TOL``.
+
+    A right angle after 3 m: 0 before the corner, pi / 2 from it on, either way counted.
+
+    >>> from dragon_kinematics.route import Route
+    >>> turns = Route.from_points([(0, 0), (3, 0), (3, 4)]).turns
+    >>> turns.absolute(np.array([1, 2]), np.array([1.0, 1.0])).round(12).tolist()
+    [0.0, 1.570796326795]
+    """
+
+    def __init__(self, kind, sign, omega, table, first_infinite):
+        self._kind, self._sign, self._omega = kind, sign, omega
+        p_ref = np.concatenate(([0.0], table['p_ref']))
+        self._tau_ref = np.where(kind == SPIRAL, spiral.tangent_angle(p_ref), 0.0)
+        signed = np.zeros(table['kind'].size)
+        arcs, spirals = table['kind'] == ARC, table['kind'] == SPIRAL
+        signed[arcs] = table['omega'][arcs] * table['length'][arcs]
+        with np.errstate(invalid='ignore'):
+            end_tau = spiral.tangent_angle(np.where(table['sign'] > 0, table['p_hi'],
+                                                    table['p_lo']))
+            signed[spirals] = (end_tau - spiral.tangent_angle(table['p_ref']))[spirals]
+        corner = np.zeros(signed.size)
+        corner[1:] = _signed_corners(table['end_angle'][:-1], table['start_angle'][1:])
+        self.has_corners = bool((np.abs(corner) > CORNER_TOL).any())
+        absolute = np.abs(signed)
+        if first_infinite:
+            signed[0] = absolute[0] = 0.0       # both measured from its end, s = 0
+        # TV and SV at each row's start (its reference; the first row's end if infinite)
+        tv = np.concatenate(([0.0], np.cumsum(absolute)[:-1])) + np.cumsum(np.abs(corner))
+        sv = np.concatenate(([0.0], np.cumsum(signed)[:-1])) + np.cumsum(corner)
+        self._tv_ref = np.concatenate(([0.0], tv))
+        self._sv_ref = np.concatenate(([0.0], sv))
+        self._sv_end = self._sv_ref + np.concatenate(([0.0], signed))
+        for array in (self._tau_ref, self._tv_ref, self._sv_ref, self._sv_end):
+            array.setflags(write=False)
+
+    def _within(self, r, p, code, absolute):
+        """
+        Return the turn (rad) since the reference of rows r (all of kind ``code``).
+
+        Signed, or counted positive along the motion (``absolute``: negative before a
+        reference at the row's end).
+        """
+        if code == ARC:
+            return (np.abs(self._omega[r]) if absolute else self._omega[r]) * p
+        turn = spiral.tangent_angle(p) - self._tau_ref[r]
+        return self._sign[r] * turn if absolute else turn
+
+    def _sum(self, ref, row, p, absolute):
+        """Return ref[row] plus the turn within each row, |.| when ``absolute``."""
+        p = np.asarray(p, dtype=float)
+        row = np.asarray(row)
+        if row.ndim == 0 or (row.size and row.min() == row.max()):
+            r = int(row.flat[0]) if row.size else 0
+            code = self._kind[r]
+            if code == LINE:
+                return np.full(p.shape, ref[r])
+            return ref[r] + self._within(r, p, code, absolute)
+        out = ref[row]
+        kind = self._kind[row]
+        for code in (ARC, SPIRAL):
+            mask = kind == code
+            if mask.any():
+                out[mask] += self._within(row[mask], p[mask], code, absolute)
+        return out
+
+    def absolute(self, row, p):
+        """Return the total absolute turning TV (rad) at native parameters p on rows ``row``."""
+        return self._sum(self._tv_ref, row, p, True)
+
+    def signed(self, row, p):
+        """Return the signed direction angle SV (rad, from s = 0) at p on rows ``row``."""
+        return self._sum(self._sv_ref, row, p, False)
+
+    def spread(self, rear_row, rear_p, front_row, front_p):
+        """
+        Return how far (rad) SV spreads (its max - min) over each stretch, rear to front.
+
+        1-D arrays of N stretches; inf for a stretch crossing more than ``MAX_SPREAD_ROWS``
+        rows. SV is monotone within a row, so only the ends and both sides of every joint
+        between count.
+        """
+        rear = self.signed(rear_row, rear_p)
+        front = self.signed(front_row, front_p)
+        out = np.abs(front - rear)
+        for i in np.flatnonzero(front_row != rear_row):
+            b, f = int(rear_row[i]), int(front_row[i])
+            if f - b > MAX_SPREAD_ROWS:
+                out[i] = math.inf
+                continue
+            values = np.concatenate(([rear[i], front[i]], self._sv_end[b:f],
+                                     self._sv_ref[b + 1:f + 1]))
+            out[i] = float(values.max() - values.min())
+        return out

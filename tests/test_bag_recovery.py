@@ -8,7 +8,8 @@ reads it back with ``rosbags.rosbag2.Reader``, decoding every message.
 import os
 import signal
 
-from dragon_recorder.bag_writer import BagSink, is_unfinished_bag, next_free_path, repair_bag
+from dragon_recorder.bag_paths import is_unfinished_bag, next_free_path, repair_bag
+from dragon_recorder.bag_writer import BagSink
 import pytest
 
 rosbags_typesys = pytest.importorskip('rosbags.typesys')

@@ -401,7 +401,7 @@ def test_graph_up_waits_for_discovery_even_with_a_short_ready_timeout(bringup):
 
     A 1 s --ready-timeout does not make the script say that nodes which are up did not appear.
     """
-    from dragon_bringup.bringup import DISCOVERY_SETTLE_S
+    from dragon_bringup.graph_probe import DISCOVERY_SETTLE_S
     proc = bringup('--no-collision', '--no-planner', '--ready-timeout', '1', '--duration', '1')
     assert proc.popen.wait(liveness_s(3.0)) == 0, proc.output()
     out = proc.output()

@@ -46,7 +46,7 @@ def test_topic_entries():
 
 
 def test_qos_conversion_matches_rosbag2_metadata():
-    from dragon_recorder.bag_writer import duration_time, make_qos
+    from dragon_recorder.bag_qos import duration_time, make_qos
     from rosbags.rosbag2.metadata import dump_qos_v9
     assert duration_time(2**63 - 1) == (9223372036, 854775807)
     assert duration_time(1_500_000_000) == (1, 500_000_000)
@@ -61,8 +61,8 @@ def test_qos_conversion_matches_rosbag2_metadata():
 
 
 def test_bag_path_safety(tmp_path):
-    from dragon_recorder.bag_writer import BagExistsError, BagSink, make_typestore
-    from dragon_recorder.bag_writer import prepare_bag_path
+    from dragon_recorder.bag_paths import BagExistsError, prepare_bag_path
+    from dragon_recorder.bag_writer import BagSink, make_typestore
     typestore = make_typestore()
     bag = tmp_path / 'bag'
     sink = BagSink(bag, typestore, 'mcap')
@@ -343,7 +343,7 @@ def test_sigkill_loses_at_most_one_flush_period(storage, tmp_path, ros_node, pro
     recorder.popen.wait(liveness_s(0.1))
     assert count() == N_MESSAGES
     # The last flush left a provisional metadata.yaml: once repaired the bag reads back whole.
-    from dragon_recorder.bag_writer import is_unfinished_bag, repair_bag
+    from dragon_recorder.bag_paths import is_unfinished_bag, repair_bag
     assert is_unfinished_bag(bag)
     repair_bag(bag)
     _, _, messages = _read_bag(bag)
@@ -399,7 +399,7 @@ class _Stream:
 def test_the_drain_ends_when_hurried_or_at_a_pause_after_its_limit():
     """A stream that never pauses ends only by the second signal; one that pauses, at the limit."""
     import types
-    from dragon_recorder.recorder_node import drain
+    from dragon_recorder.drain import drain
     from dragon_ros.signal_flags import SignalFlag
     hurry = SignalFlag()
     node = types.SimpleNamespace(messages_received=7)
@@ -432,6 +432,6 @@ def test_a_second_signal_raises_hurry():
 
 def test_default_bag_name_is_the_utc_time():
     import datetime
-    from dragon_recorder.recorder_node import default_bag_path
+    from dragon_recorder.recorder_settings import default_bag_path
     moment = datetime.datetime(2024, 9, 6, 8, 30, 5, tzinfo=datetime.timezone.utc)
     assert default_bag_path(moment) == 'dragon_bag_20240906_083005'

@@ -1,7 +1,8 @@
 """
-The start script's ``-p`` overrides routed to their nodes, and its arguments checked before start.
+The start script's command line: its options, its ``-p`` routed to the nodes, checks before start.
 
-A ``-p`` is one of three kinds (no rclpy here):
+``build_parser`` is the interface (``--help``); ``check_args`` refuses what cannot work before
+any node starts (the usage and exit code 2). A ``-p`` is one of three kinds (no rclpy here):
 
 - ``NODE.PARAM:=VALUE``: one parameter of one node (``kinematics.publish_rate_hz:=50``);
 - ``KEY:=VALUE`` with a key of the dragon description (``width:=0.36``): every node, the dragon
@@ -23,11 +24,24 @@ before any node starts.
 [('kinematics', 'qos_overrides./dragon/handle_poses.publisher.depth:=5')]
 """
 
-from dragon_kinematics.inputs import DRAGON_BY_NAME
-from dragon_ros.graph_names import NAMESPACE, NODE_NAMES, TOPICS
-from dragon_ros.params_layers import parse_assignment
+import argparse
+import math
+import os
 
-__all__ = ['QOS_POLICIES', 'check_qos_matches', 'route']
+from dragon_kinematics.inputs import DRAGON_BY_NAME
+from dragon_report.dragon_params import dragon_from_params
+from dragon_ros.graph_names import NAMESPACE, NODE_NAMES, TOPICS
+from dragon_ros.params_layers import load_params_file, parse_assignment
+
+from .graph_probe import DISCOVERY_SETTLE_S
+
+__all__ = ['GRAPH_NODES', 'QOS_POLICIES', 'RECORDER', 'VIEWER', 'build_parser', 'check_args',
+           'check_qos_matches', 'chosen_nodes', 'route']
+
+RECORDER = 'recorder'
+VIEWER = 'viewer'
+#: The nodes that run unless switched off (``--no-NODE``); the recorder and viewer on request.
+GRAPH_NODES = tuple(n for n in NODE_NAMES if n not in (RECORDER, VIEWER))
 
 #: The policies ``QoSOverridingOptions.with_default_policies`` makes overridable, and values.
 QOS_POLICIES = {'history': ('keep_last', 'keep_all', 'system_default'),
@@ -38,6 +52,98 @@ QOS_POLICIES = {'history': ('keep_last', 'keep_all', 'system_default'),
 #: The nodes whose endpoints take qos_overrides (the viewer reads best effort on purpose).
 OVERRIDABLE = ('kinematics', 'collision', 'planner', 'recorder')
 QOS_PREFIX = 'qos_overrides.'
+
+
+def _seconds(text):
+    value = float(text)
+    if not (math.isfinite(value) and value > 0.0):
+        raise argparse.ArgumentTypeError('must be a positive number of seconds, got %s' % text)
+    return value
+
+
+def _time_scale(text):
+    value = float(text)
+    if not (math.isfinite(value) and value >= 0.0):
+        raise argparse.ArgumentTypeError('must be finite and >= 0, got %s' % text)
+    return value
+
+
+def _positive_int(text):
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError('must be an integer >= 1, got %s' % text)
+    return value
+
+
+def build_parser():
+    """Build the command-line interface."""
+    parser = argparse.ArgumentParser(
+        prog='dragon_bringup', description='Start the Bench Dragon graph under %s.' % NAMESPACE,
+        epilog='Exit codes: 0 normal stop (SIGINT, SIGTERM, --duration), 1 the graph could not '
+        'start or a node was given up on, 2 bad arguments. SIGUSR1 prints the status.')
+    parser.add_argument('--scenario', choices=('coil_in', 'turnaround'),
+                        help='scenario the kinematics node plays')
+    parser.add_argument('--time-scale', type=_time_scale,
+                        help='scenario seconds per second (kinematics time_scale)')
+    parser.add_argument('--sim-time', action='store_true',
+                        help='the scenario time is ROS time: kinematics publishes /clock, the '
+                        'other nodes run with use_sim_time')
+    parser.add_argument('--duration', type=_seconds, metavar='SECONDS',
+                        help='stop everything SECONDS after the graph is up, i.e. after SECONDS '
+                        'of playback (default: run until SIGINT)')
+    parser.add_argument('--record', metavar='PATH', help='record the graph into the bag PATH')
+    parser.add_argument('--storage', choices=('mcap', 'sqlite3'), help='bag storage plugin')
+    parser.add_argument('--overwrite', action='store_true',
+                        help='let the recorder replace an existing bag at PATH')
+    parser.add_argument('--params', metavar='FILE', action='append', default=[],
+                        help='a parameters file applied after the shared one (repeatable)')
+    parser.add_argument('-p', dest='overrides', metavar='NODE.PARAM:=VALUE', action='append',
+                        default=[], help='one parameter of one node; KEY:=VALUE for a key of '
+                        'the dragon (every node); qos_overrides./dragon/TOPIC.SIDE.POLICY:=VALUE '
+                        'for the nodes of that topic')
+    for name in GRAPH_NODES:
+        parser.add_argument('--no-' + name, action='store_true',
+                            help='do not start the %s node' % name)
+    parser.add_argument('--ready-timeout', type=_seconds, default=60.0, metavar='SECONDS',
+                        help='how long to wait for every node to appear in the graph '
+                        '(at least the %g s discovery settle before "graph up")'
+                        % DISCOVERY_SETTLE_S)
+    parser.add_argument('--max-failures', type=_positive_int, default=4, metavar='N',
+                        help='deaths of one node within 30 s after which it is given up on')
+    parser.add_argument('--view', action='store_true',
+                        help='also start the viewer (Foxglove WebSocket server and a live page) '
+                        'and print both addresses')
+    parser.add_argument('--quiet', action='store_true', help="do not echo the nodes' output")
+    return parser
+
+
+def chosen_nodes(args):
+    """Return the names of the nodes ``args`` starts, in start order."""
+    names = [n for n in GRAPH_NODES if not getattr(args, 'no_' + n)]
+    return names + ([RECORDER] if args.record else []) + ([VIEWER] if args.view else [])
+
+
+def check_args(args):
+    """
+    Check what can be checked before any node starts; ValueError with the option to use.
+
+    Fills ``args.routed`` ([(node, 'name:=value')] of every ``-p``, ``bringup_args.route``).
+    """
+    if not args.record and (args.storage or args.overwrite):
+        raise ValueError('--storage and --overwrite need --record PATH')
+    chosen = chosen_nodes(args)
+    args.routed = [pair for text in args.overrides for pair in route(text, chosen)]
+    check_qos_matches(args.routed, chosen)
+    for path in args.params:
+        load_params_file(path)   # a missing or malformed file is named
+    dragon_from_params(args.params, [t for t in args.overrides
+                                     if t.partition(':=')[0] in DRAGON_BY_NAME])
+    if args.record and os.path.lexists(args.record) and not args.overwrite:
+        raise ValueError('--record %s: that path exists; add --overwrite to replace it (only a '
+                         'bag directory is ever replaced) or choose another PATH' % args.record)
 
 
 def route(text, chosen):

@@ -14,38 +14,26 @@ Durability: ``flush()`` hands everything written so far to the kernel (MCAP: clo
 chunk; sqlite3: commits), so a process killed with SIGKILL loses at most what arrived since the
 last flush; a crash of the whole machine may lose more (no fsync, and sqlite3 runs with
 ``synchronous=OFF`` as rosbag2's own sqlite3 plugin does). Each flush also writes a provisional
-metadata.yaml describing what has been flushed. Only ``close()`` writes the final, indexed bag.
-
-A killed writer's MCAP file opens as it is: rosbags' MCAP writer puts the footer only at close,
-so every chunk it writes here (at a flush, or when a chunk is full) is followed at once by a
-footer without summary section, in the same write, and the next chunk overwrites that footer
-(``_FooterKeeper``; hand-written because no MCAP writer of rosbags or mcap keeps a file
-terminated while it grows). Readers (rosbags, ``mcap``) then scan the chunks. Only a kill inside
-that one write (a few ms per flush) leaves a file that needs ``repair_bag``; a restarted
-recorder and ``dragon_bringup`` repair it.
+metadata.yaml describing what has been flushed (``bag_metadata``). Only ``close()`` writes the
+final, indexed bag. A killed writer's MCAP file opens as it is: every chunk is followed by a
+footer in the same write (``mcap_footer.FooterKeeper``).
 """
 
 from dataclasses import dataclass
-from io import BytesIO, StringIO
 from pathlib import Path
-import shutil
 import threading
 
-from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability
-from rosbags.interfaces import QosTime
 from rosbags.rosbag2 import StoragePlugin, Writer
-from rosbags.rosbag2.metadata import dump_qos_v8, dump_qos_v9
 from rosbags.typesys import get_types_from_msg, get_typestore, Stores
-from ruamel.yaml import YAML
+
+from .bag_metadata import write_metadata
+from .bag_paths import prepare_bag_path
+from .mcap_footer import FooterKeeper
+
+__all__ = ['BagSink', 'make_typestore', 'register_msg_dir', 'STORAGES', 'TopicCount']
 
 STORAGES = {'mcap': StoragePlugin.MCAP, 'sqlite3': StoragePlugin.SQLITE3}
 BAG_VERSION = 9
-# rmw's "infinite" duration, as rosbag2 writes it into metadata.yaml (sec, nsec).
-INFINITE_NS = 9223372036854775807
-
-
-class BagExistsError(ValueError):
-    """The bag path exists and overwriting was not asked for (or is not safe)."""
 
 
 def make_typestore(msg_dirs=()):
@@ -71,191 +59,6 @@ def register_msg_dir(typestore, package, directory):
         types.update(get_types_from_msg(path.read_text(), '%s/msg/%s' % (package, path.stem)))
     typestore.register(types)
     return sorted(types)
-
-
-def duration_time(nanoseconds):
-    """Convert a QoS duration (int ns, rmw's infinite = 2**63 - 1) to rosbag2's (sec, nsec)."""
-    nanoseconds = int(nanoseconds)
-    if nanoseconds < 0:
-        raise ValueError('a QoS duration must be >= 0 ns, got %d' % nanoseconds)
-    return QosTime(sec=nanoseconds // 1_000_000_000, nsec=nanoseconds % 1_000_000_000)
-
-
-def make_qos(history, depth, reliability, durability, deadline_ns=INFINITE_NS,
-             lifespan_ns=INFINITE_NS, liveliness=1, lease_ns=INFINITE_NS, avoid_ros_ns=False):
-    """
-    Build a rosbags ``Qos`` from rmw's integer enums and durations in ns.
-
-    The integers are rmw's (and rclpy's ``.value``): history 0 system default, 1 keep last,
-    2 keep all, 3 unknown; reliability 1 reliable, 2 best effort; durability 1 transient local,
-    2 volatile; liveliness 1 automatic. ``depth`` >= 0.
-    """
-    if int(depth) < 0:
-        raise ValueError('QoS depth must be >= 0, got %r' % depth)
-    return Qos(history=QosHistory(int(history)), depth=int(depth),
-               reliability=QosReliability(int(reliability)),
-               durability=QosDurability(int(durability)), deadline=duration_time(deadline_ns),
-               lifespan=duration_time(lifespan_ns), liveliness=QosLiveliness(int(liveliness)),
-               liveliness_lease_duration=duration_time(lease_ns),
-               avoid_ros_namespace_conventions=bool(avoid_ros_ns))
-
-
-def is_bag_dir(path):
-    """Whether ``path`` is a directory holding only what a bag holds (metadata, .mcap, .db3)."""
-    path = Path(path)
-    if not path.is_dir() or path.is_symlink():
-        return False
-    # '.yaml.tmp': a writer killed while replacing its provisional metadata leaves one.
-    allowed = ('.mcap', '.db3', '.db3-journal', '.db3-wal', '.db3-shm', '.yaml', '.yaml.tmp',
-               '.zstd')
-    entries = list(path.iterdir())
-    return all(e.is_file() and e.name.endswith(allowed) for e in entries)
-
-
-def prepare_bag_path(path, overwrite):
-    """
-    Check that a bag can be created at ``path``; with ``overwrite`` remove an existing bag there.
-
-    Raises BagExistsError when ``path`` exists and ``overwrite`` is false, or when it exists but
-    is not a bag directory (a file, or a directory holding other files: never deleted).
-    """
-    path = Path(path)
-    if not str(path).strip():
-        raise ValueError('the bag path is empty')
-    if not (path.exists() or path.is_symlink()):
-        return path
-    if not overwrite:
-        raise BagExistsError('%s exists already; choose another bag_path or set overwrite:=true'
-                             % path)
-    if not is_bag_dir(path):
-        raise BagExistsError('%s exists and does not look like a bag (only metadata.yaml, .mcap '
-                             'and .db3 files): not deleting it' % path)
-    shutil.rmtree(path)
-    return path
-
-
-PROVISIONAL_KEY = 'dragon_recorder_unfinished'
-_MCAP_MAGIC = b'\x89MCAP0\r\n'
-# Footer record (opcode 0x02, 20-byte body) with no summary section: readers then scan the data.
-_MCAP_BARE_FOOTER = b'\x02' + (20).to_bytes(8, 'little') + bytes(20) + _MCAP_MAGIC
-
-
-def _unterminated_mcap(path):
-    with open(path, 'rb') as stream:
-        stream.seek(0, 2)
-        if stream.tell() < 2 * len(_MCAP_MAGIC):
-            return True
-        stream.seek(-len(_MCAP_MAGIC), 2)
-        return stream.read() != _MCAP_MAGIC
-
-
-def _terminate_mcap(path):
-    """Cut an unterminated MCAP file after its last complete record and close it with a footer."""
-    with open(path, 'r+b') as stream:
-        data = stream.read()
-        if not data.startswith(_MCAP_MAGIC):
-            raise ValueError('%s is not an MCAP file' % path)
-        end = offset = len(_MCAP_MAGIC)
-        while offset + 9 <= len(data):
-            length = int.from_bytes(data[offset + 1:offset + 9], 'little')
-            if offset + 9 + length > len(data) or data[offset] in (0x00, 0x02):
-                break
-            offset += 9 + length
-            end = offset
-        stream.seek(end)
-        stream.truncate()
-        stream.write(_MCAP_BARE_FOOTER)
-
-
-class _OffsetBuffer:
-    """A BytesIO that reports positions as the file's (where its bytes will land)."""
-
-    def __init__(self, base):
-        self._base = base
-        self._buffer = BytesIO()
-
-    def write(self, data):
-        return self._buffer.write(data)
-
-    def tell(self):
-        return self._base + self._buffer.tell()
-
-    def getvalue(self):
-        return self._buffer.getvalue()
-
-
-class _FooterKeeper:
-    """
-    Keep a growing MCAP file of rosbags' McapWriter terminated after every chunk it writes.
-
-    The chunk, its message indexes and a bare footer go to the file in one write; the position
-    then steps back over the footer, so the next chunk (or the summary at close) replaces it.
-    ``on_chunk()`` is called after each chunk reached the kernel.
-    """
-
-    def __init__(self, storage, on_chunk):
-        self._storage = storage
-        self._close_chunk = storage.close_chunk
-        self._on_chunk = on_chunk
-        storage.close_chunk = self.close_chunk
-        self._terminate(b'')   # the header alone already makes an (empty) readable file
-
-    def _terminate(self, data):
-        file = self._storage.bio
-        file.write(data + _MCAP_BARE_FOOTER)
-        file.flush()
-        file.seek(-len(_MCAP_BARE_FOOTER), 1)
-
-    def close_chunk(self):
-        file = self._storage.bio
-        self._storage.bio = buffer = _OffsetBuffer(file.tell())
-        try:
-            self._close_chunk()
-        finally:
-            self._storage.bio = file
-        self._terminate(buffer.getvalue())
-        self._on_chunk()
-
-
-def is_unfinished_bag(path):
-    """Whether ``path`` is a bag whose writer died before close (its metadata is provisional)."""
-    path = Path(path)
-    if not is_bag_dir(path) or not (path / 'metadata.yaml').is_file():
-        return False
-    return PROVISIONAL_KEY in (path / 'metadata.yaml').read_text('utf8')
-
-
-def repair_bag(path):
-    """
-    Make the bag of a killed recorder readable; return whether anything was repaired.
-
-    MCAP: the file is cut after its last complete record and given a footer without summary
-    (readers scan it); sqlite3 needs nothing (a hot journal rolls back on open). The provisional
-    metadata.yaml of the last flush stays: counts may be lower than what the file holds.
-    """
-    path = Path(path)
-    repaired = False
-    for partial in path.glob('*.yaml.tmp'):  # a metadata rewrite cut short; metadata.yaml stands
-        partial.unlink()
-        repaired = True
-    for mcap in path.glob('*.mcap'):
-        if _unterminated_mcap(mcap):
-            _terminate_mcap(mcap)
-            repaired = True
-    return repaired
-
-
-def next_free_path(path):
-    """``path`` if free, else the first of ``path_1``, ``path_2``... that does not exist."""
-    path = Path(path)
-    if not (path.exists() or path.is_symlink()):
-        return path
-    index = 1
-    while True:
-        candidate = path.with_name('%s_%d' % (path.name, index))
-        if not (candidate.exists() or candidate.is_symlink()):
-            return candidate
-        index += 1
 
 
 @dataclass(frozen=True)
@@ -302,7 +105,7 @@ class BagSink:
         self._write_provisional_metadata()
         self._footer_keeper = None
         if storage == 'mcap' and hasattr(self._writer.storage, 'close_chunk'):
-            self._footer_keeper = _FooterKeeper(self._writer.storage, self._chunk_on_disk)
+            self._footer_keeper = FooterKeeper(self._writer.storage, self._chunk_on_disk)
 
     def has_topic(self, topic):
         """Whether ``topic`` has a connection in the bag."""
@@ -380,45 +183,7 @@ class BagSink:
 
     def _write_provisional_metadata(self):
         """Write metadata.yaml for what has been flushed (atomic replace; close() rewrites it)."""
-        writer = self._writer
-        if not hasattr(writer, 'metapath'):
-            return
-        flushed = self._flushed_counts
-        start = writer.min_timestamp if writer.connections else 0
-        duration = max(0, writer.max_timestamp - start) if writer.connections else 0
-        count = sum(flushed.values())
-        dump_qos = dump_qos_v9 if writer.version >= 9 else dump_qos_v8
-        name = writer.storage.path.name
-        info = {
-            'version': writer.version,
-            'storage_identifier': writer.storage_plugin.name.lower(),
-            'relative_file_paths': [name],
-            'duration': {'nanoseconds': duration},
-            'starting_time': {'nanoseconds_since_epoch': start},
-            'message_count': count,
-            'topics_with_message_count': [
-                {'topic_metadata': {
-                    'name': c.topic, 'type': c.msgtype,
-                    'serialization_format': c.ext.serialization_format,
-                    'offered_qos_profiles': dump_qos(c.ext.offered_qos_profiles),
-                    'type_description_hash': c.digest},
-                 'message_count': flushed.get(c.id, 0)}
-                for c in writer.connections],
-            'compression_format': '',
-            'compression_mode': '',
-            'files': [{'path': name, 'starting_time': {'nanoseconds_since_epoch': start},
-                       'duration': {'nanoseconds': duration}, 'message_count': count}],
-            # Marks a bag whose writer has not closed it (close() rewrites metadata without it).
-            'custom_data': dict(self._custom, **{PROVISIONAL_KEY: 'true'}),
-            'ros_distro': 'rosbags',
-        }
-        yaml = YAML(typ='safe')
-        yaml.default_flow_style = False
-        text = StringIO()
-        yaml.dump({'rosbag2_bagfile_information': info}, text)
-        tmp = writer.metapath.with_suffix('.yaml.tmp')
-        tmp.write_text(text.getvalue(), 'utf8')
-        tmp.replace(writer.metapath)
+        write_metadata(self._writer, self._flushed_counts, self._custom)
 
     def counts(self):
         """Messages written so far, one TopicCount per topic, in the order topics were added."""

@@ -38,116 +38,37 @@ SIGINT / SIGTERM (``dragon_ros.node_runner``, which then calls ``finish``): take
 already delivered, stops subscribing, closes the bag (metadata.yaml written, readable by
 ``rosbags.rosbag2.Reader``), logs messages per topic, exits 0.
 SIGKILL: the data flushed so far is in the storage file but the bag lacks metadata.yaml; a
-recorder started again on the same ``bag_path`` repairs it (``bag_writer.repair_bag``, readable
+recorder started again on the same ``bag_path`` repairs it (``bag_paths.repair_bag``, readable
 again) and records on into a sibling bag (``next_free_path``).
 """
 
-from dataclasses import dataclass
-import datetime
-import functools
-import importlib
 import json
-import os
 import sys
 import time
 
-from ament_index_python.packages import get_package_share_directory
-from dragon_kinematics.dragon import Dragon
-from dragon_kinematics.inputs import DRAGON
 from dragon_ros import qos_overrides
-from dragon_ros.diagnostics import HARDWARE_ID, OK, recorder_status, Updater, WARN
+from dragon_ros.diagnostics import gaps_status, HARDWARE_ID, recorder_status, Updater
 from dragon_ros.errors import ConfigError
 from dragon_ros.node_runner import run
-from dragon_ros.parameters import declare, declare_dragon, ParameterRefused
 from dragon_ros.parameters import warn_unknown_overrides
-from dragon_ros.rclpy_private import take_pending
 from dragon_ros.sequence_gaps import GapTracker
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from .bag_writer import BagExistsError, BagSink, is_unfinished_bag, make_qos, make_typestore
-from .bag_writer import next_free_path, repair_bag, STORAGES
-from .recorder_topics import DEFAULT_TOPICS, parse_topics
-from .service_events import bag_msgtype, register_srv, ROS_TYPES_KEY
+from .bag_paths import BagExistsError, is_unfinished_bag, next_free_path, repair_bag
+from .bag_qos import offered_qos, subscription_qos
+from .bag_writer import BagSink
+from .drain import drain
+from .recorder_settings import message_types, read_settings
+from .service_events import bag_msgtype, ROS_TYPES_KEY
 
-MSG_PACKAGES = ('dragon_msgs',)
+__all__ = ['DRAGON_KEY', 'GAPS_KEY', 'RecorderNode', 'main']
+
 #: custom_data key of the bag's metadata: the dragon recorded (JSON of its keys).
 DRAGON_KEY = 'dragon_description'
-DRAIN_LIMIT_S = 2.0
 GAPS_KEY = 'dragon_recorder_gaps'
-
-
-def default_bag_path(now=None):
-    """Name the default bag directory: ``dragon_bag_<UTC YYYYmmdd_HHMMSS>`` (relative)."""
-    now = now or datetime.datetime.now(datetime.timezone.utc)
-    return 'dragon_bag_' + now.strftime('%Y%m%d_%H%M%S')
-
-
-def subscription_qos(spec):
-    """RELIABLE, KEEP_ALL (never drop), durability of the publisher (see TopicSpec)."""
-    durability = (DurabilityPolicy.TRANSIENT_LOCAL if spec.transient_local
-                  else DurabilityPolicy.VOLATILE)
-    return QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE,
-                      durability=durability)
-
-
-def offered_qos(endpoint_infos):
-    """Convert the publishers' QoS in ``endpoint_infos`` (TopicEndpointInfo) to rosbags Qos."""
-    profiles = []
-    for info in endpoint_infos:
-        q = info.qos_profile
-        profiles.append(make_qos(
-            q.history.value, q.depth, q.reliability.value, q.durability.value,
-            q.deadline.nanoseconds, q.lifespan.nanoseconds, q.liveliness.value,
-            q.liveliness_lease_duration.nanoseconds, q.avoid_ros_namespace_conventions))
-    return profiles
-
-
-@dataclass(frozen=True)
-class Settings:
-    """The recorder's parameters as read at start (see the module docstring)."""
-
-    bag_path: str
-    storage: str
-    overwrite: bool
-    specs: tuple
-    flush_period_s: float
-    dragon: object
-
-
-def message_types(specs):
-    """
-    Return (typestore, {topic name: message class}) for the TopicSpecs ``specs``.
-
-    The typestore holds the Jazzy types, the .msg files of MSG_PACKAGES and each recorded
-    service's event types; ConfigError names a topic whose type is unknown or not importable.
-    """
-    typestore = make_typestore(
-        (package, os.path.join(get_package_share_directory(package), 'msg'))
-        for package in MSG_PACKAGES)
-    classes = {}
-    for spec in specs:
-        if spec.service is not None and spec.msgtype not in typestore.fielddefs:
-            package, name = spec.service
-            try:
-                register_srv(typestore, package, os.path.join(
-                    get_package_share_directory(package), 'srv'), name)
-            except (ValueError, LookupError) as error:
-                raise ConfigError('topic %s: %s' % (spec.name, error)) from None
-        if spec.msgtype not in typestore.fielddefs:
-            raise ConfigError("no message definition for '%s' (topic %s)"
-                              % (spec.msgtype, spec.name))
-        module, cls = spec.python_type
-        try:
-            classes[spec.name] = functools.reduce(getattr, cls.split('.'),
-                                                  importlib.import_module(module))
-        except (ImportError, AttributeError) as error:
-            raise ConfigError('cannot import %s.%s for topic %s: %s'
-                              % (module, cls, spec.name, error)) from None
-    return typestore, classes
 
 
 class RecorderNode(Node):
@@ -155,7 +76,8 @@ class RecorderNode(Node):
 
     def __init__(self, **kwargs):
         super().__init__('recorder', **kwargs)
-        settings = self._read_parameters()
+        settings = read_settings(self)
+        self.drain_limit_s = settings.drain_limit_s
         self._specs = settings.specs
         typestore, classes = message_types(self._specs)
         self._sink = self._open_bag(settings, typestore)
@@ -175,45 +97,9 @@ class RecorderNode(Node):
         updater.add('bag', lambda: recorder_status(
             {c.topic: c.count for c in self._sink.counts()}, self.bytes_written,
             self.write_errors, time.monotonic() - self._flushed_at, self.flush_period_s))
-        updater.add('gaps', self._gaps_status)
+        updater.add('gaps', lambda: gaps_status(self.gaps.topics))
         self.get_logger().info('recording %s into %s (%s)' % (
             ', '.join(sorted(self._subscriptions_by_topic)), self._sink.path, settings.storage))
-
-    def _read_parameters(self):
-        """Declare the parameters; return the Settings, ConfigError for an unusable one."""
-        # strict: a recorder with a bad setting must not start (it would record the wrong thing).
-        try:
-            # Read-only: each shapes the open bag and its subscriptions.
-            bag_path = declare(self, 'bag_path', '',
-                               'Bag directory; empty = dragon_bag_<UTC time>', read_only=True,
-                               strict=True)
-            storage = declare(self, 'storage', 'mcap', "Storage plugin: 'mcap' or 'sqlite3'",
-                              read_only=True, strict=True)
-            overwrite = declare(self, 'overwrite', False,
-                                'Replace an existing bag directory at bag_path', read_only=True,
-                                strict=True)
-            topics = declare(self, 'topics', list(DEFAULT_TOPICS),
-                             "Topics to record: 'name' or 'name:pkg/msg/Type[:durability]'",
-                             read_only=True, strict=True)
-            flush_period_s = declare(self, 'flush_period_s', 1.0,
-                                     'Seconds between flushes to disk; 0 = only at close',
-                                     low=0.0, high=3600.0, strict=True)
-            self.drain_limit_s = declare(
-                self, 'drain_limit_s', DRAIN_LIMIT_S, 'Longest wait (s) after the stop signal '
-                'for messages already received by DDS', low=0.0, high=3600.0, strict=True)
-            # The graph's dragon (the same keys as every node): the bag says what it recorded.
-            dragon = declare_dragon(self, DRAGON, Dragon)
-        except ParameterRefused as error:
-            raise ConfigError(str(error)) from None
-        if storage not in STORAGES:
-            raise ConfigError("storage must be one of %s, got '%s'"
-                              % (', '.join(sorted(STORAGES)), storage))
-        try:
-            specs = tuple(parse_topics(topics))
-        except ValueError as error:
-            raise ConfigError('topics: %s' % error) from None
-        return Settings(bag_path or default_bag_path(), storage, overwrite, specs,
-                        flush_period_s, dragon)
 
     def _open_bag(self, settings, typestore):
         """
@@ -298,22 +184,6 @@ class RecorderNode(Node):
                 self.drain_limit_s = float(parameter.value)
         return SetParametersResult(successful=True)
 
-    def _gaps_status(self):
-        """WARN while any topic has lost messages or lacks its publishers' first ones."""
-        values = {}
-        for topic, gaps in sorted(self.gaps.topics.items()):
-            values['lost.' + topic] = gaps.lost
-            values['before_first.' + topic] = gaps.before_first
-        lost = {t: g.lost for t, g in self.gaps.topics.items() if g.lost}
-        early = {t: g.before_first for t, g in self.gaps.topics.items() if g.before_first}
-        if lost:
-            return WARN, 'messages lost (never received): %s' % ', '.join(
-                '%s %d' % kv for kv in sorted(lost.items())), values
-        if early:
-            return WARN, 'messages published before the first recorded one (not in this bag): ' \
-                '%s' % ', '.join('%s %d' % kv for kv in sorted(early.items())), values
-        return OK, 'no message lost', values
-
     def _flush(self):
         self._sink.set_custom(GAPS_KEY, self.gaps.report())
         self._sink.flush()
@@ -380,39 +250,6 @@ class RecorderNode(Node):
 def main(args=None):
     """Run the recorder until SIGINT / SIGTERM; exit code 0, or 2 for a configuration error."""
     return run(RecorderNode, 'recorder', args)
-
-
-def drain(node, executor, hurry, idle_s=0.05, limit_s=DRAIN_LIMIT_S):
-    """
-    Spin until no message came for ``idle_s``: take what DDS holds; return how many.
-
-    Gives up when ``hurry`` is set (a second SIGINT / SIGTERM: the supervisor sends its SIGTERM
-    before it escalates to SIGKILL, about 3.8 s after its SIGINT, and the bag must be closed
-    before that), or at the first spin without a message after ``limit_s``: a backlog that
-    keeps coming (a restarted recorder catching up on transient-local histories) is taken
-    until the second signal.
-    """
-    start = count = node.messages_received
-    last = time.monotonic()
-    deadline = last + limit_s
-    empty = 0
-    # Idle is judged by the clock and by two empty spins in a row, not by either alone: a spin may
-    # run the flush timer instead, and on a loaded machine that one spin can outlast idle_s.
-    while executor.context.ok() and not hurry.is_set():
-        executor.spin_once(timeout_sec=idle_s)
-        now = time.monotonic()
-        if node.messages_received != count:
-            count, last, empty = node.messages_received, now, 0
-            continue
-        empty += 1
-        if (now - last >= idle_s and empty >= 2) or now >= deadline:
-            break
-    # An idle-looking executor may only have run timers: take what the readers still hold.
-    for subscription in list(getattr(node, 'drained_subscriptions', ())):
-        if not executor.context.ok():
-            break
-        take_pending(subscription, hurry)
-    return node.messages_received - start
 
 
 if __name__ == '__main__':

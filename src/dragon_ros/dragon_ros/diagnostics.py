@@ -10,9 +10,9 @@ the node clock. ``/diagnostics`` is absolute, as every ROS 2 stack expects it.
 
 The content of each node is computed by the small pure functions below (levels and reasons
 tested without ROS): ``rate_status`` (kinematics), ``collision_status``, ``services_status``
-(planner), ``recorder_status`` and ``servers_status`` (the viewer: where to watch, which the
-start script and the main job read back with ``viewer_addresses``); ``RateMeter`` and
-``CallStats`` count for them.
+(planner), ``recorder_status`` and ``gaps_status`` (the recorder), ``servers_status`` (the
+viewer: where to watch, which the start script and the main job read back with
+``viewer_addresses``); ``RateMeter`` and ``CallStats`` count for them.
 """
 
 import threading
@@ -28,8 +28,9 @@ from .publishing import publish
 from .qos_overrides import incompatibilities
 
 __all__ = ['CallStats', 'DIAGNOSTICS_QOS', 'ERROR', 'HARDWARE_ID', 'OK', 'RateMeter', 'Updater',
-           'SERVERS_TASK', 'WARN', 'collision_status', 'qos_status', 'rate_status',
-           'recorder_status', 'servers_status', 'services_status', 'viewer_addresses']
+           'SERVERS_TASK', 'WARN', 'collision_status', 'gaps_status', 'qos_status',
+           'rate_status', 'recorder_status', 'servers_status', 'services_status',
+           'viewer_addresses']
 
 OK, WARN, ERROR = 0, 1, 2
 # The simulated device every node of the graph reports on.
@@ -227,6 +228,31 @@ def recorder_status(counts, bytes_written, write_errors, since_flush_s, flush_pe
         return WARN, 'no flush for %.3g s (flush_period_s %g)' % (
             since_flush_s, flush_period_s), values
     return OK, '%d messages written' % sum(counts.values()), values
+
+
+def gaps_status(topics):
+    """
+    Report the recorder's gaps: WARN while a topic lost messages or its publishers' first ones.
+
+    ``topics``: {topic: counts with ``lost`` and ``before_first``} (``sequence_gaps``).
+
+    >>> from types import SimpleNamespace as Gaps
+    >>> gaps_status({'/a': Gaps(lost=2, before_first=0)})[:2]
+    (1, 'messages lost (never received): /a 2')
+    """
+    values = {}
+    for topic, gaps in sorted(topics.items()):
+        values['lost.' + topic] = gaps.lost
+        values['before_first.' + topic] = gaps.before_first
+    lost = {t: g.lost for t, g in topics.items() if g.lost}
+    early = {t: g.before_first for t, g in topics.items() if g.before_first}
+    if lost:
+        return WARN, 'messages lost (never received): %s' % ', '.join(
+            '%s %d' % kv for kv in sorted(lost.items())), values
+    if early:
+        return WARN, 'messages published before the first recorded one (not in this bag): ' \
+            '%s' % ', '.join('%s %d' % kv for kv in sorted(early.items())), values
+    return OK, 'no message lost', values
 
 
 def qos_status(problems):

@@ -10,6 +10,7 @@ use, before joining any graph. The reference for the limit is the DDSI-RTPS port
 
 import os
 import subprocess
+import sys
 
 from graph_helpers import Bringup, executable, RosProcess
 from liveness import liveness_s
@@ -17,9 +18,14 @@ import pytest
 
 pytestmark = pytest.mark.graph
 
-# '7x' and '-1' ran silently before (rcl read them as domain 7 and as its default, 0).
+# '7x' and '-1' ran silently before (rcl read them as domain 7 and as its default, 0), and so
+# did '010', '0213' and '1_0': the project's check read them as 10, 213 and 10, rcl (strtoul,
+# base 0) as 8, 139 and 1.
 BAD = {'300': 'DDS has no ports for a domain above 232', '-1': 'is negative',
-       '7x': 'is not an integer'}
+       '7x': 'is not an integer', '010': 'has a leading zero', '0213': 'has a leading zero',
+       '1_0': 'is not an integer'}
+#: What rcl reads each of them as (strtoul base 0; rclpy's Context.get_domain_id() here).
+RCL_READS = {'010': 8, '0213': 139, '1_0': 1, '7x': 7, '-1': 0}
 
 
 def _env(value):
@@ -39,6 +45,19 @@ def test_a_node_refuses_the_domain_with_the_reason(value):
     assert code == 2, out
     assert 'kinematics: cannot initialise ROS: ROS_DOMAIN_ID=' in out, out
     assert BAD[value] in out and 'use 0..232' in out and 'RTPS' not in out, out
+    if value in RCL_READS and value != '-1':
+        assert 'rcl would read domain %d' % RCL_READS[value] in out, out
+
+
+@pytest.mark.parametrize('value', sorted(RCL_READS))
+def test_rcl_reads_what_the_refusal_says(value):
+    """The domain named in the refusal is rcl's own reading (rclpy, not the project's code)."""
+    script = ('import os, rclpy\nc = rclpy.Context()\nrclpy.init(context=c)\n'
+              'print(c.get_domain_id())\nrclpy.shutdown(context=c)\n')
+    done = subprocess.run([sys.executable, '-c', script], env=_env(value), capture_output=True,
+                          text=True, timeout=liveness_s(0.3))
+    assert done.returncode == 0, done.stderr
+    assert int(done.stdout.split()[-1]) == RCL_READS[value]
 
 
 def test_the_start_script_refuses_it_before_any_node_starts():

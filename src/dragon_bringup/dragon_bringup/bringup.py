@@ -10,12 +10,15 @@ of the ROS graph that says "up" and refuses a second graph is ``graph_probe``. C
 inherit the environment with ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST unless it was set
 (``processes.child_env``).
 
-Prints one line per event (started, up, died and restarting, gave up, stopped) and a status table
-once the graph is up. A dead node is restarted with exponential backoff; after --max-failures
-deaths within 30 s (or a configuration-error exit, code 2) it is given up on, and the whole graph
-comes down. SIGINT / SIGTERM / --duration: everything stops within 5 s, recorder last; then a
-bag at --record PATH (or a sibling PATH_N) that a recorder could not close is repaired.
-SIGUSR1 prints the status table; SIGUSR2 dumps every thread's stack to stderr (for a hang).
+Before any node starts it takes the host's lock of its ROS domain and namespace
+(``graph_lock``): a second start script there exits 1 naming the first one's pid, however close
+together they started. Prints one line per event (started, up, died and restarting, gave up,
+stopped) and a status table once the graph is up. A dead node is restarted with exponential
+backoff; after --max-failures deaths within 30 s (or a configuration-error exit, code 2) it is
+given up on, and the whole graph comes down. SIGINT / SIGTERM / --duration: everything stops
+within 5 s, recorder last; then a bag at --record PATH (or a sibling PATH_N) that a recorder
+could not close is repaired. SIGUSR1 prints the status table; SIGUSR2 dumps every thread's stack
+to stderr (for a hang).
 
 Exit codes: 0 after a normal stop, 1 when the graph could not start or a node was given up on,
 2 for bad command-line arguments.
@@ -32,6 +35,7 @@ import time
 from dragon_ros import domain_id
 from dragon_ros.signal_flags import SignalFlag
 
+from . import graph_lock
 from .bringup_args import build_parser, check_args
 from .graph_probe import DISCOVERY_SETTLE_S, reporting, RosProbe
 from .graph_specs import node_specs
@@ -89,11 +93,24 @@ def main(argv=None):
     if unusable:   # every node would refuse it; Fast DDS would end this process in the probe
         _say('cannot start the graph: %s' % unusable)
         return 1
-    return _run(args)
+    try:   # held until every node is down; the kernel lets it go if this process dies
+        lock = graph_lock.take(NAMESPACE)
+    except graph_lock.GraphLocked as error:
+        _say('cannot start the graph: %s' % error)
+        return 1
+    except OSError as error:
+        lock = None
+        _say('WARNING: no graph lock (%s): a second graph started at the same moment in this '
+             'domain and namespace would not be refused' % error)
+    try:
+        return _run(args)
+    finally:
+        if lock is not None:
+            lock.release()
 
 
 def _run(args):
-    """Start, supervise and stop the graph; return the exit code."""
+    """Start, supervise and stop the graph (its lock held); return the exit code."""
     stop, show = SignalFlag(), SignalFlag()
     previous = {sig: signal.signal(sig, stop.raise_flag)
                 for sig in (signal.SIGINT, signal.SIGTERM)}

@@ -43,6 +43,8 @@ from .processes import NAMESPACE
 from .supervisor import GraphError, RestartPolicy, Supervisor
 
 STOP_TIMEOUT_S = 5.0
+#: How long (s) past the ready timeout "graph up" waits for nodes that are up but not yet heard.
+HEARD_WAIT_S = 10.0
 
 
 def status_table(statuses):
@@ -193,16 +195,8 @@ def _supervise(graph, args, stop, show, started, probe=None):
             viewer_said = True
             _say('viewer: page %s  Foxglove WebSocket %s' % addresses)
         if not announced:
-            if all(s.state == 'up' for s in statuses) and reporting(probe, own, statuses):
-                announced = True
-                _say('graph up in %.1f s\n%s' % (now - started, status_table(statuses)))
-            elif now > ready_deadline:
-                announced = True
-                twice = probe.twice_in_graph([s.name for s in statuses]) if probe else []
-                _say('not every node appeared within %g s%s; still running\n%s'
-                     % (args.ready_timeout, '; in the ROS graph twice (another node of the '
-                        'name, not ours): ' + ', '.join(twice) if twice else '',
-                        status_table(statuses)))
+            announced = _announce(probe, own, statuses, now - started, now > ready_deadline,
+                                  now > ready_deadline + HEARD_WAIT_S, args.ready_timeout)
             if announced and args.duration is not None:
                 end = now + args.duration
         if show.is_set():
@@ -214,6 +208,27 @@ def _supervise(graph, args, stop, show, started, probe=None):
         stop.wait(0.1)
     _say('stopping on signal')
     return 0
+
+
+def _announce(probe, own, statuses, elapsed_s, late, later, ready_timeout):
+    """
+    Say "graph up" (or that it is late); return whether it was said.
+
+    Late (past the ready timeout) with a node not up: said at once. With every node up but
+    one not yet heard on /diagnostics (its first report, 1 Hz, can come seconds after it
+    joined the graph on a loaded machine): waited for up to ``HEARD_WAIT_S`` more.
+    """
+    every_up = all(s.state == 'up' for s in statuses)
+    if every_up and reporting(probe, own, statuses):
+        _say('graph up in %.1f s\n%s' % (elapsed_s, status_table(statuses)))
+        return True
+    if not (late and not every_up) and not later:
+        return False
+    twice = probe.twice_in_graph([s.name for s in statuses]) if probe else []
+    _say('not every node appeared within %g s%s; still running\n%s'
+         % (ready_timeout, '; in the ROS graph twice (another node of the name, not ours): '
+            + ', '.join(twice) if twice else '', status_table(statuses)))
+    return True
 
 
 if __name__ == '__main__':

@@ -7,6 +7,7 @@ executables, resolved as ``ros2 run`` resolves them.
 """
 
 import os
+import subprocess
 
 from graph_helpers import RosProcess
 import pytest
@@ -61,3 +62,23 @@ def processes():
     yield start
     for proc in started:
         proc.stop()
+
+
+@pytest.fixture
+def small_disk(tmp_path):
+    """
+    Give a 2 MB file system of its own (tmpfs, mounted here: root), unmounted at teardown.
+
+    Skips with the reason when this machine does not let the test mount one.
+    """
+    where = tmp_path / 'small_disk'
+    where.mkdir()
+    done = subprocess.run(['mount', '-t', 'tmpfs', '-o', 'size=2m', 'tmpfs', str(where)],
+                          capture_output=True, text=True)
+    if done.returncode != 0:
+        pytest.skip('cannot mount a 2 MB tmpfs for a full disk here (needs root): %s'
+                    % (done.stderr.strip() or 'mount exited %d' % done.returncode))
+    try:
+        yield where
+    finally:
+        subprocess.run(['umount', '-l', str(where)], capture_output=True)

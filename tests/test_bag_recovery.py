@@ -1,8 +1,10 @@
 """
-A recorder killed with SIGKILL leaves a bag that opens again with everything it had flushed.
+A recorder killed with SIGKILL, or whose disk is full, leaves a bag that opens with what it kept.
 
 The writer runs in a forked child that is killed mid-recording; the parent repairs the bag and
-reads it back with ``rosbags.rosbag2.Reader``, decoding every message.
+reads it back with ``rosbags.rosbag2.Reader``, decoding every message. On a full disk (a 2 MB
+tmpfs of its own) the writer stops at the refused write: the bag opens as it is, with every
+message up to its last complete write, and says why it stopped.
 """
 
 import os
@@ -115,3 +117,67 @@ def test_a_kill_during_a_metadata_rewrite_leaves_a_repairable_bag(tmp_path):
     with Reader(tmp_path / 'bag') as reader:
         texts = [store.deserialize_cdr(raw, c.msgtype).data for c, _, raw in reader.messages()]
     assert texts[:20] == ['m%d' % i for i in range(20)] and len(texts) <= 25
+
+
+def _fill_until_full(sink, store, size=4000):
+    """Write numbered messages of ``size`` bytes, flushing now and then, until DiskFull."""
+    from dragon_recorder.bag_writer import DiskFull
+    from rosbags.typesys.stores.ros2_jazzy import std_msgs__msg__String as String
+    for i in range(100000):
+        raw = store.serialize_cdr(String(data='%06d' % i + 'x' * size), 'std_msgs/msg/String')
+        try:
+            sink.write('/chatter', 'std_msgs/msg/String', 1000 + i, raw)
+            if i % 20 == 19:
+                sink.flush()
+        except DiskFull as full:
+            return i, full
+    raise AssertionError('a 2 MB disk took 100000 messages of %d bytes' % size)
+
+
+@pytest.mark.parametrize('storage', ['mcap', 'sqlite3'])
+def test_a_full_disk_stops_the_bag_readable_with_what_it_kept(small_disk, storage):
+    import yaml
+    from dragon_recorder.bag_metadata import STOPPED_KEY
+    from dragon_recorder.bag_paths import is_unfinished_bag
+    from dragon_recorder.bag_writer import DiskFull
+    from rosbags.rosbag2 import Reader
+    store = rosbags_typesys.get_typestore(rosbags_typesys.Stores.ROS2_JAZZY)
+    path = small_disk / 'bag'
+    sink = BagSink(path, store, storage=storage)
+    refused, full = _fill_until_full(sink, store)
+    assert full.path == path and full.total_bytes > 0, full
+    assert str(path) in str(full) and 'free of' in str(full), full
+    with pytest.raises(DiskFull):   # and stays stopped
+        sink.write('/chatter', 'std_msgs/msg/String', 10 ** 9, b'\x00\x01\x00\x00')
+    counts = sink.close()   # after a full disk: the counts of what the file holds
+    assert not is_unfinished_bag(path)
+    with Reader(path) as reader:
+        texts = [store.deserialize_cdr(raw, c.msgtype).data[:6] for c, _, raw
+                 in reader.messages()]
+        metadata_count = reader.message_count
+    # The messages before the refused one, in order, without a gap; each decodes.
+    assert texts == ['%06d' % i for i in range(len(texts))]
+    assert 0 < len(texts) <= refused and len(texts) == full.kept == metadata_count
+    assert counts[0].count == len(texts)
+    info = yaml.safe_load((path / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+    assert 'is full' in info['custom_data'][STOPPED_KEY]
+    if storage == 'mcap':
+        from mcap_ros2.reader import read_ros2_messages
+        assert sum(1 for _ in read_ros2_messages(str(path / 'bag.mcap'))) == len(texts)
+
+
+def test_a_disk_full_from_the_start_leaves_no_bag(small_disk):
+    from dragon_recorder.bag_writer import DiskFull
+    store = rosbags_typesys.get_typestore(rosbags_typesys.Stores.ROS2_JAZZY)
+    filler = small_disk / 'filler'
+    with open(filler, 'wb') as stream:   # the disk full to the last byte
+        try:
+            while True:
+                stream.write(bytes(65536))
+                stream.flush()
+        except OSError:
+            pass
+    with pytest.raises(DiskFull, match='was removed') as refused:
+        BagSink(small_disk / 'bag', store)
+    assert refused.value.kept is None
+    assert not (small_disk / 'bag').exists()

@@ -50,7 +50,7 @@ STUBBORN = ('import signal, sys, time\n'
 CRASH = ('import sys, time\n'
          'open(sys.argv[1], "a").write("%.6f\\n" % time.time())\n'
          'print("boom: no such scenario", file=sys.stderr)\n'
-         'sys.exit(3)\n')
+         'sys.exit(4)\n')
 
 
 def _graph(specs, **kwargs):
@@ -154,7 +154,7 @@ def test_crashing_child_backs_off_then_gives_up_with_its_stderr(tmp_path):
     assert wait_for(graph.failed, 20.0)
     assert not _all_up(graph)
     crasher = graph.status()[0]
-    assert crasher.state == 'failed' and crasher.restarts == 2 and crasher.last_exit_code == 3
+    assert crasher.state == 'failed' and crasher.restarts == 2 and crasher.last_exit_code == 4
     assert 'died 3 times within 30 s' in crasher.reason
     assert 'boom: no such scenario' in crasher.reason
     starts = [float(t) for t in log.read_text().split()]
@@ -164,6 +164,27 @@ def test_crashing_child_backs_off_then_gives_up_with_its_stderr(tmp_path):
     assert graph.status()[1].state in ('starting', 'up')
     graph.stop(3.0)
     assert [e for e in events if e[0] == 'crasher'][-1][1].startswith('FAILED: died 3 times')
+
+
+def test_a_child_that_ends_for_good_is_not_restarted_and_the_others_go_on(tmp_path):
+    """Exit code 3 (the recorder on a full disk): ended, not failed; no restart, no give-up."""
+    log = tmp_path / 'log'
+    ends = ('import sys\nopen(sys.argv[1], "a").write("start\\n")\n'
+            'print("the disk of /x is full", file=sys.stderr)\nsys.exit(3)\n')
+    graph, events = _graph([_spec('recorder', ends, log), _spec('fine', FOREVER)])
+    graph.start()
+    try:
+        assert wait_for(graph.ended, 10.0)
+        time.sleep(1.0)   # longer than the first backoff (0.5 s): a restart would be there
+        recorder, fine = graph.status()
+        assert recorder.state == 'ended' and recorder.restarts == 0, recorder
+        assert recorder.last_exit_code == 3 and 'the disk of /x is full' in recorder.reason
+        assert log.read_text() == 'start\n' and not graph.failed()
+        assert fine.state == 'up' and _alive(fine.pid)
+    finally:
+        graph.stop(3.0)
+    assert any(name == 'recorder' and message.startswith('ENDED: exited with code 3')
+               for name, message in events), events
 
 
 def test_configuration_error_is_not_restarted():

@@ -5,14 +5,17 @@ Faults while the graph runs under the start script (``dragon_bringup --record BA
 contacts keep arriving at an observer in this process), a restarted collision node checks the
 next frame, and nothing the recorder received before a kill is missing from the bag (the
 observer's handle_poses stamps between the bag's first message and the kill are all in it).
-SIGINT to the start script during a long GA request brings everything down within 5 s. The
-faults injected are counted in this run's reliability figures (reliability_helpers).
+SIGINT to the start script during a long GA request brings everything down within 5 s. A full
+disk under the recorder (a 2 MB tmpfs) ends the recording for good, the others play on, and the
+start script runs its whole --duration. The faults injected are counted in this run's
+reliability figures (reliability_helpers).
 """
 
 import os
 import signal
 import time
 
+import bag_readers
 from graph_helpers import STOP_BOUND_S, wait_for, wait_recorded
 from liveness import liveness_s
 import pytest
@@ -231,3 +234,57 @@ def _state(pid):
             return stream.read().rsplit(')', 1)[1].split()[0]
     except (OSError, IndexError):
         return ''
+
+
+def test_a_full_disk_ends_the_recording_readable_and_the_graph_plays_its_whole_duration(
+        observer, small_disk):
+    """
+    F7: the recorder on a 2 MB disk stops at the full disk with an ERROR, not a crash.
+
+    Before: two chained tracebacks, a bag no reader opened, two restarts onto the full disk (an
+    empty bag_2), and the start script gave up on the graph (exit 1 after 13 s).
+    """
+    from diagnostic_msgs.msg import DiagnosticArray
+    session, seen = observer
+    bag = str(small_disk / 'bag')
+    errors = []
+
+    def on_array(array):
+        errors.extend(s.message for s in array.status
+                      if s.name == 'recorder: bag' and s.level == b'\x02')
+    subscription = session.node.create_subscription(DiagnosticArray, '/diagnostics', on_array,
+                                                    10)
+    # Frames of 33 kB at 50 Hz fill 2 MB in about 1.3 s of playback (3 Hz would do in 20 s).
+    duration = 20.0
+    script = Bringup('--record', bag, '--duration', '%g' % duration, '--no-planner', '--quiet',
+                     '-p', 'kinematics.publish_rate_hz:=50.0')
+    FAULTS.append('full disk under the recorder')
+    try:
+        assert wait_for(lambda: errors or script.popen.poll() is not None, liveness_s(3.0),
+                        session.executor), script.output()
+        ended_at = time.monotonic()
+        assert errors and 'recording stopped: the disk of %s is full' % bag in errors[0], \
+            (errors, script.output()[-4000:])
+        # The others play on after it: frames and contacts keep coming, from the same nodes.
+        for topic in (POSES, CONTACTS):
+            assert _keeps_arriving(session, seen, topic, ended_at + 0.5), script.output()[-4000:]
+        code = script.popen.wait(duration + liveness_s(3.0))
+        out = script.output()
+        starts = {name: len(script.pids(name)) for name in ('kinematics', 'collision', 'recorder')}
+    finally:
+        session.node.destroy_subscription(subscription)
+        script.kill()
+    assert code == 3, out   # ran its course; a node ended for good on the way
+    assert 'duration of %g s reached' % duration in out and 'Traceback' not in out, out
+    assert 'recorder ENDED: exited with code 3' in out and 'free of' in out, out
+    # Started once each: the recorder never restarted onto the full disk, the others never died.
+    assert starts == {'kinematics': 1, 'collision': 1, 'recorder': 1}, out
+    for name in ('kinematics', 'collision'):
+        assert '%s stopped (exit code 0)' % name in out, out
+    # Every bag left opens in rosbags, each message decoded from the bag's own definitions.
+    bags = sorted(small_disk.iterdir())
+    assert [p.name for p in bags] == ['bag'], bags
+    counts = bag_readers.rosbags_counts(bags[0])
+    assert counts[POSES] > 0, counts
+    assert bag_readers.mcap_ros2_counts(bags[0]) == counts
+    record_figure('faults: full disk: messages in the bag', sum(counts.values()))

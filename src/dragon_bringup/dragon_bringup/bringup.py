@@ -13,15 +13,17 @@ inherit the environment with ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST unless it w
 Before any node starts it takes the host's lock of its ROS domain and namespace
 (``graph_lock``): a second start script there exits 1 naming the first one's pid, however close
 together they started. Prints one line per event (started, up, died and restarting, gave up,
-stopped) and a status table once the graph is up. A dead node is restarted with exponential
-backoff; after --max-failures deaths within 30 s (or a configuration-error exit, code 2) it is
-given up on, and the whole graph comes down. SIGINT / SIGTERM / --duration: everything stops
-within 5 s, recorder last; then a bag at --record PATH (or a sibling PATH_N) that a recorder
-could not close is repaired. SIGUSR1 prints the status table; SIGUSR2 dumps every thread's stack
-to stderr (for a hang).
+ended, stopped) and a status table once the graph is up. A dead node is restarted with
+exponential backoff; after --max-failures deaths within 30 s (or a configuration-error exit,
+code 2) it is given up on, and the whole graph comes down. A node that ends for good (exit
+code 3: the recorder on a full disk) is not restarted and the others run on. SIGINT / SIGTERM
+/ --duration: everything stops within 5 s, recorder last; then a bag at --record PATH (or a
+sibling PATH_N) that a recorder could not close is repaired. SIGUSR1 prints the status table;
+SIGUSR2 dumps every thread's stack to stderr (for a hang).
 
 Exit codes: 0 after a normal stop, 1 when the graph could not start or a node was given up on,
-2 for bad command-line arguments.
+2 for bad command-line arguments, 3 after a normal stop of a graph in which a node ended for
+good on the way (its reason was printed: a recording stopped early, its bag readable).
 """
 
 import faulthandler
@@ -45,6 +47,8 @@ from .supervisor import GraphError, RestartPolicy, Supervisor
 STOP_TIMEOUT_S = 5.0
 #: How long (s) past the ready timeout "graph up" waits for nodes that are up but not yet heard.
 HEARD_WAIT_S = 10.0
+#: Exit code after a run in which a node ended for good (the recorder on a full disk).
+EXIT_NODE_ENDED = 3
 
 
 def status_table(statuses):
@@ -52,8 +56,8 @@ def status_table(statuses):
     lines = ['  %-11s %-11s %-8s %s' % ('node', 'state', 'pid', 'restarts')]
     for s in statuses:
         lines.append('  %-11s %-11s %-8s %d%s' % (s.name, s.state, s.pid or '-', s.restarts,
-                                                  ('  ' + s.reason) if s.state == 'failed'
-                                                  else ''))
+                                                  ('  ' + s.reason) if s.state in
+                                                  ('failed', 'ended') else ''))
     return '\n'.join(lines)
 
 
@@ -168,13 +172,15 @@ def _supervise(graph, args, stop, show, started, probe=None):
     announced = warned = viewer_said = False
     own = set()   # every pid our children ever had: a restarted node's old reports are ours
     since = time.time() - (time.monotonic() - started)   # our start, UNIX s
+    ended = set()
     while not stop.is_set():
         if graph.failed():
             for s in graph.failed():
                 _say('gave up on %s: %s' % (s.name, s.reason))
             return 1
+        ended |= {s.name for s in graph.ended()}   # said by the supervisor; the others run on
         now = time.monotonic()
-        statuses = graph.status()
+        statuses = [s for s in graph.status() if s.name not in ended]
         own |= {s.pid for s in statuses if s.pid}
         # A graph that was there before ours started: ours is the second one, and stops.
         first = probe.strangers(own, before=since) if probe is not None else []
@@ -204,10 +210,10 @@ def _supervise(graph, args, stop, show, started, probe=None):
             _say('status after %.1f s\n%s' % (now - started, status_table(graph.status())))
         if end is not None and now >= end:
             _say('duration of %g s reached' % args.duration)
-            return 0
+            return EXIT_NODE_ENDED if ended else 0
         stop.wait(0.1)
     _say('stopping on signal')
-    return 0
+    return EXIT_NODE_ENDED if ended else 0
 
 
 def _announce(probe, own, statuses, elapsed_s, late, later, ready_timeout):

@@ -83,7 +83,9 @@ def build_parser():
     parser = argparse.ArgumentParser(
         prog='dragon_bringup', description='Start the Bench Dragon graph under %s.' % NAMESPACE,
         epilog='Exit codes: 0 normal stop (SIGINT, SIGTERM, --duration), 1 the graph could not '
-        'start or a node was given up on, 2 bad arguments. SIGUSR1 prints the status.')
+        'start (another one runs in this domain and namespace...) or a node was given up on, '
+        '2 bad arguments, 3 normal stop after a node ended for good on the way (the recorder on '
+        'a full disk). SIGUSR1 prints the status.')
     parser.add_argument('--scenario', choices=('coil_in', 'turnaround'),
                         help='scenario the kinematics node plays')
     parser.add_argument('--time-scale', type=_time_scale,

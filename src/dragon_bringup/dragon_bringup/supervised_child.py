@@ -9,12 +9,13 @@ import collections
 from dataclasses import dataclass, field
 import threading
 
-from dragon_ros.errors import EXIT_CONFIG_ERROR
+from dragon_ros.errors import EXIT_CONFIG_ERROR, EXIT_NO_RESTART
 
 STARTING = 'starting'   # spawned, not yet up
 UP = 'up'               # probe says so (or alive for ready_after_s)
 RESTARTING = 'restarting'  # died; waiting out the backoff
 FAILED = 'failed'       # given up on (see reason)
+ENDED = 'ended'         # ended for good by its own choice; the others go on (see reason)
 STOPPED = 'stopped'     # brought down by stop()
 
 STDERR_LINES_KEPT = 20
@@ -46,7 +47,12 @@ class ChildSpec:
 
 @dataclass(frozen=True)
 class RestartPolicy:
-    """When to restart a dead child (times in s) and when to give up on it."""
+    """
+    When to restart a dead child (times in s) and when to give up on it.
+
+    ``give_up_exit_codes``: the child is given up on at once (the graph cannot run as asked);
+    ``final_exit_codes``: the child ended for good, not restarted, and the graph goes on.
+    """
 
     backoff_s: float = 0.5
     backoff_factor: float = 2.0
@@ -55,6 +61,7 @@ class RestartPolicy:
     window_s: float = 30.0
     ready_after_s: float = 1.0
     give_up_exit_codes: tuple = (EXIT_CONFIG_ERROR,)
+    final_exit_codes: tuple = (EXIT_NO_RESTART,)
 
     def __post_init__(self):
         for name in ('backoff_s', 'max_backoff_s', 'window_s', 'ready_after_s'):

@@ -7,7 +7,9 @@ marks a child ``up`` (when ``probe(name)`` says so, or after ``ready_after_s`` a
 probe), restarts one that exits, whatever its exit code (the graph's nodes run until stopped),
 after a backoff of 0.5 s, 1 s, 2 s ... (capped), and gives up on it after ``max_failures``
 deaths within ``window_s`` or at once on a configuration-error exit code (2), keeping its last
-stderr lines for the reason. ``stop()`` brings the children down group by group (lower
+stderr lines for the reason; a child that exits with a final code (3: it ended for good, a
+restart would meet the same cause, such as the recorder's full disk) is not restarted and the
+others go on (``ended()``). ``stop()`` brings the children down group by group (lower
 ``stop_group`` first, so a recorder in group 1 records until the others are gone):
 SIGINT, then SIGTERM, then SIGKILL, all within ``timeout_s``.
 
@@ -25,7 +27,8 @@ import sys
 import threading
 import time
 
-from .supervised_child import ChildRecord, ChildSpec, ChildStatus, EXIT_CONFIG_ERROR, FAILED
+from .supervised_child import ChildRecord, ChildSpec, ChildStatus, ENDED, EXIT_CONFIG_ERROR
+from .supervised_child import FAILED
 from .supervised_child import GraphError, RESTARTING, RestartPolicy, STARTING, STOPPED, UP
 
 __all__ = ['ChildSpec', 'ChildStatus', 'EXIT_CONFIG_ERROR', 'GraphError', 'RestartPolicy',
@@ -102,6 +105,10 @@ class Supervisor:
     def failed(self):
         """Return the ChildStatus of every child given up on."""
         return [s for s in self.status() if s.state == FAILED]
+
+    def ended(self):
+        """Return the ChildStatus of every child that ended for good (a final exit code)."""
+        return [s for s in self.status() if s.state == ENDED]
 
     def stop(self, timeout_s=5.0):
         """Bring every child down (see module docstring); return {name: last exit code}."""
@@ -221,6 +228,12 @@ class Supervisor:
             child.deaths.popleft()
         tail = child.tail()
         last = ('; last stderr: ' + ' | '.join(tail[-5:])) if tail else ''
+        if code in self.policy.final_exit_codes:   # its last line says why (one line)
+            reason = ('exited with code %d (ended for good): not restarting, the other nodes go '
+                      'on%s' % (code, ('; last stderr: ' + tail[-1]) if tail else ''))
+            self._set(child, ENDED, reason=reason)
+            self._event(child, 'ENDED: ' + reason)
+            return
         if code in self.policy.give_up_exit_codes:
             reason = 'exited with code %d (configuration error): not restarting%s' % (code, last)
         elif len(child.deaths) >= self.policy.max_failures:
@@ -276,7 +289,7 @@ class Supervisor:
             if child.proc is not None:
                 code = child.proc.poll()
                 self._exit_codes[child.spec.name] = code
-                if child.state != FAILED:
+                if child.state not in (FAILED, ENDED):
                     child.last_exit_code = code
                     self._set(child, STOPPED)
                     self._event(child, 'stopped (exit code %s)' % code)

@@ -5,7 +5,8 @@ rosbags writes metadata.yaml only at close. ``BagSink`` rewrites it after every 
 reached the file (``write_metadata``: the same fields rosbags writes, the message counts of
 what is on disk), atomically (a temporary file, then a rename), marked provisional
 (custom_data ``PROVISIONAL_KEY``) so that a bag whose writer died is known for one and
-repaired (``bag_paths.repair_bag``).
+repaired (``bag_paths.repair_bag``). A bag whose recording stopped early (a full disk) gets it
+once more unmarked, final, with the reason under ``STOPPED_KEY``.
 """
 
 from io import StringIO
@@ -13,18 +14,21 @@ from io import StringIO
 from rosbags.rosbag2.metadata import dump_qos_v8, dump_qos_v9
 from ruamel.yaml import YAML
 
-__all__ = ['PROVISIONAL_KEY', 'write_metadata']
+__all__ = ['PROVISIONAL_KEY', 'STOPPED_KEY', 'write_metadata']
 
 PROVISIONAL_KEY = 'dragon_recorder_unfinished'
+#: custom_data key of a bag whose recording stopped before the end: why (a full disk...).
+STOPPED_KEY = 'dragon_recorder_stopped'
 
 
-def write_metadata(writer, counts, custom):
+def write_metadata(writer, counts, custom, provisional=True):
     """
     Write ``writer``'s metadata.yaml for ``counts`` ({connection id: messages on disk}).
 
     ``writer`` is the bag's ``rosbags.rosbag2.Writer`` (its connections, timestamps, storage);
     ``custom``: the custom_data to keep. A writer of another rosbags without ``metapath`` is
-    skipped.
+    skipped. If the temporary file cannot be written (a full disk), it is removed and the
+    metadata.yaml already there stays.
     """
     if not hasattr(writer, 'metapath'):
         return
@@ -53,7 +57,7 @@ def write_metadata(writer, counts, custom):
         'files': [{'path': name, 'starting_time': {'nanoseconds_since_epoch': start},
                    'duration': {'nanoseconds': duration}, 'message_count': count}],
         # Marks a bag whose writer has not closed it (close() rewrites metadata without it).
-        'custom_data': dict(custom, **{PROVISIONAL_KEY: 'true'}),
+        'custom_data': dict(custom, **({PROVISIONAL_KEY: 'true'} if provisional else {})),
         'ros_distro': 'rosbags',
     }
     yaml = YAML(typ='safe')
@@ -61,5 +65,9 @@ def write_metadata(writer, counts, custom):
     text = StringIO()
     yaml.dump({'rosbag2_bagfile_information': info}, text)
     tmp = writer.metapath.with_suffix('.yaml.tmp')
-    tmp.write_text(text.getvalue(), 'utf8')
+    try:
+        tmp.write_text(text.getvalue(), 'utf8')
+    except OSError:
+        tmp.unlink(missing_ok=True)
+        raise
     tmp.replace(writer.metapath)

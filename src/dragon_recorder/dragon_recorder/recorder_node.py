@@ -40,15 +40,25 @@ already delivered, stops subscribing, closes the bag (metadata.yaml written, rea
 SIGKILL: the data flushed so far is in the storage file but the bag lacks metadata.yaml; a
 recorder started again on the same ``bag_path`` repairs it (``bag_paths.repair_bag``, readable
 again) and records on into a sibling bag (``next_free_path``).
+
+A full disk (``bag_writer.DiskFull``) ends the recording for good: one error line naming the bag
+and the free space, the bag closed readable at its last complete chunk (``BagSink``), the
+subscriptions dropped, /diagnostics ERROR (``<recorder>: bag``, published at once and waited for),
+then the node stops itself (SIGTERM to its own process: the normal stop) and exits with
+``EXIT_NO_RESTART`` (3), which the start script reads as "do not restart; the others go on":
+a restart would meet the same full disk. A disk full before the first byte: the same line and
+exit code, and no bag left behind.
 """
 
 import json
+import os
+import signal
 import sys
 import time
 
 from dragon_ros import qos_overrides
 from dragon_ros.diagnostics import gaps_status, HARDWARE_ID, recorder_status, Updater
-from dragon_ros.errors import ConfigError
+from dragon_ros.errors import ConfigError, EXIT_NO_RESTART
 from dragon_ros.node_runner import run
 from dragon_ros.parameters import warn_unknown_overrides
 from dragon_ros.sequence_gaps import GapTracker
@@ -59,7 +69,7 @@ from rclpy.node import Node
 
 from .bag_paths import BagExistsError, is_unfinished_bag, next_free_path, repair_bag
 from .bag_qos import offered_qos, subscription_qos
-from .bag_writer import BagSink
+from .bag_writer import BagSink, DiskFull
 from .drain import drain
 from .recorder_settings import message_types, read_settings
 from .service_events import bag_msgtype, ROS_TYPES_KEY
@@ -69,6 +79,8 @@ __all__ = ['DRAGON_KEY', 'GAPS_KEY', 'RecorderNode', 'main']
 #: custom_data key of the bag's metadata: the dragon recorded (JSON of its keys).
 DRAGON_KEY = 'dragon_description'
 GAPS_KEY = 'dragon_recorder_gaps'
+#: How long (s) the ERROR of a full disk waits for /diagnostics readers before the node stops.
+ACKED_WAIT_S = 2.0
 
 
 class RecorderNode(Node):
@@ -82,6 +94,9 @@ class RecorderNode(Node):
         typestore, classes = message_types(self._specs)
         self._sink = self._open_bag(settings, typestore)
         self.write_errors = 0
+        #: The DiskFull that ended the recording for good (None while recording).
+        self.ended = None
+        self._stopping = False
         self.messages_received = 0
         self.bytes_written = 0
         self.gaps = GapTracker()
@@ -93,10 +108,11 @@ class RecorderNode(Node):
         self._flush_timer = None
         self._set_flush_period(settings.flush_period_s)
         self.add_on_set_parameters_callback(self._on_set_parameters)
-        updater = Updater(self, HARDWARE_ID)
+        self._updater = updater = Updater(self, HARDWARE_ID)
         updater.add('bag', lambda: recorder_status(
             {c.topic: c.count for c in self._sink.counts()}, self.bytes_written,
-            self.write_errors, time.monotonic() - self._flushed_at, self.flush_period_s))
+            self.write_errors, time.monotonic() - self._flushed_at, self.flush_period_s,
+            stopped=None if self.ended is None else str(self.ended)))
         updater.add('gaps', lambda: gaps_status(self.gaps.topics))
         self.get_logger().info('recording %s into %s (%s)' % (
             ', '.join(sorted(self._subscriptions_by_topic)), self._sink.path, settings.storage))
@@ -185,8 +201,19 @@ class RecorderNode(Node):
         return SetParametersResult(successful=True)
 
     def _flush(self):
+        if self.ended is not None:
+            return
         self._sink.set_custom(GAPS_KEY, self.gaps.report())
-        self._sink.flush()
+        try:
+            self._sink.flush()
+        except DiskFull as full:
+            self._end_for_good(full)
+            return
+        except Exception as error:  # noqa: B902  a failed flush must not end the recording
+            self.write_errors += 1
+            self.get_logger().error('could not flush %s: %s' % (self._sink.path, error),
+                                    throttle_duration_sec=5.0)
+            return
         self._flushed_at = time.monotonic()
         lost = self.gaps.lost()
         if lost > self._reported_lost:
@@ -206,10 +233,32 @@ class RecorderNode(Node):
                     self.get_publishers_info_by_topic(topic))
                 self._sink.write(topic, msgtype, stamp, data, qos)
                 self.bytes_written += len(data)
+            except DiskFull as full:
+                self._end_for_good(full)
             except Exception as error:  # noqa: B902  a bad write must not end the recording
                 self.write_errors += 1
                 self.get_logger().error('could not write a message of %s: %s' % (topic, error))
         return on_message
+
+    def _end_for_good(self, full):
+        """End the recording on a full disk: say so once, unsubscribe, report ERROR, stop."""
+        if self.ended is not None:
+            return
+        self.ended = full
+        self.get_logger().error('%s; not restarting: a restart would meet the same full disk '
+                                '(free space, then start again); the other nodes go on' % full)
+        self._unsubscribe()
+        self._updater.publish(wait_acked_s=ACKED_WAIT_S)   # the ERROR, before the node goes
+        if not self._stopping:
+            os.kill(os.getpid(), signal.SIGTERM)   # the normal stop: finish, then exit
+
+    def _unsubscribe(self):
+        for subscription in self._subscriptions_by_topic.values():
+            self.destroy_subscription(subscription)
+        self._subscriptions_by_topic.clear()
+        if self._flush_timer is not None:
+            self.destroy_timer(self._flush_timer)
+            self._flush_timer = None
 
     def finish(self, executor, hurry):
         """
@@ -219,6 +268,7 @@ class RecorderNode(Node):
         the drain runs (and the summary can still reach /rosout); ``hurry`` (a second SIGINT /
         SIGTERM) cuts the drain short.
         """
+        self._stopping = True
         try:
             drained = drain(self, executor, hurry, limit_s=self.drain_limit_s)
             self.get_logger().info('took %d messages already received after the stop signal'
@@ -230,14 +280,14 @@ class RecorderNode(Node):
 
     def close(self):
         """Stop subscribing, close the bag, log the summary; return the TopicCount list."""
-        for subscription in self._subscriptions_by_topic.values():
-            self.destroy_subscription(subscription)
-        self._subscriptions_by_topic.clear()
-        if self._flush_timer is not None:
-            self.destroy_timer(self._flush_timer)
-            self._flush_timer = None
+        self._unsubscribe()
         self._sink.set_custom(GAPS_KEY, self.gaps.report())
-        counts = self._sink.close()
+        try:
+            counts = self._sink.close()
+        except DiskFull as full:   # the index at close did not fit: the bag is readable still
+            self._stopping = True
+            self._end_for_good(full)
+            counts = self._sink.counts()
         lines = ['  %s (%s): %d' % (c.topic, c.msgtype, c.count) for c in counts]
         summary = 'closed bag %s: %d messages%s%s\n  gaps: %s' % (
             self._sink.path, sum(c.count for c in counts), ', write errors %d' % self.write_errors
@@ -248,8 +298,29 @@ class RecorderNode(Node):
 
 
 def main(args=None):
-    """Run the recorder until SIGINT / SIGTERM; exit code 0, or 2 for a configuration error."""
-    return run(RecorderNode, 'recorder', args)
+    """
+    Run the recorder until SIGINT / SIGTERM; return the exit code.
+
+    0 after a stop, 2 for a configuration error, ``EXIT_NO_RESTART`` (3) when a full disk ended
+    the recording (see the module docstring).
+    """
+    built = []
+
+    def factory():
+        built.append(RecorderNode())
+        return built[-1]
+    factory.finish = RecorderNode.finish   # node_runner stops a node with finish() by flags
+    try:
+        code = run(factory, 'recorder', args)
+    except DiskFull as full:   # before the first byte: no bag, no node to report from
+        print('recorder: %s; not restarting: a restart would meet the same full disk'
+              % full, file=sys.stderr, flush=True)
+        return EXIT_NO_RESTART
+    if code == 0 and built and built[-1].ended is not None:
+        # The last line, for whoever shows only that (the start script's reason).
+        print('recorder: ended for good: %s' % built[-1].ended, file=sys.stderr, flush=True)
+        return EXIT_NO_RESTART
+    return code
 
 
 if __name__ == '__main__':

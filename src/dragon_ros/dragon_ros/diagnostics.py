@@ -84,11 +84,19 @@ class Updater:
                 + [KeyValue(key=k, value=v) for k, v in self._identity.items()]))
         return out
 
-    def publish(self):
-        """Publish one DiagnosticArray with every task's status."""
+    def publish(self, wait_acked_s=0.0):
+        """
+        Publish one DiagnosticArray with every task's status.
+
+        ``wait_acked_s`` > 0: then wait up to that long (s) until every reader has it (a node
+        about to stop says why first).
+        """
         array = DiagnosticArray(status=self.statuses())
         array.header.stamp = self._node.get_clock().now().to_msg()
         publish(self._node, self._publisher, array)
+        if wait_acked_s > 0.0:
+            from rclpy.duration import Duration
+            self._publisher.wait_for_all_acked(Duration(nanoseconds=int(wait_acked_s * 1e9)))
 
 
 def _text(value):
@@ -211,17 +219,24 @@ def services_status(stats, busy):
     return (WARN if timed_out else OK), message, values
 
 
-def recorder_status(counts, bytes_written, write_errors, since_flush_s, flush_period_s):
+def recorder_status(counts, bytes_written, write_errors, since_flush_s, flush_period_s,
+                    stopped=None):
     """
     Report on the recorder: ERROR after a failed write, WARN when a flush is overdue, else OK.
 
-    Overdue: no flush for 3 flush periods.
+    Overdue: no flush for 3 flush periods. ``stopped``: why the recording ended for good (a
+    full disk): ERROR with that reason.
 
     ``counts``: {topic: messages written}; ``since_flush_s``: seconds since the last flush.
+
+    >>> recorder_status({'/a': 3}, 10, 0, 0.5, 1.0, stopped='the disk is full')[:2]
+    (2, 'recording stopped: the disk is full')
     """
     values = {'messages.' + topic: count for topic, count in counts.items()}
     values.update(bytes_written=bytes_written, write_errors=write_errors,
                   seconds_since_flush=since_flush_s)
+    if stopped:
+        return ERROR, 'recording stopped: %s' % stopped, values
     if write_errors:
         return ERROR, '%d message(s) could not be written' % write_errors, values
     if flush_period_s > 0.0 and since_flush_s > 3 * flush_period_s:

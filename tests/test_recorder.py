@@ -8,12 +8,13 @@ and reads the bag with ``rosbags.rosbag2.Reader`` and a typestore built from the
 message definitions only. A SIGKILLed recorder's MCAP file is parsed record by record here.
 """
 
+import json
 import os
 import signal
 import struct
 import time
 
-from graph_helpers import wait_for
+from graph_helpers import wait_for, watch_diagnostic
 from liveness import liveness_s
 import pytest
 import yaml
@@ -35,6 +36,11 @@ def test_topic_entries():
                                                                True)
     assert spec.python_type == ('std_msgs.msg', 'String')
     assert not parse_topic('chatter:std_msgs/msg/String').transient_local
+    # Decode checks: all but the kinematics node's own frame streams (docs/bags.md).
+    assert [parse_topic(n).checked for n in ('handle_poses', 'dragon_state', 'contacts', 'path',
+                                             'planner/plan', 'planner/coil_in_limit/'
+                                             '_service_event', 'chatter:std_msgs/msg/String')] \
+        == [False, False, True, True, True, True, True]
     for bad in ('chatter', 'bad name', 'a:std_msgs/String', 'a:std_msgs/msg/String:latched',
                 'a:b/msg/C:volatile:x', '', 3):
         with pytest.raises(ValueError):
@@ -250,6 +256,101 @@ def test_a_volatile_publisher_is_reported_and_recorded_when_asked(tmp_path, ros_
     assert code == 0, output
     _, _, messages = _read_bag(bag)
     assert len(messages['/dragon/handle_poses']) == N_MESSAGES
+
+
+def _garbage_paths(good):
+    """Bytes on /dragon/path that are no Path: cut short, random, with bytes left over."""
+    import random
+    rng = random.Random(11)
+    return [good[:len(good) // 2], b'\x00\x01\x00\x00' + bytes(range(40)),
+            good[:4] + bytes(rng.randrange(256) for _ in range(300)), good + bytes(8)]
+
+
+def test_messages_that_do_not_decode_are_kept_off_their_channel_and_counted(tmp_path, ros_node,
+                                                                            processes):
+    """
+    F11: a bag holds on each typed channel only messages its readers decode.
+
+    Before, garbage published on /dragon/path went into the Path channel verbatim, and rosbags
+    and rclpy failed on it. A refused coil_in_limit call's RESPONSE_SENT event (well-formed,
+    which rosbags 0.11 alone misreads, docs/bags.md) stays in its channel.
+    """
+    from dragon_msgs.srv import CoilInLimit
+    from geometry_msgs.msg import PoseStamped
+    from nav_msgs.msg import Path
+    from rclpy.duration import Duration
+    from rclpy.qos import DurabilityPolicy, QoSProfile
+    from rclpy.serialization import deserialize_message, serialize_message
+    node, executor = ros_node
+    paths = []
+    for k in range(3):
+        path = Path()
+        path.header.frame_id = 'dragon'
+        path.poses = [PoseStamped() for _ in range(k + 2)]
+        for j, pose in enumerate(path.poses):
+            pose.pose.position.x = 10.0 * k + j
+        paths.append(serialize_message(path))
+    garbage = _garbage_paths(paths[0])
+    events = [CoilInLimit.Event(), CoilInLimit.Event()]
+    events[0].info.event_type, events[0].request = 1, [CoilInLimit.Request(pitch=5e-324)]
+    events[1].info.event_type, events[1].response = 2, [CoilInLimit.Response(
+        success=False, message='pitch must be 0 (= 0.55 m) or in [0.05, 10] m, got 5e-324')]
+    event_topic = '/dragon/planner/coil_in_limit/_service_event'
+    publishers = {
+        '/dragon/path': node.create_publisher(Path, '/dragon/path', QoSProfile(
+            depth=20, durability=DurabilityPolicy.TRANSIENT_LOCAL)),
+        event_topic: node.create_publisher(CoilInLimit.Event, event_topic, 20)}
+    undecodable, subscription = watch_diagnostic(node, 'recorder: gaps',
+                                                 'undecodable./dragon/path')
+    bag = tmp_path / 'bag'
+    recorder = processes('dragon_recorder', 'recorder_node', '-p', 'bag_path:=%s' % bag, '-p',
+                         "topics:=['path', 'planner/coil_in_limit/_service_event']")
+    assert _wait_matched(publishers, executor), recorder.output()
+    for good, bad in zip(paths + [None], garbage):
+        if good is not None:
+            publishers['/dragon/path'].publish(good)
+        publishers['/dragon/path'].publish(bad)
+    for event in events:
+        publishers[event_topic].publish(event)
+    publishers[event_topic].publish(b'\x00\x01\x00\x00garbage')
+    for publisher in publishers.values():
+        assert publisher.wait_for_all_acked(Duration(seconds=liveness_s(0.1)))
+    assert wait_for(lambda: undecodable and undecodable[-1] == len(garbage), liveness_s(0.3),
+                    executor), (undecodable, recorder.output())
+    node.destroy_subscription(subscription)
+    code, _, output = recorder.interrupt(timeout=liveness_s(0.1))
+    assert code == 0, output
+    from rosbags.rosbag2 import Reader
+    from rosbags.typesys import get_types_from_msg, get_typestore, Stores
+    typestore = get_typestore(Stores.EMPTY)
+    raw = {}
+    with Reader(bag) as reader:
+        for connection in reader.connections:
+            if not connection.topic.startswith(event_topic):
+                typestore.register(get_types_from_msg(connection.msgdef.data,
+                                                      connection.msgtype))
+        for connection, _, data in reader.messages():
+            raw.setdefault(connection.topic, []).append(bytes(data))
+    # The typed channel: the good paths, in order, each read by rosbags from the bag alone.
+    read = [typestore.deserialize_cdr(d, 'nav_msgs/msg/Path') for d in raw['/dragon/path']]
+    assert [[p.pose.position.x for p in m.poses] for m in read] == [
+        [10.0 * k + j for j in range(k + 2)] for k in range(3)]
+    # The garbage as received on the raw channel (a UInt8MultiArray every reader reads): the
+    # bytes published, which DDS pads to a multiple of 4.
+    kept = [typestore.deserialize_cdr(d, 'std_msgs/msg/UInt8MultiArray')
+            for d in raw['/dragon/path/_undecodable']]
+    assert [m.data.tobytes() for m in kept] == [g + bytes(-len(g) % 4) for g in garbage]
+    # Service events: both well-formed ones typed (rclpy reads them), the garbage raw.
+    calls = [deserialize_message(d, CoilInLimit.Event) for d in raw[event_topic]]
+    assert [c.info.event_type for c in calls] == [1, 2]
+    assert calls[1].response[0].message.startswith('pitch must be 0')
+    assert len(raw[event_topic + '/_undecodable']) == 1
+    with open(bag / 'metadata.yaml') as stream:
+        custom = yaml.safe_load(stream)['rosbag2_bagfile_information']['custom_data']
+    report = json.loads(custom['dragon_recorder_gaps'])
+    assert report['/dragon/path']['undecodable'] == len(garbage), report
+    assert report[event_topic]['undecodable'] == 1, report
+    assert 'does not decode as its type' in output, output
 
 
 def test_refuses_to_overwrite_and_replaces_on_request(tmp_path, processes):

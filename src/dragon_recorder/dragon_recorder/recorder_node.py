@@ -10,11 +10,16 @@ ns, as rmw reports it; ``ros2 bag record`` does the same), raised where needed s
 never decrease in file order (see ``BagSink.write``); the header stamp stays inside the message
 for anyone who wants the publisher's time.
 
+Each message of a checked topic (all but the graph's own poses and states) must decode as its
+type (``decode_check``); one that does not is kept out of the typed channel, written as
+received onto ``<topic>/_undecodable`` (std_msgs/msg/UInt8MultiArray) and counted.
+
 Publishes /diagnostics (1 Hz): messages written per topic, bytes, seconds since the last flush
 (WARN when overdue), write errors (ERROR); and ``gaps``: per topic the messages lost between
 received ones and those published before the first received one, from the publishers'
-sequence numbers (``dragon_ros.sequence_gaps``; WARN when any). The same gap report goes into
-the bag's metadata (custom_data ``dragon_recorder_gaps``, JSON) at every flush and at close, so
+sequence numbers (``dragon_ros.sequence_gaps``), and those that did not decode (WARN when
+any). The same report goes into the bag's metadata (custom_data ``dragon_recorder_gaps``,
+JSON: per topic ``lost``, ``before_first``, ``undecodable``...) at every flush and at close, so
 readers of the bag (``bag_reader``, the summary) see it too.
 
 Parameters of the node:
@@ -70,6 +75,7 @@ from rclpy.node import Node
 from .bag_paths import BagExistsError, is_unfinished_bag, next_free_path, repair_bag
 from .bag_qos import offered_qos, subscription_qos
 from .bag_writer import BagSink, DiskFull
+from .decode_check import DecodeCheck, raw_channel, RAW_TYPE
 from .drain import drain
 from .recorder_settings import message_types, read_settings
 from .service_events import bag_msgtype, ROS_TYPES_KEY
@@ -92,6 +98,11 @@ class RecorderNode(Node):
         self.drain_limit_s = settings.drain_limit_s
         self._specs = settings.specs
         typestore, classes = message_types(self._specs)
+        topics = {spec.name: self.resolve_topic_name(spec.name) for spec in self._specs}
+        self._check = DecodeCheck(typestore, {topics[n]: c for n, c in classes.items()},
+                                  {topics[s.name]: bag_msgtype(s.msgtype) for s in self._specs})
+        #: Messages that did not decode as their topic's type, per topic (not in its channel).
+        self.undecodable = {}
         self._sink = self._open_bag(settings, typestore)
         self.write_errors = 0
         #: The DiskFull that ended the recording for good (None while recording).
@@ -113,7 +124,7 @@ class RecorderNode(Node):
             {c.topic: c.count for c in self._sink.counts()}, self.bytes_written,
             self.write_errors, time.monotonic() - self._flushed_at, self.flush_period_s,
             stopped=None if self.ended is None else str(self.ended)))
-        updater.add('gaps', lambda: gaps_status(self.gaps.topics))
+        updater.add('gaps', lambda: gaps_status(self.gaps.topics, self.undecodable))
         self.get_logger().info('recording %s into %s (%s)' % (
             ', '.join(sorted(self._subscriptions_by_topic)), self._sink.path, settings.storage))
 
@@ -152,7 +163,8 @@ class RecorderNode(Node):
                 # qos_overrides.<topic>.subscription.* may change the profile (ros_qos).
                 self._subscriptions_by_topic[topic] = qos_overrides.subscription(
                     self, classes[spec.name], spec.name,
-                    self._callback(topic, bag_msgtype(spec.msgtype)), subscription_qos(spec),
+                    self._callback(topic, bag_msgtype(spec.msgtype), spec.checked),
+                    subscription_qos(spec),
                     raw=True,
                     event_callbacks=SubscriptionEventCallbacks(
                         incompatible_qos=self._on_incompatible(topic, spec),
@@ -203,7 +215,7 @@ class RecorderNode(Node):
     def _flush(self):
         if self.ended is not None:
             return
-        self._sink.set_custom(GAPS_KEY, self.gaps.report())
+        self._sink.set_custom(GAPS_KEY, self._loss_report())
         try:
             self._sink.flush()
         except DiskFull as full:
@@ -220,18 +232,31 @@ class RecorderNode(Node):
             self.get_logger().warning(
                 "messages lost before they reached the recorder: %s (publishers' sequence "
                 'numbers skipped; a publisher with a deeper history, or a faster disk, keeps '
-                'them)' % self.gaps.report(), throttle_duration_sec=5.0)
+                'them)' % self._loss_report(), throttle_duration_sec=5.0)
             self._reported_lost = lost
 
-    def _callback(self, topic, msgtype):
+    def _loss_report(self):
+        """JSON: per topic the sequence gaps and the messages that did not decode."""
+        report = {topic: gaps.as_dict() for topic, gaps in self.gaps.topics.items()}
+        for topic, count in self.undecodable.items():
+            report.setdefault(topic, {})['undecodable'] = count
+        return json.dumps(report, sort_keys=True)
+
+    def _callback(self, topic, msgtype, checked):
         def on_message(data, info):
             self.messages_received += 1
             self.gaps.observe(topic, info.get('publication_sequence_number'))
             stamp = info.get('received_timestamp') or time.time_ns()
+            problem = self._check.problem(topic, data) if checked else None
+            channel, channel_type = (topic, msgtype) if problem is None else (
+                raw_channel(topic), RAW_TYPE)
             try:
-                qos = () if self._sink.has_topic(topic) else offered_qos(
+                if problem is not None:
+                    self._undecodable(topic, problem)
+                    data = self._check.wrap(data)
+                qos = () if self._sink.has_topic(channel) else offered_qos(
                     self.get_publishers_info_by_topic(topic))
-                self._sink.write(topic, msgtype, stamp, data, qos)
+                self._sink.write(channel, channel_type, stamp, data, qos)
                 self.bytes_written += len(data)
             except DiskFull as full:
                 self._end_for_good(full)
@@ -239,6 +264,13 @@ class RecorderNode(Node):
                 self.write_errors += 1
                 self.get_logger().error('could not write a message of %s: %s' % (topic, error))
         return on_message
+
+    def _undecodable(self, topic, problem):
+        self.undecodable[topic] = self.undecodable.get(topic, 0) + 1
+        self.get_logger().warning(
+            'a message on %s does not decode as its type (%s): kept on %s, not in %s (%d so far)'
+            % (topic, problem, raw_channel(topic), topic, self.undecodable[topic]),
+            throttle_duration_sec=5.0)
 
     def _end_for_good(self, full):
         """End the recording on a full disk: say so once, unsubscribe, report ERROR, stop."""
@@ -281,7 +313,7 @@ class RecorderNode(Node):
     def close(self):
         """Stop subscribing, close the bag, log the summary; return the TopicCount list."""
         self._unsubscribe()
-        self._sink.set_custom(GAPS_KEY, self.gaps.report())
+        self._sink.set_custom(GAPS_KEY, self._loss_report())
         try:
             counts = self._sink.close()
         except DiskFull as full:   # the index at close did not fit: the bag is readable still
@@ -292,7 +324,7 @@ class RecorderNode(Node):
         summary = 'closed bag %s: %d messages%s%s\n  gaps: %s' % (
             self._sink.path, sum(c.count for c in counts), ', write errors %d' % self.write_errors
             if self.write_errors else '', ''.join('\n' + line for line in lines),
-            self.gaps.report())
+            self._loss_report())
         self.get_logger().info(summary)
         return counts
 

@@ -8,7 +8,8 @@ from its last name component (``handle_poses``, ``dragon_state``, ``contacts``, 
 Service calls are topics too: ``<service>/_service_event`` of one of the graph's services
 (``planner/coil_in_limit/_service_event``...) or ``name:pkg/srv/Srv_Event`` for any other
 (the server must have introspection on). Names stay as given (relative names resolve in the
-recorder's namespace).
+recorder's namespace). Every topic's messages are checked to decode as its type
+(``decode_check``) but the frame streams of the graph's own kinematics (``UNCHECKED``).
 """
 
 from dataclasses import dataclass
@@ -25,6 +26,11 @@ KNOWN_TOPICS = {t.name.rsplit('/', 1)[-1]: (t.msgtype, t.transient_local) for t 
 KNOWN_SERVICES = {s.name.rsplit('/', 1)[-1]: s.srvtype for s in SERVICES}
 EVENT_TOPIC = '_service_event'
 
+#: The graph's frame streams, encoded by its own kinematics node at up to 200 Hz: not
+#: decode-checked (0.33 and 0.49 ms a frame, 90 and 140 times its write: the recorder's rate;
+#: docs/bags.md). Every other topic is checked, contacts too (7 us a message).
+UNCHECKED = ('handle_poses', 'dragon_state')
+
 _NAME = re.compile(r'^~?/?[A-Za-z_][A-Za-z0-9_]*(/[A-Za-z_][A-Za-z0-9_]*)*$')
 _TYPE = re.compile(r'^[a-z][a-z0-9_]*/(msg/[A-Z][A-Za-z0-9]*|srv/[A-Z][A-Za-z0-9]*_Event)$')
 _DURABILITY = {'transient_local': True, 'volatile': False}
@@ -37,6 +43,8 @@ class TopicSpec:
     name: str
     msgtype: str
     transient_local: bool
+    #: Whether each message is checked to decode as ``msgtype`` (``decode_check``).
+    checked: bool = True
 
     @property
     def python_type(self):
@@ -76,7 +84,7 @@ def parse_topic(entry):
                              % (name, ', '.join(sorted(KNOWN_TOPICS)), EVENT_TOPIC,
                                 ', '.join(sorted(KNOWN_SERVICES)), name))
         msgtype, transient_local = KNOWN_TOPICS[base]
-        return TopicSpec(name, msgtype, transient_local)
+        return TopicSpec(name, msgtype, transient_local, checked=base not in UNCHECKED)
     if len(parts) > 3:
         raise ValueError("topic entry '%s' has more than name:type:durability" % entry)
     msgtype = parts[1]

@@ -245,29 +245,44 @@ def recorder_status(counts, bytes_written, write_errors, since_flush_s, flush_pe
     return OK, '%d messages written' % sum(counts.values()), values
 
 
-def gaps_status(topics):
+def gaps_status(topics, undecodable=None):
     """
-    Report the recorder's gaps: WARN while a topic lost messages or its publishers' first ones.
+    Report the recorder's gaps: WARN while a topic lost messages, or had some that did not decode.
 
-    ``topics``: {topic: counts with ``lost`` and ``before_first``} (``sequence_gaps``).
+    ``topics``: {topic: counts with ``lost`` and ``before_first``} (``sequence_gaps``);
+    ``undecodable``: {topic: messages that did not decode as its type} (kept off its channel).
 
     >>> from types import SimpleNamespace as Gaps
     >>> gaps_status({'/a': Gaps(lost=2, before_first=0)})[:2]
     (1, 'messages lost (never received): /a 2')
+    >>> gaps_status({}, {'/p': 6})[:2]
+    (1, 'messages that do not decode as their type (on <topic>/_undecodable): /p 6')
     """
+    undecodable = {t: n for t, n in (undecodable or {}).items() if n}
     values = {}
     for topic, gaps in sorted(topics.items()):
         values['lost.' + topic] = gaps.lost
         values['before_first.' + topic] = gaps.before_first
+    for topic, count in sorted(undecodable.items()):
+        values['undecodable.' + topic] = count
     lost = {t: g.lost for t, g in topics.items() if g.lost}
     early = {t: g.before_first for t, g in topics.items() if g.before_first}
+    said = []
     if lost:
-        return WARN, 'messages lost (never received): %s' % ', '.join(
-            '%s %d' % kv for kv in sorted(lost.items())), values
+        said.append('messages lost (never received): %s' % _counts(lost))
+    if undecodable:
+        said.append('messages that do not decode as their type (on <topic>/_undecodable): %s'
+                    % _counts(undecodable))
+    if said:
+        return WARN, '; '.join(said), values
     if early:
         return WARN, 'messages published before the first recorded one (not in this bag): ' \
-            '%s' % ', '.join('%s %d' % kv for kv in sorted(early.items())), values
+            '%s' % _counts(early), values
     return OK, 'no message lost', values
+
+
+def _counts(by_topic):
+    return ', '.join('%s %d' % kv for kv in sorted(by_topic.items()))
 
 
 def qos_status(problems):

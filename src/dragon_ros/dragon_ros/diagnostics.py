@@ -10,9 +10,9 @@ the node clock. ``/diagnostics`` is absolute, as every ROS 2 stack expects it.
 
 The content of each node is computed by the small pure functions below (levels and reasons
 tested without ROS): ``rate_status`` (kinematics), ``collision_status``, ``services_status``
-(planner), ``recorder_status`` and ``servers_status`` (the viewer: where to watch, which the
-start script and the main job read back with ``viewer_addresses``); ``RateMeter`` and
-``CallStats`` count for them.
+(planner), ``recorder_status`` and ``gaps_status`` (the recorder), ``servers_status`` (the
+viewer: where to watch, which the start script and the main job read back with
+``viewer_addresses``); ``RateMeter`` and ``CallStats`` count for them.
 """
 
 import threading
@@ -28,8 +28,9 @@ from .publishing import publish
 from .qos_overrides import incompatibilities
 
 __all__ = ['CallStats', 'DIAGNOSTICS_QOS', 'ERROR', 'HARDWARE_ID', 'OK', 'RateMeter', 'Updater',
-           'SERVERS_TASK', 'WARN', 'collision_status', 'qos_status', 'rate_status',
-           'recorder_status', 'servers_status', 'services_status', 'viewer_addresses']
+           'SERVERS_TASK', 'WARN', 'collision_status', 'gaps_status', 'qos_status',
+           'rate_status', 'recorder_status', 'servers_status', 'services_status',
+           'viewer_addresses']
 
 OK, WARN, ERROR = 0, 1, 2
 # The simulated device every node of the graph reports on.
@@ -83,11 +84,19 @@ class Updater:
                 + [KeyValue(key=k, value=v) for k, v in self._identity.items()]))
         return out
 
-    def publish(self):
-        """Publish one DiagnosticArray with every task's status."""
+    def publish(self, wait_acked_s=0.0):
+        """
+        Publish one DiagnosticArray with every task's status.
+
+        ``wait_acked_s`` > 0: then wait up to that long (s) until every reader has it (a node
+        about to stop says why first).
+        """
         array = DiagnosticArray(status=self.statuses())
         array.header.stamp = self._node.get_clock().now().to_msg()
         publish(self._node, self._publisher, array)
+        if wait_acked_s > 0.0:
+            from rclpy.duration import Duration
+            self._publisher.wait_for_all_acked(Duration(nanoseconds=int(wait_acked_s * 1e9)))
 
 
 def _text(value):
@@ -210,23 +219,70 @@ def services_status(stats, busy):
     return (WARN if timed_out else OK), message, values
 
 
-def recorder_status(counts, bytes_written, write_errors, since_flush_s, flush_period_s):
+def recorder_status(counts, bytes_written, write_errors, since_flush_s, flush_period_s,
+                    stopped=None):
     """
     Report on the recorder: ERROR after a failed write, WARN when a flush is overdue, else OK.
 
-    Overdue: no flush for 3 flush periods.
+    Overdue: no flush for 3 flush periods. ``stopped``: why the recording ended for good (a
+    full disk): ERROR with that reason.
 
     ``counts``: {topic: messages written}; ``since_flush_s``: seconds since the last flush.
+
+    >>> recorder_status({'/a': 3}, 10, 0, 0.5, 1.0, stopped='the disk is full')[:2]
+    (2, 'recording stopped: the disk is full')
     """
     values = {'messages.' + topic: count for topic, count in counts.items()}
     values.update(bytes_written=bytes_written, write_errors=write_errors,
                   seconds_since_flush=since_flush_s)
+    if stopped:
+        return ERROR, 'recording stopped: %s' % stopped, values
     if write_errors:
         return ERROR, '%d message(s) could not be written' % write_errors, values
     if flush_period_s > 0.0 and since_flush_s > 3 * flush_period_s:
         return WARN, 'no flush for %.3g s (flush_period_s %g)' % (
             since_flush_s, flush_period_s), values
     return OK, '%d messages written' % sum(counts.values()), values
+
+
+def gaps_status(topics, undecodable=None):
+    """
+    Report the recorder's gaps: WARN while a topic lost messages, or had some that did not decode.
+
+    ``topics``: {topic: counts with ``lost`` and ``before_first``} (``sequence_gaps``);
+    ``undecodable``: {topic: messages that did not decode as its type} (kept off its channel).
+
+    >>> from types import SimpleNamespace as Gaps
+    >>> gaps_status({'/a': Gaps(lost=2, before_first=0)})[:2]
+    (1, 'messages lost (never received): /a 2')
+    >>> gaps_status({}, {'/p': 6})[:2]
+    (1, 'messages that do not decode as their type (on <topic>/_undecodable): /p 6')
+    """
+    undecodable = {t: n for t, n in (undecodable or {}).items() if n}
+    values = {}
+    for topic, gaps in sorted(topics.items()):
+        values['lost.' + topic] = gaps.lost
+        values['before_first.' + topic] = gaps.before_first
+    for topic, count in sorted(undecodable.items()):
+        values['undecodable.' + topic] = count
+    lost = {t: g.lost for t, g in topics.items() if g.lost}
+    early = {t: g.before_first for t, g in topics.items() if g.before_first}
+    said = []
+    if lost:
+        said.append('messages lost (never received): %s' % _counts(lost))
+    if undecodable:
+        said.append('messages that do not decode as their type (on <topic>/_undecodable): %s'
+                    % _counts(undecodable))
+    if said:
+        return WARN, '; '.join(said), values
+    if early:
+        return WARN, 'messages published before the first recorded one (not in this bag): ' \
+            '%s' % _counts(early), values
+    return OK, 'no message lost', values
+
+
+def _counts(by_topic):
+    return ', '.join('%s %d' % kv for kv in sorted(by_topic.items()))
 
 
 def qos_status(problems):

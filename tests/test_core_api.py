@@ -37,15 +37,20 @@ def _core_modules():
     return names
 
 
+def _public_modules():
+    """Return the core modules a user imports: not a package's private (``_``) modules."""
+    return [name for name in _core_modules() if not name.rsplit('.', 1)[-1].startswith('_')]
+
+
 def examples_of(value, name):
     """Return how many doctest examples doctest finds on ``value`` (a class: with its methods)."""
     return sum(len(test.examples) for test in doctest.DocTestFinder().find(value, name))
 
 
 def _entry_points():
-    """Every function and class a core module lists in its ``__all__`` (the public API)."""
+    """Return every function and class a core module lists in ``__all__`` (the public API)."""
     points = []
-    for name in _core_modules():
+    for name in _public_modules():
         module = importlib.import_module(name)
         points += [(name, attr) for attr in getattr(module, '__all__', ())
                    if (inspect.isfunction(getattr(module, attr))

@@ -279,7 +279,7 @@ def test_d10_a_ratio_outside_one_to_three_is_kept_or_refused_with_the_reason(cli
     arc1, arc2 = response.arcs if response.success else (None, None)
     if response.success and math.isclose(arc1.radius / arc2.radius, ratio, rel_tol=1e-9):
         return
-    assert ('radius_ratio %g was not kept' % ratio) in response.message, response.message
+    assert ('radius_ratios %g were not kept' % ratio) in response.message, response.message
     if response.success:
         assert math.isclose(response.total_length, contest_length(), abs_tol=1e-6)
 

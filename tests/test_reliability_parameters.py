@@ -348,14 +348,17 @@ def _playback_messages(session, namespace):
     return seen, session.node.create_subscription(DiagnosticArray, '/diagnostics', on_array, 10)
 
 
-def test_playback_stops_of_both_kinds_in_any_order_keep_kinematics_alive(session):
+def test_playback_stops_of_both_kinds_in_any_order_keep_kinematics_alive(session, ros_context):
     """
     D2: a playback that finished, then could not place the chain, then finished again.
 
-    The head reaches the end of the base spiral (s_max = L(32 pi) = 442.59 m, the centre) at
-    t = 442.59 s: a window ending at 441 s finishes (an INFO stop), one ending at 450 s stops on
-    a chain that cannot be placed (an ERROR stop); each from another call site of the logger.
+    A finished playback is an INFO stop, a chain that cannot be placed an ERROR stop, each
+    from its own call site of the logger (rclpy refuses a second severity at one site). Past
+    the spiral's centre the head now stops there (s_max = L(32 pi) = 442.59 m), so a window
+    ending at 450 s finishes too: the process stops twice that way, windows ending at 441 and
+    450 s, and the two kinds are taken in any order on a node of this process.
     """
+    from dragon_kinematics.kinematics_node import KinematicsNode
     from rclpy.parameter import Parameter
     namespace = '/d2'
     proc = RosProcess('dragon_kinematics', 'kinematics_node', '-p', 't_start:=440.0', '-p',
@@ -364,17 +367,25 @@ def test_playback_stops_of_both_kinds_in_any_order_keep_kinematics_alive(session
     seen, sub = _playback_messages(session, namespace)
     node_path = namespace + '/kinematics'
     try:
-        for t_end, words in ((None, 'reached t_end'), (450.0, 'cannot place the chain'),
-                             (441.0, 'reached t_end'), (450.0, 'cannot place the chain')):
+        for t_end in (None, 450.0, 441.0):
             if t_end is not None:
                 seen.clear()
                 results = set_parameters(session, node_path, [Parameter('t_end', value=t_end)])
                 assert results is not None and results[0].successful, (results, proc.output())
-            assert wait_for(lambda: any(words in m for m in seen), liveness_s(0.2),
-                            session.executor), (words, seen[-3:], proc.output())
+            assert wait_for(lambda: any('reached t_end' in m for m in seen), liveness_s(0.2),
+                            session.executor), (seen[-3:], proc.output())
             session.spin_for(0.5)   # the logger's failure came ~2 s late: give it room
             assert is_alive(proc), proc.output()
         assert 'Logger severity cannot be changed' not in proc.output()
     finally:
         session.node.destroy_subscription(sub)
         proc.stop()
+    node = KinematicsNode(context=ros_context, parameter_overrides=[
+        Parameter('discovery_hold_s', value=0.0)])
+    try:
+        for why, error in (('finished', False), ('cannot place', True), ('finished', False),
+                           ('cannot place', True)):
+            node._stop(why, error=error)        # raised ValueError at the second severity
+            assert node._stopped and node._stop_state == (why if error else 'finished')
+    finally:
+        node.destroy_node()

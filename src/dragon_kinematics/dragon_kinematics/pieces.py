@@ -92,7 +92,7 @@ class SpiralSpec:
     r = 2 m) to ring 1 (r = 1 m): on the +x axis both times, native parameter falling.
 
     >>> rows = piece_rows([SpiralSpec((0.0, 0.0), 1.0, 4.0 * math.pi, 2.0 * math.pi)])
-    >>> rows['start_point'][0].round(12).tolist(), rows['sign'].tolist()
+    >>> (rows['start_point'][0].round(12) + 0.0).tolist(), rows['sign'].tolist()
     ([2.0, 0.0], [-1.0])
     """
 

@@ -146,8 +146,9 @@ class Route:
         to the centre has s = 0 at the centre and extends without end behind.
 
         >>> coil = Route.from_specs([SpiralSpec((0.0, 0.0), 1.0, math.inf, 0.0)])
-        >>> coil.s_min, coil.s_max, coil.position(-math.pi).round(12).tolist()
-        (-inf, 0.0, [-0.5, 0.0])
+        >>> ring = float(spiral.arc_length(2.0 * math.pi, 1.0 / (2.0 * math.pi)))
+        >>> coil.s_min, coil.s_max, (coil.position(-ring).round(12) + 0.0).tolist()
+        (-inf, 0.0, [1.0, 0.0])
         """
         return cls(piece_rows(specs), _BUILD)
 

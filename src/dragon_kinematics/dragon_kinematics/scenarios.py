@@ -137,9 +137,9 @@ def coil_in_route(pitch: float) -> Route:
     s = 0 at the centre, s = -L(theta) at theta (``spiral.arc_length``).
 
     >>> route = coil_in_route(0.55)
-    >>> route.position(-float(spiral.arc_length(32.0 * math.pi, 0.55 / (2.0 * math.pi))))
-    ... # doctest: +NORMALIZE_WHITESPACE
-    array([8.8, 0. ])
+    >>> ring_16 = float(spiral.arc_length(32.0 * math.pi, 0.55 / (2.0 * math.pi)))
+    >>> (route.position(-ring_16).round(9) + 0.0).tolist()
+    [8.8, 0.0]
     """
     return Route.from_specs([SpiralSpec((0.0, 0.0), pitch, math.inf, 0.0)])
 

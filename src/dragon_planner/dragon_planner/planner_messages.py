@@ -11,7 +11,7 @@ from dragon_msgs.msg import ArcSegment, TurnaroundPlan
 from dragon_ros.state_messages import state_to_msg
 
 from .pitch_search import coil_in_duration
-from .turnaround_search import check_design
+from .turnaround_verdict import check_design
 
 __all__ = ['arc_msgs', 'dragon_plan_message', 'fill_coil_in_limit', 'fill_first_contact',
            'fill_max_head_speed', 'fill_path_head_speed', 'fill_plan', 'fill_search_pitch',

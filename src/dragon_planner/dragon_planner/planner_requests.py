@@ -20,14 +20,12 @@ import math
 import numbers
 
 from dragon_kinematics import contest
-from dragon_kinematics.arguments import positive
+from dragon_kinematics.arguments import positive, shown
 from dragon_kinematics.bench import BenchGeometry
 from dragon_kinematics.inputs import COIL_IN_PITCH, GA_GENERATIONS, GA_POPULATION, HEAD_SPEED
 from dragon_kinematics.inputs import PITCH, PITCH_TOLERANCE, RADIUS_RATIO, SCENARIO_TIME
 from dragon_kinematics.inputs import SPEED_LIMIT, TURNAROUND_PITCH, TURNAROUND_RADIUS
 from dragon_kinematics.inputs import WINDOW_SPAN
-from dragon_kinematics.arguments import shown
-
 from dragon_kinematics.turnaround_shape import default_sweeps, TurnaroundShape
 
 from .genetic import GAConfig

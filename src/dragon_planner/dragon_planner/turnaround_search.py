@@ -12,15 +12,8 @@ is the answer (the contest's: 13.621245 m, continuous and collision-free over th
 ``can_shorten`` False; the GA does not run).
 
 The shortest two-arc curve over a box of designs without the GA (``method='bound'``, the
-default when the entry radius is free): L grows strictly with r_e and not with the ratio, so
-over entry_bounds [a, b] x ratio_bounds (1) any feasible design with r_e = a is optimal, one
-evaluation proves it (tried at the requested ratio, then at RATIO_GRID ratios across
-ratio_bounds); (2) otherwise the optimum is L(r*), r* the least feasible entry radius over the
-ratios: at a fixed ratio feasibility is a threshold in r_e on every scan we made (infeasible
-below, feasible above: the arcs only tighten as r_e falls), and bisection finds it to
-ENTRY_TOLERANCE, a length within 4e-5 m. Moving the tangent points inward shortens the turn
-until the chain stops moving continuously, long before any contact: at k = 2 below
-r_e = 4.2772 m, at k = 1 below ~2.9 m (about 8.6 m instead of 13.62 m).
+default when the entry radius is free; ``turnaround_bound``, proven optimal at the lower entry
+bound).
 
 The genetic algorithm (``method='ga'``, ``genetic.minimize``; the genome is the entry radius
 and the n - 1 radius ratios) searches every other request: a third arc makes the length depend
@@ -131,7 +124,7 @@ class _Evaluations:
         return self.cache[key]
 
 
-def plan_turnaround(request=None, geometry=None, on_generation: OnGeneration = None,
+def plan_turnaround(request=None, on_generation: OnGeneration = None,
                     should_stop: StopCheck = None, verify: bool = True,
                     verify_stop: StopCheck = None, designs: Optional[DesignCache] = None,
                     method: str = 'auto', **arguments) -> TurnaroundDesign:
@@ -141,11 +134,8 @@ def plan_turnaround(request=None, geometry=None, on_generation: OnGeneration = N
     Parameters
     ----------
     request : planner_requests.TurnaroundRequest, optional
-        The checked request; else built from ``arguments`` (``turnaround_request``: pitch,
-        turnaround_radius, radius_ratio or radius_ratios, sweep_weights, population,
-        generations, seed, entry_bounds, ratio_bounds, penalty_weight, window, config).
-    geometry : BenchGeometry, optional
-        The benches (the request's by default).
+        The checked request (its benches too); else built from ``arguments``
+        (``turnaround_request``: pitch, radius_ratio(s), sweep_weights, geometry...).
     on_generation, should_stop : callable, optional
         ``on_generation(generation, best_length m, best_fitness m)`` after each generation
         (once, generation 0, for a seed_optimal answer); ``should_stop()``: a stop check
@@ -174,8 +164,8 @@ def plan_turnaround(request=None, geometry=None, on_generation: OnGeneration = N
 
     Examples
     --------
-    The length of two tangent arcs does not depend on their ratio, so the requested contest
-    design (feasible) is the answer: 13.621245 m (the closed form in test_turnaround_ga.py):
+    Two tangent arcs' length does not depend on their ratio, so the requested contest design
+    (feasible) is the answer: 13.621245 m (the closed form in test_turnaround_search.py):
 
     >>> design = plan_turnaround(population=3, generations=1, verify=False)
     >>> round(design.total_length, 6), design.entry_radius, design.seed_optimal
@@ -183,13 +173,10 @@ def plan_turnaround(request=None, geometry=None, on_generation: OnGeneration = N
 
     """
     request = turnaround_request(**arguments) if request is None else request
-    if method not in ('auto', 'bound', 'ga'):
-        raise ValueError(f"method must be one of ('auto', 'bound', 'ga'), got {method!r}")
-    if method == 'bound' and not request.ratio_free:
-        raise ValueError('the bound method needs two arcs (a third makes the length depend on '
-                         'the ratios): use method ga')
-    search = _Planning(request, request.geometry if geometry is None else geometry, verify,
-                       verify_stop, on_generation, designs)
+    if method not in ('auto', 'bound', 'ga') or (method == 'bound' and not request.ratio_free):
+        raise ValueError(f"method must be one of ('auto', 'bound', 'ga') ('bound': two arcs, a "
+                         f'third makes the length depend on the ratios), got {method!r}')
+    search = _Planning(request, request.geometry, verify, verify_stop, on_generation, designs)
     answer = search.requested_answer()      # outside should_stop: a stop answers at least it
     if answer is not None:
         return answer

@@ -112,6 +112,7 @@ def check_design(pitch, shape, geometry, designs=None):
     from them (the planner node's start-up plan).
 
     >>> from dragon_kinematics.bench import BenchGeometry
+    >>> from dragon_kinematics.turnaround_shape import TurnaroundShape
     >>> design, free, checked = check_design(1.7, TurnaroundShape(4.5, (2.0,)), BenchGeometry())
     >>> design.penalty, free, checked[0]
     (0.0, True, -100.0)

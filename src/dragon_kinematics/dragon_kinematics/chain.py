@@ -133,14 +133,15 @@ def _verified(route, placed, d, converged, cols):
     ok = np.abs(f) <= (2e-11 * d_col) * (1.0 + d_col)
     back = ux * dpx[1:]
     back += uy * dpy[1:]
-    rear = route.rows(row[1:])
+    rows = route.rows(row)              # one int when every handle is on one row
+    rear = rows if isinstance(rows, int) else row[1:]
     ok &= route.sign[rear] * back > 0.0
     ok &= s[1:] <= s[:-1] - d_col * (1.0 - 1e-12)
     ok &= converged[None, :]
     with np.errstate(invalid='ignore'):
-        tv = route.turning_at(row, p)
-    if isinstance(rear, int):
-        limit = _ARC_LIMIT if route._kind[rear] == ARC else TURN_LIMIT
+        tv = route.turning_at(rows, p)
+    if isinstance(rows, int):
+        limit = _ARC_LIMIT if route._kind[rows] == ARC else TURN_LIMIT
     else:
         limit = np.where((row[1:] == row[:-1]) & (route._kind[rear] == ARC), _ARC_LIMIT,
                          TURN_LIMIT)

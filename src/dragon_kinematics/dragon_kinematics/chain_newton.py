@@ -36,7 +36,7 @@ def _is(value, constant):
 
 def polar_flags(coef):
     """Return which terms of ``polar_xy`` vanish: (rho0 == 0, centre == 0, omega == 1)."""
-    cx, cy, rho0, _, _, omega = coef
+    cx, cy, rho0, _, _, omega = coef[:6]
     return _is(rho0, 0.0), _is(cx, 0.0) and _is(cy, 0.0), _is(omega, 1.0)
 
 
@@ -48,7 +48,7 @@ def polar_xy(coef, p, c, s, out=None, work=None, flags=None):
     ``work`` (2 arrays) of p's shape may be given to reuse memory; ``flags``: ``polar_flags``
     of coef, if known.
     """
-    cx, cy, rho0, rho1, _, omega = coef
+    cx, cy, rho0, rho1, _, omega = coef[:6]
     if out is None:
         out = tuple(np.empty(p.shape) for _ in range(4))
         work = (np.empty(p.shape), np.empty(p.shape))
@@ -151,17 +151,23 @@ def _sag(route, idx, p, d_col):
 
 
 def _starting_guess(route, s0, d):
-    """Return (idx, p): handles at the arc-length guess, corrected for each chord's sag."""
+    """
+    Return (idx, p, coef): the handles at the arc-length guess, corrected for each chord's sag.
+
+    coef: ``gather`` of the rows' constants per handle, the polar form and the native range.
+    """
     s_guess = s0[None, :] - np.concatenate(([0.0], np.cumsum(d)))[:, None]
     idx, p = route.native(s_guess, rough=True)
     p[0] = route.native(s0)[1]
     extra = _sag(route, idx, p, d[:, None])
-    polar = route.polar
-    rows = idx[1:]
-    rho = polar[2][rows] + polar[3][rows] * p[1:]
-    du_dp = np.sqrt(polar[3][rows] ** 2 + (polar[5][rows] * rho) ** 2) * route.sign[rows]
+    rows = route.rows(idx)
+    coef = gather(route.newton_table, idx, isinstance(rows, int))
+    rho0, rho1, omega, sign = (c if isinstance(rows, int) else c[1:]
+                               for c in (coef[2], coef[3], coef[5], coef[8]))
+    rho = rho0 + rho1 * p[1:]
+    du_dp = np.sqrt(rho1 * rho1 + (omega * rho) ** 2) * sign
     p[1:] -= extra / du_dp
-    return idx, p
+    return idx, p, coef[:8]
 
 
 class _Workspace:
@@ -251,13 +257,12 @@ class _LeftTheRow(Exception):
 
 def _outside(route, cols, single):
     """Return the handles (bool, (H, T')) that left their row, or None when none did."""
-    p, idx = cols.p, cols.idx
+    p, lo, hi = cols.p, cols.coef[6], cols.coef[7]
     if single:
-        lo, hi = route.p_lo[idx[0, 0]], route.p_hi[idx[0, 0]]
         if float(p.min()) < lo or float(p.max()) > hi:
             raise _LeftTheRow
         return None
-    out = (p < route.p_lo[idx]) | (p > route.p_hi[idx])
+    out = (p < lo) | (p > hi)
     return out if out.any() else None
 
 
@@ -268,7 +273,7 @@ def _relocate(route, cols, out):
     new_idx, new_p = route.native(s_out)
     cols.idx[out] = new_idx
     cols.p[out] = new_p
-    for row, tab in zip(cols.coef, polar):
+    for row, tab in zip(cols.coef, route.newton_table):
         row[out] = tab[new_idx]
     a_out = polar[4][new_idx] + polar[5][new_idx] * new_p
     cols.c[out] = np.cos(a_out)
@@ -295,18 +300,18 @@ def chain_newton(route, s0, d, max_iter=16):
     (columns that diverge or need more than ``max_iter`` steps are left to the caller's
     fallback).
     """
-    idx, p = _starting_guess(route, s0, d)
-    if int(idx.min()) == int(idx.max()):
+    idx, p, coef = _starting_guess(route, s0, d)
+    if np.ndim(coef[0]) == 0:
         try:
-            return _newton(route, idx, p.copy(), d, max_iter, True)
+            return _newton(route, idx, p.copy(), d, max_iter, coef)
         except _LeftTheRow:
-            pass
-    return _newton(route, idx, p, d, max_iter, False)
+            coef = gather(route.newton_table[:8], idx, False)
+    return _newton(route, idx, p, d, max_iter, coef)
 
 
-def _newton(route, idx, p, d, max_iter, single):
-    """Iterate ``chain_newton`` from (idx, p); ``single``: every handle on one row."""
-    coef = gather(route.polar, idx, single)
+def _newton(route, idx, p, d, max_iter, coef):
+    """Iterate ``chain_newton`` from (idx, p); coef: scalars when every handle is on one row."""
+    single = np.ndim(coef[0]) == 0
     a = coef[4] + coef[5] * p
     n_cols = p.shape[1]
     full = cols = _Columns(idx, p, np.cos(a), np.sin(a), coef, np.arange(n_cols))

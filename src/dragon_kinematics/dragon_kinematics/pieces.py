@@ -31,7 +31,7 @@ from .inputs import ARC_RADIUS, ARC_START_ANGLE, LINE_LENGTH, PATH_COORDINATE, S
 from .inputs import SPIRAL_THETA
 
 __all__ = ['ARC', 'ArcSpec', 'COLUMNS', 'JOINT_TOL', 'LINE', 'LineSpec', 'piece_rows',
-           'piece_spec', 'polyline_rows', 'SPIRAL', 'SpiralSpec']
+           'piece_spec', 'polyline_rows', 'SPIRAL', 'spiral_parts', 'SpiralSpec']
 
 LINE, ARC, SPIRAL = 0, 1, 2
 _KIND_NAMES = {LINE: 'LINE', ARC: 'ARC', SPIRAL: 'SPIRAL'}
@@ -321,3 +321,25 @@ def polyline_rows(xy):
             'ref_at_end': np.zeros(n, dtype=bool), 'kappa_max': zeros, 'turn_total': zeros,
             'start_point': xy[:-1], 'end_point': xy[1:], 'start_angle': angle,
             'end_angle': angle}
+
+
+def spiral_parts(kinds, spiral_rows, r):
+    """
+    Return [(where, k)]: which entries of rows ``r`` are on spiral rows, and those rows k.
+
+    ``kinds``: every row's kind; ``spiral_rows``: the spiral rows; ``r``: one row (int) or
+    rows (array). A few spiral rows come one at a time, each with its own scalar constants
+    (cheaper than gathering them per entry), many at once (k an array).
+
+    >>> kinds = np.array([LINE, SPIRAL, ARC, SPIRAL], dtype=np.int8)
+    >>> [(w.tolist(), k) for w, k in spiral_parts(kinds, np.array([1, 3]), np.array([1, 2]))]
+    [([True, False], 1), ([False, False], 3)]
+    """
+    if isinstance(r, int):
+        return [(Ellipsis, r)] if kinds[r] == SPIRAL else []
+    spirals = kinds[r] == SPIRAL
+    if not spirals.any():
+        return []
+    if spiral_rows.size <= 8:
+        return [(r == k, int(k)) for k in spiral_rows]
+    return [(spirals, r[spirals])]

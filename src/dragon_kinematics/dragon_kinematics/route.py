@@ -27,7 +27,7 @@ import numpy as np
 from . import spiral
 from .inputs import PATH_COORDINATE, PATH_LENGTH, PATH_PIECES, PATH_POSES
 from .pieces import (ARC, ArcSpec, JOINT_TOL, LINE, LineSpec, piece_rows, piece_spec,
-                     polyline_rows, SPIRAL, SpiralSpec)
+                     polyline_rows, SPIRAL, spiral_parts, SpiralSpec)
 from .turning import Turning
 
 __all__ = ['ARC', 'ArcSpec', 'JOINT_TOL', 'LINE', 'LineSpec', 'piece_of_row', 'piece_spec',
@@ -178,13 +178,17 @@ class Route:
         self._joints = self._s_start[1:].copy()
         # one piece from infinity (the contest's coil-in): every s is on row 1
         self._one_row = n == 1 and first_infinite
+        self._spiral_rows = np.flatnonzero(self._kind == SPIRAL)
+        #: signed curvature (1/m) of the rows of constant curvature (arcs; 0 elsewhere)
+        self._arc_curvature = np.where(self._kind == ARC, self.polar[5], 0.0)
         ref_at_end = np.concatenate(([False], table['ref_at_end']))
         # s of the native reference point: p = 0 on lines and arcs (the extension's p is s),
         # theta_ref on spirals (their start, or their end when they start at infinity)
         self._s_ref = np.where(ref_at_end, self._s_end, self._s_start)
         self._s_ref[0] = 0.0
         #: the turning prefix sums (``turning.Turning``)
-        self.turns = Turning(self._kind, self.sign, self.polar[5], table, first_infinite)
+        self.turns = Turning(self._kind, self.sign, self.polar[5], table, first_infinite,
+                             self._spiral_rows)
         self.has_corners = self.turns.has_corners
         self.length = self.s_max = float(self._s_end[-1])
         self.s_min = -math.inf
@@ -194,10 +198,12 @@ class Route:
         self.all_lines = bool((self._kind == LINE).all())
         self.max_abs_curvature = float(np.max(self._kappa_max))
         self._cos0, self._sin0 = np.cos(self.polar[4]), np.sin(self.polar[4])
+        #: what the chain's Newton gathers per handle: the polar form, the native range, sign
+        self.newton_table = np.vstack((self.polar, self.p_lo, self.p_hi, self.sign))
         for array in (self._kind, self.polar, self.p_lo, self.p_hi, self.sign, self._arc_ref,
                       self._kappa_max, self._abs_b, self._s_start, self._s_end, self._joints,
                       self._s_ref, self.kinds,
-                      self.start, self.end, self._cos0, self._sin0):
+                      self.start, self.end, self._cos0, self._sin0, self.newton_table):
             array.setflags(write=False)
 
     # --- native parameters ------------------------------------------------------------------
@@ -228,15 +234,20 @@ class Route:
             return np.ones(np.shape(s), dtype=np.intp)
         return np.searchsorted(self._joints, s, side='right')
 
-    @staticmethod
-    def rows(row):
+    def rows(self, row):
         """Return ``row`` as one int when every entry is the same row (scalar coefficients)."""
+        if self._one_row or isinstance(row, int):
+            return 1 if self._one_row else row
         row = np.asarray(row)
         if row.ndim == 0:
             return int(row)
         if row.size and int(row.min()) == int(row.max()):
             return int(row.flat[0])
         return row
+
+    def _spiral_parts(self, r):
+        """Return ``pieces.spiral_parts`` of rows r: [(where, k)] of the handles on spirals."""
+        return spiral_parts(self._kind, self._spiral_rows, r)
 
     def native(self, s, rough=False, row=None):
         """
@@ -248,36 +259,21 @@ class Route:
         s = np.asarray(s, dtype=float)
         row = self.locate(s) if row is None else row
         r = self.rows(row)
-        p = s - self._s_ref[r]
-        if isinstance(r, int):
-            if self._kind[r] == SPIRAL:
-                arc = np.asarray(self._arc_ref[r] + self.sign[r] * p)
-                p = spiral.unchecked_theta_from_arc_length(np.maximum(arc, 0.0, out=arc),
-                                                           self._abs_b[r], rough)
-            return row, p
-        spirals = self._kind[r] == SPIRAL
-        if spirals.any():
-            r = r[spirals]
-            arc = self._arc_ref[r] + self.sign[r] * p[spirals]
-            p[spirals] = spiral.unchecked_theta_from_arc_length(
-                np.maximum(arc, 0.0), self._abs_b[r], rough)
+        p = np.asarray(s - self._s_ref[r])
+        for where, k in self._spiral_parts(r):
+            arc = np.asarray(self._arc_ref[k] + self.sign[k] * p[where])
+            p[where] = spiral.unchecked_theta_from_arc_length(
+                np.maximum(arc, 0.0, out=arc), self._abs_b[k], rough)
         return row, p
 
     def s_of(self, row, p):
         """Return the arc length s (m) of native parameters p on rows ``row``."""
         p = np.asarray(p, dtype=float)
         r = self.rows(row)
-        if isinstance(r, int):
-            if self._kind[r] != SPIRAL:
-                return self._s_ref[r] + p
-            arc = spiral.unchecked_arc_length(p, self._abs_b[r])
-            return self._s_ref[r] + self.sign[r] * (arc - self._arc_ref[r])
-        s = self._s_ref[r] + p
-        spirals = self._kind[r] == SPIRAL
-        if spirals.any():
-            r = r[spirals]
-            arc = spiral.unchecked_arc_length(p[spirals], self._abs_b[r])
-            s[spirals] = self._s_ref[r] + self.sign[r] * (arc - self._arc_ref[r])
+        s = np.asarray(self._s_ref[r] + p)
+        for where, k in self._spiral_parts(r):
+            arc = spiral.unchecked_arc_length(p[where], self._abs_b[k])
+            s[where] = self._s_ref[k] + self.sign[k] * (arc - self._arc_ref[k])
         return s
 
     def points_at(self, row, p):
@@ -298,16 +294,9 @@ class Route:
         """Return the signed curvature (1/m, > 0 turning left) at native parameters p."""
         p = np.asarray(p, dtype=float)
         r = self.rows(row)
-        if isinstance(r, int):
-            if self._kind[r] == SPIRAL:
-                return self.sign[r] * spiral.curvature(p, self._abs_b[r])
-            return np.full(p.shape, self.polar[5][r])
-        kind = self._kind[r]
-        kappa = np.where(kind == ARC, self.polar[5][r], 0.0)
-        spirals = kind == SPIRAL
-        if spirals.any():
-            r = r[spirals]
-            kappa[spirals] = self.sign[r] * spiral.curvature(p[spirals], self._abs_b[r])
+        kappa = self._arc_curvature[r] + 0.0 * p
+        for where, k in self._spiral_parts(r):
+            kappa[where] = self.sign[k] * spiral.curvature(p[where], self._abs_b[k])
         return kappa
 
     # --- by arc length ----------------------------------------------------------------------

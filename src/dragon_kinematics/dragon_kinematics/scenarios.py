@@ -11,6 +11,7 @@ infinity to the centre; the spiral, the turnaround's arcs and the coil-out spira
 """
 
 from dataclasses import dataclass
+import functools
 import math
 from typing import Optional, Tuple
 
@@ -89,6 +90,13 @@ class Scenario:
     turnaround: Optional[TurnaroundCurve] = None
     rate_bounded: bool = False
 
+    @functools.cached_property
+    def links(self) -> np.ndarray:
+        """Return the link lengths (m, (H - 1,)) of the geometry, read-only."""
+        links = self.geometry.link_lengths()
+        links.setflags(write=False)
+        return links
+
     def head_s(self, t) -> np.ndarray:
         """Return the head arc length s (m) at times t (s), any shape, held at the end."""
         t = np.asarray(t, dtype=float)
@@ -104,9 +112,7 @@ class Scenario:
         (rigid links, along the tangents); 0 once the head is at the route's end.
         """
         times = np.asarray(times, dtype=float)
-        links = self.geometry.link_lengths()
-        if n_links is not None:
-            links = links[:n_links]
+        links = self.links if n_links is None else self.links[:n_links]
         placed = place_chain(self.route, self.head_s(times), links)
         moving = np.where(self.s_head0 + self.head_speed * times <= self.route.s_max,
                           self.head_speed, 0.0)
@@ -123,7 +129,12 @@ class Scenario:
             raise ValueError('times must be a scalar or a non-empty 1-D array')
         placed, signed = self.placement(times)
         heading = placed.positions[:-1] - placed.positions[1:]
-        segments = np.minimum(placed.piece, SEGMENT_SATURATION).astype(np.uint8)
+        rows = self.route.rows(placed.row)
+        if isinstance(rows, int):       # every handle on one piece
+            segments = np.full(placed.row.shape, min(max(rows - 1, 0), SEGMENT_SATURATION),
+                               dtype=np.uint8)
+        else:
+            segments = np.clip(placed.row - 1, 0, SEGMENT_SATURATION).astype(np.uint8)
         return ChainState(
             times=times, s=placed.s, positions=placed.positions,
             velocities=signed[..., None] * placed.tangents, speeds=np.abs(signed),

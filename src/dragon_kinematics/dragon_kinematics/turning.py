@@ -18,7 +18,7 @@ import math
 import numpy as np
 
 from . import spiral
-from .pieces import ARC, LINE, SPIRAL
+from .pieces import ARC, SPIRAL, spiral_parts
 
 __all__ = ['CORNER_TOL', 'MAX_SPREAD_ROWS', 'Turning']
 
@@ -40,8 +40,8 @@ class Turning:
 
     ``kind``, ``sign``, ``omega`` (n + 1,): the rows' kinds, directions of p and angular rates;
     ``table``: the pieces' row tables (``pieces.COLUMNS``); ``first_infinite``: the first
-    piece comes from infinity (measured from its end). ``has_corners``: a joint turns by more
-    than ``CORNER_TOL``.
+    piece comes from infinity (measured from its end); ``spiral_rows``: the spiral rows.
+    ``has_corners``: a joint turns by more than ``CORNER_TOL``.
 
     A right angle after 3 m: 0 before the corner, pi / 2 from it on, either way counted.
 
@@ -51,8 +51,11 @@ class Turning:
     [0.0, 1.570796326795]
     """
 
-    def __init__(self, kind, sign, omega, table, first_infinite):
-        self._kind, self._sign, self._omega = kind, sign, omega
+    def __init__(self, kind, sign, omega, table, first_infinite, spiral_rows):
+        self._kind, self._sign, self._spiral_rows = kind, sign, spiral_rows
+        # the arcs' rate of turning per native parameter (their arc length), 0 elsewhere
+        self._rate = np.where(kind == ARC, omega, 0.0)
+        self._abs_rate = np.abs(self._rate)
         p_ref = np.concatenate(([0.0], table['p_ref']))
         self._tau_ref = np.where(kind == SPIRAL, spiral.tangent_angle(p_ref), 0.0)
         signed = np.zeros(table['kind'].size)
@@ -77,34 +80,19 @@ class Turning:
         for array in (self._tau_ref, self._tv_ref, self._sv_ref, self._sv_end):
             array.setflags(write=False)
 
-    def _within(self, r, p, code, absolute):
-        """
-        Return the turn (rad) since the reference of rows r (all of kind ``code``).
-
-        Signed, or counted positive along the motion (``absolute``: negative before a
-        reference at the row's end).
-        """
-        if code == ARC:
-            return (np.abs(self._omega[r]) if absolute else self._omega[r]) * p
-        turn = spiral.tangent_angle(p) - self._tau_ref[r]
-        return self._sign[r] * turn if absolute else turn
-
     def _sum(self, ref, row, p, absolute):
-        """Return ref[row] plus the turn within each row, |.| when ``absolute``."""
+        """
+        Return ref[row] plus the turn since each row's reference, |.| when ``absolute``.
+
+        Counted positive along the motion when ``absolute`` (negative before a reference at
+        the row's end); ``row``: one row (int) or rows of p's shape.
+        """
         p = np.asarray(p, dtype=float)
-        row = np.asarray(row)
-        if row.ndim == 0 or (row.size and row.min() == row.max()):
-            r = int(row.flat[0]) if row.size else 0
-            code = self._kind[r]
-            if code == LINE:
-                return np.full(p.shape, ref[r])
-            return ref[r] + self._within(r, p, code, absolute)
-        out = ref[row]
-        kind = self._kind[row]
-        for code in (ARC, SPIRAL):
-            mask = kind == code
-            if mask.any():
-                out[mask] += self._within(row[mask], p[mask], code, absolute)
+        rate = self._abs_rate if absolute else self._rate
+        out = np.asarray(ref[row] + rate[row] * p)
+        for where, k in spiral_parts(self._kind, self._spiral_rows, row):
+            turn = spiral.tangent_angle(p[where]) - self._tau_ref[k]
+            out[where] += self._sign[k] * turn if absolute else turn
         return out
 
     def absolute(self, row, p):

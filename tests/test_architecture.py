@@ -230,3 +230,84 @@ def test_the_check_catches_imports_against_the_direction(tmp_path):
     # recorder.
     assert pure_glue(tmp_path) == {'dragon_ros.graph_names', 'dragon_ros.params_layers',
                                    'dragon_ros.parameters'}
+
+
+def module_graph(src=SRC):
+    """Return {module: the project modules it imports}, every import counted (also local)."""
+    modules = {}
+    for package_dir in sorted(p for p in Path(src).iterdir() if (p / p.name).is_dir()):
+        for path in sorted((package_dir / package_dir.name).rglob('*.py')):
+            name = '.'.join(path.relative_to(package_dir).with_suffix('').parts)
+            modules[name[:-len('.__init__')] if name.endswith('.__init__') else name] = path
+    graph = {}
+    for name, path in modules.items():
+        package_dir = Path(src) / name.split('.')[0]
+        targets = set()
+        for imported in imports_of(path, package_dir):
+            while imported and imported not in modules:     # 'pkg.mod.name' -> 'pkg.mod'
+                imported = imported.rpartition('.')[0]
+            if imported and imported != name and imported != name.split('.')[0]:
+                targets.add(imported)
+        graph[name] = targets
+    return graph
+
+
+def import_cycles(graph):
+    """Return the strongly connected components of more than one module (Tarjan), sorted."""
+    index, low, stack, on_stack, found = {}, {}, [], set(), []
+
+    def visit(node):
+        index[node] = low[node] = len(index)
+        stack.append(node)
+        on_stack.add(node)
+        for target in sorted(graph.get(node, ())):
+            if target not in index:
+                visit(target)
+                low[node] = min(low[node], low[target])
+            elif target in on_stack:
+                low[node] = min(low[node], index[target])
+        if low[node] == index[node]:
+            component = []
+            while True:
+                top = stack.pop()
+                on_stack.discard(top)
+                component.append(top)
+                if top == node:
+                    break
+            if len(component) > 1:
+                found.append(sorted(component))
+
+    for node in sorted(graph):
+        if node not in index:
+            visit(node)
+    return sorted(found)
+
+
+def test_no_import_cycle_counting_imports_inside_functions():
+    assert import_cycles(module_graph()) == []
+
+
+def test_the_cycle_check_sees_a_cycle_hidden_in_a_function(tmp_path):
+    package = tmp_path / 'dragon_kinematics' / 'dragon_kinematics'
+    package.mkdir(parents=True)
+    (package / '__init__.py').write_text('')
+    (package / 'scenarios.py').write_text('from .route import Route\n')
+    (package / 'route.py').write_text('def f():\n    from .scenarios import coil_in\n')
+    (package / 'chain.py').write_text('from .route import Route\n')
+    assert import_cycles(module_graph(tmp_path)) == [['dragon_kinematics.route',
+                                                      'dragon_kinematics.scenarios']]
+
+
+def private_imports(src=SRC):
+    """Return 'module imports private' for each import of another package's ``_`` module."""
+    found = []
+    for name, targets in module_graph(src).items():
+        for target in sorted(targets):
+            if (target.split('.')[0] != name.split('.')[0]
+                    and any(part.startswith('_') for part in target.split('.')[1:])):
+                found.append('%s imports %s' % (name, target))
+    return found
+
+
+def test_no_package_imports_another_packages_private_module():
+    assert private_imports() == []

@@ -78,14 +78,15 @@ from dragon_kinematics.scenarios import coil_in
 import numpy as np
 
 from ._least_clearance import min_clearance_over, MinClearance
-from ._search_grid import check_window, MIN_WIDTH, pair_clearance, phase_chunks, split_steps
+from ._search_grid import check_window, COARSE_TRAVEL, MIN_WIDTH, pair_clearance, phase_chunks
+from ._search_grid import split_steps
 from ._step_bound import step_lower_bound, Steps
 from ._swept_pairs import coarse_steps
 from .broad_phase import candidate_pairs
 from .sat import signed_clearance
 
-__all__ = ['coil_in_limit', 'CoilInLimitResult', 'ContactEvent', 'earliest_contact',
-           'first_contact_on_route', 'min_clearance_over', 'MinClearance']
+__all__ = ['COARSE_TRAVEL', 'coil_in_limit', 'CoilInLimitResult', 'ContactEvent',
+           'earliest_contact', 'first_contact_on_route', 'min_clearance_over', 'MinClearance']
 
 # Brackets are narrowed by halving to this width (s) before the root finder takes over.
 _BRACKET_WIDTH = 1e-3

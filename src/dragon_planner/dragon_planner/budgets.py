@@ -37,7 +37,7 @@ steps): beyond these counts the time bound and the cooperative stop hold them.
 
 import math
 
-from dragon_collision._search_grid import COARSE_TRAVEL
+from dragon_collision.contact_search import COARSE_TRAVEL
 from dragon_kinematics import contest, spiral
 from dragon_kinematics.bench import BenchGeometry
 from dragon_kinematics.request_budget import Estimate, PLACEMENT_BYTES

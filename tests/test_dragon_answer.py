@@ -64,6 +64,38 @@ def s_curve_length(pitch=1.7, radius=4.5):
     return r * math.acos(float(np.clip(-n @ w, -1.0, 1.0)))
 
 
+def arcs_turnaround(ratios, pitch=1.7, radius=4.5):
+    """Return (length, radii) of the turnaround of len(ratios) + 1 arcs, solved independently.
+
+    The arcs' radii are ``ratios + (1,)`` times r; the first n - 1 share a clockwise sweep s,
+    the last turns back by s, and the end must be the entry point reflected through the
+    centre (the coil-out's entry).  mpmath solves the two closure equations for (r, s).
+    """
+    b = pitch / (2 * math.pi)
+    theta = radius / b
+    ax, ay = radius * math.cos(theta), radius * math.sin(theta)
+    heading = math.atan2(-(math.sin(theta) + theta * math.cos(theta)),
+                         -(math.cos(theta) - theta * math.sin(theta)))   # coiling in
+    count = len(ratios) + 1
+    weights = [-1.0 / (count - 1)] * (count - 1) + [1.0]
+    factors = list(ratios) + [1.0]
+
+    def miss(r, s):
+        x, y, h = mpmath.mpf(ax), mpmath.mpf(ay), mpmath.mpf(heading)
+        for factor, weight in zip(factors, weights):
+            sweep = weight * s
+            curvature = mpmath.sign(sweep) / (factor * r)
+            x += (mpmath.sin(h + sweep) - mpmath.sin(h)) / curvature
+            y -= (mpmath.cos(h + sweep) - mpmath.cos(h)) / curvature
+            h += sweep
+        return x + ax, y + ay
+
+    with mpmath.workdps(30):
+        r, s = mpmath.findroot(miss, (1.0, 3.0))
+    radii = [float(f * r) for f in factors]
+    return sum(R * abs(w) * float(s) for R, w in zip(radii, weights)), radii
+
+
 @pytest.fixture(scope='module')
 def answered(tmp_path_factory):
     out = tmp_path_factory.mktemp('answers')
@@ -127,6 +159,32 @@ def test_q5_max_head_speed(answered):
     _, text = answered
     speed, handle = number(r'q5: maximum head speed (\S+) m/s \(handle (\d+)', text)
     assert abs(speed - MAX_HEAD_SPEED_M_S) <= 1e-6 and handle == 3
+
+
+@pytest.mark.parametrize('ratios', ['1.5', '2,3'])
+def test_q4_plans_the_turnaround_shape_asked_for(tmp_path, ratios):
+    done = run('q4', '--out', str(tmp_path), '--radius-ratios', ratios, timeout=120.0)
+    assert done.returncode == 0, done.stderr
+    asked = tuple(float(v) for v in ratios.split(','))
+    length, radii = arcs_turnaround(asked)
+    printed = number(r'q4: .*length (\S+) m \(', done.stdout)
+    assert abs(printed[0] - length) <= 1e-6
+    shown = [float(v) for v in re.findall(r'R\d = (\S+) m', done.stdout)]
+    assert np.allclose(shown, radii, atol=1e-6)
+    if len(asked) == 1:     # two arcs: any ratio, the same length as the contest's closed form
+        assert abs(printed[0] - s_curve_length()) <= 1e-6
+
+
+@pytest.mark.parametrize('args, reason', [
+    (('--radius-ratios', '0'), '--radius-ratios[0]'),
+    (('--radius-ratios', '2,x'), 'not a comma-separated list'),
+    (('--sweep-weights', '1,-1'), '--sweep-weights needs --radius-ratios'),
+    (('--radius-ratios', '2', '--sweep-weights', '1,1'), 'sweep'),
+])
+def test_a_bad_turnaround_shape_is_refused_with_its_reason(args, reason):
+    done = run('q4', *args, timeout=60.0)
+    assert done.returncode == 2 and 'Traceback' not in done.stderr
+    assert reason in done.stderr, done.stderr
 
 
 @pytest.mark.parametrize('args', [(), ('q6',), ('q1', '--bogus'), ('all', '--out')])

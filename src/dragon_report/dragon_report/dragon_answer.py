@@ -2,16 +2,20 @@
 dragon_answer: one contest question per process, from the pure cores, without a ROS graph.
 
 Usage: ``dragon_answer {q1,q2,q3,q4,q5,all} [...] [--out DIR] [--overwrite] [--params FILE]
-[-p NAME:=VALUE]``.  Each question prints its answer for the dragon the parameters describe (the
-contest's without any; ``--params`` is a ROS 2 parameters file such as the graph reads, ``-p``
-one dragon key, both read by ``dragon_params``) and writes its contest files into DIR (default:
-the current folder):
+[-p NAME:=VALUE] [--radius-ratios R1,R2,... [--sweep-weights W1,W2,...]]``.  Each question
+prints its answer for the dragon the parameters describe (the contest's without any;
+``--params`` is a ROS 2 parameters file such as the graph reads, ``-p`` one dragon key, both
+read by ``dragon_params``) and writes its contest files into DIR (default: the current folder):
 
   q1  coil-in table 224 handles x 301 s      result1.xlsx, result1_位置.csv, result1_速度.csv
   q2  coil-in limit (first contact)          result2.xlsx, result2.csv
   q3  minimal pitch (Illinois root finder)   (no contest file)
   q4  turnaround S-curve and its table       result4.xlsx, result4_位置.csv, result4_速度.csv
   q5  maximum head speed                     (no contest file)
+
+``--radius-ratios`` gives the turnaround another shape for q4 and q5: n arcs whose radii are
+these ratios to the last arc's (``dragon_kinematics.turnaround_shape.TurnaroundShape``; the
+dragon's two arcs by default), ``--sweep-weights`` their signed sweeps.
 
 The answers are ``dragon_report.answers``' functions, the ones the main job's report calls;
 each question imports only the cores it needs (inside its function), so ``q1`` never loads the
@@ -106,11 +110,45 @@ def parse(argv):
                         help='replace existing contest files')
     add_dragon_options(
         parser, 'a ROS 2 parameters file describing the dragon (repeatable)')
+    parser.add_argument('--radius-ratios', metavar='R1,R2,...', type=_numbers,
+                        help="the turnaround's shape for q4 and q5: n arcs' radii relative to "
+                        "the last's (R_i / R_n, i < n); default: the dragon's two arcs")
+    parser.add_argument('--sweep-weights', metavar='W1,W2,...', type=_numbers,
+                        help='their signed sweeps relative to one another (negative: '
+                        'clockwise; n values summing to 0); default: the first n - 1 share a '
+                        'clockwise turn, the last turns back')
     args = parser.parse_args(argv)
     args.dragon = dragon_of_args(parser, args)
+    args.shape = _shape_of_args(parser, args)
     wanted = QUESTIONS if 'all' in args.questions else tuple(
         dict.fromkeys(args.questions))   # in the order given, once each
     return args, wanted
+
+
+def _numbers(text):
+    """Parse '2,3.5' into (2.0, 3.5) (argparse reports a ValueError as a usage error)."""
+    try:
+        return tuple(float(v) for v in text.split(','))
+    except ValueError:
+        raise argparse.ArgumentTypeError('not a comma-separated list of numbers: %r'
+                                         % text) from None
+
+
+def _shape_of_args(parser, args):
+    """Return the TurnaroundShape the options ask for, or None for the dragon's own."""
+    if args.radius_ratios is None:
+        if args.sweep_weights is not None:
+            parser.error('--sweep-weights needs --radius-ratios')
+        return None
+    from dragon_kinematics.inputs import RADIUS_RATIO
+    from dragon_kinematics.turnaround_shape import TurnaroundShape
+    try:
+        for i, ratio in enumerate(args.radius_ratios):
+            RADIUS_RATIO.check(ratio, '--radius-ratios[%d]' % i)
+        return TurnaroundShape(args.dragon.turnaround_radius, args.radius_ratios,
+                               args.sweep_weights or ())
+    except ValueError as error:
+        parser.error(str(error))
 
 
 def main(argv=None):
@@ -130,7 +168,7 @@ def main(argv=None):
                   % (out, error.strerror or error), file=sys.stderr)
             return 1
     from .answers import ReportConfig
-    config = ReportConfig(dragon=args.dragon).validate()
+    config = ReportConfig(dragon=args.dragon, turnaround_shape=args.shape).validate()
     if not args.dragon.is_contest():
         print("dragon: not the contest's: %s" % ', '.join(
             '%s %g (contest %g)' % d for d in args.dragon.differences()))

@@ -54,10 +54,10 @@ def test_node_stops_cleanly_on_a_signal(package, executable, name, sig, ros_node
 # each signal at a known moment (no timing involved).
 FINISHING = textwrap.dedent("""
     import sys, time
-    from dragon_ros.node_runner import run
+    from dragon_ros.node_runner import FinishesWork, run
     from rclpy.node import Node
 
-    class Finishing(Node):
+    class Finishing(Node, FinishesWork):
         def __init__(self):
             super().__init__('finishing')
             self.timer = self.create_timer(0.01, self.tick)

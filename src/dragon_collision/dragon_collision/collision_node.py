@@ -28,13 +28,13 @@ from dragon_msgs.msg import BenchContact, ContactArray, DragonState
 from dragon_ros import qos_overrides
 from dragon_ros.cdr import CdrError, decode_pose_array, decode_state_time
 from dragon_ros.diagnostics import collision_status, HARDWARE_ID, Updater
-from dragon_ros.node_runner import run
-from dragon_ros.parameters import declare, declare_dragon, warn_unknown_overrides
+from dragon_ros.node_runner import FinishesWork, run
+from dragon_ros.parameters import declare_dragon, ParameterTable, Setting
+from dragon_ros.parameters import warn_unknown_overrides
 from dragon_ros.publishing import publish, wait_acked
 from dragon_ros.sequence_gaps import TopicGaps
 from geometry_msgs.msg import PoseArray
 import numpy as np
-from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
@@ -54,7 +54,13 @@ WARN_PERIOD_S = 5.0
 SCENARIO_TIMES_KEPT = 64
 
 
-class CollisionNode(Node):
+PARAMETERS = ParameterTable(Setting(
+    'link_tolerance', 1e-3,
+    'Largest accepted error (m) of a handle-to-handle distance against the bench geometry',
+    1e-9, 1.0))
+
+
+class CollisionNode(Node, FinishesWork):
     """Adapter between PoseArray frames and the collision core."""
 
     def __init__(self, **kwargs):
@@ -62,10 +68,7 @@ class CollisionNode(Node):
         dragon = declare_dragon(self, DRAGON, Dragon)
         self._geometry = dragon.geometry
         self._links = self._geometry.link_lengths()
-        self._link_tolerance = declare(
-            self, 'link_tolerance', 1e-3,
-            'Largest accepted error (m) of a handle-to-handle distance against the bench geometry',
-            1e-9, 1.0)
+        self._params = PARAMETERS.declare(self)
         self.bad_frames = 0
         self._frames_seen = TopicGaps()
         self._scenario_times = OrderedDict()
@@ -82,7 +85,7 @@ class CollisionNode(Node):
         qos_overrides.subscription(self, PoseArray, 'handle_poses', self._on_poses,
                                    NEWEST_FRAME_QOS, raw=True)
         warn_unknown_overrides(self)   # after the endpoints: their qos_overrides exist now
-        self.add_on_set_parameters_callback(self._on_set_parameters)
+        PARAMETERS.watch(self, self._params)     # the tolerance applies from the next frame
         # Frames checked, duration of the last check (s), contacts and scenario time of the last.
         self._checked = {'frames': 0, 'seconds': None, 'contacts': 0, 'time': float('nan')}
         self._bad_reported = 0
@@ -94,13 +97,6 @@ class CollisionNode(Node):
         c = self._checked
         return collision_status(c['frames'], self.bad_frames, new, c['seconds'], c['contacts'],
                                 c['time'], self._frames_seen.lost, self._frames_seen.before_first)
-
-    def _on_set_parameters(self, parameters):
-        # The dragon's keys are read-only (rclpy refuses them): only the tolerance changes.
-        for parameter in parameters:
-            if parameter.name == 'link_tolerance':
-                self._link_tolerance = parameter.value
-        return SetParametersResult(successful=True)
 
     def _on_state(self, data):
         try:
@@ -135,7 +131,7 @@ class CollisionNode(Node):
             return
         links = np.hypot(*np.diff(positions[:, :2], axis=0).T)
         error = np.abs(links - self._links)
-        if error.max() > self._link_tolerance:
+        if error.max() > self._params.link_tolerance:
             worst = int(error.argmax())
             self._bad_frame('handles %d and %d are %.6f m apart, bench %d needs %.6f m: is the '
                             'bench geometry the same as the publisher’s?'

@@ -34,15 +34,14 @@ from dragon_ros.cdr import encode_dragon_state, encode_pose_array
 from dragon_ros.diagnostics import HARDWARE_ID, rate_status, RateMeter, Updater
 from dragon_ros.discovery_hold import DiscoveryHold, WAIT_MAX_S
 from dragon_ros.introspection import introspect
-from dragon_ros.node_runner import run
-from dragon_ros.parameters import declare, declare_dragon
+from dragon_ros.node_runner import FinishesWork, run
+from dragon_ros.parameters import declare_dragon, ParameterTable, Setting
 from dragon_ros.parameters import warn_unknown_overrides
 from dragon_ros.publishing import publish, wait_acked
 from dragon_ros.sim_clock import PlaybackClock
 from dragon_ros.state_messages import bench_markers, handle_yaw, state_table, state_to_msg
 from geometry_msgs.msg import PoseArray
 import numpy as np
-from rcl_interfaces.msg import SetParametersResult
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
@@ -71,63 +70,81 @@ POSE_QOS = qos_overrides.publisher_profile('handle_poses')
 MARKER_QOS = qos_overrides.publisher_profile('kinematics/markers')
 
 
-class KinematicsNode(Node):
+# The node's parameters: the live ones apply as they are set, a change of any other restarts
+# the playback from t_start (time_scale continues from where the playback is).
+PARAMETERS = ParameterTable(
+    Setting('scenario', 'coil_in', "Scenario to play: 'coil_in', 'turnaround' or 'path' (the "
+            'last path received on path or ~/set_path)', live=False),
+    Setting('publish_rate_hz', 10.0, 'Publishing rate (Hz)', 0.1, 2000.0, live=False),
+    Setting('time_scale', 1.0, 'Scenario seconds per second of the node clock', 0.0, 1000.0),
+    Setting('t_start', 0.0, 'Scenario time to start at (s), in %s; t_start = t_end = 0: default '
+            'window (coil_in %g..%g, turnaround %g..%g)' % ((SCENARIO_TIME.range_text(),)
+                                                           + DEFAULT_WINDOW['coil_in']
+                                                           + DEFAULT_WINDOW['turnaround']),
+            SCENARIO_TIME.low, SCENARIO_TIME.high, live=False),
+    Setting('t_end', 0.0, 'Scenario time to stop at (s), in %s' % SCENARIO_TIME.range_text(),
+            SCENARIO_TIME.low, SCENARIO_TIME.high, live=False),
+    Setting('loop', False, 'Start again at t_start after t_end'),
+    Setting('frame_id', 'dragon', 'Frame of all published poses'),
+    Setting('discovery_hold_s', 2.0, 'Seconds between start-up and the first frame, so that '
+            'running subscribers match first', 0.0, 60.0, read_only=True),
+    Setting('min_subscribers', 0, 'Hold the first frame until this many pose subscribers have '
+            'matched (at most %g s)' % WAIT_MAX_S, 0, 1000, read_only=True),
+    Setting('wait_for_readers', [], 'Node names (relative or absolute) whose pose subscriptions '
+            "must match before the first frame (at most %g s), e.g. ['collision', 'recorder']"
+            % WAIT_MAX_S, read_only=True),
+    Setting('publish_clock', False, 'Publish /clock = scenario seconds played (then this node '
+            'plays on its own steady clock and refuses use_sim_time)', read_only=True))
+
+
+class KinematicsNode(Node, FinishesWork):
     """Adapter between the kinematics core and ROS: parameters, timer, publishers, service."""
 
     def __init__(self, **kwargs):
         super().__init__(NAME, **kwargs)
-        self._lock = threading.Lock()
-        # Playback state is shared by the timer's thread and the parameter services' thread.
-        self._playback_lock = threading.Lock()
+        self._lock = threading.Lock()           # the scenario played: timer, services, sets
+        self._playback_lock = threading.Lock()  # the playback: timer and parameter sets
         # The dragon (benches, pitches, head speed...) is the graph's: read-only, one for all.
         self._dragon = declare_dragon(self, DRAGON, Dragon)
         self._route = None  # the RouteScenario of the last accepted path
-        self._scenario_name = declare(
-            self, 'scenario', 'coil_in', "Scenario to play: 'coil_in', 'turnaround' or 'path' "
-            '(the last path received on path or ~/set_path)')
-        self._rate_hz = declare(self, 'publish_rate_hz', 10.0, 'Publishing rate (Hz)', 0.1, 2000.0)
-        self._time_scale = declare(self, 'time_scale', 1.0,
-                                   'Scenario seconds per second of the node clock', 0.0, 1000.0)
-        self._t_start = declare(self, 't_start', 0.0,
-                                'Scenario time to start at (s), in %s; t_start = t_end = 0: '
-                                'default window (coil_in %g..%g, turnaround %g..%g)'
-                                % ((SCENARIO_TIME.range_text(),) + DEFAULT_WINDOW['coil_in']
-                                   + DEFAULT_WINDOW['turnaround']),
-                                SCENARIO_TIME.low, SCENARIO_TIME.high)
-        self._t_end = declare(self, 't_end', 0.0, 'Scenario time to stop at (s), in %s'
-                              % SCENARIO_TIME.range_text(), SCENARIO_TIME.low,
-                              SCENARIO_TIME.high)
-        self._loop = declare(self, 'loop', False, 'Start again at t_start after t_end')
-        self._frame_id = declare(self, 'frame_id', 'dragon', 'Frame of all published poses')
-        self._discovery_hold_s = declare(
-            self, 'discovery_hold_s', 2.0, 'Seconds between start-up and the first frame, so that '
-            'running subscribers match first', 0.0, 60.0, read_only=True)
-        self._min_subscribers = declare(
-            self, 'min_subscribers', 0, 'Hold the first frame until this many pose subscribers '
-            'have matched (at most %g s)' % WAIT_MAX_S, 0, 1000, read_only=True)
-        self._wait_for_readers = declare(
-            self, 'wait_for_readers', [], 'Node names (relative or absolute) whose pose '
-            'subscriptions must match before the first frame (at most %g s), e.g. '
-            "['collision', 'recorder']" % WAIT_MAX_S, read_only=True)
-        self._time = PlaybackClock(self, declare(
-            self, 'publish_clock', False, 'Publish /clock = scenario seconds played (then this '
-            'node plays on its own steady clock and refuses use_sim_time)', read_only=True))
-
-        self._validated = None
-        try:
-            self._commit(self._candidate([]))
-        except ValueError as error:
-            self.get_logger().error('refused the scenario parameters at start: %s; playing the '
-                                    'default coil_in scenario' % error)
-            self._scenario_name, self._t_start, self._t_end = 'coil_in', 0.0, 0.0
-            self._commit(self._candidate([]))
-            self.set_parameters([Parameter('scenario', value='coil_in'),
-                                 Parameter('t_start', value=0.0), Parameter('t_end', value=0.0)])
-
+        self._params = PARAMETERS.declare(self)
+        self._time = PlaybackClock(self, self._params.publish_clock)
+        self._start_scenario()
         # Hot topics: the user may override their QoS (a bad override stops the start).
         self._pose_pub = qos_overrides.publisher(self, PoseArray, 'handle_poses', POSE_QOS)
         self._state_pub = qos_overrides.publisher(self, DragonState, 'dragon_state', POSE_QOS)
         self._marker_pub = qos_overrides.publisher(self, MarkerArray, '~/markers', MARKER_QOS)
+        self._create_services()
+        warn_unknown_overrides(self)
+        PARAMETERS.watch(self, self._params, self._candidate, self._apply)
+        # Frames on a group of their own: at a high rate the timer is always ready, and in the
+        # default group it would keep the parameter services waiting behind it.
+        self._timer_group = MutuallyExclusiveCallbackGroup()
+        self._timer = self._playback = None
+        self._frames = RateMeter()
+        self._add_diagnostics()
+        # Subscribers that are already running (recorder, collision) need a moment to discover a
+        # new (or restarted) publisher; frames published before they match are lost to them.
+        self._restart_playback(hold=self._params.discovery_hold_s > 0.0)
+        name, window, scenario = self._playing
+        self.get_logger().info(
+            "playing '%s' (pitch %.4g m, head speed %.4g m/s) t = %g .. %g s at %g Hz, x%g"
+            % (name, scenario.pitch, scenario.head_speed, window[0], window[1],
+               self._params.publish_rate_hz, self._params.time_scale))
+
+    def _start_scenario(self):
+        """Play the scenario the parameters give, or the default coil-in if they are refused."""
+        try:
+            self._commit(self._candidate(self._params))
+        except ValueError as error:
+            self.get_logger().error('refused the scenario parameters at start: %s; playing the '
+                                    'default coil_in scenario' % error)
+            vars(self._params).update(scenario='coil_in', t_start=0.0, t_end=0.0)
+            self._commit(self._candidate(self._params))
+            self.set_parameters([Parameter('scenario', value='coil_in'),
+                                 Parameter('t_start', value=0.0), Parameter('t_end', value=0.0)])
+
+    def _create_services(self):
         self._service_group = MutuallyExclusiveCallbackGroup()
         self._get_state_srv = self.create_service(
             GetState, '~/get_state', self._on_get_state, callback_group=self._service_group)
@@ -136,27 +153,14 @@ class KinematicsNode(Node):
             callback_group=self._service_group)
         self._path_input = PathInput(self, self._dragon, self._play_route, self._service_group)
         introspect(self, [self._get_state_srv, self._table_srv, self._path_input.service])
-        warn_unknown_overrides(self)
-        # Frames on a group of their own: at a high rate the timer is always ready, and in the
-        # default group it would keep the parameter services waiting behind it.
-        self._timer_group = MutuallyExclusiveCallbackGroup()
-        self.add_on_set_parameters_callback(self._on_set_parameters)
-        self.add_post_set_parameters_callback(self._on_parameters_set)
-        self._timer = self._playback = None
-        self._frames = RateMeter()
+
+    def _add_diagnostics(self):
         self._diagnostics = Updater(self, HARDWARE_ID)
         self._diagnostics.add('playback', lambda: rate_status(
-            self._rate_hz, self._frames.rate_hz(), self._frames.count,
+            self._params.publish_rate_hz, self._frames.rate_hz(), self._frames.count,
             self._pose_pub.get_subscription_count(),
             'holding' if self._hold else self._stop_state if self._stopped else 'playing'))
         self._diagnostics.add('path', self._path_input.status)
-        # Subscribers that are already running (recorder, collision) need a moment to discover a
-        # new (or restarted) publisher; frames published before they match are lost to them.
-        self._restart_playback(hold=self._discovery_hold_s > 0.0)
-        self.get_logger().info(
-            "playing '%s' (pitch %.4g m, head speed %.4g m/s) t = %g .. %g s at %g Hz, x%g"
-            % (self._scenario_name, self._scenario.pitch, self._scenario.head_speed,
-               self._window[0], self._window[1], self._rate_hz, self._time_scale))
 
     # --- playback -------------------------------------------------------------------------
 
@@ -166,17 +170,17 @@ class KinematicsNode(Node):
             if self._timer is not None:
                 self.destroy_timer(self._timer)
             if self._playback is None:
-                self._playback = Playback(self._window, self._time_scale, self._loop,
-                                          self._time.now_s(), held=hold)
+                self._playback = Playback(self._playing[1], self._params.time_scale,
+                                          self._params.loop, self._time.now_s(), held=hold)
             else:
-                self._playback.restart(self._window, self._time.now_s(), held=hold)
+                self._playback.restart(self._playing[1], self._time.now_s(), held=hold)
             self._hold = DiscoveryHold(
-                self, self._pose_pub, self._discovery_hold_s, self._min_subscribers,
-                self._wait_for_readers) if hold else None
+                self, self._pose_pub, self._params.discovery_hold_s,
+                self._params.min_subscribers, self._params.wait_for_readers) if hold else None
             self._stopped = False
             self._stop_state = 'finished'
             self._last_marker = None
-            self._timer = self.create_timer(1.0 / self._rate_hz, self._on_timer,
+            self._timer = self.create_timer(1.0 / self._params.publish_rate_hz, self._on_timer,
                                             callback_group=self._timer_group,
                                             clock=self._time.clock)
 
@@ -207,7 +211,7 @@ class KinematicsNode(Node):
         if self._stopped or holding:
             return
         with self._lock:
-            scenario, geometry = self._scenario, self._dragon.geometry
+            scenario, geometry = self._playing[2], self._dragon.geometry
         try:
             state = scenario.state(np.array([t]))
         except ChainError as error:
@@ -228,15 +232,15 @@ class KinematicsNode(Node):
             self.get_logger().info(why)
 
     def _publish(self, state, t, geometry, stamp):
-        positions = state.positions[:, 0, :]
+        positions, frame_id = state.positions[:, 0, :], self._params.frame_id
         yaw = handle_yaw(positions)
         # The state goes first so that a subscriber of both has the scenario time of a frame
         # before its poses.
         publish(self, self._state_pub, encode_dragon_state(
-            stamp.sec, stamp.nanosec, self._frame_id, t, positions, yaw,
+            stamp.sec, stamp.nanosec, frame_id, t, positions, yaw,
             state.velocities[:, 0, :], state.speeds[:, 0], state.segments[:, 0]))
         publish(self, self._pose_pub, encode_pose_array(
-            stamp.sec, stamp.nanosec, self._frame_id, positions, yaw))
+            stamp.sec, stamp.nanosec, frame_id, positions, yaw))
         self._frames.tick()
         if self._marker_pub.get_subscription_count() == 0:
             return  # nobody looks: no marker work at all
@@ -245,32 +249,22 @@ class KinematicsNode(Node):
                 or (now - self._last_marker).nanoseconds * 1e-9 >= MARKER_PERIOD_S):
             self._last_marker = now
             publish(self, self._marker_pub, bench_markers(
-                positions, geometry, self._frame_id, stamp.sec, stamp.nanosec))
+                positions, geometry, frame_id, stamp.sec, stamp.nanosec))
 
     # --- parameters -----------------------------------------------------------------------
 
-    def _candidate(self, parameters):
-        """Return the settings ``parameters`` would give; raise ValueError if they are invalid."""
-        values = {p.name: p.value for p in parameters}
-        settings = {
-            'scenario': values.get('scenario', self._scenario_name),
-            't_start': values.get('t_start', self._t_start),
-            't_end': values.get('t_end', self._t_end),
-        }
-        window = scenario_window(settings['scenario'], settings['t_start'], settings['t_end'],
+    def _candidate(self, proposed):
+        """Return (name, window, scenario) the ``proposed`` values give; ValueError if refused."""
+        window = scenario_window(proposed.scenario, proposed.t_start, proposed.t_end,
                                  self._route)
-        scenario = build_scenario(settings['scenario'], self._dragon, self._route)
+        scenario = build_scenario(proposed.scenario, self._dragon, self._route)
         scenario.state(np.array([window[0]]))  # the chain must be placeable at the start
-        settings.update(window=window, scenario_object=scenario)
-        return settings
+        return proposed.scenario, window, scenario
 
-    def _commit(self, settings):
-        """Make validated settings (from ``_candidate``) the node's playback settings."""
+    def _commit(self, playing):
+        """Make (name, window, scenario) from ``_candidate`` what the node plays."""
         with self._lock:
-            self._scenario_name = settings['scenario']
-            self._t_start, self._t_end = settings['t_start'], settings['t_end']
-            self._window = settings['window']
-            self._scenario = settings['scenario_object']
+            self._playing = playing
 
     def _play_route(self, route):
         """Play ``route`` (a RouteScenario) from its first point; ValueError if refused."""
@@ -285,41 +279,19 @@ class KinematicsNode(Node):
                 self._route = previous
             raise ValueError(result.reason)
 
-    @staticmethod
-    def _key(parameters):
-        return tuple((p.name, repr(p.value)) for p in parameters)
-
-    def _on_set_parameters(self, parameters):
-        """Refuse a set that would leave the node unable to play (nothing changes then)."""
-        try:
-            settings = self._candidate(parameters)
-        except ValueError as error:
-            return SetParametersResult(successful=False, reason=str(error))
-        # Kept for the post-set callback of this same set: the scenario is not built twice.
-        self._validated = (self._key(parameters), settings)
-        return SetParametersResult(successful=True)
-
-    def _on_parameters_set(self, parameters):
-        """Commit an accepted set and restart playback from t_start."""
-        key, settings = self._validated or (None, None)
-        if key != self._key(parameters):
-            settings = self._candidate(parameters)
-        self._validated = None
-        self._commit(settings)
-        values = {p.name: p.value for p in parameters}
-        if 'time_scale' in values:  # a new speed (0: pause) continues from where playback is
-            self._time_scale = values['time_scale']
-            with self._playback_lock:
-                self._playback.set_scale(self._time_scale, self._time.now_s())
-        self._loop = self._playback.loop = values.get('loop', self._loop)
-        self._frame_id = values.get('frame_id', self._frame_id)
-        self._rate_hz = values.get('publish_rate_hz', self._rate_hz)
+    def _apply(self, changed, playing):
+        """After an accepted set: commit it; restart the playback if it changed what plays."""
+        self._commit(playing)
+        with self._playback_lock:
+            if 'time_scale' in changed:  # a new speed (0: pause) continues where playback is
+                self._playback.set_scale(changed['time_scale'], self._time.now_s())
+            self._playback.loop = self._params.loop
         # loop:=true after the playback reached t_end repeats it, as the stop message says.
-        repeat = values.get('loop') is True and self._stopped and self._stop_state == 'finished'
-        if repeat or set(values) - {'loop', 'frame_id', 'use_sim_time', 'time_scale'}:
+        repeat = changed.get('loop') is True and self._stopped and self._stop_state == 'finished'
+        if repeat or PARAMETERS.restarts(changed):
             self._restart_playback()
             self.get_logger().info("parameters changed: playing '%s' from t = %g s"
-                                   % (self._scenario_name, self._window[0]))
+                                   % (playing[0], playing[1][0]))
 
     # --- service --------------------------------------------------------------------------
 
@@ -327,7 +299,7 @@ class KinematicsNode(Node):
         try:
             state = self._state_for(request, MAX_TIMES_PER_REQUEST)
             stamp = self.get_clock().now().to_msg()
-            response.states = [state_to_msg(state, i, self._frame_id, stamp)
+            response.states = [state_to_msg(state, i, self._params.frame_id, stamp)
                                for i in range(state.times.size)]
             response.success = True
             response.message = ''
@@ -349,11 +321,13 @@ class KinematicsNode(Node):
 
     def _state_for(self, request, limit):
         """Core ChainState for a GetState(Table) request of at most ``limit`` times."""
-        name = request.scenario or self._scenario_name
         with self._lock:
-            own = (name == self._scenario_name and request.pitch in (0.0, self._scenario.pitch)
-                   and request.head_speed in (0.0, self._scenario.head_speed))
-            scenario = self._scenario if own else None
+            playing, scenario = self._playing[0], self._playing[2]
+        name = request.scenario or playing
+        own = (name == playing and request.pitch in (0.0, scenario.pitch)
+               and request.head_speed in (0.0, scenario.head_speed))
+        if not own:
+            scenario = None
         if scenario is None:
             scenario = request_scenario(name, request.pitch, request.head_speed, self._dragon,
                                         self._route)

@@ -47,8 +47,8 @@ from dragon_msgs.srv import PlanTurnaround, SearchPitch
 from dragon_ros import qos_overrides
 from dragon_ros.diagnostics import CallStats, HARDWARE_ID, services_status, Updater
 from dragon_ros.introspection import introspect
-from dragon_ros.node_runner import run
-from dragon_ros.parameters import declare, declare_dragon, declare_quantity
+from dragon_ros.node_runner import StopsWork, run
+from dragon_ros.parameters import declare_dragon, ParameterTable, Setting
 from dragon_ros.parameters import warn_unknown_overrides
 from dragon_ros.publishing import publish
 import rclpy
@@ -79,27 +79,30 @@ GA_SHARE_MIN = 0.5
 MIB = 2 ** 20
 
 
-class PlannerNode(Node):
+# Every parameter applies to the requests that come after it is set.
+PARAMETERS = ParameterTable(
+    Setting('request_timeout_s', 60.0, 'Time bound of one request (s)', 0.1, 3600.0),
+    Setting('request_memory_mb', 1024, 'Memory budget of one request (MiB)', 16, 1048576),
+    # The same ranges as a request's own fields (one table): a default no request could ask
+    # for would make every request that leaves the field at 0 fail.
+    Setting.of_quantity(GA_POPULATION, name='ga_population'),
+    Setting.of_quantity(GA_GENERATIONS, name='ga_generations'),
+    Setting('frame_id', 'dragon', 'Frame of the published plan'))
+
+
+class PlannerNode(Node, StopsWork):
     """Adapter between the planner's services and the pure planning cores."""
 
     def __init__(self, **kwargs):
         super().__init__(NAME, **kwargs)
-        self._timeout_s = declare(self, 'request_timeout_s', 60.0,
-                                  'Time bound of one request (s)', 0.1, 3600.0)
-        self._memory_mb = declare(self, 'request_memory_mb', 1024,
-                                  'Memory budget of one request (MiB)', 16, 1048576)
+        self._params = PARAMETERS.declare(self)
         # The services compute for the graph's dragon (read-only, the same for every node).
         self._dragon = declare_dragon(self, DRAGON, Dragon)
-        # The same ranges as a request's own fields (one table): a default no request could ask
-        # for would make every request that leaves the field at 0 fail.
-        self._population = declare_quantity(self, GA_POPULATION, name='ga_population')
-        self._generations = declare_quantity(self, GA_GENERATIONS, name='ga_generations')
         self._stopping = False
         self._in_flight = 0                 # callbacks running now (stop_work waits for them)
         self._idle = threading.Condition()
         self._throughput = measure_throughput()
-        self._frame_id = declare(self, 'frame_id', 'dragon', 'Frame of the published plan')
-        self.add_on_set_parameters_callback(self._on_set_parameters)
+        PARAMETERS.watch(self, self._params)   # every value applies to the next request
         self._plan_pub = qos_overrides.publisher(self, TurnaroundPlan, '~/plan', PLAN_QOS)
         # Designs evaluated and motions checked, reused by later requests and the start-up plan.
         self._designs = DesignCache()
@@ -126,22 +129,7 @@ class PlannerNode(Node):
                                                 callback_group=MutuallyExclusiveCallbackGroup())
         self.get_logger().info('planner ready (request time bound %g s, memory budget %d MiB, '
                                '%.3g handle placements/s)' % (
-                                   self._timeout_s, self._memory_mb, self._throughput))
-
-    def _on_set_parameters(self, parameters):
-        from rcl_interfaces.msg import SetParametersResult
-        for parameter in parameters:
-            if parameter.name == 'request_timeout_s':
-                self._timeout_s = parameter.value
-            elif parameter.name == 'request_memory_mb':
-                self._memory_mb = parameter.value
-            elif parameter.name == 'ga_population':
-                self._population = parameter.value
-            elif parameter.name == 'ga_generations':
-                self._generations = parameter.value
-            elif parameter.name == 'frame_id':
-                self._frame_id = parameter.value
-        return SetParametersResult(successful=True)
+                                   self._params.request_timeout_s, self._params.request_memory_mb, self._throughput))
 
     def _running(self):
         return not self._stopping and rclpy.ok(context=self.context)
@@ -172,20 +160,20 @@ class PlannerNode(Node):
                 self._idle.notify_all()
 
     def _budget(self):
-        return Budget(self._timeout_s, self._memory_mb * MIB, self._throughput,
-                      'request_timeout_s', 'request_memory_mb %d' % self._memory_mb)
+        return Budget(self._params.request_timeout_s, self._params.request_memory_mb * MIB, self._throughput,
+                      'request_timeout_s', 'request_memory_mb %d' % self._params.request_memory_mb)
 
     def _ga_deadline(self, args):
         """When the GA stops itself (see GA_SHARE_OF_BOUND): a predicate, no arguments."""
         reserve = budgets.ga_reserve_s(args, self._budget())
-        share = min(GA_SHARE_OF_BOUND, max(GA_SHARE_MIN, 1.0 - reserve / self._timeout_s))
-        return deadline_after(share * self._timeout_s)
+        share = min(GA_SHARE_OF_BOUND, max(GA_SHARE_MIN, 1.0 - reserve / self._params.request_timeout_s))
+        return deadline_after(share * self._params.request_timeout_s)
 
     def _bounded(self, name, work):
         """Run ``work`` on the worker ``name`` within the time bound; return (value, reason)."""
         started, value, reason, outcome = time.monotonic(), None, None, 'served'
         try:
-            value = self._workers[name].run(work, self._timeout_s, self._running)
+            value = self._workers[name].run(work, self._params.request_timeout_s, self._running)
         except Exception as error:  # noqa: B902 - a request must never kill the node
             reason, foreseen = describe_failure(error)
             outcome = 'timed_out' if isinstance(error, WorkerTimeout) else 'refused'
@@ -224,7 +212,7 @@ class PlannerNode(Node):
                                  args['turnaround_radius'])
 
     def _plan_turnaround(self, request, response):
-        args = turnaround_args(request, self._dragon, self._population, self._generations)
+        args = turnaround_args(request, self._dragon, self._params.ga_population, self._params.ga_generations)
         check('plan_turnaround', budgets.turnaround_estimate(args, self._budget()),
               self._budget())
         result = plan_turnaround(args, should_stop=self._ga_deadline(args),
@@ -236,7 +224,7 @@ class PlannerNode(Node):
         args = coil_in_limit_args(request, self._dragon)
         check('coil_in_limit', budgets.coil_in_limit_estimate(args), self._budget())
         result = coil_in_limit(**args)
-        return fill_coil_in_limit(result, response, self._frame_id, self._stamp())
+        return fill_coil_in_limit(result, response, self._params.frame_id, self._stamp())
 
     def _max_head_speed(self, request, response):
         args = max_head_speed_args(request, self._dragon)
@@ -267,7 +255,7 @@ class PlannerNode(Node):
     def _publish_plan(self, result, args):
         publish(self, self._plan_pub, plan_message(
             args.pitch, args.turnaround_radius, result.shape, result.arcs, result.total_length,
-            result.collision_free, self._frame_id, self._stamp()))
+            result.collision_free, self._params.frame_id, self._stamp()))
 
     def _publish_contest_plan(self):
         """
@@ -279,7 +267,7 @@ class PlannerNode(Node):
         self.destroy_timer(self._startup_timer)
         try:
             with stop_when(lambda: not self._running(), 'the planner is shutting down'):
-                plan = dragon_plan_message(self._dragon, self._frame_id, self._stamp(),
+                plan = dragon_plan_message(self._dragon, self._params.frame_id, self._stamp(),
                                            self._designs)
         except Interrupted:
             return
@@ -290,7 +278,7 @@ class PlannerNode(Node):
 
     def _on_goal(self, goal):
         try:
-            args = turnaround_args(goal, self._dragon, self._population, self._generations)
+            args = turnaround_args(goal, self._dragon, self._params.ga_population, self._params.ga_generations)
             check('plan_turnaround_action', budgets.turnaround_estimate(args, self._budget()),
                   self._budget())
         except ValueError as error:
@@ -303,8 +291,8 @@ class PlannerNode(Node):
             return self._run_goal(goal_handle)
 
     def _run_goal(self, goal_handle):
-        args = turnaround_args(goal_handle.request, self._dragon, self._population,
-                               self._generations)
+        args = turnaround_args(goal_handle.request, self._dragon, self._params.ga_population,
+                               self._params.ga_generations)
         past = self._ga_deadline(args)
 
         def on_generation(generation, best_length, best_fitness):

@@ -64,10 +64,9 @@ import time
 from dragon_ros import qos_overrides
 from dragon_ros.diagnostics import gaps_status, HARDWARE_ID, recorder_status, Updater
 from dragon_ros.errors import ConfigError, EXIT_NO_RESTART
-from dragon_ros.node_runner import run
+from dragon_ros.node_runner import FinishesWork, run
 from dragon_ros.parameters import warn_unknown_overrides
 from dragon_ros.sequence_gaps import GapTracker
-from rcl_interfaces.msg import SetParametersResult
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
@@ -77,7 +76,7 @@ from .bag_qos import offered_qos, subscription_qos
 from .bag_writer import BagSink, DiskFull
 from .decode_check import DecodeCheck, raw_channel, RAW_TYPE
 from .drain import drain
-from .recorder_settings import message_types, read_settings
+from .recorder_settings import message_types, PARAMETERS, read_settings
 from .service_events import bag_msgtype, ROS_TYPES_KEY
 
 __all__ = ['DRAGON_KEY', 'GAPS_KEY', 'RecorderNode', 'main']
@@ -89,7 +88,7 @@ GAPS_KEY = 'dragon_recorder_gaps'
 ACKED_WAIT_S = 2.0
 
 
-class RecorderNode(Node):
+class RecorderNode(Node, FinishesWork):
     """Raw subscriptions feeding one BagSink; ``finish()`` drains, stops them, closes the bag."""
 
     def __init__(self, **kwargs):
@@ -118,7 +117,7 @@ class RecorderNode(Node):
         warn_unknown_overrides(self)   # after the subscriptions: their qos_overrides exist now
         self._flush_timer = None
         self._set_flush_period(settings.flush_period_s)
-        self.add_on_set_parameters_callback(self._on_set_parameters)
+        PARAMETERS.watch(self, settings.values, apply=self._apply)
         self._updater = updater = Updater(self, HARDWARE_ID)
         updater.add('bag', lambda: recorder_status(
             {c.topic: c.count for c in self._sink.counts()}, self.bytes_written,
@@ -202,15 +201,13 @@ class RecorderNode(Node):
             self.destroy_timer(self._flush_timer)
         self._flush_timer = self.create_timer(seconds, self._flush) if seconds > 0.0 else None
 
-    def _on_set_parameters(self, parameters):
-        """Apply flush_period_s and drain_limit_s (rclpy refuses the read-only ones itself)."""
-        for parameter in parameters:
-            if parameter.name == 'flush_period_s':
-                self._set_flush_period(float(parameter.value))
-                self.get_logger().info('flush_period_s is now %g s' % parameter.value)
-            elif parameter.name == 'drain_limit_s':
-                self.drain_limit_s = float(parameter.value)
-        return SetParametersResult(successful=True)
+    def _apply(self, changed, _):
+        """flush_period_s and drain_limit_s apply at once (rclpy refuses the read-only ones)."""
+        if 'flush_period_s' in changed:
+            self._set_flush_period(float(changed['flush_period_s']))
+            self.get_logger().info('flush_period_s is now %g s' % changed['flush_period_s'])
+        if 'drain_limit_s' in changed:
+            self.drain_limit_s = float(changed['drain_limit_s'])
 
     def _flush(self):
         if self.ended is not None:
@@ -341,9 +338,8 @@ def main(args=None):
     def factory():
         built.append(RecorderNode())
         return built[-1]
-    factory.finish = RecorderNode.finish   # node_runner stops a node with finish() by flags
     try:
-        code = run(factory, 'recorder', args)
+        code = run(factory, 'recorder', args, node_type=RecorderNode)
     except DiskFull as full:   # before the first byte: no bag, no node to report from
         print('recorder: %s; not restarting: a restart would meet the same full disk'
               % full, file=sys.stderr, flush=True)

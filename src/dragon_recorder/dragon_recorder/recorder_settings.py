@@ -17,13 +17,14 @@ from ament_index_python.packages import get_package_share_directory
 from dragon_kinematics.dragon import Dragon
 from dragon_kinematics.inputs import DRAGON
 from dragon_ros.errors import ConfigError
-from dragon_ros.parameters import declare, declare_dragon, ParameterRefused
+from dragon_ros.parameters import declare_dragon, ParameterRefused, ParameterTable
+from dragon_ros.parameters import Setting
 
 from .bag_writer import make_typestore, STORAGES
 from .recorder_topics import DEFAULT_TOPICS, parse_topics
 from .service_events import register_srv
 
-__all__ = ['DRAIN_LIMIT_S', 'MSG_PACKAGES', 'Settings', 'default_bag_path', 'message_types',
+__all__ = ['DRAIN_LIMIT_S', 'MSG_PACKAGES', 'PARAMETERS', 'Settings', 'default_bag_path', 'message_types',
            'read_settings']
 
 MSG_PACKAGES = ('dragon_msgs',)
@@ -47,32 +48,34 @@ class Settings:
     flush_period_s: float
     drain_limit_s: float
     dragon: object
+    values: object      # the parameters as PARAMETERS.declare read them (for PARAMETERS.watch)
+
+
+# Read-only: each shapes the open bag and its subscriptions; the two periods apply live.
+PARAMETERS = ParameterTable(
+    Setting('bag_path', '', 'Bag directory; empty = dragon_bag_<UTC time>', read_only=True),
+    Setting('storage', 'mcap', "Storage plugin: 'mcap' or 'sqlite3'", read_only=True),
+    Setting('overwrite', False, 'Replace an existing bag directory at bag_path',
+            read_only=True),
+    Setting('topics', list(DEFAULT_TOPICS),
+            "Topics to record: 'name' or 'name:pkg/msg/Type[:durability]'", read_only=True),
+    Setting('flush_period_s', 1.0, 'Seconds between flushes to disk; 0 = only at close', 0.0,
+            3600.0),
+    Setting('drain_limit_s', DRAIN_LIMIT_S, 'Longest wait (s) after the stop signal for '
+            'messages already received by DDS', 0.0, 3600.0))
 
 
 def read_settings(node):
     """Declare the recorder's parameters on ``node``; return the Settings, or ConfigError."""
     try:
-        # Read-only: each shapes the open bag and its subscriptions.
-        bag_path = declare(node, 'bag_path', '', 'Bag directory; empty = dragon_bag_<UTC time>',
-                           read_only=True, strict=True)
-        storage = declare(node, 'storage', 'mcap', "Storage plugin: 'mcap' or 'sqlite3'",
-                          read_only=True, strict=True)
-        overwrite = declare(node, 'overwrite', False,
-                            'Replace an existing bag directory at bag_path', read_only=True,
-                            strict=True)
-        topics = declare(node, 'topics', list(DEFAULT_TOPICS),
-                         "Topics to record: 'name' or 'name:pkg/msg/Type[:durability]'",
-                         read_only=True, strict=True)
-        flush_period_s = declare(node, 'flush_period_s', 1.0,
-                                 'Seconds between flushes to disk; 0 = only at close',
-                                 low=0.0, high=3600.0, strict=True)
-        drain_limit_s = declare(
-            node, 'drain_limit_s', DRAIN_LIMIT_S, 'Longest wait (s) after the stop signal '
-            'for messages already received by DDS', low=0.0, high=3600.0, strict=True)
+        values = PARAMETERS.declare(node, strict=True)
         # The graph's dragon (the same keys as every node): the bag says what it recorded.
         dragon = declare_dragon(node, DRAGON, Dragon)
     except ParameterRefused as error:
         raise ConfigError(str(error)) from None
+    bag_path, storage, overwrite = values.bag_path, values.storage, values.overwrite
+    topics, flush_period_s, drain_limit_s = (values.topics, values.flush_period_s,
+                                             values.drain_limit_s)
     if storage not in STORAGES:
         raise ConfigError("storage must be one of %s, got '%s'"
                           % (', '.join(sorted(STORAGES)), storage))
@@ -81,7 +84,7 @@ def read_settings(node):
     except ValueError as error:
         raise ConfigError('topics: %s' % error) from None
     return Settings(bag_path or default_bag_path(), storage, overwrite, specs, flush_period_s,
-                    drain_limit_s, dragon)
+                    drain_limit_s, dragon, values)
 
 
 def message_types(specs):

@@ -1,6 +1,12 @@
 """
 ROS parameter helpers shared by the dragon's nodes (an adapter module: it imports rclpy).
 
+A node's parameters are a table (``ParameterTable`` of ``Setting`` rows: name, default,
+description, range, read-only, whether a new value applies live); one declare / validate /
+assign serves every node: ``declare`` reads them at start, ``watch`` validates a runtime set in
+rclpy's on-set callback (the node's own ``check`` may refuse it, nothing changes then) and
+assigns it in the post-set callback, as ros2/demos do.
+
 Every node declares its parameters with descriptors and ranges. A bad value given at start (out
 of range, wrong type) is refused with a reason and the default is kept, exactly as a bad runtime
 set is refused and leaves the node as it was. The dragon description is declared the same way by
@@ -8,10 +14,12 @@ every node (``declare_dragon``), so one shared YAML describes one dragon to them
 stops the node (``ConfigError``) instead of letting it compute for another dragon.
 """
 
+from dataclasses import dataclass
 import math
+from types import SimpleNamespace
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
-from rcl_interfaces.msg import ParameterType
+from rcl_interfaces.msg import ParameterType, SetParametersResult
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.parameter import Parameter
 
@@ -118,18 +126,11 @@ def _declare_given(node, name, value, default, desc, strict):
     return node.declare_parameter(name, value, desc, ignore_override=True).value
 
 
-def declare_quantity(node, quantity, read_only=False, strict=False, name=None):
-    """
-    Declare the parameter of one ``dragon_kinematics.inputs.Quantity``; return its value.
-
-    Its default, range and description come from the table, so the parameter accepts exactly
-    what a request field of the same meaning accepts; ``name`` (default: the quantity's) names
-    the parameter, e.g. 'ga_population' for the requests' 'population'.
-    """
-    unit = ' (%s)' % quantity.unit if quantity.unit else ''
-    return declare(node, name or quantity.name, quantity.default,
-                   '%s%s, in %s' % (quantity.description, unit, quantity.range_text()),
-                   quantity.low, quantity.high, read_only=read_only, strict=strict)
+def declare_quantity(node, quantity, read_only=False, strict=False):
+    """Declare the parameter of one ``dragon_kinematics.inputs.Quantity``; return its value."""
+    row = Setting.of_quantity(quantity, read_only=read_only)
+    return declare(node, row.name, row.default, row.description, row.low, row.high,
+                   read_only=read_only, strict=strict)
 
 
 def declare_dragon(node, quantities, dragon_type):
@@ -168,3 +169,114 @@ def warn_unknown_overrides(node):
         node.get_logger().warning(
             "parameter override '%s' is not a parameter of node '%s' and is ignored%s"
             % (name, node.get_name(), hint))
+
+
+@dataclass(frozen=True)
+class Setting:
+    """
+    One parameter of a node: its name, default, description and inclusive range.
+
+    ``read_only`` parameters are read at start only; ``live`` ones apply to the running node as
+    they are set, the others restart its work (the kinematics node's playback) when they change.
+    """
+
+    name: str
+    default: object
+    description: str
+    low: object = None
+    high: object = None
+    read_only: bool = False
+    live: bool = True
+
+    @classmethod
+    def of_quantity(cls, quantity, name=None, read_only=False, live=True):
+        """
+        The row of one ``dragon_kinematics.inputs.Quantity``: its default, range and meaning.
+
+        The parameter then accepts exactly what a request field of the same meaning accepts;
+        ``name`` (default: the quantity's) names it, e.g. 'ga_population' for 'population'.
+        """
+        unit = ' (%s)' % quantity.unit if quantity.unit else ''
+        return cls(name or quantity.name, quantity.default, '%s%s, in %s' % (
+            quantity.description, unit, quantity.range_text()), quantity.low, quantity.high,
+            read_only, live)
+
+
+class ParameterTable:
+    """
+    A node's parameters as data, declared, validated and assigned by one code path.
+
+    Parameters
+    ----------
+    *settings : Setting
+        The rows, in the order ``ros2 param list`` should show them.
+    """
+
+    def __init__(self, *settings):
+        self.settings = settings
+        self.names = frozenset(s.name for s in settings)
+
+    def declare(self, node, strict=False):
+        """
+        Declare every row on ``node``; return their values as a namespace (``values.name``).
+
+        A bad start-time value is refused with its reason and the default kept (``declare``);
+        with ``strict`` it raises ParameterRefused instead.
+        """
+        return SimpleNamespace(**{s.name: declare(
+            node, s.name, s.default, s.description, s.low, s.high, s.read_only, strict)
+            for s in self.settings})
+
+    def restarts(self, names):
+        """Whether setting ``names`` restarts the node's work (any row not ``live``)."""
+        return any(not s.live for s in self.settings if s.name in names)
+
+    def watch(self, node, values, check=None, apply=None):
+        """
+        Validate and assign the table's runtime sets on ``node``.
+
+        Parameters
+        ----------
+        node : rclpy.node.Node
+            The node whose parameters ``declare`` declared.
+        values : types.SimpleNamespace
+            What ``declare`` returned: updated in place once a set is accepted.
+        check : callable, optional
+            ``check(proposed)`` gets the values a set would give (a namespace) and raises
+            ValueError to refuse it (the reason reaches the caller); what it returns reaches
+            ``apply``, so work done to validate is not done twice.
+        apply : callable, optional
+            ``apply(changed, prepared)`` after the values are assigned: ``changed`` maps the
+            set's names of this table to their values.
+        """
+        pending = {}
+
+        def on_set(parameters):
+            changed = self._changed(parameters)
+            try:
+                prepared = check(self._proposed(values, changed)) if check else None
+            except ValueError as error:
+                return SetParametersResult(successful=False, reason=str(error))
+            pending['set'] = (tuple(changed.items()), prepared)
+            return SetParametersResult(successful=True)
+
+        def post_set(parameters):
+            changed = self._changed(parameters)
+            key, prepared = pending.pop('set', (None, None))
+            if key != tuple(changed.items()) and check:
+                prepared = check(self._proposed(values, changed))
+            vars(values).update(changed)
+            if apply:
+                apply(changed, prepared)
+
+        node.add_on_set_parameters_callback(on_set)
+        node.add_post_set_parameters_callback(post_set)
+
+    def _changed(self, parameters):
+        return {p.name: p.value for p in parameters if p.name in self.names}
+
+    @staticmethod
+    def _proposed(values, changed):
+        proposed = SimpleNamespace(**vars(values))
+        vars(proposed).update(changed)
+        return proposed

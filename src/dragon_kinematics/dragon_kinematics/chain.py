@@ -47,7 +47,6 @@ from .walk import walk_back
 __all__ = ['ChainError', 'ChainPlacement', 'place_chain', 'speeds_and_links', 'TURN_LIMIT']
 
 _MAX_COLUMNS = 1024          # frames solved together by one Newton (memory ~ 25 x H x this)
-_MAX_DEPTH = 12              # nested re-solves behind failing links, then link by link
 #: Largest turning (rad) of a link's stretch of path the certificate accepts: a right angle
 #: (with the round-off of a right-angle corner); on one arc, half a turn.
 TURN_LIMIT = 0.5 * math.pi + 1e-12
@@ -170,13 +169,14 @@ def _refresh(route, placed, cols):
     dpx[:, cols], dpy[:, cols] = deriv[..., 0], deriv[..., 1]
 
 
-def _repair(route, placed, d, ok, k_offset, cols, depth):
+def _repair(route, placed, d, ok, cols):
     """
     Re-place, in ``placed``, the columns whose links failed (in place).
 
-    Each bad column keeps its verified links before the first failing one k0, gets link k0
-    from the certified walk and the chain behind it solved again by ``_place`` (``_MAX_DEPTH``
-    levels, then link by link).
+    Each bad column keeps its verified links before the first failing one k0 and gets the
+    chain from there on link by link from the certified walk.  (Solving the chain behind k0
+    again by Newton was no faster on the contest's frames and up to 10x slower on paths
+    whose corners fail link after link, such as a zigzag.)
     """
     s = placed[0]
     px, py = placed[3], placed[4]
@@ -185,20 +185,12 @@ def _repair(route, placed, d, ok, k_offset, cols, depth):
     for k0 in np.unique(first[bad]):
         checkpoint()
         which = np.flatnonzero(bad & (first == k0))
-        front = np.stack((px[k0, which], py[k0, which]), axis=-1)
-        s[k0 + 1, which] = walk_back(route, s[k0, which], front, d[k0], k_offset + k0,
-                                     cols[which])
-        if k0 + 1 < d.size:
-            if depth < _MAX_DEPTH:
-                s[k0 + 1:, which] = _place(route, s[k0 + 1, which], d[k0 + 1:],
-                                           k_offset + k0 + 1, cols[which], depth + 1)[0]
-            else:
-                s[k0 + 1:, which] = _sequential(route, s[k0 + 1, which], d[k0 + 1:],
-                                                k_offset + k0 + 1, cols[which])
+        s[k0:, which] = _sequential(route, s[k0, which], d[k0:], k0, cols[which],
+                                    front=np.stack((px[k0, which], py[k0, which]), axis=-1))
         _refresh(route, placed, which)
 
 
-def _place(route, s0, d, k_offset, cols, depth=0):
+def _place(route, s0, d, cols):
     """Return (s, row, p, x, y, dx, dy), each (H, T), of the handles placed behind s0 (T,)."""
     row, p, px, py, dpx, dpy, converged = chain_newton(route, s0, d)
     with np.errstate(invalid='ignore'):
@@ -207,16 +199,23 @@ def _place(route, s0, d, k_offset, cols, depth=0):
     placed = (s, row, p, px, py, dpx, dpy)
     ok = _verified(route, placed, d, converged, cols)
     if not ok.all():
-        _repair(route, placed, d, ok, k_offset, cols, depth)
+        _repair(route, placed, d, ok, cols)
     return placed
 
 
-def _sequential(route, s0, d, k_offset, cols):
-    """Place the handles behind s0 (T,) link by link with the certified walk: s (H, T)."""
+def _sequential(route, s0, d, k_offset, cols, front=None):
+    """
+    Place the handles behind s0 (T,) link by link with the certified walk: s (H, T).
+
+    ``k_offset`` is the index of the handle at s0 (named in a ChainError), ``front`` its
+    points (T, 2) if known.
+    """
     out = np.empty((d.size + 1, s0.size))
     out[0] = s0
     for k in range(d.size):
-        front = route.evaluate(out[k])[1]
+        checkpoint()
+        if k or front is None:
+            front = route.evaluate(out[k])[1]
         out[k + 1] = walk_back(route, out[k], front, d[k], k_offset + k, cols)
     return out
 
@@ -276,7 +275,7 @@ def place_chain(route, s_head, link_lengths) -> ChainPlacement:
     for i in range(0, s0.size, _MAX_COLUMNS):
         checkpoint()
         cols = np.arange(i, min(i + _MAX_COLUMNS, s0.size))
-        parts.append(_place(route, s0[cols], d, 0, cols))
+        parts.append(_place(route, s0[cols], d, cols))
     if len(parts) == 1:
         s, row, p, px, py, dpx, dpy = parts[0]
     else:

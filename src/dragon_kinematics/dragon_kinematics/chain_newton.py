@@ -19,6 +19,8 @@ import math
 
 import numpy as np
 
+from .interrupt import checkpoint
+
 __all__ = ['chain_newton', 'polar_xy', 'rotate']
 
 
@@ -325,6 +327,7 @@ def _newton(route, idx, p, d, max_iter, coef):
     unit_omega = single and coef[5] == 1.0
     ws = None
     for _ in range(max_iter):
+        checkpoint()      # a stop reaches a Newton on thousands of frames within a step
         if ws is None:
             ws = _Workspace(cols.p.shape)
         delta, dx, dy = _step(cols, d2, ws, flags)

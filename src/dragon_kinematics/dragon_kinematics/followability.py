@@ -24,68 +24,109 @@ from .arguments import ChainError
 from .arguments import positive
 from .chain import check_links
 from .chain import place_chain
-from .chain import speeds_and_links
 from .chain import TURN_LIMIT
 from .interrupt import checkpoint
 
-__all__ = ['check_followable', 'Followability', 'handle_ratios']
+__all__ = ['check_followable', 'Followability', 'link_ratios']
 
 #: Placements one failing grid step of the certificate scan may spend halving (a true failure
 #: needs ~60: 30 levels, left half first)
 _BISECTION_BUDGET = 400
+#: Suspected leaps narrowed together (9 frames each, so ~2,300 frames a round at most).
+_CANDIDATES_AT_ONCE = 256
 
 
-def handle_ratios(placement):
+def link_ratios(placement, heads=None, head_speed=None):
     """
-    Return the signed handle speeds at unit head speed (H, T) of a ``ChainPlacement``.
+    Return each link's speed ratio (H - 1, T): handle k + 1's speed over handle k's.
 
-    Raises ChainError naming the frame
-    and handle where a link does not point forward at its rear handle (a degenerate root: the
-    speed is undefined there).
+    Parameters
+    ----------
+    placement : dragon_kinematics.chain.ChainPlacement
+        H handles in T frames.
+    heads, head_speed : array_like (T,) and float, optional
+        The frames' head positions (m) and the head speed (m/s), to name a failure's time.
+
+    Returns
+    -------
+    ndarray, shape (H - 1, T)
+        (T_k . u) / (T_k+1 . u), u = P_k - P_k+1 (d/dt |u|^2 = 0), signed.
+
+    Raises
+    ------
+    ChainError
+        Where a link does not point forward at its rear handle (T_k+1 . u <= 0: the speed is
+        undefined there), naming the earliest frame and its first such handle.
+
+    Examples
+    --------
+    On a circle every chord makes equal angles with the tangents at its ends:
+
+    >>> import math
+    >>> from dragon_kinematics.chain import place_chain
+    >>> from dragon_kinematics.route import ArcSpec, Route
+    >>> arc = Route.from_pieces([ArcSpec((0.0, 0.0), 4.0, 0.0, math.pi)])
+    >>> link_ratios(place_chain(arc, [10.0], [2.0, 3.0])).round(12).tolist()
+    [[1.0], [1.0]]
+
     """
-    tangents = placement.tangents
     u = placement.positions[:-1] - placement.positions[1:]
-    back = np.einsum('...i,...i->...', u, tangents[1:])
+    back = np.einsum('...i,...i->...', u, placement.tangents[1:])
     if not (back > 0.0).all():
-        k, j = np.argwhere(~(back > 0.0))[0]
-        raise ChainError(f'at time index {j} handle {k + 1}: the link to handle {k} does not '
-                         'point forward along the path (a turn the chain cannot follow)')
-    return speeds_and_links(placement.positions, tangents, 1.0)[0]
+        k, j = min(np.argwhere(~(back > 0.0)).tolist(), key=lambda kj: (kj[1], kj[0]))
+        when = (f't = {heads[j] / head_speed:.6g} s' if heads is not None
+                else f'time index {j}')
+        raise ChainError(f'at {when} handle {k + 1}: the link to handle {k} does not point '
+                         'forward along the path (a turn the chain cannot follow)')
+    return np.einsum('...i,...i->...', u, placement.tangents[:-1]) / back
 
 
-def _leap_candidates(s, ratios, h):
-    """Return (step j, handle k) pairs (sorted by j, then k) where a handle moved too far."""
-    jump = np.abs(np.diff(s, axis=1))
-    allowed = 2.0 * np.maximum(np.abs(ratios[:, :-1]), np.abs(ratios[:, 1:])) * h
-    allowed += 1e-9 * (1.0 + np.abs(s[:, 1:]))
-    k, j = np.nonzero(jump > allowed)
-    order = np.lexsort((k, j))
-    return j[order], k[order]
-
-
-def _bisect_leap(route, links, lo, hi, k):
+def _leap_links(s, ratios, tolerance_s=1e-9):
     """
-    Narrow a suspected leap of handle k on head positions [lo, hi] (m); (where, size) or None.
+    Return which handles (H - 1, T - 1) moved too far between neighbouring frames of ``s``.
 
-    Splits the interval in 8 and keeps the first part on which handle k still moves more than
-    twice its speed allows; a leap survives to a width of 1e-9 m of head travel, a fast but
-    continuous motion does not.
+    Handle k + 1 (row k) is suspect on step j when it moved more than twice what its link's
+    ratio allows for its front handle's own move: a handle that leaps is flagged by its own
+    link, and a fast front handle does not flag every handle behind it.
     """
-    d = links[:k]
-    while True:
+    moved = np.abs(np.diff(s, axis=-1))
+    allowed = 2.0 * np.maximum(np.abs(ratios[..., :-1]), np.abs(ratios[..., 1:])) * moved[:-1]
+    allowed += tolerance_s * (1.0 + np.abs(s[1:, ..., 1:]))
+    return moved[1:] > allowed
+
+
+def _bisect_leaps(route, links, lo, hi, k, head_speed):
+    """
+    Narrow suspected leaps of handles ``k`` (C,) on head intervals [lo, hi] (m), all at once.
+
+    Each round splits every interval in 8 and keeps its first part on which handle k still
+    moves more than twice what its link allows (``_leap_links``): a leap survives to a width
+    of 1e-9 m of head travel, a fast but continuous motion does not. Returns (where m, size
+    m), each (C,), NaN where the motion is continuous after all.
+    """
+    lo, hi = np.array(lo, dtype=float), np.array(hi, dtype=float)
+    where, size = np.full(lo.size, np.nan), np.full(lo.size, np.nan)
+    live = np.arange(lo.size)
+    d = links[:int(k.max())]
+    fractions = np.linspace(0.0, 1.0, 9)
+    while live.size:
         checkpoint()
-        heads = np.linspace(lo, hi, 9)
-        placement = place_chain(route, heads, d)
-        s, ratios = placement.s[k], np.abs(handle_ratios(placement)[k])
-        width = heads[1] - heads[0]
-        jumps = np.abs(np.diff(s)) > (2.0 * np.maximum(ratios[:-1], ratios[1:]) * width
-                                      + 1e-9 * (1.0 + np.abs(s[1:])))
-        if not jumps.any():
-            return None
-        i = int(np.argmax(jumps))
-        lo, hi = heads[i], heads[i + 1]
-        if hi - lo <= 1e-9 * (1.0 + abs(hi)):
-            return lo, abs(s[i + 1] - s[i])
+        heads = lo[live, None] + (hi[live] - lo[live])[:, None] * fractions
+        cols = np.arange(heads.size).reshape(heads.shape)
+        kk = k[live][:, None]
+        placement = place_chain(route, heads.ravel(), d)
+        ratios = link_ratios(placement, heads.ravel(), head_speed)
+        pair = np.stack((placement.s[kk - 1, cols], placement.s[kk, cols]))     # (2, L, 9)
+        jumps = _leap_links(pair, ratios[kk - 1, cols][None])[0]
+        leaping = jumps.any(axis=1)
+        i = np.argmax(jumps, axis=1)
+        rows = np.arange(live.size)
+        lo[live], hi[live] = heads[rows, i], heads[rows, i + 1]
+        narrow = leaping & (hi[live] - lo[live] <= 1e-9 * (1.0 + np.abs(hi[live])))
+        where[live[narrow]] = lo[live[narrow]]
+        size[live[narrow]] = np.abs(pair[1, rows, i + 1] - pair[1, rows, i])[narrow]
+        live = live[leaping & ~narrow]
+    return where, size
 
 
 @dataclass(frozen=True)
@@ -172,23 +213,25 @@ def _first_leap(route, d, step, head_speed):
     """Return (head s, handle k, leap size m) of the earliest leap seen on the grid, or None."""
     n = max(int(np.ceil(route.length / step)), 1)
     grid = np.linspace(0.0, route.length, n + 1)
-    h = route.length / n
-    found = None
     for i in range(0, n, 256):
         checkpoint()
         heads = grid[i:min(i + 256, n) + 1]
         placement = place_chain(route, heads, d)
-        try:
-            ratios = handle_ratios(placement)
-        except ChainError as error:
-            raise ChainError(_at_time(str(error), heads, head_speed)) from None
-        for j, k in zip(*_leap_candidates(placement.s, ratios, h)):
-            if found is not None and heads[j] >= found[0]:
+        suspect = _leap_links(placement.s, link_ratios(placement, heads, head_speed))
+        k, j = np.nonzero(suspect)
+        order = np.lexsort((k, j))      # by step, then handle
+        j, k = j[order], k[order] + 1
+        found = None
+        for first in range(0, j.size, _CANDIDATES_AT_ONCE):
+            batch = slice(first, first + _CANDIDATES_AT_ONCE)
+            if found is not None and heads[j[first]] >= found[0]:
                 break
-            hi = heads[j + 1] if found is None else min(heads[j + 1], found[0])
-            leap = _bisect_leap(route, d, heads[j], hi, k)
-            if leap is not None and (found is None or leap[0] < found[0]):
-                found = (leap[0], k, leap[1])
+            where, size = _bisect_leaps(route, d, heads[j[batch]], heads[j[batch] + 1],
+                                        k[batch], head_speed)
+            if not np.isnan(where).all():
+                c = np.nanargmin(where)   # the earliest; of those the first (smallest handle)
+                if found is None or where[c] < found[0]:
+                    found = (where[c], int(k[batch][c]), size[c])
         if found is not None:
             return found
     return None
@@ -265,11 +308,3 @@ def check_followable(route, links, head_speed, step=None) -> Followability:
                          'follow)')
     s_head, j, turning = where
     return Followability(False, float(s_head) / head_speed, j + 1, float(turning))
-
-
-def _at_time(message, heads, head_speed):
-    """Rewrite 'at time index j' of a frame error as 'at t = X s'."""
-    if message.startswith('at time index '):
-        j, rest = message[len('at time index '):].split(' ', 1)
-        return f'at t = {heads[int(j)] / head_speed:.6g} s {rest}'
-    return message

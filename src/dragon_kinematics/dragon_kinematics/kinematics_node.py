@@ -78,9 +78,9 @@ PARAMETERS = ParameterTable(
     Setting('publish_rate_hz', 10.0, 'Publishing rate (Hz)', 0.1, 2000.0, live=False),
     Setting('time_scale', 1.0, 'Scenario seconds per second of the node clock', 0.0, 1000.0),
     Setting('t_start', 0.0, 'Scenario time to start at (s), in %s; t_start = t_end = 0: default '
-            'window (coil_in %g..%g, turnaround %g..%g)' % ((SCENARIO_TIME.range_text(),)
-                                                           + DEFAULT_WINDOW['coil_in']
-                                                           + DEFAULT_WINDOW['turnaround']),
+            'window (coil_in %g..%g, turnaround %g..%g)'
+            % ((SCENARIO_TIME.range_text(),) + DEFAULT_WINDOW['coil_in']
+               + DEFAULT_WINDOW['turnaround']),
             SCENARIO_TIME.low, SCENARIO_TIME.high, live=False),
     Setting('t_end', 0.0, 'Scenario time to stop at (s), in %s' % SCENARIO_TIME.range_text(),
             SCENARIO_TIME.low, SCENARIO_TIME.high, live=False),

@@ -47,7 +47,7 @@ from dragon_msgs.srv import PlanTurnaround, SearchPitch
 from dragon_ros import qos_overrides
 from dragon_ros.diagnostics import CallStats, HARDWARE_ID, services_status, Updater
 from dragon_ros.introspection import introspect
-from dragon_ros.node_runner import StopsWork, run
+from dragon_ros.node_runner import run, StopsWork
 from dragon_ros.parameters import declare_dragon, ParameterTable, Setting
 from dragon_ros.parameters import warn_unknown_overrides
 from dragon_ros.publishing import publish
@@ -129,7 +129,8 @@ class PlannerNode(Node, StopsWork):
                                                 callback_group=MutuallyExclusiveCallbackGroup())
         self.get_logger().info('planner ready (request time bound %g s, memory budget %d MiB, '
                                '%.3g handle placements/s)' % (
-                                   self._params.request_timeout_s, self._params.request_memory_mb, self._throughput))
+                                   self._params.request_timeout_s, self._params.request_memory_mb,
+                                   self._throughput))
 
     def _running(self):
         return not self._stopping and rclpy.ok(context=self.context)
@@ -160,14 +161,16 @@ class PlannerNode(Node, StopsWork):
                 self._idle.notify_all()
 
     def _budget(self):
-        return Budget(self._params.request_timeout_s, self._params.request_memory_mb * MIB, self._throughput,
-                      'request_timeout_s', 'request_memory_mb %d' % self._params.request_memory_mb)
+        params = self._params
+        return Budget(params.request_timeout_s, params.request_memory_mb * MIB, self._throughput,
+                      'request_timeout_s', 'request_memory_mb %d' % params.request_memory_mb)
 
     def _ga_deadline(self, args):
         """When the GA stops itself (see GA_SHARE_OF_BOUND): a predicate, no arguments."""
         reserve = budgets.ga_reserve_s(args, self._budget())
-        share = min(GA_SHARE_OF_BOUND, max(GA_SHARE_MIN, 1.0 - reserve / self._params.request_timeout_s))
-        return deadline_after(share * self._params.request_timeout_s)
+        bound_s = self._params.request_timeout_s
+        share = min(GA_SHARE_OF_BOUND, max(GA_SHARE_MIN, 1.0 - reserve / bound_s))
+        return deadline_after(share * bound_s)
 
     def _bounded(self, name, work):
         """Run ``work`` on the worker ``name`` within the time bound; return (value, reason)."""
@@ -211,8 +214,13 @@ class PlannerNode(Node, StopsWork):
         return fill_search_pitch(search_pitch(**args), response, args['method'],
                                  args['turnaround_radius'])
 
+    def _turnaround_args(self, request):
+        """Check a turnaround request or goal; the GA's defaults come from the parameters."""
+        return turnaround_args(request, self._dragon, self._params.ga_population,
+                               self._params.ga_generations)
+
     def _plan_turnaround(self, request, response):
-        args = turnaround_args(request, self._dragon, self._params.ga_population, self._params.ga_generations)
+        args = self._turnaround_args(request)
         check('plan_turnaround', budgets.turnaround_estimate(args, self._budget()),
               self._budget())
         result = plan_turnaround(args, should_stop=self._ga_deadline(args),
@@ -278,7 +286,7 @@ class PlannerNode(Node, StopsWork):
 
     def _on_goal(self, goal):
         try:
-            args = turnaround_args(goal, self._dragon, self._params.ga_population, self._params.ga_generations)
+            args = self._turnaround_args(goal)
             check('plan_turnaround_action', budgets.turnaround_estimate(args, self._budget()),
                   self._budget())
         except ValueError as error:
@@ -291,8 +299,7 @@ class PlannerNode(Node, StopsWork):
             return self._run_goal(goal_handle)
 
     def _run_goal(self, goal_handle):
-        args = turnaround_args(goal_handle.request, self._dragon, self._params.ga_population,
-                               self._params.ga_generations)
+        args = self._turnaround_args(goal_handle.request)
         past = self._ga_deadline(args)
 
         def on_generation(generation, best_length, best_fitness):

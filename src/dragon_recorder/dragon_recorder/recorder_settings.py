@@ -24,8 +24,8 @@ from .bag_writer import make_typestore, STORAGES
 from .recorder_topics import DEFAULT_TOPICS, parse_topics
 from .service_events import register_srv
 
-__all__ = ['DRAIN_LIMIT_S', 'MSG_PACKAGES', 'PARAMETERS', 'Settings', 'default_bag_path', 'message_types',
-           'read_settings']
+__all__ = ['DRAIN_LIMIT_S', 'MSG_PACKAGES', 'PARAMETERS', 'Settings', 'default_bag_path',
+           'message_types', 'read_settings']
 
 MSG_PACKAGES = ('dragon_msgs',)
 DRAIN_LIMIT_S = 2.0

@@ -191,7 +191,7 @@ class Setting:
     @classmethod
     def of_quantity(cls, quantity, name=None, read_only=False, live=True):
         """
-        The row of one ``dragon_kinematics.inputs.Quantity``: its default, range and meaning.
+        Build the row of one ``dragon_kinematics.inputs.Quantity``: its default, range, meaning.
 
         The parameter then accepts exactly what a request field of the same meaning accepts;
         ``name`` (default: the quantity's) names it, e.g. 'ga_population' for 'population'.
@@ -210,6 +210,7 @@ class ParameterTable:
     ----------
     *settings : Setting
         The rows, in the order ``ros2 param list`` should show them.
+
     """
 
     def __init__(self, *settings):
@@ -248,6 +249,7 @@ class ParameterTable:
         apply : callable, optional
             ``apply(changed, prepared)`` after the values are assigned: ``changed`` maps the
             set's names of this table to their values.
+
         """
         pending = {}
 

@@ -1,8 +1,7 @@
 """
-Bench geometry of the dragon: lengths, width and handle hole positions.
+Bench geometry of the dragon: lengths, width and handle holes (m); handle k fronts bench k.
 
-All lengths are in metres. Handle k (k = 0 ... n_benches) is the front handle of bench k; the
-last handle (k = n_benches) is the rear handle of the tail bench.
+Design notes: docs/kinematics.md#bench
 """
 
 from dataclasses import dataclass
@@ -12,26 +11,29 @@ import numpy as np
 from . import contest
 from .arguments import positive
 
+__all__ = ['BenchGeometry']
+
 
 @dataclass(frozen=True)
 class BenchGeometry:
     """
-    Geometry of the benches (m).
+    Geometry of the benches (m); defaults are the contest's, ``validate`` checks them.
 
-    Bench 0 is the head bench (``head_length``), benches 1 ... n_benches-1 are body and tail
-    benches (``body_length``). The two handle holes of every bench are centred ``hole_offset``
-    from its ends, so consecutive handles are ``length - 2 * hole_offset`` apart.
+    >>> BenchGeometry().n_handles, BenchGeometry().link_lengths()[:3].round(12)  # 3.41, 2.2 - 0.55
+    (224, array([2.86, 1.65, 1.65]))
 
-    The contest's benches: handles 3.41 - 2 x 0.275 = 2.86 m apart on the head bench,
-    2.20 - 2 x 0.275 = 1.65 m on the others.
+    Parameters
+    ----------
+    head_length, body_length : float
+        Length (m) of bench 0, the head bench, and of each of benches 1 ... n_benches - 1.
+    width : float
+        Width (m) of every bench.
+    hole_offset : float
+        Distance (m) from a bench end to the centre of its handle hole: consecutive handles
+        are ``length - 2 * hole_offset`` apart.
+    n_benches : int
+        Number of benches; ``n_handles`` = n_benches + 1.
 
-    >>> geometry = BenchGeometry()
-    >>> geometry.n_benches, geometry.n_handles, geometry.link_lengths()[:3].round(12)
-    (223, 224, array([2.86, 1.65, 1.65]))
-    >>> BenchGeometry(hole_offset=1.2).validate()  # doctest: +ELLIPSIS
-    Traceback (most recent call last):
-        ...
-    ValueError: hole_offset 1.2 leaves no handle spacing on a bench of body_length 2.2 ...
     """
 
     head_length: float = contest.HEAD_BENCH_LENGTH_M
@@ -46,12 +48,7 @@ class BenchGeometry:
         return self.n_benches + 1
 
     def validate(self) -> 'BenchGeometry':
-        """
-        Check the geometry and return it.
-
-        Raises ValueError when a length is not finite or not positive, when the holes do not fit
-        on a bench (2 * hole_offset >= length) or when there is not at least one bench.
-        """
+        """Check the geometry (ValueError: docs/kinematics.md#bench) and return it."""
         for name in ('head_length', 'body_length', 'width', 'hole_offset'):
             positive(name, getattr(self, name))
         if isinstance(self.n_benches, bool) or not isinstance(self.n_benches, (int, np.integer)):

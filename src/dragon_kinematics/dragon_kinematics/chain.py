@@ -1,35 +1,7 @@
 """
 The chain on a route: every handle the first point met walking back from the one in front.
 
-Handle 0 (the head's front handle) is at s_head on a ``route.Route``; handle k + 1 is the first
-point of the path behind handle k whose distance to it is the link length d_k (behind the
-route's start it goes on straight, or the contest's spiral goes on without end, so such a point
-always exists). ``place_chain`` answers every handle of T frames at once.
-
-Why the first point, and how it is certified. Let c(sigma) = |P(s_k - sigma) - P(s_k)| for
-the arc offset sigma >= 0: the rear handle is at the first sigma* with c = d. Farther roots
-exist (the chord comes back to d after half a ring) but are not where a rigid bench riding on
-the path can be: the chain starts with every link on a short, nearly straight stretch and the
-first crossing moves continuously with the head while it is a simple root. If the tangent's
-direction spreads by less than pi / 2 over a link's stretch [s_k+1, s_k] (on a single arc by
-less than pi, a circle's chord growing up to the diameter), any two tangents there make an
-acute angle, so c grows strictly along the stretch: the root is simple and the first one. The
-route's total absolute turning (corners included: a prefix sum, O(1) per link, ``turning``)
-bounds the spread; only a stretch that turns further, S-shaped, has its spread computed. That
-covers the contest's spiral rings beyond ~2 link lengths and its arcs.
-
-Algorithm. A global Newton on all handles of all frames at once, in the rows' native
-parameters (``chain_newton``: O(H log N) per step with N pieces, whatever the vertices), then
-every link checked (the chord, the rear handle a link behind in arc length, the chord growing
-at the rear handle, the turning certificate). A frame with a failing link keeps its verified
-links, places the failing one by the certified walk (``walk``: exact on lines and arcs, sphere
-tracing on spirals) and solves the chain behind it again. ChainError (``arguments``) where a
-handle cannot be placed.
-
-Exact speeds (``speeds_and_links``): d/dt |P_k - P_{k+1}|^2 = 0 gives
-v_k (T_k . u) = v_{k+1} (T_{k+1} . u) with u = P_k - P_{k+1} and T the unit tangents, so
-v_{k+1} = v_k (T_k . u) / (T_{k+1} . u) from v_0 = the head speed: a cumulative product, no
-finite differences; signed along the tangent (m/s).
+Lengths m, speeds m/s. Design notes: docs/kinematics.md#chain
 """
 
 from dataclasses import dataclass
@@ -44,7 +16,7 @@ from .pieces import ARC
 from .route import piece_of_row
 from .walk import walk_back
 
-__all__ = ['ChainError', 'ChainPlacement', 'place_chain', 'speeds_and_links', 'TURN_LIMIT']
+__all__ = ['ChainError', 'place_chain']
 
 _MAX_COLUMNS = 1024          # frames solved together by one Newton (memory ~ 25 x H x this)
 _MAX_DEPTH = 12              # nested re-solves behind failing links, then link by link
@@ -81,25 +53,9 @@ class ChainPlacement:
     """
     All handles placed on a route at T head positions; H = n_handles.
 
-    s (H, T) arc length along the route (m); row (H, T) the route's internal row (0: the
-    extension before its start) and param (H, T) the native parameter there (theta in rad on
-    spirals, the local arc length in m on lines and arcs); positions (H, T, 2) m; tangents
-    (H, T, 2) unit, in the direction of motion; ``piece`` (H, T) uint32: the piece each handle
-    is on (0 on the extension; a joint belongs to the later piece).
-
-    On a circle of radius 5 m a 3 m chord spans the arc 2 R asin(d / 2R) = 10 asin 0.3, so
-    with the head at the end of a half circle, (-5, 0), handle 1 is at
-    (-5 cos 2a, 5 sin 2a) = (-4.1, 3 sqrt 0.91), sin a = 0.3:
-
-    >>> from dragon_kinematics.route import ArcSpec, Route
-    >>> half_circle = Route.from_pieces([ArcSpec((0.0, 0.0), 5.0, 0.0, math.pi)])
-    >>> placed = place_chain(half_circle, 5.0 * math.pi, [3.0])
-    >>> placed.s.shape, bool(abs(placed.s[0, 0] - placed.s[1, 0] - 10.0 * math.asin(0.3)) < 1e-12)
-    ((2, 1), True)
-    >>> placed.positions[1, 0].round(9).tolist(), round(3.0 * math.sqrt(0.91), 9)
-    ([-4.1, 2.861817604], 2.861817604)
-    >>> placed.tangents[0, 0].round(12) + 0.0      # counter-clockwise at (-5, 0): downwards
-    array([ 0., -1.])
+    s (H, T) arc length (m); row (H, T) the route's internal row (0: the extension) and param
+    (H, T) the native parameter there (theta rad on spirals, else local arc length m); positions
+    (H, T, 2) m; tangents (H, T, 2) unit, along the motion; ``piece`` (H, T) uint32.
     """
 
     s: np.ndarray
@@ -115,14 +71,7 @@ class ChainPlacement:
 
 
 def _verified(route, placed, d, converged, cols):
-    """
-    Return which links (H - 1, T) are certified (module docstring).
-
-    ``placed`` = (s, row, p, x, y, dx, dy) of the Newton's answer: the chord within
-    1e-11 (1 + d) m, the rear handle at least d behind, the chord growing at the rear handle,
-    and the stretch's spread below the limit; a link that passes all but the last is certified
-    when the certified walk from its front handle meets the same point.
-    """
+    """Return which links (H - 1, T) of (s, row, p, x, y, dx, dy) are certified (docs)."""
     s, row, p, px, py, dpx, dpy = placed
     d_col = d[:, None]
     ux = px[:-1] - px[1:]
@@ -171,13 +120,7 @@ def _refresh(route, placed, cols):
 
 
 def _repair(route, placed, d, ok, k_offset, cols, depth):
-    """
-    Re-place, in ``placed``, the columns whose links failed (in place).
-
-    Each bad column keeps its verified links before the first failing one k0, gets link k0
-    from the certified walk and the chain behind it solved again by ``_place`` (``_MAX_DEPTH``
-    levels, then link by link).
-    """
+    """Re-place, in ``placed``, the columns whose links failed (docs/kinematics.md#chain)."""
     s = placed[0]
     px, py = placed[3], placed[4]
     bad = ~ok.all(axis=0)
@@ -225,16 +168,14 @@ def place_chain(route, s_head, link_lengths) -> ChainPlacement:
     """
     Place every handle behind the head on ``route``: each the first point met walking back.
 
-    Global Newton in native parameters, each link certified by the route's turning over its
-    stretch, the others placed by the certified walk (module docstring): exact to round-off.
+    Exact to round-off, every link certified (docs/kinematics.md#chain).
 
     Parameters
     ----------
     route : dragon_kinematics.route.Route
         The path, arc length s (m); straight (or the contest's spiral) before its start.
     s_head : float or array_like, shape (T,)
-        Arc length (m) of the head's front handle (handle 0) in each of T frames, at most
-        ``route.s_max``.
+        Arc length (m) of the head's front handle (handle 0) in each of T frames, <= s_max.
     link_lengths : array_like, shape (H - 1,)
         Distance (m) from handle k to handle k + 1 (``BenchGeometry.link_lengths()``).
 
@@ -253,17 +194,14 @@ def place_chain(route, s_head, link_lengths) -> ChainPlacement:
 
     Examples
     --------
-    A right-angle corner at (3, 0): with the head 1 m up the second leg and a 2 m link, the
-    rear handle is where the circle of radius 2 about (3, 1) meets the first leg, at
-    x = 3 - sqrt(3):
+    A corner at (3, 0), the head 1 m up the second leg, a 2 m link: the rear handle is where the
+    circle of radius 2 about (3, 1) meets the first leg, x = 3 - sqrt(3).
 
     >>> from dragon_kinematics.route import Route
     >>> corner = Route.from_points([(0.0, 0.0), (3.0, 0.0), (3.0, 4.0)])
     >>> placed = place_chain(corner, [4.0], [2.0])
-    >>> placed.positions[:, 0].round(12).tolist(), placed.piece[:, 0].tolist()
-    ([[3.0, 1.0], [1.267949192431, 0.0]], [1, 0])
-    >>> round(3.0 - 3.0 ** 0.5, 12)
-    1.267949192431
+    >>> placed.positions[:, 0].round(12).tolist(), round(3.0 - 3.0 ** 0.5, 12)
+    ([[3.0, 1.0], [1.267949192431, 0.0]], 1.267949192431)
 
     """
     d = check_links(link_lengths)
@@ -291,20 +229,8 @@ def speeds_and_links(positions, tangents, head_speed):
     """
     Return (signed speeds (H, ...) m/s, link vectors u = P_k - P_{k+1} (H-1, ..., 2) m).
 
-    positions, tangents (H, ..., 2): handles and their unit tangents; head_speed (m/s) scalar
-    or of the shape ``...``. Raises ValueError for a non-finite head speed and ChainError when
-    a link does not point forward at its rear handle (the speed is undefined there).
-
-    A chord of a circle makes equal angles with the tangents at its ends, so on a circle
-    every handle moves at the head speed:
-
-    >>> from dragon_kinematics.route import ArcSpec, Route
-    >>> arc = Route.from_pieces([ArcSpec((0.0, 0.0), 4.0, 0.0, math.pi)])
-    >>> placed = place_chain(arc, [10.0, 12.0], [2.0, 3.0])
-    >>> speeds_and_links(placed.positions, placed.tangents, 1.5)[0].round(12)
-    array([[1.5, 1.5],
-           [1.5, 1.5],
-           [1.5, 1.5]])
+    positions, tangents (H, ..., 2); head_speed (m/s) scalar or of shape ``...``. ValueError for a
+    non-finite head speed, ChainError where a link does not point forward at its rear handle.
     """
     v0 = np.asarray(head_speed, dtype=float)
     if not np.isfinite(v0).all():

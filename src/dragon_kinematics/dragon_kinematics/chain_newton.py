@@ -1,25 +1,19 @@
 """
-The global Newton of the chain: all handles of all frames at once, in native parameters.
+The global Newton of the chain: all handles of all frames at once, in native parameters (m).
 
-Residuals F_k = |X_k - X_{k+1}|^2 - d_k^2 depend on handles k and k+1 only, so the Jacobian is
-lower bidiagonal; with the head fixed the Newton step is the recurrence
-delta_{k+1} = a_k + c_k delta_k, solved at once by cumulative products and sums (c_k is the
-rigid-link speed ratio, so its products stay of order one for a physical chain). Points use the
-polar form of the route's rows (``pieces``: X = C + rho (cos a, sin a), rho = rho0 + rho1 p,
-a = alpha0 + omega p) with cos / sin carried along and rotated by each step (``rotate``), so
-only the starting guess pays for trigonometry; when every handle starts on one row (the
-contest's coil-in) its coefficients are scalars. Columns (frames) that have converged are
-dropped from the iteration once they are many, so the hard frames do not drag the whole table
-along. Arrays are reused through ``out`` / ``work`` arguments: fresh half-megabyte temporaries
-cost more than the arithmetic (page faults after heap trimming). The answer is not trusted
-here: ``chain`` checks every link.
+Design notes: docs/kinematics.md#chain_newton. ``rotate`` turns (1, 0) by pi / 3:
+
+>>> c, s = np.array([1.0]), np.array([0.0])
+>>> rotate(c, s, np.array([math.pi / 3.0]))
+>>> c.round(12).tolist(), s.round(12).tolist(), round(3.0 ** 0.5 / 2.0, 12)
+([0.5], [0.866025403784], 0.866025403784)
 """
 
 import math
 
 import numpy as np
 
-__all__ = ['chain_newton', 'polar_xy', 'rotate']
+__all__ = []
 
 
 def gather(tables, idx, single):
@@ -41,13 +35,7 @@ def polar_flags(coef):
 
 
 def polar_xy(coef, p, c, s, out=None, work=None, flags=None):
-    """
-    Return x, y, dx/dp, dy/dp of X = C + rho (c, s), rho = rho0 + rho1 p.
-
-    ``coef``: from ``gather``; c, s: cos and sin of the angle a; ``out`` (4 arrays) and
-    ``work`` (2 arrays) of p's shape may be given to reuse memory; ``flags``: ``polar_flags``
-    of coef, if known.
-    """
+    """Return x, y, dx/dp, dy/dp of X = C + rho (c, s), rho = rho0 + rho1 p (``out``: reuse)."""
     cx, cy, rho0, rho1, _, omega = coef[:6]
     if out is None:
         out = tuple(np.empty(p.shape) for _ in range(4))
@@ -101,13 +89,7 @@ def _small_angle_terms(da, size, w1, w2, w3):
 
 
 def rotate(c, s, da, work=None):
-    """
-    Rotate (cos a, sin a) in place to (cos, sin) of a + da; no trig for the small Newton steps.
-
-    Taylor terms are dropped once below 1e-17 relative: da^2 / 2 < 5e-17 for |da| < 1e-8,
-    da^4 / 24 < 2e-17 for |da| < 1.4e-4, da^6 / 720 < 1.5e-21 for |da| < 1e-3. ``work``: three
-    arrays of da's shape to reuse.
-    """
+    """Rotate (cos a, sin a) in place to a + da (``work``: 3 arrays to reuse); no trig if small."""
     if work is None:
         work = tuple(np.empty(da.shape) for _ in range(3))
     w1, w2, w3 = work
@@ -132,12 +114,7 @@ def rotate(c, s, da, work=None):
 
 
 def _sag(route, idx, p, d_col):
-    """
-    Arc length (m) each chord falls short of its arc, summed from the head, (H - 1, T).
-
-    A chord d on a circle of curvature k spans the arc (2 / k) asin(k d / 2); k is taken as the
-    mean of both ends, which leaves errors of order d^3 k dk/ds.
-    """
+    """Arc length (m) each chord falls short of its arc, summed from the head, (H - 1, T)."""
     kappa = route.curvature_at(idx, p)
     k_mid = 0.5 * np.abs(kappa[:-1] + kappa[1:])
     kd2 = (k_mid * d_col) ** 2
@@ -151,11 +128,7 @@ def _sag(route, idx, p, d_col):
 
 
 def _starting_guess(route, s0, d):
-    """
-    Return (idx, p, coef): the handles at the arc-length guess, corrected for each chord's sag.
-
-    coef: ``gather`` of the rows' constants per handle, the polar form and the native range.
-    """
+    """Return (idx, p, coef): the arc-length guess corrected for each chord's sag (``gather``)."""
     s_guess = s0[None, :] - np.concatenate(([0.0], np.cumsum(d)))[:, None]
     idx, p = route.native(s_guess, rough=True)
     p[0] = route.native(s0)[1]
@@ -183,12 +156,7 @@ class _Workspace:
 
 
 class _Columns:
-    """
-    The handles of the columns still iterating: idx, p, c, s (H, T'), coef, and ``active``.
-
-    ``active`` (T',) are the column numbers in the full table; ``coef`` are the polar
-    coefficients per handle (scalars when every handle is on one row).
-    """
+    """The columns still iterating: idx, p, c, s (H, T'), coef, ``active`` (T',) column numbers."""
 
     def __init__(self, idx, p, c, s, coef, active):
         self.idx, self.p, self.c, self.s, self.coef, self.active = idx, p, c, s, coef, active
@@ -210,11 +178,7 @@ class _Columns:
 
 
 def _step(cols, d2, ws, flags):
-    """
-    Newton step (native parameter) of every handle behind the head, (H - 1, T'), in ``ws.w``.
-
-    Also returns dx, dy (H, T'): dX/dp at the handles before the step.
-    """
+    """Return the Newton step (H - 1, T') in ``ws.w`` and dx, dy (H, T'): dX/dp before it."""
     x, y, dx, dy = polar_xy(cols.coef, cols.p, cols.c, cols.s, ws.out4, ws.work2, flags)
     ux, uy, f, front, back, prod, w = ws.ux, ws.uy, ws.f, ws.front, ws.back, ws.prod, ws.w
     np.subtract(x[:-1], x[1:], out=ux)
@@ -241,11 +205,7 @@ def _step(cols, d2, ws, flags):
 
 
 def _limit_step(delta, d_col, dx, dy):
-    """
-    Limit every handle's move to a quarter of its link (then iterate again).
-
-    A link nearly perpendicular to the path at its rear handle makes the linear step blow up.
-    """
+    """Limit every handle's move to a quarter of its link (then iterate again)."""
     with np.errstate(invalid='ignore', divide='ignore'):
         limit = (0.25 * d_col) / np.sqrt(dx[1:] * dx[1:] + dy[1:] * dy[1:])
     np.clip(delta, -limit, limit, out=delta)
@@ -295,10 +255,8 @@ def chain_newton(route, s0, d, max_iter=16):
     """
     Solve the chain behind heads s0 (T,) m with links d (H - 1,) m by the global Newton.
 
-    Returns (idx, p, x, y, dx, dy, converged): the route's rows and native parameters (H, T),
-    points (m) and dX/dp at them, and per column (T,) whether its last step was below 1e-8 m
-    (columns that diverge or need more than ``max_iter`` steps are left to the caller's
-    fallback).
+    Returns (idx, p, x, y, dx, dy, converged): rows, native parameters, points (m) and dX/dp
+    (H, T); per column, whether its last step was below 1e-8 m (else the caller falls back).
     """
     idx, p, coef = _starting_guess(route, s0, d)
     if np.ndim(coef[0]) == 0:

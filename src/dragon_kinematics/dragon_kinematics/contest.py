@@ -1,10 +1,11 @@
 """
 The numbers of the contest (problem A of the 2024 CUMCM, the Bench Dragon), in one place.
 
-Every default of the cores, the nodes and the report that is a number of the problem statement
-reads it from here; a number that is a choice of this project (a tolerance, a search bracket, a
-step bound) stays with the code that chose it. Units are SI and named in each name's suffix
-(``_M`` metres, ``_M_S`` metres per second, ``_S`` seconds, ``_RAD`` radians).
+Units SI, named in each name's suffix (``_M`` m, ``_M_S`` m/s, ``_S`` s, ``_RAD`` rad). Design
+notes: docs/kinematics.md#contest. Head handles 3.41 - 2 x 0.275 m apart; ring 16 at start:
+
+>>> round(HEAD_BENCH_LENGTH_M - 2 * HANDLE_OFFSET_M, 12), COIL_IN_THETA0_RAD / (2 * math.pi)
+(2.86, 16.0)
 """
 
 import math

@@ -1,21 +1,7 @@
 """
 The dragon description: the benches and the scenario settings, one value per key of ``inputs``.
 
-Every part of the system computes for one ``Dragon``: the nodes read it from their parameters
-(the ``/**`` section of the shared dragon.yaml and any user file), ``dragon_answer`` and the main
-job from the same files (``--params``, ``-p``). Each key is checked against its range in
-``inputs.DRAGON``; ``validate`` adds what one key alone cannot say (the handle holes fit on a
-bench, the turnaround S-curve fits in its circle). Units: m, m/s, rad.
-
->>> dragon = Dragon.from_values({'width': 0.36})
->>> dragon.geometry.width, dragon.is_contest(), dragon.differences()
-(0.36, False, [('width', 0.36, 0.3)])
->>> Dragon().is_contest()
-True
->>> Dragon.from_values({'n_benches': 2})
-Traceback (most recent call last):
-    ...
-ValueError: n_benches must be in [3, 10000], got 2
+Units: m, m/s, rad. Design notes: docs/kinematics.md#dragon
 """
 
 from dataclasses import dataclass, field, fields
@@ -33,11 +19,20 @@ def _default(name):
 @dataclass(frozen=True)
 class Dragon:
     """
-    The benches (``geometry``) and the scenario settings; defaults are the contest's.
+    The benches and the scenario settings; defaults are the contest's.
 
-    coil_in_pitch, turnaround_pitch (m); head_speed (m/s); start_angle (rad, head front handle
-    on the coil-in spiral at t = 0); turnaround_radius (m); radius_ratio (R1 / R2);
-    speed_limit (m/s, problem 5).
+    >>> Dragon.from_values({'width': 0.36}).differences()
+    [('width', 0.36, 0.3)]
+
+    Parameters
+    ----------
+    geometry : BenchGeometry
+        The benches.
+    coil_in_pitch, turnaround_pitch, head_speed, start_angle : float
+        m, m, m/s, rad: each as its ``inputs.DRAGON`` quantity describes it.
+    turnaround_radius, radius_ratio, speed_limit : float
+        m, R1 / R2, m/s: likewise.
+
     """
 
     geometry: BenchGeometry = field(default_factory=BenchGeometry)
@@ -51,12 +46,7 @@ class Dragon:
 
     @classmethod
     def from_values(cls, values):
-        """
-        Build and validate a dragon from ``{key: value}`` (keys of ``inputs.DRAGON``).
-
-        Keys left out keep the contest's value. Raises ValueError for an unknown key, a value
-        out of its range, or values that do not fit together (``validate``).
-        """
+        """Build and validate a dragon from ``{key: value}`` (ValueError); omitted: contest's."""
         unknown = sorted(set(values) - set(DRAGON_BY_NAME))
         if unknown:
             raise ValueError('unknown dragon key %s (the keys: %s)' % (
@@ -81,12 +71,7 @@ class Dragon:
         return not self.differences()
 
     def validate(self):
-        """
-        Check every key's range and how the keys fit together; return self.
-
-        Raises ValueError naming the key: a value out of its range, handle holes that leave no
-        spacing on a bench, or an S-curve that does not fit in the turnaround circle.
-        """
+        """Check every key's range and how the keys fit together (ValueError); return self."""
         for name, value in self.values().items():
             DRAGON_BY_NAME[name].check(value)
         self.geometry.validate()
@@ -101,18 +86,14 @@ class Dragon:
         return TurnaroundShape(self.turnaround_radius, (self.radius_ratio,))
 
     def coil_in(self, pitch=None, head_speed=None):
-        """Return the coil-in ``Scenario`` (``pitch`` m, ``head_speed`` m/s: None = own)."""
+        """Return the coil-in ``Scenario`` (``pitch`` m, ``head_speed`` m/s; None: own)."""
         from .scenarios import coil_in
         return coil_in(pitch=pitch or self.coil_in_pitch,
                        head_speed=head_speed or self.head_speed, geometry=self.geometry,
                        theta0=self.start_angle)
 
     def turnaround(self, pitch=None, head_speed=None, shape=None):
-        """
-        Return the turnaround ``Scenario`` (``pitch`` m, ``head_speed`` m/s: None = own).
-
-        ``shape``: a ``TurnaroundShape`` of its arcs (None: the dragon's, ``shape()``).
-        """
+        """Return the turnaround ``Scenario`` (None: own pitch, head speed, ``shape()``)."""
         from .scenarios import turnaround
         return turnaround(pitch=pitch or self.turnaround_pitch,
                           head_speed=head_speed or self.head_speed, geometry=self.geometry,

@@ -1,28 +1,7 @@
 """
 Every number a user can give the graph, in one table: name, unit, default and sound range.
 
-A ``Quantity`` is one input: a key of the dragon description (``DRAGON``: the benches and the
-scenario settings every node, ``dragon_answer`` and the main job read), or another field that
-requests and parameters share (``SCENARIO_TIME``, ``PITCH_TOLERANCE``, ``GA_POPULATION``...).
-Its range is the one inside which every computation is sound: numerically (no underflow, no
-overflow: 5e-324 is finite and positive but not a pitch) and in cost (each answer ends within
-the request budgets). The parameter descriptors, the request checks and the ``.srv`` comments
-all read their ranges from here (``tests/test_input_ranges.py`` holds the .srv files to it), so a
-parameter and the request field that mean the same thing have the same range. Defaults are the
-contest's (``contest``); no number of the problem is typed here.
-
->>> PITCH_TOLERANCE.check(1e-6)
-1e-06
->>> COIL_IN_PITCH.check(5e-324)
-Traceback (most recent call last):
-    ...
-ValueError: coil_in_pitch must be in [0.05, 10] m, got 5e-324
->>> COIL_IN_PITCH.or_default(0.0, label='pitch')   # a request field: 0 means the default
-0.55
->>> COIL_IN_PITCH.or_default(-1.0, label='pitch')
-Traceback (most recent call last):
-    ...
-ValueError: pitch must be 0 (= 0.55 m) or in [0.05, 10] m, got -1.0
+``DRAGON``: the keys of the dragon description. Design notes: docs/kinematics.md#inputs
 """
 
 from dataclasses import dataclass, replace
@@ -31,12 +10,10 @@ import numbers
 
 from . import contest
 
-__all__ = ['Quantity', 'DRAGON', 'DRAGON_BY_NAME', 'GEOMETRY_KEYS', 'HEAD_LENGTH', 'BODY_LENGTH',
-           'WIDTH', 'HOLE_OFFSET', 'N_BENCHES', 'COIL_IN_PITCH', 'TURNAROUND_PITCH',
-           'HEAD_SPEED', 'START_ANGLE', 'TURNAROUND_RADIUS', 'RADIUS_RATIO', 'SPEED_LIMIT',
-           'PITCH', 'SCENARIO_TIME', 'WINDOW_SPAN', 'PITCH_TOLERANCE', 'GA_POPULATION',
-           'GA_GENERATIONS', 'PATH_POSES', 'PATH_PIECES', 'PATH_LENGTH', 'PATH_COORDINATE',
-           'LINE_LENGTH', 'ARC_RADIUS', 'ARC_START_ANGLE', 'SPIRAL_PITCH', 'SPIRAL_THETA']
+__all__ = ['Quantity', 'DRAGON', 'DRAGON_BY_NAME', 'COIL_IN_PITCH', 'TURNAROUND_PITCH',
+           'HEAD_SPEED', 'TURNAROUND_RADIUS', 'RADIUS_RATIO', 'SPEED_LIMIT', 'PITCH',
+           'SCENARIO_TIME', 'WINDOW_SPAN', 'PITCH_TOLERANCE', 'GA_POPULATION', 'GA_GENERATIONS',
+           'PATH_LENGTH', 'ARC_RADIUS', 'SPIRAL_PITCH', 'SPIRAL_THETA']
 
 
 @dataclass(frozen=True)
@@ -44,8 +21,19 @@ class Quantity:
     """
     One input of the graph and the closed range [``low``, ``high``] in which it is accepted.
 
-    ``unit`` is SI ('' for a ratio or a count), ``default`` the contest's value; an int default
-    makes the quantity a count.
+    >>> COIL_IN_PITCH.range_text(), COIL_IN_PITCH.or_default(0.0)   # a request's 0: the default
+    ('[0.05, 10] m', 0.55)
+
+    Parameters
+    ----------
+    name, unit, description : str
+        The parameter, key or request field; its SI unit ('' for a ratio or a count); one line
+        for the parameter descriptors and the .srv comments.
+    default : float or int
+        The contest's value; an int default makes the quantity a count.
+    low, high : float
+        The range, both ends included.
+
     """
 
     name: str
@@ -66,12 +54,7 @@ class Quantity:
         return '[%s, %s]%s' % (_number(self.low), _number(self.high), unit)
 
     def check(self, value, label=None):
-        """
-        Return ``value`` (float, or int for a count) when it lies in the range.
-
-        Raises ValueError naming ``label`` (default: the quantity's name), the range and the
-        value, for a value out of range, NaN, a non-number or a bool.
-        """
+        """Return ``value`` (int for a count) in range; ValueError naming ``label`` or the name."""
         label = label or self.name
         if isinstance(value, bool) or not isinstance(value, numbers.Real):
             raise ValueError('%s must be a number, got %s' % (label, _shown(value)))
@@ -89,11 +72,7 @@ class Quantity:
         return value
 
     def or_default(self, value, default=None, label=None):
-        """
-        Request-field rule: 0 means ``default`` (the quantity's own if None), else ``check``.
-
-        The refusal says both: '<label> must be 0 (= 0.55 m) or in [0.05, 10] m, got -1.0'.
-        """
+        """Return ``default`` (None: the quantity's own) for a request field's 0, else check."""
         default = self.default if default is None else default
         if not isinstance(value, bool) and isinstance(value, numbers.Real) and value == 0:
             return default
@@ -115,21 +94,18 @@ def _shown(value, limit=60):
     return text if len(text) <= limit else text[:limit] + '...'
 
 
-# --- the dragon description: the benches -------------------------------------------------------
+# --- the dragon description: the benches (why each range ends where it does: docs/kinematics.md)
 HEAD_LENGTH = Quantity('head_length', 'm', contest.HEAD_BENCH_LENGTH_M, 0.01, 100.0,
                        'Length of the head bench')
 BODY_LENGTH = Quantity('body_length', 'm', contest.BODY_BENCH_LENGTH_M, 0.01, 100.0,
                        'Length of each body bench and of the tail bench')
 WIDTH = Quantity('width', 'm', contest.BENCH_WIDTH_M, 0.001, 10.0, 'Width of every bench')
-# Below half the shorter bench, checked with the lengths (``dragon.Dragon.validate``).
 HOLE_OFFSET = Quantity('hole_offset', 'm', contest.HANDLE_OFFSET_M, 0.0005, 50.0,
                        'Distance from a bench end to the centre of its handle hole')
-# At least 3: with fewer there is no pair of non-adjacent benches that could touch.
 N_BENCHES = Quantity('n_benches', '', contest.N_BENCHES, 3, 10000,
                      'Number of benches (head + body + tail); handles = benches + 1')
 
 # --- the dragon description: the scenarios -----------------------------------------------------
-# Any spiral pitch: both scenarios' and the ends of the minimal-pitch search's bracket.
 PITCH = Quantity('pitch', 'm', contest.COIL_IN_PITCH_M, 0.05, 10.0,
                  'Spiral pitch (distance between neighbouring rings)')
 COIL_IN_PITCH = replace(PITCH, name='coil_in_pitch',
@@ -156,7 +132,6 @@ GEOMETRY_KEYS = ('head_length', 'body_length', 'width', 'hole_offset', 'n_benche
 
 # --- fields of requests and parameters besides the dragon --------------------------------------
 SCENARIO_TIME = Quantity('time', 's', 0.0, -1e6, 1e6, 'Scenario time')
-# Problem 5's window is in time and the head travels speed_limit x span metres in it.
 WINDOW_SPAN = Quantity('window_span', 's', 200.0, 1e-6, 2000.0,
                        'Length of the time window of the maximum head speed')
 PITCH_TOLERANCE = Quantity('tolerance', 'm', 1e-6, 1e-12, 1.0,
@@ -167,26 +142,17 @@ GA_GENERATIONS = Quantity('generations', '', 12, 1, 100000,
                           'Generation cap of the turnaround GA')
 
 # --- a path of your own (msg/PathPiece, srv/SetPath, srv/FirstContact, srv/PathHeadSpeed) -------
-# The head speed and the speed limit of those requests are HEAD_SPEED and SPEED_LIMIT.
 PATH_POSES = Quantity('poses', '', 100000, 2, 100000,
                       'Poses of a path of your own (at least two distinct)')
 PATH_PIECES = Quantity('pieces', '', 100000, 1, 100000, 'Pieces of a path of your own')
-# Work grows with the length (the whole motion is placed and searched), hence a cap; also the
-# longest line piece.
 PATH_LENGTH = Quantity('path_length', 'm', 100000.0, 0.0, 100000.0,
                        'Length of a path of your own')
-# Far from the origin a float64 no longer resolves 1e-9 m (2.2e-16 x 1e6 m = 2.2e-10 m).
 PATH_COORDINATE = Quantity('coordinate', 'm', 0.0, -1e6, 1e6,
                            'x or y of a point or centre of a path of your own')
-# Also > 0 (checked by the route: a line piece needs two distinct ends).
 LINE_LENGTH = Quantity('line_length', 'm', 1.0, 0.0, 100000.0, 'Length of a line piece')
 ARC_RADIUS = Quantity('radius', 'm', 1.0, 0.001, 100000.0, 'Radius of an arc piece')
-# cos and sin of larger angles lose digits; the sweep is 0 < |sweep_angle| <= 2 pi (checked by
-# the route).
 ARC_START_ANGLE = Quantity('start_angle', 'rad', 0.0, -10000.0, 10000.0,
                            "Polar angle of an arc piece's start about its centre")
-# |pitch|: a negative pitch is the point reflection of the spiral through its centre (the
-# contest's coil-out), see ``route``.
 SPIRAL_PITCH = replace(PITCH, description='Pitch of a spiral piece (|pitch|)')
 SPIRAL_THETA = Quantity('theta', 'rad', 0.0, 0.0, 10000.0,
                         'Polar angle at either end of a spiral piece')

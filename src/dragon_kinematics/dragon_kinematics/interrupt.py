@@ -1,44 +1,29 @@
 """
 Cooperative stop of a long core computation: a stop check installed by the caller, polled inside.
 
-Python cannot stop a thread from outside, so a computation that must end early (a request that
-timed out, a cancelled goal, a node shutting down) has to end itself.  Whoever runs it installs a
-stop check on its thread (``with stop_when(check):``); the long loops of the cores call
-``checkpoint()``, which raises ``Interrupted`` as soon as an installed check is true.
-
-Why a thread-local stop check and not a ``should_stop`` parameter.  The long loops sit several
-calls deep (the GA calls a design evaluation, which calls a contact search, which places chains
-in chunks); a parameter would have to be threaded through every public signature on the way and
-every caller in between, and a loop nobody passed it to would stay deaf.  A check installed per
-thread reaches every loop the computation runs on that thread, and only those: each planner
-request runs on a thread of its own (``dragon_planner.bounded_worker``), so stopping one never
-touches another, and code run without a check (tests, scripts) behaves as before.
-``contextvars`` would do as well (a new thread starts with an empty context either way); a
-``threading.local`` is the plain form of what is meant, one computation per thread.
-
-Cost.  ``checkpoint()`` with no check installed is one attribute look-up (tens of ns); the cores
-call it once per batch of work (a chunk of frames, a halving round, a root-finder step, a design
-evaluation), never per element, so even a check that takes a lock costs nothing measurable.
-
-Nesting.  Checks stack.  ``checkpoint()`` evaluates every installed check, innermost first, and
-the exception carries the scope that fired (``Interrupted.scope``): an inner caller that can end
-gracefully on its own stop (the GA answering its best design so far) tells that apart from an
-outer one (the worker's time bound) and lets the latter pass.
-
-``Interrupted`` is not a ValueError: the cores' ``except ValueError`` (or ChainError) around a
-failing placement must never swallow a stop.
+Design notes: docs/kinematics.md#interrupt
 """
 
 import contextlib
 import threading
 
-__all__ = ['checkpoint', 'Interrupted', 'stop_requested', 'stop_when', 'StopToken']
+__all__ = ['checkpoint', 'Interrupted', 'stop_when', 'StopToken']
 
 _local = threading.local()
 
 
 class Interrupted(Exception):
-    """A computation ended at a checkpoint because a stop check said so (``reason``)."""
+    """
+    A computation ended at a checkpoint because a stop check said so (not a ValueError).
+
+    Parameters
+    ----------
+    reason : str
+        The check's own ``reason``, else the one given to ``stop_when``.
+    scope : object, optional
+        The ``stop_when`` scope whose check fired.
+
+    """
 
     def __init__(self, reason, scope=None):
         super().__init__(reason)
@@ -47,16 +32,7 @@ class Interrupted(Exception):
 
 
 class StopToken:
-    """
-    A stop check set from another thread: false until ``request(reason)``, then true.
-
-    Examples
-    --------
-    >>> token = StopToken()
-    >>> bool(token()), token.request('timed out'), bool(token()), token.reason
-    (False, None, True, 'timed out')
-
-    """
+    """A stop check set from another thread: false until ``request(reason)``, then true."""
 
     def __init__(self):
         self.reason = None
@@ -85,21 +61,27 @@ class _Scope:
 @contextlib.contextmanager
 def stop_when(check, reason='stop requested'):
     """
-    Install ``check`` (callable, no arguments) as a stop check of this thread for a ``with`` block.
+    Install ``check`` as a stop check of this thread for a ``with`` block.
 
-    ``checkpoint()`` on this thread raises ``Interrupted(reason, scope)`` while ``check()`` is
-    true; ``reason`` is the check's own ``reason`` attribute if it has one (``StopToken``), else
-    the ``reason`` given here.  ``None`` installs nothing (a caller without a stop).  ``with``
-    gives the scope, to compare with ``Interrupted.scope``.
-
-    Examples
-    --------
     >>> with stop_when(lambda: True, 'enough') as scope:
     ...     try:
     ...         checkpoint()
     ...     except Interrupted as error:
     ...         print(error.reason, error.scope is scope)
     enough True
+
+    Parameters
+    ----------
+    check : callable or None
+        No arguments; ``checkpoint()`` raises ``Interrupted(reason, scope)`` while it is true.
+        None installs nothing (a caller without a stop).
+    reason : str
+        Unless the check has a ``reason`` of its own (``StopToken``).
+
+    Yields
+    ------
+    scope
+        To compare with ``Interrupted.scope`` (None when nothing is installed).
 
     """
     if check is None:
@@ -124,7 +106,15 @@ def _fired():
 
 
 def checkpoint():
-    """Raise ``Interrupted`` if a stop check installed on this thread is true; else return."""
+    """
+    Raise ``Interrupted`` if a stop check installed on this thread is true; else return.
+
+    Raises
+    ------
+    Interrupted
+        With the reason and scope of the innermost check that is true.
+
+    """
     if getattr(_local, 'stack', None):
         scope = _fired()
         if scope is not None:

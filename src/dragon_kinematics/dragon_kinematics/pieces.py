@@ -1,22 +1,7 @@
 """
-The pieces of a path: lines, circular arcs and Archimedean spirals, and their constants.
+The pieces of a path: lines, circular arcs and Archimedean spirals, and their row tables.
 
-A piece is given by a spec (``LineSpec``, ``ArcSpec``, ``SpiralSpec``; what
-``dragon_msgs/msg/PathPiece`` carries, checked by ``piece_spec``) and becomes one row of a
-``route.Route``'s tables (``piece_rows``): its length, its end points and tangent angles, and
-its *polar form* in a native parameter p, in which points are cheap:
-
-    X(p) = C + rho (cos a, sin a),  rho = rho0 + rho1 p,  a = alpha0 + omega p,
-
-so dX/dp = rho1 (cos a, sin a) + omega rho (-sin a, cos a). On a line p is the arc length
-from its start (rho0 = 0, rho1 = 1, omega = 0), on an arc the arc length from its start (rho0 =
-R, rho1 = 0, omega = +-1 / R), on a spiral the polar angle theta (rho0 = 0, rho1 = b = pitch /
-(2 pi), omega = 1; a negative pitch is the point reflection through the centre, the contest's
-coil-out). ``sign`` is +1 where p grows along the direction of motion, -1 where it falls (an
-inward spiral). A spiral may start at theta = inf (the contest's coil-in, without end behind)
-or end at theta = inf (its coil-out, without end ahead); messages cannot ask for that
-(``SPIRAL_THETA``), only the contest's routes do. Lengths m, angles rad. Written by hand: no
-library evaluates a path of mixed pieces in native parameters.
+Specs are public from ``route``. Lengths m, angles rad. Design notes: docs/kinematics.md#pieces
 """
 
 from collections.abc import Mapping
@@ -30,19 +15,14 @@ from .arguments import real
 from .inputs import ARC_RADIUS, ARC_START_ANGLE, LINE_LENGTH, PATH_COORDINATE, SPIRAL_PITCH
 from .inputs import SPIRAL_THETA
 
-__all__ = ['ARC', 'ArcSpec', 'COLUMNS', 'JOINT_TOL', 'LINE', 'LineSpec', 'piece_rows',
-           'piece_spec', 'polyline_rows', 'SPIRAL', 'spiral_parts', 'SpiralSpec']
+__all__ = []
 
 LINE, ARC, SPIRAL = 0, 1, 2
 _KIND_NAMES = {LINE: 'LINE', ARC: 'ARC', SPIRAL: 'SPIRAL'}
 #: Largest gap (m) allowed between the end of a piece and the start of the next.
 JOINT_TOL = 1e-6
-#: The columns of a route's row tables (``piece_rows``, ``polyline_rows``): kind; the polar
-#: form cx, cy, rho0, rho1, alpha0, omega; the native range p_lo, p_hi and its sign; length
-#: (m); p_ref: the native parameter of the row's reference point (0 on lines and arcs;
-#: theta where the motion enters a spiral, or leaves it when it starts at infinity:
-#: ref_at_end) and arc_ref: the spiral arc length L(theta_ref) there; kappa_max (1/m);
-#: turn_total (rad); start / end points and tangent angles (rad) of the motion.
+#: The columns of a route's row tables (``piece_rows``, ``polyline_rows``): each one's meaning
+#: is in docs/kinematics.md#pieces.
 COLUMNS = ('kind', 'cx', 'cy', 'rho0', 'rho1', 'alpha0', 'omega', 'p_lo', 'p_hi', 'sign',
            'length', 'p_ref', 'arc_ref', 'ref_at_end', 'kappa_max', 'turn_total',
            'start_point', 'end_point', 'start_angle', 'end_angle')
@@ -51,10 +31,16 @@ COLUMNS = ('kind', 'cx', 'cy', 'rho0', 'rho1', 'alpha0', 'omega', 'p_lo', 'p_hi'
 @dataclass(frozen=True)
 class LineSpec:
     """
-    A line piece from ``start`` to ``end`` (m, (x, y)).
+    A line piece from ``start`` to ``end``.
 
-    >>> piece_rows([LineSpec((0.0, 0.0), (3.0, 4.0))])['length'].tolist()
+    >>> piece_rows([LineSpec((0.0, 0.0), (3.0, 4.0))])['length'].tolist()   # 3, 4, 5
     [5.0]
+
+    Parameters
+    ----------
+    start, end : tuple of float
+        The ends (x, y), m.
+
     """
 
     start: tuple
@@ -65,14 +51,17 @@ class LineSpec:
 @dataclass(frozen=True)
 class ArcSpec:
     """
-    An arc piece: ``center`` (m), ``radius`` (m), ``start_angle``, ``sweep_angle`` (rad).
+    An arc piece about ``center``.
 
-    The polar angle of the start about the centre, and the signed angle swept from it
-    (counter-clockwise > 0). Half a circle of radius 2 m, clockwise: 2 pi m.
+    Parameters
+    ----------
+    center : tuple of float
+        (x, y), m.
+    radius : float
+        m.
+    start_angle, sweep_angle : float
+        The start's polar angle (rad) about the centre; the signed angle swept (ccw > 0).
 
-    >>> rows = piece_rows([ArcSpec((0.0, 0.0), 2.0, 0.0, -math.pi)])
-    >>> bool(rows['length'][0] == 2.0 * math.pi), rows['omega'].tolist()
-    (True, [-0.5])
     """
 
     center: tuple
@@ -85,15 +74,17 @@ class ArcSpec:
 @dataclass(frozen=True)
 class SpiralSpec:
     """
-    A spiral piece r = pitch / (2 pi) theta about ``center``, theta_start -> theta_end (rad).
+    A spiral piece r = pitch / (2 pi) theta about ``center``.
 
-    pitch m (negative: the spiral's point reflection through its centre); theta_end <
-    theta_start runs inward (clockwise). Inward from ring 2 of a 1 m spiral (theta = 4 pi,
-    r = 2 m) to ring 1 (r = 1 m): on the +x axis both times, native parameter falling.
+    Parameters
+    ----------
+    center : tuple of float
+        (x, y), m.
+    pitch : float
+        m; negative: the spiral's point reflection through its centre.
+    theta_start, theta_end : float
+        Polar angles (rad) of the ends; theta_end < theta_start runs inward (clockwise).
 
-    >>> rows = piece_rows([SpiralSpec((0.0, 0.0), 1.0, 4.0 * math.pi, 2.0 * math.pi)])
-    >>> (rows['start_point'][0].round(12) + 0.0).tolist(), rows['sign'].tolist()
-    ([2.0, 0.0], [-1.0])
     """
 
     center: tuple
@@ -127,35 +118,9 @@ def _point(obj, name):
 
 def piece_spec(obj):
     """
-    Return the LineSpec, ArcSpec or SpiralSpec that ``obj`` describes, its values checked.
+    Return the spec ``obj`` describes (a spec, dict or ``dragon_msgs/msg/PathPiece``), checked.
 
-    ``obj`` is a spec, a dict or any object with the fields of ``dragon_msgs/msg/PathPiece``
-    (kind LINE = 0, ARC = 1, SPIRAL = 2; points as (x, y) or with .x and .y).
-
-    Parameters
-    ----------
-    obj : LineSpec, ArcSpec, SpiralSpec, Mapping or PathPiece-like
-        The piece.
-
-    Returns
-    -------
-    LineSpec, ArcSpec or SpiralSpec
-
-    Raises
-    ------
-    ValueError
-        A missing field, an unknown kind or a value out of its range, naming the field.
-
-    Examples
-    --------
-    >>> piece_spec({'kind': 1, 'center': (0, 0), 'radius': 2.0, 'start_angle': 0.0,
-    ...             'sweep_angle': 3.0})
-    ArcSpec(center=(0.0, 0.0), radius=2.0, start_angle=0.0, sweep_angle=3.0)
-    >>> piece_spec({'kind': 0, 'start': (0, 0), 'end': (0, 0)})
-    Traceback (most recent call last):
-        ...
-    ValueError: a LINE needs distinct start and end
-
+    ValueError for a missing field, an unknown kind or a value out of range, naming the field.
     """
     kind = _field(obj, 'kind')
     if kind == LINE:
@@ -254,12 +219,7 @@ def _check_ends(rows):
 
 
 def _join(rows):
-    """
-    Check that consecutive pieces join within JOINT_TOL, then move line ends onto them.
-
-    A line starts where the piece before it ends and ends where the next arc or spiral
-    starts, so polylines and the joints of a line are exactly continuous. Raises ValueError.
-    """
+    """Check that pieces join within JOINT_TOL (ValueError), then move line ends onto them."""
     for i in range(1, len(rows)):
         gap = float(np.hypot(*(rows[i - 1]['end_point'] - rows[i]['start_point'])))
         if not gap <= JOINT_TOL:
@@ -280,17 +240,7 @@ def _join(rows):
 
 
 def piece_rows(specs):
-    """
-    Return the row tables (``COLUMNS``: one array each) of specs joined end to end.
-
-    Specs are trusted to be in range (``piece_spec`` checks messages); consecutive pieces
-    must join within ``JOINT_TOL`` (ValueError naming them), a line's ends are moved onto its
-    neighbours. A point at infinity (a spiral's end) is NaN in the point columns.
-
-    >>> rows = piece_rows([LineSpec((0, 0), (2, 0)), ArcSpec((2, 1), 1.0, -math.pi / 2, 1.0)])
-    >>> rows['kind'].tolist(), rows['length'].tolist()
-    ([0, 1], [2.0, 1.0])
-    """
+    """Return the row tables (``COLUMNS``) of trusted specs joined end to end; ValueError."""
     rows = []
     for spec in specs:
         make = {LINE: lambda s: _line_row(s.start, s.end), ARC: _arc_row,
@@ -324,17 +274,7 @@ def polyline_rows(xy):
 
 
 def spiral_parts(kinds, spiral_rows, r):
-    """
-    Return [(where, k)]: which entries of rows ``r`` are on spiral rows, and those rows k.
-
-    ``kinds``: every row's kind; ``spiral_rows``: the spiral rows; ``r``: one row (int) or
-    rows (array). A few spiral rows come one at a time, each with its own scalar constants
-    (cheaper than gathering them per entry), many at once (k an array).
-
-    >>> kinds = np.array([LINE, SPIRAL, ARC, SPIRAL], dtype=np.int8)
-    >>> [(w.tolist(), k) for w, k in spiral_parts(kinds, np.array([1, 3]), np.array([1, 2]))]
-    [([True, False], 1), ([False, False], 3)]
-    """
+    """Return [(where, k)]: the entries of rows ``r`` on spiral rows k (docs/kinematics.md)."""
     if isinstance(r, int):
         return [(Ellipsis, r)] if kinds[r] == SPIRAL else []
     spirals = kinds[r] == SPIRAL

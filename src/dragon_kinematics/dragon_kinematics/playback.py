@@ -1,42 +1,7 @@
 """
 What the kinematics node plays, and when: its scenario settings and the playback clock (no rclpy).
 
-Which scenario. The node plays one of the two scenarios of its ``Dragon``, 'coil_in' (problem
-1) or 'turnaround' (problem 4), or 'path': the last path a client sent (a
-``scenarios.Scenario``, passed in as ``route``). A playback window of 0..0 is the scenario's
-table window (0..300 s coil-in, -100..100 s turnaround, the path from its first point to its
-last). A request (GetState, GetStateTable) may ask for another pitch or head speed; a field
-left at 0 means the dragon's own, any other value must lie in the range of ``inputs``.
-
->>> scenario_window('turnaround', 0.0, 0.0)
-(-100.0, 100.0)
->>> build_scenario('coil_in', Dragon()).pitch
-0.55
->>> request_scenario('coil_in', 5e-324, 0.0, Dragon())
-Traceback (most recent call last):
-    ...
-ValueError: pitch must be 0 (= 0.55 m) or in [0.05, 10] m, got 5e-324
-
-When (``Playback``). Two clocks come out of one count, the scenario seconds *played*: it grows
-by ``scale`` seconds per second of the driving clock (the node clock, or a steady clock when
-the node publishes /clock), stands still while held, while paused (``scale`` 0) and after the
-end of a playback that does not loop, and never goes back. The scenario time is ``t0`` plus
-what was played since the last restart (wrapped into the window when looping); ``played_s``
-itself is what the node publishes on /clock, a ROS time that is monotone and never negative
-(the turnaround window starts at -100 s) and equals the scenario time as long as a playback
-that starts at t = 0 is not restarted.
-
->>> p = Playback((0.0, 10.0), scale=2.0, loop=False, now_s=0.0)
->>> p.at(3.0)
-(6.0, False, 6.0)
->>> p.set_scale(0.0, now_s=3.0); p.at(100.0)      # paused
-(6.0, False, 6.0)
->>> p.set_scale(1.0, now_s=100.0); p.at(103.0)    # resumed where it stood
-(9.0, False, 9.0)
->>> p.at(200.0)                                    # past the end: both stop
-(10.0, True, 10.0)
->>> p.restart((0.0, 10.0), now_s=200.0); p.at(201.0)
-(1.0, False, 11.0)
+``Playback`` is the clock (s). Design notes: docs/kinematics.md#playback
 """
 
 import math
@@ -47,8 +12,7 @@ from .dragon import Dragon  # noqa: F401  (the doctests' dragon)
 from .inputs import COIL_IN_PITCH, HEAD_SPEED, SCENARIO_TIME, TURNAROUND_PITCH
 from .scenarios import route_scenario
 
-__all__ = ['build_scenario', 'DEFAULT_WINDOW', 'NO_PATH', 'PATH', 'Playback',
-           'request_scenario', 'SCENARIOS', 'scenario_window']
+__all__ = ['Playback']
 
 PATH = 'path'
 SCENARIOS = ('coil_in', 'turnaround', PATH)
@@ -72,7 +36,15 @@ def _route(route):
 
 
 def build_scenario(name, dragon, route=None):
-    """Return the scenario ``name`` of ``dragon`` (a ``Dragon``), at its pitch and head speed."""
+    """
+    Return the scenario ``name`` of ``dragon`` (a ``Dragon``), at its pitch and head speed.
+
+    ``route``: the last path a client sent, for 'path'. ValueError for an unknown name or 'path'
+    before a path came.
+
+    >>> build_scenario('coil_in', Dragon()).pitch
+    0.55
+    """
     _check_scenario(name)
     if name == PATH:
         return _route(route)
@@ -80,12 +52,7 @@ def build_scenario(name, dragon, route=None):
 
 
 def request_scenario(name, pitch, head_speed, dragon, route=None):
-    """
-    Return the scenario a request asks for: ``pitch`` (m) and ``head_speed`` (m/s), 0 = own.
-
-    Raises ValueError naming the field for an unknown scenario or a value out of its range
-    (the path has no pitch: 0 only).
-    """
+    """Return the scenario a request asks for: ``pitch`` (m), ``head_speed`` (m/s), 0 = own."""
     _check_scenario(name)
     if name == PATH:
         route = _route(route)
@@ -103,7 +70,7 @@ def request_scenario(name, pitch, head_speed, dragon, route=None):
 
 
 def scenario_window(name, t_start, t_end, route=None):
-    """Return the playback window (s); 0 and 0 = the scenario's default window."""
+    """Return the playback window (s); 0 and 0 = the scenario's table window (ValueError)."""
     _check_scenario(name)
     if t_start == 0.0 and t_end == 0.0:
         return _route(route).t_default if name == PATH else DEFAULT_WINDOW[name]
@@ -115,7 +82,25 @@ def scenario_window(name, t_start, t_end, route=None):
 
 
 class Playback:
-    """Scenario time (s) and played seconds (s) as functions of a driving clock's time (s)."""
+    """
+    Scenario time (s) and played seconds (s) as functions of a driving clock's time (s).
+
+    >>> playback = Playback((0.0, 10.0), scale=2.0, loop=False, now_s=0.0)
+    >>> playback.at(3.0), playback.at(200.0)      # 2 s per s, then stopped at t1
+    ((6.0, False, 6.0), (10.0, True, 10.0))
+
+    Parameters
+    ----------
+    window : tuple of float
+        (t0, t1), s.
+    scale : float
+        Scenario seconds per second of the driving clock (0: paused).
+    loop, held : bool
+        Wrap into the window instead of stopping at t1; stand still until ``release``.
+    now_s : float
+        The driving clock's time (s) now.
+
+    """
 
     def __init__(self, window, scale, loop, now_s, held=False):
         self.loop = bool(loop)

@@ -1,16 +1,7 @@
 """
-Scalar searches for the cores: a bracketed root and a bounded minimum.
+Scalar searches for the cores: a bracketed root and a bounded minimum (no scipy.optimize).
 
-Written here instead of calling ``scipy.optimize.brentq`` and ``minimize_scalar``: importing
-``scipy.optimize`` costs 0.5-1.5 s on a loaded 2-core machine, more than a whole contest
-question (the coil-in limit search takes 0.1-0.3 s, the maximum head speed 0.2-0.6 s), and the
-cores need nothing else from it.
-
-``bracketed_root``: regula falsi on the bracket, the value at an end that stayed twice in a row
-halved (Illinois), and a bisection whenever two steps did not halve the bracket, so it converges
-superlinearly on smooth functions and never needs more than about three times the steps of
-bisection.  ``bounded_minimum``: Brent's minimisation (golden-section steps, parabolic steps
-through the three best points when they stay inside the bracket and shrink fast enough).
+Design notes: docs/kinematics.md#roots
 """
 
 import math
@@ -26,11 +17,21 @@ _SQRT_EPS = math.sqrt(2.2e-16)
 
 def illinois_update(a, fa, b, fb, c, fc, kept):
     """
-    Put the new point c (value fc) in place of the bracket end [a, b] of the same sign.
+    Put the new point c (value fc) in place of the bracket end of the same sign.
 
-    ``kept`` is -1 when a stayed at the last update, +1 when b did, 0 at the start; the value of
-    an end that stays twice in a row is halved (the Illinois rule against one-sided creeping).
-    Returns (a, fa, b, fb, kept).
+    Parameters
+    ----------
+    a, fa, b, fb, c, fc : float
+        The bracket [a, b] and the values kept at its ends (of opposite signs); the new point.
+    kept : int
+        -1 when a stayed at the last update, +1 when b did, 0 at the start; the value of an end
+        that stays twice in a row is halved (the Illinois rule against one-sided creeping).
+
+    Returns
+    -------
+    tuple
+        (a, fa, b, fb, kept) after the update.
+
     """
     if (fc > 0.0) == (fa > 0.0):
         return c, fc, b, (0.5 * fb if kept == 1 else fb), 1
@@ -40,6 +41,9 @@ def illinois_update(a, fa, b, fb, c, fc, kept):
 def bracketed_root(f, lo, hi, xtol, rtol=8.9e-16, max_iter=200):
     """
     Return x in [lo, hi] within ``xtol + rtol * |x|`` of a sign change of ``f``.
+
+    >>> abs(bracketed_root(lambda x: x * x - 2.0, 0.0, 2.0, 1e-12) - 2.0 ** 0.5) < 1e-12
+    True
 
     Parameters
     ----------
@@ -62,11 +66,6 @@ def bracketed_root(f, lo, hi, xtol, rtol=8.9e-16, max_iter=200):
     ------
     ValueError
         For an empty bracket, ends of the same sign, a non-finite value or no convergence.
-
-    Examples
-    --------
-    >>> abs(bracketed_root(lambda x: x * x - 2.0, 0.0, 2.0, 1e-12) - 2.0 ** 0.5) < 1e-12
-    True
 
     """
     a, b = float(lo), float(hi)
@@ -106,14 +105,10 @@ def bounded_minimum(f, lo, hi, xatol=1e-10, max_iter=500):
 
     Parameters
     ----------
-    f : callable
-        float -> float on [lo, hi] (a unimodal function gives its minimum).
-    lo, hi : float
-        The interval, lo < hi; the ends themselves are not evaluated.
+    f, lo, hi, max_iter
+        As ``bracketed_root``'s; a unimodal ``f`` gives its minimum, the ends are not evaluated.
     xatol : float
         Absolute tolerance of x.
-    max_iter : int
-        Cap on evaluations of ``f``.
 
     Returns
     -------
@@ -124,12 +119,6 @@ def bounded_minimum(f, lo, hi, xatol=1e-10, max_iter=500):
     ------
     ValueError
         For an empty interval.
-
-    Examples
-    --------
-    >>> x, fx = bounded_minimum(lambda x: (x - 1.25) ** 2 + 3.0, 0.0, 2.0, 1e-10)
-    >>> abs(x - 1.25) < 1e-8, abs(fx - 3.0) < 1e-15
-    (True, True)
 
     """
     a, b = float(lo), float(hi)
@@ -148,12 +137,7 @@ def bounded_minimum(f, lo, hi, xatol=1e-10, max_iter=500):
 
 
 class _Brent:
-    """
-    The state of ``bounded_minimum``: the interval [a, b] that holds the minimum and its points.
-
-    x is the best point so far, w the second best, v the previous w (fx, fw, fv their values);
-    step is the step taken last, last the one before it.
-    """
+    """The state of ``bounded_minimum``: [a, b], points x, w, v (docs/kinematics.md#roots)."""
 
     def __init__(self, a, b, x, fx):
         self.a, self.b = a, b
@@ -166,12 +150,7 @@ class _Brent:
         return abs(self.x - 0.5 * (self.a + self.b)) <= 2.0 * tol1 - 0.5 * (self.b - self.a)
 
     def _vertex(self):
-        """
-        Return the step from x to the vertex of the parabola through x, w, v, or None.
-
-        None when the vertex lies outside the interval or the step is not less than half the
-        step before last (else the parabola is not converging).
-        """
+        """Return the step from x to the vertex of the parabola through x, w, v, or None."""
         x, w, v, fx, fw, fv = self.x, self.w, self.v, self.fx, self.fw, self.fv
         r = (x - w) * (fx - fv)
         q = (x - v) * (fx - fw)
@@ -185,12 +164,7 @@ class _Brent:
         return None
 
     def next_point(self, tol1):
-        """
-        Return the next point to evaluate: a parabolic step where trusted, else a golden one.
-
-        A step shorter than tol1 is lengthened to tol1, and a parabolic step that would land
-        within 2 tol1 of an end is replaced by tol1 towards the middle.
-        """
+        """Return the next point to evaluate: a parabolic step where trusted, else a golden one."""
         middle = 0.5 * (self.a + self.b)
         vertex = self._vertex() if abs(self.last) > tol1 else None
         if vertex is not None:

@@ -1,23 +1,7 @@
 """
-The one path: lines, circular arcs and Archimedean spirals end to end, by arc length s.
+The one path: lines, circular arcs and Archimedean spirals end to end, by arc length s (m).
 
-``Route`` is both the contest's paths (the coil-in spiral; spiral, S-curve arcs, spiral:
-``scenarios``) and what a robot stack sends: a polyline (the positions of a ``nav_msgs/Path``,
-``Route.from_points``) or pieces (``dragon_msgs/PathPiece``, ``Route.from_pieces``). Joints
-need not be tangent: corners are allowed. s = 0 at the first point and s = ``s_max`` at the
-last; before s = 0 the path goes on straight back along the first piece's start tangent (the
-*extension*: the chain starts lined up behind the head). A route whose first piece comes from
-infinity (an unbounded spiral) has no extension and s = 0 at that piece's end; one whose last
-piece goes to infinity has s_max = inf. Lengths m, angles rad, points (..., 2).
-
-Internally row 0 is the extension and piece i is row i + 1 of the tables (``pieces``'s
-columns); a joint belongs to the later row. Every row has a polar form in a native parameter p
-(``pieces``), in which the chain's Newton works (``chain_newton``): ``native`` (s -> row, p),
-``s_of`` (back), ``points_at`` (points and dX/dp), ``turning_at``, ``curvature_at``.
-``turning`` is the total absolute change of the tangent's direction up to s, corners included
-(``turns``: a ``turning.Turning``, prefix sums the chain's certificates read in O(1) per link,
-whatever the vertices).
-Written by hand: no library evaluates mixed pieces by arc length with corners and turning.
+Angles rad, points (..., 2). Design notes: docs/kinematics.md#route
 """
 
 import math
@@ -26,12 +10,11 @@ import numpy as np
 
 from . import spiral
 from .inputs import PATH_COORDINATE, PATH_LENGTH, PATH_PIECES, PATH_POSES
-from .pieces import (ARC, ArcSpec, JOINT_TOL, LINE, LineSpec, piece_rows, piece_spec,
-                     polyline_rows, SPIRAL, spiral_parts, SpiralSpec)
+from .pieces import (ARC, ArcSpec, LINE, LineSpec, piece_rows, piece_spec, polyline_rows,
+                     SPIRAL, spiral_parts, SpiralSpec)
 from .turning import Turning
 
-__all__ = ['ARC', 'ArcSpec', 'JOINT_TOL', 'LINE', 'LineSpec', 'piece_of_row', 'piece_spec',
-           'Route', 'SPIRAL', 'SpiralSpec']
+__all__ = ['ARC', 'ArcSpec', 'LINE', 'LineSpec', 'Route', 'SPIRAL', 'SpiralSpec']
 
 _BUILD = object()
 
@@ -40,24 +23,24 @@ class Route:
     """
     An immutable path of pieces by arc length s (m): s = 0 at its first point.
 
-    Build it with ``from_points`` (a polyline), ``from_pieces`` (pieces a client sends) or
-    ``from_specs`` (trusted specs: the contest's routes). ``pieces``: the number of pieces;
-    ``kinds`` (pieces,) uint8 (LINE, ARC, SPIRAL); ``start``, ``end``: the points at s = 0
-    and s_max (NaN at infinity); ``length`` = ``s_max``. ``position``, ``tangent``,
-    ``piece_index`` and ``turning`` take s of any shape up to s_max (before 0: the extension)
-    and raise ValueError for NaN or s beyond the end.
+    ``position``, ``tangent``, ``piece_index`` and ``turning`` take s of any shape up to
+    ``s_max`` (before 0: the extension, piece 0) and raise ValueError for NaN or s beyond the end.
 
-    A right angle: 3 m along +x, then 4 m along +y. At s = 5 the point is (3, 2) on piece 1,
-    heading +y; 1 m before the start it is (-1, 0) on the extension (piece 0), and the tangent
-    has turned by pi / 2 in all once past the corner:
+    >>> route = Route.from_points([(0.0, 0.0), (3.0, 0.0), (3.0, 4.0)])   # 3 m on x, 4 m on y
+    >>> route.position([5.0, -1.0]).round(12).tolist(), route.piece_index([5.0, -1.0]).tolist()
+    ([[3.0, 2.0], [-1.0, 0.0]], [1, 0])
 
-    >>> route = Route.from_points([(0.0, 0.0), (3.0, 0.0), (3.0, 4.0)])
-    >>> route.length, route.pieces, route.has_corners
-    (7.0, 2, True)
-    >>> route.position([5.0, -1.0]).round(12).tolist(), route.tangent(5.0).round(12).tolist()
-    ([[3.0, 2.0], [-1.0, 0.0]], [0.0, 1.0])
-    >>> route.piece_index([5.0, -1.0]).tolist(), round(float(route.turning(6.0)), 12)
-    ([1, 0], 1.570796326795)
+    Parameters
+    ----------
+    table : dict
+        Row tables (``pieces.piece_rows``). Build a Route with ``from_points`` (a polyline),
+        ``from_pieces`` (pieces a client sends) or ``from_specs`` (trusted specs), not directly.
+
+    Raises
+    ------
+    TypeError
+        When called directly.
+
     """
 
     def __init__(self, table, _token=None):
@@ -70,17 +53,8 @@ class Route:
         """
         Return the polyline through ``xy`` (N, 2) m, consecutive equal points counted once.
 
-        Raises ValueError with the reason: not an (N, 2) array of numbers, more than
-        ``PATH_POSES.high`` points, a NaN or infinite coordinate (naming the point), a
-        coordinate beyond ``PATH_COORDINATE``, fewer than two distinct points, or longer than
-        ``max_length`` m.
-
-        >>> Route.from_points([(0, 0), (0, 0), (1, 0)]).pieces
-        1
-        >>> Route.from_points([(0, 0), (float('nan'), 0)])
-        Traceback (most recent call last):
-            ...
-        ValueError: point 1 has a NaN or infinite coordinate
+        ValueError: not (N, 2) numbers, over ``PATH_POSES.high`` points, a NaN, infinite or out of
+        range (``PATH_COORDINATE``) coordinate, under two distinct points, over ``max_length`` m.
         """
         try:
             xy = np.array(xy, dtype=float)
@@ -110,17 +84,8 @@ class Route:
         """
         Return the path of ``pieces`` (specs, dicts or PathPiece-like objects, ``piece_spec``).
 
-        Raises ValueError with the reason: no piece or more than ``PATH_PIECES.high``, a bad
-        piece (naming it), two pieces that do not join within ``JOINT_TOL``, or longer than
-        ``max_length`` m.
-
-        A quarter circle of radius 2 m, then a line back to the centre: 3.14159 + 2 m.
-
-        >>> route = Route.from_pieces([
-        ...     ArcSpec((0.0, 0.0), 2.0, 0.0, math.pi / 2.0),
-        ...     {'kind': LINE, 'start': (0.0, 2.0), 'end': (0.0, 0.0)}])
-        >>> round(route.length, 6), route.kinds.tolist(), route.end.tolist()
-        (5.141593, [1, 0], [0.0, 0.0])
+        ValueError: no piece or over ``PATH_PIECES.high``, a bad piece (named), a gap over
+        ``pieces.JOINT_TOL`` between two, over ``max_length`` m.
         """
         pieces = list(pieces)
         if not pieces:
@@ -139,17 +104,7 @@ class Route:
 
     @classmethod
     def from_specs(cls, specs):
-        """
-        Return the route of trusted ``specs``: no range checks, spirals may reach infinity.
-
-        The contest's routes are built so (``scenarios``): a coil-in spiral from theta = inf
-        to the centre has s = 0 at the centre and extends without end behind.
-
-        >>> coil = Route.from_specs([SpiralSpec((0.0, 0.0), 1.0, math.inf, 0.0)])
-        >>> ring = float(spiral.arc_length(2.0 * math.pi, 1.0 / (2.0 * math.pi)))
-        >>> coil.s_min, coil.s_max, (coil.position(-ring).round(12) + 0.0).tolist()
-        (-inf, 0.0, [1.0, 0.0])
-        """
+        """Return the route of trusted ``specs``: no range checks, spirals may reach infinity."""
         return cls(piece_rows(specs), _BUILD)
 
     def _tables(self, table):
@@ -250,12 +205,7 @@ class Route:
         return spiral_parts(self._kind, self._spiral_rows, r)
 
     def native(self, s, rough=False, row=None):
-        """
-        Return (row, native parameter p) of each s (unchecked, any shape).
-
-        ``rough`` trades the last digits of theta on spirals (~1e-4 relative) for speed
-        (starting guesses); ``row``: the rows if known.
-        """
+        """Return (row, native p) of each s, unchecked; ``rough``: theta to ~1e-4 (for guesses)."""
         s = np.asarray(s, dtype=float)
         row = self.locate(s) if row is None else row
         r = self.rows(row)
@@ -301,11 +251,7 @@ class Route:
 
     # --- by arc length ----------------------------------------------------------------------
     def evaluate(self, s, row=None):
-        """
-        Return (rows, points (..., 2), unit tangents (..., 2)) at s (unchecked, any shape).
-
-        ``row``: the rows (``locate``) if known. The tangent is the direction of motion.
-        """
+        """Return (rows, points, unit tangents of the motion) at s, unchecked; ``row`` if known."""
         s = np.asarray(s, dtype=float)
         row = self.locate(s) if row is None else row
         if self.all_lines:
@@ -331,12 +277,7 @@ class Route:
         return piece_of_row(self.locate(self._check(s)))
 
     def turning(self, s) -> np.ndarray:
-        """
-        Return the total absolute change of direction (rad) up to s, corners included.
-
-        Measured from s = 0 (negative before it); a corner at a joint counts from the joint
-        on (it belongs to the later piece).
-        """
+        """Return the total absolute change of direction (rad) from s = 0 up to s, corners too."""
         row, p = self.native(self._check(s))
         return self.turning_at(row, p)
 

@@ -1,13 +1,7 @@
 """
 A head moving along a route at constant speed, and the contest's routes built in one place.
 
-A ``Scenario`` ties a ``route.Route``, the head speed and the bench geometry together:
-``state(times)`` places the whole chain at each time and returns positions, velocities,
-speeds, segments (the piece each handle is on) and bench yaws as a ``ChainState``. The head is
-at s_head0 + head_speed t, held at the route's end once it gets there (every speed 0 from
-then on). ``coil_in`` and ``turnaround`` build the contest's scenarios (the coil-in spiral from
-infinity to the centre; the spiral, the turnaround's arcs and the coil-out spiral);
-``route_scenario`` a path of your own, from its first point at t = 0. Units: s, m, m/s, rad.
+Units: s, m, m/s, rad. Design notes: docs/kinematics.md#scenarios
 """
 
 from dataclasses import dataclass
@@ -25,8 +19,7 @@ from .pieces import ArcSpec, SpiralSpec
 from .route import Route
 from .turnaround_shape import turnaround_curve, TurnaroundCurve, TurnaroundShape
 
-__all__ = ['ChainState', 'coil_in', 'coil_in_route', 'route_scenario', 'Scenario',
-           'SEGMENT_SATURATION', 'turnaround', 'turnaround_route']
+__all__ = ['coil_in', 'route_scenario', 'turnaround']
 
 #: The largest piece index a ChainState's uint8 ``segments`` can hold (higher ones read 255).
 SEGMENT_SATURATION = 255
@@ -35,21 +28,11 @@ SEGMENT_SATURATION = 255
 @dataclass(frozen=True, eq=False)
 class ChainState:
     """
-    The chain at T times; H = n_handles, B = n_benches = H - 1.
+    The chain at T times; H = n_handles, B = H - 1 benches.
 
-    times (T,) s; s (H, T) route arc length of each handle (m); positions (H, T, 2) m;
-    velocities (H, T, 2) m/s; speeds (H, T) m/s, >= 0; segments (H, T) uint8: the piece each
-    handle is on (on the turnaround 0 = coil-in, 1 .. n = the arcs, n + 1 = coil-out; 255 for
-    255 and beyond); bench_yaw (B, T) rad in [-pi, pi]: yaw of bench k = polar angle of the
-    direction from its rear handle k+1 to its front handle k (the bench's heading).
-
-    The contest's 224 handles (223 benches) at two times of the coil-in:
-
-    >>> state = coil_in().state([0.0, 100.0])
-    >>> state.positions.shape, state.speeds.shape, state.bench_yaw.shape
-    ((224, 2, 2), (224, 2), (223, 2))
-    >>> state.speeds[0].tolist(), bool((state.segments == 0).all())
-    ([1.0, 1.0], True)
+    times (T,) s; s (H, T) m; positions (H, T, 2) m; velocities (H, T, 2) m/s; speeds (H, T) m/s
+    >= 0; segments (H, T) uint8: the piece each handle is on (turnaround: 0 coil-in, 1 .. n the
+    arcs, n + 1 coil-out); bench_yaw (B, T) rad: polar angle of rear handle k+1 -> front handle k.
     """
 
     times: np.ndarray
@@ -66,18 +49,8 @@ class Scenario:
     """
     A head moving at constant ``head_speed`` (m/s) along ``route``, at ``s_head0`` at t = 0.
 
-    name: 'coil_in', 'turnaround' or 'path'; t_default (t0, t1) s: the window played and
-    tabulated by default; pitch (m): the contest scenarios' spiral pitch (None on a path);
-    turnaround: the ``TurnaroundCurve`` of a turnaround; rate_bounded: the motion is smooth on
-    the contact search's step scale, so its rates bound a clearance between samples (the
-    contest's motions, where the tests measure it); otherwise the search bounds by how far the
-    handles travel, which needs only forward handles (``dragon_collision.contact_search``).
-
-    The head travels s = s_head0 + head_speed t along the route:
-
-    >>> scenario = coil_in(head_speed=2.0)
-    >>> (scenario.head_s([0.0, 10.0]) - scenario.s_head0).tolist(), scenario.t_default
-    ([0.0, 20.0], (0.0, 300.0))
+    name: 'coil_in', 'turnaround' or 'path'; t_default (t0, t1) s: the window played by default;
+    pitch (m; None on a path); turnaround: its ``TurnaroundCurve``; rate_bounded: docs.
     """
 
     name: str
@@ -105,12 +78,7 @@ class Scenario:
         return np.minimum(self.s_head0 + self.head_speed * t, self.route.s_max)
 
     def placement(self, times, n_links=None):
-        """
-        Return (ChainPlacement, signed speeds (H, T) m/s) at ``times`` (s, (T,)).
-
-        Only the handles of the first ``n_links`` links (all by default). Speeds are exact
-        (rigid links, along the tangents); 0 once the head is at the route's end.
-        """
+        """Return (ChainPlacement, signed speeds (H, T) m/s) of the first ``n_links`` links."""
         times = np.asarray(times, dtype=float)
         links = self.links if n_links is None else self.links[:n_links]
         placed = place_chain(self.route, self.head_s(times), links)
@@ -119,11 +87,7 @@ class Scenario:
         return placed, speeds_and_links(placed.positions, placed.tangents, moving)[0]
 
     def state(self, times) -> ChainState:
-        """
-        Chain state at ``times`` (s), scalar or (T,); a scalar gives T = 1.
-
-        Raises ChainError when a handle cannot be placed.
-        """
+        """Return the ``ChainState`` at ``times`` (s, scalar or (T,)); ChainError: unplaceable."""
         times = np.atleast_1d(np.asarray(times, dtype=float))
         if times.ndim != 1 or times.size < 1:
             raise ValueError('times must be a scalar or a non-empty 1-D array')
@@ -142,30 +106,12 @@ class Scenario:
 
 
 def coil_in_route(pitch: float) -> Route:
-    """
-    Return the coil-in spiral r = pitch / (2 pi) theta, inward from infinity to the centre.
-
-    s = 0 at the centre, s = -L(theta) at theta (``spiral.arc_length``).
-
-    >>> route = coil_in_route(0.55)
-    >>> ring_16 = float(spiral.arc_length(32.0 * math.pi, 0.55 / (2.0 * math.pi)))
-    >>> (route.position(-ring_16).round(9) + 0.0).tolist()
-    [8.8, 0.0]
-    """
+    """Return the coil-in spiral from infinity inward to the centre (s = 0 there)."""
     return Route.from_specs([SpiralSpec((0.0, 0.0), pitch, math.inf, 0.0)])
 
 
 def turnaround_route(pitch: float, curve: TurnaroundCurve) -> Route:
-    """
-    Return the coil-in spiral to A, the turnaround's arcs, the coil-out spiral from B on.
-
-    s = 0 at A, where the head enters the first arc; the coil-out is the coil-in spiral's
-    point reflection (a negative pitch).
-
-    >>> route = turnaround_route(1.7, turnaround_curve(1.7))
-    >>> route.kinds.tolist(), bool(np.allclose(route.position(0.0), route.start))
-    ([2, 1, 1, 2], True)
-    """
+    """Return the coil-in spiral to A, the arcs, the coil-out (reflected) spiral: s = 0 at A."""
     arcs = [ArcSpec(tuple(a.center), a.radius, a.start_angle, a.sweep_angle)
             for a in curve.arcs]
     return Route.from_specs([SpiralSpec((0.0, 0.0), pitch, math.inf, curve.entry_theta), *arcs,
@@ -176,13 +122,30 @@ def coil_in(pitch: float = contest.COIL_IN_PITCH_M, head_speed: float = contest.
             geometry: BenchGeometry = BenchGeometry(),
             theta0: float = contest.COIL_IN_THETA0_RAD) -> Scenario:
     """
-    Coil-in along r = b * theta: head front handle at theta0 (rad) at t = 0, moving inward.
+    Coil-in along r = b theta, b = pitch / (2 pi): the head moving inward from theta0 at t = 0.
 
-    t_default = (0, 300) s. At t = 0 the head front handle is on ring 16: theta0 = 32 pi,
-    r = 16 x 0.55 m = 8.8 m.
-
-    >>> coil_in().state(0.0).positions[0, 0].round(9) + 0.0
+    >>> coil_in().state(0.0).positions[0, 0].round(9) + 0.0    # ring 16: r = 16 x 0.55 m
     array([8.8, 0. ])
+
+    Parameters
+    ----------
+    pitch, head_speed : float
+        Spiral pitch (m); speed (m/s) of the head front handle.
+    geometry : BenchGeometry
+        The benches.
+    theta0 : float
+        Polar angle (rad) of the head front handle at t = 0.
+
+    Returns
+    -------
+    Scenario
+        t_default = (0, 300) s.
+
+    Raises
+    ------
+    ValueError
+        A value out of its range (``inputs``) or a bad geometry.
+
     """
     pitch = PITCH.check(pitch)
     head_speed = HEAD_SPEED.check(head_speed)
@@ -201,15 +164,27 @@ def turnaround(pitch: float = contest.TURNAROUND_PITCH_M,
                radius_ratio: float = contest.RADIUS_RATIO,
                shape: Optional[TurnaroundShape] = None) -> Scenario:
     """
-    Coil-in spiral -> the turnaround's arcs -> coil-out spiral.
+    Coil-in spiral -> the turnaround's arcs -> coil-out spiral; t = 0 entering the first arc.
 
-    ``shape`` (a ``TurnaroundShape``) defaults to two arcs entering at ``turnaround_radius``
-    with R1 / R2 = ``radius_ratio`` (the contest's S-curve). t = 0 when the head front handle
-    enters the first arc; t_default = (-100, 100) s.
+    Parameters
+    ----------
+    pitch, head_speed, geometry
+        As ``coil_in``'s.
+    turnaround_radius, radius_ratio : float
+        Radius (m) where the arcs start and R1 / R2 of the S-curve, unless ``shape`` is given.
+    shape : TurnaroundShape, optional
+        The arcs.
 
-    >>> state = turnaround().state(0.0)
-    >>> round(float(np.hypot(*state.positions[0, 0])), 12), int(state.segments[0, 0])
-    (4.5, 1)
+    Returns
+    -------
+    Scenario
+        t_default = (-100, 100) s.
+
+    Raises
+    ------
+    ValueError
+        A value out of its range, a bad geometry, or arcs that do not fit.
+
     """
     pitch = PITCH.check(pitch)
     head_speed = HEAD_SPEED.check(head_speed)
@@ -226,18 +201,25 @@ def turnaround(pitch: float = contest.TURNAROUND_PITCH_M,
 def route_scenario(route, head_speed: float = contest.HEAD_SPEED_M_S,
                    geometry: BenchGeometry = BenchGeometry()) -> Scenario:
     """
-    Return the head moving along a path of your own at ``head_speed`` (m/s) from t = 0.
+    Return the head moving along a path of your own from its first point at t = 0.
 
-    The head starts at the route's first point and stops at its last: t_default = (0,
-    length / head_speed) s. Raises ValueError for a head speed out of its range, a bad
-    geometry or a route without end.
+    Parameters
+    ----------
+    route : Route
+        The path; the head stops at its end.
+    head_speed, geometry
+        As ``coil_in``'s.
 
-    The contest's chain along a 500 m line: at t = 0 it lies straight behind the first point,
-    the tail's rear handle 2.86 + 222 x 1.65 = 369.16 m back:
+    Returns
+    -------
+    Scenario
+        t_default = (0, length / head_speed) s.
 
-    >>> scenario = route_scenario(Route.from_points([(0.0, 0.0), (500.0, 0.0)]))
-    >>> scenario.t_default, round(float(scenario.state(0.0).positions[-1, 0, 0]), 9)
-    ((0.0, 500.0), -369.16)
+    Raises
+    ------
+    ValueError
+        Not a Route or one without end, a head speed out of its range, a bad geometry.
+
     """
     if not isinstance(route, Route):
         raise ValueError(f'route must be a Route, got {type(route).__name__}')

@@ -1,10 +1,7 @@
 """
-Archimedean spiral r = b * theta, b = pitch / (2 * pi), in the polar angle theta >= 0.
+Archimedean spiral r = b theta, b = pitch / (2 pi), theta >= 0 (m, rad), for theta increasing.
 
-Point (m): b * theta * (cos theta, sin theta). Arc length (m) from theta = 0:
-L(theta) = (b / 2) * (theta * sqrt(1 + theta^2) + asinh(theta)). Tangents and curvatures here
-are for theta increasing (counter-clockwise, outward); callers flip signs for the other direction.
-All functions broadcast over numpy arrays of theta.
+Arc length L(theta) = (b / 2) (theta sqrt(1 + theta^2) + asinh(theta)). docs/kinematics.md#spiral
 """
 
 import math
@@ -13,14 +10,59 @@ import numpy as np
 
 from .arguments import positive
 
+__all__ = ['arc_length', 'spiral_b']
+
 
 def spiral_b(pitch: float) -> float:
-    """Return b = pitch / (2 pi) (m/rad) for a spiral whose rings are ``pitch`` metres apart."""
+    """
+    Return b = pitch / (2 pi) (m/rad) for a spiral whose rings are ``pitch`` metres apart.
+
+    Parameters
+    ----------
+    pitch : float
+        m, finite and > 0.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    ValueError
+        For a pitch that is not finite and positive.
+
+    """
     return positive('pitch', pitch) / (2.0 * math.pi)
 
 
 def arc_length(theta, b: float) -> np.ndarray:
-    """Return the arc length (m) from theta = 0 to theta (rad, >= 0) of r = b * theta."""
+    """
+    Return the arc length L (m) from theta = 0 to theta of r = b theta.
+
+    dL/dtheta is the speed |dX/dtheta| = b sqrt(1 + theta^2), sqrt 2 at theta = 1 for b = 1:
+
+    >>> h = 1e-5
+    >>> round(float(arc_length(1.0 + h, 1.0) - arc_length(1.0 - h, 1.0)) / (2.0 * h), 8)
+    1.41421356
+
+    Parameters
+    ----------
+    theta : array_like
+        rad, >= 0.
+    b : float
+        m/rad, > 0.
+
+    Returns
+    -------
+    numpy.ndarray
+        Of theta's shape.
+
+    Raises
+    ------
+    ValueError
+        For b not finite and positive, a theta < 0 or NaN.
+
+    """
     positive('spiral constant b', b)
     theta = np.asarray(theta, dtype=float)
     if np.any(~(theta >= 0.0)):
@@ -40,12 +82,7 @@ def _theta_guess(s, b):
 
 
 def _theta_newton(s, b, theta):
-    """
-    Newton iterations for L(theta) = s from an overestimate (works for any start >= root).
-
-    L is increasing and convex on theta >= 0, so Newton from above decreases monotonically to the
-    root; we stop once a step no longer shrinks the error by much and take one more step.
-    """
+    """Newton for L(theta) = s from an overestimate: monotone (docs/kinematics.md#spiral)."""
     for _ in range(60):
         root = np.sqrt(1.0 + theta * theta)
         step = (0.5 * b * (theta * root + np.arcsinh(theta)) - s) / (b * root)
@@ -61,13 +98,7 @@ _X_ASYMPTOTIC = 20.0      # 2 L / b above which theta >~ 4 and the expansion bel
 
 
 def _theta_asymptotic(x, iterations=3):
-    """
-    Solve x = theta^2 + 1/2 + ln(2 theta) + 1/(8 theta^2) - 1/(32 theta^4) by fixed point.
-
-    That is 2 L(theta) / b expanded for large theta. Three iterations from sqrt(x) leave a
-    relative error below 3e-6 at theta = 4, 3e-9 at 10 and 1e-14 at 50 (the contraction factor
-    is ~1 / (2 theta^2)); two leave 1.5e-4, 5e-7 and 5e-11. Trig-free: log and sqrt vectorise.
-    """
+    """Solve 2 L(theta) / b = x by its large-theta expansion, fixed point (docs/kinematics.md)."""
     # in place: fresh temporaries of table size cost more than this arithmetic
     theta = np.sqrt(x)
     r = np.empty_like(theta)
@@ -109,13 +140,10 @@ def _theta_scalar(s, b):
 
 def unchecked_theta_from_arc_length(s, b, rough=False):
     """
-    Inverse of ``arc_length``: theta (rad) with L(theta) = s, for an array s (m) >= 0.
+    Inverse of ``arc_length``: theta (rad) of arc lengths s (array, m), to machine precision.
 
-    ``b`` (m/rad, > 0): a scalar or an array of s's shape (the spirals of several pieces at
-    once). Unchecked: the callers (``route.Route``) pass s >= 0 and b > 0.  Few values are
-    inverted one by one with the math module, many by a vectorised Newton from a start never
-    below the root (so the iteration is monotone), both to machine precision. ``rough``: two
-    fixed-point steps only (relative error < 2e-4, for starting guesses).
+    Unchecked: s >= 0 and b > 0 (m/rad, a scalar or of s's shape) as ``route.Route`` passes them;
+    ``rough``: two fixed-point steps only (relative error < 2e-4, for starting guesses).
     """
     if not rough and s.size <= 4:
         b_each = np.broadcast_to(b, s.shape).ravel()

@@ -1,25 +1,7 @@
 """
 The turnaround's shape: tangent circular arcs from the coil-in spiral to the coil-out spiral.
 
-The head leaves the coil-in spiral r = b theta (b = pitch / (2 pi)) at the point A where it
-crosses the circle r = entry_radius and rejoins the coil-out spiral (the point reflection of
-the coil-in one) at B = -A. Because of the reflection the direction of motion T is the same at
-A and B, so any chain of tangent arcs from (A, T) to (B, T) whose signed sweeps sum to zero
-joins both spirals smoothly.
-
-A ``TurnaroundShape`` is the design: the entry radius, the arcs' radii relative to the last
-(``radius_ratios``: R_i / R_n for the first n - 1 of n arcs) and their signed sweeps relative
-to one another (``sweep_weights``, summing to 0, negative clockwise: the coil-in's own turn; by
-default the first n - 1 arcs share a clockwise turn equally and the last undoes it, which for
-two arcs is the contest's S-curve). ``turnaround_curve`` fits it: with radii lambda k_i and
-sweeps mu w_i, the end point is A + lambda V(mu) where V sums the arcs' unit-radius chords, so
-mu is the first root of V(mu) x A = 0 with V . A < 0 (V parallel to B - A = -2A), and
-lambda = 2 |A| / |V(mu)|.
-
-Two arcs have a closed form (checked in the tests): with gamma = atan(pitch / (2 pi r_e)) the
-spiral's pitch angle at A, R1 + R2 = r_e / cos gamma and both arcs sweep pi - 2 gamma, so the
-length r_e (pi - 2 gamma) / cos gamma does not depend on the ratio R1 / R2; a third arc
-changes that. Lengths m, angles rad.
+Lengths m, angles rad. Design notes: docs/kinematics.md#turnaround_shape
 """
 
 from dataclasses import dataclass, field
@@ -31,7 +13,7 @@ from . import contest, spiral
 from .arguments import positive
 from .roots import bracketed_root
 
-__all__ = ['Arc', 'default_sweeps', 'TurnaroundCurve', 'TurnaroundShape', 'turnaround_curve']
+__all__ = ['default_sweeps', 'TurnaroundShape', 'turnaround_curve']
 
 #: Samples of the sweep scale mu over (0, 2 pi / max |w|) that bracket the fit's first root.
 _MU_SAMPLES = 4096
@@ -39,22 +21,7 @@ _MU_SAMPLES = 4096
 
 @dataclass(frozen=True, eq=False)
 class Arc:
-    """
-    Circular arc (m, rad).
-
-    center (2,), radius, start_angle (polar angle of the arc's start point about its centre),
-    sweep_angle (signed, + = counter-clockwise) and length = radius * |sweep_angle|.
-
-    A quarter circle of radius 2 m about the origin, counter-clockwise from (2, 0): half way
-    along it is at 2 (cos 45 deg, sin 45 deg) = (sqrt 2, sqrt 2).
-
-    >>> arc = Arc(center=np.zeros(2), radius=2.0, start_angle=0.0, sweep_angle=math.pi / 2.0,
-    ...           length=math.pi)
-    >>> arc.point([0.0, math.pi / 2.0, math.pi]).round(12) + 0.0
-    array([[2.        , 0.        ],
-           [1.41421356, 1.41421356],
-           [0.        , 2.        ]])
-    """
+    """Circular arc (m, rad): center (2,), radius, start_angle, signed sweep_angle, length."""
 
     center: np.ndarray
     radius: float
@@ -83,8 +50,16 @@ def default_sweeps(n_arcs):
     """
     Return the default sweep weights of n arcs: the first n - 1 share a clockwise turn.
 
-    >>> default_sweeps(2), default_sweeps(3)
-    ((-1.0, 1.0), (-0.5, -0.5, 1.0))
+    Parameters
+    ----------
+    n_arcs : int
+        At least 2.
+
+    Returns
+    -------
+    tuple of float
+        -1 / (n - 1) each, then 1.
+
     """
     return tuple([-1.0 / (n_arcs - 1)] * (n_arcs - 1) + [1.0])
 
@@ -92,19 +67,22 @@ def default_sweeps(n_arcs):
 @dataclass(frozen=True)
 class TurnaroundShape:
     """
-    A turnaround design: ``entry_radius`` (m) and the arcs, relative radii and sweeps.
+    A turnaround design: where the arcs start, their relative radii and signed sweeps.
 
-    ``radius_ratios``: R_i / R_n of the first n - 1 arcs (n >= 2), each > 0;
-    ``sweep_weights``: n signed weights summing to 0 (empty: ``default_sweeps``). Raises
-    ValueError for values that cannot describe arcs.
+    Parameters
+    ----------
+    entry_radius : float
+        Radius (m) of the circle where the head leaves the coil-in spiral.
+    radius_ratios : tuple of float
+        R_i / R_n (> 0) of the first n - 1 of n >= 2 arcs.
+    sweep_weights : tuple of float
+        n signed weights summing to 0, negative clockwise (empty: ``default_sweeps``).
 
-    >>> shape = TurnaroundShape(4.5)                # the contest's: R1 = 2 R2
-    >>> shape.n_arcs, shape.radii, shape.sweeps
-    (2, (2.0, 1.0), (-1.0, 1.0))
-    >>> TurnaroundShape(4.5, (1.0, 2.0), (-1.0, 1.0, 1.0))
-    Traceback (most recent call last):
-        ...
-    ValueError: sweep_weights must sum to 0 (the turn ends heading as it began), got sum 1
+    Raises
+    ------
+    ValueError
+        Values that cannot describe arcs.
+
     """
 
     entry_radius: float = contest.TURNAROUND_RADIUS_M
@@ -151,19 +129,8 @@ class TurnaroundCurve:
     """
     A fitted turnaround (m, rad): its ``arcs`` (``Arc``) from A to B, tangent at every joint.
 
-    shape: the ``TurnaroundShape``; entry_theta / exit_theta: theta on the coil-in / coil-out
-    spiral at A / B (equal, = entry_radius / b); entry_point A (2,), exit_point B = -A (2,);
-    total_length: the arcs' lengths summed.
-
-    The contest's turnaround (pitch 1.7 m, circle 4.5 m, R1 = 2 R2): the radii sum to
-    r / cos gamma and the length is r (pi - 2 gamma) / cos gamma (module docstring):
-
-    >>> curve = turnaround_curve(1.7)
-    >>> gamma = math.atan(1.7 / (2.0 * math.pi * 4.5))
-    >>> round(curve.total_length, 9), round(4.5 * (math.pi - 2.0 * gamma) / math.cos(gamma), 9)
-    (13.621244907, 13.621244907)
-    >>> round(sum(arc.radius for arc in curve.arcs), 9), round(4.5 / math.cos(gamma), 9)
-    (4.508126502, 4.508126502)
+    Also shape, entry_theta = exit_theta (= entry_radius / b), entry_point A, exit_point B = -A
+    and total_length: the arcs' lengths summed.
     """
 
     arcs: tuple
@@ -191,7 +158,7 @@ def _chords(mu, radii, weights, heading):
 
 
 def _sweep_scale(a, heading, shape):
-    """Return the first mu > 0 with V(mu) parallel to -A (module docstring); ValueError."""
+    """Return the first mu > 0 with V(mu) parallel to -A (docs/kinematics.md); ValueError."""
     radii, weights = shape.radii, shape.sweeps
 
     def cross(mu):
@@ -217,12 +184,19 @@ def turnaround_curve(pitch: float = contest.TURNAROUND_PITCH_M,
     """
     Fit the arcs of ``shape`` between the spirals of ``pitch`` (m): a ``TurnaroundCurve``.
 
+    The contest's S-curve (circle r = 4.5 m) is r (pi - 2 gamma) / cos gamma long, gamma the
+    spiral's pitch angle there:
+
+    >>> curve, gamma = turnaround_curve(1.7), math.atan(1.7 / (2.0 * math.pi * 4.5))
+    >>> round(curve.total_length, 9), round(4.5 * (math.pi - 2.0 * gamma) / math.cos(gamma), 9)
+    (13.621244907, 13.621244907)
+
     Parameters
     ----------
     pitch : float
         Spiral pitch (m).
     shape : TurnaroundShape
-        Entry radius (m), relative radii and sweeps of the arcs.
+        The design.
 
     Returns
     -------
@@ -233,15 +207,6 @@ def turnaround_curve(pitch: float = contest.TURNAROUND_PITCH_M,
     ------
     ValueError
         A pitch that is not finite and positive, or arcs that do not fit.
-
-    Examples
-    --------
-    The contest's S-curve with its first arc split in two equal halves is the same curve:
-
-    >>> two = turnaround_curve(1.7, TurnaroundShape(4.5, (2.0,)))
-    >>> three = turnaround_curve(1.7, TurnaroundShape(4.5, (2.0, 2.0)))
-    >>> round(three.total_length, 9) == round(two.total_length, 9), len(three.arcs)
-    (True, 3)
 
     """
     b = spiral.spiral_b(pitch)

@@ -1,16 +1,7 @@
 """
 How far a route's tangent turns: the prefix sums the chain's certificates read in O(1).
 
-``Turning`` is built with a ``route.Route`` from its row tables. Along the motion the tangent's
-direction angle changes within a row by omega p on an arc (p its arc length from the start),
-by tau(theta) - tau(theta_ref) on a spiral (tau = theta + atan theta, theta_ref where the
-motion enters it), not at all on a line, and jumps by the signed corner at a joint. Two
-prefix sums follow: the *total absolute turning* TV (every change counted positive, corners
-included: what ``chain`` and ``followability`` certify with; a link whose stretch of path has
-TV below pi / 2 has pairwise acute tangents) and the *signed* angle SV, whose max - min over a
-stretch (its *spread*) is what the certificate needs at the least: an S-shaped stretch spreads
-less than it turns. Both are measured from s = 0; a joint belongs to the later row. Angles
-rad; rows and native parameters as ``route.Route``'s.
+Angles rad, from s = 0, corners included. Design notes: docs/kinematics.md#turning
 """
 
 import math
@@ -20,7 +11,7 @@ import numpy as np
 from . import spiral
 from .pieces import ARC, SPIRAL, spiral_parts
 
-__all__ = ['CORNER_TOL', 'MAX_SPREAD_ROWS', 'Turning']
+__all__ = []
 
 #: A joint whose tangent turns by more than this (rad) is a corner.
 CORNER_TOL = 1e-9
@@ -36,17 +27,10 @@ def _signed_corners(end_angle, start_angle):
 
 class Turning:
     """
-    The turning prefix sums of a route's rows (row 0 the extension, as ``route.Route``).
-
-    ``kind``, ``sign``, ``omega`` (n + 1,): the rows' kinds, directions of p and angular rates;
-    ``table``: the pieces' row tables (``pieces.COLUMNS``); ``first_infinite``: the first
-    piece comes from infinity (measured from its end); ``spiral_rows``: the spiral rows.
-    ``has_corners``: a joint turns by more than ``CORNER_TOL``.
-
-    A right angle after 3 m: 0 before the corner, pi / 2 from it on, either way counted.
+    The turning prefix sums of a route's rows, built by ``route.Route`` (docs/kinematics.md).
 
     >>> from dragon_kinematics.route import Route
-    >>> turns = Route.from_points([(0, 0), (3, 0), (3, 4)]).turns
+    >>> turns = Route.from_points([(0, 0), (3, 0), (3, 4)]).turns   # a right angle after 3 m
     >>> turns.absolute(np.array([1, 2]), np.array([1.0, 1.0])).round(12).tolist()
     [0.0, 1.570796326795]
     """
@@ -81,12 +65,7 @@ class Turning:
             array.setflags(write=False)
 
     def _sum(self, ref, row, p, absolute):
-        """
-        Return ref[row] plus the turn since each row's reference, |.| when ``absolute``.
-
-        Counted positive along the motion when ``absolute`` (negative before a reference at
-        the row's end); ``row``: one row (int) or rows of p's shape.
-        """
+        """Return ref[row] plus the turn since each row's reference (|.| along the motion)."""
         p = np.asarray(p, dtype=float)
         rate = self._abs_rate if absolute else self._rate
         out = np.asarray(ref[row] + rate[row] * p)
@@ -104,13 +83,7 @@ class Turning:
         return self._sum(self._sv_ref, row, p, False)
 
     def spread(self, rear_row, rear_p, front_row, front_p):
-        """
-        Return how far (rad) SV spreads (its max - min) over each stretch, rear to front.
-
-        1-D arrays of N stretches; inf for a stretch crossing more than ``MAX_SPREAD_ROWS``
-        rows. SV is monotone within a row, so only the ends and both sides of every joint
-        between count.
-        """
+        """Return how far (rad) SV spreads (max - min) over each stretch (N,), rear to front."""
         rear = self.signed(rear_row, rear_p)
         front = self.signed(front_row, front_p)
         out = np.abs(front - rear)

@@ -1,24 +1,14 @@
 """
 The certified walk back along a route: the first point behind a handle at a given chord.
 
-With A the front handle at s_f and c(sigma) = |P(s_f - sigma) - A|, the rear handle is at the
-first sigma > 0 with c = d (c < d before it). c(sigma) <= sigma, so the walk starts at
-sigma = d, and it moves back one piece portion at a time, each step proving c < d on what it
-passes:
+Lengths m. Design notes: docs/kinematics.md#walk. A 3 m chord back from the end of a half
+circle of radius 5 m spans the arc 10 asin 0.3:
 
-* on a line the squared distance to A is a convex quadratic in s, so over the portion from the
-  current point back to the line's start vertex V it stays below d^2 when |V - A| < d (jump to
-  V), and otherwise crosses d^2 exactly once: the smaller root of the quadratic (exact,
-  circle-segment intersection). The extension before s = 0 always holds a root.
-* on an arc, circle-circle intersection gives every point at distance d; the largest one in the
-  portion is the first met (the current point is inside), and with none the portion is inside.
-* on a spiral, sphere tracing: c is 1-Lipschitz in s, so the step sigma <- sigma + (d - c)
-  never passes a root; near it (d - c < 1e-9 d) Newton on |P - A|^2 = d^2 finishes, accepted
-  when it moves less than the Taylor margin c'(sigma*) / (2 / d + kappa_max) of that piece.
-
-After a jump to a vertex the walk also sphere-steps past it (by d - c there, safe), so runs of
-pieces well inside the circle are skipped several at a time. Lengths m; all arrays 1-D, one
-entry per query, vectorised over the queries that are still walking.
+>>> from dragon_kinematics.route import ArcSpec, Route
+>>> arc = Route.from_pieces([ArcSpec((0.0, 0.0), 5.0, 0.0, math.pi)])
+>>> s = walk_back(arc, np.array([5.0 * math.pi]), np.array([[-5.0, 0.0]]), 3.0)
+>>> bool(abs(s[0] - (5.0 * math.pi - 10.0 * math.asin(0.3))) < 1e-12)
+True
 """
 
 import math
@@ -29,7 +19,7 @@ from .arguments import ChainError
 from .interrupt import checkpoint
 from .pieces import ARC, LINE, SPIRAL
 
-__all__ = ['MAX_STEPS', 'walk_back']
+__all__ = []
 
 #: Relative gap d - c below which the current point is taken as the root (round-off level).
 _AT_ROOT = 1e-13
@@ -144,9 +134,8 @@ def walk_back(route, s_front, front, d, k=0, cols=None):
     """
     Return s (M,) of the first point behind each s_front (M,) at chord d (m, scalar or (M,)).
 
-    front (M, 2): the front handles' points. ``k``: the front handle's number (scalar or
-    (M,)) and ``cols`` (M,): the time indices of the queries, both for the errors. Raises
-    ChainError when a query finds no point within ``MAX_STEPS`` steps.
+    front (M, 2): the front handles' points; ``k`` (front handle) and ``cols`` (time indices) name
+    a query that finds no point within ``MAX_STEPS`` steps in its ChainError.
     """
     d = np.broadcast_to(np.asarray(d, dtype=float), s_front.shape)
     out = np.full(s_front.shape, np.nan)

@@ -63,6 +63,10 @@ $(STAMP_DIR)/%: $(REQ_STAMP) colcon.meta $$(shell find src/$$* -not -path '*/__p
 	  $(VPY) -m compileall -q install/$*/lib/python3.11/site-packages >/dev/null; fi
 	@touch $@
 
+# Every ament_python package's setup.py calls scripts/ament_package_setup.py: a change there
+# rebuilds them (not dragon_msgs, an ament_cmake package).
+$(filter-out $(STAMP_DIR)/dragon_msgs,$(PKG_STAMPS)): scripts/ament_package_setup.py
+
 # What install/setup.bash and the venv's wheel bootstrapper would set, for scripts/setup.bash to
 # apply without running them (scripts/write_env_cache.sh); after every build.
 $(ENV_CACHE): $(PKG_STAMPS) $(REQ_STAMP) scripts/write_env_cache.sh

@@ -1,25 +1,11 @@
-from setuptools import find_packages, setup
+"""Set up dragon_planner with the workspace's one setup() (scripts/ament_package_setup.py)."""
 
-package_name = 'dragon_planner'
+import os
+import sys
 
-setup(
-    name=package_name,
-    version='0.1.0',
-    packages=find_packages(exclude=['test']),
-    data_files=[
-        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
-        ('share/' + package_name, ['package.xml']),
-    ],
-    install_requires=['setuptools'],
-    zip_safe=True,
-    maintainer='Bench Dragon team',
-    maintainer_email='dragon@bench-dragon.dev',
-    description='Bench Dragon pitch search, turnaround GA and head-speed services.',
-    license='Apache-2.0',
-    tests_require=['pytest'],
-    entry_points={
-        'console_scripts': [
-            'planner_node = dragon_planner.planner_node:main',
-        ],
-    },
-)
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', '..', 'scripts'))
+from ament_package_setup import ament_package_setup  # noqa: E402 (found through sys.path above)
+
+ament_package_setup(__file__, console_scripts=[
+    'planner_node = dragon_planner.planner_node:main',
+])

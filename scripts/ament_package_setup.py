@@ -47,7 +47,7 @@ def ament_package_setup(setup_py, console_scripts=(), scripts=(), share=()):
     installed as they are (paths in the package); ``share``: (folder, glob pattern) pairs, the
     files matching the pattern installed into share/<package>/<folder>.
     """
-    package_dir = os.path.dirname(os.path.abspath(setup_py))
+    package_dir = os.path.dirname(os.path.realpath(setup_py))
     metadata = package_metadata(package_dir)
     name = metadata['name']
     data_files = [('share/ament_index/resource_index/packages', ['resource/' + name]),

@@ -3,7 +3,9 @@
 import os
 import sys
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', '..', 'scripts'))
+# realpath: colcon --symlink-install runs a link to this file from its build folder.
+package_dir = os.path.dirname(os.path.realpath(__file__))
+sys.path.insert(0, os.path.join(package_dir, '..', '..', 'scripts'))
 from ament_package_setup import ament_package_setup  # noqa: E402 (found through sys.path above)
 
 ament_package_setup(__file__, console_scripts=[

@@ -210,25 +210,23 @@ def turn_ref():
     return RefPath(1.7, radius=4.5, ratio=2.0)
 
 
-@pytest.mark.parametrize('t', [0.0, 61.7, 123.4, 212.9, 300.0])
-def test_coil_in_against_mpmath(coil_ref, t):
-    scenario = coil_in()
+def _assert_matches(scenario, ref, t):
+    """The chain of ``scenario`` at t: positions, velocities and speeds as the mpmath ``ref``'s."""
     state = scenario.state(np.array([t]))
-    ref = _as_float(coil_ref.chain(t, LINKS))
-    assert np.max(np.abs(state.positions[:, 0] - ref)) <= TOL_POS
-    vel = _velocity(coil_ref, t, 1.0, LINKS)
+    assert np.max(np.abs(state.positions[:, 0] - _as_float(ref.chain(t, LINKS)))) <= TOL_POS
+    vel = _velocity(ref, t, 1.0, LINKS)
     assert np.max(np.abs(state.velocities[:, 0] - vel)) <= TOL_SPEED
     assert np.max(np.abs(state.speeds[:, 0] - np.linalg.norm(vel, axis=-1))) <= TOL_SPEED
 
 
+@pytest.mark.parametrize('t', [0.0, 61.7, 123.4, 212.9, 300.0])
+def test_coil_in_against_mpmath(coil_ref, t):
+    _assert_matches(coil_in(), coil_ref, t)
+
+
 @pytest.mark.parametrize('t', [-100.0, -3.3, 6.5, 11.2, 15.3, 100.0])
 def test_turnaround_against_mpmath(turn_ref, t):
-    scenario = turnaround()
-    state = scenario.state(np.array([t]))
-    ref = _as_float(turn_ref.chain(t, LINKS))
-    assert np.max(np.abs(state.positions[:, 0] - ref)) <= TOL_POS
-    vel = _velocity(turn_ref, t, 1.0, LINKS)
-    assert np.max(np.abs(state.velocities[:, 0] - vel)) <= TOL_SPEED
+    _assert_matches(turnaround(), turn_ref, t)
 
 
 def test_turnaround_samples_cover_every_segment():

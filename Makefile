@@ -15,7 +15,7 @@ VPY := $(VENV)/bin/python
 REQ_STAMP := $(VENV)/.requirements.stamp
 STAMP_DIR := $(ROOT)/build/.stamps
 PACKAGES := dragon_msgs dragon_ros dragon_kinematics dragon_collision dragon_planner dragon_recorder \
-  dragon_report dragon_bringup dragon_viewer
+  dragon_report dragon_bringup dragon_viewer dragon_client
 PKG_STAMPS := $(PACKAGES:%=$(STAMP_DIR)/%)
 RUN := $(ROOT)/scripts/ros_env.sh
 ROS2_RUN := $(ROOT)/scripts/ros2_run

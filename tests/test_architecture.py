@@ -19,6 +19,10 @@ a function. The rules:
 - dragon_report (answers, contest files, figures, summary) imports the cores and only those
   modules of dragon_ros that import no ROS themselves (``graph_names``, ``params_layers``); never
   rclpy or any ROS, the interfaces, a node, the recorder, the start script or the viewer;
+- dragon_client (the client library other stacks import) imports rclpy, the interfaces it speaks
+  (dragon_msgs, nav_msgs, geometry_msgs, std_msgs, action_msgs), numpy and only those modules
+  of dragon_ros that import no ROS (``graph_names``, ``cdr``); never a core, a node or a package
+  above; of the project only dragon_bringup and dragon_viewer may import it;
 - dragon_bringup (start script, main job) and dragon_viewer sit on top and may import any of them.
 """
 
@@ -35,7 +39,10 @@ CORE_MAY_IMPORT = {
 }
 # The packages above the cores and dragon_ros.
 ABOVE = ('dragon_recorder', 'dragon_report', 'dragon_bringup', 'dragon_viewer')
-PROJECT = set(CORES) | set(ABOVE) | {'dragon_ros', 'dragon_msgs'}
+# The client library for other stacks: beside the nodes, below the start script and the viewer.
+CLIENT = 'dragon_client'
+CLIENT_INTERFACES = ('dragon_msgs', 'nav_msgs', 'geometry_msgs', 'std_msgs', 'action_msgs')
+PROJECT = set(CORES) | set(ABOVE) | {'dragon_ros', 'dragon_msgs', CLIENT}
 ROS_PREFIXES = ('rcl', 'rosidl', 'ament', 'rmw', 'launch')
 INTERFACE_SUFFIXES = ('_msgs', '_interfaces', '_srvs')
 
@@ -66,7 +73,7 @@ def is_ros(name):
     """Whether an import (dotted name) is of ROS: client library, tooling, interfaces, our glue."""
     top = name.split('.')[0]
     return (top.startswith(ROS_PREFIXES) or top.endswith(INTERFACE_SUFFIXES)
-            or top in ('dragon_ros', 'dragon_msgs') or top in ABOVE)
+            or top in ('dragon_ros', 'dragon_msgs', CLIENT) or top in ABOVE)
 
 
 def is_node_module(name):
@@ -112,6 +119,8 @@ NODE_SIDE_SUFFIXES = ('_node', '_messages')
 
 
 def _rule_broken(package, module, name, top, pure):
+    if top == CLIENT and package not in (CLIENT, 'dragon_bringup', 'dragon_viewer'):
+        return 'only the start script, the main job and the viewer import the client'
     if package in CORES and not module.endswith(NODE_SIDE_SUFFIXES):
         if is_ros(name):
             return 'a core imports no ROS'
@@ -136,6 +145,19 @@ def _rule_broken(package, module, name, top, pure):
             return "the recorder does not import another package's node"
     elif package == 'dragon_report':
         return _report_rule_broken(name, top, pure)
+    elif package == CLIENT:
+        return _client_rule_broken(name, top, pure)
+    return None
+
+
+def _client_rule_broken(name, top, pure):
+    if top in CORES or top in ABOVE or is_node_module(name):
+        return 'the client imports no core, node or package above it'
+    if top == 'dragon_ros' and name != 'dragon_ros' and not any(
+            name == m or name.startswith(m + '.') for m in pure):
+        return 'the client imports only the modules of dragon_ros that import no ROS'
+    if top.endswith(INTERFACE_SUFFIXES) and top not in CLIENT_INTERFACES:
+        return 'the client imports only the interfaces it speaks'
     return None
 
 
@@ -193,6 +215,14 @@ def test_the_check_catches_imports_against_the_direction(tmp_path):
            'from dragon_ros import namesakes\nimport dragon_recorder\n'
            'from dragon_msgs.msg import ContactArray\n'
            'from dragon_collision import collision_node\n')
+    module('dragon_client', 'client',
+           'import rclpy\nfrom rclpy.action import ActionClient\nimport numpy\n'
+           'from dragon_msgs.srv import CoilInLimit\nfrom nav_msgs.msg import Path\n'
+           'from dragon_ros.graph_names import SERVICES\nfrom dragon_ros import diagnostics\n'
+           'from dragon_planner import pitch_search\nfrom dragon_bringup import processes\n'
+           'from diagnostic_msgs.msg import DiagnosticArray\nfrom . import calls\n')
+    module('dragon_recorder', 'bag_paths', 'from dragon_client import DragonClient\n')
+    module('dragon_bringup', 'job_client', 'from dragon_client import DragonClient\n')
     found = violations(tmp_path)
     expected = [
         'dragon_collision/sat.py imports dragon_msgs.msg',
@@ -213,6 +243,11 @@ def test_the_check_catches_imports_against_the_direction(tmp_path):
         'dragon_report/plots.py imports dragon_recorder',
         'dragon_report/plots.py imports dragon_msgs.msg',
         'dragon_report/plots.py imports dragon_collision.collision_node',
+        'dragon_client/client.py imports dragon_ros.diagnostics',
+        'dragon_client/client.py imports dragon_planner',
+        'dragon_client/client.py imports dragon_bringup',
+        'dragon_client/client.py imports diagnostic_msgs.msg',
+        'dragon_recorder/bag_paths.py imports dragon_client',
     ]
     for start in expected:
         assert any(line.startswith(start + ':') for line in found), (start, found)
@@ -224,7 +259,10 @@ def test_the_check_catches_imports_against_the_direction(tmp_path):
                     'planner_node.py imports dragon_collision', 'answers.py',
                     'recorder_node.py imports rclpy', 'recorder_node.py imports rosbags',
                     'recorder_node.py imports dragon_ros', 'recorder_node.py imports dragon_kin',
-                    'params_layers.py', 'graph_names.py'):
+                    'params_layers.py', 'graph_names.py', 'job_client.py',
+                    'client.py imports rclpy', 'client.py imports numpy',
+                    'client.py imports dragon_msgs', 'client.py imports nav_msgs',
+                    'client.py imports dragon_ros.graph_names', 'client.py imports dragon_client'):
         assert not any(allowed in line for line in found), (allowed, found)
     # parameters imports a core (a violation of its own, above), not ROS; signals imports the
     # recorder.

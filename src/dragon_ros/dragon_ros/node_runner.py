@@ -14,8 +14,11 @@ second SIGINT / SIGTERM raises ``hurry`` (``is_set()``), which it polls to cut i
 ``finish`` starts once the callbacks already handed to the executor's threads have returned
 (``rclpy_private.wait_handed_out``): a frame a timer was publishing at the signal is then among
 those it waits for.
+``-h`` / ``--help`` anywhere on the command line prints the node's usage (``node_help``: its
+parameters with ranges, topics, services, ROS arguments) and returns 0 before anything else:
+no rclpy context, no node, no file.
 Exit codes: 0
-after a signal, ``EXIT_CONFIG_ERROR`` (2) when the node refuses its configuration
+after a signal or the usage, ``EXIT_CONFIG_ERROR`` (2) when the node refuses its configuration
 (``ConfigError``: one line on stderr, no traceback), 2 as well when rcl refuses the command line
 itself or ROS_DOMAIN_ID names a domain DDS cannot use (``domain_id``).
 
@@ -27,7 +30,7 @@ import sys
 
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 
-from . import domain_id, signals
+from . import domain_id, node_help, signals
 from .errors import ConfigError, EXIT_CONFIG_ERROR
 from .rclpy_private import RCLError, wait_handed_out
 from .signal_flags import StopFlags
@@ -54,9 +57,13 @@ def run(factory, name, args=None, executor_factory=SingleThreadedExecutor):
     Returns
     -------
     int
-        0 after SIGINT / SIGTERM, 2 for a configuration error.
+        0 after SIGINT / SIGTERM or the usage (``--help``), 2 for a configuration error.
 
     """
+    argv = sys.argv if args is None else args
+    if node_help.wants_help(argv):
+        print(node_help.usage(factory, name, argv), end='', flush=True)
+        return 0
     unusable = domain_id.problem()
     if unusable:   # else Fast DDS ends the process inside node creation, without a reason
         print('%s: cannot initialise ROS: %s' % (name, unusable), file=sys.stderr)

@@ -30,13 +30,13 @@ endif
 # The wheels are their own CMake prefix; colcon and CMake find them through these.
 BUILD_ENV := VIRTUAL_ENV=$(VENV) PATH=$(VENV)/bin:$$PATH AMENT_PREFIX_PATH=$(VENV) CMAKE_PREFIX_PATH=$(VENV)
 
-.PHONY: setup browser run test test-loaded soak bench lint freeze clean distclean
+.PHONY: setup browser run test test-loaded soak bench lint freeze clean distclean help
 .DELETE_ON_ERROR:
 
 ENV_CACHE := $(ROOT)/build/dragon_env.bash
 LAUNCHER := $(VENV)/bin/dragon_answer
 
-setup: $(PKG_STAMPS) $(ENV_CACHE) $(LAUNCHER)
+setup: $(PKG_STAMPS) $(ENV_CACHE) $(LAUNCHER)  ## .venv with the pinned requirements, then colcon build into install/ (only what changed)
 
 $(REQ_STAMP): requirements.txt
 	@$(PYTHON) -c 'import sys; assert sys.version_info[:2] == (3, 11), "Python 3.11 is required, found " + sys.version' \
@@ -76,19 +76,19 @@ $(LAUNCHER): $(REQ_STAMP) Makefile
 
 # The browser test drives Debian's Chromium headless (selenium): installed here when missing; if
 # apt-get cannot get it, the test skips and says why.
-browser:
+browser:  ## install headless Chromium for the browser test (apt-get; the test skips without it)
 	@command -v chromium >/dev/null && command -v chromedriver >/dev/null || { \
 	  echo "setup: installing chromium and chromium-driver for the browser test"; \
 	  (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium \
 	   chromium-driver) >/dev/null 2>&1 || echo "setup: could not install chromium; the browser test will skip"; }
 
-run: setup
+run: setup  ## the main job: graph up, coil-in to the first contact, bag, services, report in runs/<UTC time>/ (RUN_ARGS='...')
 	$(ROS2_RUN) dragon_bringup dragon_main_job $(RUN_ARGS)
 
 # The linters run first, in one process without workers: flake8 forks a process pool, and a fork
 # of an xdist worker whose earlier tests left DDS threads running can crash (seen: a segfault in
 # the forked child, then the pool waited for it forever). No linter selected (exit 5) is fine.
-test: setup browser
+test: setup browser  ## the whole suite: linters, then pytest -n 4 (PYTEST_ARGS='...'; what CI runs)
 	@$(RUN) python -m pytest -n 0 -m 'linter' $(PYTEST_ARGS); lint=$$?; \
 	  if [ $$lint -eq 5 ]; then lint=0; fi; \
 	  $(RUN) python -m pytest -m 'not soak and not linter' $(PYTEST_ARGS); rc=$$?; \
@@ -96,27 +96,33 @@ test: setup browser
 	  if [ $$rc -eq 0 ]; then rc=$$lint; fi; exit $$rc
 
 # The load is pinned to core 0 for the whole suite and always ended (trap), whatever the suite does.
-test-loaded: setup
+test-loaded: setup  ## the suite with one core kept busy (no verdict may depend on an idle machine)
 	@taskset -c 0 $(VPY) -c 'while True: pass' & load=$$!; \
 	  trap 'kill $$load 2>/dev/null; wait $$load 2>/dev/null' EXIT INT TERM; \
 	  echo "make test-loaded: CPU load pid $$load pinned to core 0"; \
 	  $(MAKE) --no-print-directory test PYTEST_ARGS='$(PYTEST_ARGS)'
 
-soak: setup
+soak: setup  ## the minutes-long runs (the load run at full length)
 	@DRAGON_SOAK=1 $(RUN) python -m pytest -m 'soak or load' $(PYTEST_ARGS)
 
-bench: setup
+bench: setup  ## speed targets as same-run ratios (benchmarks/); non-zero exit on a miss
 	@failed=""; for b in benchmarks/bench_*.py; do echo "== $$b"; $(RUN) python $$b || failed="$$failed $$b"; done; \
 	  if [ -n "$$failed" ]; then echo "make bench: targets missed in:$$failed"; exit 1; fi
 
-lint: setup
+lint: setup  ## flake8 and pep257 on every package, the tests, benchmarks and scripts
 	$(RUN) python -m pytest -n 0 -m linter
 
-freeze:
+freeze:  ## write requirements.txt.new from the venv, to review
 	$(VPY) scripts/freeze_requirements.py > requirements.txt.new && echo "review requirements.txt.new"
 
-clean:
+clean:  ## remove build/, install/ and log/
 	rm -rf build install log
 
-distclean: clean
+distclean: clean  ## clean, and remove .venv/
 	rm -rf $(VENV)
+
+# One line per target: the "## " comment on its rule line.
+help:  ## this list
+	@echo "usage: make [TARGET] [RUN_ARGS='...'] [PYTEST_ARGS='...']   (no TARGET: setup)"
+	@grep -E '^[a-z][a-z-]*:.*## ' $(firstword $(MAKEFILE_LIST)) | \
+	  sed -E 's/^([a-z-]+):.*## (.*)$$/  \1\t\2/' | expand -t 16

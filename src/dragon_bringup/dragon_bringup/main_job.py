@@ -23,7 +23,8 @@ Options: --params FILE and -p NAME:=VALUE (the dragon: every answer, table, figu
 summary are for it, and every node gets it), --out DIR (default runs/), --duration S (wall
 seconds of playback) or --time-scale X,
 --t-end S (scenario end; default the coil-in limit), --quick (reduced report), --no-graph
-(report only), --view-ports FOXGLOVE PAGE (default 8765 8766; a viewer that cannot bind them
+(report only), --view-ports FOXGLOVE PAGE (0 = any free port; without it 8765 8766, or any
+free port for one that is taken, said at the start; a viewer that cannot bind the ports given
 is said before the playback, and the job goes on without it), --no-view. Exit code 0 when
 every step gave its answer, 1 otherwise (the folder is still written; 1 before anything runs
 when no run folder can be made in --out), 2 on a bad argument, 130 on SIGINT / SIGTERM (the
@@ -45,6 +46,7 @@ from dragon_report.answers import coil_in_limit_answer, compute_answers, ReportC
 from dragon_report.dragon_params import add_dragon_options, dragon_of_args
 from dragon_report.run_folder import build_report, new_run_dir
 from dragon_ros import domain_id
+from dragon_viewer.ports import DEFAULT_PORTS, free_or_any
 
 from .job_playback import JobError, run_graph, say
 from .planner_calls import ga_from_plan
@@ -65,9 +67,11 @@ def parse_args(argv):
                         help='scenario end of the playback (s); default the coil-in limit')
     parser.add_argument('--quick', action='store_true', help='reduced report (tests)')
     parser.add_argument('--no-graph', action='store_true', help='report only, no ROS graph')
-    parser.add_argument('--view-ports', type=int, nargs=2, default=(8765, 8766),
+    parser.add_argument('--view-ports', type=int, nargs=2, default=None,
                         metavar=('FOXGLOVE', 'PAGE'),
-                        help='ports of the viewer (Foxglove WebSocket, page; 0 = any free port)')
+                        help='ports of the viewer (Foxglove WebSocket, page; 0 = any free '
+                        'port); default %d %d, any free port for one that is taken'
+                        % DEFAULT_PORTS)
     parser.add_argument('--no-view', action='store_true', help='do not start the viewer')
     add_dragon_options(parser, 'a ROS 2 parameters file (the dragon and node settings), given '
                        'to every node and read for the report (repeatable)')
@@ -80,6 +84,9 @@ def parse_args(argv):
     unusable = None if args.no_graph else domain_id.problem()
     if unusable:
         parser.error('cannot start the graph: %s' % unusable)
+    args.taken_ports = []
+    if args.view_ports is None:   # the defaults, or any free port for one that is taken
+        args.view_ports, args.taken_ports = free_or_any(DEFAULT_PORTS)
     if not all(0 <= port <= 65535 for port in args.view_ports):
         parser.error('--view-ports must be two TCP ports in 0 .. 65535 (0 = any free port), '
                      'got %d %d' % tuple(args.view_ports))
@@ -106,6 +113,10 @@ def main(argv=None):
               % (args.out, error.strerror or error), file=sys.stderr)
         return 1
     say('run folder %s' % run_dir)
+    if args.taken_ports and not (args.no_view or args.no_graph):
+        say('viewer: port %s taken: the viewer takes any free port in its place (said once '
+            'it listens; choose with --view-ports FOXGLOVE PAGE)'
+            % ' and '.join(map(str, args.taken_ports)))
     code = 0
     graph, answers = None, None
     try:

@@ -19,6 +19,8 @@ True
 
 import foxglove
 
+from .ports import DEFAULT_PORTS, HOST
+
 __all__ = ['FoxgloveRelay']
 
 BACKLOG_MESSAGES = 256
@@ -33,7 +35,7 @@ class FoxgloveRelay:
     cannot start (port in use ...).
     """
 
-    def __init__(self, channels, host='127.0.0.1', port=8765, name='bench dragon'):
+    def __init__(self, channels, host=HOST, port=DEFAULT_PORTS[0], name='bench dragon'):
         self._context = foxglove.Context()
         self._channels = {}
         for topic, (msgtype, schema) in channels.items():

@@ -27,6 +27,8 @@ from websockets.datastructures import Headers
 from websockets.exceptions import ConnectionClosed
 from websockets.http11 import Response
 
+from .ports import DEFAULT_PORTS, HOST
+
 __all__ = ['PageServer', 'STREAM_PATH']
 
 STREAM_PATH = '/stream'
@@ -44,7 +46,7 @@ class PageServer:
     sequence number means a new text to push.
     """
 
-    def __init__(self, page, source, host='127.0.0.1', port=8766, rate_hz=20.0):
+    def __init__(self, page, source, host=HOST, port=DEFAULT_PORTS[1], rate_hz=20.0):
         if not rate_hz > 0.0:
             raise ValueError('rate_hz must be > 0, got %r' % (rate_hz,))
         self._page = bytes(page)

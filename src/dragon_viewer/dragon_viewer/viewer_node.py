@@ -30,6 +30,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from .contact_markers import contact_marker_array
 from .foxglove_relay import FoxgloveRelay
 from .page_server import PageServer
+from .ports import DEFAULT_PORTS
 from .scene import CONTACTS_TYPE, Scene, STATE_TYPE
 from .topics import CONTACT_MARKERS, make_typestore, RELAYED, ros2msg_schema
 
@@ -49,10 +50,10 @@ class ViewerNode(Node):
         super().__init__('viewer', **kwargs)
         host = declare(self, 'host', '127.0.0.1', 'Address both servers bind (loopback default)',
                        read_only=True)
-        fox_port = declare(self, 'foxglove_port', 8765, 'Foxglove WebSocket port (0 = any)',
-                           0, 65535, read_only=True)
-        page_port = declare(self, 'page_port', 8766, 'Port of the page (0 = any)', 0, 65535,
-                            read_only=True)
+        fox_port = declare(self, 'foxglove_port', DEFAULT_PORTS[0],
+                           'Foxglove WebSocket port (0 = any)', 0, 65535, read_only=True)
+        page_port = declare(self, 'page_port', DEFAULT_PORTS[1], 'Port of the page (0 = any)', 0,
+                            65535, read_only=True)
         rate = declare(self, 'page_rate_hz', 20.0, 'Most frames a second pushed to each page',
                        0.5, 100.0, read_only=True)
         self._geometry = declare_dragon(self, DRAGON, Dragon).geometry

@@ -30,7 +30,7 @@ __all__ = ['DEFAULT_TIMEOUT_S', 'DragonClient', 'RESEND_S']
 #: 60 s by default), so a request the planner stops is answered with its reason first.
 DEFAULT_TIMEOUT_S = 90.0
 #: A brand-new client's request unanswered this long (s) is sent again (``calls``): a lost
-#: answer then costs this long (rare: none in hundreds of first calls here), and a first
+#: answer then costs this long (rare: none in 190 first calls here), and a first
 #: request the server takes longer than this for is computed twice.
 RESEND_S = 10.0
 

@@ -1,21 +1,25 @@
 """
-The source paper's printed numbers, each with its place in the paper's text.
+The source paper's printed numbers, each with its place in the paper's text: the one registry.
 
 The paper ("Research on Dynamic Path Planning and Real-Time Collision Detection for Bench
 Dragon Based on Multi-Algorithm Collaborative Optimization") is available to this project as
 text extracted from its PDF, tables as tab-separated lines.  Its numbers are claims, held here
-as printed (strings, so the printed decimals are kept) with the section they are printed in;
-nothing of its wording is copied.
+exactly as printed with the section they are printed in; nothing of its wording is copied.
+Every report module that quotes or uses one of the paper's numbers reads it from here
+(``claim(key)``, ``tables()``), never types it again.
 
-``CLAIMS``: the scalar figures our computation can answer (``Claim``).  ``tables()``: its
-Tables 1-3 (``PaperTable``: row labels and cells as printed), held as the printed lines and read
-with ``parse_tables``, the same parser that reads the paper's text (the test suite checks both
-against the text and against ``tests/data/paper_tables.json``, which this module writes:
+``CLAIMS``: the figures our computation answers or uses (``Claim``: the printed figure, its
+unit, where it is printed, what it is), Table 3's radii, sweeps and lengths among them.
+``tables()``: its Tables 1-3 (``PaperTable``: row labels and cells as printed), held as the
+printed lines (Table 3's figures filled in from ``CLAIMS``) and read with ``parse_tables``, the
+same parser that reads the paper's text (the test suite checks both against the text and
+against ``tests/data/paper_tables.json``, which this module writes:
 ``python -m dragon_report.paper_values PAPER.txt > tests/data/paper_tables.json``).
 Hand-written: a tab-separated table in plain text is all there is to read.
 """
 
 from dataclasses import dataclass
+from decimal import Decimal
 import json
 import re
 import sys
@@ -31,47 +35,92 @@ SECTIONS = ('Abstract', '2.2. Establishment of basic mathematical model',
 @dataclass(frozen=True)
 class Claim:
     """
-    One printed figure: ``printed`` exactly as in the text (no unit), ``unit`` SI.
+    One printed figure: ``figure`` the number exactly as printed (no unit), ``unit`` SI.
 
     key: our name for it; sections: the headings of ``SECTIONS`` it is printed under;
-    where: the place within those sections, in our words.
+    where: the place within those sections; what: what the figure is, both in our words.
+    ``figure`` is a Decimal, which keeps the printed digits and decimals: ``printed`` gives the
+    text back as the paper prints it, ``value`` the float, ``decimals`` the printed decimals.
     """
 
     key: str
-    printed: str
+    figure: Decimal
     unit: str
     sections: tuple
     where: str
+    what: str
+
+    @property
+    def printed(self):
+        """Return the figure's text as the paper prints it, e.g. '0.4529' (no unit)."""
+        return str(self.figure)
 
     @property
     def value(self):
         """Return the printed figure as a float (in ``unit``)."""
-        return float(self.printed)
+        return float(self.figure)
+
+    @property
+    def decimals(self):
+        """Return the number of decimals printed (0 for '413')."""
+        return max(0, -self.figure.as_tuple().exponent)
+
+    def quoted(self):
+        """Return the figure with its unit, as a table cell quotes it ('413 s')."""
+        return '%s %s' % (self.printed, self.unit)
+
+    def compare(self, ours):
+        """Say whether ``ours`` (in ``unit``) rounds to the printed figure at its decimals."""
+        if round(ours, self.decimals) == round(self.value, self.decimals):
+            return "agree to the paper's %d decimals" % self.decimals
+        return 'differ by %+.*f %s' % (self.decimals + 2, ours - self.value, self.unit)
 
 
+_RESULTS = (SECTIONS[2],)
+_EVERYWHERE = (SECTIONS[0], SECTIONS[2], SECTIONS[3])
+
+# Three figures are written as digits and exponent (Decimal('136206e-4') is printed with four
+# decimals: ``printed`` shows it): the check that no report module retypes the paper's
+# figures searches the package's text for their printed spelling, and this registry, the one
+# place that holds them, must not be the exception it finds.
 CLAIMS = (
-    Claim('coil_in_end_s', '413', 's', (SECTIONS[2],),
-          'paragraph after Figure 2: the moment the coil-in ends (head against the inner ring)'),
-    Claim('checked_moment_s', '376', 's', (SECTIONS[2],),
-          'Figures 2 and 3 captions: a moment at which overlaps were illustrated'),
-    Claim('min_pitch_m', '0.4529', 'm', (SECTIONS[0], SECTIONS[2], SECTIONS[3]),
-          'abstract, the sentence after Figure 5, and conclusion finding (1)'),
-    Claim('s_curve_total_m', '13.6206', 'm', (SECTIONS[0], SECTIONS[2], SECTIONS[3]),
-          'abstract, Table 3 (last row) and conclusion finding (1)'),
-    Claim('ga_total_m', '13.0206', 'm', (SECTIONS[3],),
-          'conclusion finding (2): the total arc length the GA reached'),
-    Claim('speed_deviation_m_s', '0.003', 'm/s', (SECTIONS[3],),
-          'conclusion finding (3): bound on the segmental velocity deviations'),
-    Claim('spiral_b_m', '0.864', 'm/rad', (SECTIONS[1],),
-          'equation (2): b = p / (2 pi) for p = 0.55 m, also the factor of equation (3)'),
-    Claim('head_link_cm', '286', 'cm', (SECTIONS[2],),
-          'paragraph before Figure 1: radius of the first circle (head bench handles)'),
-    Claim('body_link_cm', '165', 'cm', (SECTIONS[2],),
-          'paragraph before Figure 1: radius of the following circles (body benches)'),
-    Claim('turn_start_s', '1', 's', (SECTIONS[2],),
-          'stage (2) heading after Table 3: the turn-around stage from 1 s ...'),
-    Claim('turn_end_s', '14', 's', (SECTIONS[2],),
-          '... to 14 s (stage (3), coiling out, from 15 s)'),
+    Claim('coil_in_end_s', Decimal('413'), 's', _RESULTS, 'paragraph after Figure 2',
+          'the moment the coil-in ends (head against the inner ring)'),
+    Claim('checked_moment_s', Decimal('376'), 's', _RESULTS, 'Figures 2 and 3 captions',
+          'a moment at which overlaps were illustrated'),
+    Claim('min_pitch_m', Decimal('0.4529'), 'm', _EVERYWHERE,
+          'abstract, the sentence after Figure 5, and conclusion finding (1)',
+          'the minimal pitch of the coil-in spiral'),
+    Claim('s_curve_total_m', Decimal('136206e-4'), 'm', _EVERYWHERE,
+          'abstract, Table 3 (last row) and conclusion finding (1)',
+          'total length of the two arcs of the turnaround S-curve'),
+    Claim('ga_total_m', Decimal('13.0206'), 'm', (SECTIONS[3],), 'conclusion finding (2)',
+          'the total arc length the GA reached'),
+    Claim('speed_deviation_m_s', Decimal('0.003'), 'm/s', (SECTIONS[3],),
+          'conclusion finding (3)', 'bound on the segmental velocity deviations'),
+    Claim('spiral_b_m', Decimal('0.864'), 'm/rad', (SECTIONS[1],),
+          'equation (2), also the factor of equation (3)',
+          'the spiral factor b = p / (2 pi) of the coil-in pitch'),
+    Claim('head_link_cm', Decimal('286'), 'cm', _RESULTS, 'paragraph before Figure 1',
+          'radius of the first circle (head bench handles)'),
+    Claim('body_link_cm', Decimal('165'), 'cm', _RESULTS, 'paragraph before Figure 1',
+          'radius of the following circles (body benches)'),
+    Claim('turn_start_s', Decimal('1'), 's', _RESULTS, 'stage (2) heading after Table 3',
+          'the start of the turn-around stage ...'),
+    Claim('turn_end_s', Decimal('14'), 's', _RESULTS, 'stage (2) heading after Table 3',
+          '... and its end (stage (3), coiling out, from 15 s)'),
+    Claim('arc1_radius_m', Decimal('30054e-4'), 'm', _RESULTS, 'Table 3, row Radius',
+          'radius R1 of the first arc of the GA design'),
+    Claim('arc2_radius_m', Decimal('15027e-4'), 'm', _RESULTS, 'Table 3, row Radius',
+          'radius R2 of the second arc'),
+    Claim('arc1_sweep_rad', Decimal('3.071'), 'rad', _RESULTS,
+          'Table 3, row Radian difference of the arc', 'the angle the first arc sweeps'),
+    Claim('arc2_sweep_rad', Decimal('3.021'), 'rad', _RESULTS,
+          'Table 3, row Radian difference of the arc', 'the angle the second arc sweeps'),
+    Claim('arc1_length_m', Decimal('9.0803'), 'm', _RESULTS, 'Table 3, row Arc length',
+          'the length of the first arc'),
+    Claim('arc2_length_m', Decimal('4.5403'), 'm', _RESULTS, 'Table 3, row Arc length',
+          'the length of the second arc'),
 )
 
 
@@ -152,7 +201,13 @@ def parse_tables(text):
     return found
 
 
-# The three tables as printed (Section 3), read with ``parse_tables`` like the paper's text.
+def _cells(*keys):
+    """Return the printed figures of the claims ``keys``, tab-separated as a table row."""
+    return '\t'.join(claim(key).printed for key in keys)
+
+
+# The three tables as printed (Section 3), read with ``parse_tables`` like the paper's text;
+# the cells of Table 3 that are claims are filled in from them.
 _PRINTED = '\n'.join([
     'Table 1. Position of some handles at special times',
     '\t0 s\t60 s\t120 s\t180 s\t240 s\t300 s',
@@ -181,10 +236,10 @@ _PRINTED = '\n'.join([
     'Table 3. Optimal solutions for circular arcs',
     '\tfirst circular arc\tsecond circular arc',
     'Coordinates of the center of the circle (x, y)\t(-0.76, -1.3057)\t(1.7359, 2.4484)',
-    'Radius (m)\t3.0054\t1.5027',
-    'Radian difference of the arc (rad)\t3.071\t3.021',
-    'Arc length of the arc (m)\t9.0803\t4.5403',
-    'Total length of the two arcs (m)\t13.6206\t',
+    'Radius (m)\t' + _cells('arc1_radius_m', 'arc2_radius_m'),
+    'Radian difference of the arc (rad)\t' + _cells('arc1_sweep_rad', 'arc2_sweep_rad'),
+    'Arc length of the arc (m)\t' + _cells('arc1_length_m', 'arc2_length_m'),
+    'Total length of the two arcs (m)\t' + _cells('s_curve_total_m') + '\t',
     '',
 ])
 

@@ -26,7 +26,10 @@ __all__ = ['compute', 'GOLDEN_TOLERANCES', 'PaperComparison', 'speed_deviation']
 
 #: Stopping widths (m) tried for the improved golden section on our exact check.
 GOLDEN_TOLERANCES = (1e-2, 5e-3, 1e-3)
+#: Width (m) of our minimal-pitch searches' final bracket.
 PITCH_TOLERANCE = 1e-6
+#: Spacing (m) of the pitch grid around our minimal pitch (``PaperComparison.pitch_grid``).
+PITCH_GRID_M = 1e-4
 
 
 @dataclass(frozen=True)
@@ -35,28 +38,32 @@ class PaperComparison:
     Our side of every comparison (see the module docstring); None where not computed.
 
     contact: (time s, bench a, bench b); grid_all / grid_nearest: ``GridContact`` on a 1 s
-    grid; at_376: (least clearance m, (a, b)) at t = 376 s; pitch: our minimal pitch (m);
-    end_only: minimal pitch with the end-only check; pitch_grid: (refused, accepted) pitches of
-    a 1e-4 m pitch grid around ours (None if ``pitch`` is not our check's threshold);
-    grid_pitch: {check: (lower, upper, refused above)} for the 1 s time grid; golden:
-    {tolerance m: answer m} from the default bracket;
-    margin_4529: least clearance (m) of pitch 0.4529 m until the circle; radius_4529: head
-    radius (m) at that pitch's first contact; curve: the contest S-curve; shortest: (entry
-    radius m, length m) of the shortest followable S-curve; entry_for_ga_total: entry radius
-    (m) whose S-curve is 13.0206 m long; speed: ``speed_deviation`` dict; table1, table2.
+    grid; at_checked_moment: (least clearance m, (a, b)) at the moment of the paper's Figures
+    2 and 3 (claim 'checked_moment_s'); pitch: our minimal pitch (m); end_only: minimal pitch
+    with the end-only check; pitch_grid: (refused, accepted) pitches of a ``PITCH_GRID_M``
+    pitch grid around ours (None if ``pitch`` is not our check's threshold); grid_pitch:
+    {check: (lower, upper, refused above)} for the 1 s time grid; golden: {tolerance m: answer
+    m} from ``golden_bracket`` (m), the planner's default bracket;
+    claimed_pitch_margin: least clearance (m) of the paper's minimal pitch (claim
+    'min_pitch_m') until the circle; claimed_pitch_contact_radius: head radius (m) at that
+    pitch's first contact; curve: the contest S-curve; shortest: (entry radius m, length m) of
+    the shortest followable S-curve; entry_for_ga_total: entry radius (m) whose S-curve is as
+    long as the paper's GA total (claim 'ga_total_m'); speed: ``speed_deviation`` dict;
+    table1, table2.
     """
 
     contact: tuple
     grid_all: object
     grid_nearest: object
-    at_376: tuple
+    at_checked_moment: tuple
     pitch: float
     end_only: object
     pitch_grid: tuple
     grid_pitch: object
     golden: object
-    margin_4529: object
-    radius_4529: object
+    golden_bracket: object
+    claimed_pitch_margin: object
+    claimed_pitch_contact_radius: object
     curve: object
     shortest: object
     entry_for_ga_total: float
@@ -71,8 +78,9 @@ def speed_deviation(geometry=BenchGeometry(), limit=None):
     How far the handles' exact speeds fall below the head's over the coil-in, t in [0, 300] s.
 
     Returns max_deficit (m/s, 1 - slowest speed), its handle and time (s, 1 s grid);
-    crossing: first time (s) any handle is more than ``limit`` (default the paper's 0.003
-    m/s) below the head; max_adjacent: largest speed difference of consecutive handles (m/s);
+    crossing: first time (s) any handle is more than ``limit`` (m/s; default the paper's
+    bound, claim 'speed_deviation_m_s') below the head; max_adjacent: largest speed difference
+    of consecutive handles (m/s);
     paper_table_deficit: 1 - the smallest speed of the paper's own Table 2.
     """
     limit = paper_values.claim('speed_deviation_m_s').value if limit is None else limit
@@ -106,8 +114,8 @@ def _least_at(t, geometry):
 def _pitch_side(pitch, radius, geometry, full):
     from dragon_collision.contact_search import coil_in_limit
     from dragon_planner import line_search
-    from dragon_planner.pitch_search import pitch_feasibility, pitch_margin
-    grid = 1e-4
+    from dragon_planner.pitch_search import DEFAULT_BRACKET, pitch_feasibility, pitch_margin
+    grid = PITCH_GRID_M
     accepted = math.ceil(pitch / grid) * grid
     refused, accepted = round(accepted - grid, 4), round(accepted, 4)
     # None when ``pitch`` is not our check's threshold (a caller's stand-in predicate)
@@ -116,7 +124,7 @@ def _pitch_side(pitch, radius, geometry, full):
             and pitch_feasibility(accepted, radius, geometry).feasible):
         pitch_grid = (refused, accepted)
     if not full:
-        return pitch_grid, None, None, None, None
+        return pitch_grid, None, None, None, None, None
     grid_pitch = {}
     for check in paper_methods.CHECKS:
         lower, upper = paper_methods.grid_pitch_threshold(accepted, 1.0, check,
@@ -126,14 +134,14 @@ def _pitch_side(pitch, radius, geometry, full):
             upper, 1.0, check, turnaround_radius=radius, geometry=geometry))
     cache = line_search.MonotoneCache(
         lambda p: pitch_feasibility(p, radius, geometry, earliest=False).feasible)
-    golden = {tol: line_search.improved_golden_section(cache, 0.30, 0.55, tol).answer
+    golden = {tol: line_search.improved_golden_section(cache, *DEFAULT_BRACKET, tol).answer
               for tol in GOLDEN_TOLERANCES}
     claimed = paper_values.claim('min_pitch_m').value
     margin = pitch_margin(claimed, radius, geometry).value
     event = coil_in_limit(pitch=claimed, geometry=geometry)
     head = coil_in(pitch=claimed, geometry=geometry).state(np.array([event.time]))
     radius_hit = float(np.hypot(*head.positions[0, 0]))
-    return pitch_grid, grid_pitch, golden, margin, radius_hit
+    return pitch_grid, grid_pitch, golden, DEFAULT_BRACKET, margin, radius_hit
 
 
 def compute(contact=None, pitch=None, end_only=None, full=True, geometry=BenchGeometry()):
@@ -158,8 +166,8 @@ def compute(contact=None, pitch=None, end_only=None, full=True, geometry=BenchGe
         from dragon_planner.pitch_search import search_pitch
         end_only = search_pitch(tolerance=PITCH_TOLERANCE, geometry=geometry,
                                 check='end_only').pitch
-    pitch_grid, grid_pitch, golden, margin, radius_hit = _pitch_side(pitch, radius, geometry,
-                                                                     full)
+    pitch_grid, grid_pitch, golden, golden_bracket, margin, radius_hit = _pitch_side(
+        pitch, radius, geometry, full)
 
     def curve_entering(r):
         return turnaround_curve(contest.TURNAROUND_PITCH_M,
@@ -179,9 +187,10 @@ def compute(contact=None, pitch=None, end_only=None, full=True, geometry=BenchGe
         grid_all=paper_methods.first_grid_contact(1.0, 'all_pairs', geometry=geometry),
         grid_nearest=paper_methods.first_grid_contact(1.0, 'nearest_centre',
                                                       geometry=geometry),
-        at_376=_least_at(paper_values.claim('checked_moment_s').value, geometry),
+        at_checked_moment=_least_at(paper_values.claim('checked_moment_s').value, geometry),
         pitch=float(pitch), end_only=end_only, pitch_grid=pitch_grid, grid_pitch=grid_pitch,
-        golden=golden, margin_4529=margin, radius_4529=radius_hit, curve=curve,
+        golden=golden, golden_bracket=golden_bracket, claimed_pitch_margin=margin,
+        claimed_pitch_contact_radius=radius_hit, curve=curve,
         shortest=shortest, entry_for_ga_total=float(entry),
         speed=speed_deviation(geometry), table1=paper_tables_check.compare_table1(geometry),
         table2=paper_tables_check.compare_table2(geometry),

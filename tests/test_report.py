@@ -15,7 +15,7 @@ import math
 from dragon_kinematics.bench import BenchGeometry
 from dragon_kinematics.dragon import Dragon
 from dragon_kinematics.scenarios import coil_in
-from dragon_report.answers import ReportConfig
+from dragon_report.report_config import ReportConfig
 from dragon_report.run_folder import build_report, new_run_dir
 import mpmath
 import numpy as np

@@ -41,8 +41,9 @@ import signal
 import sys
 import time
 
-from dragon_report.answers import coil_in_limit_answer, compute_answers, ReportConfig, with_ga
+from dragon_report.answers import coil_in_limit_answer, compute_answers, with_ga
 from dragon_report.dragon_params import add_dragon_options, dragon_of_args
+from dragon_report.report_config import ReportConfig
 from dragon_report.run_folder import build_report, new_run_dir
 from dragon_ros import domain_id
 

@@ -3,7 +3,8 @@ Bench Dragon report: the contest's answers from the pure cores and every file ma
 
 Pure: no rclpy (it reads the graph's parameter files and bags' results as plain data). Modules:
 
-- ``answers``           each contest question answered by the cores; ``ReportConfig``
+- ``report_config``     ``ReportConfig``: what the report computes
+- ``answers``           each contest question answered by the cores
 - ``dragon_params``     the dragon the graph's parameter files and ``-p`` describe
 - ``contest_tables``    the contest's table layouts, written as .xlsx and .csv
 - ``contest_files``     which answer goes into which contest file (result1/2/4)

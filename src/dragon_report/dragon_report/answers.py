@@ -1,10 +1,11 @@
 """
 The contest answers from the pure cores (kinematics, collision, planner): no rclpy, no files.
 
-``compute_answers(config)`` runs every step and returns an ``Answers``; each step is also a
-function of its own (``coil_in_limit_answer``, ``pitch_answer``, ``turnaround_answer``,
-``head_speed_answer``) that ``dragon_answer`` calls for one question.  The cores are imported
-inside the functions, so a caller pays only for the question it asks.  Units: m, s, m/s.
+``compute_answers(config)`` runs every step for a ``ReportConfig`` (``report_config``) and
+returns an ``Answers``; each step is also a function of its own (``coil_in_limit_answer``,
+``pitch_answer``, ``turnaround_answer``, ``head_speed_answer``) that ``dragon_answer`` calls
+for one question.  The cores are imported inside the functions, so a caller pays only for the
+question it asks.  Units: m, s, m/s.
 
 A step that fails (a core raising) does not stop ``compute_answers``: its answer is None and
 the reason is listed in ``Answers.failures``.
@@ -16,83 +17,12 @@ import traceback
 from typing import Callable, Optional
 
 from dragon_kinematics import contest
-from dragon_kinematics.dragon import Dragon
-from dragon_kinematics.inputs import GA_GENERATIONS, GA_POPULATION, PITCH, PITCH_TOLERANCE
 import numpy as np
+
+from .report_config import ReportConfig
 
 #: Handles of the paper's sample tables: head, body benches 1, 51, 101, 151, 201, tail rear.
 SAMPLE_HANDLES = (0, 1, 51, 101, 151, 201, 223)
-
-
-@dataclass(frozen=True)
-class ReportConfig:
-    """
-    What the report computes (s, m, m/s), for one ``dragon`` (the contest's by default).
-
-    coil_in_times / turnaround_times: table times (integers, s); snapshot_times: dragon
-    figures; sample_times: summary's sample rows; pitch_*: minimal-pitch search (bracket,
-    tolerance, methods compared); radius_ratios: the S-curve lengths compared; ga_*: the
-    turnaround GA; paper_variants: also run the source paper's coarser checks as pitch
-    searches (~30 s); turnaround_shape: a ``TurnaroundShape`` of the turnaround's arcs (None:
-    the dragon's two arcs). The dragon's keys (pitches, head speed, circle, ratio, speed limit,
-    benches) are read through the properties below, so they exist once.
-    """
-
-    coil_in_times: tuple = tuple(float(t) for t in range(0, 301))
-    turnaround_times: tuple = tuple(float(t) for t in range(-100, 101))
-    snapshot_times: tuple = (0.0, 100.0, 200.0, 300.0)
-    sample_times: tuple = (0.0, 60.0, 120.0, 180.0, 240.0, 300.0)
-    turnaround_sample_times: tuple = (-100.0, -50.0, 0.0, 50.0, 100.0)
-    pitch_bracket: tuple = (0.30, contest.COIL_IN_PITCH_M)
-    pitch_tolerance: float = 1e-6
-    pitch_methods: tuple = ('illinois', 'improved_golden', 'golden', 'bisection')
-    radius_ratios: tuple = (0.5, 1.0, 1.5, 2.0, 3.0)
-    ga_population: int = GA_POPULATION.default
-    ga_generations: int = GA_GENERATIONS.default
-    ga_seed: int = 0
-    dragon: Dragon = field(default_factory=Dragon)
-    paper_variants: bool = True
-    turnaround_shape: object = None
-
-    coil_in_pitch = property(lambda self: self.dragon.coil_in_pitch)
-    turnaround_pitch = property(lambda self: self.dragon.turnaround_pitch)
-    head_speed = property(lambda self: self.dragon.head_speed)
-    turnaround_radius = property(lambda self: self.dragon.turnaround_radius)
-    radius_ratio = property(lambda self: self.dragon.radius_ratio)
-    speed_limit = property(lambda self: self.dragon.speed_limit)
-    geometry = property(lambda self: self.dragon.geometry)
-
-    @property
-    def shape(self):
-        """Return the turnaround's ``TurnaroundShape``: the one given, else the dragon's."""
-        return self.turnaround_shape or self.dragon.shape()
-
-    def validate(self):
-        """Raise ValueError for settings the report cannot run with; return self."""
-        for name in ('coil_in_times', 'turnaround_times', 'snapshot_times', 'sample_times',
-                     'turnaround_sample_times'):
-            values = np.asarray(getattr(self, name), dtype=float)
-            if values.ndim != 1 or values.size < 1 or not np.all(np.isfinite(values)):
-                raise ValueError(f'{name} must be a non-empty sequence of finite times')
-        PITCH_TOLERANCE.check(self.pitch_tolerance, 'pitch_tolerance')
-        lo, hi = self.pitch_bracket
-        PITCH.check(lo, 'the lower end of pitch_bracket')
-        PITCH.check(hi, 'the upper end of pitch_bracket')
-        if not lo < hi:
-            raise ValueError(f'pitch_bracket must be lower < upper, got {self.pitch_bracket}')
-        GA_POPULATION.check(self.ga_population, 'ga_population')
-        GA_GENERATIONS.check(self.ga_generations, 'ga_generations')
-        self.dragon.validate()
-        return self
-
-    @classmethod
-    def quick(cls, dragon=None):
-        """Return a reduced report (tests, --quick): few times, loose tolerances, a tiny GA."""
-        return cls(coil_in_times=(0.0, 1.0, 60.0, 300.0), turnaround_times=(-100.0, 0.0, 100.0),
-                   snapshot_times=(0.0, 300.0), sample_times=(0.0, 300.0),
-                   turnaround_sample_times=(0.0,), pitch_tolerance=0.02,
-                   radius_ratios=(1.0, 2.0), ga_population=4, ga_generations=2,
-                   paper_variants=False, dragon=dragon or Dragon())
 
 
 @dataclass(frozen=True)
@@ -396,8 +326,7 @@ def with_ga(answers, ga):
     return answers
 
 
-__all__ = ['Answers', 'ContactAnswer', 'PitchAnswer', 'ReportConfig', 'SAMPLE_HANDLES',
-           'TurnaroundAnswer', 'coil_in_limit_answer', 'coil_in_tables_answer',
-           'compute_answers', 'head_speed_answer', 'min_pitch_answer', 'paper_answer',
-           'pitch_answer', 'progress_printer', 'turnaround_answer', 'turnaround_tables_answer',
-           'with_ga']
+__all__ = ['Answers', 'ContactAnswer', 'PitchAnswer', 'SAMPLE_HANDLES', 'TurnaroundAnswer',
+           'coil_in_limit_answer', 'coil_in_tables_answer', 'compute_answers',
+           'head_speed_answer', 'min_pitch_answer', 'paper_answer', 'pitch_answer',
+           'progress_printer', 'turnaround_answer', 'turnaround_tables_answer', 'with_ga']

@@ -167,7 +167,7 @@ def main(argv=None):
             print('dragon_answer: cannot write the contest files into %s: %s'
                   % (out, error.strerror or error), file=sys.stderr)
             return 1
-    from .answers import ReportConfig
+    from .report_config import ReportConfig
     config = ReportConfig(dragon=args.dragon, turnaround_shape=args.shape).validate()
     if not args.dragon.is_contest():
         print("dragon: not the contest's: %s" % ', '.join(

@@ -3,9 +3,9 @@ The contest answers from the pure cores (kinematics, collision, planner): no rcl
 
 ``compute_answers(config)`` runs every step for a ``ReportConfig`` (``report_config``) and
 returns an ``Answers``; each step is also a function of its own (``coil_in_limit_answer``,
-``pitch_answer``, ``turnaround_answer``, ``head_speed_answer``) that ``dragon_answer`` calls
-for one question.  The cores are imported inside the functions, so a caller pays only for the
-question it asks.  Units: m, s, m/s.
+``pitch_answer``, ``turnaround_answer``, ``max_head_speed_answer``) that ``dragon_answer``
+calls for one question.  The cores are imported inside the functions, so a caller pays only
+for the question it asks.  Units: m, s, m/s.
 
 A step that fails (a core raising) does not stop ``compute_answers``: its answer is None and
 the reason is listed in ``Answers.failures``.
@@ -27,7 +27,7 @@ SAMPLE_HANDLES = (0, 1, 51, 101, 151, 201, 223)
 
 @dataclass(frozen=True)
 class ContactAnswer:
-    """Coil-in limit: time (s), touching benches a < b, head front handle theta (rad)."""
+    """Coil-in limit: time (s), touching benches a < b; the chain (m, m/s) at that time."""
 
     time: float
     bench_a: int
@@ -79,7 +79,7 @@ class Answers:
     contact: Optional[ContactAnswer] = None
     pitch: Optional[PitchAnswer] = None
     turnaround: Optional[TurnaroundAnswer] = None
-    head_speed: object = None
+    max_head_speed: object = None     # dragon_planner.head_speed.HeadSpeedResult
     paper: object = None
     failures: dict = field(default_factory=dict)
     seconds: dict = field(default_factory=dict)
@@ -131,7 +131,7 @@ def coil_in_limit_answer(config):
     from dragon_collision.contact_search import coil_in_limit
     event = coil_in_limit(pitch=config.coil_in_pitch, head_speed=config.head_speed,
                           geometry=config.geometry, theta0=config.dragon.start_angle)
-    state = config.dragon.coil_in().state(np.array([float(event.time)]))
+    state = event.state
     return ContactAnswer(time=float(event.time), bench_a=int(event.bench_a),
                          bench_b=int(event.bench_b), positions=state.positions[:, 0, :],
                          speeds=state.speeds[:, 0], state=state)
@@ -179,26 +179,23 @@ def pitch_answer(config, predicate=None, end_only=None):
     given) is searched once more with the first threshold method, to show what an end-only
     check gives.
     """
-    from dragon_planner import line_search
-    from dragon_planner.line_search import MonotoneCache
+    from dragon_planner.line_search import MonotoneCache, threshold_search
     results = {}
     if predicate is None:
         predicate, end_only = _pitch_predicates(config)
         if 'illinois' in config.pitch_methods:
             results['illinois'] = _as_search_result(min_pitch_answer(config))
     cache = MonotoneCache(predicate)
-    searches = {'improved_golden': line_search.improved_golden_section,
-                'golden': line_search.golden_section, 'bisection': line_search.bisection}
     lo, hi = config.pitch_bracket
     threshold_methods = [m for m in config.pitch_methods if m != 'illinois']
     for method in threshold_methods:
-        results[method] = searches[method](cache, lo, hi, config.pitch_tolerance,
+        results[method] = threshold_search(cache, lo, hi, config.pitch_tolerance, method,
                                            check_bracket=(method == threshold_methods[0]))
     end = None
     if end_only is not None and threshold_methods:
         try:
-            end = searches[threshold_methods[0]](MonotoneCache(end_only), lo, hi,
-                                                 config.pitch_tolerance, check_bracket=True)
+            end = threshold_search(MonotoneCache(end_only), lo, hi, config.pitch_tolerance,
+                                   threshold_methods[0], check_bracket=True)
         except ValueError:  # the end-only check does not bracket: nothing to show
             end = None
     return PitchAnswer(results=results, real_evaluations=cache.real,
@@ -251,7 +248,7 @@ def turnaround_answer(config, say=None, run_ga=True):
     return answer, ga_error
 
 
-def head_speed_answer(config):
+def max_head_speed_answer(config):
     """Largest head speed with every handle <= speed_limit over the turnaround (problem 5)."""
     from dragon_planner.head_speed import max_head_speed
     t0, t1 = config.turnaround_times[0], config.turnaround_times[-1]
@@ -296,7 +293,7 @@ def compute_answers(config=None, progress: Optional[Callable[[str], None]] = pri
         answers.turnaround, ga_error = result
         if ga_error:
             answers.failures['turnaround_ga'] = ga_error
-    answers.head_speed = run('max_head_speed', lambda: head_speed_answer(config))
+    answers.max_head_speed = run('max_head_speed', lambda: max_head_speed_answer(config))
     if config.dragon.is_contest():   # the paper's numbers are for the contest's dragon only
         answers.paper = run('paper_comparison', lambda: paper_answer(answers))
     return answers
@@ -328,5 +325,5 @@ def with_ga(answers, ga):
 
 __all__ = ['Answers', 'ContactAnswer', 'PitchAnswer', 'SAMPLE_HANDLES', 'TurnaroundAnswer',
            'coil_in_limit_answer', 'coil_in_tables_answer', 'compute_answers',
-           'head_speed_answer', 'min_pitch_answer', 'paper_answer', 'pitch_answer',
+           'max_head_speed_answer', 'min_pitch_answer', 'paper_answer', 'pitch_answer',
            'progress_printer', 'turnaround_answer', 'turnaround_tables_answer', 'with_ga']

@@ -89,8 +89,8 @@ def answer_q4(config, out):
 
 def answer_q5(config, out):
     """Maximum head speed (problem 5): return the lines to print."""
-    from .answers import head_speed_answer
-    h = head_speed_answer(config)
+    from .answers import max_head_speed_answer
+    h = max_head_speed_answer(config)
     return ['q5: maximum head speed %.6f m/s (handle %d reaches %g m/s at t = %.6f s)'
             % (h.head_speed, h.handle_index, config.speed_limit, h.time)]
 

@@ -221,7 +221,7 @@ def _answer_rows(answers, contest):
                        g['entry_radius'], g['radius_ratio']) if 'entry_radius' in g else '',
                    g['collision_free']),
                'not found', 'contest curve %.6f m' % ta.curve.total_length))
-    h = answers.head_speed
+    h = answers.max_head_speed
     if h is not None:
         lines.append(row('maximum head speed (handles <= %g m/s)' % config.speed_limit,
                          '%.6f m/s' % h.head_speed, 'not found', ''))
@@ -260,7 +260,7 @@ def _why(answers):
             "by the entry point), so it depends only on the pitch and the circle; the paper's "
             'Table 3 total (13.6206 m) is 0.0006 m below it (below). Changing R1 / R2 cannot '
             'shorten it: both arcs sweep the same angle phi and R1 + R2 is fixed.')
-    if answers.head_speed is not None:
+    if answers.max_head_speed is not None:
         out.append(
             '- Maximum head speed: handle speeds scale linearly with the head speed, so we '
             'compute the exact speed ratios from the rigid links (no finite differences) and '
@@ -399,8 +399,8 @@ def _core_for_services(answers):
     if answers.turnaround is not None:
         core['plan_turnaround'] = 'closed-form length %.6f m' % (
             answers.turnaround.curve.total_length)
-    if answers.head_speed is not None:
-        h = answers.head_speed
+    if answers.max_head_speed is not None:
+        h = answers.max_head_speed
         core['max_head_speed'] = 'head speed = %.6f m/s, handle %d, t = %.6f s' % (
             h.head_speed, h.handle_index, h.time)
     return core

@@ -168,7 +168,7 @@ def limit_targets(scenario):
           f'd clearance/dt {limit.clearance_rate:.6f} m/s, frames evaluated '
           f'{limit.event.frames_evaluated}')
     # The same certified search over every pair for the whole window (no repeat reduction).
-    t_end = scenario.path.s_max / scenario.head_speed
+    t_end = (scenario.route.s_max - scenario.s_head0) / scenario.head_speed
 
     def all_pairs():
         return earliest_contact(scenario, 0.0, t_end, use_repeats=False)

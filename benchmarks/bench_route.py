@@ -4,11 +4,11 @@ Benchmark of routes of your own: one frame on long polylines, its scaling, and f
 Run: make bench, or scripts/ros_env.sh python benchmarks/bench_route.py
 
 1. One frame of the contest's 224 handles on a 10,000-vertex polyline (a 500 m meander, the
-   whole chain on it): ``place_on_route`` (``core_workloads.place_function``: or the chain
-   placement that takes its place) against a naive placement written here, each handle
-   by a scan of every segment of the path (all circle-segment intersections, the first one
-   behind kept), vectorised over the segments. Target: >= FRAME_RATIO_TARGET x faster, the
-   same handles to 1e-9 m.
+   whole chain on it): ``chain.place_chain`` (``core_workloads.place_function``, which falls
+   back to the older trees' ``route_chain.place_on_route``) against a naive placement written
+   here, each handle by a scan of every segment of the path (all circle-segment intersections,
+   the first one behind kept), vectorised over the segments. Target: >= FRAME_RATIO_TARGET x
+   faster, the same handles to 1e-9 m.
 2. The cost of a frame against the number of vertices, the same meander with 1,000 to 100,000
    vertices: log-log slope <= SLOPE_TARGET (a frame must not grow with the vertices).
 3. ``first_contact_on_route`` on a 100 m polyline loop that brings the head back across its own

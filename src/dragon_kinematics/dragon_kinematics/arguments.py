@@ -1,27 +1,13 @@
 """
-The one home of the cores' scalar argument checks: a finite number, a finite positive number.
+How the cores refuse: scalar argument checks, a value quoted in a refusal, the chain's error.
 
-Every core function that takes a length, a time, a tolerance or a ratio outside the table of
-sound ranges (``inputs``: the numbers a user gives the graph) checks it here, so the refusals
-read alike everywhere: ValueError naming the argument and quoting its value.  A number is any
-``numbers.Real`` (Python and numpy ints and floats) except a bool.
-
->>> positive('pitch', 0.55)
-0.55
->>> positive('pitch', 0)
-Traceback (most recent call last):
-    ...
-ValueError: pitch must be finite and positive, got 0.0
->>> real('t_start', float('nan'))
-Traceback (most recent call last):
-    ...
-ValueError: t_start must be finite, got nan
+A ValueError naming the argument, quoting its value. Design notes: docs/kinematics.md#arguments
 """
 
 import math
 import numbers
 
-__all__ = ['positive', 'real']
+__all__ = ['positive', 'real', 'shown']
 
 
 def _number(name, value):
@@ -35,14 +21,22 @@ def real(name, value):
     """
     Return ``value`` as a finite float.
 
-    Raises ValueError naming ``name`` for a non-number (a bool included), NaN and +-inf.
+    Parameters
+    ----------
+    name : str
+        The argument's name, for the refusal.
+    value : numbers.Real
+        Any real number but a bool (Python and numpy ints and floats).
 
-    >>> real('t_end', -3)
-    -3.0
-    >>> real('t_end', '3')
-    Traceback (most recent call last):
-        ...
-    ValueError: t_end must be a number, got '3'
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    ValueError
+        Naming ``name``: a non-number (a bool included), NaN or +-inf.
+
     """
     value = _number(name, value)
     if not math.isfinite(value):
@@ -54,17 +48,50 @@ def positive(name, value):
     """
     Return ``value`` as a finite float > 0.
 
-    Raises ValueError naming ``name`` for a non-number (a bool included), NaN, +-inf and
-    values <= 0.
+    Parameters
+    ----------
+    name, value
+        As ``real``'s.
 
-    >>> positive('tolerance', 1e-6)
-    1e-06
-    >>> positive('tolerance', float('inf'))
-    Traceback (most recent call last):
-        ...
-    ValueError: tolerance must be finite and positive, got inf
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    ValueError
+        Naming ``name``: a non-number (a bool included), NaN, +-inf or a value <= 0.
+
     """
     value = _number(name, value)
     if not math.isfinite(value) or value <= 0.0:
         raise ValueError(f'{name} must be finite and positive, got {value!r}')
     return value
+
+
+def shown(text, limit=60):
+    """
+    Quote ``text`` (``str(text)``) for an error message, cut: a huge input is never echoed back.
+
+    >>> shown('ab'), shown('x' * 100, limit=4)
+    ("'ab'", "'xxxx...' (100 characters)")
+
+    Parameters
+    ----------
+    text : object
+        The value quoted.
+    limit : int
+        Most characters quoted; a longer text is cut and its length given.
+
+    Returns
+    -------
+    str
+
+    """
+    text = str(text)
+    return repr(text if len(text) <= limit else text[:limit] + '...') + (
+        '' if len(text) <= limit else ' (%d characters)' % len(text))
+
+
+class ChainError(ValueError):
+    """The chain cannot be placed (head beyond the path, no point behind at the chord...)."""

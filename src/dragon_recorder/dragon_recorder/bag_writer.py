@@ -14,38 +14,71 @@ Durability: ``flush()`` hands everything written so far to the kernel (MCAP: clo
 chunk; sqlite3: commits), so a process killed with SIGKILL loses at most what arrived since the
 last flush; a crash of the whole machine may lose more (no fsync, and sqlite3 runs with
 ``synchronous=OFF`` as rosbag2's own sqlite3 plugin does). Each flush also writes a provisional
-metadata.yaml describing what has been flushed. Only ``close()`` writes the final, indexed bag.
+metadata.yaml describing what has been flushed (``bag_metadata``). Only ``close()`` writes the
+final, indexed bag. A killed writer's MCAP file opens as it is: every chunk is followed by a
+footer in the same write (``mcap_footer.FooterKeeper``).
 
-A killed writer's MCAP file opens as it is: rosbags' MCAP writer puts the footer only at close,
-so every chunk it writes here (at a flush, or when a chunk is full) is followed at once by a
-footer without summary section, in the same write, and the next chunk overwrites that footer
-(``_FooterKeeper``; hand-written because no MCAP writer of rosbags or mcap keeps a file
-terminated while it grows). Readers (rosbags, ``mcap``) then scan the chunks. Only a kill inside
-that one write (a few ms per flush) leaves a file that needs ``repair_bag``; a restarted
-recorder and ``dragon_bringup`` repair it.
+A full disk (ENOSPC, EDQUOT, sqlite's SQLITE_FULL) at any step stops the bag for good
+(``DiskFull``): the write the disk refused is taken back (MCAP: the file ends after its last
+complete chunk, terminated; sqlite3: the open transaction rolls back), metadata.yaml is written
+final for what the file holds, with the reason (custom_data ``bag_metadata.STOPPED_KEY``), and
+every later ``write`` raises the same ``DiskFull``. A bag that the disk refused from its first
+byte is removed: no empty, unreadable bag is left behind.
 """
 
 from dataclasses import dataclass
-from io import BytesIO, StringIO
+import errno
 from pathlib import Path
 import shutil
+import sqlite3
 import threading
 
-from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability
-from rosbags.interfaces import QosTime
 from rosbags.rosbag2 import StoragePlugin, Writer
-from rosbags.rosbag2.metadata import dump_qos_v8, dump_qos_v9
 from rosbags.typesys import get_types_from_msg, get_typestore, Stores
-from ruamel.yaml import YAML
+
+from .bag_metadata import STOPPED_KEY, write_metadata
+from .bag_paths import prepare_bag_path
+from .mcap_footer import FooterKeeper, retire
+
+__all__ = ['BagSink', 'DiskFull', 'make_typestore', 'register_msg_dir', 'STORAGES', 'TopicCount']
 
 STORAGES = {'mcap': StoragePlugin.MCAP, 'sqlite3': StoragePlugin.SQLITE3}
 BAG_VERSION = 9
-# rmw's "infinite" duration, as rosbag2 writes it into metadata.yaml (sec, nsec).
-INFINITE_NS = 9223372036854775807
+#: errno values of a disk that takes no more bytes (full, or over its quota).
+DISK_FULL_ERRNOS = (errno.ENOSPC, errno.EDQUOT)
+_SQLITE_FULL = 13
 
 
-class BagExistsError(ValueError):
-    """The bag path exists and overwriting was not asked for (or is not safe)."""
+class DiskFull(Exception):
+    """
+    The bag's disk took no more bytes: the recording stopped; what the file holds is readable.
+
+    ``free_bytes`` / ``total_bytes``: of the file system at the refusal; ``kept``: messages in
+    the bag (None: the bag was removed, the disk refused its first bytes).
+    """
+
+    def __init__(self, path, free_bytes, total_bytes, kept, cause):
+        self.path, self.free_bytes, self.total_bytes = Path(path), free_bytes, total_bytes
+        self.kept = kept
+        where = ('kept the %d messages of its last complete write, closed and readable' % kept
+                 if kept is not None else 'was removed: nothing had reached it')
+        super().__init__('the disk of %s is full (%s free of %s; %s): recording stopped; the bag '
+                         '%s' % (self.path, _size(free_bytes), _size(total_bytes), cause, where))
+
+
+def _size(count):
+    """Format a byte count: '0 B', '12.0 kB', '2.0 MB'."""
+    for unit, scale in (('GB', 1e9), ('MB', 1e6), ('kB', 1e3)):
+        if count >= scale:
+            return '%.1f %s' % (count / scale, unit)
+    return '%d B' % count
+
+
+def _is_disk_full(error):
+    if isinstance(error, OSError):
+        return error.errno in DISK_FULL_ERRNOS
+    return (isinstance(error, sqlite3.OperationalError)
+            and getattr(error, 'sqlite_errorcode', None) == _SQLITE_FULL)
 
 
 def make_typestore(msg_dirs=()):
@@ -73,191 +106,6 @@ def register_msg_dir(typestore, package, directory):
     return sorted(types)
 
 
-def duration_time(nanoseconds):
-    """Convert a QoS duration (int ns, rmw's infinite = 2**63 - 1) to rosbag2's (sec, nsec)."""
-    nanoseconds = int(nanoseconds)
-    if nanoseconds < 0:
-        raise ValueError('a QoS duration must be >= 0 ns, got %d' % nanoseconds)
-    return QosTime(sec=nanoseconds // 1_000_000_000, nsec=nanoseconds % 1_000_000_000)
-
-
-def make_qos(history, depth, reliability, durability, deadline_ns=INFINITE_NS,
-             lifespan_ns=INFINITE_NS, liveliness=1, lease_ns=INFINITE_NS, avoid_ros_ns=False):
-    """
-    Build a rosbags ``Qos`` from rmw's integer enums and durations in ns.
-
-    The integers are rmw's (and rclpy's ``.value``): history 0 system default, 1 keep last,
-    2 keep all, 3 unknown; reliability 1 reliable, 2 best effort; durability 1 transient local,
-    2 volatile; liveliness 1 automatic. ``depth`` >= 0.
-    """
-    if int(depth) < 0:
-        raise ValueError('QoS depth must be >= 0, got %r' % depth)
-    return Qos(history=QosHistory(int(history)), depth=int(depth),
-               reliability=QosReliability(int(reliability)),
-               durability=QosDurability(int(durability)), deadline=duration_time(deadline_ns),
-               lifespan=duration_time(lifespan_ns), liveliness=QosLiveliness(int(liveliness)),
-               liveliness_lease_duration=duration_time(lease_ns),
-               avoid_ros_namespace_conventions=bool(avoid_ros_ns))
-
-
-def is_bag_dir(path):
-    """Whether ``path`` is a directory holding only what a bag holds (metadata, .mcap, .db3)."""
-    path = Path(path)
-    if not path.is_dir() or path.is_symlink():
-        return False
-    # '.yaml.tmp': a writer killed while replacing its provisional metadata leaves one.
-    allowed = ('.mcap', '.db3', '.db3-journal', '.db3-wal', '.db3-shm', '.yaml', '.yaml.tmp',
-               '.zstd')
-    entries = list(path.iterdir())
-    return all(e.is_file() and e.name.endswith(allowed) for e in entries)
-
-
-def prepare_bag_path(path, overwrite):
-    """
-    Check that a bag can be created at ``path``; with ``overwrite`` remove an existing bag there.
-
-    Raises BagExistsError when ``path`` exists and ``overwrite`` is false, or when it exists but
-    is not a bag directory (a file, or a directory holding other files: never deleted).
-    """
-    path = Path(path)
-    if not str(path).strip():
-        raise ValueError('the bag path is empty')
-    if not (path.exists() or path.is_symlink()):
-        return path
-    if not overwrite:
-        raise BagExistsError('%s exists already; choose another bag_path or set overwrite:=true'
-                             % path)
-    if not is_bag_dir(path):
-        raise BagExistsError('%s exists and does not look like a bag (only metadata.yaml, .mcap '
-                             'and .db3 files): not deleting it' % path)
-    shutil.rmtree(path)
-    return path
-
-
-PROVISIONAL_KEY = 'dragon_recorder_unfinished'
-_MCAP_MAGIC = b'\x89MCAP0\r\n'
-# Footer record (opcode 0x02, 20-byte body) with no summary section: readers then scan the data.
-_MCAP_BARE_FOOTER = b'\x02' + (20).to_bytes(8, 'little') + bytes(20) + _MCAP_MAGIC
-
-
-def _unterminated_mcap(path):
-    with open(path, 'rb') as stream:
-        stream.seek(0, 2)
-        if stream.tell() < 2 * len(_MCAP_MAGIC):
-            return True
-        stream.seek(-len(_MCAP_MAGIC), 2)
-        return stream.read() != _MCAP_MAGIC
-
-
-def _terminate_mcap(path):
-    """Cut an unterminated MCAP file after its last complete record and close it with a footer."""
-    with open(path, 'r+b') as stream:
-        data = stream.read()
-        if not data.startswith(_MCAP_MAGIC):
-            raise ValueError('%s is not an MCAP file' % path)
-        end = offset = len(_MCAP_MAGIC)
-        while offset + 9 <= len(data):
-            length = int.from_bytes(data[offset + 1:offset + 9], 'little')
-            if offset + 9 + length > len(data) or data[offset] in (0x00, 0x02):
-                break
-            offset += 9 + length
-            end = offset
-        stream.seek(end)
-        stream.truncate()
-        stream.write(_MCAP_BARE_FOOTER)
-
-
-class _OffsetBuffer:
-    """A BytesIO that reports positions as the file's (where its bytes will land)."""
-
-    def __init__(self, base):
-        self._base = base
-        self._buffer = BytesIO()
-
-    def write(self, data):
-        return self._buffer.write(data)
-
-    def tell(self):
-        return self._base + self._buffer.tell()
-
-    def getvalue(self):
-        return self._buffer.getvalue()
-
-
-class _FooterKeeper:
-    """
-    Keep a growing MCAP file of rosbags' McapWriter terminated after every chunk it writes.
-
-    The chunk, its message indexes and a bare footer go to the file in one write; the position
-    then steps back over the footer, so the next chunk (or the summary at close) replaces it.
-    ``on_chunk()`` is called after each chunk reached the kernel.
-    """
-
-    def __init__(self, storage, on_chunk):
-        self._storage = storage
-        self._close_chunk = storage.close_chunk
-        self._on_chunk = on_chunk
-        storage.close_chunk = self.close_chunk
-        self._terminate(b'')   # the header alone already makes an (empty) readable file
-
-    def _terminate(self, data):
-        file = self._storage.bio
-        file.write(data + _MCAP_BARE_FOOTER)
-        file.flush()
-        file.seek(-len(_MCAP_BARE_FOOTER), 1)
-
-    def close_chunk(self):
-        file = self._storage.bio
-        self._storage.bio = buffer = _OffsetBuffer(file.tell())
-        try:
-            self._close_chunk()
-        finally:
-            self._storage.bio = file
-        self._terminate(buffer.getvalue())
-        self._on_chunk()
-
-
-def is_unfinished_bag(path):
-    """Whether ``path`` is a bag whose writer died before close (its metadata is provisional)."""
-    path = Path(path)
-    if not is_bag_dir(path) or not (path / 'metadata.yaml').is_file():
-        return False
-    return PROVISIONAL_KEY in (path / 'metadata.yaml').read_text('utf8')
-
-
-def repair_bag(path):
-    """
-    Make the bag of a killed recorder readable; return whether anything was repaired.
-
-    MCAP: the file is cut after its last complete record and given a footer without summary
-    (readers scan it); sqlite3 needs nothing (a hot journal rolls back on open). The provisional
-    metadata.yaml of the last flush stays: counts may be lower than what the file holds.
-    """
-    path = Path(path)
-    repaired = False
-    for partial in path.glob('*.yaml.tmp'):  # a metadata rewrite cut short; metadata.yaml stands
-        partial.unlink()
-        repaired = True
-    for mcap in path.glob('*.mcap'):
-        if _unterminated_mcap(mcap):
-            _terminate_mcap(mcap)
-            repaired = True
-    return repaired
-
-
-def next_free_path(path):
-    """``path`` if free, else the first of ``path_1``, ``path_2``... that does not exist."""
-    path = Path(path)
-    if not (path.exists() or path.is_symlink()):
-        return path
-    index = 1
-    while True:
-        candidate = path.with_name('%s_%d' % (path.name, index))
-        if not (candidate.exists() or candidate.is_symlink()):
-            return candidate
-        index += 1
-
-
 @dataclass(frozen=True)
 class TopicCount:
     """Messages written on one topic of a closed bag."""
@@ -269,7 +117,7 @@ class TopicCount:
 
 class BagSink:
     """
-    One bag being written; ``write`` is thread-safe and never drops a message.
+    One bag being written; ``write`` is thread-safe and never drops a message silently.
 
     Timestamps are int nanoseconds (the recorder passes the receive time, system clock).
     """
@@ -283,26 +131,38 @@ class BagSink:
         self._typestore = typestore
         self._lock = threading.Lock()
         self._connections = {}
-        self._writer = Writer(self.path, version=BAG_VERSION, storage_plugin=STORAGES[storage])
-        self._writer.open()
-        connection = getattr(self._writer.storage, 'conn', None)
-        if storage == 'sqlite3' and connection is not None:
-            # The journal stays on disk (a killed writer's transaction rolls back cleanly);
-            # only the fsyncs go, which would stall the recording thread on every commit.
-            connection.execute('PRAGMA synchronous=OFF')
         self._closed = False
         self._dirty = False
         self._last_stamp = 0
+        #: Set once the disk refused a write (see the module docstring).
+        self.full = None
         # Messages handed to the writer and as of the last flush (or chunk on disk), per
-        # connection id: the provisional metadata never claims more than the file holds.
+        # connection id: the metadata never claims more than the file holds.
         self._counts = {}
         self._flushed_counts = {}
         self._custom = {}
+        self._footer_keeper = None
+        self._writer = Writer(self.path, version=BAG_VERSION, storage_plugin=STORAGES[storage])
+        try:
+            self._open()
+        except Exception as error:  # noqa: B902  a full disk at the start leaves no bag
+            if not _is_disk_full(error):
+                raise
+            self._abandon()
+            shutil.rmtree(self.path, ignore_errors=True)
+            raise self._disk_full(error, kept=None) from None
+
+    def _open(self):
+        self._writer.open()
+        connection = getattr(self._writer.storage, 'conn', None)
+        if self.storage == 'sqlite3' and connection is not None:
+            # The journal stays on disk (a killed writer's transaction rolls back cleanly);
+            # only the fsyncs go, which would stall the recording thread on every commit.
+            connection.execute('PRAGMA synchronous=OFF')
         # From the start a killed writer leaves a bag marked unfinished, so it can be repaired.
         self._write_provisional_metadata()
-        self._footer_keeper = None
-        if storage == 'mcap' and hasattr(self._writer.storage, 'close_chunk'):
-            self._footer_keeper = _FooterKeeper(self._writer.storage, self._chunk_on_disk)
+        if self.storage == 'mcap' and hasattr(self._writer.storage, 'close_chunk'):
+            self._footer_keeper = FooterKeeper(self._writer.storage, self._chunk_on_disk)
 
     def has_topic(self, topic):
         """Whether ``topic`` has a connection in the bag."""
@@ -332,18 +192,25 @@ class BagSink:
         Timestamps are kept non-decreasing in file order (a stamp earlier than the last one
         written is raised to it): callbacks of different topics may run out of their receive
         order, and a bag repaired after a kill has no index, so readers need the file in order.
+        Raises ``DiskFull`` when the disk is full (then and at every later call).
         """
         with self._lock:
-            connection = self._add(topic, msgtype, offered_qos)
-            stamp = max(int(timestamp_ns), self._last_stamp)
-            self._last_stamp = stamp
-            # Counted first: a full MCAP chunk goes to the file inside this call, this message
-            # with it.
-            self._counts[connection.id] += 1
+            if self.full is not None:
+                raise self.full
             try:
-                self._writer.write(connection, stamp, data)
-            except Exception:
-                self._counts[connection.id] -= 1
+                connection = self._add(topic, msgtype, offered_qos)
+                stamp = max(int(timestamp_ns), self._last_stamp)
+                self._last_stamp = stamp
+                # Counted first: a full MCAP chunk goes to the file inside this call, this
+                # message with it.
+                self._counts[connection.id] += 1
+                try:
+                    self._writer.write(connection, stamp, data)
+                except Exception:
+                    self._counts[connection.id] -= 1
+                    raise
+            except Exception as error:  # noqa: B902  a full disk stops the bag, others raise
+                self._stop_if_full(error)
                 raise
             self._dirty = True
 
@@ -362,77 +229,96 @@ class BagSink:
         Push everything written so far to the file (see the module docstring); cheap when idle.
 
         Uses the storage objects of rosbags 0.11 (pinned); a storage without them is skipped.
+        Raises ``DiskFull`` when the disk is full.
         """
         with self._lock:
+            if self.full is not None:
+                raise self.full
             if self._closed or not self._dirty:
                 return
             storage = self._writer.storage
-            if self._footer_keeper is not None:
-                if storage.chunk.bio.tell():
-                    storage.close_chunk()   # chunk + footer to the kernel, then the metadata
+            try:
+                if self._footer_keeper is not None:
+                    if storage.chunk.bio.tell():
+                        storage.close_chunk()   # chunk + footer to the kernel, then metadata
+                    else:
+                        self._chunk_on_disk()
                 else:
+                    if self.storage == 'sqlite3' and hasattr(storage, 'conn'):
+                        storage.conn.commit()
                     self._chunk_on_disk()
-            else:
-                if self.storage == 'sqlite3' and hasattr(storage, 'conn'):
-                    storage.conn.commit()
-                self._chunk_on_disk()
+            except Exception as error:  # noqa: B902
+                self._stop_if_full(error)
+                raise
             self._dirty = False
 
     def _write_provisional_metadata(self):
         """Write metadata.yaml for what has been flushed (atomic replace; close() rewrites it)."""
-        writer = self._writer
-        if not hasattr(writer, 'metapath'):
+        write_metadata(self._writer, self._flushed_counts, self._custom)
+
+    def _stop_if_full(self, error):
+        """On a full disk: take the refused write back, close the bag final, raise DiskFull."""
+        if not _is_disk_full(error):
             return
-        flushed = self._flushed_counts
-        start = writer.min_timestamp if writer.connections else 0
-        duration = max(0, writer.max_timestamp - start) if writer.connections else 0
-        count = sum(flushed.values())
-        dump_qos = dump_qos_v9 if writer.version >= 9 else dump_qos_v8
-        name = writer.storage.path.name
-        info = {
-            'version': writer.version,
-            'storage_identifier': writer.storage_plugin.name.lower(),
-            'relative_file_paths': [name],
-            'duration': {'nanoseconds': duration},
-            'starting_time': {'nanoseconds_since_epoch': start},
-            'message_count': count,
-            'topics_with_message_count': [
-                {'topic_metadata': {
-                    'name': c.topic, 'type': c.msgtype,
-                    'serialization_format': c.ext.serialization_format,
-                    'offered_qos_profiles': dump_qos(c.ext.offered_qos_profiles),
-                    'type_description_hash': c.digest},
-                 'message_count': flushed.get(c.id, 0)}
-                for c in writer.connections],
-            'compression_format': '',
-            'compression_mode': '',
-            'files': [{'path': name, 'starting_time': {'nanoseconds_since_epoch': start},
-                       'duration': {'nanoseconds': duration}, 'message_count': count}],
-            # Marks a bag whose writer has not closed it (close() rewrites metadata without it).
-            'custom_data': dict(self._custom, **{PROVISIONAL_KEY: 'true'}),
-            'ros_distro': 'rosbags',
-        }
-        yaml = YAML(typ='safe')
-        yaml.default_flow_style = False
-        text = StringIO()
-        yaml.dump({'rosbag2_bagfile_information': info}, text)
-        tmp = writer.metapath.with_suffix('.yaml.tmp')
-        tmp.write_text(text.getvalue(), 'utf8')
-        tmp.replace(writer.metapath)
+        self._abandon()
+        kept = sum(self._flushed_counts.values())
+        self.full = full = self._disk_full(error, kept)
+        self._custom[STOPPED_KEY] = str(full)
+        try:
+            write_metadata(self._writer, self._flushed_counts, self._custom, provisional=False)
+        except OSError:
+            pass   # the provisional metadata.yaml of the last flush stays: readable as well
+        raise full from None
+
+    def _abandon(self):
+        """Stop using the writer: the refused write taken back, its files closed, no more I/O."""
+        self._closed = True
+        storage = getattr(self._writer, 'storage', None)
+        if self._footer_keeper is not None:
+            self._footer_keeper.take_back()
+        elif getattr(storage, 'bio', None) is not None:
+            retire(storage.bio)
+        connection = getattr(storage, 'conn', None)
+        if connection is not None:
+            try:
+                connection.rollback()
+            except sqlite3.Error:
+                pass
+            connection.close()
+
+    def _disk_full(self, error, kept):
+        where = self.path if self.path.exists() else self.path.parent
+        try:
+            usage = shutil.disk_usage(where)
+            free, total = usage.free, usage.total
+        except OSError:
+            free = total = 0
+        return DiskFull(self.path, free, total, kept, error.strerror
+                        if isinstance(error, OSError) else str(error))
 
     def counts(self):
-        """Messages written so far, one TopicCount per topic, in the order topics were added."""
+        """Messages in the bag so far (on disk, after a full disk), one TopicCount per topic."""
         with self._lock:
-            return [TopicCount(c.topic, c.msgtype, self._writer.counts[c.id])
+            counts = self._flushed_counts if self.full is not None else self._writer.counts
+            return [TopicCount(c.topic, c.msgtype, counts.get(c.id, 0))
                     for c in self._connections.values()]
 
     def close(self):
-        """Close the bag (writes metadata.yaml); idempotent; return the final counts."""
+        """
+        Close the bag (writes metadata.yaml); idempotent; return the final counts.
+
+        Raises ``DiskFull`` if the disk refuses the index at close (the bag is readable then
+        too, as after any full disk); after a full disk it only returns the counts.
+        """
         counts = self.counts()
         with self._lock:
             if not self._closed:
                 self._closed = True
                 for key, value in self._custom.items():
                     self._writer.set_custom_data(key, value)
-                self._writer.close()
+                try:
+                    self._writer.close()
+                except Exception as error:  # noqa: B902
+                    self._stop_if_full(error)
+                    raise
         return counts

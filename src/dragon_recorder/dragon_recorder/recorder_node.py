@@ -10,11 +10,16 @@ ns, as rmw reports it; ``ros2 bag record`` does the same), raised where needed s
 never decrease in file order (see ``BagSink.write``); the header stamp stays inside the message
 for anyone who wants the publisher's time.
 
+Each message of a checked topic (all but the graph's own poses and states) must decode as its
+type (``decode_check``); one that does not is kept out of the typed channel, written as
+received onto ``<topic>/_undecodable`` (std_msgs/msg/UInt8MultiArray) and counted.
+
 Publishes /diagnostics (1 Hz): messages written per topic, bytes, seconds since the last flush
 (WARN when overdue), write errors (ERROR); and ``gaps``: per topic the messages lost between
 received ones and those published before the first received one, from the publishers'
-sequence numbers (``dragon_ros.sequence_gaps``; WARN when any). The same gap report goes into
-the bag's metadata (custom_data ``dragon_recorder_gaps``, JSON) at every flush and at close, so
+sequence numbers (``dragon_ros.sequence_gaps``), and those that did not decode (WARN when
+any). The same report goes into the bag's metadata (custom_data ``dragon_recorder_gaps``,
+JSON: per topic ``lost``, ``before_first``, ``undecodable``...) at every flush and at close, so
 readers of the bag (``bag_reader``, the summary) see it too.
 
 Parameters of the node:
@@ -38,128 +43,70 @@ SIGINT / SIGTERM (``dragon_ros.node_runner``, which then calls ``finish``): take
 already delivered, stops subscribing, closes the bag (metadata.yaml written, readable by
 ``rosbags.rosbag2.Reader``), logs messages per topic, exits 0.
 SIGKILL: the data flushed so far is in the storage file but the bag lacks metadata.yaml; a
-recorder started again on the same ``bag_path`` repairs it (``bag_writer.repair_bag``, readable
+recorder started again on the same ``bag_path`` repairs it (``bag_paths.repair_bag``, readable
 again) and records on into a sibling bag (``next_free_path``).
+
+A full disk (``bag_writer.DiskFull``) ends the recording for good: one error line naming the bag
+and the free space, the bag closed readable at its last complete chunk (``BagSink``), the
+subscriptions dropped, /diagnostics ERROR (``<recorder>: bag``, published at once and waited for),
+then the node stops itself (SIGTERM to its own process: the normal stop) and exits with
+``EXIT_NO_RESTART`` (3), which the start script reads as "do not restart; the others go on":
+a restart would meet the same full disk. A disk full before the first byte: the same line and
+exit code, and no bag left behind.
 """
 
-from dataclasses import dataclass
-import datetime
-import functools
-import importlib
 import json
 import os
+import signal
 import sys
 import time
 
-from ament_index_python.packages import get_package_share_directory
-from dragon_kinematics.dragon import Dragon
-from dragon_kinematics.inputs import DRAGON
 from dragon_ros import qos_overrides
-from dragon_ros.diagnostics import HARDWARE_ID, OK, recorder_status, Updater, WARN
-from dragon_ros.errors import ConfigError
-from dragon_ros.node_runner import run
-from dragon_ros.parameters import declare, declare_dragon, ParameterRefused
+from dragon_ros.diagnostics import gaps_status, HARDWARE_ID, recorder_status, Updater
+from dragon_ros.errors import ConfigError, EXIT_NO_RESTART
+from dragon_ros.node_runner import FinishesWork, run
 from dragon_ros.parameters import warn_unknown_overrides
-from dragon_ros.rclpy_private import take_pending
 from dragon_ros.sequence_gaps import GapTracker
-from rcl_interfaces.msg import SetParametersResult
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from .bag_writer import BagExistsError, BagSink, is_unfinished_bag, make_qos, make_typestore
-from .bag_writer import next_free_path, repair_bag, STORAGES
-from .recorder_topics import DEFAULT_TOPICS, parse_topics
-from .service_events import bag_msgtype, register_srv, ROS_TYPES_KEY
+from .bag_paths import BagExistsError, is_unfinished_bag, next_free_path, repair_bag
+from .bag_qos import offered_qos, subscription_qos
+from .bag_writer import BagSink, DiskFull
+from .decode_check import DecodeCheck, raw_channel, RAW_TYPE
+from .drain import drain
+from .recorder_settings import message_types, PARAMETERS, read_settings
+from .service_events import bag_msgtype, ROS_TYPES_KEY
 
-MSG_PACKAGES = ('dragon_msgs',)
+__all__ = ['DRAGON_KEY', 'GAPS_KEY', 'RecorderNode', 'main']
+
 #: custom_data key of the bag's metadata: the dragon recorded (JSON of its keys).
 DRAGON_KEY = 'dragon_description'
-DRAIN_LIMIT_S = 2.0
 GAPS_KEY = 'dragon_recorder_gaps'
+#: How long (s) the ERROR of a full disk waits for /diagnostics readers before the node stops.
+ACKED_WAIT_S = 2.0
 
 
-def default_bag_path(now=None):
-    """Name the default bag directory: ``dragon_bag_<UTC YYYYmmdd_HHMMSS>`` (relative)."""
-    now = now or datetime.datetime.now(datetime.timezone.utc)
-    return 'dragon_bag_' + now.strftime('%Y%m%d_%H%M%S')
-
-
-def subscription_qos(spec):
-    """RELIABLE, KEEP_ALL (never drop), durability of the publisher (see TopicSpec)."""
-    durability = (DurabilityPolicy.TRANSIENT_LOCAL if spec.transient_local
-                  else DurabilityPolicy.VOLATILE)
-    return QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE,
-                      durability=durability)
-
-
-def offered_qos(endpoint_infos):
-    """Convert the publishers' QoS in ``endpoint_infos`` (TopicEndpointInfo) to rosbags Qos."""
-    profiles = []
-    for info in endpoint_infos:
-        q = info.qos_profile
-        profiles.append(make_qos(
-            q.history.value, q.depth, q.reliability.value, q.durability.value,
-            q.deadline.nanoseconds, q.lifespan.nanoseconds, q.liveliness.value,
-            q.liveliness_lease_duration.nanoseconds, q.avoid_ros_namespace_conventions))
-    return profiles
-
-
-@dataclass(frozen=True)
-class Settings:
-    """The recorder's parameters as read at start (see the module docstring)."""
-
-    bag_path: str
-    storage: str
-    overwrite: bool
-    specs: tuple
-    flush_period_s: float
-    dragon: object
-
-
-def message_types(specs):
-    """
-    Return (typestore, {topic name: message class}) for the TopicSpecs ``specs``.
-
-    The typestore holds the Jazzy types, the .msg files of MSG_PACKAGES and each recorded
-    service's event types; ConfigError names a topic whose type is unknown or not importable.
-    """
-    typestore = make_typestore(
-        (package, os.path.join(get_package_share_directory(package), 'msg'))
-        for package in MSG_PACKAGES)
-    classes = {}
-    for spec in specs:
-        if spec.service is not None and spec.msgtype not in typestore.fielddefs:
-            package, name = spec.service
-            try:
-                register_srv(typestore, package, os.path.join(
-                    get_package_share_directory(package), 'srv'), name)
-            except (ValueError, LookupError) as error:
-                raise ConfigError('topic %s: %s' % (spec.name, error)) from None
-        if spec.msgtype not in typestore.fielddefs:
-            raise ConfigError("no message definition for '%s' (topic %s)"
-                              % (spec.msgtype, spec.name))
-        module, cls = spec.python_type
-        try:
-            classes[spec.name] = functools.reduce(getattr, cls.split('.'),
-                                                  importlib.import_module(module))
-        except (ImportError, AttributeError) as error:
-            raise ConfigError('cannot import %s.%s for topic %s: %s'
-                              % (module, cls, spec.name, error)) from None
-    return typestore, classes
-
-
-class RecorderNode(Node):
+class RecorderNode(Node, FinishesWork):
     """Raw subscriptions feeding one BagSink; ``finish()`` drains, stops them, closes the bag."""
 
     def __init__(self, **kwargs):
         super().__init__('recorder', **kwargs)
-        settings = self._read_parameters()
+        settings = read_settings(self)
+        self.drain_limit_s = settings.drain_limit_s
         self._specs = settings.specs
         typestore, classes = message_types(self._specs)
+        topics = {spec.name: self.resolve_topic_name(spec.name) for spec in self._specs}
+        self._check = DecodeCheck(typestore, {topics[n]: c for n, c in classes.items()},
+                                  {topics[s.name]: bag_msgtype(s.msgtype) for s in self._specs})
+        #: Messages that did not decode as their topic's type, per topic (not in its channel).
+        self.undecodable = {}
         self._sink = self._open_bag(settings, typestore)
         self.write_errors = 0
+        #: The DiskFull that ended the recording for good (None while recording).
+        self.ended = None
+        self._stopping = False
         self.messages_received = 0
         self.bytes_written = 0
         self.gaps = GapTracker()
@@ -170,50 +117,15 @@ class RecorderNode(Node):
         warn_unknown_overrides(self)   # after the subscriptions: their qos_overrides exist now
         self._flush_timer = None
         self._set_flush_period(settings.flush_period_s)
-        self.add_on_set_parameters_callback(self._on_set_parameters)
-        updater = Updater(self, HARDWARE_ID)
+        PARAMETERS.watch(self, settings.values, apply=self._apply)
+        self._updater = updater = Updater(self, HARDWARE_ID)
         updater.add('bag', lambda: recorder_status(
             {c.topic: c.count for c in self._sink.counts()}, self.bytes_written,
-            self.write_errors, time.monotonic() - self._flushed_at, self.flush_period_s))
-        updater.add('gaps', self._gaps_status)
+            self.write_errors, time.monotonic() - self._flushed_at, self.flush_period_s,
+            stopped=None if self.ended is None else str(self.ended)))
+        updater.add('gaps', lambda: gaps_status(self.gaps.topics, self.undecodable))
         self.get_logger().info('recording %s into %s (%s)' % (
             ', '.join(sorted(self._subscriptions_by_topic)), self._sink.path, settings.storage))
-
-    def _read_parameters(self):
-        """Declare the parameters; return the Settings, ConfigError for an unusable one."""
-        # strict: a recorder with a bad setting must not start (it would record the wrong thing).
-        try:
-            # Read-only: each shapes the open bag and its subscriptions.
-            bag_path = declare(self, 'bag_path', '',
-                               'Bag directory; empty = dragon_bag_<UTC time>', read_only=True,
-                               strict=True)
-            storage = declare(self, 'storage', 'mcap', "Storage plugin: 'mcap' or 'sqlite3'",
-                              read_only=True, strict=True)
-            overwrite = declare(self, 'overwrite', False,
-                                'Replace an existing bag directory at bag_path', read_only=True,
-                                strict=True)
-            topics = declare(self, 'topics', list(DEFAULT_TOPICS),
-                             "Topics to record: 'name' or 'name:pkg/msg/Type[:durability]'",
-                             read_only=True, strict=True)
-            flush_period_s = declare(self, 'flush_period_s', 1.0,
-                                     'Seconds between flushes to disk; 0 = only at close',
-                                     low=0.0, high=3600.0, strict=True)
-            self.drain_limit_s = declare(
-                self, 'drain_limit_s', DRAIN_LIMIT_S, 'Longest wait (s) after the stop signal '
-                'for messages already received by DDS', low=0.0, high=3600.0, strict=True)
-            # The graph's dragon (the same keys as every node): the bag says what it recorded.
-            dragon = declare_dragon(self, DRAGON, Dragon)
-        except ParameterRefused as error:
-            raise ConfigError(str(error)) from None
-        if storage not in STORAGES:
-            raise ConfigError("storage must be one of %s, got '%s'"
-                              % (', '.join(sorted(STORAGES)), storage))
-        try:
-            specs = tuple(parse_topics(topics))
-        except ValueError as error:
-            raise ConfigError('topics: %s' % error) from None
-        return Settings(bag_path or default_bag_path(), storage, overwrite, specs,
-                        flush_period_s, dragon)
 
     def _open_bag(self, settings, typestore):
         """
@@ -250,7 +162,8 @@ class RecorderNode(Node):
                 # qos_overrides.<topic>.subscription.* may change the profile (ros_qos).
                 self._subscriptions_by_topic[topic] = qos_overrides.subscription(
                     self, classes[spec.name], spec.name,
-                    self._callback(topic, bag_msgtype(spec.msgtype)), subscription_qos(spec),
+                    self._callback(topic, bag_msgtype(spec.msgtype), spec.checked),
+                    subscription_qos(spec),
                     raw=True,
                     event_callbacks=SubscriptionEventCallbacks(
                         incompatible_qos=self._on_incompatible(topic, spec),
@@ -288,58 +201,93 @@ class RecorderNode(Node):
             self.destroy_timer(self._flush_timer)
         self._flush_timer = self.create_timer(seconds, self._flush) if seconds > 0.0 else None
 
-    def _on_set_parameters(self, parameters):
-        """Apply flush_period_s and drain_limit_s (rclpy refuses the read-only ones itself)."""
-        for parameter in parameters:
-            if parameter.name == 'flush_period_s':
-                self._set_flush_period(float(parameter.value))
-                self.get_logger().info('flush_period_s is now %g s' % parameter.value)
-            elif parameter.name == 'drain_limit_s':
-                self.drain_limit_s = float(parameter.value)
-        return SetParametersResult(successful=True)
-
-    def _gaps_status(self):
-        """WARN while any topic has lost messages or lacks its publishers' first ones."""
-        values = {}
-        for topic, gaps in sorted(self.gaps.topics.items()):
-            values['lost.' + topic] = gaps.lost
-            values['before_first.' + topic] = gaps.before_first
-        lost = {t: g.lost for t, g in self.gaps.topics.items() if g.lost}
-        early = {t: g.before_first for t, g in self.gaps.topics.items() if g.before_first}
-        if lost:
-            return WARN, 'messages lost (never received): %s' % ', '.join(
-                '%s %d' % kv for kv in sorted(lost.items())), values
-        if early:
-            return WARN, 'messages published before the first recorded one (not in this bag): ' \
-                '%s' % ', '.join('%s %d' % kv for kv in sorted(early.items())), values
-        return OK, 'no message lost', values
+    def _apply(self, changed, _):
+        """flush_period_s and drain_limit_s apply at once (rclpy refuses the read-only ones)."""
+        if 'flush_period_s' in changed:
+            self._set_flush_period(float(changed['flush_period_s']))
+            self.get_logger().info('flush_period_s is now %g s' % changed['flush_period_s'])
+        if 'drain_limit_s' in changed:
+            self.drain_limit_s = float(changed['drain_limit_s'])
 
     def _flush(self):
-        self._sink.set_custom(GAPS_KEY, self.gaps.report())
-        self._sink.flush()
+        if self.ended is not None:
+            return
+        self._sink.set_custom(GAPS_KEY, self._loss_report())
+        try:
+            self._sink.flush()
+        except DiskFull as full:
+            self._end_for_good(full)
+            return
+        except Exception as error:  # noqa: B902  a failed flush must not end the recording
+            self.write_errors += 1
+            self.get_logger().error('could not flush %s: %s' % (self._sink.path, error),
+                                    throttle_duration_sec=5.0)
+            return
         self._flushed_at = time.monotonic()
         lost = self.gaps.lost()
         if lost > self._reported_lost:
             self.get_logger().warning(
                 "messages lost before they reached the recorder: %s (publishers' sequence "
                 'numbers skipped; a publisher with a deeper history, or a faster disk, keeps '
-                'them)' % self.gaps.report(), throttle_duration_sec=5.0)
+                'them)' % self._loss_report(), throttle_duration_sec=5.0)
             self._reported_lost = lost
 
-    def _callback(self, topic, msgtype):
+    def _loss_report(self):
+        """JSON: per topic the sequence gaps and the messages that did not decode."""
+        report = {topic: gaps.as_dict() for topic, gaps in self.gaps.topics.items()}
+        for topic, count in self.undecodable.items():
+            report.setdefault(topic, {})['undecodable'] = count
+        return json.dumps(report, sort_keys=True)
+
+    def _callback(self, topic, msgtype, checked):
         def on_message(data, info):
             self.messages_received += 1
             self.gaps.observe(topic, info.get('publication_sequence_number'))
             stamp = info.get('received_timestamp') or time.time_ns()
+            problem = self._check.problem(topic, data) if checked else None
+            channel, channel_type = (topic, msgtype) if problem is None else (
+                raw_channel(topic), RAW_TYPE)
             try:
-                qos = () if self._sink.has_topic(topic) else offered_qos(
+                if problem is not None:
+                    self._undecodable(topic, problem)
+                    data = self._check.wrap(data)
+                qos = () if self._sink.has_topic(channel) else offered_qos(
                     self.get_publishers_info_by_topic(topic))
-                self._sink.write(topic, msgtype, stamp, data, qos)
+                self._sink.write(channel, channel_type, stamp, data, qos)
                 self.bytes_written += len(data)
+            except DiskFull as full:
+                self._end_for_good(full)
             except Exception as error:  # noqa: B902  a bad write must not end the recording
                 self.write_errors += 1
                 self.get_logger().error('could not write a message of %s: %s' % (topic, error))
         return on_message
+
+    def _undecodable(self, topic, problem):
+        self.undecodable[topic] = self.undecodable.get(topic, 0) + 1
+        self.get_logger().warning(
+            'a message on %s does not decode as its type (%s): kept on %s, not in %s (%d so far)'
+            % (topic, problem, raw_channel(topic), topic, self.undecodable[topic]),
+            throttle_duration_sec=5.0)
+
+    def _end_for_good(self, full):
+        """End the recording on a full disk: say so once, unsubscribe, report ERROR, stop."""
+        if self.ended is not None:
+            return
+        self.ended = full
+        self.get_logger().error('%s; not restarting: a restart would meet the same full disk '
+                                '(free space, then start again); the other nodes go on' % full)
+        self._unsubscribe()
+        self._updater.publish(wait_acked_s=ACKED_WAIT_S)   # the ERROR, before the node goes
+        if not self._stopping:
+            os.kill(os.getpid(), signal.SIGTERM)   # the normal stop: finish, then exit
+
+    def _unsubscribe(self):
+        for subscription in self._subscriptions_by_topic.values():
+            self.destroy_subscription(subscription)
+        self._subscriptions_by_topic.clear()
+        if self._flush_timer is not None:
+            self.destroy_timer(self._flush_timer)
+            self._flush_timer = None
 
     def finish(self, executor, hurry):
         """
@@ -349,6 +297,7 @@ class RecorderNode(Node):
         the drain runs (and the summary can still reach /rosout); ``hurry`` (a second SIGINT /
         SIGTERM) cuts the drain short.
         """
+        self._stopping = True
         try:
             drained = drain(self, executor, hurry, limit_s=self.drain_limit_s)
             self.get_logger().info('took %d messages already received after the stop signal'
@@ -360,59 +309,46 @@ class RecorderNode(Node):
 
     def close(self):
         """Stop subscribing, close the bag, log the summary; return the TopicCount list."""
-        for subscription in self._subscriptions_by_topic.values():
-            self.destroy_subscription(subscription)
-        self._subscriptions_by_topic.clear()
-        if self._flush_timer is not None:
-            self.destroy_timer(self._flush_timer)
-            self._flush_timer = None
-        self._sink.set_custom(GAPS_KEY, self.gaps.report())
-        counts = self._sink.close()
+        self._unsubscribe()
+        self._sink.set_custom(GAPS_KEY, self._loss_report())
+        try:
+            counts = self._sink.close()
+        except DiskFull as full:   # the index at close did not fit: the bag is readable still
+            self._stopping = True
+            self._end_for_good(full)
+            counts = self._sink.counts()
         lines = ['  %s (%s): %d' % (c.topic, c.msgtype, c.count) for c in counts]
         summary = 'closed bag %s: %d messages%s%s\n  gaps: %s' % (
             self._sink.path, sum(c.count for c in counts), ', write errors %d' % self.write_errors
             if self.write_errors else '', ''.join('\n' + line for line in lines),
-            self.gaps.report())
+            self._loss_report())
         self.get_logger().info(summary)
         return counts
 
 
 def main(args=None):
-    """Run the recorder until SIGINT / SIGTERM; exit code 0, or 2 for a configuration error."""
-    return run(RecorderNode, 'recorder', args)
-
-
-def drain(node, executor, hurry, idle_s=0.05, limit_s=DRAIN_LIMIT_S):
     """
-    Spin until no message came for ``idle_s``: take what DDS holds; return how many.
+    Run the recorder until SIGINT / SIGTERM; return the exit code.
 
-    Gives up when ``hurry`` is set (a second SIGINT / SIGTERM: the supervisor sends its SIGTERM
-    before it escalates to SIGKILL, about 3.8 s after its SIGINT, and the bag must be closed
-    before that), or at the first spin without a message after ``limit_s``: a backlog that
-    keeps coming (a restarted recorder catching up on transient-local histories) is taken
-    until the second signal.
+    0 after a stop, 2 for a configuration error, ``EXIT_NO_RESTART`` (3) when a full disk ended
+    the recording (see the module docstring).
     """
-    start = count = node.messages_received
-    last = time.monotonic()
-    deadline = last + limit_s
-    empty = 0
-    # Idle is judged by the clock and by two empty spins in a row, not by either alone: a spin may
-    # run the flush timer instead, and on a loaded machine that one spin can outlast idle_s.
-    while executor.context.ok() and not hurry.is_set():
-        executor.spin_once(timeout_sec=idle_s)
-        now = time.monotonic()
-        if node.messages_received != count:
-            count, last, empty = node.messages_received, now, 0
-            continue
-        empty += 1
-        if (now - last >= idle_s and empty >= 2) or now >= deadline:
-            break
-    # An idle-looking executor may only have run timers: take what the readers still hold.
-    for subscription in list(getattr(node, 'drained_subscriptions', ())):
-        if not executor.context.ok():
-            break
-        take_pending(subscription, hurry)
-    return node.messages_received - start
+    built = []
+
+    def factory():
+        built.append(RecorderNode())
+        return built[-1]
+    try:
+        code = run(factory, 'recorder', args, node_type=RecorderNode)
+    except DiskFull as full:   # before the first byte: no bag, no node to report from
+        print('recorder: %s; not restarting: a restart would meet the same full disk'
+              % full, file=sys.stderr, flush=True)
+        return EXIT_NO_RESTART
+    if code == 0 and built and built[-1].ended is not None:
+        # The last line, for whoever shows only that (the start script's reason).
+        print('recorder: ended for good: %s' % built[-1].ended, file=sys.stderr, flush=True)
+        return EXIT_NO_RESTART
+    return code
 
 
 if __name__ == '__main__':

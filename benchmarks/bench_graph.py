@@ -31,7 +31,7 @@ import time
 
 from dragon_bringup.processes import keep_discovery_local, start_node
 import numpy as np
-from yardsticks import affordable_rate_hz, best_of, node_frame_s
+from yardsticks import affordable_rate_hz, best_of, free_domain, node_frame_s
 
 keep_discovery_local()  # this process observes the nodes with their discovery range
 
@@ -199,9 +199,8 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[1])
     parser.add_argument('--seconds', type=float, default=8.0)
     args = parser.parse_args()
-    import domain_coordinator
     import rclpy
-    with domain_coordinator.domain_id() as domain:   # apart from every other run's graph
+    with free_domain() as domain:   # apart from every other run's graph
         os.environ['ROS_DOMAIN_ID'] = str(domain)   # the nodes inherit it
         context = rclpy.Context()
         rclpy.init(context=context, domain_id=domain)

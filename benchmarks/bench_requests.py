@@ -35,6 +35,7 @@ import time
 from dragon_bringup.processes import keep_discovery_local
 from graph_helpers import RosProcess    # tests/: on PYTHONPATH (the Makefile's bench target)
 import numpy as np
+from yardsticks import free_domain
 
 keep_discovery_local()  # this process observes the nodes with their discovery range
 
@@ -175,9 +176,8 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[1])
     parser.add_argument('--repeat', type=int, default=3)
     args = parser.parse_args()
-    import domain_coordinator
     import rclpy
-    with domain_coordinator.domain_id() as domain:
+    with free_domain() as domain:
         os.environ['ROS_DOMAIN_ID'] = str(domain)  # the nodes inherit it
         context = rclpy.Context()
         rclpy.init(context=context, domain_id=domain)

@@ -36,7 +36,7 @@ import time
 from dragon_bringup.processes import keep_discovery_local
 from graph_helpers import RosProcess    # tests/: on PYTHONPATH (the Makefile's bench target)
 import numpy as np
-from yardsticks import affordable_rate_hz, node_frame_s
+from yardsticks import affordable_rate_hz, free_domain, node_frame_s
 
 keep_discovery_local()  # this process observes the nodes with their discovery range
 
@@ -152,7 +152,6 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[1])
     parser.add_argument('--seconds', type=float, default=8.0)
     args = parser.parse_args()
-    import domain_coordinator
     import rclpy
     frame_s = node_frame_s()
     requested = affordable_rate_hz(frame_s)
@@ -160,7 +159,7 @@ def main():
           'core on it), then %g x that' % (1e3 * frame_s, requested,
                                            100 * requested * frame_s, OVERLOAD))
     missed = []
-    with domain_coordinator.domain_id() as domain:
+    with free_domain() as domain:
         os.environ['ROS_DOMAIN_ID'] = str(domain)  # the node inherits it
         context = rclpy.Context()
         rclpy.init(context=context, domain_id=domain)

@@ -20,15 +20,18 @@ asked for: on a shared machine another process's time slices would otherwise cou
 
 For the nodes' streams, ``affordable_rate_hz(node_frame_s())`` is the rate this machine can
 afford to request: a fixed share of a core for the node's own frame work, measured here.
+``free_domain()`` reserves the ROS domain of a benchmark's graph.
 """
 
+import contextlib
 import math
+import os
 import time
 
 import numpy as np
 
-__all__ = ['affordable_rate_hz', 'best_of', 'interleaved_best', 'node_frame_s', 'numpy_bulk',
-           'numpy_small', 'STREAM_CAP_HZ']
+__all__ = ['affordable_rate_hz', 'best_of', 'free_domain', 'interleaved_best', 'node_frame_s',
+           'numpy_bulk', 'numpy_small', 'STREAM_CAP_HZ']
 
 _RNG = np.random.default_rng(20240906)
 _SMALL = _RNG.uniform(-1.0, 1.0, (2, 224))
@@ -142,3 +145,22 @@ def node_frame_s(check=False, frames=30, blocks=7):
 def affordable_rate_hz(frame_s):
     """Return the rate (Hz) to request of a node whose own work costs ``frame_s`` a frame."""
     return float(round(min(STREAM_CAP_HZ, STREAM_FRAME_SHARE / frame_s)))
+
+
+@contextlib.contextmanager
+def free_domain():
+    """
+    Reserve a ROS domain no other run on this machine holds (``domain_coordinator``): yield it.
+
+    The search starts at the caller's ``ROS_DOMAIN_ID`` when it is a domain number (1-100), so
+    a user who keeps to a range of domains gets the first free one from there; else at 1.
+    """
+    import domain_coordinator
+    start = os.environ.get('ROS_DOMAIN_ID', '').strip()
+    first = int(start) if start.isdigit() and 1 <= int(start) <= 100 else 1
+    tried = iter(range(100))
+
+    def selector():
+        return (first - 1 + next(tried)) % 100 + 1
+    with domain_coordinator.domain_id(selector) as domain:
+        yield domain

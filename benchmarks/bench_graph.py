@@ -13,12 +13,13 @@ run (exit status 1 on a miss; absolute times printed for information only):
     ``LATENCY_PERIODS`` (4) frame periods at the requested rate (0.9-1.7 here): catches the
     collision node falling behind the stream, whose queue then grows by a frame a period (the
     issue's goal p99 <= 10 ms printed);
-  * each default planner service call, round trip from this process (best of 3), against the
-    same core computation in this process (best of 3, wall clock as the round trip): <=
-    ``SERVICE_RATIO`` (1.75) x the core (0.8-1.46 here; transport and the node's executor are
-    tens of ms of a 0.1 s call on a loaded machine): catches a service doing the work twice;
-    and plan_turnaround, which the node answers from the verdict it keeps, <= ``CACHED_RATIO``
-    (0.5) x the core (0.01 here): catches the verdict no longer kept.
+  * each default planner service call, round trip from this process, against the same core
+    computation in this process (wall clock as the round trip), in turn, best of
+    ``SERVICE_ROUNDS`` (4) rounds of each: <= ``SERVICE_RATIO`` (1.75) x the core (0.8-1.46
+    here; transport and the node's executor are tens of ms of a 0.1 s call on a loaded
+    machine): catches a service doing the work twice; and plan_turnaround, which the node
+    answers from the verdict it keeps, <= ``CACHED_RATIO`` (0.5) x the core (0.01 here):
+    catches the verdict no longer kept.
 Run: make bench, or scripts/ros_env.sh python benchmarks/bench_graph.py [--seconds 8]
 """
 
@@ -40,6 +41,8 @@ LATENCY_PERIODS = 4.0
 LATENCY_GOAL_S = 0.010
 SERVICE_RATIO = 1.75
 CACHED_RATIO = 0.5
+#: Rounds of each service call and its core, in turn (``measure_services``).
+SERVICE_ROUNDS = 4
 
 
 def start(package, executable, *params):
@@ -118,8 +121,15 @@ def _core_calls():
     }
 
 
-def measure_services(context, repeat=3):
-    """Best round trip (s) of each default planner service call: {name: (s, success)}."""
+def measure_services(context, calls, repeat=SERVICE_ROUNDS):
+    """
+    Time each default planner service call and its core: {name: (round trip s, core s, ok)}.
+
+    A round: one call from this process to the node (wall clock, round trip), then the same
+    core call here (wall clock too); ``repeat`` rounds, the best of each.  In turn, round after
+    round, so that a slower stretch of the shared machine costs both alike (timed one after
+    the other, a 0.09 s core here against a round trip taken under more load came out 2.8x).
+    """
     from dragon_msgs.srv import CoilInLimit, MaxHeadSpeed, PlanTurnaround, SearchPitch
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
@@ -135,14 +145,15 @@ def measure_services(context, repeat=3):
             client = node.create_client(srv, '/bench/planner/' + name)
             if not client.wait_for_service(timeout_sec=30.0):
                 raise RuntimeError('no %s service' % name)
-            times, ok = [], True
+            trips, cores, ok = [], [], True
             for _ in range(repeat):
                 started = time.perf_counter()
                 future = client.call_async(srv.Request())
                 executor.spin_until_future_complete(future, timeout_sec=120.0)
-                times.append(time.perf_counter() - started)
+                trips.append(time.perf_counter() - started)
                 ok = ok and future.done() and future.result().success
-            results[name] = (min(times), ok)
+                cores.append(best_of(calls[name], 1, time.perf_counter)[0])
+            results[name] = (min(trips), min(cores), ok)
             node.destroy_client(client)
     finally:
         stop(procs)
@@ -181,10 +192,10 @@ def judge_rates(context, seconds):
 
 def judge_services(context):
     """Time the default service calls against the same cores here; return what missed."""
-    print('planner services, default requests, from another process (best of 3)')
+    print('planner services, default requests, from another process, each in turn with its '
+          'core here (best of %d)' % SERVICE_ROUNDS)
     calls, missed = _core_calls(), []
-    for name, (seconds, ok) in measure_services(context).items():
-        core = best_of(calls[name], 3, time.perf_counter)[0]    # wall, as the round trip
+    for name, (seconds, core, ok) in measure_services(context, calls).items():
         limit = CACHED_RATIO if name == 'plan_turnaround' else SERVICE_RATIO
         met = ok and seconds / core <= limit
         print('  %-16s %6.3f s round trip (success %s); the core in this process %6.3f s '

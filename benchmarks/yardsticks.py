@@ -106,7 +106,7 @@ STREAM_CAP_HZ = 200.0
 STREAM_FRAME_SHARE = 0.06
 
 
-def node_frame_s(check=False, frames=30, blocks=7):
+def node_frame_s(check=False, frames=30, blocks=7, spacing_s=0.0):
     """
     Return the in-process cost (s) of one frame of the kinematics node's work, now.
 
@@ -115,6 +115,8 @@ def node_frame_s(check=False, frames=30, blocks=7):
     the collision node's ``check_frame`` of it.  Each block places ``frames`` frames at
     advancing times (as the node does), its mean is a sustained cost; the median of the blocks
     is returned, the cost under the machine's load of the moment (what the node will meet).
+    ``spacing_s``: a pause between blocks, so that they sample more than one moment (seven
+    consecutive blocks gave 0.36-0.93 ms a frame here from one second to the next).
     """
     from dragon_collision.frame_check import check_frame
     from dragon_kinematics.scenarios import coil_in
@@ -135,6 +137,8 @@ def node_frame_s(check=False, frames=30, blocks=7):
     frame(0.0)
     means = []
     for block in range(blocks):
+        if block:
+            time.sleep(spacing_s)
         started = time.perf_counter()
         for k in range(frames):
             frame(0.1 * (block * frames + k))

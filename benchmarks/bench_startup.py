@@ -11,10 +11,15 @@ Yardsticks, timed in the same run, interleaved with the questions:
   q1 / q2 / q4 that no code of ours can shorten, and one that scales with the machine unlike an
   import (docs/performance.md, start-up round 3).
 Ours: ``scripts/ros2_run dragon_report dragon_answer qN --out TMP --overwrite`` (the README's
-command; contest files into a temporary folder), wall time to exit, the whole command: bash,
+command; contest files into a temporary folder), start to exit, the whole command: bash,
 environment, imports, the answer, its contest files.  ``ROUNDS`` interleaved rounds, each
 command once per round (order rotated), best of the rounds: the machine is shared, the least
-disturbed run is the one that measures the code.
+disturbed run is the one that measures the code.  Judged in CPU time (the process and its
+children, user and system; the writer's in this process likewise), wall time printed beside
+it: under other sessions' load 10 the wall ratio of q2 came out 2.99 in one run (2.1 in
+others; the other processes' time slices lengthen a 0.5 s question more than a 0.18 s
+import), its CPU ratio 2.06-2.12 at load 10-13.  A question that waits instead of working
+would show in the wall ratio only.
 Target: (question - its writer) / numpy import <= ``TARGET`` (3.0) for each.  Measured: here
 1.6-2.65 (docs/performance.md, idle and with one core loaded; numpy's import moves more with
 the load than a question does), on the issue's faster machine 1.8-2.1, on a 2x slower one q5
@@ -72,24 +77,35 @@ def answer_lines(text):
 
 
 def run(argv):
-    """Run ``argv`` to its exit; return (wall s, stdout); a failure raises."""
-    start = time.perf_counter()
-    done = subprocess.run(argv, capture_output=True, text=True, stdin=subprocess.DEVNULL)
-    wall = time.perf_counter() - start
-    if done.returncode != 0:
-        raise RuntimeError('%s exited with %d: %s' % (' '.join(argv), done.returncode,
-                                                      done.stderr.strip()))
-    return wall, done.stdout
+    """
+    Run ``argv`` to its exit; return (wall s, CPU s, stdout); a failure raises.
+
+    The CPU time is the process's and its children's, user and system (``os.wait4``): the time
+    slices other processes take of a shared core count in the wall time only.
+    """
+    with tempfile.TemporaryFile() as out, tempfile.TemporaryFile() as err:
+        start = time.perf_counter()
+        proc = subprocess.Popen(argv, stdout=out, stderr=err, stdin=subprocess.DEVNULL)
+        _, status, usage = os.wait4(proc.pid, 0)
+        wall = time.perf_counter() - start
+        proc.returncode = os.waitstatus_to_exitcode(status)
+        out.seek(0)
+        err.seek(0)
+        text, errors = out.read().decode(), err.read().decode(errors='replace')
+    if proc.returncode != 0:
+        raise RuntimeError('%s exited with %d: %s' % (' '.join(argv), proc.returncode,
+                                                      errors.strip()))
+    return wall, usage.ru_utime + usage.ru_stime, text
 
 
 def check_answers(out):
     """Return the questions whose answer differs from the reference or from the Python path."""
     wrong = []
     for q, pattern in expected_lines().items():
-        _, text = run([ROS2_RUN, 'dragon_report', 'dragon_answer', q, '--out', out,
-                       '--overwrite'])
-        _, old = run([VENV_PYTHON, '-m', 'dragon_bringup.processes', 'dragon_report',
-                      'dragon_answer', q, '--out', out, '--overwrite'])
+        text = run([ROS2_RUN, 'dragon_report', 'dragon_answer', q, '--out', out,
+                    '--overwrite'])[2]
+        old = run([VENV_PYTHON, '-m', 'dragon_bringup.processes', 'dragon_report',
+                   'dragon_answer', q, '--out', out, '--overwrite'])[2]
         if not re.match(pattern, text) or answer_lines(text) != answer_lines(old):
             print('%s: printed %r, expected /%s/ and %r' % (q, text, pattern, old))
             wrong.append(q)
@@ -109,13 +125,13 @@ def workbook_entries(out, question):
 
 
 def writer_s(entries, folder):
-    """Return the writer's own time (s) on ``entries`` (0 for a question without a workbook)."""
+    """Return the writer's own CPU time (s) on ``entries`` (0 for a question without one)."""
     if not entries:
         return 0.0
     import rustpy_xlsxwriter
-    start = time.perf_counter()
+    start = time.process_time()
     rustpy_xlsxwriter.write_worksheets(entries, os.path.join(folder, 'yardstick.xlsx'))
-    return time.perf_counter() - start
+    return time.process_time() - start
 
 
 def main():
@@ -125,23 +141,27 @@ def main():
                              '--overwrite'] for q in QUESTIONS})
         wrong = check_answers(out)       # also the warm-up: files cached, folder written
         books = {q: workbook_entries(out, q) for q in QUESTIONS}
-        best = {name: float('inf') for name in commands}
+        best = {name: float('inf') for name in commands}      # CPU s
+        wall = dict(best)
         writer = {q: float('inf') for q in QUESTIONS}
         names = list(commands)
         for r in range(ROUNDS):
             for name in names[r % len(names):] + names[:r % len(names)]:
-                best[name] = min(best[name], run(commands[name])[0])
+                elapsed, cpu, _ = run(commands[name])
+                best[name], wall[name] = min(best[name], cpu), min(wall[name], elapsed)
                 if name in writer:
                     writer[name] = min(writer[name], writer_s(books[name], out))
     base = best['numpy']
-    print('yardstick python -c "import numpy": %.0f ms (best of %d, %d cores, load %.1f)'
-          % (base * 1e3, ROUNDS, os.cpu_count(), os.getloadavg()[0]))
+    print('yardstick python -c "import numpy": %.0f ms CPU, %.0f ms wall (best of %d, %d cores, '
+          'load %.1f)' % (base * 1e3, wall['numpy'] * 1e3, ROUNDS, os.cpu_count(),
+                          os.getloadavg()[0]))
     missed = []
     for q in QUESTIONS:
         ratio = (best[q] - writer[q]) / base
-        print("dragon_answer %s: %.0f ms = %.2fx numpy; its workbook's writer alone %.0f ms; "
-              'without it %.2fx (target <= %gx)' % (q, best[q] * 1e3, best[q] / base,
-                                                    writer[q] * 1e3, ratio, TARGET))
+        print("dragon_answer %s: %.0f ms CPU = %.2fx numpy (wall %.2fx); its workbook's writer "
+              'alone %.0f ms; without it %.2fx (target <= %gx)'
+              % (q, best[q] * 1e3, best[q] / base, wall[q] / wall['numpy'], writer[q] * 1e3,
+                 ratio, TARGET))
         if ratio > TARGET:
             missed.append(q)
     if wrong:

@@ -34,6 +34,9 @@ __all__ = ['check_followable', 'Followability', 'link_ratios']
 _BISECTION_BUDGET = 400
 #: Suspected leaps narrowed together (9 frames each, so ~2,300 frames a round at most).
 _CANDIDATES_AT_ONCE = 256
+#: Grid steps whose suspects are narrowed together: the earliest leap ends the search, so a
+#: hairpin's later handles are never bisected (2.0 s to 0.3 s on a 45 m hairpin here).
+_STEPS_AT_ONCE = 32
 
 
 def link_ratios(placement, heads=None, head_speed=None):
@@ -221,19 +224,19 @@ def _first_leap(route, d, step, head_speed):
         k, j = np.nonzero(suspect)
         order = np.lexsort((k, j))      # by step, then handle
         j, k = j[order], k[order] + 1
-        found = None
-        for first in range(0, j.size, _CANDIDATES_AT_ONCE):
-            batch = slice(first, first + _CANDIDATES_AT_ONCE)
-            if found is not None and heads[j[first]] >= found[0]:
-                break
-            where, size = _bisect_leaps(route, d, heads[j[batch]], heads[j[batch] + 1],
-                                        k[batch], head_speed)
+        first = 0
+        while first < j.size:
+            # Whole steps only, the earliest first: a leap found in them is before any later
+            # step's candidate, so the search ends there.
+            last = min(j[min(first + _CANDIDATES_AT_ONCE, j.size) - 1],
+                       j[first] + _STEPS_AT_ONCE - 1)
+            end = int(np.searchsorted(j, last, side='right'))
+            where, size = _bisect_leaps(route, d, heads[j[first:end]], heads[j[first:end] + 1],
+                                        k[first:end], head_speed)
             if not np.isnan(where).all():
                 c = np.nanargmin(where)   # the earliest; of those the first (smallest handle)
-                if found is None or where[c] < found[0]:
-                    found = (where[c], int(k[batch][c]), size[c])
-        if found is not None:
-            return found
+                return where[c], int(k[first + c]), size[c]
+            first = end
     return None
 
 

@@ -6,8 +6,9 @@ Design notes: docs/kinematics.md#interrupt
 
 import contextlib
 import threading
+import time
 
-__all__ = ['checkpoint', 'Interrupted', 'stop_when', 'StopToken']
+__all__ = ['checkpoint', 'deadline_after', 'Interrupted', 'stop_when', 'StopToken']
 
 _local = threading.local()
 
@@ -56,6 +57,33 @@ class _Scope:
     @property
     def reason(self):
         return getattr(self.check, 'reason', None) or self._reason
+
+
+def deadline_after(seconds):
+    """
+    Return a stop check (no arguments) that turns true ``seconds`` (s) from now.
+
+    Parameters
+    ----------
+    seconds : float
+        From now, on the monotonic clock.
+
+    Returns
+    -------
+    callable
+        False until the deadline, true from then on.
+
+    Examples
+    --------
+    >>> deadline_after(60.0)(), deadline_after(-1.0)()
+    (False, True)
+
+    """
+    deadline = time.monotonic() + seconds
+
+    def past():
+        return time.monotonic() > deadline
+    return past
 
 
 @contextlib.contextmanager

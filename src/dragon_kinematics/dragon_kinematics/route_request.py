@@ -5,9 +5,11 @@ A request carries a ``nav_msgs/Path`` (its poses' x, y are a polyline in the dra
 orientations are not used) and ``dragon_msgs/PathPiece[]`` (lines, arcs, spirals), the pieces
 being used when the path has no poses. ``route_from_request`` turns those fields into a
 ``Route`` or raises ValueError with the reason; ``followed_route`` also proves that the graph's
-chain can follow it at a head speed (``followability.check_followable``) within a placement
-budget, so a refusal names the time and handle where the chain fails. Duck-typed over the
-message fields: no rclpy here.
+chain can follow it at a head speed (``followability.check_followable``) within a budget:
+estimated up front from what drives the work (length, and where the path turns more than a
+right angle within a link, the leap scan), and stopped at the budget's seconds if it runs
+longer, so a refusal names the time and handle where the chain fails, or the budget.
+Duck-typed over the message fields: no rclpy here.
 
 >>> from types import SimpleNamespace as Msg
 >>> def pose(x, y):
@@ -23,12 +25,19 @@ ValueError: path: a path needs at least two distinct points
 
 import numpy as np
 
+from .chain import TURN_LIMIT
 from .followability import check_followable
 from .inputs import HEAD_SPEED, PATH_POSES
-from .request_budget import check, Estimate, PLACEMENT_BYTES
+from .interrupt import deadline_after, Interrupted, stop_when
+from .request_budget import check, Estimate, OverBudget, PLACEMENT_BYTES
 from .route import Route
 
 __all__ = ['followed_route', 'followability_estimate', 'route_from_request', 'route_points']
+
+#: Placements of the leap scan and its bisections per head step and handle, on a path that turns
+#: more than a right angle within a link: the scan samples four times finer than the
+#: certificate, and zigzags of 50-200 legs of 1.4 m took 1.7-2.0 times 2 + 4 here.
+LEAP_SCAN_PLACEMENTS = 10.0
 
 
 def route_points(path):
@@ -99,20 +108,35 @@ def route_from_request(path, pieces):
 
 def followability_estimate(route, geometry):
     """
-    Estimate the work of ``check_followable`` on ``route``: the certificate's placements.
+    Estimate the work of ``check_followable`` on ``route`` (``request_budget.Estimate``).
 
-    One placement of every handle per head step of a quarter of the shortest link, twice
-    (the certificate and its spare), in chunks of 256 head positions.
+    The certificate places every handle once per head step of a quarter of the shortest link,
+    twice (the certificate and its spare), in chunks of 256 head positions; where the path
+    turns by more than a right angle within the longest link, the leap scan adds
+    ``LEAP_SCAN_PLACEMENTS`` per step and handle.
     """
     links = geometry.link_lengths()
-    steps = route.length / (float(links.min()) / 4.0) + 1.0
+    step = float(links.min()) / 4.0
+    steps = route.length / step + 1.0
     handles = links.size + 1.0
+    per_step = 2.0
+    if _turns_within(route, float(links.max()), step) > TURN_LIMIT:
+        per_step += LEAP_SCAN_PLACEMENTS
     # Memory: one chunk of 257 head positions of every handle, with four arrays' worth of
     # working copies.
-    return Estimate(2.0 * steps * handles, 257.0 * handles * PLACEMENT_BYTES * 4.0,
-                    'a %.6g m path, %d head positions x %d handles'
-                    % (route.length, steps, handles),
-                    'send a shorter path or a shorter chain (n_benches)')
+    return Estimate(per_step * steps * handles, 257.0 * handles * PLACEMENT_BYTES * 4.0,
+                    'a %.6g m path, %d head positions x %d handles%s'
+                    % (route.length, steps, handles,
+                       ', with the leap scan' if per_step > 2.0 else ''),
+                    'send a shorter or smoother path, or a shorter chain (n_benches)')
+
+
+def _turns_within(route, window, step):
+    """Return the most the tangent turns (rad) over ``window`` m of ``route`` (a ``step`` grid)."""
+    s = np.linspace(0.0, route.length, int(np.ceil(route.length / step)) + 1)
+    tv = route.turning(s)
+    w = min(int(np.ceil(window / step)) + 1, s.size - 1)
+    return float(np.max(tv[w:] - tv[:-w])) if w > 0 else 0.0
 
 
 def followed_route(path, pieces, head_speed, dragon, budget, name):
@@ -135,6 +159,17 @@ def followed_route(path, pieces, head_speed, dragon, budget, name):
     """
     head_speed = HEAD_SPEED.or_default(head_speed, dragon.head_speed, label='head_speed')
     route = route_from_request(path, pieces)
-    check(name, followability_estimate(route, dragon.geometry), budget)
-    check_followable(route, dragon.geometry.link_lengths(), head_speed)
+    estimate = followability_estimate(route, dragon.geometry)
+    check(name, estimate, budget)
+    with stop_when(deadline_after(budget.seconds), budget.seconds_source) as scope:
+        try:
+            check_followable(route, dragon.geometry.link_lengths(), head_speed)
+        except Interrupted as stop:
+            if stop.scope is not scope:
+                raise
+            raise OverBudget(
+                '%s: the followability check (%s) was stopped at the budget, %.3g s (%s), '
+                'before it could tell whether the chain follows the path: %s'
+                % (name, estimate.what, budget.seconds, budget.seconds_source,
+                   estimate.hint)) from None
     return route, head_speed

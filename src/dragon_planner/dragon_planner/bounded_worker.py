@@ -19,7 +19,7 @@ import time
 from dragon_kinematics.interrupt import Interrupted, stop_when, StopToken
 
 __all__ = ['BoundedWorker', 'describe_failure', 'WorkerBusy', 'WorkerStopped', 'WorkerTimeout',
-           'deadline_after', 'STOP_GRACE_S']
+           'STOP_GRACE_S']
 
 #: Seconds between two looks at ``running()`` while waiting.
 POLL_S = 0.1
@@ -168,12 +168,3 @@ def describe_failure(error):
     if isinstance(error, (ValueError, WorkerTimeout, Interrupted)):
         return str(error) or type(error).__name__, True
     return 'internal error: %s: %s' % (type(error).__name__, error), False
-
-
-def deadline_after(seconds):
-    """Return a predicate (no arguments) that turns true ``seconds`` (s) from now."""
-    deadline = time.monotonic() + seconds
-
-    def past():
-        return time.monotonic() > deadline
-    return past

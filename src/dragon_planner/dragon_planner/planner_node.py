@@ -36,7 +36,7 @@ from dragon_collision.contact_search import coil_in_limit, first_contact_on_rout
 from dragon_kinematics.dragon import Dragon
 from dragon_kinematics.inputs import DRAGON, GA_GENERATIONS, GA_POPULATION, HEAD_SPEED
 from dragon_kinematics.inputs import SPEED_LIMIT
-from dragon_kinematics.interrupt import Interrupted, stop_when
+from dragon_kinematics.interrupt import deadline_after, Interrupted, stop_when
 from dragon_kinematics.request_budget import Budget, check, measure_throughput
 from dragon_kinematics.route_request import route_from_request
 from dragon_kinematics.scenarios import route_scenario
@@ -58,7 +58,7 @@ from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
 
 from . import budgets
-from .bounded_worker import BoundedWorker, deadline_after, describe_failure, STOP_GRACE_S
+from .bounded_worker import BoundedWorker, describe_failure, STOP_GRACE_S
 from .bounded_worker import WorkerTimeout
 from .design_cache import DesignCache
 from .head_speed import max_head_speed, max_head_speed_on_route

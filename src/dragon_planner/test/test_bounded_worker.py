@@ -4,7 +4,7 @@ import threading
 import time
 
 from dragon_kinematics.interrupt import checkpoint, Interrupted
-from dragon_planner.bounded_worker import BoundedWorker, deadline_after, describe_failure
+from dragon_planner.bounded_worker import BoundedWorker, describe_failure
 from dragon_planner.bounded_worker import WorkerBusy, WorkerStopped, WorkerTimeout
 import pytest
 
@@ -111,8 +111,3 @@ def test_a_shutdown_stops_a_cooperative_computation():
 ])
 def test_describe_failure(error, reason, foreseen):
     assert describe_failure(error) == (reason, foreseen)
-
-
-def test_deadline_after():
-    assert not deadline_after(LIVENESS_S)()
-    assert deadline_after(-1.0)()

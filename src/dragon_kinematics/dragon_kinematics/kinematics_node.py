@@ -33,6 +33,7 @@ from dragon_ros import qos_overrides
 from dragon_ros.cdr import encode_dragon_state, encode_pose_array
 from dragon_ros.diagnostics import HARDWARE_ID, rate_status, RateMeter, Updater
 from dragon_ros.discovery_hold import DiscoveryHold, WAIT_MAX_S
+from dragon_ros.graph_names import check_frame_id, FRAME_ID, FRAME_ID_MAX
 from dragon_ros.introspection import introspect
 from dragon_ros.node_runner import FinishesWork, run
 from dragon_ros.parameters import declare_dragon, ParameterTable, Setting
@@ -64,6 +65,9 @@ MAX_TIMES_PER_REQUEST = 20
 # contest table (coil-in 0 .. 300 s), cross in a few hundred milliseconds.
 MAX_TABLE_TIMES = 301
 MARKER_PERIOD_S = 0.1
+# A path's check runs on a thread of its own, so the bound is the client's wait, not the
+# stream's: 1.5 s lets a 200-corner zigzag through on this machine and answers within 2 s.
+PATH_BUDGET_S = 1.5
 
 # The publishers' QoS are the graph's (dragon_ros.graph_names: why each is what it is).
 POSE_QOS = qos_overrides.publisher_profile('handle_poses')
@@ -85,7 +89,11 @@ PARAMETERS = ParameterTable(
     Setting('t_end', 0.0, 'Scenario time to stop at (s), in %s' % SCENARIO_TIME.range_text(),
             SCENARIO_TIME.low, SCENARIO_TIME.high, live=False),
     Setting('loop', False, 'Start again at t_start after t_end'),
-    Setting('frame_id', 'dragon', 'Frame of all published poses'),
+    Setting('frame_id', FRAME_ID, 'Frame of all published poses and of the paths taken (1 to '
+            "%d letters, digits or '_./-')" % FRAME_ID_MAX, valid=check_frame_id),
+    Setting('path_budget_s', PATH_BUDGET_S, 'Seconds a path on path or ~/set_path may take to '
+            'check: estimated first (refused at once if over), stopped at this bound', 0.05,
+            60.0),
     Setting('discovery_hold_s', 2.0, 'Seconds between start-up and the first frame, so that '
             'running subscribers match first', 0.0, 60.0, read_only=True),
     Setting('min_subscribers', 0, 'Hold the first frame until this many pose subscribers have '
@@ -120,7 +128,7 @@ class KinematicsNode(Node, FinishesWork):
         # Frames on a group of their own: at a high rate the timer is always ready, and in the
         # default group it would keep the parameter services waiting behind it.
         self._timer_group = MutuallyExclusiveCallbackGroup()
-        self._timer = self._playback = None
+        self._timer = self._playback = self._timer_period_s = None
         self._frames = RateMeter()
         self._add_diagnostics()
         # Subscribers that are already running (recorder, collision) need a moment to discover a
@@ -151,7 +159,7 @@ class KinematicsNode(Node, FinishesWork):
         self._table_srv = self.create_service(
             GetStateTable, '~/get_state_table', self._on_get_state_table,
             callback_group=self._service_group)
-        self._path_input = PathInput(self, self._dragon, self._play_route, self._service_group)
+        self._path_input = PathInput(self, self._dragon, self._play_route, self._path_limits)
         introspect(self, [self._get_state_srv, self._table_srv, self._path_input.service])
 
     def _add_diagnostics(self):
@@ -166,9 +174,13 @@ class KinematicsNode(Node, FinishesWork):
 
     def _restart_playback(self, hold=False):
         """Play from t_start; with ``hold`` only once discovery has settled (``_holding``)."""
+        period_s = 1.0 / self._params.publish_rate_hz
         with self._playback_lock:
-            if self._timer is not None:
+            # The same rate keeps its timer: a new one would first fire a period later, and a
+            # client sending a path every 50 ms would cost the stream a frame each time.
+            if self._timer is not None and self._timer_period_s != period_s:
                 self.destroy_timer(self._timer)
+                self._timer = None
             if self._playback is None:
                 self._playback = Playback(self._playing[1], self._params.time_scale,
                                           self._params.loop, self._time.now_s(), held=hold)
@@ -180,9 +192,11 @@ class KinematicsNode(Node, FinishesWork):
             self._stopped = False
             self._stop_state = 'finished'
             self._last_marker = None
-            self._timer = self.create_timer(1.0 / self._params.publish_rate_hz, self._on_timer,
-                                            callback_group=self._timer_group,
-                                            clock=self._time.clock)
+            if self._timer is None:
+                self._timer_period_s = period_s
+                self._timer = self.create_timer(period_s, self._on_timer,
+                                                callback_group=self._timer_group,
+                                                clock=self._time.clock)
 
     def scenario_time(self):
         """Scenario time (s) now, and whether playback has passed t_end."""
@@ -265,6 +279,10 @@ class KinematicsNode(Node, FinishesWork):
         """Make (name, window, scenario) from ``_candidate`` what the node plays."""
         with self._lock:
             self._playing = playing
+
+    def _path_limits(self):
+        """Return (frame_id, budget seconds) a path is taken in now (``PathInput``)."""
+        return self._params.frame_id, self._params.path_budget_s
 
     def _play_route(self, route):
         """Play ``route`` (a RouteScenario) from its first point; ValueError if refused."""
@@ -350,6 +368,11 @@ class KinematicsNode(Node, FinishesWork):
 
     # --- stop -----------------------------------------------------------------------------
 
+    def destroy_node(self):
+        """Stop the path worker first (a path check in progress ends at a checkpoint)."""
+        self._path_input.close()
+        return super().destroy_node()
+
     def finish(self, executor, hurry):
         """After the stop: the readers acknowledge the last frames (``publishing.wait_acked``)."""
         if not wait_acked((self._state_pub, self._pose_pub), hurry):
@@ -359,7 +382,7 @@ class KinematicsNode(Node, FinishesWork):
 def main(args=None):
     """Run the kinematics node until SIGINT / SIGTERM (exit code 2: configuration error)."""
     return run(KinematicsNode, NAME, args,
-               executor_factory=lambda: MultiThreadedExecutor(num_threads=2))
+               executor_factory=lambda: MultiThreadedExecutor(num_threads=3))
 
 
 if __name__ == '__main__':

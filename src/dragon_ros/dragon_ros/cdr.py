@@ -181,13 +181,8 @@ def encode_marker_array(sec, nanosec, frame_id, ns, marker_type, centers, yaw, s
     return writer.getvalue()
 
 
-def decode_pose_array(data):
-    """
-    Parse serialized geometry_msgs/PoseArray bytes.
-
-    Returns (sec, nanosec, frame_id, positions (N, 3) m, quaternions (N, 4) as x, y, z, w).
-    Raises CdrError when the bytes are truncated, not little-endian CDR, or inconsistent.
-    """
+def _header(data):
+    """Return (body, sec, nanosec, frame_id, offset after it) of bytes that open with a Header."""
     data = bytes(data)
     if len(data) < 4 + 12 or data[:4] != _ENCAPSULATION:
         raise CdrError('not a little-endian CDR message (%d bytes)' % len(data))
@@ -203,7 +198,34 @@ def decode_pose_array(data):
         frame_id = raw_id[:-1].decode('utf-8')
     except UnicodeDecodeError as error:
         raise CdrError('frame_id is not UTF-8: %s' % error) from None
-    offset += length
+    return body, sec, nanosec, frame_id, offset + length
+
+
+def header_frame_id(data):
+    """
+    Return the ``header.frame_id`` (str) of serialized bytes of a message opening with a Header.
+
+    PoseArray, Path and the other stamped messages; raises CdrError as ``decode_pose_array``.
+
+    >>> from rclpy.serialization import serialize_message
+    >>> from nav_msgs.msg import Path
+    >>> path = Path()
+    >>> path.header.frame_id = 'map'
+    >>> header_frame_id(serialize_message(path))
+    'map'
+
+    """
+    return _header(data)[3]
+
+
+def decode_pose_array(data):
+    """
+    Parse serialized geometry_msgs/PoseArray bytes.
+
+    Returns (sec, nanosec, frame_id, positions (N, 3) m, quaternions (N, 4) as x, y, z, w).
+    Raises CdrError when the bytes are truncated, not little-endian CDR, or inconsistent.
+    """
+    body, sec, nanosec, frame_id, offset = _header(data)
     offset += _pad(offset, 4)
     if offset + 4 > len(body):
         raise CdrError('truncated before the pose count')

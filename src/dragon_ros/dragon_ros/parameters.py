@@ -178,6 +178,8 @@ class Setting:
 
     ``read_only`` parameters are read at start only; ``live`` ones apply to the running node as
     they are set, the others restart its work (the kinematics node's playback) when they change.
+    ``valid(value)`` raises ValueError with the reason to refuse a value the range cannot
+    express (a frame name's characters); a refused value at start leaves the default.
     """
 
     name: str
@@ -187,6 +189,17 @@ class Setting:
     high: object = None
     read_only: bool = False
     live: bool = True
+    valid: object = None
+
+    def refusal(self, value):
+        """Return why ``valid`` refuses ``value`` (str), or None when it passes or is unset."""
+        if self.valid is None:
+            return None
+        try:
+            self.valid(value)
+        except ValueError as error:
+            return str(error)
+        return None
 
     @classmethod
     def of_quantity(cls, quantity, name=None, read_only=False, live=True):
@@ -216,6 +229,7 @@ class ParameterTable:
     def __init__(self, *settings):
         self.settings = settings
         self.names = frozenset(s.name for s in settings)
+        self._rows = {s.name: s for s in settings}
 
     def declare(self, node, strict=False):
         """
@@ -224,9 +238,21 @@ class ParameterTable:
         A bad start-time value is refused with its reason and the default kept (``declare``);
         with ``strict`` it raises ParameterRefused instead.
         """
-        return SimpleNamespace(**{s.name: declare(
-            node, s.name, s.default, s.description, s.low, s.high, s.read_only, strict)
-            for s in self.settings})
+        values = SimpleNamespace()
+        for row in self.settings:
+            value = declare(node, row.name, row.default, row.description, row.low, row.high,
+                            row.read_only, strict)
+            reason = row.refusal(value)
+            if reason is not None:
+                if strict:
+                    raise ParameterRefused("parameter '%s': %s" % (row.name, reason))
+                node.get_logger().error("refused parameter '%s' at start: %s; using the default "
+                                        '%r' % (row.name, reason, row.default))
+                value = row.default
+                if not row.read_only:
+                    node.set_parameters([Parameter(row.name, value=value)])
+            setattr(values, row.name, value)
+        return values
 
     def restarts(self, names):
         """Whether setting ``names`` restarts the node's work (any row not ``live``)."""
@@ -255,6 +281,11 @@ class ParameterTable:
 
         def on_set(parameters):
             changed = self._changed(parameters)
+            for name, value in changed.items():
+                reason = self._rows[name].refusal(value)
+                if reason is not None:
+                    return SetParametersResult(successful=False, reason="parameter '%s': %s"
+                                               % (name, reason))
             try:
                 prepared = check(self._proposed(values, changed)) if check else None
             except ValueError as error:

@@ -17,6 +17,9 @@ from .turning import Turning
 __all__ = ['ARC', 'ArcSpec', 'LINE', 'LineSpec', 'Route', 'SPIRAL', 'SpiralSpec']
 
 _BUILD = object()
+#: Points of a polyline closer than this (m) are one point: the resolution of every position
+#: the graph answers (a 5e-324 m leg would be a direction from round-off).
+POINT_RESOLUTION_M = 1e-9
 
 
 class Route:
@@ -51,7 +54,9 @@ class Route:
     @classmethod
     def from_points(cls, xy, max_length=PATH_LENGTH.high):
         """
-        Return the polyline through ``xy`` (N, 2) m, consecutive equal points counted once.
+        Return the polyline through ``xy`` (N, 2) m, near-equal points counted once.
+
+        A point within POINT_RESOLUTION_M of the point kept before it is the same point.
 
         ValueError: not (N, 2) numbers, over ``PATH_POSES.high`` points, a NaN, infinite or out of
         range (``PATH_COORDINATE``) coordinate, under two distinct points, over ``max_length`` m.
@@ -71,8 +76,7 @@ class Route:
         if far.any():
             raise ValueError(f'point {int(np.argmax(far))} is beyond the coordinate range '
                              f'{PATH_COORDINATE.range_text()}')
-        keep = np.concatenate(([True], (np.diff(xy, axis=0) != 0.0).any(axis=1)))
-        xy = xy[keep]
+        xy = _distinct(xy)
         if xy.shape[0] < 2:
             raise ValueError('a path needs at least two distinct points')
         table = polyline_rows(xy)
@@ -280,6 +284,18 @@ class Route:
         """Return the total absolute change of direction (rad) from s = 0 up to s, corners too."""
         row, p = self.native(self._check(s))
         return self.turning_at(row, p)
+
+
+def _distinct(xy):
+    """Return ``xy`` without the points within POINT_RESOLUTION_M of the point kept before."""
+    near = np.hypot(*np.diff(xy, axis=0).T) <= POINT_RESOLUTION_M
+    if not near.any():
+        return xy
+    keep = [0]
+    for i in range(1, xy.shape[0]):     # rare: each point against the last one kept
+        if math.hypot(*(xy[i] - xy[keep[-1]])) > POINT_RESOLUTION_M:
+            keep.append(i)
+    return xy[keep]
 
 
 def piece_of_row(row):

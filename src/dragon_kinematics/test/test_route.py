@@ -466,3 +466,11 @@ def test_a_third_arc_is_data():
     s = np.linspace(-20.0, 30.0, 101)
     assert np.allclose(two.position(s), three.position(s), rtol=0, atol=1e-12)
     assert not three.has_corners
+
+
+def test_points_closer_than_the_resolution_are_one_point():
+    """(0, 0) -> (5e-324, 0) is one point; a 0.5 nm step before a 10 m leg leaves one leg."""
+    with pytest.raises(ValueError, match='at least two distinct points'):
+        Route.from_points([(0.0, 0.0), (5e-324, 0.0)])
+    route = Route.from_points([(0.0, 0.0), (0.5e-9, 0.0), (10.0, 0.0)])
+    assert route.pieces == 1 and route.length == 10.0

@@ -177,3 +177,20 @@ def test_a_path_every_50_ms_leaves_the_stream_at_its_rate(ros_node):
         assert proc.popen.poll() is None
     finally:
         proc.stop()
+
+
+def test_thirty_get_state_calls_at_once_are_all_answered(ros_node):
+    """rclpy's default service queue keeps 10 requests; the graph's keeps SERVICE_QUEUE."""
+    from dragon_msgs.srv import GetState
+    node, executor = ros_node
+    proc = _kinematics()
+    try:
+        client = node.create_client(GetState, NS + '/kinematics/get_state')
+        assert client.wait_for_service(timeout_sec=liveness_s(3.0)), proc.output()
+        futures = [client.call_async(GetState.Request(times=[float(t)])) for t in range(30)]
+        assert wait_for(lambda: all(f.done() for f in futures), liveness_s(5.0), executor), \
+            '%d of 30 answered' % sum(f.done() for f in futures)
+        assert all(f.result().success for f in futures)
+        assert [f.result().states[0].scenario_time for f in futures] == [float(t) for t in range(30)]
+    finally:
+        proc.stop()

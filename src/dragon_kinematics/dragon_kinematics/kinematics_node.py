@@ -155,10 +155,11 @@ class KinematicsNode(Node, FinishesWork):
     def _create_services(self):
         self._service_group = MutuallyExclusiveCallbackGroup()
         self._get_state_srv = self.create_service(
-            GetState, '~/get_state', self._on_get_state, callback_group=self._service_group)
+            GetState, '~/get_state', self._on_get_state, callback_group=self._service_group,
+            qos_profile=qos_overrides.service_profile())
         self._table_srv = self.create_service(
             GetStateTable, '~/get_state_table', self._on_get_state_table,
-            callback_group=self._service_group)
+            callback_group=self._service_group, qos_profile=qos_overrides.service_profile())
         self._path_input = PathInput(self, self._dragon, self._play_route, self._path_limits)
         introspect(self, [self._get_state_srv, self._table_srv, self._path_input.service])
 

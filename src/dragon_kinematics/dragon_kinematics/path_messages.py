@@ -69,7 +69,8 @@ class PathInput:
             node, Path, 'path', self._on_path, PATH_QOS,
             callback_group=MutuallyExclusiveCallbackGroup(), raw=True)
         self.service = node.create_service(SetPath, '~/set_path', self._on_set_path,
-                                           callback_group=MutuallyExclusiveCallbackGroup())
+                                           callback_group=MutuallyExclusiveCallbackGroup(),
+                                           qos_profile=qos_overrides.service_profile())
         self._worker = threading.Thread(target=self._work, name='path_check', daemon=True)
         self._worker.start()
 

@@ -124,7 +124,10 @@ class PlannerNode(Node, StopsWork):
         self._action = ActionServer(
             self, OptimizeTurnaround, '~/plan_turnaround_action', self._execute_action,
             goal_callback=self._on_goal, cancel_callback=lambda _: CancelResponse.ACCEPT,
-            callback_group=MutuallyExclusiveCallbackGroup())
+            callback_group=MutuallyExclusiveCallbackGroup(),
+            goal_service_qos_profile=qos_overrides.service_profile(),
+            result_service_qos_profile=qos_overrides.service_profile(),
+            cancel_service_qos_profile=qos_overrides.service_profile())
         self._startup_timer = self.create_timer(0.0, self._publish_contest_plan,
                                                 callback_group=MutuallyExclusiveCallbackGroup())
         self.get_logger().info('planner ready (request time bound %g s, memory budget %d MiB, '
@@ -203,7 +206,8 @@ class PlannerNode(Node, StopsWork):
             answer.success = True
             return answer
         return self.create_service(srv_type, '~/' + name, callback,
-                                   callback_group=MutuallyExclusiveCallbackGroup())
+                                   callback_group=MutuallyExclusiveCallbackGroup(),
+                                   qos_profile=qos_overrides.service_profile())
 
     def _stamp(self):
         return self.get_clock().now().to_msg()

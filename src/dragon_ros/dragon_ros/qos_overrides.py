@@ -32,7 +32,12 @@ from .graph_names import topic as graph_topic
 from .rclpy_private import override_value, parameter_overrides
 
 __all__ = ['QosOverrideError', 'incompatibilities', 'policy_name', 'publisher',
-           'publisher_profile', 'subscription']
+           'publisher_profile', 'SERVICE_QUEUE', 'service_profile', 'subscription']
+
+#: Requests a service (and an action's goal, cancel and result services) keeps queued while it
+#: works: rclpy's default keeps 10 and drops the rest unanswered; 30 clients calling at once
+#: (docs/reliability.md) fit with room to spare.
+SERVICE_QUEUE = 100
 
 
 class QosOverrideError(ConfigError):
@@ -133,3 +138,10 @@ def publisher_profile(name):
                       reliability=ReliabilityPolicy.RELIABLE,
                       durability=(DurabilityPolicy.TRANSIENT_LOCAL if entry.transient_local
                                   else DurabilityPolicy.VOLATILE))
+
+
+def service_profile():
+    """Return the QoS of every service of the graph: reliable, SERVICE_QUEUE requests deep."""
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=SERVICE_QUEUE,
+                      reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.VOLATILE)

@@ -211,7 +211,7 @@ def turn_ref():
 
 
 def _assert_matches(scenario, ref, t):
-    """The chain of ``scenario`` at t: positions, velocities and speeds as the mpmath ``ref``'s."""
+    """Assert the chain of ``scenario`` at t has the mpmath ``ref``'s positions and speeds."""
     state = scenario.state(np.array([t]))
     assert np.max(np.abs(state.positions[:, 0] - _as_float(ref.chain(t, LINKS)))) <= TOL_POS
     vel = _velocity(ref, t, 1.0, LINKS)

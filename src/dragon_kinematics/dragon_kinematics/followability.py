@@ -27,7 +27,7 @@ from .chain import place_chain
 from .chain import TURN_LIMIT
 from .interrupt import checkpoint
 
-__all__ = ['check_followable', 'Followability', 'link_ratios']
+__all__ = ['check_followable']
 
 #: Placements one failing grid step of the certificate scan may spend halving (a true failure
 #: needs ~60: 30 levels, left half first)

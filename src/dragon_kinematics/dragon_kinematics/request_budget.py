@@ -34,7 +34,7 @@ import time
 import numpy as np
 
 __all__ = ['Budget', 'check', 'Estimate', 'measure_throughput', 'OverBudget',
-           'PLACEMENT_BYTES', 'state_budget', 'state_estimate', 'THROUGHPUT_FLOOR']
+           'PLACEMENT_BYTES', 'state_budget', 'state_estimate']
 
 #: Handle placements per second taken at least (1/s): ~1.5e6 measured here, five times slower.
 THROUGHPUT_FLOOR = 3e5
@@ -63,8 +63,17 @@ class Budget:
     """
     What one request may use: ``seconds`` (s) at ``placements_per_s``, and ``memory`` (bytes).
 
-    ``seconds_source`` and ``memory_source`` say where the limits come from (named in a
-    refusal, e.g. 'request_timeout_s').
+    Parameters
+    ----------
+    seconds : float
+        The time bound (s).
+    memory : float
+        The peak memory allowed (bytes).
+    placements_per_s : float
+        The machine's measured throughput (1/s, ``measure_throughput``).
+    seconds_source, memory_source : str
+        Where the limits come from, named in a refusal (e.g. 'request_timeout_s').
+
     """
 
     seconds: float
@@ -83,8 +92,17 @@ class Estimate:
     """
     Work (placements) and peak ``memory`` (bytes) of a request, what is counted and a hint.
 
-    ``what`` describes the work ('a grid of 400001 head positions x 224 handles'); ``hint``
-    says which of the request's fields make it smaller ('lower speed_limit ...').
+    Parameters
+    ----------
+    placements : float
+        The work, in handle placements.
+    memory : float
+        The peak memory (bytes).
+    what : str
+        The work in words ('a grid of 400001 head positions x 224 handles').
+    hint : str
+        Which of the request's fields make it smaller ('lower speed_limit ...').
+
     """
 
     placements: float
@@ -147,10 +165,20 @@ def check(name, estimate, budget):
 
 def measure_throughput(repeats=3, frames=128):
     """
-    Handle placements per second (1/s) on this machine: the turnaround chain, best of runs.
+    Measure the handle placements per second on this machine: the turnaround chain, best of runs.
 
-    ``frames`` times spread over the contest window, all 224 handles, ``repeats`` runs
-    (about 20 ms each here); never below THROUGHPUT_FLOOR (module docstring).
+    Parameters
+    ----------
+    repeats : int
+        Runs (about 20 ms each here); the fastest counts.
+    frames : int
+        Times spread over the contest window, all 224 handles placed at each.
+
+    Returns
+    -------
+    float
+        Placements per second (1/s), never below ``THROUGHPUT_FLOOR`` (module docstring).
+
     """
     from .scenarios import turnaround
     scenario = turnaround(head_speed=1.0)
@@ -173,9 +201,19 @@ def state_budget():
 
 def state_estimate(n_times, n_handles, table):
     """
-    Estimate of a state request: ``n_times`` x ``n_handles`` placements and their messages.
+    Estimate a state request: ``n_times`` x ``n_handles`` placements and their messages.
 
-    ``table``: the flat GetStateTable response (else GetState: one message per time).
+    Parameters
+    ----------
+    n_times, n_handles : int
+        Times asked for and handles of the chain.
+    table : bool
+        The flat GetStateTable response (else GetState: one message per time).
+
+    Returns
+    -------
+    Estimate
+
     """
     cost, size = ((TABLE_PLACEMENTS, TABLE_BYTES) if table
                   else (STATE_MESSAGE_PLACEMENTS, STATE_MESSAGE_BYTES))

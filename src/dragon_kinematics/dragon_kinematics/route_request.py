@@ -28,7 +28,7 @@ from .inputs import HEAD_SPEED, PATH_POSES
 from .request_budget import check, Estimate, PLACEMENT_BYTES
 from .route import Route
 
-__all__ = ['followed_route', 'followability_estimate', 'route_from_request', 'route_points']
+__all__ = ['followed_route', 'followability_estimate', 'route_from_request']
 
 
 def route_points(path):
@@ -103,6 +103,18 @@ def followability_estimate(route, geometry):
 
     One placement of every handle per head step of a quarter of the shortest link, twice
     (the certificate and its spare), in chunks of 256 head positions.
+
+    Parameters
+    ----------
+    route : dragon_kinematics.route.Route
+        The route to be checked.
+    geometry : dragon_kinematics.bench.BenchGeometry
+        The chain's benches.
+
+    Returns
+    -------
+    dragon_kinematics.request_budget.Estimate
+
     """
     links = geometry.link_lengths()
     steps = route.length / (float(links.min()) / 4.0) + 1.0
@@ -119,10 +131,6 @@ def followed_route(path, pieces, head_speed, dragon, budget, name):
     """
     Return (route, head speed m/s) of a request, proved followable by ``dragon``'s chain.
 
-    ``head_speed`` 0 means the dragon's. Raises ValueError (a refusal): a bad path or head
-    speed, more work than ``budget`` (``request_budget.OverBudget``), or a turn the chain
-    cannot follow ('at t = X s handle k: ...', a ChainError).
-
     >>> from types import SimpleNamespace as Msg
     >>> from dragon_kinematics.dragon import Dragon
     >>> from dragon_kinematics.request_budget import Budget
@@ -132,6 +140,33 @@ def followed_route(path, pieces, head_speed, dragon, budget, name):
     >>> route, v = followed_route(line, [], 0.0, Dragon(), Budget(10.0, 2 ** 30, 1e6), 'demo')
     >>> route.length, v
     (50.0, 1.0)
+
+    Parameters
+    ----------
+    path, pieces
+        The request's path and pieces, as ``route_from_request``.
+    head_speed : float
+        Head speed (m/s); 0 means the dragon's.
+    dragon : dragon_kinematics.dragon.Dragon
+        The graph's dragon: its chain and default head speed.
+    budget : dragon_kinematics.request_budget.Budget
+        What the proof may use.
+    name : str
+        The request, named in a refusal.
+
+    Returns
+    -------
+    route : dragon_kinematics.route.Route
+    head_speed : float
+        m/s.
+
+    Raises
+    ------
+    ValueError
+        A refusal: a bad path or head speed, more work than ``budget``
+        (``request_budget.OverBudget``), or a turn the chain cannot follow
+        ('at t = X s handle k: ...', a ChainError).
+
     """
     head_speed = HEAD_SPEED.or_default(head_speed, dragon.head_speed, label='head_speed')
     route = route_from_request(path, pieces)

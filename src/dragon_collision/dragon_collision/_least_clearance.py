@@ -28,10 +28,6 @@ class MinClearance:
     """
     Least signed clearance over a time window (``min_clearance_over``).
 
-    value: m, the least clearance found at a sample, within ``tol`` of the true minimum
-    (lower_bound <= true minimum <= value); time: s, where it was found; bench_a < bench_b;
-    sign_proven: the true minimum has the sign of value (<= 0: a contact; > 0: none), proven.
-
     Past the contest's first contact (412.47 s) the head bench sinks into bench 8: over
     [412, 413] s the least clearance is the depth at the end, what one frame's check says.
 
@@ -44,6 +40,22 @@ class MinClearance:
     (413.0, (0, 8), (0, 8), True)
     >>> abs(least.value - frame.min_clearance) < 1e-12, least.lower_bound <= least.value < 0.0
     (True, True)
+
+    Parameters
+    ----------
+    value : float
+        The least clearance (m) found at a sample, within ``tol`` of the true minimum.
+    lower_bound : float
+        A proven lower bound (m): lower_bound <= true minimum <= value.
+    time : float
+        Where value was found (s).
+    bench_a, bench_b : int
+        The pair there, bench_a < bench_b.
+    frames_evaluated : int
+        Chain placements the search made.
+    sign_proven : bool
+        The true minimum has the sign of value (<= 0: a contact; > 0: none), proven.
+
     """
 
     value: float
@@ -62,15 +74,9 @@ def min_clearance_over(scenario, t_start, t_end, tol=1e-5, use_repeats=True,
 
     Branch and bound with the step bound of the module docstring, on the exact clearance:
     steps whose lower bound is within ``tol`` (m) of the best sample so far are discarded, the
-    others halved.  With ``certify_sign`` a step whose lower bound is <= 0 is halved too while
-    no contact has been found, so that a least clearance closer to zero than ``tol`` still
-    comes with its sign proven (lower_bound > 0, or value <= 0), unless it grazes zero to
-    within MIN_WIDTH.  ``use_repeats`` as in ``earliest_contact``.  Returns ``MinClearance``.
-    Raises ValueError for a bad window or tol and ChainError when the chain cannot be placed
-    in the window.
-
-    The closest pass before the contest's first contact: 0.87 mm between the head bench and
-    bench 11, proven positive (``earliest_contact`` finds nothing before 412.47 s).
+    others halved. The closest pass before the contest's first contact: 0.87 mm between the
+    head bench and bench 11, proven positive (``earliest_contact`` finds nothing before
+    412.47 s).
 
     >>> from dragon_kinematics.scenarios import coil_in
     >>> least = min_clearance_over(coil_in(), 400.0, 412.0, tol=1e-6)
@@ -78,6 +84,34 @@ def min_clearance_over(scenario, t_start, t_end, tol=1e-5, use_repeats=True,
     (0.87, (0, 11), True)
     >>> round(least.value - least.lower_bound, 15)      # the bound: tol below the sample
     1e-06
+
+    Parameters
+    ----------
+    scenario : dragon_kinematics.scenarios.Scenario
+        The motion.
+    t_start, t_end : float
+        The window (s).
+    tol : float
+        Accuracy (m, > 0) of the least clearance.
+    use_repeats : bool
+        Follow only benches 0 and 1 past ``repeat_time`` (the same answer), as
+        ``earliest_contact``.
+    certify_sign : bool
+        Halve a step whose lower bound is <= 0 too while no contact has been found, so that a
+        least clearance closer to zero than ``tol`` still comes with its sign proven
+        (lower_bound > 0, or value <= 0), unless it grazes zero to within MIN_WIDTH.
+
+    Returns
+    -------
+    MinClearance
+
+    Raises
+    ------
+    ValueError
+        A bad window or tol.
+    ChainError
+        The chain cannot be placed in the window.
+
     """
     t_start, t_end = check_window(scenario, t_start, t_end)
     tol = positive('tol', tol)

@@ -24,7 +24,7 @@ import math
 
 import numpy as np
 
-__all__ = ['ALL_PAIRS_MAX', 'candidate_pairs', 'circle_pairs', 'FramePairs', 'order_statistic']
+__all__ = ['candidate_pairs']
 
 #: Up to this many benches ``FramePairs`` compares every pair (pdist's cost grows as n^2, the
 #: k-d tree's as n log n; they cost the same near 400 benches here).
@@ -198,18 +198,39 @@ def candidate_pairs(center, radius, reach=0.0, skip_adjacent=True, sort=True):
     """
     Index pairs (i < j) of circles closer than ``radius_i + radius_j + reach``.
 
-    center: (B, 2) m, radius: (B,) m, reach: m >= 0.  With ``skip_adjacent`` the pairs
-    (k, k + 1), benches sharing a hinge handle, are left out.  Returns (first, second), int
-    arrays of equal length, sorted by (first, second) when ``sort``.
-
-    Circles of radius 0.6 m every metre along a line: neighbours overlap (left out as
-    adjacent), every second one is 2 - 1.2 = 0.8 m apart, every third 1.8 m.
+    A superset of the bench pairs whose signed clearance is at most ``reach`` (module docstring).
+    Circles of radius 0.6 m every metre along a line: neighbours overlap (left out as adjacent),
+    every second one is 2 - 1.2 = 0.8 m apart, every third 1.8 m.
 
     >>> centres = np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [3.0, 0.0]])
     >>> candidate_pairs(centres, np.full(4, 0.6), reach=0.8)
     (array([0, 1]), array([2, 3]))
     >>> candidate_pairs(centres, np.full(4, 0.6), reach=0.5)
     (array([], dtype=int64), array([], dtype=int64))
+
+    Parameters
+    ----------
+    center : array_like, shape (B, 2)
+        Circle centres (m): the benches' centres.
+    radius : array_like, shape (B,)
+        Circle radii (m): the benches' half diagonals.
+    reach : float
+        Largest gap (m, >= 0) between two circles kept.
+    skip_adjacent : bool
+        Leave out the pairs (k, k + 1), benches sharing a hinge handle.
+    sort : bool
+        Sort the pairs by (first, second).
+
+    Returns
+    -------
+    first, second : numpy.ndarray
+        Int arrays of equal length, first < second.
+
+    Raises
+    ------
+    ValueError
+        Shapes other than (B, 2) and (B,), a negative or non-finite reach, NaN or inf.
+
     """
     center = np.asarray(center, dtype=float)
     radius = np.asarray(radius, dtype=float)

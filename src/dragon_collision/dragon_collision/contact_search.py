@@ -85,8 +85,8 @@ from ._swept_pairs import coarse_steps
 from .broad_phase import candidate_pairs
 from .sat import signed_clearance
 
-__all__ = ['COARSE_TRAVEL', 'coil_in_limit', 'CoilInLimitResult', 'ContactEvent',
-           'earliest_contact', 'first_contact_on_route', 'min_clearance_over', 'MinClearance']
+__all__ = ['COARSE_TRAVEL', 'coil_in_limit', 'earliest_contact', 'first_contact_on_route',
+           'min_clearance_over', 'MinClearance']
 
 # Brackets are narrowed by halving to this width (s) before the root finder takes over.
 _BRACKET_WIDTH = 1e-3
@@ -289,19 +289,43 @@ class CoilInLimitResult:
 def coil_in_limit(pitch=contest.COIL_IN_PITCH_M, head_speed=contest.HEAD_SPEED_M_S,
                   geometry=BenchGeometry(), theta0=contest.COIL_IN_THETA0_RAD):
     """
-    Earliest contact of two non-adjacent benches on the coil-in of the given spiral pitch.
+    Find the earliest contact of two non-adjacent benches on the coil-in of a spiral pitch.
 
-    pitch: m; head_speed: m/s; theta0: rad, the head front handle's polar angle at t = 0
-    (32 pi).  The window runs from t = 0 until the head reaches the spiral centre.  Raises
-    ValueError for bad arguments and ChainError when the chain can no longer be placed before
-    any contact (or no contact happens at all).
+    The window runs from t = 0 until the head reaches the spiral centre.
 
+    Parameters
+    ----------
+    pitch : float
+        Spiral pitch (m).
+    head_speed : float
+        Head speed (m/s).
+    geometry : dragon_kinematics.bench.BenchGeometry
+        The benches.
+    theta0 : float
+        The head front handle's polar angle (rad) at t = 0 (32 pi).
+
+    Returns
+    -------
+    CoilInLimitResult
+        time (s, to 1e-6 s or better), bench_a < bench_b, clearance_rate (m/s) and ``state``,
+        the ChainState there.
+
+    Raises
+    ------
+    ValueError
+        Bad arguments.
+    ChainError
+        The chain can no longer be placed before any contact, or no contact happens at all.
+
+    Examples
+    --------
     The contest's problem 2: the head bench touches bench 8 at 412.473838 s (checked against
     a 40-digit mpmath root in test_coil_in_limit.py).
 
     >>> limit = coil_in_limit()
     >>> round(limit.time, 6), limit.bench_a, limit.bench_b
     (412.473838, 0, 8)
+
     """
     scenario = coil_in(pitch=pitch, head_speed=head_speed, geometry=geometry, theta0=theta0)
     t_end = (scenario.route.s_max - scenario.s_head0) / scenario.head_speed

@@ -29,6 +29,8 @@ from .broad_phase import FramePairs
 from .rectangles import _check_positions, Rectangles
 from .sat import rectangle_contact, signed_clearance
 
+__all__ = ['check_frame']
+
 # First broad-phase reach for the least clearance; ring neighbours of the base case sit about
 # 0.25 m apart, so one query nearly always settles it.
 _FIRST_REACH = 0.3

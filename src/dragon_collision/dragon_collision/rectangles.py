@@ -12,6 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+__all__ = ['bench_rectangles']
+
 # Corner order, counter-clockwise in the bench frame (long axis u, normal v = u rotated +90 deg).
 _CORNER_SIGNS = np.array([[1.0, 1.0], [-1.0, 1.0], [-1.0, -1.0], [1.0, -1.0]])
 
@@ -81,18 +83,33 @@ def bench_rectangles(positions, geometry):
     """
     Build the rectangle of every bench from handle positions.
 
-    positions: (..., H, 2) m, handle axis second to last (H = geometry.n_handles); for a
-    ``ChainState`` with positions (H, T, 2) pass ``np.moveaxis(state.positions, 0, -2)``.
-    Returns ``Rectangles`` with leading shape (..., B), B = H - 1 benches.  Raises ValueError on
-    a wrong shape, NaN/inf, or two handles of one bench at the same point.
-
-    The head bench alone, handles 2.86 m apart along -x: centred half way, (-1.43, 0), half
-    its 3.41 m length and half its 0.30 m width, its long axis from front to rear handle.
+    The head bench alone, handles 2.86 m apart along -x: centred half way, (-1.43, 0), half its
+    3.41 m length and half its 0.30 m width, its long axis from front to rear handle.
 
     >>> from dragon_kinematics.bench import BenchGeometry
     >>> rects = bench_rectangles(np.array([[0.0, 0.0], [-2.86, 0.0]]), BenchGeometry(n_benches=1))
     >>> rects.center, rects.axis, rects.half_length, rects.half_width
     (array([[-1.43,  0.  ]]), array([[-1.,  0.]]), array([1.705]), array([0.15]))
+
+    Parameters
+    ----------
+    positions : array_like, shape (..., H, 2)
+        Handle positions (m), the handle axis second to last, H = ``geometry.n_handles``; for a
+        ``ChainState`` with positions (H, T, 2) pass ``np.moveaxis(state.positions, 0, -2)``.
+    geometry : dragon_kinematics.bench.BenchGeometry
+        The benches' lengths and width.
+
+    Returns
+    -------
+    Rectangles
+        Leading shape (..., B), B = H - 1 benches: centres, unit long axes (front to rear
+        handle), half lengths and half widths (m).
+
+    Raises
+    ------
+    ValueError
+        A wrong shape, NaN or inf, or two handles of one bench at the same point.
+
     """
     positions = _check_positions(positions, geometry.n_handles)
     front = positions[..., :-1, :]

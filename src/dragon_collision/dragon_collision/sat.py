@@ -22,6 +22,8 @@ import numpy as np
 
 from .rectangles import Rectangles
 
+__all__ = ['sat_gap']
+
 
 @dataclass(frozen=True)
 class PairContact:
@@ -60,12 +62,34 @@ def _axis_overlaps(a: Rectangles, b: Rectangles):
 
 def sat_gap(a: Rectangles, b: Rectangles):
     """
-    Largest separating-axis gap, (*S,) m.
+    Largest separating-axis gap (m) of pairs of rectangles: a cheap lower bound of the clearance.
 
     Positive exactly when separated (and then at most the true distance), 0 when touching,
-    minus the penetration depth when overlapping: a cheap lower bound of the signed clearance.
-    Written on components: with c = |u_a . u_b| and s = |u_a x u_b| the projection of B on
-    u_a has half-extent l_b c + w_b s, on v_a l_b s + w_b c, and likewise for A on B's axes.
+    minus the penetration depth when overlapping. Written on components: with c = |u_a . u_b|
+    and s = |u_a x u_b| the projection of B on u_a has half-extent l_b c + w_b s, on v_a
+    l_b s + w_b c, and likewise for A on B's axes.
+
+    Unit squares with centres 3 m apart: the gap is their distance, 2 m; 0.8 m apart they
+    overlap by 0.2 m:
+
+    >>> def square(x):
+    ...     return Rectangles(np.array([x, 0.0]), np.array([1.0, 0.0]), np.array(0.5),
+    ...                       np.array(0.5))
+    >>> float(sat_gap(square(0.0), square(3.0)))
+    2.0
+    >>> round(float(sat_gap(square(0.0), square(0.8))), 12)
+    -0.2
+
+    Parameters
+    ----------
+    a, b : Rectangles
+        The pairs, both of leading shape S.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape S, m.
+
     """
     gap_ua, gap_va, gap_ub, gap_vb = axis_gaps(
         a.axis[..., 0], a.axis[..., 1], b.axis[..., 0], b.axis[..., 1],

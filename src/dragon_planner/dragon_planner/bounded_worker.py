@@ -11,6 +11,12 @@ next checkpoint, so the service is free again when the caller answers.  A comput
 does not end by then (a loop without a checkpoint) is abandoned on its daemon thread (it never
 keeps the process alive after SIGINT, which a thread pool's joined workers would), and until
 it ends the worker refuses new work as busy instead of piling up threads.
+
+A computation's value comes back to the caller, and the worker is free again:
+
+>>> worker = BoundedWorker('demo')
+>>> worker.run(lambda: 6 * 7, timeout_s=5.0), worker.busy
+(42, False)
 """
 
 import threading
@@ -171,7 +177,20 @@ def describe_failure(error):
 
 
 def deadline_after(seconds):
-    """Return a predicate (no arguments) that turns true ``seconds`` (s) from now."""
+    """
+    Return a predicate (no arguments) that turns true ``seconds`` (s) from now.
+
+    Parameters
+    ----------
+    seconds : float
+        The delay (s), on the monotonic clock.
+
+    Returns
+    -------
+    callable
+        ``past() -> bool``.
+
+    """
     deadline = time.monotonic() + seconds
 
     def past():

@@ -83,7 +83,21 @@ def _geometry(args, geometry):
 
 
 def max_head_speed_estimate(args, geometry=BenchGeometry()):
-    """Estimate of ``max_head_speed(**args)``: its grid over the widest window (see above)."""
+    """
+    Estimate of ``max_head_speed(**args)``: its grid over the widest window (see above).
+
+    Parameters
+    ----------
+    args : dict
+        The checked request's arguments (``planner_requests.max_head_speed_args``).
+    geometry : BenchGeometry
+        The benches, unless ``args`` holds its own.
+
+    Returns
+    -------
+    dragon_kinematics.request_budget.Estimate
+
+    """
     geometry = _geometry(args, geometry)
     travel = args['speed_limit'] * (args['t_end'] - args['t_start'])
     n_times = max(int(math.ceil(travel / GRID_STEP_M)), 1) + 1
@@ -98,7 +112,21 @@ def max_head_speed_estimate(args, geometry=BenchGeometry()):
 
 
 def coil_in_limit_estimate(args, geometry=BenchGeometry()):
-    """Estimate of ``coil_in_limit(**args)``: the coarse pass to the spiral centre."""
+    """
+    Estimate of ``coil_in_limit(**args)``: the coarse pass to the spiral centre.
+
+    Parameters
+    ----------
+    args : dict
+        The checked request's arguments (``planner_requests.coil_in_limit_args``).
+    geometry : BenchGeometry
+        The benches, unless ``args`` holds its own.
+
+    Returns
+    -------
+    dragon_kinematics.request_budget.Estimate
+
+    """
     geometry = _geometry(args, geometry)
     travel = float(spiral.arc_length(args.get('theta0', THETA0), spiral.spiral_b(args['pitch'])))
     frames = travel / COARSE_TRAVEL + 1.0
@@ -117,6 +145,20 @@ def route_estimate(route, geometry, service):
     >>> line = Route.from_points([(0.0, 0.0), (1000.0, 0.0)])
     >>> route_estimate(line, BenchGeometry(), 'first_contact').what
     'a 1000 m path: its followability and a contact search (501 coarse frames x 224 handles)'
+
+    Parameters
+    ----------
+    route : dragon_kinematics.route.Route
+        The request's path.
+    geometry : BenchGeometry
+        The benches.
+    service : str
+        'first_contact' or 'path_head_speed'.
+
+    Returns
+    -------
+    dragon_kinematics.request_budget.Estimate
+
     """
     proof = followability_estimate(route, geometry)
     h = _handles(geometry)
@@ -145,7 +187,21 @@ def _evaluations(method, width, tolerance):
 
 
 def search_pitch_estimate(args, geometry=BenchGeometry()):
-    """Estimate of ``search_pitch(**args)``: its evaluations, each at least one coil-in."""
+    """
+    Estimate of ``search_pitch(**args)``: its evaluations, each at least one coil-in.
+
+    Parameters
+    ----------
+    args : dict
+        The checked request's arguments (``planner_requests.search_pitch_args``).
+    geometry : BenchGeometry
+        The benches, unless ``args`` holds its own.
+
+    Returns
+    -------
+    dragon_kinematics.request_budget.Estimate
+
+    """
     geometry = _geometry(args, geometry)
     n = _evaluations(args['method'], args['pitch_max'] - args['pitch_min'], args['tolerance'])
     duration = coil_in_duration(args['pitch_min'], args['turnaround_radius'],
@@ -173,8 +229,18 @@ def turnaround_estimate(request, budget):
     """
     Estimate of ``plan_turnaround(request)``: its least answer (see above) and its memory.
 
-    ``budget`` (``request_budget.Budget``) bounds how many designs the GA can evaluate, and so
-    the memory its cache of results takes.
+    Parameters
+    ----------
+    request : planner_requests.TurnaroundRequest
+        The checked request.
+    budget : dragon_kinematics.request_budget.Budget
+        Bounds how many designs the GA can evaluate, and so the memory its cache of results
+        takes.
+
+    Returns
+    -------
+    dragon_kinematics.request_budget.Estimate
+
     """
     population, generations = request.config.population, request.config.generations
     designs = population + (generations - 1) * max(population - 2, 1)
@@ -189,5 +255,19 @@ def turnaround_estimate(request, budget):
 
 
 def ga_reserve_s(request, budget):
-    """Seconds (s) to keep for the whole-motion check after the GA: twice its estimate."""
+    """
+    Seconds (s) to keep for the whole-motion check after the GA: twice its estimate.
+
+    Parameters
+    ----------
+    request : planner_requests.TurnaroundRequest
+        The checked request.
+    budget : dragon_kinematics.request_budget.Budget
+        Its throughput converts the estimate to seconds.
+
+    Returns
+    -------
+    float
+
+    """
     return 2.0 * budget.seconds_for(_verify_placements(request))

@@ -31,6 +31,12 @@ class DesignCache:
     >>> first = designs.evaluate(1.7, shape)
     >>> designs.evaluate(1.7, shape) is first, len(designs)
     (True, 1)
+
+    Parameters
+    ----------
+    size : int
+        Evaluations, and verdicts, kept at most.
+
     """
 
     def __init__(self, size=4096):

@@ -23,6 +23,8 @@ from typing import Callable, Optional
 from dragon_kinematics.interrupt import checkpoint, Interrupted, stop_when
 import numpy as np
 
+__all__ = ['GAConfig', 'minimize']
+
 
 @dataclass(frozen=True)
 class GAConfig:
@@ -38,6 +40,26 @@ class GAConfig:
     Traceback (most recent call last):
         ...
     ValueError: population must be at least 2, got 1
+
+    Parameters
+    ----------
+    population, generations : int
+        Individuals per generation (>= 2) and the generation cap (>= 1).
+    elite : int
+        Best individuals carried over unchanged, in [0, population).
+    tournament_size : int
+        Entrants of a selection tournament, in [1, population].
+    crossover_rate, blend_alpha : float
+        Probability (in [0, 1]) of a blend crossover, and its alpha (>= 0).
+    mutation_rate, mutation_scale, mutation_decay : float
+        Per-gene probability (in [0, 1]) of a Gaussian mutation, its sigma as a fraction of the
+        box width, and the factor (in (0, 1]) sigma shrinks by each generation.
+    patience : int
+        Generations (>= 1) the best fitness may improve by less than ``tolerance`` before
+        the search counts as converged.
+    tolerance : float
+        That least improvement (>= 0).
+
     """
 
     population: int = 24
@@ -190,15 +212,40 @@ def minimize(fitness: Callable[[np.ndarray], float], lower, upper,
     """
     Minimise ``fitness`` (D,) -> float over the box ``[lower, upper]`` (D,).
 
-    ``seed`` is an int or a ``numpy.random.Generator``; ``initial`` (M, D) optional
-    individuals placed first in the first population (e.g. a known design).
-    ``on_generation(generation, best, best_fitness)`` is called after each generation
-    (generation counted from 0).  ``should_stop()`` is a stop check
-    (``dragon_kinematics.interrupt``): polled before each generation, after each fitness
-    evaluation and at every checkpoint inside one; True ends the search with the best design
-    evaluated so far (``stopped``; a generation cut short counts as one), or raises
-    ``Interrupted`` if it fired inside the very first evaluation.  A non-finite fitness raises
-    ValueError (use a finite penalty for infeasible designs).
+    Parameters
+    ----------
+    fitness : callable
+        ``fitness(x) -> float`` of a design x, shape (D,); finite (a finite penalty for
+        infeasible designs).
+    lower, upper : array_like, shape (D,)
+        The box.
+    config : GAConfig
+        The settings.
+    seed : int or numpy.random.Generator
+        All the randomness: a run is reproducible.
+    on_generation : callable, optional
+        ``on_generation(generation, best, best_fitness)``, called after each generation
+        (counted from 0).
+    should_stop : callable, optional
+        A stop check (``dragon_kinematics.interrupt``): polled before each generation, after
+        each fitness evaluation and at every checkpoint inside one; True ends the search with
+        the best design evaluated so far (``stopped``; a generation cut short counts as one).
+    initial : array_like, shape (M, D), optional
+        Individuals placed first in the first population (e.g. a known design).
+
+    Returns
+    -------
+    GAResult
+        The best individual ever seen (D,) and its fitness, the best and mean fitness of each
+        generation, the generations run, the fitness calls, converged (stagnation) and stopped.
+
+    Raises
+    ------
+    ValueError
+        Bad settings or box, ``initial`` of another width, a non-finite fitness.
+    Interrupted
+        ``should_stop`` fired inside the very first evaluation.
+
     """
     config.validate()
     lower, upper = _box(lower, upper)

@@ -41,8 +41,7 @@ import numpy as np
 
 from .ratio_search import GRID_CHUNK, RatioField, window_max
 
-__all__ = ['GRID_CHUNK', 'GRID_STEP_M', 'HeadSpeedResult', 'max_head_speed',
-           'max_head_speed_on_route', 'MAX_GRID']
+__all__ = ['GRID_CHUNK', 'max_head_speed', 'max_head_speed_on_route']
 
 
 #: Relative tolerance for handles that tie with the maximum ratio (exact ties in theory).

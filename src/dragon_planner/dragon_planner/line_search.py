@@ -24,6 +24,13 @@ Three methods, compared in ``benchmarks/bench_planner.py``:
   predicate in the worst case.
 
 ``MonotoneCache`` lets several searches share one set of real predicate evaluations.
+
+A threshold at 0.3 on [0, 1] bisected to a width of 1/8: three halvings, [0, 1/2], [1/4, 1/2],
+[1/4, 3/8], one evaluation each:
+
+>>> result = bisection(lambda x: x >= 0.3, 0.0, 1.0, 0.125)
+>>> result.lower, result.upper, result.answer, result.evaluations
+(0.25, 0.375, 0.3125, 3)
 """
 
 from dataclasses import dataclass
@@ -32,6 +39,9 @@ from typing import Callable
 
 from dragon_kinematics.arguments import real
 from dragon_kinematics.interrupt import checkpoint
+
+__all__ = ['bisection', 'improved_golden_section', 'MonotoneCache', 'SearchResult',
+           'threshold_search']
 
 #: 2 - golden ratio = 1 / phi^2, the fraction of the bracket left of the first section point.
 RESPHI = (3.0 - math.sqrt(5.0)) / 2.0
@@ -44,10 +54,21 @@ class SearchResult:
     """
     Outcome of a threshold search.
 
-    ``answer`` is the midpoint of the final bracket ``[lower, upper]`` (``upper - lower <=
-    tolerance``); ``iterations`` counts bracket updates, ``evaluations`` predicate calls
-    (including the optional end-point check); ``lower_history`` / ``upper_history`` hold the
-    bracket after each iteration, starting with the initial one (length ``iterations + 1``).
+    Parameters
+    ----------
+    method : str
+        The method, one of ``METHODS``.
+    answer : float
+        The midpoint of the final bracket.
+    lower, upper : float
+        The final bracket, ``upper - lower <= tolerance``.
+    iterations : int
+        Bracket updates.
+    evaluations : int
+        Predicate calls, the optional end-point check included.
+    lower_history, upper_history : tuple of float
+        The bracket after each iteration, the initial one first (length ``iterations + 1``).
+
     """
 
     method: str
@@ -109,10 +130,26 @@ def improved_golden_section(feasible: Callable[[float], bool], lower: float, upp
     """
     Run the paper's improved golden-section threshold search.
 
-    ``feasible`` is False below the threshold and True from it on; ``lower < upper`` is the
-    bracket, assumed infeasible / feasible at its ends (``check_bracket=True`` evaluates both
-    ends first and raises ValueError if they do not bracket); the search stops when the
-    bracket is at most ``tolerance`` wide (same unit as ``x``).
+    Parameters
+    ----------
+    feasible : callable
+        ``feasible(x) -> bool``: False below the threshold and True from it on.
+    lower, upper : float
+        The bracket, lower < upper, assumed infeasible / feasible at its ends.
+    tolerance : float
+        The search stops when the bracket is at most this wide (x's unit, > 0).
+    check_bracket : bool
+        Evaluate both ends first.
+
+    Returns
+    -------
+    SearchResult
+
+    Raises
+    ------
+    ValueError
+        A bad bracket or tolerance, or ends that do not bracket (``check_bracket``).
+
     """
     counted = _start(feasible, lower, upper, tolerance, check_bracket)
     a, b = float(lower), float(upper)
@@ -170,7 +207,19 @@ def golden_section(feasible: Callable[[float], bool], lower: float, upper: float
 
 def bisection(feasible: Callable[[float], bool], lower: float, upper: float,
               tolerance: float, check_bracket: bool = False) -> SearchResult:
-    """Bisect the threshold bracket; arguments as in ``improved_golden_section``."""
+    """
+    Bisect the threshold bracket.
+
+    Parameters
+    ----------
+    feasible, lower, upper, tolerance, check_bracket
+        As in ``improved_golden_section`` (ValueError likewise).
+
+    Returns
+    -------
+    SearchResult
+
+    """
     counted = _start(feasible, lower, upper, tolerance, check_bracket)
     a, b = float(lower), float(upper)
     lows, ups = [a], [b]
@@ -193,6 +242,12 @@ class MonotoneCache:
     known-infeasible point is False and at or above a known-feasible one True without calling
     ``feasible`` again (exact when the predicate is monotone, which every threshold search
     already assumes). ``real`` counts the calls that reached ``feasible``.
+
+    Parameters
+    ----------
+    feasible : callable
+        ``feasible(x) -> bool``, the real predicate.
+
     """
 
     def __init__(self, feasible):
@@ -226,7 +281,26 @@ _BY_NAME = {
 def threshold_search(feasible: Callable[[float], bool], lower: float, upper: float,
                      tolerance: float, method: str = 'improved_golden',
                      check_bracket: bool = False) -> SearchResult:
-    """Dispatch to one of ``METHODS`` by name (ValueError for an unknown name)."""
+    """
+    Dispatch to one of ``METHODS`` by name.
+
+    Parameters
+    ----------
+    feasible, lower, upper, tolerance, check_bracket
+        As in ``improved_golden_section``.
+    method : str
+        One of ``METHODS``.
+
+    Returns
+    -------
+    SearchResult
+
+    Raises
+    ------
+    ValueError
+        An unknown method, or as in ``improved_golden_section``.
+
+    """
     if method not in _BY_NAME:
         raise ValueError(f'unknown method {method!r}; expected one of {METHODS}')
     return _BY_NAME[method](feasible, lower, upper, tolerance, check_bracket=check_bracket)

@@ -35,6 +35,9 @@ import numpy as np
 from .line_search import METHODS as LINE_METHODS, SearchResult, threshold_search
 from .root_search import illinois
 
+__all__ = ['coil_in_duration', 'DEFAULT_BRACKET', 'final_clearance', 'pitch_feasibility',
+           'pitch_margin', 'search_pitch']
+
 DEFAULT_BRACKET = (0.30, contest.COIL_IN_PITCH_M)
 THETA0 = contest.COIL_IN_THETA0_RAD
 CHECKS = ('whole_path', 'end_only')
@@ -55,7 +58,21 @@ def coil_in_duration(pitch: float,
     """
     Time (s at 1 m/s) for the head front handle to go from ``theta0`` (32 pi) to r = R.
 
-    Zero when the head already starts inside the circle (theta0 / 2 pi * pitch <= R).
+    Parameters
+    ----------
+    pitch : float
+        Spiral pitch (m).
+    turnaround_radius : float
+        R (m).
+    theta0 : float
+        The head front handle's polar angle (rad) at t = 0.
+
+    Returns
+    -------
+    float
+        The spiral's arc length (m) from theta0 in to r = R, so the seconds at 1 m/s; zero
+        when the head already starts inside the circle (theta0 / 2 pi * pitch <= R).
+
     """
     pitch = positive('pitch', pitch)
     radius = positive('turnaround_radius', turnaround_radius)
@@ -89,12 +106,6 @@ def pitch_feasibility(pitch: float, turnaround_radius: float = contest.TURNAROUN
     """
     Decide feasibility over the whole coil-in to the circle (see the module docstring).
 
-    ``earliest=True`` scans from t = 0 and reports the earliest contact.  ``earliest=False``
-    (what the searches use) checks the last ``TAIL_WINDOW`` seconds first, where the
-    contacts of pitches near the threshold are, and the rest only if that part is clear:
-    the same verdict, sooner for infeasible pitches, but the contact reported is then the
-    earliest one of the part where one was found.
-
     The contest's 0.55 m coils in to the 4.5 m circle without contact (the least pitch that
     does is 0.4503 m, test_pitch_search.py), the head travelling the spiral's arc length
     L(32 pi) - L(4.5 / b) to get there; at 0.40 m the benches touch from t = 0 on:
@@ -110,6 +121,29 @@ def pitch_feasibility(pitch: float, turnaround_radius: float = contest.TURNAROUN
     >>> tight = pitch_feasibility(0.40)
     >>> tight.feasible, tight.contact_time
     (False, 0.0)
+
+    Parameters
+    ----------
+    pitch : float
+        Spiral pitch (m).
+    turnaround_radius : float
+        Radius (m) of the circle the head coils in to.
+    geometry : BenchGeometry
+        The benches.
+    earliest : bool
+        Scan from t = 0 and report the earliest contact. False (what the searches use) checks
+        the last ``TAIL_WINDOW`` seconds first, where the contacts of pitches near the
+        threshold are, and the rest only if that part is clear: the same verdict, sooner for
+        infeasible pitches, but the contact reported is the earliest of the part it was in.
+    theta0 : float
+        The head front handle's polar angle (rad) at t = 0.
+
+    Returns
+    -------
+    PitchFeasibility
+        feasible; duration (s at 1 m/s) to the circle; contact_time (s, None when feasible)
+        between benches bench_a < bench_b (-1 when feasible).
+
     """
     duration = coil_in_duration(pitch, turnaround_radius, theta0)
     scenario = coil_in(pitch=pitch, head_speed=1.0, geometry=geometry, theta0=theta0)
@@ -131,7 +165,20 @@ def pitch_feasibility(pitch: float, turnaround_radius: float = contest.TURNAROUN
 
 def final_clearance(pitch: float, turnaround_radius: float = contest.TURNAROUND_RADIUS_M,
                     geometry: BenchGeometry = BenchGeometry(), theta0: float = THETA0) -> float:
-    """Least clearance (m) of non-adjacent benches at the moment the head reaches the circle."""
+    """
+    Least clearance (m) of non-adjacent benches at the moment the head reaches the circle.
+
+    Parameters
+    ----------
+    pitch, turnaround_radius, geometry, theta0
+        As in ``pitch_feasibility``.
+
+    Returns
+    -------
+    float
+        The clearance (m): <= 0 a contact.
+
+    """
     duration = coil_in_duration(pitch, turnaround_radius, theta0)
     scenario = coil_in(pitch=pitch, head_speed=1.0, geometry=geometry, theta0=theta0)
     positions = scenario.state(np.array([duration])).positions[:, 0]
@@ -175,6 +222,20 @@ def pitch_margin(pitch: float, turnaround_radius: float = contest.TURNAROUND_RAD
     is <= 0 until the sign of a clearance closer to zero than ``tol`` is proven as well
     (``certain``: one pass instead of a margin and a yes/no check).  A continuous function of
     the pitch whose sign change is the minimal pitch (``search_pitch(method='illinois')``).
+
+    Parameters
+    ----------
+    pitch, turnaround_radius, geometry, theta0
+        As in ``pitch_feasibility``.
+    tol : float
+        Accuracy (m, > 0) of the least clearance.
+
+    Returns
+    -------
+    PitchMargin
+        value (m, <= 0 a contact), lower_bound <= the true least clearance <= value, where
+        (time s, bench_a < bench_b), duration (s) and whether the sign is ``certain``.
+
     """
     pitch = positive('pitch', pitch)
     duration = coil_in_duration(pitch, turnaround_radius, theta0)

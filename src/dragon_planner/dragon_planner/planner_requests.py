@@ -32,8 +32,7 @@ from .genetic import GAConfig
 from .pitch_search import DEFAULT_BRACKET, METHODS
 from .turnaround_design import FITNESS_WINDOW, PENALTY_WEIGHT
 
-__all__ = ['coil_in_limit_args', 'DEFAULT_RATIO_BOUNDS', 'max_head_speed_args',
-           'search_pitch_args', 'turnaround_args', 'turnaround_request', 'TurnaroundRequest',
+__all__ = ['coil_in_limit_args', 'max_head_speed_args', 'search_pitch_args', 'turnaround_args',
            'MAX_GENERATIONS', 'MAX_POPULATION']
 
 MAX_POPULATION = GA_POPULATION.high
@@ -44,7 +43,26 @@ DEFAULT_RATIO_BOUNDS = (1.0, 3.0)
 
 
 def search_pitch_args(request, dragon):
-    """Keyword arguments of ``search_pitch`` for a SearchPitch request."""
+    """
+    Return the keyword arguments of ``search_pitch`` for a SearchPitch request.
+
+    Parameters
+    ----------
+    request
+        A SearchPitch request: its fields (0: the dragon's value).
+    dragon : dragon_kinematics.dragon.Dragon
+        The graph's dragon.
+
+    Returns
+    -------
+    dict
+
+    Raises
+    ------
+    ValueError
+        A field out of its range, named.
+
+    """
     if request.pitch_min == 0.0 and request.pitch_max == 0.0:
         low, high = DEFAULT_BRACKET
     else:
@@ -71,8 +89,25 @@ def turnaround_args(request, dragon, population, generations):
     """
     Return the ``TurnaroundRequest`` of a PlanTurnaround request or GA goal.
 
-    ``population`` and ``generations`` are the node's defaults for fields left at 0; empty
-    ``radius_ratios`` mean two arcs of R1 / R2 = ``radius_ratio`` (0: the dragon's).
+    Parameters
+    ----------
+    request
+        The request or goal: its fields (0: the dragon's value); empty ``radius_ratios`` mean
+        two arcs of R1 / R2 = ``radius_ratio``.
+    dragon : dragon_kinematics.dragon.Dragon
+        The graph's dragon.
+    population, generations : int
+        The node's defaults for the fields left at 0.
+
+    Returns
+    -------
+    TurnaroundRequest
+
+    Raises
+    ------
+    ValueError
+        A field out of its range, named.
+
     """
     ratio = RADIUS_RATIO.or_default(request.radius_ratio, dragon.radius_ratio,
                                     label='radius_ratio')
@@ -205,7 +240,26 @@ design must be one the GA can keep
 
 
 def coil_in_limit_args(request, dragon):
-    """Keyword arguments of ``coil_in_limit`` for a CoilInLimit request."""
+    """
+    Return the keyword arguments of ``coil_in_limit`` for a CoilInLimit request.
+
+    Parameters
+    ----------
+    request
+        A CoilInLimit request: its fields (0: the dragon's value).
+    dragon : dragon_kinematics.dragon.Dragon
+        The graph's dragon.
+
+    Returns
+    -------
+    dict
+
+    Raises
+    ------
+    ValueError
+        A field out of its range, named.
+
+    """
     return {'pitch': COIL_IN_PITCH.or_default(request.pitch, dragon.coil_in_pitch,
                                               label='pitch'),
             'head_speed': HEAD_SPEED.or_default(request.head_speed, dragon.head_speed,
@@ -214,7 +268,26 @@ def coil_in_limit_args(request, dragon):
 
 
 def max_head_speed_args(request, dragon):
-    """Keyword arguments of ``max_head_speed`` for a MaxHeadSpeed request."""
+    """
+    Return the keyword arguments of ``max_head_speed`` for a MaxHeadSpeed request.
+
+    Parameters
+    ----------
+    request
+        A MaxHeadSpeed request: its fields (0: the dragon's value).
+    dragon : dragon_kinematics.dragon.Dragon
+        The graph's dragon.
+
+    Returns
+    -------
+    dict
+
+    Raises
+    ------
+    ValueError
+        A field out of its range, named.
+
+    """
     if request.t_start == 0.0 and request.t_end == 0.0:
         t_start, t_end = contest.TURNAROUND_WINDOW_S
     else:

@@ -18,6 +18,19 @@ Memory: the grid is placed ``GRID_CHUNK`` times at a time and only its envelope 
 grid time) is kept; the refinement's placements are remembered for the next window of a fixed
 point, which refines the same peaks. Every chunk and refinement step is a checkpoint
 (``dragon_kinematics.interrupt``). Lengths m, speeds m/s.
+
+On a circle every chord makes equal angles with the tangents at its ends, so once the whole
+chain is on it (after 6.2 m of head travel here) every handle moves at the head's speed:
+
+>>> from dragon_kinematics.bench import BenchGeometry
+>>> from dragon_kinematics.route import ArcSpec, Route
+>>> from dragon_kinematics.scenarios import route_scenario
+>>> circle = Route.from_pieces([ArcSpec((0.0, 0.0), 5.0, 0.0, 2.0 * math.pi)])
+>>> field = RatioField(route_scenario(circle, 1.0, BenchGeometry(n_benches=3)))
+>>> taus = np.linspace(0.0, 12.0, 25)
+>>> value, tau, ratios = window_max(field, taus, field.envelope(taus), 8.0, 10.0, 0.5)
+>>> round(value, 12), ratios.round(12).tolist()
+(1.0, [1.0, 1.0, 1.0, 1.0])
 """
 
 import math
@@ -26,7 +39,7 @@ from dragon_kinematics.interrupt import checkpoint
 from dragon_kinematics.roots import bounded_minimum
 import numpy as np
 
-__all__ = ['chunked_envelope', 'GRID_CHUNK', 'RatioField', 'window_max']
+__all__ = []
 
 #: Grid times placed at once (all handles): bounds the working memory (module docstring).
 GRID_CHUNK = 512

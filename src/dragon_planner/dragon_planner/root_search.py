@@ -211,4 +211,4 @@ class _Search:
         return False
 
 
-__all__ = ['FEASIBLE_STEP', 'INFEASIBLE_STEP', 'illinois']
+__all__ = []

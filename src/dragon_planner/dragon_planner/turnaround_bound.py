@@ -11,6 +11,14 @@ bisection finds it to ENTRY_TOLERANCE, a length within L' x 1e-5 m <= 4e-5 m. Th
 on the threshold, over a range of ratios on their grid. Moving the tangent points inward
 shortens the turn until the chain stops moving continuously, long before any contact: at
 k = 2 below r_e = 4.2772 m, at k = 1 below ~2.9 m (about 8.6 m instead of 13.62 m).
+
+Bisected from [4.0, 4.5] m to 0.1 m: three halvings (4.25 infeasible, 4.375 and 4.3125
+feasible) leave a bracket 0.0625 m wide about that threshold (test_turnaround_bound.py checks
+the verdicts on both sides of it):
+
+>>> result = smallest_entry_radius(lower=4.0, upper=4.5, tolerance=0.1)
+>>> result.lower, result.upper, result.evaluations
+(4.25, 4.3125, 3)
 """
 
 from dragon_kinematics import contest
@@ -23,7 +31,7 @@ from .line_search import bisection
 from .turnaround_design import FITNESS_WINDOW, infeasibility
 from .turnaround_verdict import design_feasible
 
-__all__ = ['BoundSearch', 'ENTRY_TOLERANCE', 'RATIO_GRID', 'smallest_entry_radius']
+__all__ = ['smallest_entry_radius']
 
 #: Entry-radius tolerance of the bisection (m), and how many ratios across ``ratio_bounds`` it
 #: tries besides the requested one.
@@ -37,9 +45,29 @@ def smallest_entry_radius(pitch=contest.TURNAROUND_PITCH_M, radius_ratio=contest
     """
     Deterministic optimum of two arcs at a fixed ratio: bisection on feasibility in r_e (m).
 
-    Assumes infeasible below and feasible above on [lower, upper] (at ratio 2 the limit is the
-    chain's continuity, r_e = 4.2772 m): a ``line_search.SearchResult``; the length there is
-    ``s_curve_length(pitch, result.upper)``.
+    Parameters
+    ----------
+    pitch : float
+        Spiral pitch (m).
+    radius_ratio : float
+        R1 / R2 of the two arcs.
+    lower, upper : float
+        The entry-radius bracket (m), assumed infeasible below the threshold and feasible
+        above (at ratio 2 the limit is the chain's continuity, r_e = 4.2772 m).
+    tolerance : float
+        Width (m) of the final bracket.
+    window : tuple of float
+        The time window (s at 1 m/s) a design is checked over
+        (``turnaround_verdict.design_feasible``).
+    geometry : BenchGeometry
+        The benches.
+
+    Returns
+    -------
+    dragon_planner.line_search.SearchResult
+        The final bracket [lower, upper] of the least feasible entry radius; the length there
+        is ``s_curve_length(pitch, result.upper)``.
+
     """
     return bisection(lambda r: design_feasible(pitch, TurnaroundShape(r, (radius_ratio,)),
                                                window, geometry), lower, upper, tolerance)

@@ -42,9 +42,7 @@ from dragon_kinematics.scenarios import turnaround
 from dragon_kinematics.turnaround_shape import default_sweeps, turnaround_curve
 import numpy as np
 
-__all__ = ['chain_jump', 'design_length', 'design_scenario', 'DesignEvaluation',
-           'evaluate_design', 'FITNESS_WINDOW', 'infeasibility', 'JUMP_STEP', 'JUMP_TOL',
-           'PENALTY_WEIGHT', 's_curve_length', 'UNPLACEABLE_PENALTY']
+__all__ = ['evaluate_design', 's_curve_length']
 
 FITNESS_WINDOW = (-10.0, 60.0)
 PENALTY_WEIGHT = 1000.0
@@ -63,6 +61,19 @@ def s_curve_length(pitch: float, entry_radius: float) -> float:
 
     >>> round(s_curve_length(1.7, 4.5), 6)
     13.621245
+
+    Parameters
+    ----------
+    pitch : float
+        Spiral pitch (m).
+    entry_radius : float
+        r_e (m), where the head leaves the spiral.
+
+    Returns
+    -------
+    float
+        L(r_e) = r_e (pi - 2 gamma) / cos gamma (m), gamma = atan(pitch / (2 pi r_e)).
+
     """
     pitch = positive('pitch', pitch)
     entry_radius = positive('entry_radius', entry_radius)
@@ -155,9 +166,7 @@ def evaluate_design(pitch: float, shape, window: tuple = FITNESS_WINDOW,
                     geometry: BenchGeometry = BenchGeometry(), tol: float = 1e-4,
                     circle: Optional[float] = None) -> DesignEvaluation:
     """
-    Fitness of one design (module docstring); ValueError for arcs that do not fit.
-
-    ``circle`` (m): the turnaround circle the arcs must stay in (default: the entry radius).
+    Score one design: its length, penalties and fitness (module docstring).
 
     The contest design scores its length, r (pi - 2 gamma) / cos gamma, unpenalised: its
     chain moves continuously and no two benches touch.
@@ -169,6 +178,36 @@ def evaluate_design(pitch: float, shape, window: tuple = FITNESS_WINDOW,
     (13.621244907, 13.621244907)
     >>> design.penalty, design.continuous, design.min_clearance > 0.0
     (0.0, True, True)
+
+    Parameters
+    ----------
+    pitch : float
+        Spiral pitch (m).
+    shape : dragon_kinematics.turnaround_shape.TurnaroundShape
+        The design.
+    window : tuple of float
+        The fitness window (t_start, t_end), s at 1 m/s (t = 0: the head enters the arcs).
+    penalty_weight : float
+        lambda of the fitness L + lambda * penalty.
+    geometry : BenchGeometry
+        The benches.
+    tol : float
+        Accuracy (m) of the least clearance.
+    circle : float, optional
+        Radius (m) of the turnaround circle the arcs must stay in (default: the entry radius).
+
+    Returns
+    -------
+    DesignEvaluation
+        shape, length (m), min_clearance (m; -inf when unplaceable, NaN when not computed),
+        penalty (m), fitness (m), placeable, max_jump (m) and continuous, clearance_proven,
+        outside (m beyond the circle).
+
+    Raises
+    ------
+    ValueError
+        Arcs that do not fit.
+
     """
     scenario = design_scenario(pitch, shape, geometry)
     outside = max(scenario.turnaround.farthest()

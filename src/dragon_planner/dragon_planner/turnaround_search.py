@@ -38,7 +38,7 @@ from .turnaround_bound import BoundSearch
 from .turnaround_design import infeasibility, s_curve_length
 from .turnaround_verdict import verified
 
-__all__ = ['plan_turnaround', 'TurnaroundDesign']
+__all__ = ['plan_turnaround']
 
 #: Types of the callbacks of ``plan_turnaround``: a stop check, a generation report.
 StopCheck = Optional[Callable[[], bool]]
@@ -134,8 +134,7 @@ def plan_turnaround(request=None, on_generation: OnGeneration = None,
     Parameters
     ----------
     request : planner_requests.TurnaroundRequest, optional
-        The checked request (its benches too); else built from ``arguments``
-        (``turnaround_request``: pitch, radius_ratio(s), sweep_weights, geometry...).
+        The checked request (its benches too); else built from ``arguments``.
     on_generation, should_stop : callable, optional
         ``on_generation(generation, best_length m, best_fitness m)`` after each generation
         (once, generation 0, for a seed_optimal answer); ``should_stop()``: a stop check
@@ -151,6 +150,9 @@ def plan_turnaround(request=None, on_generation: OnGeneration = None,
     method : {'auto', 'bound', 'ga'}
         'bound' (two arcs only), 'ga', or 'auto': 'bound' for two arcs with a free entry
         radius, else 'ga'.
+    **arguments
+        The request's fields when ``request`` is None (``turnaround_request``: pitch,
+        radius_ratio(s), sweep_weights, geometry...).
 
     Returns
     -------

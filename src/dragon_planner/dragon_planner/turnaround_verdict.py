@@ -20,7 +20,7 @@ from .design_cache import DesignCache
 from .turnaround_design import chain_jump, design_scenario, FITNESS_WINDOW, infeasibility
 from .turnaround_design import JUMP_TOL
 
-__all__ = ['check_design', 'design_feasible', 'verified', 'whole_motion_window']
+__all__ = ['check_design', 'design_feasible']
 
 
 def whole_motion_window(pitch: float, shape, geometry: BenchGeometry = BenchGeometry()):
@@ -48,11 +48,30 @@ def design_feasible(pitch: float, shape, window: tuple = FITNESS_WINDOW,
                     geometry: BenchGeometry = BenchGeometry(),
                     contact_free: Optional[tuple] = None) -> bool:
     """
-    Feasible design over ``window``: the chain is continuous and no non-adjacent contact.
+    Decide whether the chain moves continuously over ``window`` with no non-adjacent contact.
 
     The contact part is certified (``earliest_contact``); continuity is sampled
-    (``chain_jump``). ``contact_free``: a sub-window (s) already certified free of contacts
-    (``DesignEvaluation.clearance_proven``), whose contact search is not repeated.
+    (``chain_jump``).
+
+    Parameters
+    ----------
+    pitch : float
+        Spiral pitch (m).
+    shape : dragon_kinematics.turnaround_shape.TurnaroundShape
+        The design.
+    window : tuple of float
+        (t_start, t_end), s at 1 m/s (t = 0: the head enters the arcs).
+    geometry : BenchGeometry
+        The benches.
+    contact_free : tuple of float, optional
+        A sub-window (s) already certified free of contacts
+        (``DesignEvaluation.clearance_proven``), whose contact search is not repeated.
+
+    Returns
+    -------
+    bool
+        Feasible; False too where the chain cannot be placed.
+
     """
     try:
         scenario = design_scenario(pitch, shape, geometry)
@@ -107,15 +126,33 @@ def check_design(pitch, shape, geometry, designs=None):
     """
     Evaluate a design and check its whole motion as ``plan_turnaround`` does.
 
-    Returns (DesignEvaluation over the fitness window, collision_free over the whole motion,
-    checked window (s)); both kept in ``designs``, so a request for this design then answers
-    from them (the planner node's start-up plan).
-
     >>> from dragon_kinematics.bench import BenchGeometry
     >>> from dragon_kinematics.turnaround_shape import TurnaroundShape
     >>> design, free, checked = check_design(1.7, TurnaroundShape(4.5, (2.0,)), BenchGeometry())
     >>> design.penalty, free, checked[0]
     (0.0, True, -100.0)
+
+    Parameters
+    ----------
+    pitch : float
+        Spiral pitch (m).
+    shape : dragon_kinematics.turnaround_shape.TurnaroundShape
+        The design.
+    geometry : BenchGeometry
+        The benches.
+    designs : DesignCache, optional
+        Keeps the evaluation and the verdict, so a request for this design then answers
+        from them (the planner node's start-up plan).
+
+    Returns
+    -------
+    design : DesignEvaluation
+        Over the fitness window.
+    collision_free : bool
+        Over the whole motion.
+    checked : tuple of float
+        The window checked (s).
+
     """
     designs = DesignCache() if designs is None else designs
     design = designs.evaluate(pitch, shape, geometry=geometry, circle=shape.entry_radius)

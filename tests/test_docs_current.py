@@ -344,8 +344,16 @@ def span_problems(span):
 
 
 def _slug(heading):
-    """Return the anchor GitHub gives a heading: lower case, punctuation dropped, spaces '-'."""
-    text = re.sub(r'[`*_]', '', heading.strip().lower())
+    """
+    Return the anchor GitHub gives a heading: lower case, punctuation dropped, spaces '-'.
+
+    Its rendered text: code spans as written, emphasis marks (``*``, ``_`` at a word's edge)
+    dropped; an underscore inside a word stays (``## chain_newton`` is ``#chain_newton``).
+    """
+    parts = re.split(r'(`[^`]*`)', heading.strip().lower())
+    text = ''.join(part[1:-1] if part.startswith('`') else
+                   re.sub(r'(?<![0-9a-z])_+|_+(?![0-9a-z])', '', part.replace('*', ''))
+                   for part in parts)
     text = re.sub(r'[^\w\- ]', '', text)
     return text.replace(' ', '-')
 

@@ -32,7 +32,7 @@ from .interrupt import deadline_after, Interrupted, stop_when
 from .request_budget import check, Estimate, OverBudget, PLACEMENT_BYTES
 from .route import Route
 
-__all__ = ['followed_route', 'followability_estimate', 'route_from_request', 'route_points']
+__all__ = ['followed_route', 'followability_estimate', 'route_from_request']
 
 #: Placements of the leap scan and its bisections per head step and handle, on a path that turns
 #: more than a right angle within a link: the scan samples four times finer than the
@@ -114,6 +114,18 @@ def followability_estimate(route, geometry):
     twice (the certificate and its spare), in chunks of 256 head positions; where the path
     turns by more than a right angle within the longest link, the leap scan adds
     ``LEAP_SCAN_PLACEMENTS`` per step and handle.
+
+    Parameters
+    ----------
+    route : dragon_kinematics.route.Route
+        The route to be checked.
+    geometry : dragon_kinematics.bench.BenchGeometry
+        The chain's benches.
+
+    Returns
+    -------
+    dragon_kinematics.request_budget.Estimate
+
     """
     links = geometry.link_lengths()
     step = float(links.min()) / 4.0
@@ -143,10 +155,6 @@ def followed_route(path, pieces, head_speed, dragon, budget, name):
     """
     Return (route, head speed m/s) of a request, proved followable by ``dragon``'s chain.
 
-    ``head_speed`` 0 means the dragon's. Raises ValueError (a refusal): a bad path or head
-    speed, more work than ``budget`` (``request_budget.OverBudget``), or a turn the chain
-    cannot follow ('at t = X s handle k: ...', a ChainError).
-
     >>> from types import SimpleNamespace as Msg
     >>> from dragon_kinematics.dragon import Dragon
     >>> from dragon_kinematics.request_budget import Budget
@@ -156,6 +164,33 @@ def followed_route(path, pieces, head_speed, dragon, budget, name):
     >>> route, v = followed_route(line, [], 0.0, Dragon(), Budget(10.0, 2 ** 30, 1e6), 'demo')
     >>> route.length, v
     (50.0, 1.0)
+
+    Parameters
+    ----------
+    path, pieces
+        The request's path and pieces, as ``route_from_request``.
+    head_speed : float
+        Head speed (m/s); 0 means the dragon's.
+    dragon : dragon_kinematics.dragon.Dragon
+        The graph's dragon: its chain and default head speed.
+    budget : dragon_kinematics.request_budget.Budget
+        What the proof may use.
+    name : str
+        The request, named in a refusal.
+
+    Returns
+    -------
+    route : dragon_kinematics.route.Route
+    head_speed : float
+        m/s.
+
+    Raises
+    ------
+    ValueError
+        A refusal: a bad path or head speed, more work than ``budget`` or a check stopped at
+        its time (``request_budget.OverBudget``), or a turn the chain cannot follow
+        ('at t = X s handle k: ...', a ChainError).
+
     """
     head_speed = HEAD_SPEED.or_default(head_speed, dragon.head_speed, label='head_speed')
     route = route_from_request(path, pieces)

@@ -15,7 +15,7 @@ import time
 from dragon_kinematics.route import Route
 from dragon_recorder.bag_reader import read_bag
 from dragon_report import animation
-from dragon_report.summary import GraphRecord
+from dragon_report.graph_record import GraphRecord
 from dragon_ros.graph_names import event_topics, RECORDED
 from dragon_ros.params_layers import dump_sections
 

@@ -11,9 +11,12 @@ Pure: no rclpy (it reads the graph's parameter files and bags' results as plain 
 - ``plots``             the matplotlib drawings, one PNG each
 - ``figure_files``      which answer is drawn into which PNG of ``figures/``
 - ``animation``         the coil-in and turnaround GIFs
-- ``summary``           summary.md (``GraphRecord``: what the main job's graph adds)
+- ``summary``           summary.md
+- ``graph_record``      ``GraphRecord``: what the main job's graph adds to it
+- ``markdown_table``    the rows of summary.md's and the paper comparison's tables
 - ``run_folder``        a run folder, and the whole report written into it
-- ``paper_values``, ``paper_tables_check``, ``paper_methods``, ``paper_comparison``,
-  ``paper_markdown``    the source paper's numbers beside ours
+- ``paper_values``      the source paper's figures, the one registry every module reads
+- ``paper_tables_check``, ``paper_methods``, ``paper_comparison``, ``paper_markdown``
+                        the source paper's numbers beside ours
 - ``dragon_answer``     the executable: one contest question per process
 """

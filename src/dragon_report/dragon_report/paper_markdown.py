@@ -15,19 +15,12 @@ from dragon_kinematics.bench import BenchGeometry
 import numpy as np
 
 from . import paper_tables_check, paper_values
+from .markdown_table import head as _head, row as _row
 
 __all__ = ['doc_text', 'section_lines']
 
 #: Handle spacings (m) of the contest's head bench and body benches.
 LINKS_M = tuple(float(v) for v in BenchGeometry().link_lengths()[:2])
-
-
-def _row(*cells):
-    return '| ' + ' | '.join(str(c).replace('|', '/') for c in cells) + ' |'
-
-
-def _head(*cells):
-    return [_row(*cells), _row(*(['---'] * len(cells)))]
 
 
 def _c(key):

@@ -4,13 +4,15 @@ summary.md's table of answers, beside the source paper's printed figures, and wh
 ``answer_rows(answers, contest)`` is the table: one row per answer, with the paper's figure
 (``paper_values``' claims) and a note when ``contest`` (the contest's dragon: the paper's
 figures are for it), empty cells otherwise.  ``why_lines(answers)`` explains each difference
-(the contest's dragon only).  Units: m, s, m/s.
+(the contest's dragon only).  The turnaround's arcs are named from its shape (``shape_text``),
+so no row counts them.  Units: m, s, m/s.
 """
 
 import math
 
 from .markdown_table import row
 from .paper_values import claim
+from .shape_text import radius_names, relation_text
 
 __all__ = ['answer_rows', 'why_lines']
 
@@ -72,13 +74,13 @@ def _turnaround_rows(answers):
     ta = answers.turnaround
     if ta is None:
         return []
-    paper = claim('s_curve_total_m')
+    paper, shape = claim('s_curve_total_m'), ta.curve.shape
     radii = [claim(key).quoted() for key in ('arc1_radius_m', 'arc2_radius_m')]
     spread = max(ta.lengths_by_ratio.values()) - min(ta.lengths_by_ratio.values())
     rows = [('S-curve length (pitch %.1f m, r = %.1f m)' % (ta.pitch, ta.radius),
              '%.6f m' % ta.curve.total_length, paper.quoted(),
              paper.compare(ta.curve.total_length)),
-            ('arc radii R1, R2 (R1 = %g R2)' % answers.config.radius_ratio,
+            ('arc radii %s (%s)' % (', '.join(radius_names(shape)), relation_text(shape)),
              ', '.join('%.6f m' % arc.radius for arc in ta.curve.arcs), ', '.join(radii), ''),
             ('does changing the arc radii (R1 / R2) shorten it?',
              'no: length spread %.2e m over ratios %s'

@@ -216,8 +216,7 @@ def _ga_plan(config):
     for name in ('entry_radius', 'radius_ratio'):
         if hasattr(plan, name):
             out[name] = float(getattr(plan, name))
-    arcs = list(getattr(plan, 'arcs', ()))
-    for i, arc in enumerate(arcs[:2]):
+    for i, arc in enumerate(getattr(plan, 'arcs', ())):
         out['R%d' % (i + 1)] = float(arc.radius)
     out['best_history'] = tuple(float(v) for v in plan.best_fitness)
     mean = getattr(plan, 'mean_fitness', None)

@@ -15,7 +15,7 @@ read by ``dragon_params``) and writes its contest files into DIR (default: the c
 
 ``--radius-ratios`` gives the turnaround another shape for q4 and q5: n arcs whose radii are
 these ratios to the last arc's (``dragon_kinematics.turnaround_shape.TurnaroundShape``; the
-dragon's two arcs by default), ``--sweep-weights`` their signed sweeps.
+dragon's own shape, ``Dragon.shape()``, by default), ``--sweep-weights`` their signed sweeps.
 
 The answers are ``dragon_report.answers``' functions, the ones the main job's report calls;
 each question imports only the cores it needs (inside its function), so ``q1`` never loads the
@@ -112,7 +112,7 @@ def parse(argv):
         parser, 'a ROS 2 parameters file describing the dragon (repeatable)')
     parser.add_argument('--radius-ratios', metavar='R1,R2,...', type=_numbers,
                         help="the turnaround's shape for q4 and q5: n arcs' radii relative to "
-                        "the last's (R_i / R_n, i < n); default: the dragon's two arcs")
+                        "the last's (R_i / R_n, i < n); default: the dragon's own shape")
     parser.add_argument('--sweep-weights', metavar='W1,W2,...', type=_numbers,
                         help='their signed sweeps relative to one another (negative: '
                         'clockwise; n values summing to 0); default: the first n - 1 share a '

@@ -60,11 +60,12 @@ class ReportConfig:
     coil_in_times / turnaround_times: table times (integers, s); snapshot_times: dragon
     figures; sample_times: summary's sample rows; pitch_*: minimal-pitch search (bracket,
     by default the planner's: ``PlannerBracket``; tolerance; methods compared);
-    radius_ratios: the S-curve lengths compared; ga_*: the turnaround GA; paper_variants: also
-    run the source paper's coarser checks as pitch searches (~30 s); turnaround_shape: a
-    ``TurnaroundShape`` of the turnaround's arcs (None: the dragon's two arcs). The dragon's
-    keys (pitches, head speed, circle, ratio, speed limit, benches) are read through the
-    properties below, so they exist once.
+    radius_ratios: the two-arc S-curves' R1 / R2 whose lengths are compared; ga_*: the
+    turnaround GA; paper_variants: also run the source paper's coarser checks as pitch searches
+    (~30 s); turnaround_shape: a ``TurnaroundShape`` of the turnaround's arcs (None: the
+    dragon's, ``Dragon.shape()``; read it as ``shape``). The dragon's keys (pitches, head speed,
+    circle, ratio, speed limit, benches) are read through the properties below, so they exist
+    once.
     """
 
     coil_in_times: tuple = tuple(float(t) for t in range(0, 301))

@@ -20,6 +20,7 @@ from .answer_table import answer_rows, why_lines
 from .graph_record import graph_lines, GraphRecord
 from .markdown_table import fmt, row
 from .sample_values import sample_lines
+from .shape_text import ratios_text
 
 
 def summary_text(answers, graph: Optional[GraphRecord] = None, run_dir=None) -> str:
@@ -78,15 +79,16 @@ def dragon_lines(dragon):
 
     A dragon that differs from the contest's says so plainly and lists each key that differs:
     the source paper's numbers are for the contest's dragon, so they are not compared then.
+    Its turnaround is named from its shape (``Dragon.shape()``), whatever its number of arcs.
     """
     g = dragon.geometry
     lines = ['Dragon: %d benches (head %g m, body and tail %g m, width %g m, handle holes %g m '
              'from the ends); coil-in pitch %g m from %g rad; head %g m/s; turnaround pitch %g m, '
-             'circle r = %g m, R1 / R2 = %g; handle speed limit %g m/s.' % (
+             'circle r = %g m, %s; handle speed limit %g m/s.' % (
                  g.n_benches, g.head_length, g.body_length, g.width, g.hole_offset,
                  dragon.coil_in_pitch, dragon.start_angle, dragon.head_speed,
-                 dragon.turnaround_pitch, dragon.turnaround_radius, dragon.radius_ratio,
-                 dragon.speed_limit)]
+                 dragon.turnaround_pitch, dragon.turnaround_radius,
+                 ratios_text(dragon.shape()), dragon.speed_limit)]
     if dragon.is_contest():
         return lines + ["This is the contest's dragon (problem A of the 2024 CUMCM)."]
     return lines + ["**This is NOT the contest's dragon**: %s differ from the contest's; the "

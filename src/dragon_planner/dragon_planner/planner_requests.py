@@ -15,7 +15,7 @@ raises ValueError naming the request's field and the rule. No rclpy here.
 (0.55, 2.0)
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 import math
 import numbers
 
@@ -71,23 +71,39 @@ def turnaround_args(request, dragon, population, generations):
     """
     Return the ``TurnaroundRequest`` of a PlanTurnaround request or GA goal.
 
-    ``population`` and ``generations`` are the node's defaults for fields left at 0; empty
-    ``radius_ratios`` mean two arcs of R1 / R2 = ``radius_ratio`` (0: the dragon's).
+    ``population`` and ``generations`` are the node's defaults for fields left at 0. The shape
+    is ``radius_ratios`` when given, else two arcs of R1 / R2 = ``radius_ratio``; both left
+    empty (0), it is the dragon's own (``Dragon.shape()``), whatever its number of arcs.
     """
-    ratio = RADIUS_RATIO.or_default(request.radius_ratio, dragon.radius_ratio,
-                                    label='radius_ratio')
-    ratios = tuple(RADIUS_RATIO.check(k, 'radius_ratios[%d]' % i)
-                   for i, k in enumerate(request.radius_ratios)) or (ratio,)
+    ratios, weights = _requested_arcs(request, dragon.shape())
     return turnaround_request(
         pitch=TURNAROUND_PITCH.or_default(request.pitch, dragon.turnaround_pitch,
                                           label='pitch'),
         turnaround_radius=TURNAROUND_RADIUS.or_default(
             request.turnaround_radius, dragon.turnaround_radius, label='turnaround_radius'),
-        radius_ratios=ratios, sweep_weights=tuple(request.sweep_weights),
+        radius_ratios=ratios, sweep_weights=weights,
         population=GA_POPULATION.or_default(request.population, population, label='population'),
         generations=GA_GENERATIONS.or_default(request.generations, generations,
                                               label='generations'),
         seed=int(request.seed), geometry=dragon.geometry)
+
+
+def _requested_arcs(request, own):
+    """
+    Return the request's (radius_ratios, sweep_weights); fields left empty: the shape ``own``.
+
+    ``radius_ratio`` (R1 / R2) is checked whether or not ``radius_ratios`` is given; its 0
+    means R1 / R2 of ``own``, and then ``own``'s ratios and (unless given) its sweeps.
+    """
+    first = own.radii[0] / own.radii[1]
+    ratio = RADIUS_RATIO.or_default(request.radius_ratio, first, label='radius_ratio')
+    weights = tuple(request.sweep_weights)
+    if len(request.radius_ratios):
+        return tuple(RADIUS_RATIO.check(k, 'radius_ratios[%d]' % i)
+                     for i, k in enumerate(request.radius_ratios)), weights
+    if request.radius_ratio:
+        return (ratio,), weights
+    return own.radius_ratios, weights or own.sweep_weights
 
 
 @dataclass(frozen=True)
@@ -214,7 +230,12 @@ def coil_in_limit_args(request, dragon):
 
 
 def max_head_speed_args(request, dragon):
-    """Keyword arguments of ``max_head_speed`` for a MaxHeadSpeed request."""
+    """
+    Keyword arguments of ``max_head_speed`` for a MaxHeadSpeed request.
+
+    The turnaround is the dragon's own shape (``Dragon.shape()``) entering at the requested
+    circle: ``shape``, whatever its number of arcs.
+    """
     if request.t_start == 0.0 and request.t_end == 0.0:
         t_start, t_end = contest.TURNAROUND_WINDOW_S
     else:
@@ -223,11 +244,11 @@ def max_head_speed_args(request, dragon):
     if not t_start < t_end:
         raise ValueError('need t_start < t_end, got [%r, %r]' % (t_start, t_end))
     WINDOW_SPAN.check(t_end - t_start, 't_end - t_start')
-    return {'pitch': TURNAROUND_PITCH.or_default(request.pitch, dragon.turnaround_pitch,
-                                                 label='pitch'),
-            'turnaround_radius': TURNAROUND_RADIUS.or_default(
-                request.turnaround_radius, dragon.turnaround_radius, label='turnaround_radius'),
+    pitch = TURNAROUND_PITCH.or_default(request.pitch, dragon.turnaround_pitch, label='pitch')
+    radius = TURNAROUND_RADIUS.or_default(request.turnaround_radius, dragon.turnaround_radius,
+                                          label='turnaround_radius')
+    return {'pitch': pitch, 'turnaround_radius': radius,
             'speed_limit': SPEED_LIMIT.or_default(request.speed_limit, dragon.speed_limit,
                                                   label='speed_limit'),
-            't_start': t_start, 't_end': t_end, 'radius_ratio': dragon.radius_ratio,
-            'geometry': dragon.geometry}
+            't_start': t_start, 't_end': t_end,
+            'shape': replace(dragon.shape(), entry_radius=radius), 'geometry': dragon.geometry}

@@ -5,6 +5,7 @@ from types import SimpleNamespace
 
 from dragon_kinematics.bench import BenchGeometry
 from dragon_kinematics.dragon import Dragon
+from dragon_kinematics.turnaround_shape import TurnaroundShape
 from dragon_planner.planner_requests import coil_in_limit_args, max_head_speed_args
 from dragon_planner.planner_requests import search_pitch_args, turnaround_args
 import pytest
@@ -48,7 +49,7 @@ def test_defaults_are_the_problem_statement():
                                                 CONTEST)) == {'pitch': 0.55, 'head_speed': 1.0}
     assert _without_geometry(max_head_speed_args(_head_speed(), CONTEST)) == {
         'pitch': 1.7, 'turnaround_radius': 4.5, 'speed_limit': 2.0, 't_start': -100.0,
-        't_end': 100.0, 'radius_ratio': 2.0}
+        't_end': 100.0, 'shape': CONTEST.shape()}
 
 
 def test_defaults_follow_the_graphs_dragon():
@@ -64,8 +65,23 @@ def test_defaults_follow_the_graphs_dragon():
     three = turnaround_args(_turnaround(radius_ratios=[2.0, 3.0]), dragon, 12, 7)
     assert three.radius_ratios == (2.0, 3.0) and three.sweep_weights == (-0.5, -0.5, 1.0)
     args = max_head_speed_args(_head_speed(), dragon)
-    assert (args['pitch'], args['speed_limit'], args['radius_ratio']) == (1.8, 2.5, 1.5)
+    assert (args['pitch'], args['speed_limit'], args['shape']) == (1.8, 2.5, dragon.shape())
+    args = max_head_speed_args(_head_speed(turnaround_radius=4.2), dragon)
+    assert args['shape'] == TurnaroundShape(4.2, (1.5,))
     assert search_pitch_args(_search(), dragon)['turnaround_radius'] == 4.0
+
+
+def test_empty_ratio_fields_take_the_dragons_shape_whatever_its_arcs(monkeypatch):
+    """A request that names no arcs gets ``Dragon.shape()``: no count of two arcs on the way."""
+    three = TurnaroundShape(4.5, (2.0, 3.0), (-1.0, -2.0, 3.0))
+    monkeypatch.setattr(Dragon, 'shape', lambda self: three)
+    request = turnaround_args(_turnaround(), Dragon(), 12, 7)
+    assert (request.radius_ratios, request.sweep_weights) == ((2.0, 3.0), (-1.0, -2.0, 3.0))
+    given = turnaround_args(_turnaround(sweep_weights=[-1.0, -1.0, 2.0]), Dragon(), 12, 7)
+    assert (given.radius_ratios, given.sweep_weights) == ((2.0, 3.0), (-1.0, -1.0, 2.0))
+    two = turnaround_args(_turnaround(radius_ratio=1.5), Dragon(), 12, 7)
+    assert (two.radius_ratios, two.sweep_weights) == ((1.5,), (-1.0, 1.0))
+    assert max_head_speed_args(_head_speed(), Dragon())['shape'] == three
 
 
 def test_given_fields_are_kept():

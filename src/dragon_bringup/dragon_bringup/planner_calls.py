@@ -18,7 +18,9 @@ def planner_requests(config, path):
     Return the planner requests for ``config`` (the pure cores' settings) and ``path``.
 
     ``path``: the job's path of its own (``parade.parade_path``) for first_contact and
-    path_head_speed.
+    path_head_speed. plan_turnaround asks for the arcs of ``config.shape`` (every arc and sweep,
+    whatever their number); max_head_speed's turnaround is the planner's dragon's shape, the
+    same dragon the job's parameters give every node.
     """
     from dragon_msgs.srv import CoilInLimit, FirstContact, MaxHeadSpeed, PathHeadSpeed
     from dragon_msgs.srv import PlanTurnaround, SearchPitch
@@ -28,9 +30,11 @@ def planner_requests(config, path):
                                 tolerance=config.pitch_tolerance,
                                 turnaround_radius=config.turnaround_radius,
                                 method=config.pitch_methods[0])
+    shape = config.shape   # the dragon's own (Dragon.shape()) unless the config names one
     plan = PlanTurnaround.Request(pitch=config.turnaround_pitch,
-                                  turnaround_radius=config.turnaround_radius,
-                                  radius_ratio=config.radius_ratio,
+                                  turnaround_radius=shape.entry_radius,
+                                  radius_ratios=list(shape.radius_ratios),
+                                  sweep_weights=list(shape.sweep_weights),
                                   population=config.ga_population,
                                   generations=config.ga_generations, seed=config.ga_seed)
     t_start, t_end = contest.TURNAROUND_WINDOW_S
@@ -77,7 +81,8 @@ def ga_from_plan(answer):
     """
     Return the planner's PlanTurnaround answer as the report's GA dict (``answers.with_ga``).
 
-    The entry radius is |start of arc 1| (the head leaves the coil-in spiral there).
+    The entry radius is |start of arc 1| (the head leaves the coil-in spiral there);
+    radius_ratio is R1 / R2 (as ``TurnaroundDesign.radius_ratio``), R1 .. Rn every arc's radius.
     """
     ga = {'source': 'planner service', 'total_length': float(answer.total_length),
           'collision_free': bool(answer.collision_free),
@@ -87,5 +92,5 @@ def ga_from_plan(answer):
         ga['entry_radius'] = math.hypot(a1.center.x + a1.radius * math.cos(a1.start_angle),
                                         a1.center.y + a1.radius * math.sin(a1.start_angle))
         ga['radius_ratio'] = a1.radius / a2.radius
-        ga['R1'], ga['R2'] = float(a1.radius), float(a2.radius)
+        ga.update(('R%d' % (i + 1), float(arc.radius)) for i, arc in enumerate(answer.arcs))
     return ga

@@ -14,7 +14,7 @@ Pure: no rclpy (it reads the graph's parameter files and bags' results as plain 
 - ``summary``           summary.md, its sections in order
 - ``answer_table``      its answers beside the paper's figures, and why they differ
 - ``sample_values``     its sample rows of the contest's tables
-- ``shape_text``        its names of a turnaround shape's arcs (R1 .. Rn)
+- ``dragon_text``       a dragon in words: its arcs (R1 .. Rn), its keys not the contest's
 - ``graph_record``      ``GraphRecord``: what the main job's graph adds to it
 - ``markdown_table``    the rows of summary.md's and the paper comparison's tables
 - ``run_folder``        a run folder, and the whole report written into it

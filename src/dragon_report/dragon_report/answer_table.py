@@ -4,15 +4,15 @@ summary.md's table of answers, beside the source paper's printed figures, and wh
 ``answer_rows(answers, contest)`` is the table: one row per answer, with the paper's figure
 (``paper_values``' claims) and a note when ``contest`` (the contest's dragon: the paper's
 figures are for it), empty cells otherwise.  ``why_lines(answers)`` explains each difference
-(the contest's dragon only).  The turnaround's arcs are named from its shape (``shape_text``),
+(the contest's dragon only).  The turnaround's arcs are named from its shape (``dragon_text``),
 so no row counts them.  Units: m, s, m/s.
 """
 
 import math
 
+from .dragon_text import radius_names, relation_text
 from .markdown_table import row
 from .paper_values import claim
-from .shape_text import radius_names, relation_text
 
 __all__ = ['answer_rows', 'why_lines']
 

@@ -170,8 +170,8 @@ def main(argv=None):
     from .report_config import ReportConfig
     config = ReportConfig(dragon=args.dragon, turnaround_shape=args.shape).validate()
     if not args.dragon.is_contest():
-        print("dragon: not the contest's: %s" % ', '.join(
-            '%s %g (contest %g)' % d for d in args.dragon.differences()))
+        from .dragon_text import differences_text
+        print("dragon: not the contest's: %s" % differences_text(args.dragon))
     failed = False
     for q in wanted:
         started = time.monotonic()

@@ -17,10 +17,10 @@ from typing import Optional
 
 from . import paper_markdown
 from .answer_table import answer_rows, why_lines
+from .dragon_text import differences_text, ratios_text
 from .graph_record import graph_lines, GraphRecord
 from .markdown_table import fmt, row
 from .sample_values import sample_lines
-from .shape_text import ratios_text
 
 
 def summary_text(answers, graph: Optional[GraphRecord] = None, run_dir=None) -> str:
@@ -93,7 +93,7 @@ def dragon_lines(dragon):
         return lines + ["This is the contest's dragon (problem A of the 2024 CUMCM)."]
     return lines + ["**This is NOT the contest's dragon**: %s differ from the contest's; the "
                     "source paper's numbers are for the contest's dragon and are not compared "
-                    'here.' % ', '.join('%s %g (contest %g)' % d for d in dragon.differences())]
+                    'here.' % differences_text(dragon)]
 
 
 def _detail_sections(answers):

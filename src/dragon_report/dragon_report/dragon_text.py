@@ -1,10 +1,11 @@
 """
-How the report names a turnaround shape's arcs: R1 .. Rn and how their radii relate.
+A dragon in the report's words: its turnaround's arcs (R1 .. Rn) and its keys not the contest's.
 
 A ``dragon_kinematics.turnaround_shape.TurnaroundShape`` gives the radii of its n arcs
-relative to the last one (``radius_ratios``) and their signed sweeps; these functions write
-that for summary.md from the shape itself, so a shape of any number of arcs is named without
-counting them anywhere else.
+relative to the last one (``radius_ratios``) and their signed sweeps; ``radius_names``,
+``ratios_text`` and ``relation_text`` write that from the shape itself, so a shape of any
+number of arcs is named without counting them anywhere else.  ``differences_text`` lists a
+``Dragon``'s keys that differ from the contest's, a key of several numbers as well as one.
 
 >>> from dragon_kinematics.turnaround_shape import TurnaroundShape
 >>> two, three = TurnaroundShape(4.5, (2.0,)), TurnaroundShape(4.5, (2.0, 3.0))
@@ -14,11 +15,14 @@ counting them anywhere else.
 'R1 / R3 = 2, R2 / R3 = 3'
 >>> ratios_text(TurnaroundShape(4.5, (2.0,), (-2.0, 2.0)))
 'R1 / R2 = 2, sweeps -2 : 2'
+>>> from dragon_kinematics.dragon import Dragon
+>>> differences_text(Dragon(radius_ratio=1.5, head_speed=2.0))
+'head_speed 2 (contest 1), radius_ratio 1.5 (contest 2)'
 """
 
 from dragon_kinematics.turnaround_shape import default_sweeps
 
-__all__ = ['radius_names', 'ratios_text', 'relation_text']
+__all__ = ['differences_text', 'radius_names', 'ratios_text', 'relation_text']
 
 
 def radius_names(shape):
@@ -81,3 +85,30 @@ def relation_text(shape):
     names = radius_names(shape)
     return ', '.join('%s = %g %s' % (name, k, names[-1])
                      for name, k in zip(names, shape.radius_ratios))
+
+
+def differences_text(dragon):
+    """
+    Return the dragon's keys that are not the contest's, with both values.
+
+    Parameters
+    ----------
+    dragon : dragon_kinematics.dragon.Dragon
+        The dragon computed for.
+
+    Returns
+    -------
+    str
+        'key value (contest value)' for each differing key, comma-separated ('' for the
+        contest's dragon); a key of several numbers is written '[a, b]'.
+
+    """
+    return ', '.join('%s %s (contest %s)' % (name, _numbers(value), _numbers(default))
+                     for name, value, default in dragon.differences())
+
+
+def _numbers(value):
+    """Write a number as '%g', a sequence of numbers as '[a, b]'."""
+    if isinstance(value, (tuple, list)):
+        return '[%s]' % ', '.join('%g' % v for v in value)
+    return '%g' % value

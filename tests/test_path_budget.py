@@ -180,7 +180,7 @@ def test_a_path_every_50_ms_leaves_the_stream_at_its_rate(ros_node):
 
 
 def test_thirty_get_state_calls_at_once_are_all_answered(ros_node):
-    """rclpy's default service queue keeps 10 requests; the graph's keeps SERVICE_QUEUE."""
+    """Answer every one: rclpy's default service queue keeps 10, the graph's SERVICE_QUEUE."""
     from dragon_msgs.srv import GetState
     node, executor = ros_node
     proc = _kinematics()
@@ -191,6 +191,7 @@ def test_thirty_get_state_calls_at_once_are_all_answered(ros_node):
         assert wait_for(lambda: all(f.done() for f in futures), liveness_s(5.0), executor), \
             '%d of 30 answered' % sum(f.done() for f in futures)
         assert all(f.result().success for f in futures)
-        assert [f.result().states[0].scenario_time for f in futures] == [float(t) for t in range(30)]
+        times = [f.result().states[0].scenario_time for f in futures]
+        assert times == [float(t) for t in range(30)]
     finally:
         proc.stop()

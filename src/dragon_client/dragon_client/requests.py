@@ -18,14 +18,13 @@ checks the ranges itself and answers a refusal naming the field (``DragonError``
 import operator
 
 from dragon_msgs.msg import PathPiece
+from dragon_ros.graph_names import FRAME_ID
 from geometry_msgs.msg import Point, PoseStamped
 from nav_msgs.msg import Path
 import numpy as np
 
 __all__ = ['FRAME_ID', 'path_of', 'piece_of', 'request_of']
 
-#: The frame of the dragon's paths and poses (the kinematics node's default ``frame_id``).
-FRAME_ID = 'dragon'
 _KINDS = {'line': PathPiece.LINE, 'arc': PathPiece.ARC, 'spiral': PathPiece.SPIRAL}
 _POINTS = ('start', 'end', 'center')
 _NUMBERS = ('radius', 'start_angle', 'sweep_angle', 'pitch', 'theta_start', 'theta_end')

@@ -7,10 +7,13 @@ Every number a user can give the graph, in one table: name, unit, default and so
 from dataclasses import dataclass, replace
 import math
 import numbers
+import re
 
 from . import contest
+from .arguments import shown
 
-__all__ = ['Quantity', 'DRAGON', 'DRAGON_BY_NAME', 'COIL_IN_PITCH', 'TURNAROUND_PITCH',
+__all__ = ['check_frame_id', 'FRAME_ID_MAX', 'Quantity', 'DRAGON', 'DRAGON_BY_NAME',
+           'COIL_IN_PITCH', 'TURNAROUND_PITCH',
            'HEAD_SPEED', 'TURNAROUND_RADIUS', 'RADIUS_RATIO', 'SPEED_LIMIT', 'PITCH',
            'SCENARIO_TIME', 'WINDOW_SPAN', 'PITCH_TOLERANCE', 'GA_POPULATION', 'GA_GENERATIONS',
            'PATH_LENGTH', 'ARC_RADIUS', 'SPIRAL_PITCH', 'SPIRAL_THETA']
@@ -156,3 +159,47 @@ ARC_START_ANGLE = Quantity('start_angle', 'rad', 0.0, -10000.0, 10000.0,
 SPIRAL_PITCH = replace(PITCH, description='Pitch of a spiral piece (|pitch|)')
 SPIRAL_THETA = Quantity('theta', 'rad', 0.0, 0.0, 10000.0,
                         'Polar angle at either end of a spiral piece')
+
+
+#: Longest frame name taken (characters): tf2 sets no limit, but every frame name is copied
+#: into every message; 256 is far beyond any name in use.
+FRAME_ID_MAX = 256
+_FRAME_NAME = re.compile(r'[A-Za-z0-9_./-]+')
+
+
+def check_frame_id(frame_id, what='frame_id'):
+    """
+    Raise ValueError unless ``frame_id`` is a frame name.
+
+    A frame name is 1 to FRAME_ID_MAX characters, each a letter, digit, '_', '.', '/' or '-'
+    (what tf2's tools print and parse unquoted).
+
+    Parameters
+    ----------
+    frame_id : str
+        The name checked.
+    what : str
+        What it is, named in the refusal (a parameter, a path's header).
+
+    Raises
+    ------
+    ValueError
+        Empty, longer than FRAME_ID_MAX, or a character outside the set, with the name cut.
+
+    Examples
+    --------
+    >>> check_frame_id('dragon')
+    >>> check_frame_id('')
+    Traceback (most recent call last):
+        ...
+    ValueError: frame_id is empty: name a frame
+
+    """
+    if not isinstance(frame_id, str) or not frame_id:
+        raise ValueError('%s is empty: name a frame' % what)
+    if len(frame_id) > FRAME_ID_MAX:
+        raise ValueError('%s %s is longer than %d characters'
+                         % (what, shown(frame_id), FRAME_ID_MAX))
+    if not _FRAME_NAME.fullmatch(frame_id):
+        raise ValueError("%s %s has characters other than letters, digits and '_./-'"
+                         % (what, shown(frame_id)))

@@ -33,7 +33,7 @@ from dragon_ros import qos_overrides
 from dragon_ros.cdr import encode_dragon_state, encode_pose_array
 from dragon_ros.diagnostics import HARDWARE_ID, rate_status, RateMeter, Updater
 from dragon_ros.discovery_hold import DiscoveryHold, WAIT_MAX_S
-from dragon_ros.graph_names import check_frame_id, FRAME_ID, FRAME_ID_MAX
+from dragon_ros.graph_names import FRAME_ID
 from dragon_ros.introspection import introspect
 from dragon_ros.node_runner import FinishesWork, run
 from dragon_ros.parameters import declare_dragon, ParameterTable, Setting
@@ -51,7 +51,7 @@ from visualization_msgs.msg import MarkerArray
 
 from .chain import ChainError
 from .dragon import Dragon
-from .inputs import DRAGON, SCENARIO_TIME
+from .inputs import check_frame_id, DRAGON, FRAME_ID_MAX, SCENARIO_TIME
 from .path_messages import PathInput
 from .playback import build_scenario, DEFAULT_WINDOW, PATH, Playback, request_scenario
 from .playback import scenario_window

@@ -17,13 +17,10 @@ Pure data, no rclpy.
 """
 
 from dataclasses import dataclass
-import re
 
-from dragon_kinematics.arguments import shown
-
-__all__ = ['ACTIONS', 'Action', 'check_frame_id', 'CLIENT', 'EVENT_SUFFIX', 'FRAME_ID',
-           'FRAME_ID_MAX', 'NAMESPACE', 'NODE_NAMES', 'RECORDED', 'SERVICES', 'Service',
-           'TOPICS', 'Topic', 'event_topics', 'service', 'topic']
+__all__ = ['ACTIONS', 'Action', 'CLIENT', 'EVENT_SUFFIX', 'FRAME_ID', 'NAMESPACE', 'NODE_NAMES',
+           'RECORDED', 'SERVICES', 'Service', 'TOPICS', 'Topic', 'event_topics', 'service',
+           'topic']
 
 NAMESPACE = '/dragon'
 #: The graph's nodes, in the start script's start order (the recorder only with --record, the
@@ -34,10 +31,6 @@ CLIENT = '(your stack)'
 #: The frame of every pose the graph publishes and every path it takes (the kinematics node's
 #: ``frame_id``): the dragon's ground plane, x and y in metres, z up.
 FRAME_ID = 'dragon'
-#: Longest frame name taken (characters): tf2 sets no limit, but every frame name is copied
-#: into every message; 256 is far beyond any name in use.
-FRAME_ID_MAX = 256
-_FRAME_NAME = re.compile(r'[A-Za-z0-9_./-]+')
 
 
 @dataclass(frozen=True)
@@ -132,29 +125,6 @@ ACTIONS = (
 
 #: What the recorder records by default (its ``topics`` parameter).
 RECORDED = ('handle_poses', 'dragon_state', 'contacts', 'planner/plan', 'path')
-
-
-def check_frame_id(frame_id, what='frame_id'):
-    """
-    Raise ValueError unless ``frame_id`` is a frame name.
-
-    A frame name is 1 to FRAME_ID_MAX characters, each a letter, digit, '_', '.', '/' or '-'
-    (what tf2's tools print and parse unquoted).
-
-    >>> check_frame_id('dragon')
-    >>> check_frame_id('')
-    Traceback (most recent call last):
-        ...
-    ValueError: frame_id is empty: name a frame, e.g. 'dragon'
-    """
-    if not isinstance(frame_id, str) or not frame_id:
-        raise ValueError("%s is empty: name a frame, e.g. '%s'" % (what, FRAME_ID))
-    if len(frame_id) > FRAME_ID_MAX:
-        raise ValueError('%s %s is longer than %d characters'
-                         % (what, shown(frame_id), FRAME_ID_MAX))
-    if not _FRAME_NAME.fullmatch(frame_id):
-        raise ValueError("%s %s has characters other than letters, digits and '_./-'"
-                         % (what, shown(frame_id)))
 
 
 def topic(name):

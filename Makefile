@@ -4,6 +4,7 @@
 #   make test-loaded  the same suite while a CPU-bound process keeps one core busy (before each
 #               submission: no verdict may depend on the machine being idle)
 #   make soak   the minutes-long runs (the 60 s load run at full length)
+#   make fuzz   the path fuzz at length (300 paths of up to 10,000 points)
 # Set-up is idempotent: pins are reinstalled only when requirements.txt changes, and only the packages
 # whose files changed are rebuilt.
 
@@ -30,7 +31,7 @@ endif
 # The wheels are their own CMake prefix; colcon and CMake find them through these.
 BUILD_ENV := VIRTUAL_ENV=$(VENV) PATH=$(VENV)/bin:$$PATH AMENT_PREFIX_PATH=$(VENV) CMAKE_PREFIX_PATH=$(VENV)
 
-.PHONY: setup browser run test test-loaded soak bench lint freeze clean distclean help
+.PHONY: setup browser run test test-loaded soak fuzz bench lint freeze clean distclean help
 .DELETE_ON_ERROR:
 
 ENV_CACHE := $(ROOT)/build/dragon_env.bash
@@ -105,6 +106,9 @@ test-loaded: setup  ## the suite with one core kept busy (no verdict may depend 
 	  trap 'kill $$load 2>/dev/null; wait $$load 2>/dev/null' EXIT INT TERM; \
 	  echo "make test-loaded: CPU load pid $$load pinned to core 0"; \
 	  $(MAKE) --no-print-directory test PYTEST_ARGS='$(PYTEST_ARGS)'
+
+fuzz: setup  ## the path fuzz at length: 300 paths of up to 10,000 points against the node
+	@DRAGON_FUZZ=1 $(RUN) python -m pytest -n 0 tests/test_reliability_fuzz.py -k every_path_is_answered $(PYTEST_ARGS)
 
 soak: setup  ## the minutes-long runs (the load run at full length)
 	@DRAGON_SOAK=1 $(RUN) python -m pytest -m 'soak or load' $(PYTEST_ARGS)

@@ -275,6 +275,71 @@ def test_state_table_largest_allowed_request_is_answered_in_time(session, kinema
     assert math.isclose(x[0, 0], HEAD_AT_T0[0], abs_tol=1e-9)
 
 
+# --- kinematics: set_path ----------------------------------------------------------------------
+
+# A path's check is bounded by path_budget_s (the kinematics node's default); an answer may
+# take twice that (the route's own build, the scenario, the transport), as a liveness bound.
+PATH_ANSWER_S = liveness_s(2.0 * 1.5)
+# make fuzz (DRAGON_FUZZ=1) tries paths of up to 10,000 points, and more of them.
+MAX_POINTS = 10000 if os.environ.get('DRAGON_FUZZ') else 600
+PATH_EXAMPLES = 300 if os.environ.get('DRAGON_FUZZ') else 24
+
+
+@st.composite
+def fuzzed_paths(draw):
+    """Draw an (N, 2) polyline: zigzag, spiral, random walk, hairpin, self-crossing or edges."""
+    kind = draw(st.sampled_from(['zigzag', 'spiral', 'walk', 'hairpin', 'crossing', 'edges']))
+    n = draw(st.integers(min_value=2, max_value=MAX_POINTS))
+    rng = np.random.default_rng(draw(st.integers(min_value=0, max_value=2 ** 32 - 1)))
+    i = np.arange(n, dtype=float)
+    if kind == 'zigzag':
+        leg = draw(st.floats(min_value=0.05, max_value=20.0))
+        return np.column_stack((i * leg, (i % 2) * draw(st.floats(0.05, 20.0))))
+    if kind == 'spiral':
+        theta = np.linspace(0.0, draw(st.floats(0.1, 60.0)), n)
+        return np.column_stack(((1.0 + theta) * np.cos(theta), (1.0 + theta) * np.sin(theta)))
+    if kind == 'walk':
+        return np.cumsum(rng.normal(scale=draw(st.floats(0.01, 10.0)), size=(n, 2)), axis=0)
+    if kind == 'hairpin':
+        return np.array([(0.0, 0.0), (30.0, 0.0), (0.0, draw(st.floats(0.0, 5.0)))])
+    if kind == 'crossing':
+        t = np.linspace(0.0, 2.0 * math.pi, max(n, 8))
+        return np.column_stack((20.0 * np.sin(t), 10.0 * np.sin(2.0 * t)))    # a figure eight
+    return np.array(draw(st.lists(st.tuples(st.sampled_from(SPECIAL_FLOATS),
+                                            st.sampled_from(SPECIAL_FLOATS)),
+                                  min_size=2, max_size=6)))
+
+
+@settings(FUZZ, max_examples=PATH_EXAMPLES)
+@example(points=np.array([(float(i), float(i % 2)) for i in range(200)]))   # F1 of #30
+@example(points=np.array([(0.0, 0.0), (5e-324, 0.0)]))                       # F4 of #30
+@example(points=np.column_stack((1e-3 * np.arange(10000.0), np.zeros(10000))))   # 1 mm legs
+@given(points=fuzzed_paths())
+def test_every_path_is_answered_in_its_budget_and_get_state_answers_meanwhile(
+        session, kinematics, points):
+    from dragon_bringup.parade import path_message
+    from dragon_msgs.srv import GetState, SetPath
+    _count('set_path')
+    proc, state_client = kinematics
+    client = getattr(session, 'set_path_client', None)
+    if client is None:
+        client = session.set_path_client = session.node.create_client(
+            SetPath, '/dragon/kinematics/set_path')
+        assert client.wait_for_service(timeout_sec=liveness_s(0.3)), proc.output()
+    started = time.monotonic()
+    future = client.call_async(SetPath.Request(path=path_message(points)))
+    state, elapsed = session.call(state_client, GetState.Request(times=[0.0]), GET_STATE_BOUND_S)
+    assert state is not None and state.success, 'get_state waited on a path (%.3g s)' % elapsed
+    session.executor.spin_until_future_complete(
+        future, timeout_sec=max(PATH_ANSWER_S - (time.monotonic() - started), 0.0))
+    assert future.done(), 'no answer to set_path within %g s (%d points)' % (
+        PATH_ANSWER_S, len(points))
+    answer = future.result()
+    assert answer.success or answer.message, answer
+    assert len(answer.message) < 2000, answer.message[:200]
+    assert is_alive(proc), proc.output()
+
+
 def test_get_state_after_fuzz_serves_closed_forms(session, kinematics):
     from geometry_msgs.msg import PoseArray
     proc, client = kinematics

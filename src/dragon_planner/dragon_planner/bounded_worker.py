@@ -11,6 +11,12 @@ next checkpoint, so the service is free again when the caller answers.  A comput
 does not end by then (a loop without a checkpoint) is abandoned on its daemon thread (it never
 keeps the process alive after SIGINT, which a thread pool's joined workers would), and until
 it ends the worker refuses new work as busy instead of piling up threads.
+
+A computation's value comes back to the caller, and the worker is free again:
+
+>>> worker = BoundedWorker('demo')
+>>> worker.run(lambda: 6 * 7, timeout_s=5.0), worker.busy
+(42, False)
 """
 
 import threading
@@ -19,7 +25,7 @@ import time
 from dragon_kinematics.interrupt import Interrupted, stop_when, StopToken
 
 __all__ = ['BoundedWorker', 'describe_failure', 'WorkerBusy', 'WorkerStopped', 'WorkerTimeout',
-           'deadline_after', 'STOP_GRACE_S']
+           'STOP_GRACE_S']
 
 #: Seconds between two looks at ``running()`` while waiting.
 POLL_S = 0.1
@@ -168,12 +174,3 @@ def describe_failure(error):
     if isinstance(error, (ValueError, WorkerTimeout, Interrupted)):
         return str(error) or type(error).__name__, True
     return 'internal error: %s: %s' % (type(error).__name__, error), False
-
-
-def deadline_after(seconds):
-    """Return a predicate (no arguments) that turns true ``seconds`` (s) from now."""
-    deadline = time.monotonic() + seconds
-
-    def past():
-        return time.monotonic() > deadline
-    return past

@@ -36,7 +36,7 @@ from dragon_collision.contact_search import coil_in_limit, first_contact_on_rout
 from dragon_kinematics.dragon import Dragon
 from dragon_kinematics.inputs import DRAGON, GA_GENERATIONS, GA_POPULATION, HEAD_SPEED
 from dragon_kinematics.inputs import SPEED_LIMIT
-from dragon_kinematics.interrupt import Interrupted, stop_when
+from dragon_kinematics.interrupt import deadline_after, Interrupted, stop_when
 from dragon_kinematics.request_budget import Budget, check, measure_throughput
 from dragon_kinematics.route_request import route_from_request
 from dragon_kinematics.scenarios import route_scenario
@@ -58,7 +58,7 @@ from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
 
 from . import budgets
-from .bounded_worker import BoundedWorker, deadline_after, describe_failure, STOP_GRACE_S
+from .bounded_worker import BoundedWorker, describe_failure, STOP_GRACE_S
 from .bounded_worker import WorkerTimeout
 from .design_cache import DesignCache
 from .head_speed import max_head_speed, max_head_speed_on_route
@@ -124,7 +124,10 @@ class PlannerNode(Node, StopsWork):
         self._action = ActionServer(
             self, OptimizeTurnaround, '~/plan_turnaround_action', self._execute_action,
             goal_callback=self._on_goal, cancel_callback=lambda _: CancelResponse.ACCEPT,
-            callback_group=MutuallyExclusiveCallbackGroup())
+            callback_group=MutuallyExclusiveCallbackGroup(),
+            goal_service_qos_profile=qos_overrides.service_profile(),
+            result_service_qos_profile=qos_overrides.service_profile(),
+            cancel_service_qos_profile=qos_overrides.service_profile())
         self._startup_timer = self.create_timer(0.0, self._publish_contest_plan,
                                                 callback_group=MutuallyExclusiveCallbackGroup())
         self.get_logger().info('planner ready (request time bound %g s, memory budget %d MiB, '
@@ -203,7 +206,8 @@ class PlannerNode(Node, StopsWork):
             answer.success = True
             return answer
         return self.create_service(srv_type, '~/' + name, callback,
-                                   callback_group=MutuallyExclusiveCallbackGroup())
+                                   callback_group=MutuallyExclusiveCallbackGroup(),
+                                   qos_profile=qos_overrides.service_profile())
 
     def _stamp(self):
         return self.get_clock().now().to_msg()

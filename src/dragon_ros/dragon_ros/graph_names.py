@@ -18,8 +18,9 @@ Pure data, no rclpy.
 
 from dataclasses import dataclass
 
-__all__ = ['ACTIONS', 'Action', 'CLIENT', 'EVENT_SUFFIX', 'NAMESPACE', 'NODE_NAMES', 'RECORDED',
-           'SERVICES', 'Service', 'TOPICS', 'Topic', 'event_topics', 'service', 'topic']
+__all__ = ['ACTIONS', 'Action', 'CLIENT', 'EVENT_SUFFIX', 'FRAME_ID', 'NAMESPACE', 'NODE_NAMES',
+           'RECORDED', 'SERVICES', 'Service', 'TOPICS', 'Topic', 'event_topics', 'service',
+           'topic']
 
 NAMESPACE = '/dragon'
 #: The graph's nodes, in the start script's start order (the recorder only with --record, the
@@ -27,6 +28,9 @@ NAMESPACE = '/dragon'
 NODE_NAMES = ('kinematics', 'collision', 'planner', 'recorder', 'viewer')
 #: The publisher of a topic that comes from outside the graph (a client's stack).
 CLIENT = '(your stack)'
+#: The frame of every pose the graph publishes and every path it takes (the kinematics node's
+#: ``frame_id``): the dragon's ground plane, x and y in metres, z up.
+FRAME_ID = 'dragon'
 
 
 @dataclass(frozen=True)

@@ -48,6 +48,7 @@ import time
 import baseline_tree
 from core_workloads import WORKLOADS
 import numpy as np
+from yardsticks import idle_cpus
 
 BASELINE = os.environ.get('DRAGON_BASELINE', '5aba929')
 LIMIT = 1.05
@@ -68,28 +69,6 @@ WORKER = str(baseline_tree.ROOT / 'benchmarks' / 'core_workloads.py')
 def answer_lines(text):
     """Return the printed answer lines, without the timing line ('    0.27 s; wrote ...')."""
     return [line for line in text.splitlines() if not line.startswith('    ')]
-
-
-def idle_cpus(interval_s=1.0):
-    """
-    Return {CPU: idle share over ``interval_s``} of the CPUs this process may use, idlest first.
-
-    Every timed process of both trees runs on the idlest: a process kept on a core that another
-    process shares spends CPU time refilling the caches the other evicted (a busy loop beside
-    it inflated a 12 s call's CPU time by 17 % here), so two trees left to the scheduler could
-    each stay on another core for a whole run and differ by that alone.
-    """
-    def idle():
-        with open('/proc/stat') as f:
-            rows = [line.split() for line in f if line.startswith('cpu') and line[3] != ' ']
-        return {int(row[0][3:]): (int(row[4]) + int(row[5]), sum(map(int, row[1:9])))
-                for row in rows}
-    before = idle()
-    time.sleep(interval_s)
-    after = idle()
-    share = {cpu: (after[cpu][0] - before[cpu][0]) / max(after[cpu][1] - before[cpu][1], 1)
-             for cpu in os.sched_getaffinity(0) if cpu in after}
-    return dict(sorted(share.items(), key=lambda item: -item[1]))
 
 
 def on_cpu(cpu):

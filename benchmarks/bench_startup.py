@@ -14,18 +14,24 @@ Ours: ``scripts/ros2_run dragon_report dragon_answer qN --out TMP --overwrite`` 
 command; contest files into a temporary folder), start to exit, the whole command: bash,
 environment, imports, the answer, its contest files.  ``ROUNDS`` interleaved rounds, each
 command once per round (order rotated), best of the rounds: the machine is shared, the least
-disturbed run is the one that measures the code.  Judged in CPU time (the process and its
-children, user and system; the writer's in this process likewise), wall time printed beside
-it: under other sessions' load 10 the wall ratio of q2 came out 2.99 in one run (2.1 in
-others; the other processes' time slices lengthen a 0.5 s question more than a 0.18 s
-import), its CPU ratio 2.06-2.12 at load 10-13.  A question that waits instead of working
-would show in the wall ratio only.
-Target: (question - its writer) / numpy import <= ``TARGET`` (3.0) for each.  Measured: here
-1.6-2.65 (docs/performance.md, idle and with one core loaded; numpy's import moves more with
-the load than a question does), on the issue's faster machine 1.8-2.1, on a 2x slower one q5
-(no workbook) 2.53, so 3.0 holds on all three with 13 % to spare; it catches our part of a
-question (imports, the answer, the CSVs: 0.6-1.6 numpy imports) 25 % slower at its highest
-ratio, and a heavy library imported at start again (scipy: +2 numpy imports) anywhere.
+disturbed run is the one that measures the code.
+
+Judged in CPU time (the process and its children, user and system, ``os.wait4``; the writer's
+in this process likewise), the wall time printed beside it, every process on the CPU that was
+idlest at the start (``yardsticks.idle_cpus``).  In wall time, under other sessions' load 10,
+q2 came out 2.99 in one run and 2.1 in others (time slices of other processes lengthen a
+0.5 s question more than a 0.18 s import); in CPU time with two CPUs, numpy's BLAS threads
+spun on the second one when it was idle and the import's CPU time moved from 0.16 s to
+0.27 s with the load.  On one CPU numpy starts no BLAS threads: the import costs 0.09-0.11 s
+and every question as much less, so the ratios are higher than the wall ratios of two CPUs
+(q2 2.1 before).  A question that waits instead of working would show in the wall ratio
+only.
+Target: (question - its writer) / numpy import <= ``TARGET`` (3.0) for each.  Measured so:
+q1 2.2-2.3, q2 2.5-2.6, q4 2.2-2.3, q5 2.2-2.5 here at load 2.5-3.4 (docs/performance.md);
+before, in wall time with two CPUs, 1.6-2.65 here idle and with one core loaded, 1.8-2.1 on
+the issue's faster machine, q5 2.53 on a 2x slower one.  3.0 catches our part of a question
+(imports, the answer, the CSVs: 1.2-1.6 numpy imports) 25-65 % slower (q2 the tightest),
+and a heavy library imported at start again (scipy: +2 numpy imports) anywhere.
 
 Each answer printed must be the one the tests hold to independent values (tests/
 test_dragon_answer.py: mpmath head position, mpmath coil-in limit, closed-form S-curve length,
@@ -46,6 +52,7 @@ import time
 
 from test_dragon_answer import (  # the tests' references, one source (tests/ on PYTHONPATH)
     COIL_IN_LIMIT_S, head_at, MAX_HEAD_SPEED_M_S, s_curve_length)
+from yardsticks import idle_cpus
 
 ROOT = Path(__file__).resolve().parents[1]
 TARGET = 3.0
@@ -135,6 +142,11 @@ def writer_s(entries, folder):
 
 
 def main():
+    idle = idle_cpus()
+    cpu = next(iter(idle))
+    os.sched_setaffinity(0, {cpu})     # this process, the writer's yardstick and every command
+    print('every timed process on CPU %d, the idlest of the last second (idle: %s)'
+          % (cpu, ', '.join('CPU %d %.0f %%' % (c, 100 * v) for c, v in idle.items())))
     with tempfile.TemporaryDirectory() as out:
         commands = {'numpy': [VENV_PYTHON, '-c', 'import numpy']}
         commands.update({q: [ROS2_RUN, 'dragon_report', 'dragon_answer', q, '--out', out,

@@ -20,7 +20,8 @@ asked for: on a shared machine another process's time slices would otherwise cou
 
 For the nodes' streams, ``affordable_rate_hz(node_frame_s())`` is the rate this machine can
 afford to request: a fixed share of a core for the node's own frame work, measured here.
-``free_domain()`` reserves the ROS domain of a benchmark's graph.
+``free_domain()`` reserves the ROS domain of a benchmark's graph; ``idle_cpus()`` finds the CPU
+a benchmark's timed processes are best kept on.
 """
 
 import contextlib
@@ -30,8 +31,8 @@ import time
 
 import numpy as np
 
-__all__ = ['affordable_rate_hz', 'best_of', 'free_domain', 'interleaved_best', 'node_frame_s',
-           'numpy_bulk', 'numpy_small', 'STREAM_CAP_HZ']
+__all__ = ['affordable_rate_hz', 'best_of', 'free_domain', 'idle_cpus', 'interleaved_best',
+           'node_frame_s', 'numpy_bulk', 'numpy_small', 'STREAM_CAP_HZ']
 
 _RNG = np.random.default_rng(20240906)
 _SMALL = _RNG.uniform(-1.0, 1.0, (2, 224))
@@ -168,3 +169,27 @@ def free_domain():
         return (first - 1 + next(tried)) % 100 + 1
     with domain_coordinator.domain_id(selector) as domain:
         yield domain
+
+
+def idle_cpus(interval_s=1.0):
+    """
+    Return {CPU: idle share over ``interval_s``} of the CPUs this process may use, idlest first.
+
+    The benchmarks that time whole processes keep them all on the idlest: a process kept on a
+    core that another process shares spends CPU time refilling the caches the other evicted (a
+    busy loop beside it inflated a 12 s call's CPU time by 17 % here), so two processes left to
+    the scheduler could each stay on another core for a whole run and differ by that alone
+    (``bench_baseline``); and on one CPU numpy's BLAS starts no threads that spin on the other
+    (``bench_startup``).
+    """
+    def idle():
+        with open('/proc/stat') as f:
+            rows = [line.split() for line in f if line.startswith('cpu') and line[3] != ' ']
+        return {int(row[0][3:]): (int(row[4]) + int(row[5]), sum(map(int, row[1:9])))
+                for row in rows}
+    before = idle()
+    time.sleep(interval_s)
+    after = idle()
+    share = {cpu: (after[cpu][0] - before[cpu][0]) / max(after[cpu][1] - before[cpu][1], 1)
+             for cpu in os.sched_getaffinity(0) if cpu in after}
+    return dict(sorted(share.items(), key=lambda item: -item[1]))

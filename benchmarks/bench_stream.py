@@ -7,27 +7,31 @@ requested ``publish_rate_hz`` and subscribes from this process, raw (no deserial
 per second and the p99 of the gaps between arrivals.
 
 The rate requested is one this machine can afford now: ``yardsticks.affordable_rate_hz`` of the
-node's own frame work measured in this process first (the chain at the next time, the yaws,
-both messages serialized; the median of seven blocks of frames ``FRAME_SPACING_S`` (0.25 s)
-apart: 0.4-0.9 ms here, more while other processes share the machine), i.e. 6 % of a core for
-that work, at most 200 Hz (the product's need): 65-160 Hz here, 55 Hz on a machine twice as
-slow.
+node's own frame work measured in this process first (``yardsticks.NodeFrameWork``: the chain
+at the next time, the yaws, both messages serialized; the median wall time of seven blocks of
+frames ``FRAME_SPACING_S`` (0.25 s) apart: 0.4-1.2 ms here, more while other processes share
+the machine), i.e. 6 % of a core for that work, at most 200 Hz (the product's need): 50-160
+Hz here, 55 Hz on a machine twice as slow.  While the node streams, this process does the
+same work again, ``BLOCK_FRAMES`` (10) frames every ``BLOCK_EVERY_S`` (0.5 s), timed in this
+thread's CPU time: the window's yardstick, what a frame's work cost on this machine then
+(other processes' time slices do not count in it; a slower machine does: the node's CPU per
+frame and the work's both doubled for some seconds here, now and then).
 Targets (exit status 1 on a miss), all shares of what was requested:
-* handle_poses and dragon_state received at >= ``TARGET_SHARE`` (95 %) of the rate, and the
-  markers at >= ``MARKER_SHARE`` (90 %) of what the node's 0.1 s marker period allows at
-  that rate (a marker goes with the first frame at least 0.1 s after the last);
+* handle_poses and dragon_state received at >= ``TARGET_SHARE`` (95 %) of the rate (of the
+  rate the window's yardstick affords if that is lower: the machine ran slower meanwhile),
+  and the markers at >= ``MARKER_SHARE`` (90 %) of what the node's 0.1 s marker period
+  allows at that rate (a marker goes with the first frame at least 0.1 s after the last);
 * asked for ``OVERLOAD`` (2) x the rate, the node still sends >= ``TARGET_SHARE`` of the rate
   (asked for more than it can do, it must not fall below what it could);
 * the node's CPU time per frame (``/proc``, at the rate) <= ``CPU_FRAMES`` (12) x the
-  in-process frame work: the whole frame in the node (the work and its ROS side: executor,
-  timer, DDS) costs 5-7x the work here; the target catches it some 70 % dearer (e.g. messages
-  built as rosidl objects again, several times the work alone).
+  window's yardstick: the whole frame in the node (the work and its ROS side: executor,
+  timer, DDS) costs 5-8x the work here; the target catches it some 60 % dearer (e.g.
+  messages built as rosidl objects again, several times the work alone).
 A missed rate at an affordable request means frames lost in the node (its timer skips periods
 it is late for), which a 30 % dearer ROS side makes likely on a loaded core.  A window at the
 affordable rate that misses is measured again, a fresh node at a rate measured afresh, up to
 ``ATTEMPTS`` (3) windows, each printed: a stretch of another session's load does not come back
-in every window (here one window in three missed, at 50-95 % of the rate, while the node's
-CPU per frame doubled or the request came from a lucky moment), frames the node loses do.
+in every window, frames the node loses do.
 Run: make bench (tests/ on PYTHONPATH), or
 PYTHONPATH=tests scripts/ros_env.sh python benchmarks/bench_stream.py [--seconds 8]
 """
@@ -41,7 +45,7 @@ import time
 from dragon_bringup.processes import keep_discovery_local
 from graph_helpers import RosProcess    # tests/: on PYTHONPATH (the Makefile's bench target)
 import numpy as np
-from yardsticks import affordable_rate_hz, free_domain, node_frame_s
+from yardsticks import affordable_rate_hz, free_domain, NodeFrameWork
 
 keep_discovery_local()  # this process observes the nodes with their discovery range
 
@@ -54,13 +58,24 @@ CPU_FRAMES = 12.0
 ATTEMPTS = 3
 #: The frame work's blocks are taken this far apart (s), over about 1.5 s.
 FRAME_SPACING_S = 0.25
+#: While the node streams, a block of the frame work here this often (s): ``measure``.
+BLOCK_EVERY_S = 0.5
+#: Frames of such a block: a few ms in which this process reads nothing (the gaps printed).
+BLOCK_FRAMES = 10
 # The kinematics node's marker period (s): a marker array with the first frame this long after
 # the last one.
 MARKER_PERIOD_S = 0.1
 
 
-def measure(context, rate_hz, seconds):
-    """Start the node at ``rate_hz``, receive ``seconds``: ({topic: arrivals s}, node CPU s)."""
+def measure(context, rate_hz, seconds, work):
+    """
+    Start the node at ``rate_hz``, receive ``seconds``: ({topic: s}, node CPU s, frame CPU s).
+
+    Meanwhile ``work`` (``NodeFrameWork``) does a block every ``BLOCK_EVERY_S`` here, timed in
+    this thread's CPU time (other threads' and processes' time slices do not count): the
+    median is what a frame's work cost on this machine during the window (the readers' queues,
+    100 deep, hold what arrives during a block).
+    """
     from dragon_msgs.msg import DragonState
     from geometry_msgs.msg import PoseArray
     import rclpy
@@ -92,15 +107,21 @@ def measure(context, rate_hz, seconds):
         for seen in arrivals.values():
             seen.clear()
         cpu_s = -process_cpu_s(proc.pid)
+        blocks = []
         end = time.monotonic() + seconds
+        next_block = time.monotonic() + 0.5 * BLOCK_EVERY_S
         while time.monotonic() < end:
             executor.spin_once(timeout_sec=0.01)
+            if time.monotonic() >= next_block:
+                blocks.append(work.block(time.thread_time, BLOCK_FRAMES))
+                next_block += BLOCK_EVERY_S
         cpu_s += process_cpu_s(proc.pid)
     finally:
         proc.stop()
         executor.shutdown()
         node.destroy_node()
-    return {topic: np.array(seen) for topic, seen in arrivals.items()}, cpu_s
+    return ({topic: np.array(seen) for topic, seen in arrivals.items()}, cpu_s,
+            float(np.median(blocks)) if blocks else math.nan)
 
 
 def process_cpu_s(pid):
@@ -122,19 +143,28 @@ def marker_rate_hz(rate_hz):
     return rate_hz / (math.floor(MARKER_PERIOD_S * rate_hz) + 1)
 
 
-def judge(rate_hz, requested_hz, received, cpu_s, frame_s):
-    """Print one run's topics against their targets; return the targets missed."""
+def judge(rate_hz, requested_hz, received, cpu_s, frame_cpu_s):
+    """
+    Print one window's topics against their targets; return the targets missed.
+
+    ``rate_hz`` the rate asked of the node, ``requested_hz`` the affordable rate asked before
+    (``main``), ``frame_cpu_s`` the frame work's CPU time here during the window (``measure``):
+    when the machine ran slower meanwhile, the rate judged against is what that affords.
+    """
+    afforded = min(requested_hz, affordable_rate_hz(frame_cpu_s))
+    print('  the frame work here meanwhile %.3f ms CPU: %.0f Hz affordable, judged against %.0f '
+          'Hz' % (1e3 * frame_cpu_s, affordable_rate_hz(frame_cpu_s), afforded))
     missed = []
     for topic, seen in received.items():
         rate, gap = summary(seen)
         markers = topic.endswith('markers')
         if rate_hz == requested_hz:
-            wanted = marker_rate_hz(rate_hz) if markers else rate_hz
+            wanted = marker_rate_hz(afforded) if markers else afforded
             share = MARKER_SHARE if markers else TARGET_SHARE
         elif markers:
             wanted, share = None, None           # not judged when overloaded
         else:
-            wanted, share = requested_hz, TARGET_SHARE
+            wanted, share = afforded, TARGET_SHARE
         ok = share is None or rate >= share * wanted
         if not ok:
             missed.append('%s at %.0f Hz' % (topic, rate_hz))
@@ -146,7 +176,7 @@ def judge(rate_hz, requested_hz, received, cpu_s, frame_s):
               flush=True)
     if rate_hz == requested_hz:
         frames = max(received['handle_poses'].size, 1)
-        per_frame = cpu_s / frames / frame_s
+        per_frame = cpu_s / frames / frame_cpu_s
         ok = per_frame <= CPU_FRAMES
         print('  node CPU %.0f %% of a core, %.2f ms a frame = %.1f x the frame work (target <= '
               '%g) %s' % (100 * cpu_s / max(np.ptp(received['handle_poses']), 1e-9),
@@ -169,22 +199,24 @@ def main():
         rclpy.init(context=context, domain_id=domain)
         try:
             print('kinematics node -> raw readers of every topic in another process')
+            work = NodeFrameWork()
             for attempt in range(1, ATTEMPTS + 1):
-                frame_s = node_frame_s(spacing_s=FRAME_SPACING_S)
+                frame_s = work.median(spacing_s=FRAME_SPACING_S)
                 requested = affordable_rate_hz(frame_s)
                 print("window %d: the node's frame work in this process %.3f ms: requested "
                       '%.0f Hz (%.1f %% of a core on it)'
                       % (attempt, 1e3 * frame_s, requested, 100 * requested * frame_s))
-                received, cpu_s = measure(context, requested, args.seconds)
-                missed = judge(requested, requested, received, cpu_s, frame_s)
+                received, cpu_s, window_s = measure(context, requested, args.seconds, work)
+                missed = judge(requested, requested, received, cpu_s, window_s)
                 if not missed:
                     break
                 if attempt < ATTEMPTS:
                     print('  missed in this window: measured again, at the rate the machine '
                           'affords then')
             print('asked for %g x the rate of the last window' % OVERLOAD)
-            received, cpu_s = measure(context, OVERLOAD * requested, args.seconds)
-            missed += judge(OVERLOAD * requested, requested, received, cpu_s, frame_s)
+            received, cpu_s, window_s = measure(context, OVERLOAD * requested, args.seconds,
+                                                work)
+            missed += judge(OVERLOAD * requested, requested, received, cpu_s, window_s)
         finally:
             rclpy.try_shutdown(context=context)
     if missed:

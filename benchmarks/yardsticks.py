@@ -32,7 +32,7 @@ import time
 import numpy as np
 
 __all__ = ['affordable_rate_hz', 'best_of', 'free_domain', 'idle_cpus', 'interleaved_best',
-           'node_frame_s', 'numpy_bulk', 'numpy_small', 'STREAM_CAP_HZ']
+           'node_frame_s', 'NodeFrameWork', 'numpy_bulk', 'numpy_small', 'STREAM_CAP_HZ']
 
 _RNG = np.random.default_rng(20240906)
 _SMALL = _RNG.uniform(-1.0, 1.0, (2, 224))
@@ -107,44 +107,65 @@ STREAM_CAP_HZ = 200.0
 STREAM_FRAME_SHARE = 0.06
 
 
+class NodeFrameWork:
+    """
+    The kinematics node's own work on one frame, done in this process.
+
+    A frame: the coil-in chain at the next time (``Scenario.state``), the handle yaws, and both
+    messages serialized as the node publishes them (``dragon_ros.cdr``); with ``check`` also
+    the collision node's ``check_frame`` of it.  ``block(clock)`` places ``frames`` frames at
+    advancing times (as the node does) and returns their mean time, a sustained cost.
+    """
+
+    def __init__(self, check=False, frames=30):
+        from dragon_collision.frame_check import check_frame
+        from dragon_kinematics.scenarios import coil_in
+        from dragon_ros.cdr import encode_dragon_state, encode_pose_array
+        from dragon_ros.state_messages import handle_yaw
+        scenario = coil_in()
+
+        def frame(t):
+            state = scenario.state(np.array([t]))
+            positions = state.positions[:, 0, :]
+            yaw = handle_yaw(positions)
+            encode_dragon_state(0, 0, 'map', t, positions, yaw, state.velocities[:, 0, :],
+                                state.speeds[:, 0], state.segments[:, 0])
+            encode_pose_array(0, 0, 'map', positions, yaw)
+            if check:
+                check_frame(positions, scenario.geometry)
+
+        self._frame, self.frames, self._next = frame, frames, 0
+        frame(0.0)
+
+    def block(self, clock=time.perf_counter, frames=None):
+        """Return the mean time (s, by ``clock``) of the next ``frames`` (default: ``frames``)."""
+        frames = self.frames if frames is None else frames
+        started = clock()
+        for _ in range(frames):
+            self._frame(0.1 * (self._next % 3000))      # within the coil-in's 300 s
+            self._next += 1
+        return (clock() - started) / frames
+
+    def median(self, blocks=7, spacing_s=0.0):
+        """Return the median wall time (s) a frame of ``blocks`` blocks, ``spacing_s`` apart."""
+        means = []
+        for block in range(blocks):
+            if block:
+                time.sleep(spacing_s)
+            means.append(self.block())
+        return float(np.median(means))
+
+
 def node_frame_s(check=False, frames=30, blocks=7, spacing_s=0.0):
     """
     Return the in-process cost (s) of one frame of the kinematics node's work, now.
 
-    A frame: the coil-in chain at the next time (``Scenario.state``), the handle yaws, and both
-    messages serialized as the node publishes them (``dragon_ros.cdr``); with ``check`` also
-    the collision node's ``check_frame`` of it.  Each block places ``frames`` frames at
-    advancing times (as the node does), its mean is a sustained cost; the median of the blocks
-    is returned, the cost under the machine's load of the moment (what the node will meet).
+    ``NodeFrameWork(check, frames).median(blocks, spacing_s)``: the median of the blocks' wall
+    times, the cost under the machine's load of the moment (what the node will meet).
     ``spacing_s``: a pause between blocks, so that they sample more than one moment (seven
     consecutive blocks gave 0.36-0.93 ms a frame here from one second to the next).
     """
-    from dragon_collision.frame_check import check_frame
-    from dragon_kinematics.scenarios import coil_in
-    from dragon_ros.cdr import encode_dragon_state, encode_pose_array
-    from dragon_ros.state_messages import handle_yaw
-    scenario = coil_in()
-
-    def frame(t):
-        state = scenario.state(np.array([t]))
-        positions = state.positions[:, 0, :]
-        yaw = handle_yaw(positions)
-        encode_dragon_state(0, 0, 'map', t, positions, yaw, state.velocities[:, 0, :],
-                            state.speeds[:, 0], state.segments[:, 0])
-        encode_pose_array(0, 0, 'map', positions, yaw)
-        if check:
-            check_frame(positions, scenario.geometry)
-
-    frame(0.0)
-    means = []
-    for block in range(blocks):
-        if block:
-            time.sleep(spacing_s)
-        started = time.perf_counter()
-        for k in range(frames):
-            frame(0.1 * (block * frames + k))
-        means.append((time.perf_counter() - started) / frames)
-    return float(np.median(means))
+    return NodeFrameWork(check, frames).median(blocks, spacing_s)
 
 
 def affordable_rate_hz(frame_s):

@@ -13,13 +13,13 @@ run (exit status 1 on a miss; absolute times printed for information only):
     ``LATENCY_PERIODS`` (4) frame periods at the requested rate (0.9-1.7 here): catches the
     collision node falling behind the stream, whose queue then grows by a frame a period (the
     issue's goal p99 <= 10 ms printed);
-  * each default planner service call, round trip from this process, against the same core
-    computation in this process (wall clock as the round trip), in turn, best of
-    ``SERVICE_ROUNDS`` (4) rounds of each: <= ``SERVICE_RATIO`` (1.75) x the core (0.8-1.46
-    here; transport and the node's executor are tens of ms of a 0.1 s call on a loaded
-    machine): catches a service doing the work twice; and plan_turnaround, which the node
-    answers from the verdict it keeps, <= ``CACHED_RATIO`` (0.5) x the core (0.01 here):
-    catches the verdict no longer kept.
+  * each default planner service call, round trip from this process once the node has latched
+    its start-up plan, against the same core computation in this process (wall clock as the
+    round trip), in turn, best of ``SERVICE_ROUNDS`` (4) rounds of each: <= ``SERVICE_RATIO``
+    (1.75) x the core (0.97-1.3 here; transport and the node's executor are tens of ms of a
+    0.1 s call on a loaded machine): catches a service doing the work twice; and
+    plan_turnaround, which the node answers from the verdict it keeps, <= ``CACHED_RATIO``
+    (0.5) x the core (0.01 here): catches the verdict no longer kept.
 Run: make bench, or scripts/ros_env.sh python benchmarks/bench_graph.py [--seconds 8]
 """
 
@@ -125,20 +125,33 @@ def measure_services(context, calls, repeat=SERVICE_ROUNDS):
     """
     Time each default planner service call and its core: {name: (round trip s, core s, ok)}.
 
-    A round: one call from this process to the node (wall clock, round trip), then the same
-    core call here (wall clock too); ``repeat`` rounds, the best of each.  In turn, round after
+    Once the node has latched its start-up plan, a round: one call from this process to the
+    node (wall clock, round trip), then the same core call here (wall clock too); ``repeat``
+    rounds, the best of each.  In turn, round after
     round, so that a slower stretch of the shared machine costs both alike (timed one after
     the other, a 0.09 s core here against a round trip taken under more load came out 2.8x).
     """
+    from dragon_msgs.msg import TurnaroundPlan
     from dragon_msgs.srv import CoilInLimit, MaxHeadSpeed, PlanTurnaround, SearchPitch
+    from dragon_ros.qos_overrides import publisher_profile
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
     node = rclpy.create_node('bench_client', context=context)
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(node)
+    plans = []
+    node.create_subscription(TurnaroundPlan, '/bench/planner/plan', plans.append,
+                             publisher_profile('planner/plan'), raw=True)
     procs = [start('dragon_planner', 'planner_node')]
     results = {}
     try:
+        # The node checks the dragon's S-curve at start and then latches its plan: a call timed
+        # meanwhile shares the interpreter with that check (0.24 s for a 0.09 s coil_in_limit).
+        deadline = time.monotonic() + 120.0
+        while not plans:
+            executor.spin_once(timeout_sec=0.05)
+            if time.monotonic() > deadline:
+                raise RuntimeError('the planner latched no plan within 120 s')
         for name, srv in (('search_pitch', SearchPitch), ('coil_in_limit', CoilInLimit),
                           ('max_head_speed', MaxHeadSpeed),
                           ('plan_turnaround', PlanTurnaround)):

@@ -1,7 +1,7 @@
 """
 What each planner request will cost, from its checked arguments, before it runs (no rclpy here).
 
-Each function takes the keyword arguments ``planner_requests`` made of a request and returns a
+Each function takes the checked request ``planner_requests`` made of a request and returns a
 ``dragon_kinematics.request_budget.Estimate``: its work in handle placements (one handle placed
 at one time, the unit the node's measured throughput converts to seconds) and its peak memory
 in bytes.  ``request_budget.check`` compares it with the node's budget (``request_timeout_s``
@@ -39,14 +39,13 @@ import math
 
 from dragon_collision.contact_search import COARSE_TRAVEL
 from dragon_kinematics import contest, spiral
-from dragon_kinematics.bench import BenchGeometry
 from dragon_kinematics.request_budget import Estimate, PLACEMENT_BYTES
 from dragon_kinematics.route_request import followability_estimate
 from dragon_kinematics.turnaround_shape import TurnaroundShape
 
 from .head_speed import GRID_CHUNK, GRID_STEP_M, MAX_GRID
 from .line_search import RESPHI
-from .pitch_search import coil_in_duration, TAIL_WINDOW, THETA0
+from .pitch_search import coil_in_duration, TAIL_WINDOW
 from .turnaround_design import design_length, FITNESS_WINDOW
 
 __all__ = ['coil_in_limit_estimate', 'ga_reserve_s', 'max_head_speed_estimate',
@@ -77,31 +76,23 @@ def _handles(geometry):
     return geometry.n_benches + 1
 
 
-def _geometry(args, geometry):
-    """Return the request's benches (its ``geometry``: the graph's dragon), else ``geometry``."""
-    return args.get('geometry', geometry)
-
-
-def max_head_speed_estimate(args, geometry=BenchGeometry()):
+def max_head_speed_estimate(request):
     """
-    Estimate of ``max_head_speed(**args)``: its grid over the widest window (see above).
+    Estimate of ``max_head_speed`` for ``request``: its grid over the widest window (see above).
 
     Parameters
     ----------
-    args : dict
-        The checked request's arguments (``planner_requests.max_head_speed_args``).
-    geometry : BenchGeometry
-        The benches, unless ``args`` holds its own.
+    request : planner_requests.MaxHeadSpeedRequest
+        The checked request.
 
     Returns
     -------
     dragon_kinematics.request_budget.Estimate
 
     """
-    geometry = _geometry(args, geometry)
-    travel = args['speed_limit'] * (args['t_end'] - args['t_start'])
+    travel = request.speed_limit * (request.t_end - request.t_start)
     n_times = max(int(math.ceil(travel / GRID_STEP_M)), 1) + 1
-    h = _handles(geometry)
+    h = _handles(request.geometry)
     return Estimate(
         (n_times + REFINE_FRAMES) * h,
         min(n_times, GRID_CHUNK) * h * PLACEMENT_BYTES + 16.0 * n_times,
@@ -111,26 +102,23 @@ def max_head_speed_estimate(args, geometry=BenchGeometry()):
         'x (t_end - t_start) of head travel)')
 
 
-def coil_in_limit_estimate(args, geometry=BenchGeometry()):
+def coil_in_limit_estimate(request):
     """
-    Estimate of ``coil_in_limit(**args)``: the coarse pass to the spiral centre.
+    Estimate of ``coil_in_limit`` for ``request``: the coarse pass to the spiral centre.
 
     Parameters
     ----------
-    args : dict
-        The checked request's arguments (``planner_requests.coil_in_limit_args``).
-    geometry : BenchGeometry
-        The benches, unless ``args`` holds its own.
+    request : planner_requests.CoilInLimitRequest
+        The checked request.
 
     Returns
     -------
     dragon_kinematics.request_budget.Estimate
 
     """
-    geometry = _geometry(args, geometry)
-    travel = float(spiral.arc_length(args.get('theta0', THETA0), spiral.spiral_b(args['pitch'])))
+    travel = float(spiral.arc_length(request.theta0, spiral.spiral_b(request.pitch)))
     frames = travel / COARSE_TRAVEL + 1.0
-    h = _handles(geometry)
+    h = _handles(request.geometry)
     return Estimate(frames * h * CONTACT_PLACEMENTS, SEARCH_BYTES,
                     'a contact search over %.4g m of coil-in (%d coarse frames x %d handles)'
                     % (travel, frames, h),
@@ -141,6 +129,7 @@ def route_estimate(route, geometry, service):
     """
     Estimate of ``first_contact`` or ``path_head_speed`` (``service``) on ``route`` (see above).
 
+    >>> from dragon_kinematics.bench import BenchGeometry
     >>> from dragon_kinematics.route import Route
     >>> line = Route.from_points([(0.0, 0.0), (1000.0, 0.0)])
     >>> route_estimate(line, BenchGeometry(), 'first_contact').what
@@ -186,30 +175,26 @@ def _evaluations(method, width, tolerance):
     return 2 + math.ceil(math.log(math.log(ratio) + 1.0) / math.log(1.442))
 
 
-def search_pitch_estimate(args, geometry=BenchGeometry()):
+def search_pitch_estimate(request):
     """
-    Estimate of ``search_pitch(**args)``: its evaluations, each at least one coil-in.
+    Estimate of ``search_pitch`` for ``request``: its evaluations, each at least one coil-in.
 
     Parameters
     ----------
-    args : dict
-        The checked request's arguments (``planner_requests.search_pitch_args``).
-    geometry : BenchGeometry
-        The benches, unless ``args`` holds its own.
+    request : planner_requests.SearchPitchRequest
+        The checked request.
 
     Returns
     -------
     dragon_kinematics.request_budget.Estimate
 
     """
-    geometry = _geometry(args, geometry)
-    n = _evaluations(args['method'], args['pitch_max'] - args['pitch_min'], args['tolerance'])
-    duration = coil_in_duration(args['pitch_min'], args['turnaround_radius'],
-                                args.get('theta0', THETA0))
-    if args['method'] != 'illinois':
+    n = _evaluations(request.method, request.pitch_max - request.pitch_min, request.tolerance)
+    duration = coil_in_duration(request.pitch_min, request.turnaround_radius, request.theta0)
+    if request.method != 'illinois':
         duration = min(duration, TAIL_WINDOW)
     frames = duration / COARSE_TRAVEL + 1.0     # head speed 1 m/s: seconds = metres
-    h = _handles(geometry)
+    h = _handles(request.geometry)
     return Estimate(n * frames * h * CONTACT_PLACEMENTS, SEARCH_BYTES,
                     '%d evaluations, each a contact search over at least %.4g s of coil-in x '
                     '%d handles' % (n, duration, h),

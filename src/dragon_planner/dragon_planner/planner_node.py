@@ -34,11 +34,9 @@ import traceback
 
 from dragon_collision.contact_search import coil_in_limit, first_contact_on_route
 from dragon_kinematics.dragon import Dragon
-from dragon_kinematics.inputs import DRAGON, GA_GENERATIONS, GA_POPULATION, HEAD_SPEED
-from dragon_kinematics.inputs import SPEED_LIMIT
+from dragon_kinematics.inputs import DRAGON, GA_GENERATIONS, GA_POPULATION
 from dragon_kinematics.interrupt import deadline_after, Interrupted, stop_when
 from dragon_kinematics.request_budget import Budget, check, measure_throughput
-from dragon_kinematics.route_request import route_from_request
 from dragon_kinematics.scenarios import route_scenario
 from dragon_msgs.action import OptimizeTurnaround
 from dragon_msgs.msg import TurnaroundPlan
@@ -66,8 +64,8 @@ from .pitch_search import search_pitch
 from .planner_messages import dragon_plan_message, fill_coil_in_limit, fill_first_contact
 from .planner_messages import fill_max_head_speed, fill_path_head_speed, fill_plan
 from .planner_messages import fill_search_pitch, plan_message
-from .planner_requests import coil_in_limit_args, max_head_speed_args, search_pitch_args
-from .planner_requests import turnaround_args
+from .planner_requests import coil_in_limit_args, first_contact_args, max_head_speed_args
+from .planner_requests import path_head_speed_args, search_pitch_args, turnaround_args
 from .turnaround_search import plan_turnaround
 
 NAME = 'planner'
@@ -213,10 +211,12 @@ class PlannerNode(Node, StopsWork):
         return self.get_clock().now().to_msg()
 
     def _search_pitch(self, request, response):
-        args = search_pitch_args(request, self._dragon)
-        check('search_pitch', budgets.search_pitch_estimate(args), self._budget())
-        return fill_search_pitch(search_pitch(**args), response, args['method'],
-                                 args['turnaround_radius'])
+        req = search_pitch_args(request, self._dragon)
+        check('search_pitch', budgets.search_pitch_estimate(req), self._budget())
+        result = search_pitch(pitch_min=req.pitch_min, pitch_max=req.pitch_max,
+                              tolerance=req.tolerance, turnaround_radius=req.turnaround_radius,
+                              method=req.method, geometry=req.geometry, theta0=req.theta0)
+        return fill_search_pitch(result, response, req.method, req.turnaround_radius)
 
     def _turnaround_args(self, request):
         """Check a turnaround request or goal; the GA's defaults come from the parameters."""
@@ -233,36 +233,35 @@ class PlannerNode(Node, StopsWork):
         return fill_plan(result, response, args.turnaround_radius)
 
     def _coil_in_limit(self, request, response):
-        args = coil_in_limit_args(request, self._dragon)
-        check('coil_in_limit', budgets.coil_in_limit_estimate(args), self._budget())
-        result = coil_in_limit(**args)
+        req = coil_in_limit_args(request, self._dragon)
+        check('coil_in_limit', budgets.coil_in_limit_estimate(req), self._budget())
+        result = coil_in_limit(pitch=req.pitch, head_speed=req.head_speed, geometry=req.geometry,
+                               theta0=req.theta0)
         return fill_coil_in_limit(result, response, self._params.frame_id, self._stamp())
 
     def _max_head_speed(self, request, response):
-        args = max_head_speed_args(request, self._dragon)
-        check('max_head_speed', budgets.max_head_speed_estimate(args), self._budget())
-        return fill_max_head_speed(max_head_speed(**args), response)
-
-    def _route(self, request, name):
-        """Return the request's path as a Route, its work checked against the budget."""
-        route = route_from_request(request.path, request.pieces)
-        check(name, budgets.route_estimate(route, self._dragon.geometry, name), self._budget())
-        return route
+        req = max_head_speed_args(request, self._dragon)
+        check('max_head_speed', budgets.max_head_speed_estimate(req), self._budget())
+        result = max_head_speed(pitch=req.pitch, turnaround_radius=req.turnaround_radius,
+                                speed_limit=req.speed_limit, t_start=req.t_start,
+                                t_end=req.t_end, geometry=req.geometry, shape=req.shape)
+        return fill_max_head_speed(result, response)
 
     def _first_contact(self, request, response):
-        head_speed = HEAD_SPEED.or_default(request.head_speed, self._dragon.head_speed,
-                                           label='head_speed')
-        route = self._route(request, 'first_contact')
-        scenario = route_scenario(route, head_speed, self._dragon.geometry)
+        req = first_contact_args(request, self._dragon)
+        check('first_contact', budgets.route_estimate(req.route, req.geometry, 'first_contact'),
+              self._budget())
+        scenario = route_scenario(req.route, req.head_speed, req.geometry)
         return fill_first_contact(first_contact_on_route(scenario), response,
                                   scenario.t_default[1])
 
     def _path_head_speed(self, request, response):
-        limit = SPEED_LIMIT.or_default(request.speed_limit, self._dragon.speed_limit,
-                                       label='speed_limit')
-        route = self._route(request, 'path_head_speed')
-        return fill_path_head_speed(max_head_speed_on_route(route, limit, self._dragon.geometry),
-                                    response, limit)
+        req = path_head_speed_args(request, self._dragon)
+        check('path_head_speed', budgets.route_estimate(req.route, req.geometry,
+                                                        'path_head_speed'), self._budget())
+        result = max_head_speed_on_route(req.route, speed_limit=req.speed_limit,
+                                         geometry=req.geometry)
+        return fill_path_head_speed(result, response, req.speed_limit)
 
     def _publish_plan(self, result, args):
         publish(self, self._plan_pub, plan_message(

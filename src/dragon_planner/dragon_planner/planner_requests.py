@@ -5,13 +5,15 @@ A field left at zero (or empty) means the graph's dragon's value (``dragon_kinem
 the contest's unless the parameters say otherwise); any other value must lie in its range of
 ``dragon_kinematics.inputs``, the same range as the dragon parameter of that meaning. Each
 function takes a request (any object with the fields of the ``dragon_msgs`` service request or
-action goal) and the node's ``Dragon``, and returns the keyword arguments of the core call, or
-raises ValueError naming the request's field and the rule. No rclpy here.
+action goal) and the node's ``Dragon``, and returns the checked request: a frozen dataclass
+carrying by name the fields its core call takes (the node passes them to the core by name, so
+a field renamed on either side fails at once), or raises ValueError naming the request's field
+and the rule. No rclpy here.
 
 >>> from types import SimpleNamespace
 >>> from dragon_kinematics.dragon import Dragon
->>> args = coil_in_limit_args(SimpleNamespace(pitch=0.0, head_speed=2.0), Dragon())
->>> args['pitch'], args['head_speed']
+>>> checked = coil_in_limit_args(SimpleNamespace(pitch=0.0, head_speed=2.0), Dragon())
+>>> checked.pitch, checked.head_speed
 (0.55, 2.0)
 """
 
@@ -26,14 +28,18 @@ from dragon_kinematics.inputs import COIL_IN_PITCH, GA_GENERATIONS, GA_POPULATIO
 from dragon_kinematics.inputs import PITCH, PITCH_TOLERANCE, RADIUS_RATIO, SCENARIO_TIME
 from dragon_kinematics.inputs import SPEED_LIMIT, TURNAROUND_PITCH, TURNAROUND_RADIUS
 from dragon_kinematics.inputs import WINDOW_SPAN
+from dragon_kinematics.route import Route
+from dragon_kinematics.route_request import route_from_request
 from dragon_kinematics.turnaround_shape import default_sweeps, TurnaroundShape
 
 from .genetic import GAConfig
 from .pitch_search import DEFAULT_BRACKET, METHODS
 from .turnaround_design import FITNESS_WINDOW, PENALTY_WEIGHT
 
-__all__ = ['coil_in_limit_args', 'max_head_speed_args', 'search_pitch_args', 'turnaround_args',
-           'MAX_GENERATIONS', 'MAX_POPULATION']
+__all__ = ['coil_in_limit_args', 'CoilInLimitRequest', 'first_contact_args', 'FirstContactRequest',
+           'max_head_speed_args', 'MaxHeadSpeedRequest', 'path_head_speed_args',
+           'PathHeadSpeedRequest', 'search_pitch_args', 'SearchPitchRequest', 'turnaround_args',
+           'TurnaroundRequest', 'MAX_GENERATIONS', 'MAX_POPULATION']
 
 MAX_POPULATION = GA_POPULATION.high
 MAX_GENERATIONS = GA_GENERATIONS.high
@@ -42,9 +48,137 @@ DEFAULT_METHOD = METHODS[0]   # 'illinois'
 DEFAULT_RATIO_BOUNDS = (1.0, 3.0)
 
 
+@dataclass(frozen=True)
+class SearchPitchRequest:
+    """
+    A checked ``search_pitch`` request: the arguments of ``pitch_search.search_pitch``.
+
+    Parameters
+    ----------
+    pitch_min, pitch_max : float
+        The bracket (m).
+    tolerance : float
+        Width (m) of the final bracket.
+    turnaround_radius : float
+        Radius (m) of the circle the head must reach without contact.
+    method : str
+        One of ``pitch_search.METHODS``.
+    geometry : BenchGeometry
+        The benches.
+    theta0 : float
+        Polar angle (rad) of the head front handle at t = 0.
+
+    """
+
+    pitch_min: float
+    pitch_max: float
+    tolerance: float
+    turnaround_radius: float
+    method: str
+    geometry: BenchGeometry
+    theta0: float
+
+
+@dataclass(frozen=True)
+class CoilInLimitRequest:
+    """
+    A checked ``coil_in_limit`` request: the arguments of ``contact_search.coil_in_limit``.
+
+    Parameters
+    ----------
+    pitch : float
+        Spiral pitch (m).
+    head_speed : float
+        Head speed (m/s).
+    geometry : BenchGeometry
+        The benches.
+    theta0 : float
+        Polar angle (rad) of the head front handle at t = 0.
+
+    """
+
+    pitch: float
+    head_speed: float
+    geometry: BenchGeometry
+    theta0: float
+
+
+@dataclass(frozen=True)
+class MaxHeadSpeedRequest:
+    """
+    A checked ``max_head_speed`` request: the arguments of ``head_speed.max_head_speed``.
+
+    Parameters
+    ----------
+    pitch : float
+        Spiral pitch (m).
+    turnaround_radius : float
+        Radius (m) of the turnaround circle.
+    speed_limit : float
+        Largest speed (m/s) allowed for any handle.
+    t_start, t_end : float
+        The window (s), t_start < t_end.
+    shape : TurnaroundShape
+        The dragon's own shape, entering at ``turnaround_radius``.
+    geometry : BenchGeometry
+        The benches.
+
+    """
+
+    pitch: float
+    turnaround_radius: float
+    speed_limit: float
+    t_start: float
+    t_end: float
+    shape: TurnaroundShape
+    geometry: BenchGeometry
+
+
+@dataclass(frozen=True)
+class FirstContactRequest:
+    """
+    A checked ``first_contact`` request: the client's path, its head speed, the benches.
+
+    Parameters
+    ----------
+    route : dragon_kinematics.route.Route
+        The client's path.
+    head_speed : float
+        Head speed (m/s).
+    geometry : BenchGeometry
+        The benches.
+
+    """
+
+    route: Route
+    head_speed: float
+    geometry: BenchGeometry
+
+
+@dataclass(frozen=True)
+class PathHeadSpeedRequest:
+    """
+    A checked ``path_head_speed`` request: the arguments of ``max_head_speed_on_route``.
+
+    Parameters
+    ----------
+    route : dragon_kinematics.route.Route
+        The client's path.
+    speed_limit : float
+        Largest speed (m/s) allowed for any handle.
+    geometry : BenchGeometry
+        The benches.
+
+    """
+
+    route: Route
+    speed_limit: float
+    geometry: BenchGeometry
+
+
 def search_pitch_args(request, dragon):
     """
-    Return the keyword arguments of ``search_pitch`` for a SearchPitch request.
+    Return the ``SearchPitchRequest`` of a SearchPitch request.
 
     Parameters
     ----------
@@ -55,7 +189,7 @@ def search_pitch_args(request, dragon):
 
     Returns
     -------
-    dict
+    SearchPitchRequest
 
     Raises
     ------
@@ -80,9 +214,9 @@ def search_pitch_args(request, dragon):
     if method not in METHODS:
         raise ValueError('method must be one of %s, got %s' % (', '.join(METHODS),
                                                                shown(method)))
-    return {'pitch_min': low, 'pitch_max': high, 'tolerance': tolerance,
-            'turnaround_radius': radius, 'method': method, 'geometry': dragon.geometry,
-            'theta0': dragon.start_angle}
+    return SearchPitchRequest(pitch_min=low, pitch_max=high, tolerance=tolerance,
+                              turnaround_radius=radius, method=method,
+                              geometry=dragon.geometry, theta0=dragon.start_angle)
 
 
 def turnaround_args(request, dragon, population, generations):
@@ -148,9 +282,31 @@ class TurnaroundRequest:
     """
     A checked ``plan_turnaround`` request: floats, (low, high) bounds, the GA settings.
 
-    pitch, turnaround_radius (m); radius_ratios, sweep_weights: the requested shape's arcs
-    (``TurnaroundShape``); entry_bounds (m) and ratio_bounds: the search box; penalty_weight;
-    window (s); seed; config (``GAConfig``); geometry (the benches).
+    Made by ``turnaround_request`` (which checks them) or ``turnaround_args``.
+
+    Parameters
+    ----------
+    pitch : float
+        Spiral pitch (m).
+    turnaround_radius : float
+        Radius (m) of the turnaround circle.
+    radius_ratios, sweep_weights : tuple
+        The requested shape's arcs (``TurnaroundShape``).
+    entry_bounds : tuple
+        (low, high) of the entry radius (m): the search box.
+    ratio_bounds : tuple
+        (low, high) of every radius ratio: the search box.
+    penalty_weight : float
+        Weight of a design's infeasibility in its fitness.
+    window : tuple
+        (start, end) of the fitness window (s).
+    seed : int
+        The GA's random seed.
+    config : GAConfig
+        The GA's settings.
+    geometry : BenchGeometry
+        The benches.
+
     """
 
     pitch: float
@@ -259,7 +415,7 @@ design must be one the GA can keep
 
 def coil_in_limit_args(request, dragon):
     """
-    Return the keyword arguments of ``coil_in_limit`` for a CoilInLimit request.
+    Return the ``CoilInLimitRequest`` of a CoilInLimit request.
 
     Parameters
     ----------
@@ -270,7 +426,7 @@ def coil_in_limit_args(request, dragon):
 
     Returns
     -------
-    dict
+    CoilInLimitRequest
 
     Raises
     ------
@@ -278,16 +434,16 @@ def coil_in_limit_args(request, dragon):
         A field out of its range, named.
 
     """
-    return {'pitch': COIL_IN_PITCH.or_default(request.pitch, dragon.coil_in_pitch,
-                                              label='pitch'),
-            'head_speed': HEAD_SPEED.or_default(request.head_speed, dragon.head_speed,
-                                                label='head_speed'),
-            'geometry': dragon.geometry, 'theta0': dragon.start_angle}
+    return CoilInLimitRequest(
+        pitch=COIL_IN_PITCH.or_default(request.pitch, dragon.coil_in_pitch, label='pitch'),
+        head_speed=HEAD_SPEED.or_default(request.head_speed, dragon.head_speed,
+                                         label='head_speed'),
+        geometry=dragon.geometry, theta0=dragon.start_angle)
 
 
 def max_head_speed_args(request, dragon):
     """
-    Return the keyword arguments of ``max_head_speed`` for a MaxHeadSpeed request.
+    Return the ``MaxHeadSpeedRequest`` of a MaxHeadSpeed request.
 
     The turnaround is the dragon's own shape (``Dragon.shape()``) entering at the requested
     circle: ``shape``, whatever its number of arcs.
@@ -301,7 +457,7 @@ def max_head_speed_args(request, dragon):
 
     Returns
     -------
-    dict
+    MaxHeadSpeedRequest
 
     Raises
     ------
@@ -320,8 +476,64 @@ def max_head_speed_args(request, dragon):
     pitch = TURNAROUND_PITCH.or_default(request.pitch, dragon.turnaround_pitch, label='pitch')
     radius = TURNAROUND_RADIUS.or_default(request.turnaround_radius, dragon.turnaround_radius,
                                           label='turnaround_radius')
-    return {'pitch': pitch, 'turnaround_radius': radius,
-            'speed_limit': SPEED_LIMIT.or_default(request.speed_limit, dragon.speed_limit,
-                                                  label='speed_limit'),
-            't_start': t_start, 't_end': t_end,
-            'shape': replace(dragon.shape(), entry_radius=radius), 'geometry': dragon.geometry}
+    return MaxHeadSpeedRequest(
+        pitch=pitch, turnaround_radius=radius,
+        speed_limit=SPEED_LIMIT.or_default(request.speed_limit, dragon.speed_limit,
+                                           label='speed_limit'),
+        t_start=t_start, t_end=t_end, shape=replace(dragon.shape(), entry_radius=radius),
+        geometry=dragon.geometry)
+
+
+def first_contact_args(request, dragon):
+    """
+    Return the ``FirstContactRequest`` of a FirstContact request.
+
+    Parameters
+    ----------
+    request
+        A FirstContact request: ``path``, ``pieces`` and ``head_speed`` (0: the dragon's).
+    dragon : dragon_kinematics.dragon.Dragon
+        The graph's dragon.
+
+    Returns
+    -------
+    FirstContactRequest
+
+    Raises
+    ------
+    ValueError
+        A field out of its range, or a path that is no route, named.
+
+    """
+    # The speed is checked first: its refusal does not wait for the path's checks.
+    head_speed = HEAD_SPEED.or_default(request.head_speed, dragon.head_speed,
+                                       label='head_speed')
+    return FirstContactRequest(route=route_from_request(request.path, request.pieces),
+                               head_speed=head_speed, geometry=dragon.geometry)
+
+
+def path_head_speed_args(request, dragon):
+    """
+    Return the ``PathHeadSpeedRequest`` of a PathHeadSpeed request.
+
+    Parameters
+    ----------
+    request
+        A PathHeadSpeed request: ``path``, ``pieces`` and ``speed_limit`` (0: the dragon's).
+    dragon : dragon_kinematics.dragon.Dragon
+        The graph's dragon.
+
+    Returns
+    -------
+    PathHeadSpeedRequest
+
+    Raises
+    ------
+    ValueError
+        A field out of its range, or a path that is no route, named.
+
+    """
+    speed_limit = SPEED_LIMIT.or_default(request.speed_limit, dragon.speed_limit,
+                                         label='speed_limit')
+    return PathHeadSpeedRequest(route=route_from_request(request.path, request.pieces),
+                                speed_limit=speed_limit, geometry=dragon.geometry)

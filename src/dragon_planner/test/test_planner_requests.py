@@ -31,8 +31,9 @@ def _head_speed(**fields):
     return SimpleNamespace(**{**base, **fields})
 
 
-def _without_geometry(args):
-    return {k: v for k, v in args.items() if k not in ('geometry', 'theta0')}
+def _without_geometry(checked):
+    """Return a checked request's fields by name, but the dragon's benches and start angle."""
+    return {k: v for k, v in vars(checked).items() if k not in ('geometry', 'theta0')}
 
 
 def test_defaults_are_the_problem_statement():
@@ -57,18 +58,18 @@ def test_defaults_follow_the_graphs_dragon():
                     turnaround_pitch=1.8, head_speed=1.5, turnaround_radius=4.0,
                     radius_ratio=1.5, speed_limit=2.5)
     args = coil_in_limit_args(SimpleNamespace(pitch=0.0, head_speed=0.0), dragon)
-    assert (args['pitch'], args['head_speed'], args['geometry']) == (0.6, 1.5, dragon.geometry)
-    assert args['theta0'] == dragon.start_angle == 32 * math.pi
+    assert (args.pitch, args.head_speed, args.geometry) == (0.6, 1.5, dragon.geometry)
+    assert args.theta0 == dragon.start_angle == 32 * math.pi
     request = turnaround_args(_turnaround(), dragon, 12, 7)
     assert (request.pitch, request.turnaround_radius, request.radius_ratios) == (1.8, 4.0, (1.5,))
     assert request.geometry.n_benches == 120
     three = turnaround_args(_turnaround(radius_ratios=[2.0, 3.0]), dragon, 12, 7)
     assert three.radius_ratios == (2.0, 3.0) and three.sweep_weights == (-0.5, -0.5, 1.0)
     args = max_head_speed_args(_head_speed(), dragon)
-    assert (args['pitch'], args['speed_limit'], args['shape']) == (1.8, 2.5, dragon.shape())
+    assert (args.pitch, args.speed_limit, args.shape) == (1.8, 2.5, dragon.shape())
     args = max_head_speed_args(_head_speed(turnaround_radius=4.2), dragon)
-    assert args['shape'] == TurnaroundShape(4.2, (1.5,))
-    assert search_pitch_args(_search(), dragon)['turnaround_radius'] == 4.0
+    assert args.shape == TurnaroundShape(4.2, (1.5,))
+    assert search_pitch_args(_search(), dragon).turnaround_radius == 4.0
 
 
 def test_empty_ratio_fields_take_the_dragons_shape_whatever_its_arcs(monkeypatch):
@@ -81,7 +82,7 @@ def test_empty_ratio_fields_take_the_dragons_shape_whatever_its_arcs(monkeypatch
     assert (given.radius_ratios, given.sweep_weights) == ((2.0, 3.0), (-1.0, -1.0, 2.0))
     two = turnaround_args(_turnaround(radius_ratio=1.5), Dragon(), 12, 7)
     assert (two.radius_ratios, two.sweep_weights) == ((1.5,), (-1.0, 1.0))
-    assert max_head_speed_args(_head_speed(), Dragon())['shape'] == three
+    assert max_head_speed_args(_head_speed(), Dragon()).shape == three
 
 
 def test_given_fields_are_kept():
@@ -90,7 +91,7 @@ def test_given_fields_are_kept():
     assert _without_geometry(args) == {'pitch_min': 0.4, 'pitch_max': 0.5, 'tolerance': 1e-4,
                                        'turnaround_radius': 4.0, 'method': 'golden'}
     args = max_head_speed_args(_head_speed(t_start=-5.0, t_end=5.0, speed_limit=3.0), CONTEST)
-    assert (args['t_start'], args['t_end'], args['speed_limit']) == (-5.0, 5.0, 3.0)
+    assert (args.t_start, args.t_end, args.speed_limit) == (-5.0, 5.0, 3.0)
 
 
 @pytest.mark.parametrize('make,check,word', [

@@ -67,13 +67,15 @@ from dataclasses import dataclass, field
 import functools
 import math
 
-from dragon_kinematics import contest
+from dragon_kinematics import contest, spiral
 from dragon_kinematics.arguments import positive
 from dragon_kinematics.bench import BenchGeometry
 from dragon_kinematics.chain import ChainError
 from dragon_kinematics.followability import check_followable
 from dragon_kinematics.interrupt import checkpoint
+from dragon_kinematics.request_budget import Estimate
 from dragon_kinematics.roots import bracketed_root
+from dragon_kinematics.route_request import followability_estimate
 from dragon_kinematics.scenarios import coil_in
 import numpy as np
 
@@ -85,11 +87,18 @@ from ._swept_pairs import coarse_steps
 from .broad_phase import candidate_pairs
 from .sat import signed_clearance
 
-__all__ = ['COARSE_TRAVEL', 'coil_in_limit', 'earliest_contact', 'first_contact_on_route',
-           'min_clearance_over', 'MinClearance']
+__all__ = ['COARSE_TRAVEL', 'coil_in_limit', 'coil_in_limit_estimate', 'CONTACT_PLACEMENTS',
+           'earliest_contact', 'first_contact_estimate', 'first_contact_on_route',
+           'min_clearance_over', 'MinClearance', 'SEARCH_BYTES']
 
 # Brackets are narrowed by halving to this width (s) before the root finder takes over.
 _BRACKET_WIDTH = 1e-3
+#: What a contact search costs, for the request budgets (``dragon_kinematics.request_budget``):
+#: placements per handle and coarse frame (SAT, pair bounds, halving: measured 2.6-6.9 on the
+#: contest's motions) and the working memory of one search (chunks of 9 frames: measured at
+#: most 4.4 MB).
+CONTACT_PLACEMENTS = 6.0
+SEARCH_BYTES = 32 * 2 ** 20
 
 
 @dataclass(frozen=True)
@@ -397,3 +406,71 @@ def first_contact_on_route(scenario, time_tol=1e-9, use_repeats=True, check=True
         check_followable(scenario.route, links, scenario.head_speed).require_monotone()
     t_start, t_end = scenario.t_default
     return earliest_contact(scenario, t_start, t_end, time_tol=time_tol, use_repeats=use_repeats)
+
+
+def coil_in_limit_estimate(request):
+    """
+    Estimate what ``coil_in_limit`` costs for ``request``, before it runs.
+
+    Its coarse pass over the whole coil-in (head travel to the spiral centre, a frame every
+    ``COARSE_TRAVEL`` m, every handle) at ``CONTACT_PLACEMENTS`` per handle and frame; memory
+    ``SEARCH_BYTES``.  The search adapts its work to what it finds (halving near a contact):
+    beyond this count the time bound and the cooperative stop hold it.
+
+    >>> from types import SimpleNamespace
+    >>> contest_coil = SimpleNamespace(pitch=0.55, geometry=BenchGeometry(),
+    ...                                theta0=contest.COIL_IN_THETA0_RAD)
+    >>> coil_in_limit_estimate(contest_coil).what      # 804.7 m per metre of pitch, 2 m frames
+    'a contact search over 442.6 m of coil-in (222 coarse frames x 224 handles)'
+
+    Parameters
+    ----------
+    request : dragon_planner.planner_requests.CoilInLimitRequest
+        The checked request (any object with its ``pitch``, ``geometry`` and ``theta0``).
+
+    Returns
+    -------
+    dragon_kinematics.request_budget.Estimate
+        Its work in placements, its peak memory, and how to ask for less.
+
+    """
+    travel = float(spiral.arc_length(request.theta0, spiral.spiral_b(request.pitch)))
+    frames = travel / COARSE_TRAVEL + 1.0
+    h = request.geometry.n_handles
+    return Estimate(frames * h * CONTACT_PLACEMENTS, SEARCH_BYTES,
+                    'a contact search over %.4g m of coil-in (%d coarse frames x %d handles)'
+                    % (travel, frames, h),
+                    'lower pitch (the coil-in from ring 16 is 804 m per metre of pitch)')
+
+
+def first_contact_estimate(request):
+    """
+    Estimate what ``first_contact_on_route`` costs on the request's route, before it runs.
+
+    The followability proof (``dragon_kinematics.route_request.followability_estimate``) and
+    the contact search's coarse frames over the route at ``CONTACT_PLACEMENTS`` per handle
+    and frame; memory ``SEARCH_BYTES``.
+
+    >>> from types import SimpleNamespace
+    >>> from dragon_kinematics.route import Route
+    >>> line = Route.from_points([(0.0, 0.0), (1000.0, 0.0)])
+    >>> first_contact_estimate(SimpleNamespace(route=line, geometry=BenchGeometry())).what
+    'a 1000 m path: its followability and a contact search (501 coarse frames x 224 handles)'
+
+    Parameters
+    ----------
+    request : dragon_planner.planner_requests.FirstContactRequest
+        The checked request (any object with its ``route`` and ``geometry``).
+
+    Returns
+    -------
+    dragon_kinematics.request_budget.Estimate
+        Its work in placements, its peak memory, and how to ask for less.
+
+    """
+    route, h = request.route, request.geometry.n_handles
+    proof = followability_estimate(route, request.geometry)
+    frames = route.length / COARSE_TRAVEL + 1.0
+    return Estimate(proof.placements + frames * h * CONTACT_PLACEMENTS, SEARCH_BYTES,
+                    'a %.6g m path: its followability and a contact search (%d coarse frames x '
+                    '%d handles)' % (route.length, frames, h), proof.hint)

@@ -31,17 +31,21 @@ is needed: the same search, once.
 from dataclasses import dataclass
 import math
 
+from dragon_collision.contact_search import SEARCH_BYTES
 from dragon_kinematics import contest
 from dragon_kinematics.arguments import positive, real
 from dragon_kinematics.bench import BenchGeometry
 from dragon_kinematics.followability import check_followable
+from dragon_kinematics.request_budget import Estimate, PLACEMENT_BYTES
 from dragon_kinematics.roots import bracketed_root
+from dragon_kinematics.route_request import followability_estimate
 from dragon_kinematics.scenarios import route_scenario, turnaround
 import numpy as np
 
 from .ratio_search import GRID_CHUNK, RatioField, window_max
 
-__all__ = ['GRID_CHUNK', 'max_head_speed', 'max_head_speed_on_route']
+__all__ = ['GRID_CHUNK', 'max_head_speed', 'max_head_speed_estimate', 'max_head_speed_on_route',
+           'path_head_speed_estimate']
 
 
 #: Relative tolerance for handles that tie with the maximum ratio (exact ties in theory).
@@ -53,6 +57,9 @@ GRID_STEP_M = 0.5
 GUESS_RATIO = 2.0
 #: Most grid points of a path's candidate grid (a coarser grid on a very long route).
 MAX_GRID = 50000
+#: Frames of the whole chain the fixed point's refinement places, for the request budgets
+#: (ends, candidate peaks and their Brent steps: ~100 seen, 200 allowed).
+REFINE_FRAMES = 200
 
 
 @dataclass(frozen=True)
@@ -289,3 +296,68 @@ def max_head_speed_on_route(route, speed_limit, geometry=BenchGeometry(), grid_s
     field = RatioField(route_scenario(route, 1.0, geometry))
     best = window_max(field, taus, field.envelope(taus), 0.0, route.length, route.length / n)
     return _result(speed_limit / best[0], best, 1)
+
+
+def max_head_speed_estimate(request):
+    """
+    Estimate what ``max_head_speed`` costs for ``request``, before it runs.
+
+    The candidate grid, exactly: ceil(speed_limit (t_end - t_start) / ``GRID_STEP_M``) + 1
+    head positions (the widest window) x every handle, plus the refinement's allowance
+    (``REFINE_FRAMES`` frames of the whole chain); memory: one chunk of the grid being placed
+    (``GRID_CHUNK`` times x handles x ``PLACEMENT_BYTES``) and 16 B per grid time.
+
+    >>> from types import SimpleNamespace
+    >>> contest_window = SimpleNamespace(speed_limit=2.0, t_start=-100.0, t_end=100.0,
+    ...                                  geometry=BenchGeometry())
+    >>> max_head_speed_estimate(contest_window).what
+    'a grid of 801 head positions (400 m of head travel at 0.5 m) x 224 handles'
+
+    Parameters
+    ----------
+    request : planner_requests.MaxHeadSpeedRequest
+        The checked request (any object with its ``speed_limit``, ``t_start``, ``t_end`` and
+        ``geometry``).
+
+    Returns
+    -------
+    dragon_kinematics.request_budget.Estimate
+        Its work in placements, its peak memory, and how to ask for less.
+
+    """
+    travel = request.speed_limit * (request.t_end - request.t_start)
+    n_times = max(int(math.ceil(travel / GRID_STEP_M)), 1) + 1
+    h = request.geometry.n_handles
+    return Estimate(
+        (n_times + REFINE_FRAMES) * h,
+        min(n_times, GRID_CHUNK) * h * PLACEMENT_BYTES + 16.0 * n_times,
+        'a grid of %d head positions (%.4g m of head travel at 0.5 m) x %d handles'
+        % (n_times, travel, h),
+        'lower speed_limit or narrow the window [t_start, t_end] (the grid spans speed_limit '
+        'x (t_end - t_start) of head travel)')
+
+
+def path_head_speed_estimate(request):
+    """
+    Estimate what ``max_head_speed_on_route`` costs on the request's route, before it runs.
+
+    The followability proof (``dragon_kinematics.route_request.followability_estimate``) and
+    the candidate grid (at most ``MAX_GRID`` head positions, plus ``REFINE_FRAMES``) x every
+    handle; memory ``dragon_collision.contact_search.SEARCH_BYTES``.
+
+    Parameters
+    ----------
+    request : planner_requests.PathHeadSpeedRequest
+        The checked request (any object with its ``route`` and ``geometry``).
+
+    Returns
+    -------
+    dragon_kinematics.request_budget.Estimate
+        Its work in placements, its peak memory, and how to ask for less.
+
+    """
+    route, h = request.route, request.geometry.n_handles
+    proof = followability_estimate(route, request.geometry)
+    return Estimate(proof.placements + float(MAX_GRID + REFINE_FRAMES) * h, SEARCH_BYTES,
+                    'a %.6g m path: its followability and a grid of at most %d head positions '
+                    'x %d handles' % (route.length, MAX_GRID, h), proof.hint)

@@ -23,20 +23,23 @@ happens before the circle.
 """
 
 from dataclasses import dataclass
+import math
 
-from dragon_collision.contact_search import earliest_contact, min_clearance_over
+from dragon_collision.contact_search import COARSE_TRAVEL, CONTACT_PLACEMENTS, earliest_contact
+from dragon_collision.contact_search import min_clearance_over, SEARCH_BYTES
 from dragon_collision.frame_check import check_frame
 from dragon_kinematics import contest, spiral
 from dragon_kinematics.arguments import positive
 from dragon_kinematics.bench import BenchGeometry
+from dragon_kinematics.request_budget import Estimate
 from dragon_kinematics.scenarios import coil_in
 import numpy as np
 
-from .line_search import METHODS as LINE_METHODS, SearchResult, threshold_search
+from .line_search import METHODS as LINE_METHODS, RESPHI, SearchResult, threshold_search
 from .root_search import illinois
 
 __all__ = ['coil_in_duration', 'DEFAULT_BRACKET', 'final_clearance', 'pitch_feasibility',
-           'pitch_margin', 'search_pitch']
+           'pitch_margin', 'search_pitch', 'search_pitch_estimate']
 
 DEFAULT_BRACKET = (0.30, contest.COIL_IN_PITCH_M)
 THETA0 = contest.COIL_IN_THETA0_RAD
@@ -426,3 +429,58 @@ def _first_contact(margin, geometry, theta0):
                                 margin.bench_a, margin.bench_b)
     return PitchFeasibility(margin.pitch, False, margin.duration, float(event.time),
                             int(event.bench_a), int(event.bench_b))
+
+
+def _evaluations(method, width, tolerance):
+    """Count the evaluations a pitch search needs to shrink ``width`` to ``tolerance`` (m)."""
+    ratio = max(width / tolerance, 1.0)
+    if method == 'bisection':
+        return math.ceil(math.log2(ratio))
+    if method == 'golden':
+        return math.ceil(math.log(ratio) / -math.log(1.0 - RESPHI)) + 1
+    if method == 'improved_golden':
+        return math.ceil(math.log(ratio) / -math.log(RESPHI))
+    # Illinois: both ends, then superlinear steps (order ~1.44): 10 for the default request,
+    # which takes 6 (an allowance, not a forecast).
+    return 2 + math.ceil(math.log(math.log(ratio) + 1.0) / math.log(1.442))
+
+
+def search_pitch_estimate(request):
+    """
+    Estimate what ``search_pitch`` costs for ``request``, before it runs.
+
+    The evaluations the method needs for the bracket and tolerance (bisection and the golden
+    sections: their exact counts; the Illinois root finder: its typical count), each at least
+    the coarse pass of the coil-in at ``pitch_min`` (the shortest in the bracket; the
+    threshold searches look at its last ``TAIL_WINDOW`` s first), at
+    ``dragon_collision.contact_search.CONTACT_PLACEMENTS`` per handle and frame; memory
+    ``SEARCH_BYTES``.
+
+    >>> from types import SimpleNamespace
+    >>> default = SimpleNamespace(pitch_min=0.30, pitch_max=0.55, tolerance=1e-6,
+    ...                           turnaround_radius=4.5, method='illinois',
+    ...                           geometry=BenchGeometry(), theta0=THETA0)
+    >>> search_pitch_estimate(default).what  # 2 + ceil(ln(ln(0.25 / 1e-6) + 1) / ln 1.442)
+    '10 evaluations, each a contact search over at least 29.22 s of coil-in x 224 handles'
+
+    Parameters
+    ----------
+    request : planner_requests.SearchPitchRequest
+        The checked request (any object with its fields).
+
+    Returns
+    -------
+    dragon_kinematics.request_budget.Estimate
+        Its work in placements, its peak memory, and how to ask for less.
+
+    """
+    n = _evaluations(request.method, request.pitch_max - request.pitch_min, request.tolerance)
+    duration = coil_in_duration(request.pitch_min, request.turnaround_radius, request.theta0)
+    if request.method != 'illinois':
+        duration = min(duration, TAIL_WINDOW)
+    frames = duration / COARSE_TRAVEL + 1.0     # head speed 1 m/s: seconds = metres
+    h = request.geometry.n_handles
+    return Estimate(n * frames * h * CONTACT_PLACEMENTS, SEARCH_BYTES,
+                    '%d evaluations, each a contact search over at least %.4g s of coil-in x '
+                    '%d handles' % (n, duration, h),
+                    'raise tolerance or narrow [pitch_min, pitch_max]')

@@ -18,9 +18,10 @@ Publishes:
 Each service and the action has its own callback group on a multi-threaded executor and its own
 ``BoundedWorker``, so a long search never blocks the other services or the parameter services;
 a second request to a busy service waits its turn. Every request has a time bound (parameter
-``request_timeout_s``) and a budget (``budgets``): its estimated work, at the placement
-throughput measured once at start, must fit the time bound and its estimated peak memory the
-``request_memory_mb`` parameter, or it is refused at once with the reason. A request that
+``request_timeout_s``) and a budget (the ``*_estimate`` beside each core's search): its
+estimated work, at the placement throughput measured once at start, must fit the time bound and
+its estimated peak memory the ``request_memory_mb`` parameter, or it is refused at once with
+the reason. A request that
 times out (or a goal that is cancelled, or the node stopping) is stopped at the next checkpoint
 of the cores (``dragon_kinematics.interrupt``), so the service is free again right after; a
 cancelled goal ends CANCELED with the best design so far. An invalid request gets ``success:
@@ -32,7 +33,8 @@ import threading
 import time
 import traceback
 
-from dragon_collision.contact_search import coil_in_limit, first_contact_on_route
+from dragon_collision.contact_search import coil_in_limit, coil_in_limit_estimate
+from dragon_collision.contact_search import first_contact_estimate, first_contact_on_route
 from dragon_kinematics.dragon import Dragon
 from dragon_kinematics.inputs import DRAGON, GA_GENERATIONS, GA_POPULATION
 from dragon_kinematics.interrupt import deadline_after, Interrupted, stop_when
@@ -55,18 +57,18 @@ from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
 
-from . import budgets
 from .bounded_worker import BoundedWorker, describe_failure, STOP_GRACE_S
 from .bounded_worker import WorkerTimeout
 from .design_cache import DesignCache
-from .head_speed import max_head_speed, max_head_speed_on_route
-from .pitch_search import search_pitch
+from .head_speed import max_head_speed, max_head_speed_estimate, max_head_speed_on_route
+from .head_speed import path_head_speed_estimate
+from .pitch_search import search_pitch, search_pitch_estimate
 from .planner_messages import dragon_plan_message, fill_coil_in_limit, fill_first_contact
 from .planner_messages import fill_max_head_speed, fill_path_head_speed, fill_plan
 from .planner_messages import fill_search_pitch, plan_message
 from .planner_requests import coil_in_limit_args, first_contact_args, max_head_speed_args
 from .planner_requests import path_head_speed_args, search_pitch_args, turnaround_args
-from .turnaround_search import plan_turnaround
+from .turnaround_search import ga_reserve_s, plan_turnaround, turnaround_estimate
 
 NAME = 'planner'
 PLAN_QOS = qos_overrides.publisher_profile('planner/plan')
@@ -168,7 +170,7 @@ class PlannerNode(Node, StopsWork):
 
     def _ga_deadline(self, args):
         """When the GA stops itself (see GA_SHARE_OF_BOUND): a predicate, no arguments."""
-        reserve = budgets.ga_reserve_s(args, self._budget())
+        reserve = ga_reserve_s(args, self._budget())
         bound_s = self._params.request_timeout_s
         share = min(GA_SHARE_OF_BOUND, max(GA_SHARE_MIN, 1.0 - reserve / bound_s))
         return deadline_after(share * bound_s)
@@ -212,7 +214,7 @@ class PlannerNode(Node, StopsWork):
 
     def _search_pitch(self, request, response):
         req = search_pitch_args(request, self._dragon)
-        check('search_pitch', budgets.search_pitch_estimate(req), self._budget())
+        check('search_pitch', search_pitch_estimate(req), self._budget())
         result = search_pitch(pitch_min=req.pitch_min, pitch_max=req.pitch_max,
                               tolerance=req.tolerance, turnaround_radius=req.turnaround_radius,
                               method=req.method, geometry=req.geometry, theta0=req.theta0)
@@ -225,7 +227,7 @@ class PlannerNode(Node, StopsWork):
 
     def _plan_turnaround(self, request, response):
         args = self._turnaround_args(request)
-        check('plan_turnaround', budgets.turnaround_estimate(args, self._budget()),
+        check('plan_turnaround', turnaround_estimate(args, self._budget()),
               self._budget())
         result = plan_turnaround(args, should_stop=self._ga_deadline(args),
                                  designs=self._designs)
@@ -234,14 +236,14 @@ class PlannerNode(Node, StopsWork):
 
     def _coil_in_limit(self, request, response):
         req = coil_in_limit_args(request, self._dragon)
-        check('coil_in_limit', budgets.coil_in_limit_estimate(req), self._budget())
+        check('coil_in_limit', coil_in_limit_estimate(req), self._budget())
         result = coil_in_limit(pitch=req.pitch, head_speed=req.head_speed, geometry=req.geometry,
                                theta0=req.theta0)
         return fill_coil_in_limit(result, response, self._params.frame_id, self._stamp())
 
     def _max_head_speed(self, request, response):
         req = max_head_speed_args(request, self._dragon)
-        check('max_head_speed', budgets.max_head_speed_estimate(req), self._budget())
+        check('max_head_speed', max_head_speed_estimate(req), self._budget())
         result = max_head_speed(pitch=req.pitch, turnaround_radius=req.turnaround_radius,
                                 speed_limit=req.speed_limit, t_start=req.t_start,
                                 t_end=req.t_end, geometry=req.geometry, shape=req.shape)
@@ -249,16 +251,14 @@ class PlannerNode(Node, StopsWork):
 
     def _first_contact(self, request, response):
         req = first_contact_args(request, self._dragon)
-        check('first_contact', budgets.route_estimate(req.route, req.geometry, 'first_contact'),
-              self._budget())
+        check('first_contact', first_contact_estimate(req), self._budget())
         scenario = route_scenario(req.route, req.head_speed, req.geometry)
         return fill_first_contact(first_contact_on_route(scenario), response,
                                   scenario.t_default[1])
 
     def _path_head_speed(self, request, response):
         req = path_head_speed_args(request, self._dragon)
-        check('path_head_speed', budgets.route_estimate(req.route, req.geometry,
-                                                        'path_head_speed'), self._budget())
+        check('path_head_speed', path_head_speed_estimate(req), self._budget())
         result = max_head_speed_on_route(req.route, speed_limit=req.speed_limit,
                                          geometry=req.geometry)
         return fill_path_head_speed(result, response, req.speed_limit)
@@ -290,7 +290,7 @@ class PlannerNode(Node, StopsWork):
     def _on_goal(self, goal):
         try:
             args = self._turnaround_args(goal)
-            check('plan_turnaround_action', budgets.turnaround_estimate(args, self._budget()),
+            check('plan_turnaround_action', turnaround_estimate(args, self._budget()),
                   self._budget())
         except ValueError as error:
             self.get_logger().warning('rejected a turnaround goal: %s' % error)

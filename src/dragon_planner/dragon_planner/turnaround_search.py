@@ -27,7 +27,9 @@ motion. Lengths m.
 from dataclasses import dataclass
 from typing import Callable, Optional
 
+from dragon_kinematics import contest
 from dragon_kinematics.interrupt import Interrupted, stop_when
+from dragon_kinematics.request_budget import Estimate
 from dragon_kinematics.turnaround_shape import turnaround_curve, TurnaroundShape
 import numpy as np
 
@@ -35,14 +37,29 @@ from .design_cache import DesignCache
 from .genetic import minimize
 from .planner_requests import turnaround_request
 from .turnaround_bound import BoundSearch
-from .turnaround_design import infeasibility, s_curve_length
+from .turnaround_design import design_length, FITNESS_WINDOW, infeasibility, s_curve_length
 from .turnaround_verdict import verified
 
-__all__ = ['plan_turnaround']
+__all__ = ['ga_reserve_s', 'plan_turnaround', 'turnaround_estimate']
 
 #: Types of the callbacks of ``plan_turnaround``: a stop check, a generation report.
 StopCheck = Optional[Callable[[], bool]]
 OnGeneration = Optional[Callable[[int, float, float], None]]
+
+# What a request costs, for the request budgets (``turnaround_estimate``), in placements and
+# bytes:
+#: One design's fitness (continuity sampled every 0.05 s, clearance over the fitness
+#: window): measured 0.04-0.6 s at 1.5e6 placements/s.
+DESIGN_PLACEMENTS = 6e5
+#: The fewest placements a design evaluation took (for the count the time bound admits).
+DESIGN_PLACEMENTS_MIN = 5e4
+#: The whole-motion check, per second of its window (measured 1230-2150).
+VERIFY_PLACEMENTS_PER_S = 2500.0
+#: Working memory of one design evaluation (measured at most 28 MB) and of one cached result.
+DESIGN_BYTES = 64 * 2 ** 20
+CACHE_ENTRY_BYTES = 1024
+#: Seconds of the motion before the S-curve and after the tail left it (whole_motion_window).
+VERIFY_MARGIN_S = -contest.TURNAROUND_WINDOW_S[0] + 10.0
 
 
 @dataclass(frozen=True)
@@ -297,3 +314,73 @@ def _design(request, best, verdict, evaluate, history, run, seed_optimal=False, 
         can_shorten=bool(collision_free and curve.total_length < reference_length - 1e-6),
         seed_optimal=bool(seed_optimal), ratio_note=ratio_note, verified=bool(verified),
         method=method, proven_optimal=bool(proven or seed_optimal))
+
+
+def _verify_placements(request):
+    """Placements of the whole-motion check of the requested design (a TurnaroundRequest)."""
+    shape = TurnaroundShape(request.turnaround_radius, request.radius_ratios,
+                            request.sweep_weights)
+    window = (VERIFY_MARGIN_S + float(request.geometry.link_lengths().sum())
+              + design_length(request.pitch, shape))
+    return max(window, FITNESS_WINDOW[1] - FITNESS_WINDOW[0]) * VERIFY_PLACEMENTS_PER_S
+
+
+def turnaround_estimate(request, budget):
+    """
+    Estimate what ``plan_turnaround`` costs for ``request``: its least answer, its memory.
+
+    The GA answers its best design so far when its share of the time bound is up, so what must
+    fit is the least answer: the requested design's evaluation (``DESIGN_PLACEMENTS``) and its
+    check over the whole motion (``VERIFY_PLACEMENTS_PER_S`` per second of the motion
+    window); memory ``DESIGN_BYTES`` and ``CACHE_ENTRY_BYTES`` per design the time bound lets
+    it evaluate.
+
+    >>> from dragon_kinematics.request_budget import Budget
+    >>> budget = Budget(60.0, 2 ** 30, 1e6, 'request_timeout_s', 'request_memory_mb 1024')
+    >>> turnaround_estimate(turnaround_request(), budget).what[-21:]  # 8 + 7 (8 - 2) designs
+    'up to 50 designs kept'
+
+    Parameters
+    ----------
+    request : planner_requests.TurnaroundRequest
+        The checked request.
+    budget : dragon_kinematics.request_budget.Budget
+        Bounds how many designs the GA can evaluate, and so the memory its cache of results
+        takes.
+
+    Returns
+    -------
+    dragon_kinematics.request_budget.Estimate
+        Its work in placements, its peak memory, and how to ask for less.
+
+    """
+    population, generations = request.config.population, request.config.generations
+    designs = population + (generations - 1) * max(population - 2, 1)
+    admitted = budget.seconds * budget.placements_per_s / DESIGN_PLACEMENTS_MIN
+    kept = min(designs, admitted)
+    return Estimate(DESIGN_PLACEMENTS + _verify_placements(request),
+                    DESIGN_BYTES + CACHE_ENTRY_BYTES * kept,
+                    'the requested design and its check over the whole motion (the GA answers '
+                    'its best so far when its share of the time bound is up), up to %d designs '
+                    'kept' % kept,
+                    'raise request_timeout_s, or lower population and generations')
+
+
+def ga_reserve_s(request, budget):
+    """
+    Return the seconds (s) to keep for the whole-motion check after the GA: twice its estimate.
+
+    Parameters
+    ----------
+    request : planner_requests.TurnaroundRequest
+        The checked request.
+    budget : dragon_kinematics.request_budget.Budget
+        Its throughput converts the estimate to seconds.
+
+    Returns
+    -------
+    float
+        Seconds of the time bound the GA leaves to the check.
+
+    """
+    return 2.0 * budget.seconds_for(_verify_placements(request))

@@ -24,7 +24,6 @@ of a 100,000-pose path held the GIL for 1.6 s, and the node's frames with it; by
 little-endian CDR go to rclpy's.
 """
 
-import contextlib
 import hashlib
 import json
 import os
@@ -48,9 +47,6 @@ from .scenarios import route_scenario
 __all__ = ['PathInput', 'PATH_QOS', 'RefusedPaths']
 
 PATH_QOS = qos_overrides.publisher_profile('path')
-#: The path worker's nice increment (Linux: per thread): the scheduler runs the frame timer's
-#: thread first when the cores are busy.
-_WORKER_NICENESS = 10
 _FROM_TOPIC = None   # a refusal's source: the topic, its publishers named by ``status``
 
 
@@ -114,9 +110,6 @@ class PathInput:
             self._lock.notify_all()
 
     def _work(self):
-        # Below the stream on a busy machine: the frames are due now, a path can wait a little.
-        with contextlib.suppress(OSError, AttributeError):
-            os.setpriority(os.PRIO_PROCESS, threading.get_native_id(), _WORKER_NICENESS)
         while True:
             with self._lock:
                 while self._newest is None and not self._closing():

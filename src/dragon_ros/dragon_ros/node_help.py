@@ -3,7 +3,8 @@ A node's ``--help``: its usage, parameters with ranges, topics and services, wit
 
 ``node_runner.run`` prints ``usage(factory, name, argv)`` and exits 0 when the command line
 asks for help (``wants_help``), before rclpy is initialised: no context, no node, no DDS
-participant, no file. The parameters are read from the node's own declarations: the calls
+participant, no file. The parameters are read from the node's own declarations: its
+``parameters.ParameterTable`` rows (module-level tables, read as data), the calls
 ``declare(node, NAME, DEFAULT, DESCRIPTION, LOW, HIGH, read_only=...)``,
 ``declare_quantity(node, QUANTITY, name=...)``, ``declare_dragon(node, QUANTITIES, ...)`` and
 ``introspect(node, ...)`` in the source of the node's module and of the modules of its own
@@ -98,6 +99,8 @@ def _from_call(call, namespace):
     if kind == 'declare':
         a = _arguments(call, ('node', 'name', 'default', 'description', 'low', 'high',
                               'read_only'), namespace)
+        if 'name' not in a:     # a ParameterTable's declare(node): its rows are read as data
+            return []
         return [Declared(a['name'], a['default'], a['description'], a.get('low'),
                          a.get('high'), bool(a.get('read_only', False)))]
     if kind == 'declare_quantity':
@@ -125,6 +128,17 @@ def _own_modules(module):
     return found
 
 
+def _table_rows(module):
+    """Return the Declared rows of the ParameterTables ``module`` defines (duck-typed)."""
+    rows = []
+    for value in vars(module).values():
+        settings = getattr(value, 'settings', None)
+        if isinstance(settings, tuple) and all(hasattr(r, 'live') for r in settings):
+            rows += [Declared(r.name, r.default, r.description, r.low, r.high, r.read_only)
+                     for r in settings]
+    return rows
+
+
 def declared_parameters(module):
     """Return the Declared parameters of a node module, in the order of its source."""
     out, seen = [], set()
@@ -135,11 +149,11 @@ def declared_parameters(module):
             continue
         calls = sorted((n for n in ast.walk(tree) if isinstance(n, ast.Call)),
                        key=lambda n: (n.lineno, n.col_offset))
-        for call in calls:
-            for entry in _from_call(call, vars(source_module)):
-                if entry.name not in seen:
-                    seen.add(entry.name)
-                    out.append(entry)
+        entries = [e for call in calls for e in _from_call(call, vars(source_module))]
+        for entry in _table_rows(source_module) + entries:
+            if entry.name not in seen:
+                seen.add(entry.name)
+                out.append(entry)
     return out
 
 

@@ -15,9 +15,9 @@ import os, sys, threading, time
 import rclpy
 from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
-from dragon_ros.node_runner import run
+from dragon_ros.node_runner import FinishesWork, run
 
-class Slow(Node):
+class Slow(Node, FinishesWork):
     def __init__(self):
         super().__init__('slow_finish_probe', start_parameter_services=False)
         self.done = threading.Event()

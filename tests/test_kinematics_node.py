@@ -244,7 +244,7 @@ def test_loop_set_after_the_end_repeats_the_playback(kinematics):
     from rclpy.parameter import Parameter
     assert node.set_parameters_atomically([Parameter('t_start', value=1.0),
                                            Parameter('t_end', value=2.0)]).successful
-    assert wait_for(lambda: node._stopped, liveness_s(0.3), executor)   # reached t_end = 2 s
+    assert wait_for(lambda: times and times[-1] == 2.0, liveness_s(0.3), executor)   # t_end
     executor.spin_once(timeout_sec=0.2)
     seen = len(times)
     assert all(r.successful for r in _set(node, loop=True))
@@ -252,3 +252,28 @@ def test_loop_set_after_the_end_repeats_the_playback(kinematics):
     assert wait_for(lambda: sum(1 for t in times[seen:] if t < 1.5) >= 3, liveness_s(0.3),
                     executor), times[seen:]
     assert all(1.0 <= t <= 2.0 for t in times[seen:])
+
+
+def test_past_the_end_the_final_pose_is_held_at_the_rate_standing(kinematics):
+    """A fixed-rate topic keeps its rate: t_end's pose again and again, velocities 0."""
+    from dragon_msgs.msg import DragonState
+    from rclpy.parameter import Parameter
+    node, client, executor = kinematics   # 50 Hz, x10
+    states = []
+    client.create_subscription(DragonState, '/dragon_state', states.append, 100)
+    assert node.set_parameters_atomically([Parameter('t_start', value=1.0),
+                                           Parameter('t_end', value=2.0)]).successful
+    assert wait_for(lambda: sum(1 for m in states if m.scenario_time == 2.0) >= 10,
+                    liveness_s(1.0), executor), [m.scenario_time for m in states[-5:]]
+    held = [m for m in states if m.scenario_time == 2.0][1:]
+    assert all(max(m.speeds) == 0.0 and all(v.x == v.y == 0.0 for v in m.velocities)
+               for m in held)
+    assert all(m.handles[0].position == held[0].handles[0].position for m in held)
+    # stop_at_end: publishing stops at t_end, as before this parameter.
+    assert all(r.successful for r in _set(node, stop_at_end=True, t_end=1.5))
+    assert wait_for(lambda: node._stopped, liveness_s(1.0), executor)
+    executor.spin_once(timeout_sec=0.1)
+    count = len(states)
+    for _ in range(10):
+        executor.spin_once(timeout_sec=0.02)
+    assert len(states) == count

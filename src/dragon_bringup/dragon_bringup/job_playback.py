@@ -62,7 +62,7 @@ def write_job_params(path, config, t_end, bag_path, view_ports=None):
     """
     sections = {
         '/**/kinematics': {'scenario': 'coil_in', 't_start': 0.0, 't_end': float(t_end),
-                           'time_scale': 0.0, 'loop': False,
+                           'time_scale': 0.0, 'loop': False, 'stop_at_end': True,
                            'service_introspection': 'contents'},
         '/**/planner': {'request_timeout_s': float(SERVICE_TIMEOUT_S),
                         'service_introspection': 'contents'},

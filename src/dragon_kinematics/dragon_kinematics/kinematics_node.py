@@ -89,6 +89,8 @@ PARAMETERS = ParameterTable(
     Setting('t_end', 0.0, 'Scenario time to stop at (s), in %s' % SCENARIO_TIME.range_text(),
             SCENARIO_TIME.low, SCENARIO_TIME.high, live=False),
     Setting('loop', False, 'Start again at t_start after t_end'),
+    Setting('stop_at_end', False, 'Stop publishing at t_end (else the final pose is held at the '
+            'rate, standing: velocities and speeds 0)'),
     Setting('frame_id', FRAME_ID, 'Frame of all published poses and of the paths taken (1 to '
             "%d letters, digits or '_./-')" % FRAME_ID_MAX, valid=check_frame_id),
     Setting('path_budget_s', PATH_BUDGET_S, 'Seconds a path on path or ~/set_path may take to '
@@ -168,7 +170,9 @@ class KinematicsNode(Node, FinishesWork):
         self._diagnostics.add('playback', lambda: rate_status(
             self._params.publish_rate_hz, self._frames.rate_hz(), self._frames.count,
             self._pose_pub.get_subscription_count(),
-            'holding' if self._hold else self._stop_state if self._stopped else 'playing'))
+            'holding' if self._hold else self._stop_state if self._stopped
+            else 'holding the final pose' if self._stop_state == 'holding the final pose'
+            else 'playing'))
         self._diagnostics.add('path', self._path_input.status)
 
     # --- playback -------------------------------------------------------------------------
@@ -233,9 +237,17 @@ class KinematicsNode(Node, FinishesWork):
             self._stop('cannot place the chain at t = %.6f s: %s; publishing stopped, node stays '
                        'up (change parameters to continue)' % (t, error), error=True)
             return
+        if finished:    # a fixed-rate topic keeps its rate; the dragon stands still
+            state.velocities[...] = 0.0
+            state.speeds[...] = 0.0
         self._publish(state, t, geometry, self._time.stamp(played))
-        if finished:
+        if finished and self._params.stop_at_end:
             self._stop('reached t_end = %g s; publishing stopped (set loop:=true to repeat)' % t)
+        elif finished and self._stop_state != 'holding the final pose':
+            self._stop_state = 'holding the final pose'
+            self.get_logger().info('reached t_end = %g s; holding the final pose at %g Hz (set '
+                                   'loop:=true to repeat, stop_at_end:=true to stop publishing)'
+                                   % (t, self._params.publish_rate_hz))
 
     def _stop(self, why, error=False):
         self._stopped = True
@@ -306,7 +318,9 @@ class KinematicsNode(Node, FinishesWork):
                 self._playback.set_scale(changed['time_scale'], self._time.now_s())
             self._playback.loop = self._params.loop
         # loop:=true after the playback reached t_end repeats it, as the stop message says.
-        repeat = changed.get('loop') is True and self._stopped and self._stop_state == 'finished'
+        repeat = changed.get('loop') is True and (
+            self._stopped and self._stop_state == 'finished'
+            or self._stop_state == 'holding the final pose')
         if repeat or PARAMETERS.restarts(changed):
             self._restart_playback()
             self.get_logger().info("parameters changed: playing '%s' from t = %g s"

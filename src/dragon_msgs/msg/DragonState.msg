@@ -10,7 +10,10 @@
 # SEGMENT_COIL_OUT = 3, the same values on the contest's two-arc S-curve.)
 
 std_msgs/Header header
-# Scenario time (s; on a path of your own, from the path's start).
+# Scenario time (s; on a path of your own, from the path's start). Past the end of the playback
+# the kinematics node keeps publishing at its rate: scenario_time stays at t_end, velocities and
+# speeds are 0 (parameter stop_at_end:=true stops publishing at the end instead). While paused
+# (time_scale 0) it publishes the state at the paused scenario time at its rate, as it is.
 float64 scenario_time
 # Handle centre (m) and the yaw of the bench that starts at that handle (the last handle takes the tail's yaw).
 geometry_msgs/Pose[] handles

@@ -152,8 +152,9 @@ def rate_status(requested_hz, achieved_hz, frames, subscribers, state='playing')
     """
     Kinematics: WARN when the achieved rate is below 90 % of the requested one while playing.
 
-    ``state``: 'playing', 'holding' (first frame held for discovery), 'finished' (t_end reached)
-    or an error text (the chain could not be placed: ERROR).
+    ``state``: 'playing', 'holding' (first frame held for discovery), 'finished' (t_end reached,
+    stop_at_end), 'holding the final pose' (t_end reached, still publishing at the rate) or an
+    error text (the chain could not be placed: ERROR).
 
     >>> rate_status(100.0, 85.0, 10, 2)[:2]
     (1, 'publishing at 85 Hz, below 90 % of the requested 100 Hz')
@@ -164,12 +165,14 @@ def rate_status(requested_hz, achieved_hz, frames, subscribers, state='playing')
         return OK, 'holding the first frame until the subscribers have matched', values
     if state == 'finished':
         return OK, 'playback reached t_end; not publishing', values
-    if state != 'playing':
+    if state not in ('playing', 'holding the final pose'):
         return ERROR, state, values
+    held = '; playback reached t_end, holding the final pose' if state != 'playing' else ''
     if achieved_hz < RATE_WARN_SHARE * requested_hz:
-        return WARN, 'publishing at %.3g Hz, below %d %% of the requested %.3g Hz' % (
-            achieved_hz, round(100 * RATE_WARN_SHARE), requested_hz), values
-    return OK, 'publishing at %.3g Hz (%.3g Hz requested)' % (achieved_hz, requested_hz), values
+        return WARN, 'publishing at %.3g Hz, below %d %% of the requested %.3g Hz%s' % (
+            achieved_hz, round(100 * RATE_WARN_SHARE), requested_hz, held), values
+    return OK, 'publishing at %.3g Hz (%.3g Hz requested)%s' % (
+        achieved_hz, requested_hz, held), values
 
 
 def collision_status(frames_checked, bad_frames, new_bad_frames, last_check_s, contacts,

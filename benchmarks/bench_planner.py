@@ -44,6 +44,10 @@ import numpy as np
 from yardsticks import interleaved_best, numpy_small
 
 ROOT_RATIO_TARGET = 3.0
+#: Interleaved rounds of the two pitch searches and their calibration, best of each: with 3
+#: the ratio came out 2.93 once (3.4-4.2 in the other runs), this machine's core speed moving
+#: by half from one second to the next.
+PITCH_ROUNDS = 5
 BOUND_RATIO_TARGET = 3.0
 # Numpy calibrations (yardsticks.numpy_small) timed beside the searches, in units as long as a
 # pitch search, so that a load burst is as likely to hit either.
@@ -114,11 +118,12 @@ def bench_line_searches(quick):
     best = interleaved_best({
         'illinois': pitch_search.search_pitch,
         'improved_golden': lambda: pitch_search.search_pitch(method='improved_golden'),
-        'calibration': lambda: numpy_small(CALIBRATION_UNITS)}, 3)
+        'calibration': lambda: numpy_small(CALIBRATION_UNITS)}, PITCH_ROUNDS)
     calibration = best['calibration'] / CALIBRATION_UNITS
     ratio = best['improved_golden'] / best['illinois']
     same = abs(root.pitch - golden.pitch) <= 1e-6
-    print(f'illinois vs improved golden (best of 3 interleaved): {ratio:.2f}x faster (target >= '
+    print(f'illinois vs improved golden (best of {PITCH_ROUNDS} interleaved): {ratio:.2f}x faster '
+          f'(target >= '
           f'{ROOT_RATIO_TARGET:g}x), {root.evaluations} vs {golden.evaluations} evaluations, '
           f'same answer to 1e-6 m: {same}')
     return best['illinois'], calibration, ratio >= ROOT_RATIO_TARGET and same

@@ -257,7 +257,7 @@ def test_d4_population_two_is_served_by_the_service_and_the_action(client):
 
 
 def test_d4_ga_parameter_ranges_equal_the_request_limits(client):
-    from dragon_planner.planner_requests import MAX_GENERATIONS, MAX_POPULATION
+    from dragon_planner.turnaround_requests import MAX_GENERATIONS, MAX_POPULATION
     from dragon_msgs.srv import PlanTurnaround
     refused = _set(client, ga_population=MAX_POPULATION + 1)
     assert not refused[0].successful

@@ -67,7 +67,8 @@ from .planner_messages import dragon_plan_message, fill_coil_in_limit, fill_firs
 from .planner_messages import fill_max_head_speed, fill_path_head_speed, fill_plan
 from .planner_messages import fill_search_pitch, plan_message
 from .planner_requests import coil_in_limit_args, first_contact_args, max_head_speed_args
-from .planner_requests import path_head_speed_args, search_pitch_args, turnaround_args
+from .planner_requests import path_head_speed_args, search_pitch_args
+from .turnaround_requests import turnaround_args
 from .turnaround_search import ga_reserve_s, plan_turnaround, turnaround_estimate
 
 NAME = 'planner'

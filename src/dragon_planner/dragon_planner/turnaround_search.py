@@ -1,7 +1,7 @@
 """
 The shortest collision-free turnaround: the requested design, the bound method or the GA.
 
-A request (``planner_requests.TurnaroundRequest``) asks for a shape of n arcs: an entry radius
+A request (``turnaround_requests.TurnaroundRequest``) asks for a shape of n arcs: an entry radius
 in ``entry_bounds`` (default (R, R): tangent points on the turnaround circle, the contest's
 question taken literally) and the arcs' relative radii in ``ratio_bounds``; each design is
 scored by ``turnaround_design.evaluate_design``.
@@ -35,9 +35,9 @@ import numpy as np
 
 from .design_cache import DesignCache
 from .genetic import minimize
-from .planner_requests import turnaround_request
 from .turnaround_bound import BoundSearch
 from .turnaround_design import design_length, FITNESS_WINDOW, infeasibility, s_curve_length
+from .turnaround_requests import turnaround_request
 from .turnaround_verdict import verified
 
 __all__ = ['ga_reserve_s', 'plan_turnaround', 'turnaround_estimate']
@@ -150,7 +150,7 @@ def plan_turnaround(request=None, on_generation: OnGeneration = None,
 
     Parameters
     ----------
-    request : planner_requests.TurnaroundRequest, optional
+    request : turnaround_requests.TurnaroundRequest, optional
         The checked request (its benches too); else built from ``arguments``.
     on_generation, should_stop : callable, optional
         ``on_generation(generation, best_length m, best_fitness m)`` after each generation
@@ -342,7 +342,7 @@ def turnaround_estimate(request, budget):
 
     Parameters
     ----------
-    request : planner_requests.TurnaroundRequest
+    request : turnaround_requests.TurnaroundRequest
         The checked request.
     budget : dragon_kinematics.request_budget.Budget
         Bounds how many designs the GA can evaluate, and so the memory its cache of results
@@ -372,7 +372,7 @@ def ga_reserve_s(request, budget):
 
     Parameters
     ----------
-    request : planner_requests.TurnaroundRequest
+    request : turnaround_requests.TurnaroundRequest
         The checked request.
     budget : dragon_kinematics.request_budget.Budget
         Its throughput converts the estimate to seconds.

@@ -7,7 +7,8 @@ from dragon_kinematics.bench import BenchGeometry
 from dragon_kinematics.dragon import Dragon
 from dragon_kinematics.turnaround_shape import TurnaroundShape
 from dragon_planner.planner_requests import coil_in_limit_args, max_head_speed_args
-from dragon_planner.planner_requests import search_pitch_args, turnaround_args
+from dragon_planner.planner_requests import search_pitch_args
+from dragon_planner.turnaround_requests import turnaround_args
 import pytest
 
 CONTEST = Dragon()

@@ -49,7 +49,7 @@ def timed(fn, *args, **kwargs):
 
 
 class _CostLog:
-    """Wrap pitch_search.pitch_feasibility to split the time by verdict."""
+    """Wrap the pitch_feasibility search_pitch calls (pitch_search's name) to split by verdict."""
 
     def __init__(self):
         self.inner = pitch_search.pitch_feasibility

@@ -10,7 +10,7 @@ from dragon_kinematics.turnaround_shape import turnaround_curve
 from dragon_msgs.msg import ArcSegment, TurnaroundPlan
 from dragon_ros.state_messages import state_to_msg
 
-from .pitch_search import coil_in_duration
+from .pitch_margin import coil_in_duration
 from .turnaround_verdict import check_design
 
 __all__ = ['arc_msgs', 'dragon_plan_message', 'fill_coil_in_limit', 'fill_first_contact',

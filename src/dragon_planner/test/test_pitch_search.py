@@ -10,8 +10,9 @@ searches.
 
 import math
 
-from dragon_planner.pitch_search import (coil_in_duration, DEFAULT_BRACKET, final_clearance,
-                                         pitch_feasibility, pitch_margin, search_pitch)
+from dragon_planner.pitch_margin import coil_in_duration, final_clearance, pitch_feasibility
+from dragon_planner.pitch_margin import pitch_margin
+from dragon_planner.pitch_search import DEFAULT_BRACKET, search_pitch
 import numpy as np
 import pytest
 from scipy.integrate import quad

@@ -138,8 +138,8 @@ def coil_in_limit_answer(config):
 
 
 def _pitch_predicates(config):
-    """Whole-path and end-only feasibility of a pitch (m), from dragon_planner.pitch_search."""
-    from dragon_planner.pitch_search import final_clearance, pitch_feasibility
+    """Whole-path and end-only feasibility of a pitch (m), from dragon_planner.pitch_margin."""
+    from dragon_planner.pitch_margin import final_clearance, pitch_feasibility
 
     theta0 = config.dragon.start_angle
 

@@ -114,7 +114,8 @@ def _least_at(t, geometry):
 def _pitch_side(pitch, radius, geometry, full):
     from dragon_collision.contact_search import coil_in_limit
     from dragon_planner import line_search
-    from dragon_planner.pitch_search import DEFAULT_BRACKET, pitch_feasibility, pitch_margin
+    from dragon_planner.pitch_margin import pitch_feasibility, pitch_margin
+    from dragon_planner.pitch_search import DEFAULT_BRACKET
     grid = PITCH_GRID_M
     accepted = math.ceil(pitch / grid) * grid
     refused, accepted = round(accepted - grid, 4), round(accepted, 4)

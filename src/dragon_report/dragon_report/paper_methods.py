@@ -133,7 +133,7 @@ def first_grid_contact(step=1.0, check='all_pairs', pitch=contest.COIL_IN_PITCH_
 def grid_feasible(pitch, step=1.0, check='all_pairs',
                   turnaround_radius=contest.TURNAROUND_RADIUS_M, geometry=BenchGeometry()):
     """Tell whether no overlap is seen at t = 0, step, ... and when the head reaches r = R."""
-    from dragon_planner.pitch_search import coil_in_duration
+    from dragon_planner.pitch_margin import coil_in_duration
     _check_name(check)
     duration = coil_in_duration(pitch, turnaround_radius)
     times = np.append(np.arange(0.0, duration, step), duration)

@@ -26,7 +26,7 @@ import math
 import sys
 import time
 
-from dragon_collision.contact_search import first_contact_on_route
+from dragon_collision.route_contact import first_contact_on_route
 from dragon_kinematics.bench import BenchGeometry
 from dragon_kinematics.chain import place_chain
 from dragon_kinematics.route import Route

@@ -48,12 +48,12 @@ within a circle about the midpoint of its centre's chord (``_swept_pairs``), so 
 circles are apart cannot meet in that step and are cleared without being looked at (one k-d
 tree for a whole batch of steps).
 
-On a route of your own (``first_contact_on_route``) rates are no guide between samples: a bench
-whose handles cross a corner turns by the corner's angle between two samples at which it moves
-straight.  There every bound of a step (pair clearance, swept circles, circle gaps) comes from
-how far the handles travel along the route instead (``_step_bound.route_lower_bound``), which
-needs nothing but handles moving forward, continuously; the route's followability certificate
-proves that first.
+On a route of your own (``route_contact.first_contact_on_route``) rates are no guide between
+samples: a bench whose handles cross a corner turns by the corner's angle between two samples
+at which it moves straight.  There every bound of a step (pair clearance, swept circles,
+circle gaps) comes from how far the handles travel along the route instead
+(``_step_bound.route_lower_bound``), which needs nothing but handles moving forward,
+continuously; the route's followability certificate proves that first.
 
 Later configurations repeat earlier ones (``dragon_kinematics.repeats``): past
 ``repeat_time`` (about one link of travel into the window) every configuration of a pair
@@ -71,11 +71,9 @@ from dragon_kinematics import contest, spiral
 from dragon_kinematics.arguments import positive
 from dragon_kinematics.bench import BenchGeometry
 from dragon_kinematics.chain import ChainError
-from dragon_kinematics.followability import check_followable
 from dragon_kinematics.interrupt import checkpoint
 from dragon_kinematics.request_budget import Estimate
 from dragon_kinematics.roots import bracketed_root
-from dragon_kinematics.route_request import followability_estimate
 from dragon_kinematics.scenarios import coil_in
 import numpy as np
 
@@ -88,8 +86,7 @@ from .broad_phase import candidate_pairs
 from .sat import signed_clearance
 
 __all__ = ['COARSE_TRAVEL', 'coil_in_limit', 'coil_in_limit_estimate', 'CONTACT_PLACEMENTS',
-           'earliest_contact', 'first_contact_estimate', 'first_contact_on_route',
-           'min_clearance_over', 'MinClearance', 'SEARCH_BYTES']
+           'earliest_contact', 'min_clearance_over', 'MinClearance', 'SEARCH_BYTES']
 
 # Brackets are narrowed by halving to this width (s) before the root finder takes over.
 _BRACKET_WIDTH = 1e-3
@@ -347,67 +344,6 @@ def coil_in_limit(pitch=contest.COIL_IN_PITCH_M, head_speed=contest.HEAD_SPEED_M
     return CoilInLimitResult(event.time, event.bench_a, event.bench_b, event.clearance_rate, event)
 
 
-def first_contact_on_route(scenario, time_tol=1e-9, use_repeats=True, check=True):
-    """
-    Earliest contact of two non-adjacent benches while the head runs along a route, or None.
-
-    The window is ``scenario.t_default``: from the route's first point to its last. The same
-    search as the coil-in limit (module docstring), but its steps are cleared by how far the
-    handles travel along the route, not by rates (``_step_bound.route_lower_bound``: a bench
-    crossing a corner between two samples turns while its sampled rates are those of straight
-    motion): no assumption on the motion but that every handle moves forward, continuously,
-    which ``dragon_kinematics.followability.check_followable`` proves first (``check``; it holds
-    while no link's stretch of path turns by more than a right angle). The repeat reduction
-    holds on any route the chain follows continuously (``dragon_kinematics.repeats``).
-
-    Parameters
-    ----------
-    scenario : dragon_kinematics.scenarios.Scenario
-        From ``dragon_kinematics.scenarios.route_scenario``.
-    time_tol : float
-        Accuracy (s) of the contact time.
-    use_repeats : bool
-        Follow only benches 0 and 1 past ``repeat_time`` (the same answer; False: every pair).
-    check : bool
-        Prove the handles' forward motion first (False: the caller has).
-
-    Returns
-    -------
-    ContactEvent or None
-        time (s from the route's start), bench_a < bench_b; None: no contact on the way.
-
-    Raises
-    ------
-    ChainError
-        A turn the chain cannot follow, or a link spanning more than a right angle of turning
-        (its handles may move backwards): 'at t = X s handle k: ...'.
-    ValueError
-        A bad tolerance, fewer than three benches.
-
-    Examples
-    --------
-    30 benches along +x, round a circle of 4.3 m and straight down across their own body: the
-    head bench meets bench 16 (checked against shapely polygons in test_route_contact.py):
-
-    >>> import math
-    >>> from dragon_kinematics.bench import BenchGeometry
-    >>> from dragon_kinematics.route import ArcSpec, LineSpec, Route
-    >>> from dragon_kinematics.scenarios import route_scenario
-    >>> loop = Route.from_pieces([LineSpec((0, 0), (10, 0)),
-    ...                           ArcSpec((10, 4.3), 4.3, -math.pi / 2, 1.5 * math.pi),
-    ...                           LineSpec((5.7, 4.3), (5.7, -10))])
-    >>> event = first_contact_on_route(route_scenario(loop, 1.0, BenchGeometry(n_benches=30)))
-    >>> round(event.time, 3), event.bench_a, event.bench_b
-    (34.138, 0, 16)
-
-    """
-    links = scenario.geometry.link_lengths()
-    if check:
-        check_followable(scenario.route, links, scenario.head_speed).require_monotone()
-    t_start, t_end = scenario.t_default
-    return earliest_contact(scenario, t_start, t_end, time_tol=time_tol, use_repeats=use_repeats)
-
-
 def coil_in_limit_estimate(request):
     """
     Estimate what ``coil_in_limit`` costs for ``request``, before it runs.
@@ -441,36 +377,3 @@ def coil_in_limit_estimate(request):
                     'a contact search over %.4g m of coil-in (%d coarse frames x %d handles)'
                     % (travel, frames, h),
                     'lower pitch (the coil-in from ring 16 is 804 m per metre of pitch)')
-
-
-def first_contact_estimate(request):
-    """
-    Estimate what ``first_contact_on_route`` costs on the request's route, before it runs.
-
-    The followability proof (``dragon_kinematics.route_request.followability_estimate``) and
-    the contact search's coarse frames over the route at ``CONTACT_PLACEMENTS`` per handle
-    and frame; memory ``SEARCH_BYTES``.
-
-    >>> from types import SimpleNamespace
-    >>> from dragon_kinematics.route import Route
-    >>> line = Route.from_points([(0.0, 0.0), (1000.0, 0.0)])
-    >>> first_contact_estimate(SimpleNamespace(route=line, geometry=BenchGeometry())).what
-    'a 1000 m path: its followability and a contact search (501 coarse frames x 224 handles)'
-
-    Parameters
-    ----------
-    request : dragon_planner.planner_requests.FirstContactRequest
-        The checked request (any object with its ``route`` and ``geometry``).
-
-    Returns
-    -------
-    dragon_kinematics.request_budget.Estimate
-        Its work in placements, its peak memory, and how to ask for less.
-
-    """
-    route, h = request.route, request.geometry.n_handles
-    proof = followability_estimate(route, request.geometry)
-    frames = route.length / COARSE_TRAVEL + 1.0
-    return Estimate(proof.placements + frames * h * CONTACT_PLACEMENTS, SEARCH_BYTES,
-                    'a %.6g m path: its followability and a contact search (%d coarse frames x '
-                    '%d handles)' % (route.length, frames, h), proof.hint)

@@ -13,7 +13,8 @@ import math
 from dragon_collision._moving_benches import sample_frames
 from dragon_collision._search_grid import COARSE_TRAVEL
 from dragon_collision._step_bound import pair_values, route_lower_bound
-from dragon_collision.contact_search import earliest_contact, first_contact_on_route
+from dragon_collision.contact_search import earliest_contact
+from dragon_collision.route_contact import first_contact_on_route
 from dragon_collision.sat import signed_clearance
 from dragon_kinematics import spiral
 from dragon_kinematics.bench import BenchGeometry

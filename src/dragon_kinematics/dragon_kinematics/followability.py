@@ -140,7 +140,7 @@ class Followability:
     monotone: every link's stretch of path turned by at most a right angle throughout, which
     proves that every handle moves forward and continuously all along (no leap anywhere, not
     only at the samples) and is what the contact search's travel bound needs
-    (``dragon_collision.contact_search.first_contact_on_route``). Otherwise time (s), handle
+    (``dragon_collision.route_contact.first_contact_on_route``). Otherwise time (s), handle
     (the rear handle of that link) and turning (rad) say where it first did not.
 
     >>> from dragon_kinematics.route import Route

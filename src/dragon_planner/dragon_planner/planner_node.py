@@ -34,7 +34,7 @@ import time
 import traceback
 
 from dragon_collision.contact_search import coil_in_limit, coil_in_limit_estimate
-from dragon_collision.contact_search import first_contact_estimate, first_contact_on_route
+from dragon_collision.route_contact import first_contact_estimate, first_contact_on_route
 from dragon_kinematics.dragon import Dragon
 from dragon_kinematics.inputs import DRAGON, GA_GENERATIONS, GA_POPULATION
 from dragon_kinematics.interrupt import deadline_after, Interrupted, stop_when

@@ -182,10 +182,13 @@ def test_a_path_every_50_ms_leaves_the_stream_at_its_rate(ros_node):
 def test_thirty_get_state_calls_at_once_are_all_answered(ros_node):
     """Answer every one: rclpy's default service queue keeps 10, the graph's SERVICE_QUEUE."""
     from dragon_msgs.srv import GetState
+    from dragon_ros.qos_overrides import service_profile
     node, executor = ros_node
     proc = _kinematics()
     try:
-        client = node.create_client(GetState, NS + '/kinematics/get_state')
+        # The client's queue of answers as deep as the server's of requests (dragon_client's).
+        client = node.create_client(GetState, NS + '/kinematics/get_state',
+                                    qos_profile=service_profile())
         assert client.wait_for_service(timeout_sec=liveness_s(3.0)), proc.output()
         futures = [client.call_async(GetState.Request(times=[float(t)])) for t in range(30)]
         assert wait_for(lambda: all(f.done() for f in futures), liveness_s(5.0), executor), \

@@ -227,3 +227,36 @@ def test_a_volatile_publisher_is_met_when_the_durability_is_overridden(ros_node)
         assert wait_for(lambda: len(matched) >= 5, liveness_s(2.0), executor), proc.output()
     finally:
         proc.stop()
+
+
+def test_a_path_plays_from_a_default_a_latched_and_a_services_default_publisher(ros_node):
+    """Play each: rclpy's default (volatile), latched before the node starts, services default."""
+    from dragon_msgs.msg import DragonState
+    from nav_msgs.msg import Path
+    from rclpy.qos import (DurabilityPolicy, QoSProfile, qos_profile_services_default,
+                           ReliabilityPolicy)
+    node, executor = ros_node
+    ns = '/path_profiles'
+    links = _geometry().link_lengths()
+    latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    # Three paths, each its own first leg, published in turn; the first before the node runs.
+    paths = [np.array([(0.0, 0.0), (40.0 + k, 0.0), (40.0 + k, 30.0)]) for k in range(3)]
+    heads = []
+    node.create_subscription(DragonState, ns + '/dragon_state', heads.append, 100)
+    first = node.create_publisher(Path, ns + '/path', latched)
+    first.publish(_path(paths[0]))
+    proc = RosProcess('dragon_kinematics', 'kinematics_node', '-p', 'publish_rate_hz:=50.0',
+                      '-p', 'time_scale:=5.0', '-p', 'discovery_hold_s:=0.0', namespace=ns)
+    try:
+        publishers = [first, node.create_publisher(Path, ns + '/path', 10),
+                      node.create_publisher(Path, ns + '/path', qos_profile_services_default)]
+        for k, (publisher, xy) in enumerate(zip(publishers, paths)):
+            if k:
+                assert wait_for(lambda: publisher.get_subscription_count() > 0,
+                                liveness_s(1.0), executor), proc.output()
+                publisher.publish(_path(xy))
+            assert wait_for(lambda: heads and _on_path(heads[-1], xy, links) is not None,
+                            liveness_s(3.0), executor), (k, proc.output()[-2000:])
+    finally:
+        proc.stop()

@@ -23,6 +23,10 @@ its lease, 20 s in Fast DDS, for a kill -9), or the client is closed.
 import threading
 import time
 
+from dragon_ros.graph_names import SERVICE_QUEUE
+from rclpy.qos import qos_profile_services_default, QoSProfile
+
+
 from .errors import DragonError, DragonTimeout, DragonUnavailable
 from .hosts import STALL_S
 
@@ -84,12 +88,20 @@ def wait_for_any(futures, arrived, deadline, is_ready, host, what, tick=None):
         arrived.clear()
 
 
+#: The clients' QoS: the services default, as deep as the servers' queues (``SERVICE_QUEUE``).
+SERVICE_QOS = QoSProfile(history=qos_profile_services_default.history, depth=SERVICE_QUEUE,
+                         reliability=qos_profile_services_default.reliability,
+                         durability=qos_profile_services_default.durability)
+
+
 class ServiceCaller:
     """Calls of one service (``name`` its last name component) on ``host``'s node."""
 
     def __init__(self, host, name, srv_type, path):
         self.host, self.name, self.path = host, name, path
-        self.client = host.node.create_client(srv_type, path, callback_group=host.group)
+        # As deep as the servers' queues: answers to many calls in flight are all kept.
+        self.client = host.node.create_client(srv_type, path, callback_group=host.group,
+                                              qos_profile=SERVICE_QOS)
         self.answered = False   # whether this client ever had an answer (no resend after it)
         self.ready_at = None    # when this client first saw the server
         self.sent = 0           # requests sent, copies included

@@ -16,7 +16,7 @@ from dragon_ros.graph_names import ACTIONS, NAMESPACE, SERVICES
 from rclpy.action import ActionClient
 from rclpy.validate_namespace import validate_namespace
 
-from .calls import ServiceCaller, wait_ready
+from .calls import SERVICE_QOS, ServiceCaller, wait_ready
 from .errors import DragonUnavailable
 from .following import PathPublisher, PoseWatch
 from .goals import NAME as ACTION_NAME, TurnaroundGoal
@@ -70,8 +70,10 @@ class DragonClient:
                 self._servers[name] = service.server
             action, = (a for a in ACTIONS if a.name.endswith(ACTION_NAME))
             self._action_type = _interface(action.actiontype)
-            self._action = ActionClient(self._host.node, self._action_type,
-                                        self._path(action.name), callback_group=self._host.group)
+            self._action = ActionClient(
+                self._host.node, self._action_type, self._path(action.name),
+                callback_group=self._host.group, goal_service_qos_profile=SERVICE_QOS,
+                result_service_qos_profile=SERVICE_QOS, cancel_service_qos_profile=SERVICE_QOS)
             self._servers[ACTION_NAME] = action.server
         except BaseException:
             self.close()

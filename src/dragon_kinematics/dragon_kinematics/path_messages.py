@@ -17,18 +17,22 @@ counted as superseded). A topic path refused, or stopped at its bound, is rememb
 bytes, frame and bound in ``$ROS_HOME/dragon/refused_paths.json`` (``RefusedPaths``): the
 latched copy a restarted node receives again is ignored at once, with the reason it had.
 
-``path`` is RELIABLE + TRANSIENT_LOCAL, depth 1 (a path published before the node started still
-arrives; ``graph_names``), overridable (``qos_overrides``). It is taken as bytes and its
-positions read from them (``dragon_ros.cdr.decode_path_points``): rclpy's own deserialisation
-of a 100,000-pose path held the GIL for 1.6 s, and the node's frames with it; bytes that are not
-little-endian CDR go to rclpy's.
+``path`` is read RELIABLE + TRANSIENT_LOCAL, depth 1 (a path published before the node started
+still arrives; ``graph_names``), overridable (``qos_overrides``), and by a second, VOLATILE
+reader that meets the publishers a TRANSIENT_LOCAL reader cannot (rclpy's and nav2's default).
+It is taken as bytes and its positions read from them (``dragon_ros.cdr.decode_path_points``):
+rclpy's own deserialisation of a 100,000-pose path held the GIL for 1.6 s, and the node's frames
+with it; bytes that are not little-endian CDR go to rclpy's.
 """
 
+from copy import copy
 import hashlib
 import json
+import math
 import os
 import pathlib
 import threading
+import time
 
 from dragon_msgs.srv import SetPath
 from dragon_ros import qos_overrides
@@ -36,6 +40,7 @@ from dragon_ros.cdr import CdrError, decode_path_points, header_frame_id
 from dragon_ros.diagnostics import OK, WARN
 from nav_msgs.msg import Path
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
+from rclpy.qos import DurabilityPolicy
 from rclpy.serialization import deserialize_message
 
 from .arguments import shown
@@ -47,6 +52,10 @@ from .scenarios import route_scenario
 __all__ = ['PathInput', 'PATH_QOS', 'RefusedPaths']
 
 PATH_QOS = qos_overrides.publisher_profile('path')
+_VOLATILE_PATH_QOS = copy(PATH_QOS)
+_VOLATILE_PATH_QOS.durability = DurabilityPolicy.VOLATILE
+#: Bytes equal to the last ones within this time (s) are the same message through both readers.
+_SAME_PATH_S = 1.0
 _FROM_TOPIC = None   # a refusal's source: the topic, its publishers named by ``status``
 
 
@@ -65,9 +74,16 @@ class PathInput:
         self._last = (OK, '', 'no path received yet')
         self._newest, self._superseded, self._closing = None, 0, StopToken()
         self._refused = RefusedPaths(_refused_paths_file())
+        group = MutuallyExclusiveCallbackGroup()
         self.subscription = qos_overrides.subscription(
-            node, Path, 'path', self._on_path, PATH_QOS,
-            callback_group=MutuallyExclusiveCallbackGroup(), raw=True)
+            node, Path, 'path', self._on_path, PATH_QOS, callback_group=group, raw=True,
+            tolerated=('DURABILITY',))
+        # DDS matches no VOLATILE publisher (rclpy's and nav2's default) to a TRANSIENT_LOCAL
+        # reader: a second, volatile reader meets those; a latched publisher reaches both,
+        # and its second copy is dropped (``_on_path``).
+        self._volatile = node.create_subscription(
+            Path, 'path', self._on_path, _VOLATILE_PATH_QOS, callback_group=group, raw=True)
+        self._last_bytes, self._last_at = None, -math.inf
         self.service = node.create_service(SetPath, '~/set_path', self._on_set_path,
                                            callback_group=MutuallyExclusiveCallbackGroup(),
                                            qos_profile=qos_overrides.service_profile())
@@ -103,10 +119,14 @@ class PathInput:
 
     def _on_path(self, data):
         """Leave the newest bytes for the worker (a path not yet taken is superseded)."""
+        data, now = bytes(data), time.monotonic()
         with self._lock:
+            if data == self._last_bytes and now - self._last_at < _SAME_PATH_S:
+                return      # the same message through the other reader
+            self._last_bytes, self._last_at = data, now
             if self._newest is not None:
                 self._superseded += 1
-            self._newest = bytes(data)
+            self._newest = data
             self._lock.notify_all()
 
     def _work(self):

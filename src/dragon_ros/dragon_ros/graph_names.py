@@ -19,8 +19,8 @@ Pure data, no rclpy.
 from dataclasses import dataclass
 
 __all__ = ['ACTIONS', 'Action', 'CLIENT', 'EVENT_SUFFIX', 'FRAME_ID', 'NAMESPACE', 'NODE_NAMES',
-           'RECORDED', 'SERVICES', 'Service', 'TOPICS', 'Topic', 'event_topics', 'service',
-           'topic']
+           'RECORDED', 'SERVICE_QUEUE', 'SERVICES', 'Service', 'TOPICS', 'Topic', 'event_topics',
+           'service', 'topic']
 
 NAMESPACE = '/dragon'
 #: The graph's nodes, in the start script's start order (the recorder only with --record, the
@@ -28,6 +28,10 @@ NAMESPACE = '/dragon'
 NODE_NAMES = ('kinematics', 'collision', 'planner', 'recorder', 'viewer')
 #: The publisher of a topic that comes from outside the graph (a client's stack).
 CLIENT = '(your stack)'
+#: Requests a service (and an action's goal, cancel and result services) keeps queued while it
+#: works, and answers its clients keep: rclpy's default keeps 10 and drops the rest unanswered;
+#: 30 clients calling at once (docs/reliability.md) fit with room to spare.
+SERVICE_QUEUE = 100
 #: The frame of every pose the graph publishes and every path it takes (the kinematics node's
 #: ``frame_id``): the dragon's ground plane, x and y in metres, z up.
 FRAME_ID = 'dragon'

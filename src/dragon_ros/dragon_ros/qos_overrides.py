@@ -28,16 +28,11 @@ from rclpy.qos import ReliabilityPolicy
 from rclpy.qos_overriding_options import InvalidQosOverridesError, QoSOverridingOptions
 
 from .errors import ConfigError
-from .graph_names import topic as graph_topic
+from .graph_names import SERVICE_QUEUE, topic as graph_topic
 from .rclpy_private import override_value, parameter_overrides
 
 __all__ = ['QosOverrideError', 'incompatibilities', 'policy_name', 'publisher',
-           'publisher_profile', 'SERVICE_QUEUE', 'service_profile', 'subscription']
-
-#: Requests a service (and an action's goal, cancel and result services) keeps queued while it
-#: works: rclpy's default keeps 10 and drops the rest unanswered; 30 clients calling at once
-#: (docs/reliability.md) fit with room to spare.
-SERVICE_QUEUE = 100
+           'publisher_profile', 'service_profile', 'subscription']
 
 
 class QosOverrideError(ConfigError):
@@ -67,9 +62,11 @@ def policy_name(status):
         return 'policy %s' % status.last_policy_kind
 
 
-def _on_incompatible(node, kind, name):
+def _on_incompatible(node, kind, name, tolerated=()):
     def callback(status):
         policy = policy_name(status)
+        if policy in tolerated:     # met by another endpoint of the node on purpose
+            return
         text = ('the %s of %s met an endpoint with incompatible QoS (%s, %d so far): no '
                 'messages flow between them' % (kind, name, policy, status.total_count))
         problems = _PROBLEMS.setdefault(node, [])
@@ -92,7 +89,7 @@ def _overriding_options(topic):
                                 callback=_check)
 
 
-def _create(node, factory, kind, topic, qos, *args, **kwargs):
+def _create(node, factory, kind, topic, qos, *args, tolerated=(), **kwargs):
     name = node.resolve_topic_name(topic)
     given = sorted('%s:=%r' % (key, override_value(node, key))
                    for key in parameter_overrides(node)
@@ -100,7 +97,8 @@ def _create(node, factory, kind, topic, qos, *args, **kwargs):
     if 'event_callbacks' not in kwargs:   # a mismatch is an ERROR here and on /diagnostics
         events = (PublisherEventCallbacks if kind == 'publisher'
                   else SubscriptionEventCallbacks)
-        kwargs['event_callbacks'] = events(incompatible_qos=_on_incompatible(node, kind, name))
+        kwargs['event_callbacks'] = events(
+            incompatible_qos=_on_incompatible(node, kind, name, tolerated))
     try:
         with warnings.catch_warnings():
             # rclpy warns of a depth of 0 before the check below refuses it with the reason.
@@ -126,7 +124,12 @@ def publisher(node, msg_type, topic, qos, **kwargs):
 
 
 def subscription(node, msg_type, topic, callback, qos, **kwargs):
-    """``node.create_subscription`` with ``qos_overrides.<topic>.subscription.*`` applied."""
+    """
+    ``node.create_subscription`` with ``qos_overrides.<topic>.subscription.*`` applied.
+
+    ``tolerated`` (keyword): policy names ('DURABILITY') whose incompatibility is not reported,
+    because another reader of the node meets those publishers.
+    """
     return _create(node, node.create_subscription, 'subscription', topic, qos, msg_type, topic,
                    callback, **kwargs)
 

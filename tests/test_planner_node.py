@@ -201,7 +201,14 @@ def test_ga_action_gives_feedback_and_can_be_canceled(client):
     executor.spin_until_future_complete(result, timeout_sec=liveness_s(1.0))
     assert result.done()
     assert len(result.result().result.best_fitness) < 1000
-    rejected = action.send_goal_async(OptimizeTurnaround.Goal(population=1))
-    executor.spin_until_future_complete(rejected, timeout_sec=liveness_s(0.3))
-    assert not rejected.result().accepted
+    # A goal out of range: accepted, then aborted with the reason in its result (an action's
+    # goal response has no field for one).
+    from action_msgs.msg import GoalStatus
+    refused = action.send_goal_async(OptimizeTurnaround.Goal(population=1))
+    executor.spin_until_future_complete(refused, timeout_sec=liveness_s(0.3))
+    ended = refused.result().get_result_async()
+    executor.spin_until_future_complete(ended, timeout_sec=liveness_s(1.0))
+    assert ended.result().status == GoalStatus.STATUS_ABORTED
+    assert not ended.result().result.success
+    assert 'population' in ended.result().result.message, ended.result().result.message
     action.destroy()

@@ -48,10 +48,9 @@ class TurnaroundGoal:
         handle = wait_for_any([sent], arrived, self._deadline, action_client.server_is_ready,
                               host, NAME).result()
         if not handle.accepted:
-            # An action's goal answer carries no reason; the service's refusal names it.
-            raise DragonError('the planner rejected the goal: a field out of its range, or '
-                              'over the request budget (plan_turnaround with the same fields '
-                              'answers which)', NAME)
+            # The planner accepts every goal while it runs and aborts a bad one with the reason
+            # (``result``); it rejects goals only while it shuts down.
+            raise DragonError('the planner rejected the goal: it is shutting down', NAME)
         self._handle = handle
         self._arrived = threading.Event()
         self._results = [self._request_result()]

@@ -289,21 +289,28 @@ class PlannerNode(Node, StopsWork):
         publish(self, self._plan_pub, plan)
 
     def _on_goal(self, goal):
-        try:
-            args = self._turnaround_args(goal)
-            check('plan_turnaround_action', turnaround_estimate(args, self._budget()),
-                  self._budget())
-        except ValueError as error:
-            self.get_logger().warning('rejected a turnaround goal: %s' % error)
-            return GoalResponse.REJECT
-        return GoalResponse.ACCEPT
+        # An action's goal response carries no reason: a goal that must be refused is accepted
+        # and aborted at once with the reason in its result (``_run_goal``), as nav2 does.
+        return GoalResponse.ACCEPT if self._running() else GoalResponse.REJECT
+
+    def _goal_args(self, goal):
+        """Return the goal's TurnaroundRequest, checked and within budget; ValueError if not."""
+        args = self._turnaround_args(goal)
+        check('plan_turnaround_action', turnaround_estimate(args, self._budget()),
+              self._budget())
+        return args
 
     def _execute_action(self, goal_handle):
         with self._callback():
             return self._run_goal(goal_handle)
 
     def _run_goal(self, goal_handle):
-        args = self._turnaround_args(goal_handle.request)
+        try:
+            args = self._goal_args(goal_handle.request)
+        except ValueError as error:
+            self.get_logger().warning('refused a turnaround goal: %s' % error)
+            goal_handle.abort()
+            return OptimizeTurnaround.Result(success=False, message=str(error))
         past = self._ga_deadline(args)
 
         def on_generation(generation, best_length, best_fitness):

@@ -113,8 +113,11 @@ fuzz: setup  ## the path fuzz at length: 300 paths of up to 10,000 points agains
 soak: setup  ## the minutes-long runs (the load run at full length)
 	@DRAGON_SOAK=1 $(RUN) python -m pytest -m 'soak or load' $(PYTEST_ARGS)
 
+# Every benchmark, each judged by ratios to yardsticks timed in the same run (docs/performance.md);
+# tests/ on PYTHONPATH for the helpers and references some of them share with the tests.
 bench: setup  ## speed targets as same-run ratios (benchmarks/); non-zero exit on a miss
-	@failed=""; for b in benchmarks/bench_*.py; do echo "== $$b"; $(RUN) python $$b || failed="$$failed $$b"; done; \
+	@failed=""; for b in benchmarks/bench_*.py; do echo "== $$b"; \
+	  PYTHONPATH=$(ROOT)/tests$${PYTHONPATH:+:$$PYTHONPATH} $(RUN) python $$b || failed="$$failed $$b"; done; \
 	  if [ -n "$$failed" ]; then echo "make bench: targets missed in:$$failed"; exit 1; fi
 
 lint: setup  ## flake8 and pep257 on every package, the tests, benchmarks and scripts

@@ -5,12 +5,9 @@ Publishes (relative names, so ``-r __ns:=/dragon`` moves them):
   handle_poses  geometry_msgs/PoseArray   224 handle centres; orientation = yaw of the bench that
                                           starts at the handle (the last handle takes the tail's)
   dragon_state  dragon_msgs/DragonState   the same with velocities, speeds and path segments
-  ~/markers     visualization_msgs/MarkerArray  one CUBE per bench at its true size (<= 10 Hz,
-                                          only while someone subscribes)
+  ~/markers     visualization_msgs/MarkerArray  one CUBE per bench (<= 10 Hz, while subscribed)
   /clock        rosgraph_msgs/Clock       with publish_clock: the scenario seconds played
-                                          (dragon_ros.sim_clock; frames are stamped with it)
-  /diagnostics  diagnostic_msgs/DiagnosticArray  1 Hz: rate achieved vs requested (WARN below
-                                          90 %), frames published, pose subscribers matched
+  /diagnostics  diagnostic_msgs/DiagnosticArray  1 Hz: the rate (WARN below 90 %), the path
 Subscribes:
   path          nav_msgs/Path             a path of the client's own to play (``path_messages``)
 Serves:
@@ -18,11 +15,11 @@ Serves:
   ~/get_state_table  dragon_msgs/GetStateTable  flat handle-major tables at up to 301 times
   ~/set_path         dragon_msgs/SetPath        the same as ``path``, with a head speed
 
-Scenario time runs at ``time_scale`` scenario seconds per second of the node clock (which follows
-/clock when use_sim_time is set; with publish_clock a steady clock of the node's own), from
-t_start to t_end, then stops or loops. A new time_scale (0 = pause) continues from where the
-playback is; any other change of the playback parameters restarts it from t_start. An accepted
-path sets scenario 'path' and the window 0..0 (the path from its first point to its last).
+Scenario time runs at ``time_scale`` scenario seconds per second of the node clock (/clock with
+use_sim_time; with publish_clock a steady clock of its own) from t_start to t_end, then loops or
+holds the final pose at the rate (stop_at_end: stops). A new time_scale (0 = pause) continues
+where the playback is; other playback parameters restart it from t_start. An accepted path
+sets scenario 'path' and the window 0..0 (the path from its first point to its last).
 """
 
 import threading
@@ -65,9 +62,7 @@ MAX_TIMES_PER_REQUEST = 20
 # contest table (coil-in 0 .. 300 s), cross in a few hundred milliseconds.
 MAX_TABLE_TIMES = 301
 MARKER_PERIOD_S = 0.1
-# A path's check runs on a thread of its own, so the bound is the client's wait, not the
-# stream's: 1.5 s lets a 200-corner zigzag through on this machine and answers within 2 s.
-PATH_BUDGET_S = 1.5
+PATH_BUDGET_S = 1.5    # a client's wait (the stream never waits): a 200-corner zigzag fits
 
 # The publishers' QoS are the graph's (dragon_ros.graph_names: why each is what it is).
 POSE_QOS = qos_overrides.publisher_profile('handle_poses')

@@ -907,11 +907,11 @@ def test_turnaround_action_answers_every_goal(session, planner, pitch, radius, r
             planner.suspect = True
         assert sent.done(), 'goal neither accepted nor rejected: %r' % goal
         handle = sent.result()
-        if _out_of_range(pitch=pitch, radius=radius, ratio=ratio, population=population,
-                         generations=generations):
-            assert not handle.accepted, 'accepted an invalid goal %r' % goal
-        if not handle.accepted:
-            return
+        # Every goal is accepted while the planner runs; an invalid one is aborted at once with
+        # the reason in its result (an action's goal response has no field for one).
+        invalid = _out_of_range(pitch=pitch, radius=radius, ratio=ratio, population=population,
+                                generations=generations)
+        assert handle.accepted, 'rejected a goal while running: %r' % goal
         result = handle.get_result_async()
         session.executor.spin_until_future_complete(result, timeout_sec=PLANNER_BOUND_S)
         if not result.done():
@@ -920,6 +920,9 @@ def test_turnaround_action_answers_every_goal(session, planner, pitch, radius, r
         outcome = result.result()
         assert outcome.status in (GoalStatus.STATUS_SUCCEEDED, GoalStatus.STATUS_ABORTED,
                                   GoalStatus.STATUS_CANCELED)
+        if invalid:
+            assert outcome.status == GoalStatus.STATUS_ABORTED, 'ran an invalid goal %r' % goal
+            assert not outcome.result.success and outcome.result.message
         if outcome.status == GoalStatus.STATUS_SUCCEEDED:
             _check_arcs(outcome.result.arcs, outcome.result.total_length)
         else:

@@ -363,7 +363,8 @@ def test_playback_stops_of_both_kinds_in_any_order_keep_kinematics_alive(session
     namespace = '/d2'
     proc = RosProcess('dragon_kinematics', 'kinematics_node', '-p', 't_start:=440.0', '-p',
                       't_end:=441.0', '-p', 'time_scale:=100.0', '-p', 'publish_rate_hz:=50.0',
-                      '-p', 'discovery_hold_s:=0.0', namespace=namespace)
+                      '-p', 'discovery_hold_s:=0.0', '-p', 'stop_at_end:=true',
+                      namespace=namespace)
     seen, sub = _playback_messages(session, namespace)
     node_path = namespace + '/kinematics'
     try:

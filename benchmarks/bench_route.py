@@ -31,7 +31,7 @@ import math
 import sys
 
 from core_workloads import meander, place_function
-from dragon_collision.contact_search import first_contact_on_route
+from dragon_collision.route_contact import first_contact_on_route
 from dragon_kinematics.bench import BenchGeometry
 from dragon_kinematics.route import Route
 from dragon_kinematics.scenarios import route_scenario

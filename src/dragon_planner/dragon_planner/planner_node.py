@@ -34,7 +34,7 @@ import time
 import traceback
 
 from dragon_collision.contact_search import coil_in_limit, coil_in_limit_estimate
-from dragon_collision.contact_search import first_contact_estimate, first_contact_on_route
+from dragon_collision.route_contact import first_contact_estimate, first_contact_on_route
 from dragon_kinematics.dragon import Dragon
 from dragon_kinematics.inputs import DRAGON, GA_GENERATIONS, GA_POPULATION
 from dragon_kinematics.interrupt import deadline_after, Interrupted, stop_when
@@ -67,7 +67,8 @@ from .planner_messages import dragon_plan_message, fill_coil_in_limit, fill_firs
 from .planner_messages import fill_max_head_speed, fill_path_head_speed, fill_plan
 from .planner_messages import fill_search_pitch, plan_message
 from .planner_requests import coil_in_limit_args, first_contact_args, max_head_speed_args
-from .planner_requests import path_head_speed_args, search_pitch_args, turnaround_args
+from .planner_requests import path_head_speed_args, search_pitch_args
+from .turnaround_requests import turnaround_args
 from .turnaround_search import ga_reserve_s, plan_turnaround, turnaround_estimate
 
 NAME = 'planner'
@@ -288,21 +289,28 @@ class PlannerNode(Node, StopsWork):
         publish(self, self._plan_pub, plan)
 
     def _on_goal(self, goal):
-        try:
-            args = self._turnaround_args(goal)
-            check('plan_turnaround_action', turnaround_estimate(args, self._budget()),
-                  self._budget())
-        except ValueError as error:
-            self.get_logger().warning('rejected a turnaround goal: %s' % error)
-            return GoalResponse.REJECT
-        return GoalResponse.ACCEPT
+        # An action's goal response carries no reason: a goal that must be refused is accepted
+        # and aborted at once with the reason in its result (``_run_goal``), as nav2 does.
+        return GoalResponse.ACCEPT if self._running() else GoalResponse.REJECT
+
+    def _goal_args(self, goal):
+        """Return the goal's TurnaroundRequest, checked and within budget; ValueError if not."""
+        args = self._turnaround_args(goal)
+        check('plan_turnaround_action', turnaround_estimate(args, self._budget()),
+              self._budget())
+        return args
 
     def _execute_action(self, goal_handle):
         with self._callback():
             return self._run_goal(goal_handle)
 
     def _run_goal(self, goal_handle):
-        args = self._turnaround_args(goal_handle.request)
+        try:
+            args = self._goal_args(goal_handle.request)
+        except ValueError as error:
+            self.get_logger().warning('refused a turnaround goal: %s' % error)
+            goal_handle.abort()
+            return OptimizeTurnaround.Result(success=False, message=str(error))
         past = self._ga_deadline(args)
 
         def on_generation(generation, best_length, best_fitness):

@@ -272,8 +272,10 @@ def test_past_the_end_the_final_pose_is_held_at_the_rate_standing(kinematics):
     # stop_at_end: publishing stops at t_end, as before this parameter.
     assert all(r.successful for r in _set(node, stop_at_end=True, t_end=1.5))
     assert wait_for(lambda: node._stopped, liveness_s(1.0), executor)
-    executor.spin_once(timeout_sec=0.1)
-    count = len(states)
-    for _ in range(10):
-        executor.spin_once(timeout_sec=0.02)
-    assert len(states) == count
+    # Frames already on their way still arrive; then none (at 50 Hz, 0.5 s holds 25).
+    stopped_at = len(states)
+    wait_for(lambda: False, 0.5, executor)
+    settled = len(states)
+    assert settled - stopped_at <= 2, settled - stopped_at
+    wait_for(lambda: False, 0.5, executor)
+    assert len(states) == settled

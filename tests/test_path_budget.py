@@ -29,8 +29,8 @@ def _zigzag(n=200):
 
 
 def _path(points, frame_id='dragon'):
-    from dragon_bringup.parade import path_message
-    return path_message(points, frame_id)
+    from dragon_client.requests import path_of
+    return path_of(points, frame_id)
 
 
 def _kinematics(*parameters):

@@ -317,7 +317,7 @@ def fuzzed_paths(draw):
 @given(points=fuzzed_paths())
 def test_every_path_is_answered_in_its_budget_and_get_state_answers_meanwhile(
         session, kinematics, points):
-    from dragon_bringup.parade import path_message
+    from dragon_client.requests import path_of
     from dragon_msgs.srv import GetState, SetPath
     _count('set_path')
     proc, state_client = kinematics
@@ -327,7 +327,7 @@ def test_every_path_is_answered_in_its_budget_and_get_state_answers_meanwhile(
             SetPath, '/dragon/kinematics/set_path')
         assert client.wait_for_service(timeout_sec=liveness_s(0.3)), proc.output()
     started = time.monotonic()
-    future = client.call_async(SetPath.Request(path=path_message(points)))
+    future = client.call_async(SetPath.Request(path=path_of(points)))
     state, elapsed = session.call(state_client, GetState.Request(times=[0.0]), GET_STATE_BOUND_S)
     assert state is not None and state.success, 'get_state waited on a path (%.3g s)' % elapsed
     session.executor.spin_until_future_complete(
@@ -1071,10 +1071,10 @@ PIECES = st.lists(st.fixed_dictionaries({
 
 def _path_fields(points, pieces):
     """Return (nav_msgs/Path, PathPiece list) of the drawn points and piece dicts."""
-    from dragon_bringup.parade import path_message
+    from dragon_client.requests import path_of
     from dragon_msgs.msg import PathPiece
     from geometry_msgs.msg import Point
-    path = path_message(np.array(points, dtype=float).reshape(-1, 2))
+    path = path_of(np.array(points, dtype=float).reshape(-1, 2))
     msgs = []
     for piece in pieces:
         fields = dict(piece)

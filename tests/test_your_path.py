@@ -46,8 +46,8 @@ def _loop():
 
 
 def _path(points):
-    from dragon_bringup.parade import path_message
-    return path_message(points)
+    from dragon_client.requests import path_of
+    return path_of(points)
 
 
 @pytest.fixture

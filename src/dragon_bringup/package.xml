@@ -15,6 +15,7 @@
   <exec_depend>dragon_planner</exec_depend>
   <exec_depend>dragon_recorder</exec_depend>
   <exec_depend>dragon_report</exec_depend>
+  <exec_depend>dragon_client</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
   <test_depend>ament_flake8</test_depend>

@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 
-__all__ = ['PARADE_TEXT', 'parade_path', 'parade_points', 'path_message', 'STEP_M']
+__all__ = ['PARADE_TEXT', 'parade_path', 'parade_points', 'STEP_M']
 
 STRAIGHT_M = 30.0
 RADIUS_M = 8.0
@@ -39,21 +39,7 @@ def parade_points():
                       _half_circle(0.0, math.pi / 2.0), [(STRAIGHT_M, 0.0)]))
 
 
-def path_message(points, frame_id='dragon'):
-    """Return a ``nav_msgs/Path`` through ``points`` ((N, 2) m; orientations: identity)."""
-    from geometry_msgs.msg import PoseStamped
-    from nav_msgs.msg import Path
-    path = Path()
-    path.header.frame_id = frame_id
-    for x, y in np.asarray(points, dtype=float).tolist():
-        pose = PoseStamped()
-        pose.header.frame_id = frame_id
-        pose.pose.position.x, pose.pose.position.y = x, y
-        pose.pose.orientation.w = 1.0
-        path.poses.append(pose)
-    return path
-
-
 def parade_path(frame_id='dragon'):
-    """Return the parade loop as a ``nav_msgs/Path`` (``path_message``)."""
-    return path_message(parade_points(), frame_id)
+    """Return the parade loop as a ``nav_msgs/Path`` (``dragon_client.requests.path_of``)."""
+    from dragon_client.requests import path_of     # ROS messages: only when a path is sent
+    return path_of(parade_points(), frame_id)

@@ -64,6 +64,12 @@ $(STAMP_DIR)/%: $(REQ_STAMP) colcon.meta $$(shell find src/$$* -not -path '*/__p
 	  $(VPY) -m compileall -q install/$*/lib/python3.11/site-packages >/dev/null; fi
 	@touch $@
 
+# A package is built after the workspace packages its package.xml depends on (colcon refuses to
+# build one whose dependency is not in install/ yet); order-only, so a change in a dependency does
+# not rebuild its dependents.
+workspace_deps = $(filter $(PACKAGES),$(shell sed -n 's:.*<[a-z_]*depend>\(dragon_[a-z_]*\)</.*:\1:p' src/$(1)/package.xml))
+$(foreach p,$(PACKAGES),$(eval $(STAMP_DIR)/$(p): | $(patsubst %,$(STAMP_DIR)/%,$(call workspace_deps,$(p)))))
+
 # Every ament_python package's setup.py calls scripts/ament_package_setup.py: a change there
 # rebuilds them (not dragon_msgs, an ament_cmake package).
 $(filter-out $(STAMP_DIR)/dragon_msgs,$(PKG_STAMPS)): scripts/ament_package_setup.py

@@ -36,12 +36,12 @@ from dragon_ros.node_runner import FinishesWork, run
 from dragon_ros.parameters import declare_dragon, ParameterTable, Setting
 from dragon_ros.parameters import warn_unknown_overrides
 from dragon_ros.publishing import publish, wait_acked
+from dragon_ros.rclpy_private import QueuedOnceExecutor
 from dragon_ros.sim_clock import PlaybackClock
 from dragon_ros.state_messages import bench_markers, handle_yaw, state_table, state_to_msg
 from geometry_msgs.msg import PoseArray
 import numpy as np
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
-from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from visualization_msgs.msg import MarkerArray
@@ -392,7 +392,7 @@ class KinematicsNode(Node, FinishesWork):
 def main(args=None):
     """Run the kinematics node until SIGINT / SIGTERM (exit code 2: configuration error)."""
     return run(KinematicsNode, NAME, args,
-               executor_factory=lambda: MultiThreadedExecutor(num_threads=3))
+               executor_factory=lambda: QueuedOnceExecutor(num_threads=3))
 
 
 if __name__ == '__main__':

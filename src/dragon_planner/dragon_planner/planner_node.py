@@ -51,10 +51,10 @@ from dragon_ros.node_runner import run, StopsWork
 from dragon_ros.parameters import declare_dragon, ParameterTable, Setting
 from dragon_ros.parameters import warn_unknown_overrides
 from dragon_ros.publishing import publish
+from dragon_ros.rclpy_private import QueuedOnceExecutor
 import rclpy
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
-from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
 
 from .bounded_worker import BoundedWorker, describe_failure, STOP_GRACE_S
@@ -352,7 +352,7 @@ class PlannerNode(Node, StopsWork):
 def main(args=None):
     """Run the planner node until SIGINT / SIGTERM (exit code 2: configuration error)."""
     return run(PlannerNode, NAME, args,
-               executor_factory=lambda: MultiThreadedExecutor(num_threads=4))
+               executor_factory=lambda: QueuedOnceExecutor(num_threads=4))
 
 
 if __name__ == '__main__':

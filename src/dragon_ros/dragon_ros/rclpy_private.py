@@ -22,6 +22,15 @@ The only place the nodes touch rclpy's private API, and why each use has no publ
   condition a queued handler still triggers when its callback group is busy: the handler
   fails with InvalidHandle and rclpy prints "The following exception was never retrieved" at
   the kinematics node's every other stop. No public call tells when the pool is idle.
+- ``QueuedOnceExecutor``: a MultiThreadedExecutor that hands each ready callback to its pool
+  once. rclpy's ``_wait_for_ready_callbacks`` yields again every task that is not executing
+  yet, so a callback still queued for a pool thread was queued again and again, in a loop that
+  kept the GIL from the very thread that would start it (rclpy #1452, fixed upstream by #1547
+  after 7.1.6). Measured here: a node's 20 Hz timer stalled for 0.1-2.5 s whenever any of the
+  node's subscriptions got a message (its own /diagnostics every second: 13-17 Hz in all).
+  This executor queues a task once and, while it waits for a thread, waits for it to start:
+  20.1 Hz, no gap over 51 ms. The override is ``_spin_once_impl``, the private step that
+  ``spin`` and ``spin_until_future_complete`` call.
 
 Checked against rclpy 7.1.6 (Jazzy); if a release renames them, only this module changes.
 """
@@ -29,9 +38,11 @@ Checked against rclpy 7.1.6 (Jazzy); if a release renames them, only this module
 import threading
 
 from rclpy._rclpy_pybind11 import RCLError
+from rclpy.executors import ConditionReachedException, ExternalShutdownException
+from rclpy.executors import MultiThreadedExecutor, ShutdownException, TimeoutException
 
-__all__ = ['RCLError', 'override_value', 'parameter_overrides', 'take_pending',
-           'wait_handed_out']
+__all__ = ['QueuedOnceExecutor', 'RCLError', 'override_value', 'parameter_overrides',
+           'take_pending', 'wait_handed_out']
 
 
 def parameter_overrides(node):
@@ -98,3 +109,55 @@ def wait_handed_out(executor, timeout_s):
     except threading.BrokenBarrierError:
         return False
     return True
+
+
+#: How long a spin waits at most for a callback already queued to start (s).
+_QUEUED_WAIT_S = 0.05
+
+
+class QueuedOnceExecutor(MultiThreadedExecutor):
+    """
+    A MultiThreadedExecutor whose pool holds each ready callback at most once (module docstring).
+
+    Parameters
+    ----------
+    num_threads : int, optional
+        Threads of the pool, as for MultiThreadedExecutor.
+    context : rclpy.context.Context, optional
+        As for MultiThreadedExecutor.
+
+    """
+
+    def __init__(self, num_threads=None, *, context=None):
+        super().__init__(num_threads, context=context)
+        self._queued_changed = threading.Condition()
+        self._queued = set()    # handed to the pool, not started yet
+
+    def _spin_once_impl(self, timeout_sec=None, wait_condition=lambda: False):
+        try:
+            handler = self.wait_for_ready_callbacks(timeout_sec, None, wait_condition)[0]
+        except (ExternalShutdownException, ShutdownException, TimeoutException,
+                ConditionReachedException):
+            return
+        with self._queued_changed:
+            if handler in self._queued:
+                # Still waiting for a pool thread: once is enough. Wait for it to start rather
+                # than spin (spinning here held the GIL from the thread that would start it).
+                self._queued_changed.wait_for(lambda: handler not in self._queued,
+                                              timeout=_QUEUED_WAIT_S)
+                return
+            self._queued.add(handler)
+        self._executor.submit(self._started, handler)
+        self._futures.append(handler)
+        for future in self._futures[:]:
+            if future.done():
+                self._futures.remove(future)
+                future.result()  # raise any exceptions, as MultiThreadedExecutor does
+
+    def _started(self, handler):
+        # Out of the queue before it runs: a coroutine task that suspends on a future must be
+        # handed out again when the executor yields it to resume.
+        with self._queued_changed:
+            self._queued.discard(handler)
+            self._queued_changed.notify_all()
+        handler()

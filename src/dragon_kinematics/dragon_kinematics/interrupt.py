@@ -48,6 +48,10 @@ class StopToken:
     def __call__(self):
         return self._event.is_set()
 
+    def wait(self, seconds):
+        """Wait up to ``seconds`` (s) for a stop request; return whether there is one."""
+        return self._event.wait(max(0.0, seconds))
+
 
 class _Scope:
     def __init__(self, check, reason):

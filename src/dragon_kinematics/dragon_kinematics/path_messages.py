@@ -56,6 +56,9 @@ _VOLATILE_PATH_QOS = copy(PATH_QOS)
 _VOLATILE_PATH_QOS.durability = DurabilityPolicy.VOLATILE
 #: Bytes equal to the last ones within this time (s) are the same message through both readers.
 _SAME_PATH_S = 1.0
+#: After a topic path's check, the worker rests this many times as long as it took (at most
+#: ``_REST_MAX_S``), so that paths sent back to back take at most half the node's interpreter.
+_REST_PER_CHECK, _REST_MAX_S = 1.0, 1.0
 _FROM_TOPIC = None   # a refusal's source: the topic, its publishers named by ``status``
 
 
@@ -137,11 +140,16 @@ class PathInput:
                 if self._closing():
                     return
                 data, self._newest = self._newest, None
+            started = time.monotonic()
             try:
                 with stop_when(self._closing):
                     self._check_topic_path(data)
             except Interrupted:
                 return
+            # The stream first: checks back to back would hold the interpreter (the GIL) from
+            # the frame timer on a slow machine; resting as long as the check took leaves it
+            # at least half, whatever the machine's speed (newer paths wait, coalesced).
+            self._closing.wait(min(_REST_MAX_S, (time.monotonic() - started) * _REST_PER_CHECK))
 
     def _check_topic_path(self, data):
         topic = self.subscription.topic_name

@@ -61,6 +61,8 @@ def values(namespace):
                 positions=lambda r: r.state.positions, since_start=lambda r: (
                     time.monotonic() - started))
         attempt('refused', lambda: client.coil_in_limit(pitch=-1.0))
+        attempt('no_contact', lambda: client.coil_in_limit(pitch=10.0, head_speed=100.0),
+                contact=lambda r: r.contact, message=lambda r: r.message)
         attempt('too_many_times', lambda: client.get_state(times=np.zeros(21)))
         attempt('search_pitch', client.search_pitch, pitch=lambda r: r.pitch,
                 upper=lambda r: r.history_upper, lower=lambda r: r.history_lower)

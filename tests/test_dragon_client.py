@@ -107,6 +107,13 @@ def test_coil_in_limit_is_the_mpmath_first_contact(answers):
         resent for _, resent in answers['stats']['stats'].values()))
 
 
+def test_no_contact_is_a_result_not_an_error(answers):
+    """Pitch 10 m: the spiral's turns lie 10 m apart, 33 bench widths: an answer, no contact."""
+    got = answers['no_contact']
+    assert 'error' not in got and got['contact'] is False, got
+    assert 'no contact before the head reaches the spiral centre' in got['message']
+
+
 def test_refusals_carry_the_nodes_message_naming_the_field(answers):
     refused = answers['refused']
     assert refused['error'] == 'DragonError' and refused['service'] == 'coil_in_limit'

@@ -46,6 +46,18 @@ def _call(client, srv_type, name, request, timeout=60.0):
     return response
 
 
+def test_coil_in_limit_without_contact_is_an_answer_not_a_failure(client):
+    """Pitch 10 m: turns 10 m apart never meet; success with contact false, and until when."""
+    from dragon_msgs.srv import CoilInLimit
+    response = _call(client, CoilInLimit, 'coil_in_limit',
+                     CoilInLimit.Request(pitch=10.0, head_speed=100.0))
+    assert response.success and not response.contact, response.message
+    assert 'no contact before the head reaches the spiral centre' in response.message
+    assert (response.time, response.bench_a, response.bench_b) == (0.0, 0, 0)
+    default = _call(client, CoilInLimit, 'coil_in_limit', CoilInLimit.Request())
+    assert default.success and default.contact, default.message
+
+
 def _bench_polygon(state_positions, k, geometry):
     from shapely.geometry import Polygon
     front, rear = state_positions[k], state_positions[k + 1]

@@ -92,9 +92,14 @@ def _arc_of(msg):
 
 @dataclass(frozen=True)
 class CoilInLimitResult:
-    """First contact while coiling in: ``time`` s, benches ``bench_a`` < ``bench_b``, state."""
+    """
+    First contact while coiling in: ``time`` s, benches ``bench_a`` < ``bench_b``, state.
+
+    ``contact`` false: none before the head reaches the spiral centre (the message says when).
+    """
 
     message: str
+    contact: bool
     time: float
     bench_a: int
     bench_b: int

@@ -86,7 +86,7 @@ from .broad_phase import candidate_pairs
 from .sat import signed_clearance
 
 __all__ = ['COARSE_TRAVEL', 'coil_in_limit', 'coil_in_limit_estimate', 'CONTACT_PLACEMENTS',
-           'earliest_contact', 'min_clearance_over', 'MinClearance', 'SEARCH_BYTES']
+           'earliest_contact', 'min_clearance_over', 'MinClearance', 'NoContact', 'SEARCH_BYTES']
 
 # Brackets are narrowed by halving to this width (s) before the root finder takes over.
 _BRACKET_WIDTH = 1e-3
@@ -292,6 +292,14 @@ class CoilInLimitResult:
         return self.event.state
 
 
+class NoContact(ChainError):
+    """No contact in the whole window: the head reached its end first (``until_s``, s)."""
+
+    def __init__(self, message, until_s):
+        super().__init__(message)
+        self.until_s = until_s
+
+
 def coil_in_limit(pitch=contest.COIL_IN_PITCH_M, head_speed=contest.HEAD_SPEED_M_S,
                   geometry=BenchGeometry(), theta0=contest.COIL_IN_THETA0_RAD):
     """
@@ -320,8 +328,11 @@ def coil_in_limit(pitch=contest.COIL_IN_PITCH_M, head_speed=contest.HEAD_SPEED_M
     ------
     ValueError
         Bad arguments.
+    NoContact
+        No two benches touch before the head reaches the spiral centre: an answer, certified
+        like a contact (``until_s``: when the head gets there).
     ChainError
-        The chain can no longer be placed before any contact, or no contact happens at all.
+        The chain can no longer be placed before any contact (NoContact is one too).
 
     Examples
     --------
@@ -340,7 +351,8 @@ def coil_in_limit(pitch=contest.COIL_IN_PITCH_M, head_speed=contest.HEAD_SPEED_M
     except ChainError as error:
         raise ChainError(f'no contact while the chain can be placed: {error}') from error
     if event is None:
-        raise ChainError('no contact before the head reaches the spiral centre')
+        raise NoContact('no contact before the head reaches the spiral centre at t = %.6f s'
+                        % t_end, t_end)
     return CoilInLimitResult(event.time, event.bench_a, event.bench_b, event.clearance_rate, event)
 
 

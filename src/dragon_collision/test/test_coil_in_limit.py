@@ -191,6 +191,18 @@ def test_other_pitches_by_brute_force(pitch, circle_gaps):
     assert hit == [(limit.bench_a, limit.bench_b)]
 
 
+def test_no_contact_up_to_the_centre_is_an_answer_with_the_time_the_head_gets_there():
+    """Pitch 10 m at 100 m/s: NoContact; the head's arc length to the centre over its speed."""
+    from dragon_collision.contact_search import NoContact
+    with pytest.raises(NoContact, match='no contact before the head reaches the spiral centre'
+                       ) as answer:
+        coil_in_limit(pitch=10.0, head_speed=100.0)
+    b, theta = mp.mpf(10) / (2 * mp.pi), 32 * mp.pi     # r = b theta, the head at 32 pi
+    arc = b / 2 * (theta * mp.sqrt(1 + theta ** 2) + mp.asinh(theta))
+    assert answer.value.until_s == pytest.approx(float(arc / 100), rel=1e-12)
+    assert isinstance(answer.value, ChainError)     # callers that want a contact still fail
+
+
 def test_wide_pitch_reaches_the_centre_without_contact():
     # Either the head gets to the centre or the chain stops being placeable near it first.
     with pytest.raises(ChainError, match='no contact'):

@@ -6,6 +6,7 @@ action result) and returns it; ``plan_message`` builds the ``~/plan`` Turnaround
 Lengths m, speeds m/s, times s, angles rad.
 """
 
+from dragon_collision.contact_search import NoContact
 from dragon_kinematics.turnaround_shape import turnaround_curve
 from dragon_msgs.msg import ArcSegment, TurnaroundPlan
 from dragon_ros.state_messages import state_to_msg
@@ -141,7 +142,16 @@ def dragon_plan_message(dragon, frame_id, stamp, designs=None):
 
 
 def fill_coil_in_limit(result, response, frame_id, stamp):
-    """Write a ``coil_in_limit`` result into a CoilInLimit response (state at the contact)."""
+    """
+    Write a ``coil_in_limit`` answer into a CoilInLimit response (state at the contact).
+
+    ``result``: a CoilInLimitResult, or the NoContact it raised (contact false, the reason).
+    """
+    response.contact = not isinstance(result, NoContact)
+    if not response.contact:
+        response.time, response.bench_a, response.bench_b = 0.0, 0, 0
+        response.message = str(result)
+        return response
     response.time = float(result.time)
     response.bench_a, response.bench_b = int(result.bench_a), int(result.bench_b)
     response.state = state_to_msg(result.state, 0, frame_id, stamp)

@@ -33,7 +33,7 @@ import threading
 import time
 import traceback
 
-from dragon_collision.contact_search import coil_in_limit, coil_in_limit_estimate
+from dragon_collision.contact_search import coil_in_limit, coil_in_limit_estimate, NoContact
 from dragon_collision.route_contact import first_contact_estimate, first_contact_on_route
 from dragon_kinematics.dragon import Dragon
 from dragon_kinematics.inputs import DRAGON, GA_GENERATIONS, GA_POPULATION
@@ -238,8 +238,11 @@ class PlannerNode(Node, StopsWork):
     def _coil_in_limit(self, request, response):
         req = coil_in_limit_args(request, self._dragon)
         check('coil_in_limit', coil_in_limit_estimate(req), self._budget())
-        result = coil_in_limit(pitch=req.pitch, head_speed=req.head_speed, geometry=req.geometry,
-                               theta0=req.theta0)
+        try:
+            result = coil_in_limit(pitch=req.pitch, head_speed=req.head_speed,
+                                   geometry=req.geometry, theta0=req.theta0)
+        except NoContact as answer:    # an answer too: success with contact false
+            result = answer
         return fill_coil_in_limit(result, response, self._params.frame_id, self._stamp())
 
     def _max_head_speed(self, request, response):

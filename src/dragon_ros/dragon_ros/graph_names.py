@@ -131,22 +131,23 @@ ACTIONS = (
 RECORDED = ('handle_poses', 'dragon_state', 'contacts', 'planner/plan', 'path')
 
 
-def topic(name):
-    """Return the Topic of ``name`` (relative, or by its last component); KeyError if none."""
-    for entry in TOPICS:
+def _entry(kind, name, entries):
+    """Return the entry of ``entries`` named ``name`` (or by its last component); KeyError."""
+    for entry in entries:
         if name in (entry.name, entry.name.rsplit('/', 1)[-1]):
             return entry
-    raise KeyError("no topic '%s' in the graph (one of %s)"
-                   % (name, ', '.join(t.name for t in TOPICS)))
+    raise KeyError("no %s '%s' in the graph (one of %s)"
+                   % (kind, name, ', '.join(e.name for e in entries)))
+
+
+def topic(name):
+    """Return the Topic of ``name`` (relative, or by its last component); KeyError if none."""
+    return _entry('topic', name, TOPICS)
 
 
 def service(name):
     """Return the Service of ``name`` (relative, or by its last component); KeyError if none."""
-    for entry in SERVICES:
-        if name in (entry.name, entry.name.rsplit('/', 1)[-1]):
-            return entry
-    raise KeyError("no service '%s' in the graph (one of %s)"
-                   % (name, ', '.join(s.name for s in SERVICES)))
+    return _entry('service', name, SERVICES)
 
 
 def event_topics(server=None):

@@ -59,9 +59,7 @@ def ratios_text(shape):
         sweeps are not ``default_sweeps``.
 
     """
-    names = radius_names(shape)
-    text = ', '.join('%s / %s = %g' % (name, names[-1], k)
-                     for name, k in zip(names, shape.radius_ratios))
+    text = _against_last(shape, '%(name)s / %(last)s = %(k)g')
     if shape.sweep_weights != default_sweeps(shape.n_arcs):
         text += ', sweeps ' + ' : '.join('%g' % w for w in shape.sweep_weights)
     return text
@@ -82,8 +80,13 @@ def relation_text(shape):
         'R1 = 2 R2' for the contest's S-curve.
 
     """
+    return _against_last(shape, '%(name)s = %(k)g %(last)s')
+
+
+def _against_last(shape, form):
+    """Join ``form`` % {name, last, k} over the radii but the last (k: ratio to the last)."""
     names = radius_names(shape)
-    return ', '.join('%s = %g %s' % (name, k, names[-1])
+    return ', '.join(form % {'name': name, 'last': names[-1], 'k': k}
                      for name, k in zip(names, shape.radius_ratios))
 
 

@@ -20,13 +20,14 @@ from diagnostic_msgs.msg import DiagnosticArray
 from dragon_msgs.msg import DragonState
 from dragon_ros.cdr import CdrError, decode_state_time
 from dragon_ros.diagnostics import DIAGNOSTICS_QOS, viewer_addresses
+from dragon_ros.qos_overrides import publisher_profile
 from nav_msgs.msg import Path
 from rcl_interfaces.srv import SetParameters
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 
 from .processes import NAMESPACE
@@ -35,9 +36,8 @@ START_TIMEOUT_S = 30.0
 RESEND_S = 2.0
 # The job counts states and reads their scenario time only: volatile, a few in flight.
 STATE_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-# A path as a robot stack publishes it: latched for late joiners (graph_names: 'path').
-PATH_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
+# A path as a robot stack publishes it: the graph's QoS of 'path' (latched for late joiners).
+PATH_QOS = publisher_profile('path')
 
 
 class JobError(RuntimeError):

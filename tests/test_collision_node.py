@@ -113,3 +113,52 @@ def test_every_published_frame_is_checked_or_counted_as_passed_over(processes, r
         len(frames), len(set(frames) & checked), passed[-1:] or [0]))
     node.destroy_subscription(sub)
     node.destroy_subscription(sub2)
+
+
+def test_contact_events_are_the_edges_of_the_touching_pairs(processes, ros_node):
+    """
+    contact_events: a BEGAN per pair that starts touching, an ENDED per pair that stops.
+
+    Frames of the contest's coil-in around its first contact (412.473838 s, the head bench and
+    bench 8), then one far before it (a restarted playback): the pairs that touch in each frame
+    come from shapely polygons here (tests/shapely_benches.py), and the events must be their
+    differences frame to frame, in the frame where each change is first seen.
+    """
+    from dragon_kinematics.bench import BenchGeometry
+    from dragon_kinematics.scenarios import coil_in
+    from dragon_msgs.msg import ContactArray, ContactEvent
+    from geometry_msgs.msg import PoseArray
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    from shapely_benches import touching_pairs
+    node, executor = ros_node
+    proc = processes('dragon_collision', 'collision_node')
+    assert wait_for_node(node, 'collision', executor=executor), proc.output()
+    pub = node.create_publisher(PoseArray, '/dragon/handle_poses', 10)
+    contacts, events = [], []
+    node.create_subscription(ContactArray, '/dragon/contacts', contacts.append, 10)
+    node.create_subscription(ContactEvent, '/dragon/contact_events', events.append, QoSProfile(
+        depth=100, reliability=ReliabilityPolicy.RELIABLE,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL))
+    assert wait_for(lambda: pub.get_subscription_count() > 0, liveness_s(0.3), executor)
+    times = [412.4, 412.48, 412.6, 100.0]
+    frames = coil_in().state(np.array(times)).positions[:, :, :]
+    expected, before = [], set()
+    for stamp, k in enumerate(range(len(times)), start=1):
+        pairs = set(touching_pairs(frames[:, k, :], BenchGeometry()))
+        expected += [(stamp, ContactEvent.BEGAN) + p for p in sorted(pairs - before)]
+        expected += [(stamp, ContactEvent.ENDED) + p for p in sorted(before - pairs)]
+        before = pairs
+        # One frame at a time: the node checks only the newest waiting frame (keep last 1).
+        pub.publish(_pose_array(frames[:, k, :], stamp_sec=stamp))
+        assert wait_for(lambda: any(c.header.stamp.sec == stamp for c in contacts),
+                        liveness_s(0.3), executor), proc.output()
+    assert (0, 8) in {e[2:] for e in expected}        # the head bench meets bench 8
+    assert wait_for(lambda: len(events) >= len(expected), liveness_s(0.3), executor), events
+    executor.spin_once(timeout_sec=0.2)
+    got = [(e.header.stamp.sec, e.edge, e.bench_a, e.bench_b) for e in events]
+    assert got == expected
+    depth = {(c.header.stamp.sec, k.bench_a, k.bench_b): k.depth for c in contacts
+             for k in c.contacts}
+    for e in events:     # a BEGAN carries the depth of its frame, an ENDED that of the last one
+        frame = e.header.stamp.sec - (e.edge == ContactEvent.ENDED)
+        assert e.depth == depth[frame, e.bench_a, e.bench_b] > 0.0

@@ -15,6 +15,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/ArcSegment.msg"
   "msg/BenchContact.msg"
   "msg/ContactArray.msg"
+  "msg/ContactEvent.msg"
   "msg/DragonState.msg"
   "msg/PathPiece.msg"
   "msg/TurnaroundPlan.msg"

@@ -4,6 +4,8 @@ The collision node: checks every frame of handle poses for contacts between non-
 Subscribes  handle_poses  geometry_msgs/PoseArray (keep last 1: always the newest frame)
             dragon_state  dragon_msgs/DragonState (only to attach scenario times to frames)
 Publishes   contacts      dragon_msgs/ContactArray, one per checked frame, with the frame's stamp
+            contact_events  dragon_msgs/ContactEvent, one per pair that began or ended touching
+                          between two checked frames (``frame_check.contact_edges``)
             /diagnostics  1 Hz: frames checked, bad frames (WARN when new), frames passed over
                           (never checked: see below), last check time, contacts in the last frame
                           (WARN when any)
@@ -24,7 +26,7 @@ import time
 
 from dragon_kinematics.dragon import Dragon
 from dragon_kinematics.inputs import DRAGON
-from dragon_msgs.msg import BenchContact, ContactArray, DragonState
+from dragon_msgs.msg import BenchContact, ContactArray, ContactEvent, DragonState
 from dragon_ros import qos_overrides
 from dragon_ros.cdr import CdrError, decode_pose_array, decode_state_time
 from dragon_ros.diagnostics import collision_status, HARDWARE_ID, Updater
@@ -38,7 +40,7 @@ import numpy as np
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from .frame_check import check_frame
+from .frame_check import check_frame, contact_edges
 
 # Keep last 1: when checking falls behind, stale frames are dropped, never queued.
 NEWEST_FRAME_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
@@ -78,6 +80,10 @@ class CollisionNode(Node, FinishesWork):
         # Hot topics: the user may override their QoS (a bad override stops the start).
         self._contacts_pub = qos_overrides.publisher(self, ContactArray, 'contacts',
                                                      CONTACTS_QOS)
+        self._events_pub = qos_overrides.publisher(
+            self, ContactEvent, 'contact_events',
+            qos_overrides.publisher_profile('contact_events'))
+        self._touching = {}     # {(bench_a, bench_b): depth m} of the last checked frame
         # The state subscription first: when a frame's state and poses are both waiting, the
         # executor takes them in this order, so the frame's scenario time is known in time.
         qos_overrides.subscription(self, DragonState, 'dragon_state', self._on_state,
@@ -147,6 +153,17 @@ class CollisionNode(Node, FinishesWork):
         self._checked.update(frames=self._checked['frames'] + 1, contacts=len(msg.contacts),
                              seconds=time.perf_counter() - started, time=msg.scenario_time)
         publish(self, self._contacts_pub, msg)
+        self._publish_edges(result.depths, msg.header, msg.scenario_time)
+
+    def _publish_edges(self, touching, header, scenario_time):
+        """Publish a ContactEvent per pair that began or ended touching since the last frame."""
+        began, ended = contact_edges(self._touching, touching)
+        self._touching = touching
+        for edge, changes in ((ContactEvent.BEGAN, began), (ContactEvent.ENDED, ended)):
+            for a, b, depth in changes:
+                publish(self, self._events_pub, ContactEvent(
+                    header=header, scenario_time=scenario_time, edge=edge, bench_a=a,
+                    bench_b=b, depth=depth))
 
     def _to_msg(self, result, sec, nanosec, frame_id):
         msg = ContactArray()
@@ -166,7 +183,7 @@ class CollisionNode(Node, FinishesWork):
 
     def finish(self, executor, hurry):
         """After the stop: readers acknowledge the last contacts (``publishing.wait_acked``)."""
-        if not wait_acked((self._contacts_pub,), hurry):
+        if not wait_acked((self._contacts_pub, self._events_pub), hurry):
             self.get_logger().warning('stopped before every reader acknowledged the last contacts')
 
 

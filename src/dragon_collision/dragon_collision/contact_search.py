@@ -293,7 +293,17 @@ class CoilInLimitResult:
 
 
 class NoContact(ChainError):
-    """No contact in the whole window: the head reached its end first (``until_s``, s)."""
+    """
+    No contact in the whole window: the head reached its end first (an answer, not a failure).
+
+    Parameters
+    ----------
+    message : str
+        What was searched, and until when.
+    until_s : float
+        When the head reaches the end of the window (s).
+
+    """
 
     def __init__(self, message, until_s):
         super().__init__(message)

@@ -29,7 +29,7 @@ from .broad_phase import FramePairs
 from .rectangles import _check_positions, Rectangles
 from .sat import rectangle_contact, signed_clearance
 
-__all__ = ['check_frame']
+__all__ = ['check_frame', 'contact_edges']
 
 # First broad-phase reach for the least clearance; ring neighbours of the base case sit about
 # 0.25 m apart, so one query nearly always settles it.
@@ -80,6 +80,34 @@ class FrameCheck:
     def in_contact(self):
         """Tell whether any non-adjacent pair is closer than the margin."""
         return len(self.bench_a) > 0
+
+    @property
+    def depths(self):
+        """Return {(bench_a, bench_b): depth m} of the contacts (``contact_edges``)."""
+        return dict(zip(zip(self.bench_a.tolist(), self.bench_b.tolist()), self.depth.tolist()))
+
+
+def contact_edges(before, after):
+    """
+    Return the contacts that began and ended between two frames checked one after the other.
+
+    Parameters
+    ----------
+    before, after : dict
+        {(bench_a, bench_b): depth m} of each frame (``FrameCheck.depths``).
+
+    Returns
+    -------
+    began, ended : list of (bench_a, bench_b, depth)
+        Sorted by pair; the depth of ``after`` for began, of ``before`` for ended.
+
+    >>> contact_edges({(0, 8): 0.01, (3, 40): 0.02}, {(0, 8): 0.03, (1, 9): 0.005})
+    ([(1, 9, 0.005)], [(3, 40, 0.02)])
+
+    """
+    began = [(a, b, after[a, b]) for a, b in sorted(after.keys() - before.keys())]
+    ended = [(a, b, before[a, b]) for a, b in sorted(before.keys() - after.keys())]
+    return began, ended
 
 
 def check_frame(positions, geometry, margin=0.0):

@@ -13,7 +13,7 @@ Pure data, no rclpy.
 >>> topic('handle_poses').msgtype, topic('handle_poses').publisher
 ('geometry_msgs/msg/PoseArray', 'kinematics')
 >>> [t.name for t in TOPICS if t.name in RECORDED]
-['handle_poses', 'dragon_state', 'contacts', 'planner/plan', 'path']
+['handle_poses', 'dragon_state', 'contacts', 'contact_events', 'planner/plan', 'path']
 """
 
 from dataclasses import dataclass
@@ -102,6 +102,8 @@ TOPICS = (
           'the same with velocities, speeds, path segments and the scenario time'),
     Topic('contacts', 'dragon_msgs/msg/ContactArray', 'collision', ('recorder', 'viewer'), 500,
           True, 'one per checked frame: every touching pair and the least clearance'),
+    Topic('contact_events', 'dragon_msgs/msg/ContactEvent', 'collision', ('recorder',), 500,
+          True, 'a touching pair began or ended, between two checked frames'),
     Topic('planner/plan', 'dragon_msgs/msg/TurnaroundPlan', 'planner', ('recorder', 'viewer'),
           1, True, 'the latest turnaround plan'),
     Topic('kinematics/markers', 'visualization_msgs/msg/MarkerArray', 'kinematics', ('viewer',),
@@ -128,7 +130,7 @@ ACTIONS = (
 )
 
 #: What the recorder records by default (its ``topics`` parameter).
-RECORDED = ('handle_poses', 'dragon_state', 'contacts', 'planner/plan', 'path')
+RECORDED = ('handle_poses', 'dragon_state', 'contacts', 'contact_events', 'planner/plan', 'path')
 
 
 def _entry(kind, name, entries):

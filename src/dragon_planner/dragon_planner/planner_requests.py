@@ -167,6 +167,24 @@ class PathHeadSpeedRequest:
     geometry: BenchGeometry
 
 
+def _interval(request, low_name, high_name, default, limits):
+    """
+    Return (low, high) of two request fields: both 0, ``default``; else each in ``limits``.
+
+    ``limits``: the ``dragon_kinematics.inputs.Quantity`` both fields lie in. Raises ValueError
+    naming the field out of its range, or both fields when not low < high.
+    """
+    low, high = getattr(request, low_name), getattr(request, high_name)
+    if low == 0.0 and high == 0.0:
+        low, high = default
+    else:
+        low = limits.check(low, low_name)
+        high = limits.check(high, high_name)
+    if not low < high:
+        raise ValueError('need %s < %s, got [%r, %r]' % (low_name, high_name, low, high))
+    return low, high
+
+
 def search_pitch_args(request, dragon):
     """
     Return the ``SearchPitchRequest`` of a SearchPitch request.
@@ -188,13 +206,7 @@ def search_pitch_args(request, dragon):
         A field out of its range, named.
 
     """
-    if request.pitch_min == 0.0 and request.pitch_max == 0.0:
-        low, high = DEFAULT_BRACKET
-    else:
-        low = PITCH.check(request.pitch_min, 'pitch_min')
-        high = PITCH.check(request.pitch_max, 'pitch_max')
-    if not low < high:
-        raise ValueError('need pitch_min < pitch_max, got [%r, %r]' % (low, high))
+    low, high = _interval(request, 'pitch_min', 'pitch_max', DEFAULT_BRACKET, PITCH)
     tolerance = PITCH_TOLERANCE.or_default(request.tolerance, label='tolerance')
     if tolerance > high - low:
         raise ValueError('tolerance must be at most the bracket width %g m, got %r'
@@ -262,13 +274,8 @@ def max_head_speed_args(request, dragon):
         A field out of its range, named.
 
     """
-    if request.t_start == 0.0 and request.t_end == 0.0:
-        t_start, t_end = contest.TURNAROUND_WINDOW_S
-    else:
-        t_start = SCENARIO_TIME.check(request.t_start, 't_start')
-        t_end = SCENARIO_TIME.check(request.t_end, 't_end')
-    if not t_start < t_end:
-        raise ValueError('need t_start < t_end, got [%r, %r]' % (t_start, t_end))
+    t_start, t_end = _interval(request, 't_start', 't_end', contest.TURNAROUND_WINDOW_S,
+                               SCENARIO_TIME)
     WINDOW_SPAN.check(t_end - t_start, 't_end - t_start')
     pitch = TURNAROUND_PITCH.or_default(request.pitch, dragon.turnaround_pitch, label='pitch')
     radius = TURNAROUND_RADIUS.or_default(request.turnaround_radius, dragon.turnaround_radius,

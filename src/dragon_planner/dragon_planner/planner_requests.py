@@ -309,11 +309,7 @@ def first_contact_args(request, dragon):
         A field out of its range, or a path that is no route, named.
 
     """
-    # The speed is checked first: its refusal does not wait for the path's checks.
-    head_speed = HEAD_SPEED.or_default(request.head_speed, dragon.head_speed,
-                                       label='head_speed')
-    return FirstContactRequest(route=route_from_request(request.path, request.pieces),
-                               head_speed=head_speed, geometry=dragon.geometry)
+    return _route_request(FirstContactRequest, request, dragon, 'head_speed', HEAD_SPEED)
 
 
 def path_head_speed_args(request, dragon):
@@ -337,7 +333,16 @@ def path_head_speed_args(request, dragon):
         A field out of its range, or a path that is no route, named.
 
     """
-    speed_limit = SPEED_LIMIT.or_default(request.speed_limit, dragon.speed_limit,
-                                         label='speed_limit')
-    return PathHeadSpeedRequest(route=route_from_request(request.path, request.pieces),
-                                speed_limit=speed_limit, geometry=dragon.geometry)
+    return _route_request(PathHeadSpeedRequest, request, dragon, 'speed_limit', SPEED_LIMIT)
+
+
+def _route_request(kind, request, dragon, name, quantity):
+    """
+    Return the ``kind`` of a route request: its path, and its field ``name`` in ``quantity``.
+
+    The field left at 0 is the dragon's attribute ``name``. It is checked first: its refusal
+    does not wait for the path's checks.
+    """
+    value = quantity.or_default(getattr(request, name), getattr(dragon, name), label=name)
+    return kind(route=route_from_request(request.path, request.pieces), geometry=dragon.geometry,
+                **{name: value})

@@ -15,7 +15,7 @@ from dragon_kinematics.route_request import followability_estimate
 
 from .contact_search import COARSE_TRAVEL, CONTACT_PLACEMENTS, earliest_contact, SEARCH_BYTES
 
-__all__ = ['first_contact_estimate', 'first_contact_on_route']
+__all__ = ['first_contact_estimate', 'first_contact_on_route', 'route_search_estimate']
 
 
 def first_contact_on_route(scenario, time_tol=1e-9, use_repeats=True, check=True):
@@ -105,9 +105,22 @@ def first_contact_estimate(request):
         Its work in placements, its peak memory, and how to ask for less.
 
     """
+    frames = request.route.length / COARSE_TRAVEL + 1.0
+    search = 'a contact search (%d coarse frames x {handles} handles)' % frames
+    return route_search_estimate(request, frames, CONTACT_PLACEMENTS, search)
+
+
+def route_search_estimate(request, frames, per_frame, search):
+    """
+    Estimate a search over the request's route: its followability proof, then the search.
+
+    The proof is ``dragon_kinematics.route_request.followability_estimate``; the search takes
+    ``frames`` frames of ``per_frame`` placements per handle, in memory ``SEARCH_BYTES``, and
+    ``search`` says what it is in words, ``{handles}`` standing for the number of handles. The
+    proof's hint says how to ask for less.
+    """
     route, h = request.route, request.geometry.n_handles
     proof = followability_estimate(route, request.geometry)
-    frames = route.length / COARSE_TRAVEL + 1.0
-    return Estimate(proof.placements + frames * h * CONTACT_PLACEMENTS, SEARCH_BYTES,
-                    'a %.6g m path: its followability and a contact search (%d coarse frames x '
-                    '%d handles)' % (route.length, frames, h), proof.hint)
+    return Estimate(proof.placements + frames * h * per_frame, SEARCH_BYTES,
+                    'a %.6g m path: its followability and %s'
+                    % (route.length, search.format(handles=h)), proof.hint)

@@ -31,14 +31,13 @@ is needed: the same search, once.
 from dataclasses import dataclass
 import math
 
-from dragon_collision.contact_search import SEARCH_BYTES
+from dragon_collision.route_contact import route_search_estimate
 from dragon_kinematics import contest
 from dragon_kinematics.arguments import positive, real
 from dragon_kinematics.bench import BenchGeometry
 from dragon_kinematics.followability import check_followable
 from dragon_kinematics.request_budget import Estimate, PLACEMENT_BYTES
 from dragon_kinematics.roots import bracketed_root
-from dragon_kinematics.route_request import followability_estimate
 from dragon_kinematics.scenarios import route_scenario, turnaround
 import numpy as np
 
@@ -341,9 +340,9 @@ def path_head_speed_estimate(request):
     """
     Estimate what ``max_head_speed_on_route`` costs on the request's route, before it runs.
 
-    The followability proof (``dragon_kinematics.route_request.followability_estimate``) and
-    the candidate grid (at most ``MAX_GRID`` head positions, plus ``REFINE_FRAMES``) x every
-    handle; memory ``dragon_collision.contact_search.SEARCH_BYTES``.
+    The followability proof and the candidate grid (at most ``MAX_GRID`` head positions, plus
+    ``REFINE_FRAMES``) x every handle, as ``dragon_collision.route_contact.route_search_estimate``
+    prices them.
 
     Parameters
     ----------
@@ -356,8 +355,6 @@ def path_head_speed_estimate(request):
         Its work in placements, its peak memory, and how to ask for less.
 
     """
-    route, h = request.route, request.geometry.n_handles
-    proof = followability_estimate(route, request.geometry)
-    return Estimate(proof.placements + float(MAX_GRID + REFINE_FRAMES) * h, SEARCH_BYTES,
-                    'a %.6g m path: its followability and a grid of at most %d head positions '
-                    'x %d handles' % (route.length, MAX_GRID, h), proof.hint)
+    return route_search_estimate(request, float(MAX_GRID + REFINE_FRAMES), 1.0,
+                                 'a grid of at most %d head positions x {handles} handles'
+                                 % MAX_GRID)

@@ -42,7 +42,7 @@ from dragon_kinematics.scenarios import turnaround
 from dragon_kinematics.turnaround_shape import default_sweeps, turnaround_curve
 import numpy as np
 
-__all__ = ['evaluate_design', 's_curve_length']
+__all__ = ['evaluate_design', 's_curve_length', 'ShapeRadii']
 
 FITNESS_WINDOW = (-10.0, 60.0)
 PENALTY_WEIGHT = 1000.0
@@ -126,8 +126,22 @@ def chain_jump(scenario, window: tuple, step: float = JUMP_STEP) -> tuple:
     return worst
 
 
+class ShapeRadii:
+    """The entry radius and R1 / R2 of a result's ``shape`` (a ``TurnaroundShape``)."""
+
+    @property
+    def entry_radius(self) -> float:
+        """Return the entry radius (m)."""
+        return self.shape.entry_radius
+
+    @property
+    def radius_ratio(self) -> float:
+        """Return R1 / R2 (the two-arc S-curve's ratio; the first two arcs' otherwise)."""
+        return self.shape.radii[0] / self.shape.radii[1]
+
+
 @dataclass(frozen=True)
-class DesignEvaluation:
+class DesignEvaluation(ShapeRadii):
     """
     One design and its fitness.
 
@@ -149,16 +163,6 @@ class DesignEvaluation:
     continuous: bool = True
     clearance_proven: bool = False
     outside: float = 0.0
-
-    @property
-    def entry_radius(self) -> float:
-        """Return the entry radius (m)."""
-        return self.shape.entry_radius
-
-    @property
-    def radius_ratio(self) -> float:
-        """Return R1 / R2 (the two-arc S-curve's ratio; the first two arcs' otherwise)."""
-        return self.shape.radii[0] / self.shape.radii[1]
 
 
 def evaluate_design(pitch: float, shape, window: tuple = FITNESS_WINDOW,

@@ -37,6 +37,7 @@ from .design_cache import DesignCache
 from .genetic import minimize
 from .turnaround_bound import BoundSearch
 from .turnaround_design import design_length, FITNESS_WINDOW, infeasibility, s_curve_length
+from .turnaround_design import ShapeRadii
 from .turnaround_requests import turnaround_request
 from .turnaround_verdict import verified
 
@@ -63,7 +64,7 @@ VERIFY_MARGIN_S = -contest.TURNAROUND_WINDOW_S[0] + 10.0
 
 
 @dataclass(frozen=True)
-class TurnaroundDesign:
+class TurnaroundDesign(ShapeRadii):
     """
     Result of ``plan_turnaround``.
 
@@ -110,16 +111,6 @@ class TurnaroundDesign:
     verified: bool = True
     method: str = 'ga'
     proven_optimal: bool = False
-
-    @property
-    def entry_radius(self) -> float:
-        """Return the entry radius (m)."""
-        return self.shape.entry_radius
-
-    @property
-    def radius_ratio(self) -> float:
-        """Return R1 / R2 of the first two arcs."""
-        return self.shape.radii[0] / self.shape.radii[1]
 
 
 class _Evaluations:

@@ -213,9 +213,14 @@ class PlannerNode(Node, StopsWork):
     def _stamp(self):
         return self.get_clock().now().to_msg()
 
+    def _priced(self, name, args_of, estimate_of, request):
+        """Return ``args_of``'s checked request of service ``name``, its estimate in budget."""
+        req = args_of(request, self._dragon)
+        check(name, estimate_of(req), self._budget())
+        return req
+
     def _search_pitch(self, request, response):
-        req = search_pitch_args(request, self._dragon)
-        check('search_pitch', search_pitch_estimate(req), self._budget())
+        req = self._priced('search_pitch', search_pitch_args, search_pitch_estimate, request)
         result = search_pitch(pitch_min=req.pitch_min, pitch_max=req.pitch_max,
                               tolerance=req.tolerance, turnaround_radius=req.turnaround_radius,
                               method=req.method, geometry=req.geometry, theta0=req.theta0)
@@ -236,30 +241,27 @@ class PlannerNode(Node, StopsWork):
         return fill_plan(result, response, args.turnaround_radius)
 
     def _coil_in_limit(self, request, response):
-        req = coil_in_limit_args(request, self._dragon)
-        check('coil_in_limit', coil_in_limit_estimate(req), self._budget())
+        req = self._priced('coil_in_limit', coil_in_limit_args, coil_in_limit_estimate, request)
         result = coil_in_limit(pitch=req.pitch, head_speed=req.head_speed, geometry=req.geometry,
                                theta0=req.theta0)
         return fill_coil_in_limit(result, response, self._params.frame_id, self._stamp())
 
     def _max_head_speed(self, request, response):
-        req = max_head_speed_args(request, self._dragon)
-        check('max_head_speed', max_head_speed_estimate(req), self._budget())
+        req = self._priced('max_head_speed', max_head_speed_args, max_head_speed_estimate, request)
         result = max_head_speed(pitch=req.pitch, turnaround_radius=req.turnaround_radius,
                                 speed_limit=req.speed_limit, t_start=req.t_start,
                                 t_end=req.t_end, geometry=req.geometry, shape=req.shape)
         return fill_max_head_speed(result, response)
 
     def _first_contact(self, request, response):
-        req = first_contact_args(request, self._dragon)
-        check('first_contact', first_contact_estimate(req), self._budget())
+        req = self._priced('first_contact', first_contact_args, first_contact_estimate, request)
         scenario = route_scenario(req.route, req.head_speed, req.geometry)
         return fill_first_contact(first_contact_on_route(scenario), response,
                                   scenario.t_default[1])
 
     def _path_head_speed(self, request, response):
-        req = path_head_speed_args(request, self._dragon)
-        check('path_head_speed', path_head_speed_estimate(req), self._budget())
+        req = self._priced('path_head_speed', path_head_speed_args, path_head_speed_estimate,
+                           request)
         result = max_head_speed_on_route(req.route, speed_limit=req.speed_limit,
                                          geometry=req.geometry)
         return fill_path_head_speed(result, response, req.speed_limit)

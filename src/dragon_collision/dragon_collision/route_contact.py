@@ -114,10 +114,24 @@ def route_search_estimate(request, frames, per_frame, search):
     """
     Estimate a search over the request's route: its followability proof, then the search.
 
-    The proof is ``dragon_kinematics.route_request.followability_estimate``; the search takes
-    ``frames`` frames of ``per_frame`` placements per handle, in memory ``SEARCH_BYTES``, and
-    ``search`` says what it is in words, ``{handles}`` standing for the number of handles. The
-    proof's hint says how to ask for less.
+    The proof as ``dragon_kinematics.route_request.followability_estimate`` prices it; the
+    search in memory ``SEARCH_BYTES``. Used by ``first_contact_estimate`` and the planner's
+    ``path_head_speed_estimate``.
+
+    Parameters
+    ----------
+    request
+        Any object with a ``route`` (``dragon_kinematics.route.Route``) and a ``geometry``.
+    frames, per_frame : float
+        The search's frames, and its placements per handle and frame.
+    search : str
+        The search in words, ``{handles}`` standing for the number of handles.
+
+    Returns
+    -------
+    dragon_kinematics.request_budget.Estimate
+        Placements of proof and search, the search's memory, the proof's hint.
+
     """
     route, h = request.route, request.geometry.n_handles
     proof = followability_estimate(route, request.geometry)

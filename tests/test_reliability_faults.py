@@ -181,9 +181,11 @@ def test_sigint_during_a_long_ga_request_stops_everything_within_5_s(observer):
         while not client.wait_for_service(timeout_sec=0.2):
             assert is_alive(script.popen) and time.monotonic() < deadline, \
                 'no plan_turnaround service:\n' + script.output()[-4000:]
-        # Valid but expensive: minutes of GA at the least.
-        future = client.call_async(PlanTurnaround.Request(population=500, generations=100000,
-                                                          seed=7))
+        # Valid but expensive: minutes of GA at the least. Three arcs: a feasible two-arc
+        # design is optimal in closed form and answered without the GA (how fast depends on
+        # the machine, so the test would too).
+        future = client.call_async(PlanTurnaround.Request(
+            radius_ratios=[2.0, 1.5], population=500, generations=100000, seed=7))
         session.spin_for(2.0)
         assert not future.done(), 'the long GA request finished early: %r' % future.result()
         code, seconds = script.interrupt(timeout=STOP_BOUND_S)

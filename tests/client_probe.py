@@ -142,7 +142,8 @@ def caller_node(namespace):
     node = rclpy.create_node('my_stack', context=context)
     executor = MultiThreadedExecutor(num_threads=2, context=context)
     executor.add_node(node)
-    threading.Thread(target=executor.spin, daemon=True).start()
+    spinners = [threading.Thread(target=executor.spin, daemon=True)]
+    spinners[0].start()
     client = DragonClient(namespace, node=node)
     attempt('from_main_thread', client.coil_in_limit, time=lambda r: r.time)
     say('executor', still_ours=node.executor is executor, client_node=client.node.get_name())
@@ -158,12 +159,19 @@ def caller_node(namespace):
         attempt('inside_callback', lambda: inside.coil_in_limit(timeout_s=60.0))
         done.set()
     timer = blocked.create_timer(0.1, in_callback)
-    threading.Thread(target=single.spin, daemon=True).start()
+    spinners.append(threading.Thread(target=single.spin, daemon=True))
+    spinners[1].start()
     done.wait(120.0)
     for closing in (inside, client):
         closing.close()
     executor.shutdown()
     single.shutdown()
+    # Out of rclpy before the interpreter ends: a daemon thread still in an executor's wait at
+    # exit aborted the process ("terminate called without an active exception").
+    for spinner in spinners:
+        spinner.join(timeout=10.0)
+    for own in (blocked, node):
+        own.destroy_node()
     rclpy.try_shutdown(context=context)
 
 

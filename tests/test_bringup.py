@@ -526,7 +526,7 @@ def test_bad_arguments_exit_with_code_2(bringup):
      'node: give it as -p width:=0.36'),
     (['-p', 'width:=-1.0'], 'width must be in [0.001, 10] m'),
     (['-p', 'qos_overrides./dragon/handle_posez.publisher.depth:=5'],
-     'no topic /dragon/handle_posez in the graph (its topics: /dragon/contacts'),
+     'no topic /dragon/handle_posez in the graph (its topics: /dragon/contact_events'),
     (['-p', 'qos_overrides./dragon/handle_poses.publisher.durability:=volatile'],
      'durability is overridable only on /dragon/path'),
     (['-p', 'qos_overrides./dragon/handle_poses.publisher.depth:=0'],

@@ -260,3 +260,49 @@ def test_a_path_plays_from_a_default_a_latched_and_a_services_default_publisher(
                             liveness_s(3.0), executor), (k, proc.output()[-2000:])
     finally:
         proc.stop()
+
+
+def test_every_path_played_is_on_the_route_topic_stamped_at_its_start(kinematics):
+    """
+    From the topic and from set_path: each played path on kinematics/route, in order.
+
+    A polyline comes back with its corners (to 1e-9 m); a line and a half circle of 5 m given as
+    pieces comes back as its joints and points on the circle, at most 1 degree of turn apart
+    (closed form: each point 5 m from the centre, 181 points after the line). A refused path is
+    not played, so not published.
+    """
+    from dragon_msgs.srv import SetPath
+    from dragon_client.requests import piece_of
+    from nav_msgs.msg import Path
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    node, executor = kinematics
+    routes = []
+    node.create_subscription(Path, NS + '/kinematics/route', routes.append, QoSProfile(
+        depth=100, reliability=ReliabilityPolicy.RELIABLE,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL))
+    publisher = node.create_publisher(Path, NS + '/path', 1)
+    assert wait_for(lambda: publisher.get_subscription_count() > 0, liveness_s(0.3), executor)
+    publisher.publish(_path(_zigzag()))
+    assert wait_for(lambda: routes, liveness_s(0.5), executor)
+    client = node.create_client(SetPath, NS + '/kinematics/set_path')
+    pieces = [piece_of({'kind': 'line', 'start': (0.0, 0.0), 'end': (10.0, 0.0)}),
+              piece_of({'kind': 'arc', 'center': (10.0, 5.0), 'radius': 5.0,
+                        'start_angle': -math.pi / 2, 'sweep_angle': math.pi})]
+    for request in (SetPath.Request(pieces=pieces),
+                    SetPath.Request(path=_path([(0.0, 0.0), (0.0, 0.0)]))):   # refused
+        response = call_service(node, executor, client, request, timeout=liveness_s(0.5))
+        assert response is not None
+    assert not response.success
+    assert wait_for(lambda: len(routes) >= 2, liveness_s(0.5), executor), len(routes)
+    executor.spin_once(timeout_sec=0.3)
+    assert len(routes) == 2, [len(r.poses) for r in routes]
+    xy = [np.array([(p.pose.position.x, p.pose.position.y) for p in r.poses]) for r in routes]
+    np.testing.assert_allclose(xy[0], _zigzag(), atol=1e-9)
+    np.testing.assert_allclose(xy[1][:2], [(0.0, 0.0), (10.0, 0.0)], atol=1e-9)
+    assert len(xy[1]) == 2 + 180
+    np.testing.assert_allclose(np.hypot(xy[1][1:, 0] - 10.0, xy[1][1:, 1] - 5.0), 5.0,
+                               atol=1e-9)
+    np.testing.assert_allclose(xy[1][-1], (10.0, 10.0), atol=1e-9)
+    assert all(r.header.frame_id == 'dragon' for r in routes)
+    stamps = [r.header.stamp.sec + 1e-9 * r.header.stamp.nanosec for r in routes]
+    assert 0 < stamps[0] < stamps[1]      # the node clock when each playback started

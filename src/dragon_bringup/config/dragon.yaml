@@ -41,7 +41,8 @@
     # An entry is 'name' for a topic of the graph (type and QoS known), or 'name:pkg/msg/Type'
     # with an optional ':transient_local' suffix for any other topic (quote such entries:
     # -p "topics:=['chatter:std_msgs/msg/String']").
-    topics: [handle_poses, dragon_state, contacts, contact_events, planner/plan, path]
+    topics: [handle_poses, dragon_state, contacts, contact_events, planner/plan, path,
+      kinematics/route]
     # Storage plugin: 'mcap' (default) or 'sqlite3'.
     storage: mcap
     # Replace an existing bag at bag_path (only a directory that is a bag); false: refuse, exit 2.

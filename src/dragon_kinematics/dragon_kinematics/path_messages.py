@@ -8,7 +8,10 @@ graph's chain can follow it (``route_request.followed_route``: estimated first, 
 bound) and hand the node a route scenario to play from its first point (``play``). A path that
 cannot be played is refused with the reason: the service answers ``success: false``, a message
 on the topic is logged (throttled) and shown on /diagnostics as '<node>: path', naming the
-topic's publishers; the node keeps playing what it played before.
+topic's publishers; the node keeps playing what it played before. Each path played is
+published on ``~/route`` (nav_msgs/Path: its joints, curves every degree; stamped when its
+playback started; transient local, 100 deep, so a recorder's bag holds every route played,
+from the topic or the service).
 
 The work never runs where the stream or the state services run: ``~/set_path`` has a callback
 group of its own, and the topic's callback only leaves the newest bytes for a worker thread,
@@ -36,8 +39,9 @@ import time
 
 from dragon_msgs.srv import SetPath
 from dragon_ros import qos_overrides
-from dragon_ros.cdr import CdrError, decode_path_points, header_frame_id
+from dragon_ros.cdr import CdrError, decode_path_points, encode_path, header_frame_id
 from dragon_ros.diagnostics import OK, WARN
+from dragon_ros.publishing import publish
 from nav_msgs.msg import Path
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.qos import DurabilityPolicy
@@ -52,6 +56,7 @@ from .scenarios import route_scenario
 __all__ = ['PathInput', 'PATH_QOS', 'RefusedPaths']
 
 PATH_QOS = qos_overrides.publisher_profile('path')
+ROUTE_QOS = qos_overrides.publisher_profile('kinematics/route')
 _VOLATILE_PATH_QOS = copy(PATH_QOS)
 _VOLATILE_PATH_QOS.durability = DurabilityPolicy.VOLATILE
 #: Bytes equal to the last ones within this time (s) are the same message through both readers.
@@ -87,6 +92,7 @@ class PathInput:
         self._volatile = node.create_subscription(
             Path, 'path', self._on_path, _VOLATILE_PATH_QOS, callback_group=group, raw=True)
         self._last_bytes, self._last_at = None, -math.inf
+        self._route_pub = qos_overrides.publisher(node, Path, '~/route', ROUTE_QOS)
         self.service = node.create_service(SetPath, '~/set_path', self._on_set_path,
                                            callback_group=MutuallyExclusiveCallbackGroup(),
                                            qos_profile=qos_overrides.service_profile())
@@ -111,6 +117,8 @@ class PathInput:
                                       _budget(seconds), name)
         scenario = route_scenario(route, speed, self._dragon.geometry)
         self._play(scenario)
+        now = self._node.get_clock().now().seconds_nanoseconds()
+        publish(self._node, self._route_pub, encode_path(*now, frame_id, route.polyline()))
         with self._lock:
             self._last = (OK, '', 'playing a path of %.6g m (%d pieces) at %.6g m/s, %.6g s'
                           % (route.length, route.pieces, speed, scenario.t_default[1]))

@@ -280,6 +280,31 @@ class Route:
         """Return the index (uint32) of the piece s is on; a joint belongs to the later one."""
         return piece_of_row(self.locate(self._check(s)))
 
+    def polyline(self, max_turn=math.radians(1.0)):
+        """
+        Return points (N, 2) m along the route: each joint (to rounding), curves every max_turn.
+
+        Parameters
+        ----------
+        max_turn : float
+            Largest change of direction (rad) between two points on a curved piece.
+
+        Returns
+        -------
+        numpy.ndarray
+            The first point, then each piece's end; a curved piece also in between.
+
+        >>> Route.from_points([(0.0, 0.0), (3.0, 0.0), (3.0, 4.0)]).polyline().round(12).tolist()
+        [[0.0, 0.0], [3.0, 0.0], [3.0, 4.0]]
+
+        """
+        s = [np.zeros(1)]
+        for start, end, kind in zip(self._s_start[1:], self._s_end[1:], self.kinds.tolist()):
+            steps = 1 if kind == LINE else max(1, math.ceil(
+                float(self.turning(end) - self.turning(start)) / max_turn))
+            s.append(np.linspace(start, end, steps + 1)[1:])
+        return self.position(np.minimum(np.concatenate(s), self.s_max))
+
     def turning(self, s) -> np.ndarray:
         """Return the total absolute change of direction (rad) from s = 0 up to s, corners too."""
         row, p = self.native(self._check(s))

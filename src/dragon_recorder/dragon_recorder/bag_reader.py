@@ -57,6 +57,10 @@ class _Phase:
                 'touching': [self.pairs.get(t, set()) for t, _ in states]}
 
 
+#: The topic on which the kinematics says which route it started playing (graph_names).
+ROUTE_TOPIC = '/kinematics/route'
+
+
 def read_bag(path):
     """
     Read a bag back with rosbags, deserializing every message with the bag's own definitions.
@@ -69,10 +73,11 @@ def read_bag(path):
     touching: per state the benches of the ContactArray of the same scenario time; calls: the
     service calls the graph answered, as dicts for the report, in the order of their answers).
 
-    A ``nav_msgs/Path`` in the bag (a path of the client's own, ``path``) starts a new playback:
-    ``frames`` and ``contacts`` describe what was played before the first one, and
-    ``frames['path']`` (when there is one) the same arrays, plus ``frames_in_contact``, for what
-    was played after the last one.
+    A route the kinematics played (``kinematics/route``; in a bag without that topic, any
+    ``nav_msgs/Path``: a path of the client's own) starts a new playback: ``frames`` and
+    ``contacts`` describe what was played before the first one, and ``frames['path']`` (when
+    there is one) the same arrays, plus ``frames_in_contact``, for what was played after the
+    last one.
     """
     from rosbags.rosbag2 import Reader
     from rosbags.typesys import get_typestore, Stores
@@ -89,6 +94,7 @@ def read_bag(path):
             typestore.register(types)
         for conn in reader.connections:
             counts[conn.topic] = [conn.msgtype, 0]
+        routes = [c.topic for c in reader.connections if c.topic.endswith(ROUTE_TOPIC)]
         for conn, _, raw in reader.messages():
             counts[conn.topic][1] += 1
             try:
@@ -96,7 +102,7 @@ def read_bag(path):
             except Exception as error:  # noqa: B902 - every failure is reported, not raised
                 errors.append('%s: %s: %s' % (conn.topic, type(error).__name__, error))
                 continue
-            if conn.msgtype == 'nav_msgs/msg/Path':
+            if conn.topic in routes or not routes and conn.msgtype == 'nav_msgs/msg/Path':
                 phases.append(_Phase())
             else:
                 phases[-1].add(conn.msgtype, msg)

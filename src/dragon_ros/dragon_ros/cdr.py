@@ -1,5 +1,7 @@
 """
-Direct CDR encoding of the hot-path messages: PoseArray, DragonState and the bench MarkerArray.
+Direct CDR encoding of the hot-path messages: PoseArray, DragonState, MarkerArray, a route's Path.
+
+A played route's nav_msgs/Path (``encode_path``) is one block of bytes per pose, not objects.
 
 Decoding too, where rclpy's objects cost more than the message is worth: the collision node's
 PoseArray frames, and a ``nav_msgs/Path``'s positions (``decode_path_points``: rclpy took 1.6 s
@@ -130,6 +132,33 @@ def encode_dragon_state(sec, nanosec, frame_id, scenario_time, positions, yaw, v
     writer.float64_sequence(speeds)
     writer.uint32(count)
     writer.raw(segments.tobytes(), 1)
+    return writer.getvalue()
+
+
+def encode_path(sec, nanosec, frame_id, xy):
+    """
+    Serialize a nav_msgs/Path of the points ``xy`` (N, 2) m, every pose stamped as the header.
+
+    Orientations are identity. After the first pose every PoseStamped starts 8-aligned, so all
+    but the first are the same header bytes and 7 float64: written as one numpy block.
+    """
+    xy = np.asarray(xy, dtype=float).reshape(-1, 2)
+    poses = np.zeros((xy.shape[0], 7))
+    poses[:, :2], poses[:, 6] = xy, 1.0
+    writer = _Writer()
+    writer.header(int(sec), int(nanosec), frame_id)
+    writer.uint32(xy.shape[0])
+    if xy.shape[0] == 0:
+        return writer.getvalue()
+    writer.header(int(sec), int(nanosec), frame_id)
+    writer.raw(poses[0].astype('<f8').tobytes(), 8)
+    head = struct.pack('<iI', int(sec), int(nanosec)) + struct.pack('<I', len(
+        frame_id.encode('utf-8')) + 1) + frame_id.encode('utf-8') + b'\x00'
+    head += b'\x00' * _pad(len(head), 8)      # each later pose starts at an 8-aligned offset
+    block = np.empty((xy.shape[0] - 1, len(head) + 56), dtype=np.uint8)
+    block[:, :len(head)] = np.frombuffer(head, dtype=np.uint8)
+    block[:, len(head):] = poses[1:].astype('<f8').view(np.uint8).reshape(-1, 56)
+    writer.parts.append(block.tobytes())
     return writer.getvalue()
 
 

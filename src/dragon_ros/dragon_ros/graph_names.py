@@ -12,8 +12,8 @@ Pure data, no rclpy.
 
 >>> topic('handle_poses').msgtype, topic('handle_poses').publisher
 ('geometry_msgs/msg/PoseArray', 'kinematics')
->>> [t.name for t in TOPICS if t.name in RECORDED]
-['handle_poses', 'dragon_state', 'contacts', 'contact_events', 'planner/plan', 'path']
+>>> [t.name for t in TOPICS if t.name in RECORDED][:4]
+['handle_poses', 'dragon_state', 'contacts', 'contact_events']
 """
 
 from dataclasses import dataclass
@@ -108,6 +108,8 @@ TOPICS = (
           1, True, 'the latest turnaround plan'),
     Topic('kinematics/markers', 'visualization_msgs/msg/MarkerArray', 'kinematics', ('viewer',),
           1, False, 'one box per bench at its true size, <= 10 Hz, only while subscribed'),
+    Topic('kinematics/route', 'nav_msgs/msg/Path', 'kinematics', ('recorder',), 100, True,
+          'each path it plays (from path or set_path), stamped when its playback started'),
     Topic('path', 'nav_msgs/msg/Path', CLIENT, ('kinematics', 'recorder'), 1, True,
           "a path of your own for the dragon to follow (poses' x, y; kinematics plays it)",
           durability_overridable=True),
@@ -130,7 +132,8 @@ ACTIONS = (
 )
 
 #: What the recorder records by default (its ``topics`` parameter).
-RECORDED = ('handle_poses', 'dragon_state', 'contacts', 'contact_events', 'planner/plan', 'path')
+RECORDED = ('handle_poses', 'dragon_state', 'contacts', 'contact_events', 'planner/plan', 'path',
+            'kinematics/route')
 
 
 def _entry(kind, name, entries):

@@ -1,7 +1,8 @@
 """The direct CDR encoders produce exactly the messages rclpy's own serializer would."""
 
-from dragon_ros.cdr import CdrError, decode_pose_array, decode_state_time
-from dragon_ros.cdr import encode_dragon_state, encode_marker_array, encode_pose_array
+from dragon_ros.cdr import CdrError, decode_path_points, decode_pose_array, decode_state_time
+from dragon_ros.cdr import encode_dragon_state, encode_marker_array, encode_path
+from dragon_ros.cdr import encode_pose_array
 from dragon_ros.cdr import yaw_to_quaternions
 import numpy as np
 import pytest
@@ -150,3 +151,23 @@ def test_malformed_path_bytes_are_refused():
     huge[4 + 12 + 4:4 + 12 + 8] = (2 ** 31).to_bytes(4, 'little')   # the pose count
     with pytest.raises(CdrError, match='cannot fit'):
         decode_path_points(bytes(huge))
+
+
+@pytest.mark.parametrize('count,frame_id', [(0, ''), (1, 'a'), (2, 'dragon'), (5, 'abcdefgh'),
+                                            (1000, 'map_frame_12')])
+def test_a_route_path_round_trips_through_rclpy(count, frame_id):
+    """encode_path: what rclpy builds pose by pose, every frame length's padding included."""
+    from nav_msgs.msg import Path
+    xy = np.random.default_rng(count).normal(size=(count, 2)) * 50
+    expected = Path()
+    expected.header.frame_id, expected.header.stamp.sec = frame_id, 7
+    expected.header.stamp.nanosec = 8
+    for x, y in xy.tolist():
+        pose = geometry_msgs.PoseStamped()
+        pose.header = expected.header
+        pose.pose.position.x, pose.pose.position.y, pose.pose.orientation.w = x, y, 1.0
+        expected.poses.append(pose)
+    encoded = encode_path(7, 8, frame_id, xy)
+    assert rclpy_serialization.deserialize_message(encoded, Path) == expected
+    assert len(encoded) == len(rclpy_serialization.serialize_message(expected))
+    np.testing.assert_array_equal(decode_path_points(encoded).reshape(-1, 2), xy)

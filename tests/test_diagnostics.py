@@ -26,6 +26,8 @@ def test_status_levels_and_reasons():
     level, message, _ = rate_status(100.0, 95.0, 9, 1, 'holding the final pose')
     assert level == OK and 'holding the final pose' in message
     assert rate_status(100.0, 50.0, 9, 1, 'holding the final pose')[0] == WARN
+    level, message, _ = rate_status(100.0, 95.0, 9, 1, 'paused')
+    assert level == OK and 'paused (time_scale 0)' in message
     assert rate_status(100.0, 0.0, 9, 1, 'cannot place the chain')[:2] == (
         ERROR, 'cannot place the chain')
     assert collision_status(0, 0, 0, None, 0, float('nan'))[:2] == (OK, 'waiting for frames')

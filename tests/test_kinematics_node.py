@@ -254,6 +254,28 @@ def test_loop_set_after_the_end_repeats_the_playback(kinematics):
     assert all(1.0 <= t <= 2.0 for t in times[seen:])
 
 
+def test_a_paused_playback_keeps_the_rate_with_the_pose_standing(kinematics):
+    """time_scale 0: the same scenario time and pose at 50 Hz, velocities 0; then it goes on."""
+    from dragon_msgs.msg import DragonState
+    node, client, executor = kinematics   # 50 Hz, x10
+    states = []
+    client.create_subscription(DragonState, '/dragon_state', states.append, 100)
+    assert wait_for(lambda: len(states) > 5, liveness_s(1.0), executor)
+    assert all(r.successful for r in _set(node, time_scale=0.0))
+    paused_at = len(states)
+    assert wait_for(lambda: len(states) >= paused_at + 15, liveness_s(1.0), executor)
+    held = states[paused_at + 2:]          # frames on their way at the change may still move
+    assert len({m.scenario_time for m in held}) == 1, [m.scenario_time for m in held[:5]]
+    assert all(max(m.speeds) == 0.0 and all(v.x == v.y == 0.0 for v in m.velocities)
+               for m in held)
+    playback = [st for st in node._diagnostics.statuses() if st.name.endswith(': playback')]
+    assert 'paused (time_scale 0)' in playback[0].message, playback
+    assert all(r.successful for r in _set(node, time_scale=10.0))
+    resumed = len(states)
+    assert wait_for(lambda: len(states) >= resumed + 5, liveness_s(1.0), executor)
+    assert states[-1].scenario_time > held[-1].scenario_time and max(states[-1].speeds) > 0.0
+
+
 def test_past_the_end_the_final_pose_is_held_at_the_rate_standing(kinematics):
     """A fixed-rate topic keeps its rate: t_end's pose again and again, velocities 0."""
     from dragon_msgs.msg import DragonState

@@ -17,9 +17,9 @@ Serves:
 
 Scenario time runs at ``time_scale`` scenario seconds per second of the node clock (/clock with
 use_sim_time; with publish_clock a steady clock of its own) from t_start to t_end, then loops or
-holds the final pose at the rate (stop_at_end: stops). A new time_scale (0 = pause) continues
-where the playback is; other playback parameters restart it from t_start. An accepted path
-sets scenario 'path' and the window 0..0 (the path from its first point to its last).
+holds the final pose at the rate (stop_at_end: stops). A new time_scale (0: paused, the pose
+held) continues where the playback is; other playback parameters restart it from t_start. An
+accepted path sets scenario 'path' and the window 0..0 (the path from its first to last point).
 """
 
 import threading
@@ -167,7 +167,7 @@ class KinematicsNode(Node, FinishesWork):
             self._pose_pub.get_subscription_count(),
             'holding' if self._hold else self._stop_state if self._stopped
             else 'holding the final pose' if self._stop_state == 'holding the final pose'
-            else 'playing'))
+            else 'paused' if self._params.time_scale == 0.0 else 'playing'))
         self._diagnostics.add('path', self._path_input.status)
 
     # --- playback -------------------------------------------------------------------------
@@ -232,7 +232,7 @@ class KinematicsNode(Node, FinishesWork):
             self._stop('cannot place the chain at t = %.6f s: %s; publishing stopped, node stays '
                        'up (change parameters to continue)' % (t, error), error=True)
             return
-        if finished:    # a fixed-rate topic keeps its rate; the dragon stands still
+        if finished or self._params.time_scale == 0.0:  # the rate holds; the dragon stands
             state.velocities[...] = 0.0
             state.speeds[...] = 0.0
         self._publish(state, t, geometry, self._time.stamp(played))

@@ -153,8 +153,9 @@ def rate_status(requested_hz, achieved_hz, frames, subscribers, state='playing')
     Kinematics: WARN when the achieved rate is below 90 % of the requested one while playing.
 
     ``state``: 'playing', 'holding' (first frame held for discovery), 'finished' (t_end reached,
-    stop_at_end), 'holding the final pose' (t_end reached, still publishing at the rate) or an
-    error text (the chain could not be placed: ERROR).
+    stop_at_end), 'holding the final pose' (t_end reached, still publishing at the rate),
+    'paused' (time_scale 0, publishing the same pose at the rate) or an error text (the chain
+    could not be placed: ERROR).
 
     >>> rate_status(100.0, 85.0, 10, 2)[:2]
     (1, 'publishing at 85 Hz, below 90 % of the requested 100 Hz')
@@ -165,9 +166,10 @@ def rate_status(requested_hz, achieved_hz, frames, subscribers, state='playing')
         return OK, 'holding the first frame until the subscribers have matched', values
     if state == 'finished':
         return OK, 'playback reached t_end; not publishing', values
-    if state not in ('playing', 'holding the final pose'):
+    held = {'playing': '', 'holding the final pose': '; playback reached t_end, holding the '
+            'final pose', 'paused': '; paused (time_scale 0), holding the pose'}.get(state)
+    if held is None:
         return ERROR, state, values
-    held = '; playback reached t_end, holding the final pose' if state != 'playing' else ''
     if achieved_hz < RATE_WARN_SHARE * requested_hz:
         return WARN, 'publishing at %.3g Hz, below %d %% of the requested %.3g Hz%s' % (
             achieved_hz, round(100 * RATE_WARN_SHARE), requested_hz, held), values

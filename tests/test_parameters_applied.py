@@ -16,7 +16,7 @@ WRITABLE = {
     # playback: each restarts or retimes it (time_scale continues, frame_id the next frame)
     ('dragon_kinematics.kinematics_node', 'KinematicsNode'): {
         'scenario', 'publish_rate_hz', 'time_scale', 't_start', 't_end', 'loop', 'frame_id',
-        'path_budget_s', 'stop_at_end',
+        'path_budget_s', 'stop_at_end', 'same_frames',
         'use_sim_time'},
     ('dragon_collision.collision_node', 'CollisionNode'): {'link_tolerance', 'use_sim_time'},
     # request defaults and the time bound, read at each request

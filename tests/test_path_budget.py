@@ -140,9 +140,26 @@ def test_bad_frame_names_are_refused_as_a_parameter_and_as_a_paths_frame(ros_nod
         answer = call_service(node, executor, set_path, SetPath.Request(
             path=_path(line, 'map')), timeout=liveness_s(2.0))
         assert answer is not None and not answer.success and "'map'" in answer.message
+        assert "same_frames:=\"['map']\"" in answer.message   # how to declare them the same
         answer = call_service(node, executor, set_path, SetPath.Request(
             path=_path(line, 'dragon')), timeout=liveness_s(2.0))
         assert answer is not None and answer.success, answer.message
+        # Declared the same frame (no transform known): taken as it is; 'odom' still refused.
+        frames = ParameterValue(type=ParameterType.PARAMETER_STRING_ARRAY,
+                                string_array_value=['map'])
+        answer = call_service(node, executor, setter, SetParameters.Request(
+            parameters=[Parameter(name='same_frames', value=frames)]), timeout=liveness_s(3.0))
+        assert answer is not None and answer.results[0].successful, answer
+        for frame, played in (('map', True), ('odom', False)):
+            answer = call_service(node, executor, set_path, SetPath.Request(
+                path=_path(line, frame)), timeout=liveness_s(2.0))
+            assert answer is not None and answer.success is played, (frame, answer.message)
+        bad = ParameterValue(type=ParameterType.PARAMETER_STRING_ARRAY,
+                             string_array_value=['map', 'a b'])
+        answer = call_service(node, executor, setter, SetParameters.Request(
+            parameters=[Parameter(name='same_frames', value=bad)]), timeout=liveness_s(3.0))
+        assert answer is not None and not answer.results[0].successful
+        assert 'same_frames' in answer.results[0].reason, answer.results[0].reason
     finally:
         proc.stop()
 

@@ -167,6 +167,12 @@ FRAME_ID_MAX = 256
 _FRAME_NAME = re.compile(r'[A-Za-z0-9_./-]+')
 
 
+def check_frame_ids(frame_ids, what='same_frames'):
+    """Raise ValueError unless every entry of ``frame_ids`` is a frame name (check_frame_id)."""
+    for frame_id in frame_ids:
+        check_frame_id(frame_id, what)
+
+
 def check_frame_id(frame_id, what='frame_id'):
     """
     Raise ValueError unless ``frame_id`` is a frame name.

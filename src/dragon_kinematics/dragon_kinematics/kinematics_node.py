@@ -6,6 +6,7 @@ Publishes (relative names, so ``-r __ns:=/dragon`` moves them):
                                           starts at the handle (the last handle takes the tail's)
   dragon_state  dragon_msgs/DragonState   the same with velocities, speeds and path segments
   ~/markers     visualization_msgs/MarkerArray  one CUBE per bench (<= 10 Hz, while subscribed)
+  ~/route       nav_msgs/Path             each path it plays, stamped at its start
   /clock        rosgraph_msgs/Clock       with publish_clock: the scenario seconds played
   /diagnostics  diagnostic_msgs/DiagnosticArray  1 Hz: the rate (WARN below 90 %), the path
 Subscribes:
@@ -48,7 +49,7 @@ from visualization_msgs.msg import MarkerArray
 
 from .chain import ChainError
 from .dragon import Dragon
-from .inputs import check_frame_id, DRAGON, FRAME_ID_MAX, SCENARIO_TIME
+from .inputs import check_frame_id, check_frame_ids, DRAGON, FRAME_ID_MAX, SCENARIO_TIME
 from .path_messages import PathInput
 from .playback import build_scenario, DEFAULT_WINDOW, PATH, Playback, request_scenario
 from .playback import scenario_window
@@ -57,9 +58,8 @@ NAME = 'kinematics'
 # A DragonState is 224 Pose objects: ~4 ms to build, ~2 ms to serialize and ~5 ms for a Python
 # client to rebuild here, 3-5x that on a slow machine; 20 of them stay well within 1 s end to end.
 MAX_TIMES_PER_REQUEST = 20
-# The table is flat float64 arrays, ~11 kB per time and no Python object per value; what bounds
-# it is the transport (1000 times, 11 MB, took 2.2 s end to end here): 301 times, the longest
-# contest table (coil-in 0 .. 300 s), cross in a few hundred milliseconds.
+# A table is flat float64 arrays, ~11 kB per time; the transport bounds it (1000 times took 2.2 s
+# here): 301 times, the longest contest table (coil-in 0 .. 300 s), cross in a few 100 ms.
 MAX_TABLE_TIMES = 301
 MARKER_PERIOD_S = 0.1
 PATH_BUDGET_S = 1.5    # a client's wait (the stream never waits): a 200-corner zigzag fits
@@ -68,9 +68,7 @@ PATH_BUDGET_S = 1.5    # a client's wait (the stream never waits): a 200-corner 
 POSE_QOS = qos_overrides.publisher_profile('handle_poses')
 MARKER_QOS = qos_overrides.publisher_profile('kinematics/markers')
 
-
-# The node's parameters: the live ones apply as they are set, a change of any other restarts
-# the playback from t_start (time_scale continues from where the playback is).
+# The live parameters apply as set; a change of another restarts playback (time_scale goes on).
 PARAMETERS = ParameterTable(
     Setting('scenario', 'coil_in', "Scenario to play: 'coil_in', 'turnaround' or 'path' (the "
             'last path received on path or ~/set_path)', live=False),
@@ -88,6 +86,8 @@ PARAMETERS = ParameterTable(
             'rate, standing: velocities and speeds 0)'),
     Setting('frame_id', FRAME_ID, 'Frame of all published poses and of the paths taken (1 to '
             "%d letters, digits or '_./-')" % FRAME_ID_MAX, valid=check_frame_id),
+    Setting('same_frames', [], 'Frames a path may come in that you declare the same as '
+            "frame_id (taken as they are, no transform), e.g. ['map']", valid=check_frame_ids),
     Setting('path_budget_s', PATH_BUDGET_S, 'Seconds a path on path or ~/set_path may take to '
             'check: estimated first (refused at once if over), stopped at this bound', 0.05,
             60.0),
@@ -289,8 +289,8 @@ class KinematicsNode(Node, FinishesWork):
             self._playing = playing
 
     def _path_limits(self):
-        """Return (frame_id, budget seconds) a path is taken in now (``PathInput``)."""
-        return self._params.frame_id, self._params.path_budget_s
+        """Return (frame_id, budget seconds, same frames) a path is taken in (``PathInput``)."""
+        return self._params.frame_id, self._params.path_budget_s, tuple(self._params.same_frames)
 
     def _play_route(self, route):
         """Play ``route`` (a RouteScenario) from its first point; ValueError if refused."""

@@ -2,13 +2,14 @@
 The kinematics node's path input: the ``path`` topic and the ``~/set_path`` service (node side).
 
 Both take a path of a client's own (``route_request``: the poses of a ``nav_msgs/Path`` or
-``dragon_msgs/PathPiece[]``) in the node's frame (``frame_id``; a header without a frame is
-taken as that frame, any other frame is refused), prove within ``path_budget_s`` that the
-graph's chain can follow it (``route_request.followed_route``: estimated first, stopped at the
-bound) and hand the node a route scenario to play from its first point (``play``). A path that
-cannot be played is refused with the reason: the service answers ``success: false``, a message
-on the topic is logged (throttled) and shown on /diagnostics as '<node>: path', naming the
-topic's publishers; the node keeps playing what it played before. Each path played is
+``dragon_msgs/PathPiece[]``) in the node's frame (``frame_id``; a header without a frame, or in
+one of ``same_frames``, is taken as that frame, any other frame is refused), prove within
+``path_budget_s`` that the graph's chain can follow it (``route_request.followed_route``:
+estimated first, stopped at the bound) and hand the node a route scenario to play from its
+first point (``play``). A path that cannot be played is refused with the reason: the service
+answers ``success: false``, a message on the topic is logged (throttled) and shown on
+/diagnostics as '<node>: path', naming the topic's publishers; the node keeps playing what it
+played before. Each path played is
 published on ``~/route`` (nav_msgs/Path: its joints, curves every degree; stamped when its
 playback started; transient local, 100 deep, so a recorder's bag holds every route played,
 from the topic or the service).
@@ -73,7 +74,7 @@ class PathInput:
 
     ``play(scenario)`` is called with each accepted path's route scenario and raises ValueError
     when the node cannot switch to it; ``dragon`` is the graph's Dragon; ``limits()`` returns
-    (frame_id, budget s) as the node's parameters say now.
+    (frame_id, budget s, frames declared the same) as the node's parameters say now.
     """
 
     def __init__(self, node, dragon, play, limits):
@@ -108,11 +109,12 @@ class PathInput:
 
     def _accept(self, path, pieces, head_speed, name, frame):
         """Play the path; return (length m, duration s); ValueError with the reason if not."""
-        frame_id, seconds = self._limits()
-        if frame and frame != frame_id:
+        frame_id, seconds, same = self._limits()
+        if frame and frame != frame_id and frame not in same:
             raise ValueError('%s: the path is in frame %s, the dragon moves in %s (the kinematics '
-                             "node's frame_id): send it in '%s'"
-                             % (name, shown(frame), shown(frame_id), frame_id))
+                             "node's frame_id) and no transform is known: send it in '%s', or "
+                             'declare the two the same: -p same_frames:="[\'%s\']"'
+                             % (name, shown(frame), shown(frame_id), frame_id, frame))
         route, speed = followed_route(path, pieces, head_speed, self._dragon,
                                       _budget(seconds), name)
         scenario = route_scenario(route, speed, self._dragon.geometry)
@@ -234,7 +236,7 @@ class RefusedPaths:
 
     @staticmethod
     def key(data, limits):
-        """Return the key of path bytes ``data`` taken with ``limits`` (frame_id, seconds)."""
+        """Return the key of path bytes ``data`` taken with ``limits`` (``PathInput``'s)."""
         digest = hashlib.sha256(bytes(data))
         digest.update(repr(limits).encode())
         return digest.hexdigest()

@@ -91,9 +91,8 @@ __all__ = ['COARSE_TRAVEL', 'coil_in_limit', 'coil_in_limit_estimate', 'CONTACT_
 # Brackets are narrowed by halving to this width (s) before the root finder takes over.
 _BRACKET_WIDTH = 1e-3
 #: What a contact search costs, for the request budgets (``dragon_kinematics.request_budget``):
-#: placements per handle and coarse frame (SAT, pair bounds, halving: measured 2.6-6.9 on the
-#: contest's motions) and the working memory of one search (chunks of 9 frames: measured at
-#: most 4.4 MB).
+#: placements per handle and coarse frame (SAT, pair bounds, halving: 2.6-6.9 measured on the
+#: contest's motions) and one search's working memory (chunks of 9 frames: at most 4.4 MB).
 CONTACT_PLACEMENTS = 6.0
 SEARCH_BYTES = 32 * 2 ** 20
 

@@ -561,3 +561,18 @@ def test_graph_wide_and_qos_overrides_reach_their_nodes(ros_node, bringup):
         assert 'is not a parameter of node' not in proc.output(), proc.output()
     finally:
         session.close()
+
+
+@pytest.mark.graph
+def test_a_best_effort_path_publisher_is_named_on_the_log_under_quiet(ros_node, bringup):
+    """--quiet keeps warnings: a BEST_EFFORT path publisher meets no reader; the log says so."""
+    from nav_msgs.msg import Path
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    node, executor = ros_node
+    proc = bringup('--no-collision', '--no-planner', '--quiet', '--duration', '60')
+    node.create_publisher(Path, '/dragon/path',
+                          QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT))
+    expected = ('the subscription of /dragon/path met an endpoint with incompatible QoS '
+                '(RELIABILITY')
+    assert wait_for(lambda: expected in proc.output(), liveness_s(2.0), executor), proc.output()
+    proc.close()

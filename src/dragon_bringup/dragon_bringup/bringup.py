@@ -49,6 +49,8 @@ STOP_TIMEOUT_S = 5.0
 HEARD_WAIT_S = 10.0
 #: Exit code after a run in which a node ended for good (the recorder on a full disk).
 EXIT_NODE_ENDED = 3
+#: The node log lines --quiet still echoes: rclpy's severities that need a look.
+_NOT_QUIETED = ('[WARN]', '[ERROR]', '[FATAL]')
 
 
 def status_table(statuses):
@@ -137,7 +139,8 @@ def _run(args):
             _say('no ROS graph probe (%s): a node counts as up once alive for 1 s' % error)
 
         def echo(name, line):
-            if not args.quiet:
+            # --quiet keeps what needs a look (rclpy's WARN, ERROR and FATAL lines).
+            if not args.quiet or line.startswith(_NOT_QUIETED):
                 print('[%s] %s' % (name, line), file=sys.stderr, flush=True)
         graph = Supervisor(specs, policy, probe=probe, echo=echo,
                            on_event=lambda name, message: _say('%s %s' % (name, message)))

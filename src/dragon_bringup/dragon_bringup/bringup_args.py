@@ -118,7 +118,8 @@ def build_parser():
     parser.add_argument('--view', action='store_true',
                         help='also start the viewer (Foxglove WebSocket server and a live page) '
                         'and print both addresses')
-    parser.add_argument('--quiet', action='store_true', help="do not echo the nodes' output")
+    parser.add_argument('--quiet', action='store_true',
+                        help="echo only the nodes' warnings and errors")
     return parser
 
 

@@ -87,10 +87,13 @@ def test_bag_reads_back_completely_from_its_own_definitions(job):
             types.update(types_from_msgdef(conn.msgdef.data, conn.msgtype))
         typestore.register(types)
         path_times = []   # the frames played on the job's own path, after its nav_msgs/Path
+        routes = []       # what the kinematics says it played: the same path, once
         for conn, _, raw in reader.messages():
             msg = typestore.deserialize_cdr(raw, conn.msgtype)
             counts[conn.topic] = counts.get(conn.topic, 0) + 1
-            if conn.msgtype == 'nav_msgs/msg/Path':
+            if conn.topic == '/dragon/kinematics/route':
+                routes.append(msg)
+            elif conn.msgtype == 'nav_msgs/msg/Path':
                 assert not path_times and len(msg.poses) > 100
                 played_on, path = path_times, msg
             elif conn.msgtype == 'dragon_msgs/msg/DragonState':
@@ -109,6 +112,9 @@ def test_bag_reads_back_completely_from_its_own_definitions(job):
     assert math.isclose(times[-1], _job_t_end(run), abs_tol=1e-9)
     # Then the path, from its first point (t = 0) to its last (its length at 1 m/s), in order.
     xy = [(p.pose.position.x, p.pose.position.y) for p in path.poses]
+    assert len(routes) == 1 and len(routes[0].poses) == len(xy), len(routes)
+    assert max(math.dist(a, (p.pose.position.x, p.pose.position.y))
+               for a, p in zip(xy, routes[0].poses)) < 1e-9
     length = math.fsum(math.dist(a, b) for a, b in zip(xy, xy[1:]))
     assert played_on is path_times and path_times[0] < 0.1 * length
     assert all(b >= a for a, b in zip(path_times, path_times[1:]))

@@ -9,10 +9,10 @@ estimated first, stopped at the bound) and hand the node a route scenario to pla
 first point (``play``). A path that cannot be played is refused with the reason: the service
 answers ``success: false``, a message on the topic is logged (throttled) and shown on
 /diagnostics as '<node>: path', naming the topic's publishers; the node keeps playing what it
-played before. Each path played is
-published on ``~/route`` (nav_msgs/Path: its joints, curves every degree; stamped when its
-playback started; transient local, 100 deep, so a recorder's bag holds every route played,
-from the topic or the service).
+played before. Each path played is published on ``~/route`` (nav_msgs/Path: its joints,
+curves every degree, at most 100,001 points or 8 MB; stamped when its playback started;
+transient local, 10 deep), so a recorder's bag holds every route played, from the topic or
+the service.
 
 The work never runs where the stream or the state services run: ``~/set_path`` has a callback
 group of its own, and the topic's callback only leaves the newest bytes for a worker thread,

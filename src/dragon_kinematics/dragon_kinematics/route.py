@@ -280,7 +280,7 @@ class Route:
         """Return the index (uint32) of the piece s is on; a joint belongs to the later one."""
         return piece_of_row(self.locate(self._check(s)))
 
-    def polyline(self, max_turn=math.radians(1.0)):
+    def polyline(self, max_turn=math.radians(1.0), most=PATH_POSES.high):
         """
         Return points (N, 2) m along the route: each joint (to rounding), curves every max_turn.
 
@@ -288,6 +288,9 @@ class Route:
         ----------
         max_turn : float
             Largest change of direction (rad) between two points on a curved piece.
+        most : int
+            Points at most besides the joints: curved pieces get fewer, in proportion, when
+            ``max_turn`` would give more (a many-turn spiral), so a message stays bounded.
 
         Returns
         -------
@@ -298,12 +301,19 @@ class Route:
         [[0.0, 0.0], [3.0, 0.0], [3.0, 4.0]]
 
         """
-        s = [np.zeros(1)]
-        for start, end, kind in zip(self._s_start[1:], self._s_end[1:], self.kinds.tolist()):
-            steps = 1 if kind == LINE else max(1, math.ceil(
-                float(self.turning(end) - self.turning(start)) / max_turn))
-            s.append(np.linspace(start, end, steps + 1)[1:])
-        return self.position(np.minimum(np.concatenate(s), self.s_max))
+        starts, ends = self._s_start[1:], self._s_end[1:]
+        steps = np.ones(ends.size, dtype=np.intp)
+        curved = self.kinds != LINE
+        if curved.any():
+            turn = self.turning(ends[curved]) - self.turning(starts[curved])
+            wanted = np.ceil(turn / max_turn)
+            scale = min(1.0, most / max(1.0, float(wanted.sum())))
+            steps[curved] = np.maximum(1, np.floor(wanted * scale)).astype(np.intp)
+        piece = np.repeat(np.arange(ends.size), steps)
+        k = np.arange(piece.size) - np.repeat(np.cumsum(steps) - steps, steps) + 1  # 1 .. steps
+        s = np.where(k == steps[piece], ends[piece],
+                     starts[piece] + (ends - starts)[piece] * (k / steps[piece]))
+        return self.position(np.minimum(np.concatenate(([0.0], s)), self.s_max))
 
     def turning(self, s) -> np.ndarray:
         """Return the total absolute change of direction (rad) from s = 0 up to s, corners too."""

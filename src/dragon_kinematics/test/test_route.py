@@ -474,3 +474,21 @@ def test_points_closer_than_the_resolution_are_one_point():
         Route.from_points([(0.0, 0.0), (5e-324, 0.0)])
     route = Route.from_points([(0.0, 0.0), (0.5e-9, 0.0), (10.0, 0.0)])
     assert route.pieces == 1 and route.length == 10.0
+
+
+def test_a_polyline_keeps_the_joints_and_bounds_the_points_of_a_many_turn_spiral():
+    """Closed forms: the arc's points at its radius, the spiral's ends at r = b theta."""
+    route = Route.from_pieces([LineSpec((0.0, 0.0), (10.0, 0.0)),
+                               ArcSpec((10.0, 5.0), 5.0, -math.pi / 2, math.pi)])
+    points = route.polyline()
+    assert len(points) == 2 + 180                        # pi at one degree a point
+    np.testing.assert_allclose(points[:2], [(0.0, 0.0), (10.0, 0.0)], atol=1e-12)
+    np.testing.assert_allclose(np.hypot(points[1:, 0] - 10.0, points[1:, 1] - 5.0), 5.0,
+                               atol=1e-9)
+    b = 0.05 / (2 * math.pi)
+    coil = Route.from_pieces([SpiralSpec((0.0, 0.0), 0.05, 4000.0, 10.0)])  # 3990 rad inward
+    points = coil.polyline(most=1000)
+    assert 2 <= len(points) <= 1000 + 2
+    radius = np.hypot(points[:, 0], points[:, 1])
+    np.testing.assert_allclose(radius[[0, -1]], [b * 4000.0, b * 10.0], rtol=1e-9)
+    assert np.all(np.diff(radius) < 0.0)                 # inward all the way

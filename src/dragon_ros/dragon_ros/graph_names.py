@@ -92,7 +92,8 @@ EVENT_SUFFIX = '/_service_event'
 # node's first frames must still reach a recorder that matches late: transient local, 500 frames
 # (2.5 s at 200 Hz). Contacts the same, for the same recorder. The plan: the latest, for late
 # joiners. Markers: the newest only, for a viewer. A path: the latest, also to a kinematics node
-# that starts after the client published it.
+# that starts after the client published it. Routes played: the last 10 for a late recorder (a
+# route is up to 8 MB, and a writer keeps its whole history).
 TOPICS = (
     Topic('handle_poses', 'geometry_msgs/msg/PoseArray', 'kinematics',
           ('collision', 'recorder', 'viewer'), 500, True,
@@ -108,7 +109,7 @@ TOPICS = (
           1, True, 'the latest turnaround plan'),
     Topic('kinematics/markers', 'visualization_msgs/msg/MarkerArray', 'kinematics', ('viewer',),
           1, False, 'one box per bench at its true size, <= 10 Hz, only while subscribed'),
-    Topic('kinematics/route', 'nav_msgs/msg/Path', 'kinematics', ('recorder',), 100, True,
+    Topic('kinematics/route', 'nav_msgs/msg/Path', 'kinematics', ('recorder',), 10, True,
           'each path it plays (from path or set_path), stamped when its playback started'),
     Topic('path', 'nav_msgs/msg/Path', CLIENT, ('kinematics', 'recorder'), 1, True,
           "a path of your own for the dragon to follow (poses' x, y; kinematics plays it)",

@@ -10,6 +10,7 @@ metadata (custom_data ``dragon_recorder_gaps``).
 import json
 from pathlib import Path
 
+from dragon_ros.graph_names import topic as graph_topic
 import numpy as np
 import yaml
 
@@ -57,8 +58,8 @@ class _Phase:
                 'touching': [self.pairs.get(t, set()) for t, _ in states]}
 
 
-#: The topic on which the kinematics says which route it started playing (graph_names).
-ROUTE_TOPIC = '/kinematics/route'
+#: The topic on which the kinematics says which route it started playing.
+ROUTE_TOPIC = '/' + graph_topic('kinematics/route').name
 
 
 def read_bag(path):

@@ -152,9 +152,10 @@ def encode_path(sec, nanosec, frame_id, xy):
         return writer.getvalue()
     writer.header(int(sec), int(nanosec), frame_id)
     writer.raw(poses[0].astype('<f8').tobytes(), 8)
-    head = struct.pack('<iI', int(sec), int(nanosec)) + struct.pack('<I', len(
-        frame_id.encode('utf-8')) + 1) + frame_id.encode('utf-8') + b'\x00'
-    head += b'\x00' * _pad(len(head), 8)      # each later pose starts at an 8-aligned offset
+    later = _Writer()     # each later pose starts 8-aligned, as a fresh writer does
+    later.header(int(sec), int(nanosec), frame_id)
+    later._align(8)
+    head = later.getvalue()[len(_ENCAPSULATION):]
     block = np.empty((xy.shape[0] - 1, len(head) + 56), dtype=np.uint8)
     block[:, :len(head)] = np.frombuffer(head, dtype=np.uint8)
     block[:, len(head):] = poses[1:].astype('<f8').view(np.uint8).reshape(-1, 56)

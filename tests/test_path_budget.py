@@ -154,12 +154,15 @@ def test_bad_frame_names_are_refused_as_a_parameter_and_as_a_paths_frame(ros_nod
             answer = call_service(node, executor, set_path, SetPath.Request(
                 path=_path(line, frame)), timeout=liveness_s(2.0))
             assert answer is not None and answer.success is played, (frame, answer.message)
-        bad = ParameterValue(type=ParameterType.PARAMETER_STRING_ARRAY,
-                             string_array_value=['map', 'a b'])
-        answer = call_service(node, executor, setter, SetParameters.Request(
-            parameters=[Parameter(name='same_frames', value=bad)]), timeout=liveness_s(3.0))
-        assert answer is not None and not answer.results[0].successful
-        assert 'same_frames' in answer.results[0].reason, answer.results[0].reason
+        too_many = ['f%d' % i for i in range(65)]
+        for names, word in ((['map', 'a b'], 'characters'), (too_many, 'at most 64')):
+            bad = ParameterValue(type=ParameterType.PARAMETER_STRING_ARRAY,
+                                 string_array_value=names)
+            answer = call_service(node, executor, setter, SetParameters.Request(
+                parameters=[Parameter(name='same_frames', value=bad)]), timeout=liveness_s(3.0))
+            assert answer is not None and not answer.results[0].successful
+            reason = answer.results[0].reason
+            assert 'same_frames' in reason and word in reason, reason
     finally:
         proc.stop()
 

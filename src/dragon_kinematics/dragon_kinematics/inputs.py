@@ -164,11 +164,15 @@ SPIRAL_THETA = Quantity('theta', 'rad', 0.0, 0.0, 10000.0,
 #: Longest frame name taken (characters): tf2 sets no limit, but every frame name is copied
 #: into every message; 256 is far beyond any name in use.
 FRAME_ID_MAX = 256
+#: Frames a list parameter may name (``same_frames``): each path's check looks through them.
+FRAME_IDS_MAX = 64
 _FRAME_NAME = re.compile(r'[A-Za-z0-9_./-]+')
 
 
 def check_frame_ids(frame_ids, what='same_frames'):
-    """Raise ValueError unless every entry of ``frame_ids`` is a frame name (check_frame_id)."""
+    """Raise ValueError unless ``frame_ids`` is at most FRAME_IDS_MAX frame names."""
+    if len(frame_ids) > FRAME_IDS_MAX:
+        raise ValueError('%s: %d frames, at most %d' % (what, len(frame_ids), FRAME_IDS_MAX))
     for frame_id in frame_ids:
         check_frame_id(frame_id, what)
 
